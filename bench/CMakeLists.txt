@@ -1,0 +1,14 @@
+# Google Benchmark programs (libbenchmark-dev). See bench/README.md.
+add_executable(bench_simulate bench_simulate.cc)
+target_link_libraries(bench_simulate PRIVATE stickslip::sim benchmark::benchmark)
+target_compile_options(bench_simulate PRIVATE -Wall -Wextra)
+
+# Smoke test: one short benchmark run, so CI notices a benchmark program that
+# no longer builds, crashes or reports a failed simulation (it exits 1 then).
+# It checks no timing: CI machines are too noisy for that.
+if(STICKSLIP_BUILD_TESTS)
+  add_test(NAME bench_simulate_smoke
+           COMMAND bench_simulate "--benchmark_filter=^Simulate/default/mu:1.0$"
+                   --benchmark_min_time=0.01)
+  set_tests_properties(bench_simulate_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

@@ -1,0 +1,345 @@
+// bench/bench_simulate.cc — speed and memory of the hybrid simulator.
+//
+// Targets (issue 2; background in shared/spec/performance.md), on one core of
+// the 2-core reference machine, Release build:
+//   * one 30 s simulation of the paper's set-up at the default tolerance in
+//     <= 20 ms                                        -> Simulate/default/...
+//   * the 351-point paper_fig3 sweep (mu = 0, 0.01, ..., 3.5) in <= 5 s wall
+//     on 2 threads                                    -> Sweep/paper_fig3/...
+//   * memory flat in the number of sweep points       -> SweepMemory/...
+//
+// Benchmarks (times are per run, wall clock where it says real_time):
+//   Simulate/<variant>/mu:<mu>   one 30 s run, Scenario{} (the paper's set-up)
+//     default         SimulatorOptions{}, one HybridSimulator reused across
+//                     iterations, as each sweep thread reuses its own
+//     fresh           SimulatorOptions{} through Simulate(): a new simulator
+//                     (integrator memory) per run
+//     no_energy       SimulatorOptions{} with track_energy = false
+//     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
+//     method:<name>   each Method at the default tolerances (mu = 1.0 only)
+//   counters: steps, rhs_evaluations, events (mode decisions), stick_time [s]
+//   and err_vs_rtol1e-12 = |stick_time - stick_time at rtol 1e-12| [s] (the
+//   reference run is made once per mu, outside the timed loop).
+//
+//   Sweep/paper_fig3/threads:<n>[/check_convergence]   RunSweep over the 351
+//   points, wall time; counters points, failed, unconverged, steps (total).
+//
+//   SweepMemory/points:<n>/t_a:<t>   peak RSS (getrusage ru_maxrss) of a fresh
+//   child process (this program re-executed) that runs one sweep of n points
+//   on 2 threads and discards the results as they arrive, as the CLI does
+//   after writing them. A fresh process per size, because ru_maxrss is a
+//   high-water mark: inside one process the first large run would hide the
+//   others. Flat memory means peak_rss_MiB does not grow with n.
+//
+// The program exits with status 1 if any simulation or sweep failed, so the
+// CTest smoke test catches a broken simulator, not just a crash.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "stickslip/hybrid_simulator.h"
+#include "stickslip/sweep.h"
+
+namespace stickslip {
+namespace {
+
+std::atomic<int> g_failures{0};
+
+void Fail(benchmark::State& state, const std::string& message) {
+  ++g_failures;
+  state.SkipWithError(message.c_str());
+}
+
+Scenario PaperScenario(double mu) {
+  Scenario scenario;  // defaults are the paper's set-up, t_a = 30 s
+  scenario.model.mu = mu;
+  return scenario;
+}
+
+std::string MuLabel(double mu) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "mu:%.1f", mu);
+  return buf;
+}
+
+// Stick time of a tight run (rtol 1e-12, atol 1e-14, default method) per mu,
+// computed once and cached; NaN if that run failed.
+double ReferenceStickTime(double mu) {
+  static std::map<double, double> cache;
+  const auto it = cache.find(mu);
+  if (it != cache.end()) return it->second;
+  SimulatorOptions tight;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  tight.track_energy = false;
+  tight.record_events = false;
+  const SimulationResult r = Simulate(PaperScenario(mu), tight);
+  const double value = r.ok ? r.stick_time : std::nan("");
+  cache.emplace(mu, value);
+  return value;
+}
+
+void SetCounters(benchmark::State& state, const SimulationResult& r,
+                 double mu) {
+  state.counters["steps"] = static_cast<double>(r.stats.steps);
+  state.counters["rhs_evaluations"] =
+      static_cast<double>(r.stats.rhs_evaluations);
+  state.counters["events"] = static_cast<double>(r.num_events);
+  state.counters["stick_time"] = r.stick_time;
+  state.counters["err_vs_rtol1e-12"] =
+      std::fabs(r.stick_time - ReferenceStickTime(mu));
+}
+
+// One 30 s run per iteration with a simulator reused across iterations.
+void BM_SimulateReused(benchmark::State& state, double mu,
+                       SimulatorOptions options) {
+  const Scenario scenario = PaperScenario(mu);
+  HybridSimulator simulator;
+  SimulationResult result;
+  for (auto _ : state) {
+    result = simulator.Run(scenario, options);
+    // On the whole struct, not on the double: with GCC, benchmark 1.7's
+    // DoNotOptimize on a double lvalue can corrupt it (google/benchmark#903,
+    // GCC PR 92597); seen here as stick_time = 6.9e-310.
+    benchmark::DoNotOptimize(result);
+  }
+  if (!result.ok) return Fail(state, result.message);
+  SetCounters(state, result, mu);
+}
+
+// One 30 s run per iteration through Simulate(): a fresh simulator each time.
+void BM_SimulateFresh(benchmark::State& state, double mu,
+                      SimulatorOptions options) {
+  const Scenario scenario = PaperScenario(mu);
+  SimulationResult result;
+  for (auto _ : state) {
+    result = Simulate(scenario, options);
+    // On the whole struct, not on the double: with GCC, benchmark 1.7's
+    // DoNotOptimize on a double lvalue can corrupt it (google/benchmark#903,
+    // GCC PR 92597); seen here as stick_time = 6.9e-310.
+    benchmark::DoNotOptimize(result);
+  }
+  if (!result.ok) return Fail(state, result.message);
+  SetCounters(state, result, mu);
+}
+
+// The paper_fig3 sweep: mu = 0, 0.01, ..., 3.5 (351 points), 30 s each.
+void BM_SweepPaperFig3(benchmark::State& state, int threads,
+                       bool check_convergence) {
+  const Scenario base = PaperScenario(1.0);
+  const SimulatorOptions options;
+  const std::vector<SweepAxis> axes{{"mu", RangeValues(0.0, 3.5, 0.01)}};
+  SweepOptions sweep;
+  sweep.threads = threads;
+  sweep.check_convergence = check_convergence;
+  long points = 0, failed = 0, unconverged = 0, steps = 0;
+  std::string error;
+  for (auto _ : state) {
+    points = failed = unconverged = steps = 0;
+    const bool ok = RunSweep(
+        base, options, axes, sweep, /*skip=*/{},
+        [&](const SweepPoint& p) {
+          ++points;
+          if (!p.ok) ++failed;
+          if (p.convergence_checked && !p.converged) ++unconverged;
+          steps += p.steps;
+        },
+        &error);
+    if (!ok) {
+      error = "RunSweep: " + error;
+      break;
+    }
+    if (failed > 0) {
+      error = std::to_string(failed) + " sweep points failed";
+      break;
+    }
+  }
+  if (!error.empty()) return Fail(state, error);
+  state.counters["points"] = static_cast<double>(points);
+  state.counters["failed"] = static_cast<double>(failed);
+  state.counters["unconverged"] = static_cast<double>(unconverged);
+  state.counters["steps"] = static_cast<double>(steps);
+}
+
+// --- Memory: one sweep in a fresh child process. ---------------------------
+
+constexpr const char* kChildFlag = "--sweep-memory-child";
+
+// Child side: a sweep of `points` values of mu spread over [0, 3.5], horizon
+// t_a, on `threads` threads. Results are consumed and dropped. Exit status 0
+// when every point succeeded.
+int RunSweepMemoryChild(long points, double t_a, int threads) {
+  Scenario base = PaperScenario(1.0);
+  base.t_a = t_a;
+  const double step = points > 1 ? 3.5 / static_cast<double>(points - 1) : 1.0;
+  const std::vector<SweepAxis> axes{{"mu", RangeValues(0.0, 3.5, step)}};
+  if (SweepSize(axes) != points) {
+    std::fprintf(stderr, "sweep-memory child: %ld points instead of %ld\n",
+                 SweepSize(axes), points);
+    return 1;
+  }
+  SweepOptions sweep;
+  sweep.threads = threads;
+  long failed = 0;
+  std::string error;
+  const bool ok = RunSweep(
+      base, SimulatorOptions{}, axes, sweep, {},
+      [&](const SweepPoint& p) {
+        if (!p.ok) ++failed;
+      },
+      &error);
+  if (!ok) {
+    std::fprintf(stderr, "sweep-memory child: %s\n", error.c_str());
+    return 1;
+  }
+  if (failed > 0) {
+    std::fprintf(stderr, "sweep-memory child: %ld points failed\n", failed);
+    return 1;
+  }
+  return 0;
+}
+
+// Parent side: re-executes this program as the child and reads the child's
+// peak resident set size from wait4().
+void BM_SweepMemory(benchmark::State& state, long points, double t_a) {
+  const int threads = 2;
+  long max_rss_kib = 0;
+  std::string error;
+  for (auto _ : state) {
+    const std::string n = std::to_string(points);
+    const std::string t = std::to_string(t_a);
+    const std::string th = std::to_string(threads);
+    const pid_t pid = fork();
+    if (pid < 0) {
+      error = std::string("fork: ") + std::strerror(errno);
+      break;
+    }
+    if (pid == 0) {
+      // Only async-signal-safe calls between fork and exec.
+      execl("/proc/self/exe", "bench_simulate", kChildFlag, n.c_str(),
+            t.c_str(), th.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int status = 0;
+    struct rusage usage {};
+    if (wait4(pid, &status, 0, &usage) != pid) {
+      error = std::string("wait4: ") + std::strerror(errno);
+      break;
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      error = "sweep-memory child failed, wait status " + std::to_string(status);
+      break;
+    }
+    max_rss_kib = usage.ru_maxrss;  // Linux: kibibytes
+  }
+  if (!error.empty()) return Fail(state, error);
+  state.counters["points"] = static_cast<double>(points);
+  state.counters["peak_rss_MiB"] = static_cast<double>(max_rss_kib) / 1024.0;
+}
+
+void RegisterAll() {
+  using benchmark::kMillisecond;
+  const std::vector<double> mus{0.3, 1.0, 2.0, 3.0};
+
+  SimulatorOptions no_energy;
+  no_energy.track_energy = false;
+
+  for (double mu : mus) {
+    const std::string m = MuLabel(mu);
+    benchmark::RegisterBenchmark(("Simulate/default/" + m).c_str(),
+                                 BM_SimulateReused, mu, SimulatorOptions{})
+        ->Unit(kMillisecond);
+  }
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(("Simulate/fresh/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateFresh, mu, SimulatorOptions{})
+        ->Unit(kMillisecond);
+  }
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(("Simulate/no_energy/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateReused, mu, no_energy)
+        ->Unit(kMillisecond);
+  }
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(
+        ("Simulate/paper_preset/" + MuLabel(mu)).c_str(), BM_SimulateReused,
+        mu, PaperSimulatorOptions())
+        ->Unit(kMillisecond);
+  }
+  for (Method method :
+       {Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+        Method::kArkodeDormandPrince54, Method::kCvodeBdf,
+        Method::kCvodeAdams}) {
+    SimulatorOptions options;  // default tolerances
+    options.method = method;
+    benchmark::RegisterBenchmark(
+        (std::string("Simulate/method:") + MethodName(method) + "/" +
+         MuLabel(1.0))
+            .c_str(),
+        BM_SimulateReused, 1.0, options)
+        ->Unit(kMillisecond);
+  }
+
+  for (int threads : {1, 2}) {
+    for (bool check : {false, true}) {
+      std::string name = "Sweep/paper_fig3/threads:" + std::to_string(threads);
+      if (check) name += "/check_convergence";
+      benchmark::RegisterBenchmark(name.c_str(), BM_SweepPaperFig3, threads,
+                                   check)
+          ->Unit(kMillisecond)
+          ->UseRealTime()
+          ->Iterations(1);
+    }
+  }
+
+  // 50 and 351 points at the paper's 30 s horizon; 2000 points at 3 s to
+  // keep the run short (per-point memory does not depend on t_a beyond the
+  // events of one run, which are dropped when the point is done).
+  const struct {
+    long points;
+    double t_a;
+  } memory_cases[] = {{50, 30.0}, {351, 30.0}, {2000, 3.0}};
+  for (const auto& c : memory_cases) {
+    char name[96];
+    std::snprintf(name, sizeof name, "SweepMemory/points:%ld/t_a:%g",
+                  c.points, c.t_a);
+    benchmark::RegisterBenchmark(name, BM_SweepMemory, c.points, c.t_a)
+        ->Unit(kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+  }
+}
+
+}  // namespace
+}  // namespace stickslip
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], stickslip::kChildFlag) == 0) {
+    if (argc != 5) {
+      std::fprintf(stderr, "usage: %s %s POINTS T_A THREADS\n", argv[0],
+                   stickslip::kChildFlag);
+      return 2;
+    }
+    return stickslip::RunSweepMemoryChild(std::atol(argv[2]),
+                                          std::atof(argv[3]),
+                                          std::atoi(argv[4]));
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  stickslip::RegisterAll();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return stickslip::g_failures > 0 ? 1 : 0;
+}

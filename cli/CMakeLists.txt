@@ -1,0 +1,27 @@
+# The job runner: all JSON and file handling lives here, in stickslip_jobs;
+# the executable is only the command-line front end. Dependencies point one
+# way: stickslip::sim <- stickslip::jobs <- stickslip.
+add_library(stickslip_jobs
+  csv.cc
+  job.cc
+  job_common.cc
+  json_config.cc
+  json_reader.cc
+  output_dir.cc
+  plot.cc
+  simulate_job.cc
+  suggest.cc
+  sweep_job.cc
+)
+add_library(stickslip::jobs ALIAS stickslip_jobs)
+target_include_directories(stickslip_jobs PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_compile_features(stickslip_jobs PUBLIC cxx_std_17)
+target_compile_options(stickslip_jobs PRIVATE -Wall -Wextra)
+target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohmann_json)
+
+add_executable(stickslip main.cc)
+target_compile_options(stickslip PRIVATE -Wall -Wextra)
+target_compile_definitions(stickslip PRIVATE STICKSLIP_VERSION="${PROJECT_VERSION}")
+target_link_libraries(stickslip PRIVATE stickslip::jobs CLI11::CLI11)
+install(TARGETS stickslip RUNTIME DESTINATION bin)

@@ -1,0 +1,49 @@
+// cli/csv.h — a small, strict reader for numeric CSV tables (voltage records).
+//
+// Format: an optional run of comment lines starting with '#', then a header
+// row of column names, then data rows; fields separated by commas, spaces
+// around a field ignored, a name may be enclosed in double quotes; blank
+// lines are skipped, CRLF line ends accepted. Every data row must have as
+// many fields as the header. Requested columns must hold finite decimal
+// numbers. Errors name the file, the line and the column.
+#ifndef STICKSLIP_CLI_CSV_H_
+#define STICKSLIP_CLI_CSV_H_
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace stickslip::cli {
+
+struct CsvColumns {
+  std::vector<std::string> header;        // all column names, in file order
+  std::vector<std::vector<double>> data;  // one vector per requested column
+  std::vector<int> lines;                 // file line number of each row
+};
+
+// Reads the columns `names` from `text`; `display_name` is used in errors.
+// Throws InputError (located at "<display_name>:<line>") on any problem.
+CsvColumns ParseCsvColumns(const std::string& text,
+                           const std::vector<std::string>& names,
+                           const std::string& display_name);
+
+// Reads `path` and parses it as above.
+CsvColumns ReadCsvColumns(const std::filesystem::path& path,
+                          const std::vector<std::string>& names,
+                          const std::string& display_name);
+
+// Reads a (time, value) pair of columns: times strictly increasing, at
+// least two rows.
+void ReadTimeSeriesCsv(const std::filesystem::path& path,
+                       const std::string& display_name,
+                       const std::string& time_column,
+                       const std::string& value_column,
+                       std::vector<double>* times, std::vector<double>* values);
+
+// Shortest text that reads back as exactly `x` ("0.1", "1e-05"); "nan",
+// "inf" and "-inf" for non-finite values.
+std::string FormatDouble(double x);
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_CSV_H_

@@ -1,0 +1,130 @@
+// cli/job.h — JSON jobs: parse a job file into a Job, run it into a result
+// directory.
+//
+// A job file is a JSON object whose "job" key names its kind. Kinds live in
+// a JobRegistry (name -> parser); each kind is one source file that knows its
+// own keys and outputs (simulate_job.cc, sweep_job.cc). Adding a kind
+// ("synthesize", "identify", "optimize") means a new file and one line in
+// BuiltinJobs(); nothing else changes.
+//
+// Error channels (errors.h): anything wrong with the job file, its data files
+// or the command line throws InputError before anything is written (exit 2);
+// a run that fails writes a complete result with "ok": false (exit 1).
+#ifndef STICKSLIP_CLI_JOB_H_
+#define STICKSLIP_CLI_JOB_H_
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "json_reader.h"
+
+namespace stickslip::cli {
+
+// What a parser needs to know about where the job came from.
+struct ParseContext {
+  std::filesystem::path job_file;  // as given on the command line
+  std::filesystem::path job_dir;   // its directory (data paths resolve here)
+  std::string description;         // the job's optional "description"
+};
+
+// Settings of one `stickslip run`.
+struct RunContext {
+  std::optional<int> threads;  // --threads: overrides the job's thread count
+  bool quiet{false};           // --quiet: no progress, no summary
+  std::ostream* out{nullptr};  // summary lines
+  std::ostream* err{nullptr};  // progress, warnings, errors
+};
+
+// What a run did, for the summary line and for tests.
+struct RunReport {
+  bool ok{false};            // every simulation succeeded
+  std::string message;       // one line: what was written / what failed
+  long units_total{0};       // simulations (sweep points) in the job
+  long units_computed{0};    // run in this invocation
+  long units_resumed{0};     // taken from an interrupted earlier run
+};
+
+class Job {
+ public:
+  virtual ~Job() = default;
+  // The job kind ("simulate", ...).
+  virtual std::string kind() const = 0;
+  // One line for `stickslip validate`: what would run.
+  virtual std::string Describe() const = 0;
+  // The fully resolved job in job-schema form (defaults filled in); written
+  // as "scenario" into the result so the result documents exactly what ran.
+  virtual Json Resolved(const RunContext& ctx) const = 0;
+  // True if the staging directory of an interrupted run may hold reusable
+  // work (a sweep's points.jsonl); then it is kept, not cleared.
+  virtual bool ResumesFromStaging() const { return false; }
+  // Runs the job, writing every result file into `staging` (which exists).
+  // Throws RuntimeError if it cannot finish writing.
+  virtual RunReport Run(const std::filesystem::path& staging,
+                        const RunContext& ctx) = 0;
+};
+
+using JobParser = std::function<std::unique_ptr<Job>(JsonObject& top,
+                                                     const ParseContext& ctx)>;
+
+struct JobKind {
+  std::string name;         // value of "job"
+  std::string description;  // one line, for --help
+  JobParser parse;          // reads every key of its kind, validates
+};
+
+class JobRegistry {
+ public:
+  void Add(JobKind kind);
+  const JobKind* Find(const std::string& name) const;
+  std::vector<std::string> Names() const;
+  const std::map<std::string, JobKind>& kinds() const { return kinds_; }
+
+ private:
+  std::map<std::string, JobKind> kinds_;
+};
+
+// simulate and sweep (and, in later issues, more).
+const JobRegistry& BuiltinJobs();
+
+// Reads, parses and validates a job file. Throws InputError, whose
+// location() names the job file when the error has no other location.
+std::unique_ptr<Job> LoadJob(const std::filesystem::path& job_file,
+                             const JobRegistry& registry = BuiltinJobs());
+// The same from text already read (display_name stands for the file).
+std::unique_ptr<Job> ParseJob(const std::string& text,
+                              const ParseContext& ctx,
+                              const JobRegistry& registry = BuiltinJobs());
+
+// "error: <location>: <message>" for an InputError from LoadJob.
+std::string FormatInputError(const std::string& job_file, const std::exception& e);
+
+// Default result directory for a job file: out/<stem>.
+std::filesystem::path DefaultOutputDir(const std::filesystem::path& job_file);
+
+// The commands, as main() runs them. Each returns an exit code (errors.h)
+// and writes messages to the given streams.
+struct RunRequest {
+  std::filesystem::path job_file;
+  std::optional<std::filesystem::path> out_dir;  // default: DefaultOutputDir
+  std::optional<int> threads;
+  bool quiet{false};
+};
+int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
+               RunReport* report = nullptr);
+int ValidateCommand(const std::filesystem::path& job_file, std::ostream& out,
+                    std::ostream& err);
+// Prints the parameter table (name, unit, default, bounds, description).
+void PrintParameterTable(std::ostream& out);
+
+// Stable 64-bit FNV-1a hash of `text`, as 16 hex digits.
+std::string Fingerprint(const std::string& text);
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_JOB_H_

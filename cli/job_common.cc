@@ -1,0 +1,65 @@
+#include "job_common.h"
+
+#include <sstream>
+
+#include "csv.h"
+#include "json_config.h"
+
+namespace stickslip::cli {
+
+std::string UnitOf(const std::string& name) {
+  for (const ParameterInfo& info : ModelParameterTable()) {
+    if (name == info.name) return info.unit;
+  }
+  if (name == "v0" || name == "v1") return "V";
+  if (name == "omega_v" || name == "omega0") return "rad/s";
+  if (name == "alpha0") return "rad";
+  if (name == "c0") return "A";
+  if (name == "t_a") return "s";
+  if (!name.empty() && (name[0] == 'a' || name[0] == 'b')) return "V";  // a1, b2
+  return "";
+}
+
+std::string AxisLabel(const std::string& name) {
+  const std::string unit = UnitOf(name);
+  return unit.empty() || unit == "1" ? name : name + " [" + unit + "]";
+}
+
+std::string DescribeVoltage(const VoltageProfile& v) {
+  std::ostringstream os;
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      os << "v = " << FormatDouble(v.v0) << " V";
+      break;
+    case VoltageKind::kSine:
+      os << "v = " << FormatDouble(v.v0) << " + " << FormatDouble(v.v1) << " sin("
+         << FormatDouble(v.omega_v) << " t) V";
+      break;
+    case VoltageKind::kFourier:
+      os << "v = Fourier series, " << std::max(v.a.size(), v.b.size())
+         << " harmonics of " << FormatDouble(v.omega_v) << " rad/s";
+      break;
+    case VoltageKind::kPiecewiseLinear:
+      os << "v = piecewise linear, " << v.times.size() << " knots"
+         << (v.periodic ? ", periodic" : "");
+      break;
+  }
+  return os.str();
+}
+
+Json ResolvedBase(const std::string& kind, const std::string& description,
+                  const Scenario& scenario, bool resolve_defaults,
+                  const SimulatorOptions& options) {
+  Json j = Json::object();
+  j["job"] = kind;
+  if (!description.empty()) j["description"] = description;
+  WriteScenario(scenario, resolve_defaults, &j);
+  j["solver"] = SolverOptionsToJson(options);
+  return j;
+}
+
+std::string DumpJson(const Json& j) {
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+}  // namespace stickslip::cli

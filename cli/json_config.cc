@@ -1,0 +1,384 @@
+#include "json_config.h"
+
+#include <cmath>
+#include <limits>
+
+#include "csv.h"
+#include "errors.h"
+#include "suggest.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void ThrowIfInvalid(bool valid, const std::string& error) {
+  if (!valid) throw InputError(error);
+}
+
+// Top-level shorthand keys of the paper's sine voltage.
+const char* const kSineShorthand[] = {"v0", "v1", "omega_v"};
+
+fs::path ResolveDataPath(const std::string& field, const std::string& given,
+                         const fs::path& job_dir) {
+  const fs::path p(given);
+  if (p.is_absolute()) {
+    if (fs::is_regular_file(p)) return p;
+  } else {
+    const fs::path beside_job = (job_dir / p).lexically_normal();
+    if (fs::is_regular_file(beside_job)) return beside_job;
+    if (fs::is_regular_file(p)) return p.lexically_normal();
+  }
+  std::string looked = p.is_absolute()
+                           ? ""
+                           : " (looked in \"" +
+                                 (job_dir.empty() ? fs::path(".") : job_dir).string() +
+                                 "\" and in the working directory)";
+  throw InputError(field + " = \"" + given + "\": file not found" + looked);
+}
+
+VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
+  static const std::vector<std::string> kTypes = {"sine", "constant", "fourier",
+                                                  "piecewise_linear"};
+  std::string type;
+  if (!v.ReadChoice("type", kTypes, &type)) {
+    throw InputError("field \"" + v.FieldName("type") +
+                     "\" is required (one of " + QuotedList(kTypes) + ")");
+  }
+  VoltageProfile p;  // defaults: v0 = 4, v1 = 4, omega_v = 30
+  if (type == "sine") {
+    p.kind = VoltageKind::kSine;
+    v.ReadNumber("v0", &p.v0);
+    v.ReadNumber("v1", &p.v1);
+    v.ReadNumber("omega_v", &p.omega_v);
+  } else if (type == "constant") {
+    p.kind = VoltageKind::kConstant;
+    v.ReadNumber("v0", &p.v0);
+  } else if (type == "fourier") {
+    p.kind = VoltageKind::kFourier;
+    v.ReadNumber("v0", &p.v0);
+    v.ReadNumber("omega_v", &p.omega_v);
+    v.ReadNumberArray("a", &p.a);
+    v.ReadNumberArray("b", &p.b);
+  } else {
+    p.kind = VoltageKind::kPiecewiseLinear;
+    v.ReadBool("periodic", &p.periodic);
+    std::string csv;
+    const bool from_csv = v.ReadString("csv", &csv);
+    const bool inline_table = v.Has("times") || v.Has("values");
+    if (from_csv && inline_table) {
+      throw InputError("give either \"" + v.FieldName("csv") + "\" or \"" +
+                       v.FieldName("times") + "\"/\"" + v.FieldName("values") +
+                       "\", not both");
+    }
+    if (from_csv) {
+      std::string time_column = "t", value_column = "v";
+      v.ReadString("time_column", &time_column);
+      v.ReadString("value_column", &value_column);
+      const fs::path path = ResolveDataPath(v.FieldName("csv"), csv, job_dir);
+      ReadTimeSeriesCsv(path, path.string(), time_column, value_column,
+                        &p.times, &p.values);
+    } else {
+      if (v.Has("time_column") || v.Has("value_column")) {
+        throw InputError("\"" + v.FieldName("time_column") + "\" and \"" +
+                         v.FieldName("value_column") + "\" need \"" +
+                         v.FieldName("csv") + "\"");
+      }
+      if (!v.ReadNumberArray("times", &p.times) ||
+          !v.ReadNumberArray("values", &p.values)) {
+        throw InputError("a piecewise_linear voltage needs \"" +
+                         v.FieldName("times") + "\" and \"" +
+                         v.FieldName("values") + "\", or \"" +
+                         v.FieldName("csv") + "\"");
+      }
+    }
+  }
+  v.CheckNoUnknownKeys();
+  return p;
+}
+
+VoltageProfile ReadVoltage(JsonObject& top, const fs::path& job_dir) {
+  std::optional<JsonObject> object = top.ReadObject("voltage");
+  bool shorthand = false;
+  for (const char* key : kSineShorthand) shorthand = top.Has(key) || shorthand;
+  if (object && shorthand) {
+    for (const char* key : kSineShorthand) {
+      if (top.Has(key)) {
+        throw InputError(std::string("give either top-level \"") + key +
+                         "\" (the sine shorthand) or a \"voltage\" object, "
+                         "not both");
+      }
+    }
+  }
+  if (object) return ReadVoltageObject(*object, job_dir);
+  VoltageProfile p;
+  p.kind = VoltageKind::kSine;
+  top.ReadNumber("v0", &p.v0);
+  top.ReadNumber("v1", &p.v1);
+  top.ReadNumber("omega_v", &p.omega_v);
+  return p;
+}
+
+void AddNumber(Json* out, const char* key, double value) {
+  (*out)[key] = value;
+}
+
+}  // namespace
+
+Centripetal ParseCentripetal(const std::string& name) {
+  return name == "as_printed" ? Centripetal::kAsPrinted : Centripetal::kQuadratic;
+}
+
+const char* CentripetalName(Centripetal c) {
+  return c == Centripetal::kAsPrinted ? "as_printed" : "quadratic";
+}
+
+Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
+  Scenario s;
+  // Model parameters, flat, in the order of the parameter table.
+  for (const ParameterInfo& info : ModelParameterTable()) {
+    double value = 0.0;
+    if (top.ReadNumber(info.name, &value)) {
+      SetModelParameter(&s.model, info.name, value);
+    }
+  }
+  std::string centripetal;
+  if (top.ReadChoice("centripetal", {"quadratic", "as_printed"}, &centripetal)) {
+    s.model.centripetal = ParseCentripetal(centripetal);
+  }
+  std::string error;
+  ThrowIfInvalid(s.model.IsValid(&error), error);
+
+  s.voltage = ReadVoltage(top, job_dir);
+  ThrowIfInvalid(s.voltage.IsValid(&error), error);
+
+  top.ReadNumber("alpha0", &s.initial.alpha0);
+  top.ReadNumber("omega0", &s.initial.omega0);
+  top.ReadNumber("c0", &s.initial.c0);
+  top.ReadNumber("t_a", &s.t_a);
+  ThrowIfInvalid(s.IsValid(&error), error);
+  return s;
+}
+
+SimulatorOptions ReadSolverOptions(JsonObject& top) {
+  SimulatorOptions o;
+  std::optional<JsonObject> solver = top.ReadObject("solver");
+  if (!solver) return o;
+  std::string preset;
+  if (solver->ReadChoice("preset", {"default", "paper"}, &preset) &&
+      preset == "paper") {
+    o = PaperSimulatorOptions();
+  }
+  static const std::vector<std::string> kMethods = {
+      MethodName(Method::kArkodeFehlberg78), MethodName(Method::kArkodeVerner65),
+      MethodName(Method::kArkodeDormandPrince54), MethodName(Method::kCvodeBdf),
+      MethodName(Method::kCvodeAdams)};
+  std::string method;
+  if (solver->ReadChoice("method", kMethods, &method)) {
+    if (!ParseMethod(method, &o.method)) {
+      throw std::logic_error("ParseMethod rejects its own name " + method);
+    }
+  }
+  solver->ReadNumber("rtol", &o.rtol);
+  solver->ReadNumber("atol", &o.atol);
+  solver->ReadNumber("max_step", &o.max_step);
+  solver->ReadInteger("max_steps", &o.max_steps, 1,
+                      std::numeric_limits<long>::max() / 2);
+  solver->ReadInteger("max_events", &o.max_events, 1,
+                      std::numeric_limits<long>::max() / 2);
+  solver->CheckNoUnknownKeys();
+  std::string error;
+  ThrowIfInvalid(o.IsValid(&error), error);
+  return o;
+}
+
+bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
+  const Json* v = top.Get("sensitivity");
+  if (v == nullptr) return false;
+  if (v->is_boolean()) {
+    *out = SensitivityOptions{};
+    return v->get<bool>();
+  }
+  if (!v->is_object()) top.TypeError("sensitivity", "true, false or an object");
+  JsonObject s(*v, "sensitivity");
+  SensitivityOptions o;
+  s.ReadNumber("tight_factor", &o.tight_factor);
+  s.ReadNumber("converged_threshold", &o.converged_threshold);
+  s.ReadBool("lyapunov", &o.estimate_lyapunov);
+  s.ReadNumber("delta0", &o.delta0);
+  s.ReadNumber("saturation_separation", &o.saturation_separation);
+  s.ReadNumber("sample_interval", &o.sample_interval);
+  s.CheckNoUnknownKeys();
+  std::string error;
+  ThrowIfInvalid(o.IsValid(&error), error);
+  *out = o;
+  return true;
+}
+
+void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
+  for (const ParameterInfo& info : ModelParameterTable()) {
+    const std::string name = info.name;
+    if (name == "mu_static" && std::isnan(s.model.mu_static) && !resolve_defaults) {
+      continue;
+    }
+    double value = 0.0;
+    GetModelParameter(s.model, name, &value);
+    (*out)[name] = value;
+  }
+  (*out)["centripetal"] = CentripetalName(s.model.centripetal);
+  AddNumber(out, "t_a", s.t_a);
+  AddNumber(out, "alpha0", s.initial.alpha0);
+  AddNumber(out, "omega0", s.initial.omega0);
+  if (!std::isnan(s.initial.c0)) {
+    AddNumber(out, "c0", s.initial.c0);
+  } else if (resolve_defaults) {
+    AddNumber(out, "c0", s.voltage(0.0) / s.model.r);  // the documented default
+  }
+  (*out)["voltage"] = VoltageToJson(s.voltage);
+}
+
+Json VoltageToJson(const VoltageProfile& v) {
+  Json j = Json::object();
+  j["type"] = v.KindName();
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      j["v0"] = v.v0;
+      break;
+    case VoltageKind::kSine:
+      j["v0"] = v.v0;
+      j["v1"] = v.v1;
+      j["omega_v"] = v.omega_v;
+      break;
+    case VoltageKind::kFourier:
+      j["v0"] = v.v0;
+      j["omega_v"] = v.omega_v;
+      j["a"] = v.a;
+      j["b"] = v.b;
+      break;
+    case VoltageKind::kPiecewiseLinear:
+      j["times"] = v.times;
+      j["values"] = v.values;
+      j["periodic"] = v.periodic;
+      break;
+  }
+  return j;
+}
+
+Json SolverOptionsToJson(const SimulatorOptions& o) {
+  Json j = Json::object();
+  j["method"] = MethodName(o.method);
+  j["rtol"] = o.rtol;
+  j["atol"] = o.atol;
+  j["max_step"] = o.max_step;
+  j["max_steps"] = o.max_steps;
+  j["max_events"] = o.max_events;
+  return j;
+}
+
+Json SensitivityOptionsToJson(const SensitivityOptions& o) {
+  Json j = Json::object();
+  j["tight_factor"] = o.tight_factor;
+  j["converged_threshold"] = o.converged_threshold;
+  j["lyapunov"] = o.estimate_lyapunov;
+  j["delta0"] = o.delta0;
+  j["saturation_separation"] = o.saturation_separation;
+  j["sample_interval"] = o.sample_interval;
+  return j;
+}
+
+Json SensitivityEstimateToJson(const SensitivityEstimate& e) {
+  Json j = Json::object();
+  j["ok"] = e.ok;
+  j["message"] = e.message;
+  j["stick_time"] = e.stick_time;
+  j["stick_time_tight"] = e.stick_time_tight;
+  j["stick_time_difference"] = e.stick_time_difference;
+  j["converged"] = e.converged;
+  j["leading_episodes_agreeing"] = e.leading_episodes_agreeing;
+  j["episodes"] = e.episodes;
+  j["lyapunov_estimated"] = e.lyapunov_estimated;
+  j["lyapunov_exponent"] = e.lyapunov_exponent;
+  j["lyapunov_fit_start"] = e.lyapunov_fit_start;
+  j["lyapunov_fit_end"] = e.lyapunov_fit_end;
+  return j;
+}
+
+Json StickEpisodeToJson(const StickEpisode& e) {
+  return Json{{"start", e.start}, {"end", e.end}, {"alpha", e.alpha}};
+}
+
+Json EventToJson(const Event& e) {
+  return Json{{"t", e.t},
+              {"kind", EventKindName(e.kind)},
+              {"from", ModeName(e.from)},
+              {"to", ModeName(e.to)},
+              {"alpha", e.alpha},
+              {"omega", e.omega},
+              {"c", e.c}};
+}
+
+Json EnergyLedgerToJson(const EnergyLedger& e) {
+  return Json{{"input", e.input},
+              {"resistive", e.resistive},
+              {"damping", e.damping},
+              {"friction", e.friction},
+              {"delta_kinetic", e.delta_kinetic},
+              {"delta_magnetic", e.delta_magnetic},
+              {"residual", e.residual},
+              {"relative_residual", e.relative_residual}};
+}
+
+Json IntegratorStatsToJson(const IntegratorStats& s) {
+  return Json{{"steps", s.steps},
+              {"rhs_evaluations", s.rhs_evaluations},
+              {"failed_steps", s.failed_steps},
+              {"root_evaluations", s.root_evaluations},
+              {"reinits", s.reinits}};
+}
+
+Json SweepPointToJson(const SweepPoint& p) {
+  return Json{{"index", p.index},
+              {"values", p.values},
+              {"ok", p.ok},
+              {"message", p.message},
+              {"stick_time", p.stick_time},
+              {"stick_episodes", p.stick_episodes},
+              {"reversals", p.reversals},
+              {"steps", p.steps},
+              {"convergence_checked", p.convergence_checked},
+              {"stick_time_tight", p.stick_time_tight},
+              {"converged", p.converged},
+              {"wall_seconds", p.wall_seconds}};
+}
+
+bool SweepPointFromJson(const Json& j, SweepPoint* p) {
+  if (!j.is_object()) return false;
+  // Non-finite doubles are written as null; read them back as NaN.
+  auto number = [&j](const char* key) {
+    const Json& v = j.at(key);
+    return v.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                       : v.get<double>();
+  };
+  try {
+    SweepPoint q;
+    q.index = j.at("index").get<long>();
+    q.values = j.at("values").get<std::vector<double>>();
+    q.ok = j.at("ok").get<bool>();
+    q.message = j.at("message").get<std::string>();
+    q.stick_time = number("stick_time");
+    q.stick_episodes = j.at("stick_episodes").get<int>();
+    q.reversals = j.at("reversals").get<int>();
+    q.steps = j.at("steps").get<long>();
+    q.convergence_checked = j.at("convergence_checked").get<bool>();
+    q.stick_time_tight = number("stick_time_tight");
+    q.converged = j.at("converged").get<bool>();
+    q.wall_seconds = number("wall_seconds");
+    *p = std::move(q);
+    return true;
+  } catch (const Json::exception&) {
+    return false;
+  }
+}
+
+}  // namespace stickslip::cli

@@ -1,0 +1,69 @@
+// cli/json_config.h — the one place where libsim's plain structs meet JSON.
+//
+// libsim knows nothing of JSON or files (Drake keeps SimulatorConfig apart
+// from the simulator the same way). Readers take a strict JsonObject (see
+// json_reader.h) and throw InputError naming the field; validation is
+// delegated to the structs' own IsValid(), whose "field = value: reason"
+// message becomes the error. Writers produce the keys of the job schema
+// documented in cli/SCHEMA.md, so a "scenario" written into a result reads
+// back as the same job.
+#ifndef STICKSLIP_CLI_JSON_CONFIG_H_
+#define STICKSLIP_CLI_JSON_CONFIG_H_
+
+#include <filesystem>
+#include <string>
+
+#include "json_reader.h"
+#include "stickslip/hybrid_simulator.h"
+#include "stickslip/sensitivity.h"
+#include "stickslip/sweep.h"
+#include "stickslip/trajectory.h"
+
+namespace stickslip::cli {
+
+// ---- Readers (job file -> structs) ----------------------------------------
+
+// The physical experiment from the top level of a job: flat model
+// parameters (l, r, k_e, j_m, b_m, m, d, g, mu, mu_static, centripetal), the
+// voltage (top-level v0/v1/omega_v or a "voltage" object), the initial state
+// (alpha0, omega0, c0) and t_a. A voltage CSV path is looked up relative to
+// `job_dir`, then to the working directory. Validated with IsValid().
+Scenario ReadScenario(JsonObject& top, const std::filesystem::path& job_dir);
+
+// The "solver" object (absent: libsim's defaults). Validated.
+SimulatorOptions ReadSolverOptions(JsonObject& top);
+
+// "sensitivity": true, false or an object of SensitivityOptions fields.
+// Returns false when absent or false. Validated.
+bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out);
+
+Centripetal ParseCentripetal(const std::string& name);
+const char* CentripetalName(Centripetal c);
+
+// ---- Writers (structs -> result JSON) ------------------------------------
+
+// Adds the scenario's keys to `out` (an object) in job-schema form. With
+// `resolve_defaults`, derived defaults are written as the numbers used
+// (mu_static = mu, c0 = v(0)/r); without, they are left out when not set, so
+// that a sweep over mu or v0 keeps them derived.
+void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out);
+Json VoltageToJson(const VoltageProfile& v);
+// The "solver" object: method, rtol, atol, max_step, max_steps, max_events.
+Json SolverOptionsToJson(const SimulatorOptions& o);
+Json SensitivityOptionsToJson(const SensitivityOptions& o);
+Json SensitivityEstimateToJson(const SensitivityEstimate& e);
+
+Json StickEpisodeToJson(const StickEpisode& e);
+Json EventToJson(const Event& e);
+Json EnergyLedgerToJson(const EnergyLedger& e);
+Json IntegratorStatsToJson(const IntegratorStats& s);
+
+// A sweep point as one line of points.jsonl (every field, doubles
+// round-trip exactly) and back. PointFromJson returns false for anything
+// that is not a complete point record.
+Json SweepPointToJson(const SweepPoint& p);
+bool SweepPointFromJson(const Json& j, SweepPoint* p);
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_JSON_CONFIG_H_

@@ -1,0 +1,77 @@
+// cli/json_reader.h — strict reading of JSON job files.
+//
+// Every object of a job file is read through a JsonObject. Each accessor
+// records the key it asks for as valid, whether or not the key is present;
+// CheckNoUnknownKeys() then rejects any key nobody asked for, suggesting the
+// closest valid one, so a typo can never fall back to a default silently.
+// Type errors name the field by its dotted path ("solver.rtol") and show the
+// offending value.
+#ifndef STICKSLIP_CLI_JSON_READER_H_
+#define STICKSLIP_CLI_JSON_READER_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace stickslip::cli {
+
+// Insertion-ordered JSON: result files list "job", "ok", "message" first,
+// and errors about a file are reported in the order of its keys.
+using Json = nlohmann::ordered_json;
+
+// Parses `text` (the contents of a file). Malformed JSON and duplicate keys
+// throw InputError located at "<display_name>:<line>:<column>".
+Json ParseJsonText(const std::string& text, const std::string& display_name);
+
+// A JSON value shown in a message: compact, cut at about 40 characters.
+std::string Abbreviate(const Json& value);
+
+class JsonObject {
+ public:
+  // `value` must outlive this reader. `path` is the dotted path of the object
+  // ("" for the top level). Throws InputError if `value` is not an object.
+  JsonObject(const Json& value, std::string path);
+
+  // "solver.rtol" for key "rtol" in object "solver"; "mu" at top level.
+  std::string FieldName(const std::string& key) const;
+  const std::string& path() const { return path_; }
+
+  // Marks `key` as valid; true if present.
+  bool Has(const std::string& key);
+  // Marks `key` as valid; the raw value or nullptr if absent.
+  const Json* Get(const std::string& key);
+
+  // Typed optional reads: leave *out unchanged and return false when absent;
+  // throw InputError for a wrong type.
+  bool ReadNumber(const std::string& key, double* out);
+  // An integral number in [min_value, max_value] (1e6 counts as integral).
+  bool ReadInteger(const std::string& key, long* out, long min_value,
+                   long max_value);
+  bool ReadBool(const std::string& key, bool* out);
+  bool ReadString(const std::string& key, std::string* out);
+  bool ReadNumberArray(const std::string& key, std::vector<double>* out);
+  // One of `choices`; anything else is an error with a suggestion.
+  bool ReadChoice(const std::string& key, const std::vector<std::string>& choices,
+                  std::string* out);
+  // A nested object, or nullopt when absent.
+  std::optional<JsonObject> ReadObject(const std::string& key);
+
+  // Throws InputError for the first key (in file order) that no accessor
+  // asked for, with the closest valid key suggested.
+  void CheckNoUnknownKeys() const;
+
+  // Throws InputError "field "x" must be <what>, got <value>".
+  [[noreturn]] void TypeError(const std::string& key,
+                              const std::string& what) const;
+
+ private:
+  const Json* value_;
+  std::string path_;
+  std::vector<std::string> known_;
+};
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_JSON_READER_H_

@@ -1,0 +1,95 @@
+// stickslip — command-line runner of JSON jobs (simulate, sweep).
+//
+//   stickslip run JOB.json [--out DIR] [--threads N] [--quiet]
+//   stickslip validate JOB.json
+//   stickslip params
+//
+// Exit codes: 0 ok, 1 the run failed, 2 bad input (job file, data, options).
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "errors.h"
+#include "job.h"
+
+namespace {
+
+constexpr const char* kFooter = R"(Examples:
+  stickslip run configs/paper_simulate.json          # writes out/paper_simulate/
+  stickslip run configs/paper_fig3.json --threads 2  # the paper's Fig. 3 sweep
+  stickslip validate my_job.json                     # check a job, run nothing
+  stickslip params                                   # model parameters and units
+
+A job is a JSON object: {"job": "simulate", "mu": 0.8, "t_a": 10}. Keys are
+documented in cli/SCHEMA.md; unknown keys are errors.
+Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using stickslip::cli::kExitBadInput;
+  CLI::App app{
+      "stickslip: simulate a DC motor driving a cart through a scotch yoke with "
+      "Coulomb (stick/slip) friction, from JSON job files."};
+  app.footer(kFooter);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(STICKSLIP_VERSION));
+
+  std::string job_file;
+  std::string out_dir;
+  int threads = -1;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand(
+      "run", "Run a job; results go to DIR/ (written atomically via DIR.partial/).");
+  run->add_option("job", job_file, "Job file (JSON)")->required();
+  run->add_option("--out,-o", out_dir,
+                  "Result directory (default: out/<job file stem>)");
+  run->add_option("--threads,-j", threads,
+                  "Worker threads for sweeps, 0 = all cores "
+                  "(overrides \"sweep.threads\")")
+      ->check(CLI::NonNegativeNumber);
+  run->add_flag("--quiet,-q", quiet, "No progress or summary (warnings stay)");
+  run->footer(
+      "Example: stickslip run configs/paper_fig3.json --out out/fig3 --threads 2\n"
+      "Writes result.json, CSV files and a PNG plot (if gnuplot is installed).\n"
+      "A sweep that is interrupted resumes when the same command is run again.");
+
+  CLI::App* validate =
+      app.add_subcommand("validate", "Parse and check a job file; run nothing.");
+  validate->add_option("job", job_file, "Job file (JSON)")->required();
+
+  CLI::App* params = app.add_subcommand(
+      "params", "Print the model parameters: name, unit, default, bounds.");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "error: " << e.what() << " (see stickslip --help)\n";
+    return kExitBadInput;
+  }
+
+  if (*run) {
+    stickslip::cli::RunRequest request;
+    request.job_file = job_file;
+    if (!out_dir.empty()) request.out_dir = out_dir;
+    if (threads >= 0) request.threads = threads;
+    request.quiet = quiet;
+    return stickslip::cli::RunCommand(request, std::cout, std::cerr);
+  }
+  if (*validate) {
+    return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
+  }
+  if (*params) {
+    stickslip::cli::PrintParameterTable(std::cout);
+    return 0;
+  }
+  return kExitBadInput;
+}

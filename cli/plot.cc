@@ -1,0 +1,116 @@
+#include "plot.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+extern char** environ;
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// posix_spawn file actions, freed on every path out.
+class FileActions {
+ public:
+  FileActions() { posix_spawn_file_actions_init(&actions_); }
+  ~FileActions() { posix_spawn_file_actions_destroy(&actions_); }
+  FileActions(const FileActions&) = delete;
+  FileActions& operator=(const FileActions&) = delete;
+  posix_spawn_file_actions_t* get() { return &actions_; }
+
+ private:
+  posix_spawn_file_actions_t actions_;
+};
+
+std::string FirstLine(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  // gnuplot's most useful line is usually the last non-empty one.
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+}  // namespace
+
+bool RunGnuplot(const fs::path& dir, const std::string& script,
+                std::ostream& warn) {
+  const fs::path log = dir / "gnuplot.log";
+  const std::string dir_string = dir.string();
+  const std::string log_name = "gnuplot.log";
+  FileActions actions;
+  // Order matters: change directory first, then open the log there.
+  if (posix_spawn_file_actions_addchdir_np(actions.get(), dir_string.c_str()) != 0 ||
+      posix_spawn_file_actions_addopen(actions.get(), STDOUT_FILENO,
+                                       log_name.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644) != 0 ||
+      posix_spawn_file_actions_adddup2(actions.get(), STDOUT_FILENO,
+                                       STDERR_FILENO) != 0 ||
+      posix_spawn_file_actions_addopen(actions.get(), STDIN_FILENO, "/dev/null",
+                                       O_RDONLY, 0) != 0) {
+    warn << "warning: cannot set up gnuplot; no " << fs::path(script).stem().string()
+         << ".png written\n";
+    return false;
+  }
+  std::string program = "gnuplot";
+  std::vector<char*> argv = {program.data(), const_cast<char*>(script.c_str()),
+                             nullptr};
+  pid_t pid = 0;
+  const int spawn_error =
+      posix_spawnp(&pid, program.c_str(), actions.get(), nullptr, argv.data(), environ);
+  const std::string png = fs::path(script).stem().string() + ".png";
+  if (spawn_error != 0) {
+    std::error_code ec;
+    fs::remove(log, ec);
+    if (spawn_error == ENOENT) {
+      warn << "warning: gnuplot not found on PATH; skipping " << png
+           << " (install gnuplot-nox)\n";
+    } else {
+      warn << "warning: cannot run gnuplot (" << std::strerror(spawn_error)
+           << "); skipping " << png << "\n";
+    }
+    return false;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      warn << "warning: lost track of gnuplot; " << png << " may be missing\n";
+      return false;
+    }
+  }
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  std::error_code ec;
+  if (ok) {
+    if (fs::exists(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
+    return true;
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+    fs::remove(log, ec);
+    warn << "warning: gnuplot not found on PATH; skipping " << png
+         << " (install gnuplot-nox)\n";
+    return false;
+  }
+  warn << "warning: gnuplot failed on " << script << " (" << FirstLine(log)
+       << "); see gnuplot.log in the result directory; no " << png << "\n";
+  return false;
+}
+
+std::string GnuplotQuote(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+}  // namespace stickslip::cli

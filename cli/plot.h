@@ -1,0 +1,26 @@
+// cli/plot.h — running gnuplot on a script written into a result directory.
+//
+// Plots are a convenience: a missing or failing gnuplot is a warning on
+// stderr and no PNG, never a failed job. The script and its data stay in the
+// result directory, so `cd DIR && gnuplot simulate.gp` redraws the figure.
+#ifndef STICKSLIP_CLI_PLOT_H_
+#define STICKSLIP_CLI_PLOT_H_
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+
+namespace stickslip::cli {
+
+// Runs `gnuplot <script>` with `dir` as working directory; gnuplot's output
+// goes to dir/gnuplot.log (removed when empty). Returns true if gnuplot
+// exited with status 0; otherwise writes one warning line to `warn`.
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& script,
+                std::ostream& warn);
+
+// Escapes a string for a double-quoted gnuplot string literal.
+std::string GnuplotQuote(const std::string& s);
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_PLOT_H_

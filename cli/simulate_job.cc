@@ -1,0 +1,312 @@
+#include "simulate_job.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "csv.h"
+#include "errors.h"
+#include "job_common.h"
+#include "json_config.h"
+#include "output_dir.h"
+#include "plot.h"
+#include "stickslip/hybrid_simulator.h"
+#include "stickslip/sensitivity.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The "output" object of a simulate job.
+struct SimulateOutput {
+  // Trajectory samples every sample_interval seconds (t = 0, dt, 2 dt, ...,
+  // and t_a), by dense output; 0 = no grid (then every_step must be true).
+  double sample_interval{0.005};  // 30 s -> 6001 rows
+  bool every_step{false};         // also a sample after every internal step
+  bool plot{true};                // draw simulate.png
+};
+
+// Bound on trajectory rows, so a typo in sample_interval cannot fill memory.
+constexpr double kMaxSamples = 2e7;
+
+class SimulateJob : public Job {
+ public:
+  SimulateJob(ParseContext context, Scenario scenario, SimulatorOptions options,
+              SimulateOutput output, bool sensitivity,
+              SensitivityOptions sensitivity_options)
+      : context_(std::move(context)),
+        scenario_(std::move(scenario)),
+        options_(std::move(options)),
+        output_(output),
+        sensitivity_(sensitivity),
+        sensitivity_options_(sensitivity_options) {}
+
+  std::string kind() const override { return "simulate"; }
+
+  std::string Describe() const override {
+    std::ostringstream os;
+    os << "simulate, t_a = " << FormatDouble(scenario_.t_a) << " s, mu = "
+       << FormatDouble(scenario_.model.mu) << ", "
+       << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
+       << " rtol " << FormatDouble(options_.rtol)
+       << (sensitivity_ ? ", with sensitivity estimate" : "");
+    return os.str();
+  }
+
+  Json Resolved(const RunContext&) const override {
+    Json j = ResolvedBase(kind(), context_.description, scenario_,
+                          /*resolve_defaults=*/true, options_);
+    j["output"] = Json{{"sample_interval", output_.sample_interval},
+                       {"every_step", output_.every_step},
+                       {"plot", output_.plot}};
+    if (sensitivity_) {
+      j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
+    }
+    return j;
+  }
+
+  RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+
+ private:
+  std::vector<double> SampleTimes() const;
+  void WritePlot(const fs::path& staging, const SimulationResult& result,
+                 const RunContext& ctx) const;
+
+  ParseContext context_;
+  Scenario scenario_;
+  SimulatorOptions options_;
+  SimulateOutput output_;
+  bool sensitivity_;
+  SensitivityOptions sensitivity_options_;
+};
+
+std::vector<double> SimulateJob::SampleTimes() const {
+  std::vector<double> times;
+  if (output_.sample_interval <= 0.0) return times;
+  const double dt = output_.sample_interval;
+  const long n = static_cast<long>(std::floor(scenario_.t_a / dt + 1e-9));
+  times.reserve(static_cast<size_t>(n) + 2);
+  for (long i = 0; i <= n; ++i) {
+    times.push_back(std::min(static_cast<double>(i) * dt, scenario_.t_a));
+  }
+  // End exactly at t_a; drop a grid point within 1e-9 dt of it.
+  if (scenario_.t_a - times.back() > 1e-9 * dt) {
+    times.push_back(scenario_.t_a);
+  } else {
+    times.back() = scenario_.t_a;
+  }
+  return times;
+}
+
+std::string TrajectoryCsv(const SimulationResult& r) {
+  std::string s = "t,alpha,omega,c,v,mode\n";
+  s.reserve(r.trajectory.size() * 80 + s.size());
+  for (const Sample& x : r.trajectory) {
+    s += FormatDouble(x.t) + "," + FormatDouble(x.alpha) + "," +
+         FormatDouble(x.omega) + "," + FormatDouble(x.c) + "," +
+         FormatDouble(x.v) + "," + ModeName(x.mode) + "\n";
+  }
+  return s;
+}
+
+std::string EventsCsv(const SimulationResult& r) {
+  std::string s = "t,kind,from,to,alpha,omega,c\n";
+  for (const Event& e : r.events) {
+    s += FormatDouble(e.t) + "," + EventKindName(e.kind) + "," + ModeName(e.from) +
+         "," + ModeName(e.to) + "," + FormatDouble(e.alpha) + "," +
+         FormatDouble(e.omega) + "," + FormatDouble(e.c) + "\n";
+  }
+  return s;
+}
+
+std::string EpisodesCsv(const SimulationResult& r) {
+  std::string s = "start,end,alpha\n";
+  for (const StickEpisode& e : r.stick_episodes) {
+    s += FormatDouble(e.start) + "," + FormatDouble(e.end) + "," +
+         FormatDouble(e.alpha) + "\n";
+  }
+  return s;
+}
+
+RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
+  SimulatorOptions options = options_;
+  options.sample_times = SampleTimes();
+  options.record_every_step = output_.every_step;
+  options.track_energy = true;
+  options.record_events = true;
+
+  const auto start = std::chrono::steady_clock::now();
+  HybridSimulator simulator;
+  const SimulationResult result = simulator.Run(scenario_, options);
+  SensitivityEstimate estimate;
+  if (sensitivity_) {
+    // The reference runs need no trajectory of their own.
+    SimulatorOptions quiet_options = options_;
+    quiet_options.sample_times.clear();
+    quiet_options.record_every_step = false;
+    estimate = EstimateSensitivity(scenario_, quiet_options,
+                                   sensitivity_options_, &result);
+  }
+  const double wall = SecondsSince(start);
+
+  Json j = Json::object();
+  j["job"] = kind();
+  j["ok"] = result.ok;
+  j["message"] = result.message;
+  j["stick_time"] = result.stick_time;
+  Json episodes = Json::array();
+  for (const StickEpisode& e : result.stick_episodes) {
+    episodes.push_back(StickEpisodeToJson(e));
+  }
+  j["stick_episodes"] = std::move(episodes);
+  j["reversals"] = result.reversal_times.size();
+  j["reversal_times"] = result.reversal_times;
+  j["energy"] = EnergyLedgerToJson(result.energy);
+  Json events = Json::array();
+  for (const Event& e : result.events) events.push_back(EventToJson(e));
+  j["events"] = std::move(events);
+  j["num_events"] = result.num_events;
+  j["stats"] = IntegratorStatsToJson(result.stats);
+  j["t_end"] = result.t_end;
+  j["final_state"] = Json{{"mode", ModeName(result.final_mode)},
+                          {"alpha", result.final_alpha},
+                          {"omega", result.final_omega},
+                          {"c", result.final_c}};
+  if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
+  j["wall_seconds"] = wall;
+  j["scenario"] = Resolved(ctx);
+
+  WriteTextFile(staging / "trajectory.csv", TrajectoryCsv(result));
+  WriteTextFile(staging / "events.csv", EventsCsv(result));
+  WriteTextFile(staging / "stick_episodes.csv", EpisodesCsv(result));
+  WriteTextFile(staging / "result.json", DumpJson(j));
+  if (output_.plot) WritePlot(staging, result, ctx);
+
+  if (sensitivity_ && !estimate.ok) {
+    *ctx.err << "warning: " << context_.job_file.string()
+             << ": sensitivity estimate failed: " << estimate.message << "\n";
+  }
+  RunReport report;
+  report.ok = result.ok;
+  report.units_total = 1;
+  report.units_computed = 1;
+  std::ostringstream msg;
+  if (result.ok) {
+    msg << "simulate: stick time " << FormatDouble(result.stick_time) << " s in "
+        << result.stick_episodes.size() << " episodes, "
+        << result.reversal_times.size() << " reversals";
+    if (sensitivity_ && estimate.ok) {
+      msg << " (" << (estimate.converged ? "converged" : "NOT converged")
+          << ": tight-tolerance difference "
+          << FormatDouble(estimate.stick_time_difference) << " s)";
+    }
+    msg << "; " << wall << " s";
+  } else {
+    msg << "simulation failed at t = " << FormatDouble(result.t_end)
+        << " s: " << result.message;
+  }
+  report.message = msg.str();
+  return report;
+}
+
+void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& result,
+                            const RunContext& ctx) const {
+  if (result.trajectory.empty()) return;
+  const double t_a = scenario_.t_a;
+  // Stick episodes are shaded behind all three panels. Episodes narrower than
+  // about one pixel (the plot is ~1700 px wide) are widened to one pixel so
+  // that they stay visible, and ones closer than a pixel merged, so that
+  // hundreds of episodes stay readable and the script stays small.
+  const double pixel = t_a / 1700.0;
+  std::vector<std::pair<double, double>> shades;
+  for (const StickEpisode& e : result.stick_episodes) {
+    double a = e.start, b = std::max(e.end, e.start + pixel);
+    if (!shades.empty() && a - shades.back().second < pixel) {
+      shades.back().second = std::max(shades.back().second, b);
+    } else {
+      shades.emplace_back(a, b);
+    }
+  }
+  std::ostringstream gp;
+  gp << "# gnuplot script written by stickslip; redraw with: gnuplot simulate.gp\n"
+     << "set terminal pngcairo size 1800,1200 noenhanced font \"Sans,11\"\n"
+     << "set output \"simulate.png\"\n"
+     << "set datafile separator \",\"\n"
+     << "set xrange [0:" << FormatDouble(t_a) << "]\n"
+     << "set grid lc rgb \"#dddddd\"\n"
+     << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
+     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.45 noborder\n";
+  int id = 1;
+  for (const auto& [a, b] : shades) {
+    gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
+       << ", graph 0 to first " << FormatDouble(b) << ", graph 1 behind\n";
+  }
+  std::ostringstream title;
+  title << "mu = " << FormatDouble(scenario_.model.mu) << ", "
+        << DescribeVoltage(scenario_.voltage) << ": stick time "
+        << FormatDouble(std::round(result.stick_time * 1e6) / 1e6) << " s in "
+        << result.stick_episodes.size() << " episodes (shaded), "
+        << result.reversal_times.size() << " reversals";
+  gp << "set multiplot layout 3,1 title " << GnuplotQuote(title.str()) << "\n"
+     << "set key top right opaque\n"
+     << "set format x \"\"\n"
+     << "set ylabel \"dα/dt [rad/s]\"\n"
+     << "plot \"trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb "
+        "\"#2166ac\" title \"dα/dt\", \\\n"
+     << "     keyentry with boxes fillstyle solid 0.45 lc rgb \"#f4a582\" title "
+        "\"stick\"\n"
+     << "set ylabel \"c [A]\"\n"
+     << "plot \"trajectory.csv\" skip 1 using 1:4 with lines lw 1 lc rgb "
+        "\"#1b7837\" title \"c\"\n"
+     << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
+     << "set ylabel \"v [V]\"\n"
+     << "plot \"trajectory.csv\" skip 1 using 1:5 with lines lw 1 lc rgb "
+        "\"#762a83\" title \"v\"\n"
+     << "unset multiplot\n";
+  WriteTextFile(staging / "simulate.gp", gp.str());
+  RunGnuplot(staging, "simulate.gp", *ctx.err);
+}
+
+std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
+  Scenario scenario = ReadScenario(top, ctx.job_dir);
+  SimulatorOptions options = ReadSolverOptions(top);
+
+  SimulateOutput output;
+  if (std::optional<JsonObject> o = top.ReadObject("output")) {
+    o->ReadNumber("sample_interval", &output.sample_interval);
+    o->ReadBool("every_step", &output.every_step);
+    o->ReadBool("plot", &output.plot);
+    o->CheckNoUnknownKeys();
+    const std::string field = o->FieldName("sample_interval");
+    if (output.sample_interval < 0.0) {
+      throw InputError(field + " = " + FormatDouble(output.sample_interval) +
+                       ": must be > 0 [s] (or 0 with every_step)");
+    }
+    if (output.sample_interval == 0.0 && !output.every_step) {
+      throw InputError(field + " = 0: must be > 0 [s] unless " +
+                       o->FieldName("every_step") + " is true");
+    }
+    if (output.sample_interval > 0.0 &&
+        scenario.t_a / output.sample_interval > kMaxSamples) {
+      throw InputError(field + " = " + FormatDouble(output.sample_interval) +
+                       ": gives more than 2e7 trajectory rows for t_a = " +
+                       FormatDouble(scenario.t_a) + " s");
+    }
+  }
+  SensitivityOptions sensitivity_options;
+  const bool sensitivity = ReadSensitivityOptions(top, &sensitivity_options);
+  top.CheckNoUnknownKeys();
+  return std::make_unique<SimulateJob>(ctx, std::move(scenario),
+                                       std::move(options), output, sensitivity,
+                                       sensitivity_options);
+}
+
+}  // namespace
+
+JobKind SimulateJobKind() {
+  return {"simulate", "one hybrid simulation over [0, t_a]", ParseSimulate};
+}
+
+}  // namespace stickslip::cli

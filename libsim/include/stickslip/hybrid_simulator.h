@@ -1,0 +1,123 @@
+// stickslip/hybrid_simulator.h — the exact hybrid (stick/slip) simulator.
+//
+// Hybrid automaton (shared/spec/model.md):
+//   modes  slip+ (omega > 0), slip- (omega < 0), stick (omega == 0, alpha = alpha*)
+//   guards (signed scalars located by SUNDIALS root finding, never by sign
+//   tests on a grid):
+//     slip, direction sigma:  g = omega          triggers when omega crosses 0
+//                                                 moving against sigma
+//     stick:                  g1 = k_e c - F      triggers when k_e c rises to +F
+//                             g2 = k_e c + F      triggers when k_e c falls to -F
+//     with F = holding capacity mu_s m g d |sin alpha*|.
+//   decision at omega == 0 (also at t = 0 when omega0 == 0), T = k_e c:
+//     |T| <= F  -> stick with alpha* = alpha   (if |T| == F and |T| is rising,
+//                                               the stick has zero length and
+//                                               slip starts at once)
+//     otherwise -> slip with sigma = sgn(T)
+//
+// One integrator memory (CVODE or ARKODE) is created per HybridSimulator and
+// re-initialised at each mode switch and voltage kink; a HybridSimulator can be
+// reused for many runs (one per thread in a sweep).
+#ifndef STICKSLIP_HYBRID_SIMULATOR_H_
+#define STICKSLIP_HYBRID_SIMULATOR_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "stickslip/model.h"
+#include "stickslip/trajectory.h"
+#include "stickslip/voltage.h"
+
+namespace stickslip {
+
+// Initial state at t = 0.
+struct InitialState {
+  double alpha0{1.5707963267948966};  // [rad], the paper's pi/2
+  double omega0{0.0};                 // [rad/s]
+  double c0{std::nan("")};            // [A]; NaN means v(0)/r (paper: v0/r)
+};
+
+// Everything that defines one physical experiment.
+struct Scenario {
+  ModelParameters model;
+  VoltageProfile voltage;
+  InitialState initial;
+  double t_a{30.0};  // analysis horizon [s], > 0
+
+  bool IsValid(std::string* error) const;
+  // Named scalar access across model ("l", "mu", ...), voltage ("v0", ...),
+  // initial state ("alpha0", "omega0", "c0") and "t_a".
+  bool Get(const std::string& name, double* value) const;
+  bool Set(const std::string& name, double value);
+  // All names Get/Set accept for this scenario (depends on the voltage kind).
+  std::vector<std::string> ScalarNames() const;
+};
+
+// Integrators. Measured on the paper's set-up (README "Accuracy and speed"):
+// the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
+// (coupled eigenvalue about -1550 1/s), and for every explicit method here it
+// is that eigenvalue, not the 30 rad/s forcing, that limits the step at tight
+// tolerances. CVODE Adams (orders up to 12, Newton) is the fastest at a
+// given stick-time accuracy, so it is the default.
+enum class Method {
+  kCvodeAdams,            // CVODE Adams-Moulton 1-12, Newton, dense Jacobian: default
+  kCvodeBdf,              // CVODE BDF 1-5, Newton with dense Jacobian
+  kArkodeVerner65,        // ARKODE ERK, Verner 8-stage 6(5)
+  kArkodeDormandPrince54, // ARKODE ERK, Dormand-Prince 7-stage 5(4) (= ode45)
+  kArkodeFehlberg78,      // ARKODE ERK, Fehlberg 13-stage 7(8); its error
+                          // estimate is known to be unreliable: converges
+                          // visibly worse than the others, kept to compare
+};
+const char* MethodName(Method m);  // "adams", "bdf", "verner65", "dopri54", "fehlberg78"
+bool ParseMethod(const std::string& name, Method* m);
+
+struct SimulatorOptions {
+  Method method{Method::kCvodeAdams};
+  // Relative tolerance. The default makes 30 s stick times agree with an
+  // rtol = 1e-12 run to better than 1e-7 s wherever the flow is not chaotic
+  // (tests/libsim/closed_form_test.cc, ToleranceConvergence).
+  double rtol{1e-10};
+  // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
+  double atol{1e-12};
+  double max_step{0.0};    // largest step [s]; 0 = no limit
+  long max_steps{20000000};  // bound on integrator steps over the run
+  long max_events{1000000};  // bound on mode switches over the run
+  bool track_energy{true};   // integrate the energy ledger (4 more states)
+  bool record_events{true};  // keep the event list (counts are kept anyway)
+  // Trajectory: samples at these times (sorted, inside [0, t_a]), by dense
+  // output; and/or a sample after every internal step.
+  std::vector<double> sample_times;
+  bool record_every_step{false};
+
+  bool IsValid(std::string* error) const;
+};
+
+// The paper's setting: Dormand-Prince 5(4), max step 1e-4 s, rtol = atol = 1e-4.
+SimulatorOptions PaperSimulatorOptions();
+
+class HybridSimulator {
+ public:
+  HybridSimulator();
+  ~HybridSimulator();
+  HybridSimulator(const HybridSimulator&) = delete;
+  HybridSimulator& operator=(const HybridSimulator&) = delete;
+
+  // Runs one simulation over [0, scenario.t_a]. Invalid input or an
+  // integrator failure is reported in the result (ok == false, message),
+  // never thrown.
+  SimulationResult Run(const Scenario& scenario,
+                       const SimulatorOptions& options);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: one run with a fresh simulator.
+SimulationResult Simulate(const Scenario& scenario,
+                          const SimulatorOptions& options = {});
+
+}  // namespace stickslip
+
+#endif  // STICKSLIP_HYBRID_SIMULATOR_H_

@@ -1,0 +1,68 @@
+// stickslip/sweep.h — parameter sweeps over a scenario, in parallel threads.
+//
+// A sweep evaluates the stick time (and, optionally, its tolerance
+// sensitivity) at every point of a 1-D list or a 2-D grid of two named scalar
+// parameters (any name Scenario::Set accepts). Points are independent, so a
+// parallel run gives bit-identical numbers to a serial one; each worker thread
+// owns one HybridSimulator (integrator memory reused across its points).
+// Memory is flat in the number of points: results are handed to a callback as
+// they finish and not kept here.
+#ifndef STICKSLIP_SWEEP_H_
+#define STICKSLIP_SWEEP_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "stickslip/hybrid_simulator.h"
+#include "stickslip/sensitivity.h"
+
+namespace stickslip {
+
+struct SweepAxis {
+  std::string name;            // scalar parameter name, e.g. "mu"
+  std::vector<double> values;  // values taken, in order
+};
+
+// values = start, start + step, ..., up to stop (inclusive within 1e-9 step).
+std::vector<double> RangeValues(double start, double stop, double step);
+
+struct SweepOptions {
+  int threads{0};                 // 0 = all hardware threads
+  bool check_convergence{false};  // also run at rtol / tight_factor per point
+  SensitivityOptions sensitivity; // used when check_convergence
+  bool IsValid(std::string* error) const;
+};
+
+struct SweepPoint {
+  long index{0};                  // row-major index into the grid
+  std::vector<double> values;     // one per axis
+  bool ok{false};
+  std::string message;
+  double stick_time{0.0};
+  int stick_episodes{0};
+  int reversals{0};
+  long steps{0};
+  bool convergence_checked{false};
+  double stick_time_tight{0.0};
+  bool converged{true};
+  double wall_seconds{0.0};
+};
+
+// Number of grid points of these axes.
+long SweepSize(const std::vector<SweepAxis>& axes);
+// The parameter values at a row-major grid index.
+std::vector<double> SweepValues(const std::vector<SweepAxis>& axes, long index);
+
+// Runs the points whose index is not in `skip` (sorted). `on_point` is called
+// once per finished point, serialised (never concurrently), in completion
+// order. Returns false with *error if the axes or options are invalid.
+bool RunSweep(const Scenario& base, const SimulatorOptions& options,
+              const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+              const std::vector<long>& skip,
+              const std::function<void(const SweepPoint&)>& on_point,
+              std::string* error);
+
+}  // namespace stickslip
+
+#endif  // STICKSLIP_SWEEP_H_

@@ -1,0 +1,24 @@
+include(GoogleTest)
+
+# One helper to add a GoogleTest executable; tests run from the source root so
+# that configs/ and data/ resolve as they do for a user.
+function(stickslip_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# libsim
+stickslip_add_test(libsim_tests
+  SOURCES libsim/model_test.cc libsim/voltage_test.cc
+          libsim/hybrid_simulator_test.cc libsim/closed_form_test.cc
+          libsim/paper_curve_test.cc libsim/sensitivity_sweep_test.cc
+  LIBS stickslip::sim)
+
+# CLI / JSON jobs
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/tests.cmake)

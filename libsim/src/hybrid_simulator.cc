@@ -134,6 +134,8 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     os << "atol = " << atol << ": must be > 0";
   else if (!(max_step >= 0.0) || !std::isfinite(max_step))
     os << "max_step = " << max_step << ": must be >= 0 (0 = no limit) [s]";
+  else if (max_order < 0 || max_order > 12)
+    os << "max_order = " << max_order << ": must be in 0..12 (0 = method maximum)";
   else if (max_steps < 1)
     os << "max_steps = " << max_steps << ": must be >= 1";
   else if (max_events < 1)

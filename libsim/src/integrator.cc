@@ -137,6 +137,7 @@ class CvodeIntegrator : public Integrator {
       ls_ = SUNLinSol_Dense(y0, jac_, ctx_);
       CVodeSetLinearSolver(mem_, ls_, jac_);  // difference-quotient Jacobian
       if (options_.max_step > 0.0) CVodeSetMaxStep(mem_, options_.max_step);
+      if (options_.max_order > 0) CVodeSetMaxOrd(mem_, options_.max_order);
       CVodeSetMaxNumSteps(mem_, -1);
       CVodeRootInit(mem_, 2, root_);
       CVodeSetNoInactiveRootWarn(mem_);

@@ -81,6 +81,7 @@ struct SimulatorOptions {
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
   double max_step{0.0};    // largest step [s]; 0 = no limit
+  int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
   long max_steps{20000000};  // bound on integrator steps over the run
   long max_events{1000000};  // bound on mode switches over the run
   bool track_energy{true};   // integrate the energy ledger (4 more states)

@@ -26,6 +26,17 @@ readonly DEFAULT_JOB=configs/paper_fig3.json
 say() { printf '[setup] %s\n' "$*"; }
 die() { printf '[setup] error: %s\n' "$*" >&2; exit 1; }
 
+# What is being done, for the one-line report when a step fails (empty while
+# the arguments are read: usage errors speak for themselves).
+STEP=""
+on_exit() {
+  local status=$?
+  if [ "$status" -ne 0 ] && [ -n "$STEP" ]; then
+    say "FAILED while $STEP (exit status $status)" >&2
+  fi
+}
+trap on_exit EXIT
+
 usage() {
   cat <<'TXT'
 usage: bash scripts/setup.sh run [JOB.json]   build, then run JOB (default configs/paper_fig3.json)
@@ -48,6 +59,7 @@ install_missing_packages() {
     say "Install the equivalents of these yourself if the build fails: ${PACKAGES[*]}"
     return 0
   fi
+  STEP="checking the Debian packages"
   local missing=() pkg status
   for pkg in "${PACKAGES[@]}"; do
     status=$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)
@@ -66,6 +78,7 @@ install_missing_packages() {
     # Without a terminal (CI) sudo must not wait for a password prompt.
     if [ -t 0 ]; then sudo=(sudo); else sudo=(sudo -n); fi
   fi
+  STEP="installing Debian packages"
   say "running apt-get update"
   "${sudo[@]}" apt-get update
   say "installing: ${missing[*]}"
@@ -77,6 +90,7 @@ install_missing_packages() {
 configure() {
   # Same cache for both modes (tests and benches on, the defaults), so that
   # switching between "run" and "test" never reconfigures from scratch.
+  STEP="configuring with CMake"
   say "configuring (Release) in build/"
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 }
@@ -84,6 +98,7 @@ configure() {
 build() {  # build [TARGET]
   local j
   j=$(jobs_count)
+  STEP="building"
   if [ $# -gt 0 ]; then
     say "building target $1 with $j jobs"
     cmake --build build -j"$j" --target "$1"
@@ -108,6 +123,7 @@ mode_run() {
   install_missing_packages
   configure
   build stickslip
+  STEP="running the job $job"
   say "running: build/cli/stickslip run $job --out $out"
   build/cli/stickslip run "$job" --out "$out"
 
@@ -125,13 +141,14 @@ mode_test() {
   install_missing_packages
   configure
   build
+  STEP="running the tests"
   say "running: ctest --test-dir build --output-on-failure -j2"
   local status=0
   ctest --test-dir build --output-on-failure -j2 || status=$?
   if [ "$status" -eq 0 ]; then
     say "all tests passed"
   else
-    say "tests FAILED (ctest exit status $status)"
+    say "some tests FAILED (see the ctest output above)"
   fi
   return "$status"
 }

@@ -43,6 +43,11 @@ VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
                                                   "piecewise_linear"};
   std::string type;
   if (!v.ReadChoice("type", kTypes, &type)) {
+    for (const char* key : {"v0", "v1", "omega_v", "a", "b", "times", "values",
+                            "periodic", "csv", "time_column", "value_column"}) {
+      v.Has(key);
+    }
+    v.CheckNoUnknownKeys();
     throw InputError("field \"" + v.FieldName("type") +
                      "\" is required (one of " + QuotedList(kTypes) + ")");
   }

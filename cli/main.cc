@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-j", threads,
                   "Worker threads for sweeps, 0 = all cores "
                   "(overrides \"sweep.threads\")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 4096));
   run->add_flag("--quiet,-q", quiet, "No progress or summary (warnings stay)");
   run->footer(
       "Example: stickslip run configs/paper_fig3.json --out out/fig3 --threads 2\n"

@@ -43,6 +43,8 @@ std::string ClosestMatch(const std::string& word,
     if (distance > limit && w.size() >= 3 && c.compare(0, w.size(), w) == 0) {
       distance = limit;
     }
+    // Replacing every character is no typo: "t" is not a misspelt "v".
+    if (distance >= static_cast<int>(std::max(w.size(), c.size()))) continue;
     if (distance < best_distance) {
       best_distance = distance;
       best = candidate;

@@ -12,7 +12,8 @@ int EditDistance(const std::string& a, const std::string& b);
 
 // The candidate closest to `word` (case-insensitive edit distance), or "" if
 // none is close enough to be a plausible typo: distance <= max(1, |word| / 3)
-// rounded up, or a case-insensitive prefix match of at least 3 characters.
+// rounded up, or a case-insensitive prefix match of at least 3 characters;
+// and never a candidate that shares no character position with the word.
 std::string ClosestMatch(const std::string& word,
                          const std::vector<std::string>& candidates);
 

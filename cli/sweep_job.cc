@@ -67,7 +67,11 @@ void CheckValue(const Scenario& base, const std::string& name, double value,
 AxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   AxisSpec a;
   std::string name;
+  // Keys nobody asked for yet (the range or list keys) are marked first, so
+  // a misspelt key is reported as such, not as a missing one.
+  for (const char* key : {"start", "stop", "step", "values"}) o.Has(key);
   if (!o.ReadString("parameter", &name)) {
+    o.CheckNoUnknownKeys();
     throw InputError("field \"" + o.FieldName("parameter") +
                      "\" is required (the name of the swept parameter)");
   }
@@ -100,6 +104,7 @@ AxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     double start = 0.0, stop = 0.0, step = 0.0;
     for (const char* key : {"start", "stop", "step"}) {
       if (!o.Has(key)) {
+        o.CheckNoUnknownKeys();
         throw InputError("field \"" + o.FieldName(key) + "\" is required (a range "
                          "needs start, stop and step; or give \"values\")");
       }
@@ -638,8 +643,15 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   }
   std::optional<JsonObject> s = top.ReadObject("sweep");
   if (!s) {
+    top.CheckNoUnknownKeys();  // "swep" is a typo, not a missing key
     throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": "
                      "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
+  }
+  // The sweep's own settings, known before an axis is read from the same
+  // object (see ReadAxis).
+  for (const char* key : {"threads", "check_convergence", "convergence_threshold",
+                          "tight_factor"}) {
+    s->Has(key);
   }
   std::vector<AxisSpec> axes;
   if (const Json* grid = s->Get("grid")) {

@@ -1,0 +1,189 @@
+// Bad input through the real command line: each mistake gives exit code 2,
+// one line on stderr naming the field and the value, and leaves no result
+// directory (nor its DIR.partial staging directory) behind.
+#include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace stickslip::cli::testing {
+namespace {
+
+// Writes `job` as job.json (plus `files`) into a scratch directory, runs
+// `stickslip run` there with the default output directory and with --out,
+// and `stickslip validate`; each must reject the job the same way.
+void ExpectBadInput(const std::string& job, const std::vector<std::string>& expected,
+                    const std::map<std::string, std::string>& files = {}) {
+  ScratchDir dir("bad");
+  WriteFile(dir / "job.json", job);
+  for (const auto& [name, text] : files) WriteFile(dir / name, text);
+  std::vector<std::string> before = Entries(dir.path());
+  std::sort(before.begin(), before.end());
+
+  for (const std::string args :
+       {"run job.json", "run job.json --out results/r1", "validate job.json"}) {
+    SCOPED_TRACE(args);
+    const CliResult r = RunCli(dir.path(), args);
+    EXPECT_EQ(r.exit_code, 2);
+    const std::vector<std::string> lines = Lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << lines[0];
+    for (const std::string& e : expected) {
+      EXPECT_NE(lines[0].find(e), std::string::npos)
+          << "expected \"" << e << "\" in: " << lines[0];
+    }
+    EXPECT_EQ(r.out, "");
+    std::vector<std::string> after = Entries(dir.path());
+    std::sort(after.begin(), after.end());
+    EXPECT_EQ(after, before) << "the run left files behind";
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    EXPECT_FALSE(fs::exists(dir / "out/job.partial"));
+    EXPECT_FALSE(fs::exists(dir / "results"));
+  }
+}
+
+const char* const kCsvJob = R"({"job": "simulate", "t_a": 2,
+  "voltage": {"type": "piecewise_linear", "csv": "data/v.csv",
+              "time_column": "t", "value_column": "voltage"}})";
+
+TEST(BadInput, MalformedJsonNamesFileLineAndColumn) {
+  ExpectBadInput("{\n  \"job\": \"simulate\",\n  \"mu\": 1.0,,\n  \"t_a\": 2\n}\n",
+                 {"job.json:3:13:", "invalid JSON"});
+}
+
+TEST(BadInput, TruncatedJsonIsMalformed) {
+  ExpectBadInput("{\"job\": \"simulate\", \"mu\": ", {"job.json:1:", "invalid JSON"});
+}
+
+TEST(BadInput, UnknownKeySuggestsTheClosestValidKey) {
+  ExpectBadInput(R"({"job": "simulate", "muu": 0.8})",
+                 {"job.json: unknown key \"muu\" (did you mean \"mu\"?)"});
+}
+
+TEST(BadInput, UnknownNestedKeyNamesItsObjectAndSuggests) {
+  ExpectBadInput(R"({"job": "simulate", "solver": {"rtoll": 1e-8}})",
+                 {"unknown key \"rtoll\" in \"solver\"", "did you mean \"rtol\"?"});
+}
+
+TEST(BadInput, UnknownKeyInSweepSuggests) {
+  ExpectBadInput(
+      R"({"job": "sweep", "sweep": {"parameter": "mu", "strat": 0, "stop": 1, "step": 0.5}})",
+      {"unknown key \"strat\" in \"sweep\"", "did you mean \"start\"?"});
+}
+
+TEST(BadInput, WrongTypeNamesFieldAndValue) {
+  ExpectBadInput(R"({"job": "simulate", "l": "abc"})",
+                 {"field \"l\" must be a number, got \"abc\""});
+}
+
+TEST(BadInput, WrongNestedTypeNamesDottedField) {
+  ExpectBadInput(R"({"job": "simulate", "output": {"plot": "yes"}})",
+                 {"field \"output.plot\" must be true or false, got \"yes\""});
+}
+
+TEST(BadInput, ZeroInductanceIsRejected) {
+  ExpectBadInput(R"({"job": "simulate", "l": 0})", {"l = 0", "must be > 0"});
+}
+
+TEST(BadInput, NegativeInductanceIsRejected) {
+  ExpectBadInput(R"({"job": "simulate", "l": -1})", {"l = -1", "must be > 0"});
+}
+
+TEST(BadInput, NegativeMuIsRejected) {
+  ExpectBadInput(R"({"job": "simulate", "mu": -0.5})", {"mu = -0.5", "must be >= 0"});
+}
+
+TEST(BadInput, NegativeMuInASweepListNamesTheEntry) {
+  ExpectBadInput(R"({"job": "sweep", "sweep": {"parameter": "mu", "values": [0.5, -1]}})",
+                 {"sweep.values[1]", "mu = -1"});
+}
+
+TEST(BadInput, SweepRangeWithStartAboveStopIsEmpty) {
+  ExpectBadInput(
+      R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 4, "stop": 3.5, "step": 0.01}})",
+      {"sweep.start = 4", "sweep.stop = 3.5", "empty sweep range"});
+}
+
+TEST(BadInput, SweepRangeWithZeroStepIsEmpty) {
+  ExpectBadInput(
+      R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 0, "stop": 3.5, "step": 0}})",
+      {"sweep.step = 0", "must be > 0"});
+}
+
+TEST(BadInput, SweepRangeWithNegativeStepIsEmpty) {
+  ExpectBadInput(
+      R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 0, "stop": 3.5, "step": -0.01}})",
+      {"sweep.step = -0.01", "must be > 0"});
+}
+
+TEST(BadInput, SweepWithEmptyValueListIsEmpty) {
+  ExpectBadInput(R"({"job": "sweep", "sweep": {"parameter": "mu", "values": []}})",
+                 {"\"sweep.values\" is empty"});
+}
+
+TEST(BadInput, UnknownSweepParameterSuggests) {
+  ExpectBadInput(R"({"job": "sweep", "sweep": {"parameter": "muu", "values": [1]}})",
+                 {"sweep.parameter = \"muu\"", "did you mean \"mu\"?"});
+}
+
+TEST(BadInput, UnknownJobKindSuggests) {
+  ExpectBadInput(R"({"job": "simulat"})", {"job = \"simulat\"", "did you mean \"simulate\"?"});
+}
+
+TEST(BadInput, DuplicateKeyIsRejected) {
+  ExpectBadInput(R"({"job": "simulate", "mu": 1, "mu": 2})", {"duplicate key \"mu\""});
+}
+
+TEST(BadInput, SineShorthandAndVoltageObjectTogetherAreRejected) {
+  ExpectBadInput(R"({"job": "simulate", "v1": 3, "voltage": {"type": "constant", "v0": 6}})",
+                 {"\"v1\"", "\"voltage\"", "not both"});
+}
+
+TEST(BadInput, CsvWithMissingColumnNamesFileLineAndColumn) {
+  ExpectBadInput(kCsvJob, {"data/v.csv:1:", "no column \"voltage\"", "did you mean \"volts\"?"},
+                 {{"data/v.csv", "t,volts\n0,1\n1,2\n"}});
+}
+
+TEST(BadInput, CsvWithNanNamesFileLineAndColumn) {
+  ExpectBadInput(kCsvJob, {"data/v.csv:4:", "column \"voltage\"", "\"nan\""},
+                 {{"data/v.csv", "t,voltage\n0,1\n0.5,2\n1,nan\n"}});
+}
+
+TEST(BadInput, CsvWithNonNumberNamesFileLineAndColumn) {
+  ExpectBadInput(kCsvJob, {"data/v.csv:3:", "column \"voltage\"", "\"x\" is not a finite number"},
+                 {{"data/v.csv", "t,voltage\n0,1\n1,x\n"}});
+}
+
+TEST(BadInput, CsvWithUnsortedTimeNamesFileLineAndColumn) {
+  ExpectBadInput(kCsvJob,
+                 {"data/v.csv:4:", "column \"t\"", "time 0.5", "strictly increasing"},
+                 {{"data/v.csv", "t,voltage\n0,1\n1,2\n0.5,3\n"}});
+}
+
+TEST(BadInput, CsvThatDoesNotExistIsNamed) {
+  ExpectBadInput(kCsvJob, {"voltage.csv = \"data/v.csv\"", "file not found"});
+}
+
+TEST(BadInput, MissingJobFileIsBadInput) {
+  ScratchDir dir("missing");
+  const CliResult r = RunCli(dir.path(), "run nothing.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nothing.json"), std::string::npos);
+  EXPECT_TRUE(Entries(dir.path()).empty());
+}
+
+TEST(BadInput, BadCommandLineIsExitCode2) {
+  ScratchDir dir("cmdline");
+  EXPECT_EQ(RunCli(dir.path(), "").exit_code, 2);
+  EXPECT_EQ(RunCli(dir.path(), "run").exit_code, 2);
+  EXPECT_EQ(RunCli(dir.path(), "run job.json --threads -1").exit_code, 2);
+  EXPECT_EQ(RunCli(dir.path(), "frobnicate").exit_code, 2);
+  EXPECT_EQ(RunCli(dir.path(), "--help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace stickslip::cli::testing

@@ -1,0 +1,10 @@
+# Tests of the job runner (cli/), included from tests/CMakeLists.txt.
+# json_reader_test and jobs_test link the jobs library; bad_input_test and
+# parts of jobs_test run the built `stickslip` binary (STICKSLIP_CLI_PATH).
+stickslip_add_test(cli_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/json_reader_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/bad_input_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/jobs_test.cc
+  LIBS stickslip::jobs)
+# The binary must be built before the tests that run it.
+add_dependencies(cli_tests stickslip)

@@ -12,27 +12,22 @@
 namespace stickslip {
 namespace {
 
-// State layout: the three physical states, then (when the energy ledger is
-// tracked) four running integrals, each d/dt = a power [W].
-enum : int {
-  kAlpha = 0, kOmega = 1, kCurrent = 2,
-  kEnergyInput = 3,      // v c
-  kEnergyResistive = 4,  // r c^2
-  kEnergyDamping = 5,    // b_m omega^2
-  kEnergyFriction = 6,   // sigma mu_k m g d |sin a| omega (= |..| |omega| in slip)
-  kStateSizeWithEnergy = 7, kStateSize = 3,
-};
+// State: (alpha, omega, c). The energy ledger is not part of the state: it is
+// integrated beside the solver by Gauss-Legendre quadrature of the powers on
+// the dense output of every step, so tracking it never changes the steps
+// (or the numbers) of a run.
+enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2, kStateSize = 3 };
 
 // Everything the SUNDIALS callbacks need, refreshed at each mode switch.
 struct Flow {
   double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, mu_k{}, mu_hold{};
   bool quadratic{true};
-  bool energy{true};
   const VoltageProfile* voltage{nullptr};
   Mode mode{Mode::kStick};
   double sigma{0.0};      // +1 / -1 in slip
   double capacity{0.0};   // holding capacity F at alpha* (stick)
   bool guards_off{false}; // while re-stepping to a located event
+  double rtol{0.0}, atol{0.0};
 };
 
 // Vector field of the current mode (paper Eqs. 9, 10 corrected, 12).
@@ -46,12 +41,6 @@ int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {
     dy[kAlpha] = 0.0;
     dy[kOmega] = 0.0;
     dy[kCurrent] = (v - f.r * c) / f.l;  // Eq. (12)
-    if (f.energy) {
-      dy[kEnergyInput] = v * c;
-      dy[kEnergyResistive] = f.r * c * c;
-      dy[kEnergyDamping] = 0.0;
-      dy[kEnergyFriction] = 0.0;
-    }
     return 0;
   }
   const double w = y[kOmega];
@@ -64,13 +53,20 @@ int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {
   dy[kAlpha] = w;
   dy[kOmega] = (f.k_e * c - f.b_m * w - centripetal - friction) / inertia;
   dy[kCurrent] = (v - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
-  if (f.energy) {
-    dy[kEnergyInput] = v * c;
-    dy[kEnergyResistive] = f.r * c * c;
-    dy[kEnergyDamping] = f.b_m * w * w;
-    dy[kEnergyFriction] = friction * w;
-  }
   return 0;
+}
+
+// Powers [W] booked by the energy ledger at (t, y) in the current mode.
+void AddPowers(const Flow& f, double t, const double* y, double weight,
+               EnergyLedger* e) {
+  const double v = (*f.voltage)(t);
+  const double c = y[kCurrent];
+  e->input += weight * v * c;
+  e->resistive += weight * f.r * c * c;
+  if (f.mode == Mode::kStick) return;
+  const double w = y[kOmega];
+  e->damping += weight * f.b_m * w * w;
+  e->friction += weight * f.sigma * f.mu_k * f.mgd * std::fabs(std::sin(y[kAlpha])) * w;
 }
 
 // Guards of the current mode; the second slot is unused (constant) in slip.
@@ -87,6 +83,15 @@ int FlowGuards(sunrealtype, N_Vector yv, sunrealtype* g, void* data) {
     g[0] = y[kOmega];  // triggers when omega crosses 0 against sigma
     g[1] = 1.0;
   }
+  return 0;
+}
+
+// Error weights w_i = 1 / (rtol |y_i| + atol).
+int FlowErrorWeights(N_Vector yv, N_Vector ewtv, void* data) {
+  const Flow& f = *static_cast<const Flow*>(data);
+  const double* y = N_VGetArrayPointer(yv);
+  double* w = N_VGetArrayPointer(ewtv);
+  for (int i = 0; i < kStateSize; ++i) w[i] = 1.0 / (f.rtol * std::fabs(y[i]) + f.atol);
   return 0;
 }
 
@@ -269,6 +274,9 @@ class Run {
   // Applies the transition for a located guard.
   bool Transition(double t, int guard);
   void EmitSamples(double t_from, double t_to, bool inclusive);
+  // Adds the ledger's integrals over [a, b] (inside the last step) by
+  // 3-point Gauss-Legendre quadrature on the dense output.
+  void Accumulate(double a, double b);
   void AddSample(double t, const double* y);
   void Finish(double t);
   void Fail(const std::string& message) {
@@ -281,8 +289,8 @@ class Run {
   const SimulatorOptions& opt_;
   SimulationResult* res_;
   Flow flow_;
-  int n_{kStateSize};
-  NVectorPtr y_, tmp_, dy_, atol_;
+  const int n_{kStateSize};
+  NVectorPtr y_, tmp_, dy_;
   std::unique_ptr<internal::Integrator> integ_;
   bool started_{false};
   double last_sigma_{0.0};
@@ -336,6 +344,19 @@ void Run::AddSample(double t, const double* y) {
   s.v = (*flow_.voltage)(t);
   s.mode = flow_.mode;
   res_->trajectory.push_back(s);
+}
+
+void Run::Accumulate(double a, double b) {
+  if (!opt_.track_energy || !(b > a)) return;
+  static const double kNode = std::sqrt(0.6);  // nodes 0, +-sqrt(3/5) on [-1, 1]
+  static const double kNodes[3] = {-kNode, 0.0, kNode};
+  static const double kWeights[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  for (int k = 0; k < 3; ++k) {
+    const double t = mid + half * kNodes[k];
+    integ_->Interpolate(t, tmp_.get());
+    AddPowers(flow_, t, N_VGetArrayPointer(tmp_.get()), half * kWeights[k], &res_->energy);
+  }
 }
 
 void Run::EmitSamples(double t_from, double t_to, bool inclusive) {
@@ -398,6 +419,7 @@ bool Run::Refine(double* t_event, int guard) {
     const double dt = -g / g_rate;
     // Only a correction of the size of the integration error is taken.
     if (std::fabs(dt) < 1e-6 * (1.0 + std::fabs(*t_event))) {
+      if (opt_.track_energy) AddPowers(flow_, *t_event, y, dt, &res_->energy);
       for (int i = 0; i < n_; ++i) y[i] += dt * dy[i];
       *t_event += dt;
     }
@@ -468,14 +490,10 @@ void Run::Finish(double t) {
   res_->final_omega = y[kOmega];
   res_->final_c = y[kCurrent];
   if (integ_) res_->stats = integ_->Stats();
-  if (flow_.energy) {
+  if (opt_.track_energy) {
     EnergyLedger& e = res_->energy;
     const ModelParameters& p = sc_.model;
     const double c0 = std::isnan(sc_.initial.c0) ? sc_.voltage(0.0) / p.r : sc_.initial.c0;
-    e.input = y[kEnergyInput];
-    e.resistive = y[kEnergyResistive];
-    e.damping = y[kEnergyDamping];
-    e.friction = y[kEnergyFriction];
     e.delta_kinetic = 0.5 * Inertia(p, y[kAlpha]) * y[kOmega] * y[kOmega] -
                       0.5 * Inertia(p, sc_.initial.alpha0) * sc_.initial.omega0 *
                           sc_.initial.omega0;
@@ -498,9 +516,7 @@ void Run::Execute() {
   flow_.mgd = p.m * p.g * p.d;
   flow_.mu_k = p.mu;
   flow_.quadratic = p.centripetal == Centripetal::kQuadratic;
-  flow_.energy = opt_.track_energy;
   flow_.voltage = &sc_.voltage;
-  n_ = opt_.track_energy ? kStateSizeWithEnergy : kStateSize;
 
   y_.reset(N_VNew_Serial(n_, ctx_));
   // Fused vector kernels: an ERK stage is one linear combination instead of
@@ -508,19 +524,15 @@ void Run::Execute() {
   N_VEnableFusedOps_Serial(y_.get(), SUNTRUE);
   tmp_.reset(N_VNew_Serial(n_, ctx_));
   dy_.reset(N_VNew_Serial(n_, ctx_));
-  atol_.reset(N_VNew_Serial(n_, ctx_));
-  double* atol = N_VGetArrayPointer(atol_.get());
-  for (int i = 0; i < n_; ++i)
-    // The energy integrals follow from the physical states; they are kept
-    // out of the error test (a huge atol gives them zero weight).
-    atol[i] = i < kStateSize ? opt_.atol : 1e30;
+  flow_.rtol = opt_.rtol;
+  flow_.atol = opt_.atol;
   double* y = N_VGetArrayPointer(y_.get());
   N_VConst(0.0, y_.get());
   y[kAlpha] = sc_.initial.alpha0;
   y[kOmega] = sc_.initial.omega0;
   y[kCurrent] = std::isnan(sc_.initial.c0) ? sc_.voltage(0.0) / p.r : sc_.initial.c0;
 
-  integ_ = internal::MakeIntegrator(ctx_, opt_, n_, atol_.get(), FlowRhs,
+  integ_ = internal::MakeIntegrator(ctx_, opt_, n_, FlowErrorWeights, FlowRhs,
                                     FlowGuards, &flow_);
   Mode mode;
   if (y[kOmega] > 0) mode = Mode::kSlipPositive;
@@ -566,6 +578,7 @@ void Run::Execute() {
     }
     if (st == internal::StepStatus::kRoot) {
       EmitSamples(t, t_new, false);
+      Accumulate(t, t_new);
       double t_event = t_new;
       const int guard = std::max(0, integ_->RootIndex());
       if (!Refine(&t_event, guard)) break;
@@ -577,6 +590,7 @@ void Run::Execute() {
       continue;
     }
     EmitSamples(t, t_new, true);
+    Accumulate(t, t_new);
     if (opt_.record_every_step) AddSample(t_new, y);
     t = t_new;
     if (st == internal::StepStatus::kStopTime && next_kink < kinks.size() &&

@@ -20,9 +20,9 @@ void CaptureError(int error_code, const char* module, const char* function,
 
 class ArkodeIntegrator : public Integrator {
  public:
-  ArkodeIntegrator(SUNContext ctx, const SimulatorOptions& o, N_Vector atol,
+  ArkodeIntegrator(SUNContext ctx, const SimulatorOptions& o, EwtFn ewt,
                    RhsFn rhs, RootFn root, void* data)
-      : ctx_(ctx), options_(o), atol_(atol), rhs_(rhs), root_(root), data_(data) {}
+      : ctx_(ctx), options_(o), ewt_(ewt), rhs_(rhs), root_(root), data_(data) {}
   ~ArkodeIntegrator() override {
     if (mem_ != nullptr) ARKStepFree(&mem_);
   }
@@ -38,7 +38,7 @@ class ArkodeIntegrator : public Integrator {
         table = ARKODE_DORMAND_PRINCE_7_4_5;
       if (ARKStepSetTableNum(mem_, ARKODE_DIRK_NONE, table) != ARK_SUCCESS)
         return Fail("ARKStepSetTableNum failed");
-      ARKStepSVtolerances(mem_, options_.rtol, atol_);
+      ARKStepWFtolerances(mem_, ewt_);
       if (options_.max_step > 0.0) ARKStepSetMaxStep(mem_, options_.max_step);
       ARKStepSetMaxNumSteps(mem_, -1);  // the hybrid loop bounds the steps
       ARKStepRootInit(mem_, 2, root_);
@@ -105,7 +105,7 @@ class ArkodeIntegrator : public Integrator {
   }
   SUNContext ctx_;
   SimulatorOptions options_;
-  N_Vector atol_;
+  EwtFn ewt_;
   RhsFn rhs_;
   RootFn root_;
   void* data_;
@@ -116,8 +116,8 @@ class ArkodeIntegrator : public Integrator {
 class CvodeIntegrator : public Integrator {
  public:
   CvodeIntegrator(SUNContext ctx, const SimulatorOptions& o, int n,
-                  N_Vector atol, RhsFn rhs, RootFn root, void* data)
-      : ctx_(ctx), options_(o), n_(n), atol_(atol), rhs_(rhs), root_(root),
+                  EwtFn ewt, RhsFn rhs, RootFn root, void* data)
+      : ctx_(ctx), options_(o), n_(n), ewt_(ewt), rhs_(rhs), root_(root),
         data_(data) {}
   ~CvodeIntegrator() override {
     if (mem_ != nullptr) CVodeFree(&mem_);
@@ -132,7 +132,7 @@ class CvodeIntegrator : public Integrator {
       if (mem_ == nullptr) return Fail("CVodeCreate failed");
       CVodeSetErrHandlerFn(mem_, CaptureError, &error_);
       if (CVodeInit(mem_, rhs_, t0, y0) != CV_SUCCESS) return Fail("CVodeInit failed");
-      CVodeSVtolerances(mem_, options_.rtol, atol_);
+      CVodeWFtolerances(mem_, ewt_);
       jac_ = SUNDenseMatrix(n_, n_, ctx_);
       ls_ = SUNLinSol_Dense(y0, jac_, ctx_);
       CVodeSetLinearSolver(mem_, ls_, jac_);  // difference-quotient Jacobian
@@ -204,7 +204,7 @@ class CvodeIntegrator : public Integrator {
   SUNContext ctx_;
   SimulatorOptions options_;
   int n_;
-  N_Vector atol_;
+  EwtFn ewt_;
   RhsFn rhs_;
   RootFn root_;
   void* data_;
@@ -218,12 +218,12 @@ class CvodeIntegrator : public Integrator {
 
 std::unique_ptr<Integrator> MakeIntegrator(SUNContext ctx,
                                            const SimulatorOptions& options,
-                                           int n, N_Vector atol, RhsFn rhs,
+                                           int n, EwtFn ewt, RhsFn rhs,
                                            RootFn root, void* user_data) {
   if (options.method == Method::kCvodeBdf || options.method == Method::kCvodeAdams)
-    return std::make_unique<CvodeIntegrator>(ctx, options, n, atol, rhs, root,
+    return std::make_unique<CvodeIntegrator>(ctx, options, n, ewt, rhs, root,
                                              user_data);
-  return std::make_unique<ArkodeIntegrator>(ctx, options, atol, rhs, root,
+  return std::make_unique<ArkodeIntegrator>(ctx, options, ewt, rhs, root,
                                             user_data);
 }
 

@@ -19,6 +19,7 @@ namespace internal {
 // Signatures as SUNDIALS wants them; user_data is passed through.
 using RhsFn = int (*)(sunrealtype t, N_Vector y, N_Vector ydot, void* data);
 using RootFn = int (*)(sunrealtype t, N_Vector y, sunrealtype* g, void* data);
+using EwtFn = int (*)(N_Vector y, N_Vector ewt, void* data);
 
 enum class StepStatus { kStep, kRoot, kStopTime, kError };
 
@@ -59,10 +60,10 @@ class Integrator {
 };
 
 // Creates the integrator for options.method. `n` is the state dimension and
-// `atol` the per-component absolute tolerances.
+// `ewt` computes the error weights (it replaces rtol/atol).
 std::unique_ptr<Integrator> MakeIntegrator(SUNContext ctx,
                                            const SimulatorOptions& options,
-                                           int n, N_Vector atol, RhsFn rhs,
+                                           int n, EwtFn ewt, RhsFn rhs,
                                            RootFn root, void* user_data);
 
 }  // namespace internal

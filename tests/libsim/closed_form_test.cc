@@ -34,10 +34,11 @@ TEST(EnergyBalance, ClosesForTheQuadraticForm) {
     const SimulationResult r = Simulate(Paper(mu));
     ASSERT_TRUE(r.ok) << r.message;
     ASSERT_TRUE(r.energy_tracked);
-    // The ledger's integrals are integrated with the state at rtol 1e-10; over
-    // ~300 events and 30 s their relative error stays near 1e-9 (measured
-    // 1e-13 .. 1e-12), so 1e-8 leaves room without hiding a missing term: the
-    // smallest term, damping, is ~1e-3 of the input.
+    // The ledger integrates the powers by Gauss quadrature on the dense
+    // output of each step (rtol 1e-10); the interpolant's error, ~rtol per
+    // step, sets the closure: measured ~1e-9 relative. 1e-8 leaves room
+    // without hiding a missing term: the smallest term, damping, is ~1e-3 of
+    // the input, and the printed form's imbalance is > 1e-5 (next test).
     EXPECT_LT(r.energy.relative_residual, 1e-8) << "mu = " << mu;
     EXPECT_GT(r.energy.input, 0.0);
     EXPECT_GT(r.energy.damping, 1e-4 * r.energy.input);

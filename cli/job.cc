@@ -149,7 +149,9 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
         << dir->final_dir().string() << ")\n";
     return kExitRuntimeFailure;
   }
-  if (!request.quiet) out << result.message << "\n";
+  if (!request.quiet) {
+    out << result.message << " -> " << dir->final_dir().string() << "\n";
+  }
   return kExitOk;
 }
 

@@ -31,6 +31,14 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
     throw InputError("--out \"" + final_dir.string() +
                      "\": exists and is not a directory");
   }
+  // Replacing DIR deletes what was in it: only ever replace an earlier
+  // result (or an empty directory), never, say, "--out configs".
+  if (fs::is_directory(p, ec) && !fs::is_empty(p, ec) &&
+      !fs::exists(p / "result.json", ec)) {
+    throw InputError("--out \"" + final_dir.string() +
+                     "\": exists and is not a stickslip result directory (no "
+                     "result.json in it); refusing to replace it");
+  }
   final_ = p;
   staging_ = p;
   staging_ += ".partial";

@@ -16,7 +16,8 @@ namespace stickslip::cli {
 class OutputDirectory {
  public:
   // Throws InputError if `final_dir` cannot name a result directory ("",
-  // ".", "/", or an existing non-directory). Touches nothing on disk.
+  // ".", "/", an existing non-directory, or a non-empty directory without a
+  // result.json, which a run would otherwise replace). Touches nothing.
   explicit OutputDirectory(const std::filesystem::path& final_dir);
 
   const std::filesystem::path& final_dir() const { return final_; }

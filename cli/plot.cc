@@ -99,6 +99,7 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
          << " (install gnuplot-nox)\n";
     return false;
   }
+  fs::remove(dir / png, ec);  // gnuplot may have left a partial image
   warn << "warning: gnuplot failed on " << script << " (" << FirstLine(log)
        << "); see gnuplot.log in the result directory; no " << png << "\n";
   return false;

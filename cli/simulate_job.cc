@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "csv.h"
@@ -202,7 +203,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
           << ": tight-tolerance difference "
           << FormatDouble(estimate.stick_time_difference) << " s)";
     }
-    msg << "; " << wall << " s";
+    msg << "; " << std::fixed << std::setprecision(2) << wall << " s";
   } else {
     msg << "simulation failed at t = " << FormatDouble(result.t_end)
         << " s: " << result.message;
@@ -237,7 +238,7 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
      << "set xrange [0:" << FormatDouble(t_a) << "]\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
-     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.45 noborder\n";
+     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
   int id = 1;
   for (const auto& [a, b] : shades) {
     gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
@@ -255,7 +256,7 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
      << "set ylabel \"dα/dt [rad/s]\"\n"
      << "plot \"trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb "
         "\"#2166ac\" title \"dα/dt\", \\\n"
-     << "     keyentry with boxes fillstyle solid 0.45 lc rgb \"#f4a582\" title "
+     << "     keyentry with boxes fillstyle solid 0.6 lc rgb \"#f4a582\" title "
         "\"stick\"\n"
      << "set ylabel \"c [A]\"\n"
      << "plot \"trajectory.csv\" skip 1 using 1:4 with lines lw 1 lc rgb "

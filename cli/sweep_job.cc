@@ -572,7 +572,8 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
     gp << "set title " << GnuplotQuote(title.str()) << "\n"
        << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
        << "set ylabel \"total stick time [s]\"\n"
-       << "set offsets 0, 0, graph 0.05, graph 0.02\n"
+       << "set yrange [0:*]\nset autoscale xfix\n"
+       << "set offsets graph 0.01, graph 0.01, graph 0.05, 0\n"
        << "set key top left box opaque\n"
        << "plot \"sweep_plot.dat\" using 1:($3 == 1 ? $2 : 1/0) with linespoints "
           "lw 1.5 pt 7 ps 0.6 lc rgb \"#2166ac\" title \"stick time"
@@ -607,14 +608,15 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
        << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
        << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
-       << "set palette viridis\n"
-       << "set key outside bottom center horizontal\n"
+       << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", "
+          "3 \"#5ec962\", 4 \"#fde725\")\n"
+       << "set key below\n"
        << "set autoscale fix\n"
        << "plot \"sweep_plot.dat\" using 1:2:6:7:($4 == 1 ? $3 : 1/0) with "
           "boxxyerror fillstyle solid 1.0 noborder lc palette notitle";
     if (checked) {
       gp << ", \\\n     \"sweep_plot.dat\" using 1:($5 == 0 ? $2 : 1/0) with points "
-            "pt 6 ps 1.2 lw 1.5 lc rgb \"#d6604d\" title "
+            "pt 6 ps 2 lw 2 lc rgb \"#ff4040\" title "
          << GnuplotQuote("not converged (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {

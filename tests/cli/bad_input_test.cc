@@ -176,6 +176,17 @@ TEST(BadInput, MissingJobFileIsBadInput) {
   EXPECT_TRUE(Entries(dir.path()).empty());
 }
 
+TEST(BadInput, OutDirThatIsNotAResultIsNeverReplaced) {
+  ScratchDir dir("precious");
+  WriteFile(dir / "job.json", R"({"job": "simulate", "t_a": 1})");
+  WriteFile(dir / "precious/notes.txt", "keep me");
+  const CliResult r = RunCli(dir.path(), "run job.json --out precious");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a stickslip result directory"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadFile(dir / "precious/notes.txt"), "keep me");
+  EXPECT_FALSE(fs::exists(dir / "precious.partial"));
+}
+
 TEST(BadInput, BadCommandLineIsExitCode2) {
   ScratchDir dir("cmdline");
   EXPECT_EQ(RunCli(dir.path(), "").exit_code, 2);

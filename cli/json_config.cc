@@ -1,5 +1,6 @@
 #include "json_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -97,6 +98,20 @@ VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
                          v.FieldName("values") + "\", or \"" +
                          v.FieldName("csv") + "\"");
       }
+    }
+  }
+  // A key of another voltage type ("v1" in a constant voltage) gets a
+  // clearer message than "unknown key".
+  static const std::vector<std::string> kAnyTypeKeys = {
+      "v0", "v1", "omega_v", "a", "b", "times", "values", "periodic", "csv",
+      "time_column", "value_column"};
+  for (const std::string& key : v.Keys()) {
+    const std::vector<std::string>& known = v.known();
+    if (std::find(known.begin(), known.end(), key) == known.end() &&
+        std::find(kAnyTypeKeys.begin(), kAnyTypeKeys.end(), key) !=
+            kAnyTypeKeys.end()) {
+      throw InputError("\"" + v.FieldName(key) + "\" does not apply to a \"" +
+                       type + "\" voltage (its keys: " + QuotedList(known) + ")");
     }
   }
   v.CheckNoUnknownKeys();

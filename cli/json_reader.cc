@@ -202,6 +202,12 @@ std::optional<JsonObject> JsonObject::ReadObject(const std::string& key) {
   return JsonObject(*v, FieldName(key));
 }
 
+std::vector<std::string> JsonObject::Keys() const {
+  std::vector<std::string> keys;
+  for (auto it = value_->begin(); it != value_->end(); ++it) keys.push_back(it.key());
+  return keys;
+}
+
 void JsonObject::CheckNoUnknownKeys() const {
   for (auto it = value_->begin(); it != value_->end(); ++it) {
     const std::string& key = it.key();

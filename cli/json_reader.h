@@ -58,6 +58,10 @@ class JsonObject {
   // A nested object, or nullopt when absent.
   std::optional<JsonObject> ReadObject(const std::string& key);
 
+  // The keys present, in file order; the keys asked for so far.
+  std::vector<std::string> Keys() const;
+  const std::vector<std::string>& known() const { return known_; }
+
   // Throws InputError for the first key (in file order) that no accessor
   // asked for, with the closest valid key suggested.
   void CheckNoUnknownKeys() const;

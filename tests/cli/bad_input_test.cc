@@ -134,6 +134,11 @@ TEST(BadInput, UnknownJobKindSuggests) {
   ExpectBadInput(R"({"job": "simulat"})", {"job = \"simulat\"", "did you mean \"simulate\"?"});
 }
 
+TEST(BadInput, KeyOfAnotherVoltageTypeIsNamed) {
+  ExpectBadInput(R"({"job": "simulate", "voltage": {"type": "constant", "v0": 6, "v1": 2}})",
+                 {"\"voltage.v1\" does not apply to a \"constant\" voltage"});
+}
+
 TEST(BadInput, DuplicateKeyIsRejected) {
   ExpectBadInput(R"({"job": "simulate", "mu": 1, "mu": 2})", {"duplicate key \"mu\""});
 }

@@ -15,8 +15,8 @@ const std::vector<ParameterInfo>& ModelParameterTable() {
       {"m", "kg", "cart mass", 0.0, false},
       {"d", "m", "pin eccentricity", 0.0, false},
       {"g", "m/s^2", "gravitational acceleration", 0.0, false},
-      {"mu", "1", "kinetic friction coefficient (acts in slip)", 0.0, false},
-      {"mu_static", "1",
+      {"mu", "", "kinetic friction coefficient (acts in slip)", 0.0, false},
+      {"mu_static", "",
        "static friction coefficient (holds stick; default = mu)", 0.0, false},
   };
   return table;
@@ -58,6 +58,12 @@ bool SetModelParameter(ModelParameters* p, const std::string& name,
   return true;
 }
 
+namespace {
+std::string Unit(const ParameterInfo& info) {
+  return info.unit[0] == '\0' ? std::string() : std::string(" [") + info.unit + "]";
+}
+}  // namespace
+
 bool ModelParameters::IsValid(std::string* error) const {
   for (const ParameterInfo& info : ModelParameterTable()) {
     double v = 0.0;
@@ -67,9 +73,9 @@ bool ModelParameters::IsValid(std::string* error) const {
     if (!std::isfinite(v)) {
       os << info.name << " = " << v << ": must be a finite number";
     } else if (info.strictly_positive && !(v > info.lower)) {
-      os << info.name << " = " << v << ": must be > 0 [" << info.unit << "]";
+      os << info.name << " = " << v << ": must be > 0" << Unit(info);
     } else if (!info.strictly_positive && v < info.lower) {
-      os << info.name << " = " << v << ": must be >= 0 [" << info.unit << "]";
+      os << info.name << " = " << v << ": must be >= 0" << Unit(info);
     } else {
       continue;
     }

@@ -42,7 +42,7 @@ struct SweepPoint {
   double stick_time{0.0};
   int stick_episodes{0};
   int reversals{0};
-  long steps{0};
+  long steps{0};                  // integrator steps of the run at the given tolerance
   bool convergence_checked{false};
   double stick_time_tight{0.0};
   bool converged{true};

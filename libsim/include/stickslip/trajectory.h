@@ -81,7 +81,9 @@ struct SimulationResult {
   std::vector<StickEpisode> stick_episodes;
   std::vector<double> reversal_times;
   std::vector<Event> events;     // every mode decision, in time order
-  long num_events{0};            // == events.size() unless events not recorded
+  // Mode switches after t = 0 (the start decision is listed in `events` but
+  // not counted); bounded by SimulatorOptions::max_events.
+  long num_events{0};
   std::vector<Sample> trajectory;
   EnergyLedger energy;
   bool energy_tracked{false};

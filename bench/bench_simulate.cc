@@ -14,7 +14,7 @@
 //                     iterations, as each sweep thread reuses its own
 //     fresh           SimulatorOptions{} through Simulate(): a new simulator
 //                     (integrator memory) per run
-//     no_energy       SimulatorOptions{} with track_energy = false
+//     with_energy     SimulatorOptions{} with track_energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
 //     method:<name>   each Method at the default tolerances (mu = 1.0 only)
 //   counters: steps, rhs_evaluations, events (mode decisions), stick_time [s]
@@ -253,8 +253,8 @@ void RegisterAll() {
   using benchmark::kMillisecond;
   const std::vector<double> mus{0.3, 1.0, 2.0, 3.0};
 
-  SimulatorOptions no_energy;
-  no_energy.track_energy = false;
+  SimulatorOptions with_energy;
+  with_energy.track_energy = true;
 
   for (double mu : mus) {
     const std::string m = MuLabel(mu);
@@ -268,8 +268,8 @@ void RegisterAll() {
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {
-    benchmark::RegisterBenchmark(("Simulate/no_energy/" + MuLabel(mu)).c_str(),
-                                 BM_SimulateReused, mu, no_energy)
+    benchmark::RegisterBenchmark(("Simulate/with_energy/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateReused, mu, with_energy)
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {

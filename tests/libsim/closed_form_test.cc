@@ -29,9 +29,15 @@ double UpperThreshold(const Scenario& s) {
 }
 
 // ---- Check 1: energy balance ------------------------------------------------
+SimulatorOptions WithEnergy() {
+  SimulatorOptions o;
+  o.track_energy = true;
+  return o;
+}
+
 TEST(EnergyBalance, ClosesForTheQuadraticForm) {
   for (double mu : {0.3, 1.0, 2.0}) {
-    const SimulationResult r = Simulate(Paper(mu));
+    const SimulationResult r = Simulate(Paper(mu), WithEnergy());
     ASSERT_TRUE(r.ok) << r.message;
     ASSERT_TRUE(r.energy_tracked);
     // The ledger integrates the powers by Gauss quadrature on the dense
@@ -51,7 +57,7 @@ TEST(EnergyBalance, ClosesForTheQuadraticForm) {
 TEST(EnergyBalance, VisiblyFailsForThePrintedForm) {
   Scenario s = Paper(0.3);
   s.model.centripetal = Centripetal::kAsPrinted;
-  const SimulationResult r = Simulate(s);
+  const SimulationResult r = Simulate(s, WithEnergy());
   ASSERT_TRUE(r.ok) << r.message;
   // The printed term m d^2 sin cos omega does work that no ledger entry books:
   // its power m d^2 s co omega^2 is of the order of the damping power, so
@@ -196,6 +202,15 @@ TEST(ToleranceConvergence, DefaultToleranceAgreesWithTightRunWhereConverged) {
 }
 
 // ---- CVODE and ARKODE agree ---------------------------------------------------
+TEST(EnergyBalance, TrackingTheLedgerDoesNotChangeTheRun) {
+  // The ledger is quadrature on the dense output, outside the error test.
+  const SimulationResult a = Simulate(Paper(1.0)), b = Simulate(Paper(1.0), WithEnergy());
+  EXPECT_EQ(a.stick_time, b.stick_time);
+  EXPECT_EQ(a.stats.steps, b.stats.steps);
+  EXPECT_FALSE(a.energy_tracked);
+  EXPECT_TRUE(b.energy_tracked);
+}
+
 TEST(Integrators, CvodeAndArkodeAgreeOnStickTime) {
   const Scenario s = Paper(2.0);
   SimulatorOptions ref_options;

@@ -84,7 +84,10 @@ struct SimulatorOptions {
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
   long max_steps{20000000};  // bound on integrator steps over the run
   long max_events{1000000};  // bound on mode switches over the run
-  bool track_energy{true};   // integrate the energy ledger (4 more states)
+  // Integrate the energy ledger (Gauss quadrature of the powers on the dense
+  // output of every step; never changes the steps). Costs ~30-50% more per
+  // run with CVODE, hence off unless asked for.
+  bool track_energy{false};
   bool record_events{true};  // keep the event list (counts are kept anyway)
   // Trajectory: samples at these times (sorted, inside [0, t_a]), by dense
   // output; and/or a sample after every internal step.

@@ -20,7 +20,7 @@ enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2, kStateSize = 3 };
 
 // Everything the SUNDIALS callbacks need, refreshed at each mode switch.
 struct Flow {
-  double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, mu_k{}, mu_hold{};
+  double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, mu_k{};
   bool quadratic{true};
   const VoltageProfile* voltage{nullptr};
   Mode mode{Mode::kStick};
@@ -292,7 +292,6 @@ class Run {
   const int n_{kStateSize};
   NVectorPtr y_, tmp_, dy_;
   std::unique_ptr<internal::Integrator> integ_;
-  bool started_{false};
   double last_sigma_{0.0};
   double episode_start_{0.0};
   size_t next_sample_{0};

@@ -74,17 +74,11 @@ class ArkodeIntegrator : public Integrator {
     ARKStepGetCurrentTime(mem_, &tc);
     return tc - h;
   }
-  double CurrentTime() override {
-    sunrealtype tc = 0.0;
-    ARKStepGetCurrentTime(mem_, &tc);
-    return tc;
-  }
   int RootIndex() override {
     int info[2] = {0, 0};
     ARKStepGetRootInfo(mem_, info);
     return info[0] != 0 ? 0 : (info[1] != 0 ? 1 : -1);
   }
-  void SetInitStep(double h) override { ARKStepSetInitStep(mem_, h); }
   // Counters since the last (re-)initialisation: SUNDIALS resets them there.
   void Harvest(IntegratorStats* s) override {
     long nst = 0, nfe = 0, nfi = 0, netf = 0, nge = 0;
@@ -172,17 +166,11 @@ class CvodeIntegrator : public Integrator {
     CVodeGetCurrentTime(mem_, &tc);
     return tc - h;
   }
-  double CurrentTime() override {
-    sunrealtype tc = 0.0;
-    CVodeGetCurrentTime(mem_, &tc);
-    return tc;
-  }
   int RootIndex() override {
     int info[2] = {0, 0};
     CVodeGetRootInfo(mem_, info);
     return info[0] != 0 ? 0 : (info[1] != 0 ? 1 : -1);
   }
-  void SetInitStep(double h) override { CVodeSetInitStep(mem_, h); }
   void Harvest(IntegratorStats* s) override {
     long nst = 0, nfe = 0, netf = 0, nge = 0, nfels = 0;
     CVodeGetNumSteps(mem_, &nst);

@@ -38,11 +38,8 @@ class Integrator {
   virtual bool Interpolate(double t, N_Vector y) = 0;
   // Start of the last step taken (t_n - h_last).
   virtual double LastStepStart() = 0;
-  virtual double CurrentTime() = 0;
   // Which guard a kRoot return found (0 or 1).
   virtual int RootIndex() = 0;
-  // Initial step of the next Start (0 = let SUNDIALS estimate it).
-  virtual void SetInitStep(double h) = 0;
   // Statistics of the whole run so far, across re-initialisations.
   IntegratorStats Stats() {
     IntegratorStats s = accumulated_;

@@ -92,6 +92,7 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
     HybridSimulator sim;  // one integrator workspace per thread
 #pragma omp for schedule(dynamic, 1)
     for (long k = 0; k < n_todo; ++k) {
+      if (sweep.cancel != nullptr && sweep.cancel->load()) continue;
       const auto t0 = std::chrono::steady_clock::now();
       SweepPoint pt;
       pt.index = todo[k];
@@ -116,6 +117,10 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
 #pragma omp critical(stickslip_sweep_callback)
       on_point(pt);
     }
+  }
+  if (sweep.cancel != nullptr && sweep.cancel->load()) {
+    if (error) *error = "sweep: cancelled";
+    return false;
   }
   return true;
 }

@@ -73,6 +73,26 @@ TEST(Sweep, GridPointsEqualDirectSimulationsAtTheSameValues) {
   EXPECT_EQ(out.at(4).values, (std::vector<double>{2.0, 3.0}));  // row-major
 }
 
+TEST(Sweep, CancellationStopsStartingPoints) {
+  Scenario base;
+  base.t_a = 2.0;
+  std::atomic<bool> cancel{false};
+  SweepOptions so;
+  so.threads = 1;  // serial: exactly one point finishes before the flag is seen
+  so.cancel = &cancel;
+  int seen = 0;
+  std::string error;
+  const bool ok = RunSweep(base, {}, {{"mu", RangeValues(0.5, 2.0, 0.1)}}, so, {},
+                           [&](const SweepPoint&) {
+                             ++seen;
+                             cancel = true;
+                           },
+                           &error);
+  EXPECT_FALSE(ok);
+  EXPECT_EQ(seen, 1);
+  EXPECT_NE(error.find("cancelled"), std::string::npos);
+}
+
 TEST(Sweep, RejectsUnknownParametersAndEmptyAxes) {
   std::string error;
   auto ignore = [](const SweepPoint&) {};

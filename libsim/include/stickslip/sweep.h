@@ -10,6 +10,7 @@
 #ifndef STICKSLIP_SWEEP_H_
 #define STICKSLIP_SWEEP_H_
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +32,10 @@ struct SweepOptions {
   int threads{0};                 // 0 = all hardware threads
   bool check_convergence{false};  // also run at rtol / tight_factor per point
   SensitivityOptions sensitivity; // used when check_convergence
+  // If set, checked before each point: once true, no further point starts
+  // (points already running finish and are reported) and RunSweep returns
+  // false with "cancelled". For Ctrl-C handlers and failed writes.
+  const std::atomic<bool>* cancel{nullptr};
   bool IsValid(std::string* error) const;
 };
 
@@ -56,7 +61,8 @@ std::vector<double> SweepValues(const std::vector<SweepAxis>& axes, long index);
 
 // Runs the points whose index is not in `skip` (sorted). `on_point` is called
 // once per finished point, serialised (never concurrently), in completion
-// order. Returns false with *error if the axes or options are invalid.
+// order. Returns false with *error if the axes or options are invalid, or
+// if the sweep was cancelled.
 bool RunSweep(const Scenario& base, const SimulatorOptions& options,
               const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
               const std::vector<long>& skip,

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -394,6 +395,9 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   Progress progress(ctx.err, !ctx.quiet, total, resumed_count);
   long computed = 0;
   bool write_failed = false;
+  // A failed append stops the sweep: points computed after it would be lost.
+  std::atomic<bool> cancel{false};
+  sweep.cancel = &cancel;
   // Serialised by RunSweep. Nothing may throw out of it (it may run inside a
   // parallel region), so failures are recorded and raised afterwards.
   auto on_point = [&](const SweepPoint& p) {
@@ -403,7 +407,10 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
                                          Json::error_handler_t::replace)
              << "\n"
              << std::flush;
-      if (!append) write_failed = true;
+      if (!append) {
+        write_failed = true;
+        cancel = true;
+      }
     }
     points[static_cast<size_t>(p.index)] = p;
     have[static_cast<size_t>(p.index)] = 1;
@@ -411,9 +418,8 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     progress.Update(computed, false);
   };
   std::string error;
-  if (!RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error)) {
-    throw InputError(error);
-  }
+  const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
+  if (!swept && !write_failed) throw InputError(error);
   append.close();
   if (write_failed) {
     throw RuntimeError("cannot append to \"" + points_file.string() + "\"");

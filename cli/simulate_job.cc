@@ -27,6 +27,8 @@ struct SimulateOutput {
   double sample_interval{0.005};  // 30 s -> 6001 rows
   bool every_step{false};         // also a sample after every internal step
   bool plot{true};                // draw simulate.png
+  // Time window [t0, t1] of simulate.png; empty = the whole horizon.
+  std::vector<double> plot_window;
 };
 
 // Bound on trajectory rows, so a typo in sample_interval cannot fill memory.
@@ -62,6 +64,7 @@ class SimulateJob : public Job {
     j["output"] = Json{{"sample_interval", output_.sample_interval},
                        {"every_step", output_.every_step},
                        {"plot", output_.plot}};
+    if (!output_.plot_window.empty()) j["output"]["plot_window"] = output_.plot_window;
     if (sensitivity_) {
       j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
     }
@@ -215,14 +218,17 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
 void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& result,
                             const RunContext& ctx) const {
   if (result.trajectory.empty()) return;
-  const double t_a = scenario_.t_a;
+  const bool windowed = !output_.plot_window.empty();
+  const double t0 = windowed ? output_.plot_window[0] : 0.0;
+  const double t1 = windowed ? output_.plot_window[1] : scenario_.t_a;
   // Stick episodes are shaded behind all three panels. Episodes narrower than
   // about one pixel (the plot is ~1700 px wide) are widened to one pixel so
   // that they stay visible, and ones closer than a pixel merged, so that
   // hundreds of episodes stay readable and the script stays small.
-  const double pixel = t_a / 1700.0;
+  const double pixel = (t1 - t0) / 1700.0;
   std::vector<std::pair<double, double>> shades;
   for (const StickEpisode& e : result.stick_episodes) {
+    if (e.end < t0 || e.start > t1) continue;
     double a = e.start, b = std::max(e.end, e.start + pixel);
     if (!shades.empty() && a - shades.back().second < pixel) {
       shades.back().second = std::max(shades.back().second, b);
@@ -235,7 +241,7 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
      << "set terminal pngcairo size 1800,1200 noenhanced font \"Sans,11\"\n"
      << "set output \"simulate.png\"\n"
      << "set datafile separator \",\"\n"
-     << "set xrange [0:" << FormatDouble(t_a) << "]\n"
+     << "set xrange [" << FormatDouble(t0) << ":" << FormatDouble(t1) << "]\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
      << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
@@ -250,6 +256,7 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
         << FormatDouble(std::round(result.stick_time * 1e6) / 1e6) << " s in "
         << result.stick_episodes.size() << " episodes (shaded), "
         << result.reversal_times.size() << " reversals";
+  if (windowed) title << "; shown: t in [" << FormatDouble(t0) << ", " << FormatDouble(t1) << "] s";
   gp << "set multiplot layout 3,1 title " << GnuplotQuote(title.str()) << "\n"
      << "set key top right opaque\n"
      << "set format x \"\"\n"
@@ -279,6 +286,17 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
     o->ReadNumber("sample_interval", &output.sample_interval);
     o->ReadBool("every_step", &output.every_step);
     o->ReadBool("plot", &output.plot);
+    if (o->ReadNumberArray("plot_window", &output.plot_window)) {
+      const std::string wf = o->FieldName("plot_window");
+      const std::vector<double>& w = output.plot_window;
+      if (w.size() != 2 || !(w[0] >= 0.0) || !(w[1] > w[0]) || w[1] > scenario.t_a) {
+        std::ostringstream msg;
+        msg << wf << " = [";
+        for (size_t i = 0; i < w.size(); ++i) msg << (i ? ", " : "") << FormatDouble(w[i]);
+        msg << "]: must be [t0, t1] with 0 <= t0 < t1 <= t_a = " << FormatDouble(scenario.t_a);
+        throw InputError(msg.str());
+      }
+    }
     o->CheckNoUnknownKeys();
     const std::string field = o->FieldName("sample_interval");
     if (output.sample_interval < 0.0) {

@@ -55,6 +55,13 @@ TEST(BadInput, MalformedJsonNamesFileLineAndColumn) {
                  {"job.json:3:13:", "invalid JSON"});
 }
 
+TEST(BadInput, PlotWindowOutsideTheHorizon) {
+  ExpectBadInput(R"({"job": "simulate", "t_a": 2, "output": {"plot_window": [1, 3]}})",
+                 {"output.plot_window = [1, 3]", "t_a = 2"});
+  ExpectBadInput(R"({"job": "simulate", "t_a": 2, "output": {"plot_window": [1]}})",
+                 {"output.plot_window = [1]"});
+}
+
 TEST(BadInput, TruncatedJsonIsMalformed) {
   ExpectBadInput("{\"job\": \"simulate\", \"mu\": ", {"job.json:1:", "invalid JSON"});
 }

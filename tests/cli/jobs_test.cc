@@ -113,6 +113,20 @@ TEST(SimulateJob, StickTimeIsTheSumOfEpisodeDurations) {
   EXPECT_GT(sum, 0.0);
 }
 
+TEST(SimulateJob, PlotWindowZoomsThePlotOnly) {
+  ScratchDir dir("window");
+  WriteFile(dir / "job.json", R"({"job": "simulate", "mu": 1.3, "t_a": 3,
+                                  "output": {"plot_window": [1, 1.5]}})");
+  ASSERT_EQ(RunJob(dir / "job.json", dir / "res").exit_code, 0);
+  const std::string gp = ReadFile(dir / "res/simulate.gp");
+  EXPECT_NE(gp.find("set xrange [1:1.5]"), std::string::npos) << gp;
+  // The trajectory still covers the whole horizon.
+  const std::vector<std::string> rows = Lines(ReadFile(dir / "res/trajectory.csv"));
+  EXPECT_EQ(rows.back().rfind("3,", 0), 0u) << rows.back();
+  const Json j = ReadJson(dir / "res/result.json");
+  EXPECT_EQ(j["scenario"]["output"]["plot_window"], Json::parse("[1, 1.5]"));
+}
+
 TEST(SimulateJob, ReversalsAreCountedWhenTheVoltageChangesSign) {
   ScratchDir dir("reversals");
   WriteFile(dir / "job.json", R"({"job": "simulate", "mu": 0.3, "v0": 0, "v1": 6,

@@ -278,6 +278,8 @@ class Run {
   // 3-point Gauss-Legendre quadrature on the dense output.
   void Accumulate(double a, double b);
   void AddSample(double t, const double* y);
+  // Records the stick episode [episode_start_, t] at the frozen angle alpha.
+  void CloseEpisode(double t, double alpha);
   void Finish(double t);
   void Fail(const std::string& message) {
     res_->ok = false;
@@ -436,12 +438,7 @@ bool Run::Transition(double t, int guard) {
     // Reset: alpha stays alpha*, omega stays 0; slip in the drive's direction.
     next = SlipMode(guard == 0 ? 1.0 : -1.0);
     ev.kind = EventKind::kStickExit;
-    StickEpisode ep;
-    ep.start = episode_start_;
-    ep.end = t;
-    ep.alpha = y[kAlpha];
-    res_->stick_episodes.push_back(ep);
-    res_->stick_time += t - episode_start_;
+    CloseEpisode(t, y[kAlpha]);
   } else {
     y[kOmega] = 0.0;  // reset: omega reached 0
     next = Decide(t, y);
@@ -473,17 +470,15 @@ bool Run::Transition(double t, int guard) {
   return Enter(next, t);
 }
 
+void Run::CloseEpisode(double t, double alpha) {
+  res_->stick_episodes.push_back(StickEpisode{episode_start_, t, alpha});
+  res_->stick_time += t - episode_start_;
+}
+
 void Run::Finish(double t) {
   const double* y = N_VGetArrayPointer(y_.get());
   res_->t_end = t;
-  if (flow_.mode == Mode::kStick) {
-    StickEpisode ep;
-    ep.start = episode_start_;
-    ep.end = t;
-    ep.alpha = y[kAlpha];
-    res_->stick_episodes.push_back(ep);
-    res_->stick_time += t - episode_start_;
-  }
+  if (flow_.mode == Mode::kStick) CloseEpisode(t, y[kAlpha]);
   res_->final_mode = flow_.mode;
   res_->final_alpha = y[kAlpha];
   res_->final_omega = y[kOmega];

@@ -14,8 +14,12 @@ find_package(SUNDIALS CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Ceres CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
 
 add_subdirectory(libsim)
+add_subdirectory(identify)
+add_subdirectory(optimize)
 add_subdirectory(cli)
 
 if(STICKSLIP_BUILD_TESTS)

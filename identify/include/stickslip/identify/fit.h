@@ -1,0 +1,255 @@
+// stickslip/identify/fit.h — fitting model parameters to measured traces.
+//
+// Weighted nonlinear least squares over the fitted parameters theta
+// (single shooting: one simulation per experiment from t = 0):
+//
+//   minimise  1/2 sum_e sum_ch sum_i rho( ((y_{e,ch}(t_i) - yhat_{e,ch}(t_i; theta)) / sigma_{e,ch})^2 )
+//
+// where e runs over experiments (each a Scenario and a Trace; the physical
+// parameters are shared, initial-state parameters belong to one experiment),
+// ch over the recorded channels (current [A], angle [rad]), yhat is the exact
+// hybrid simulation sampled at the trace times by dense output, sigma_{e,ch}
+// the channel's noise level (given, or estimated) and rho the loss (identity,
+// Huber or Cauchy, applied per residual).
+//
+// Solver: Ceres trust-region (Levenberg–Marquardt, dense QR) with box bounds.
+// The Jacobian is a finite difference through the simulator (central by
+// default, or Ridders' extrapolation), computed in a custom ceres::CostFunction
+// that runs the perturbed simulations in parallel (OpenMP, one
+// HybridSimulator per thread; each perturbation writes its own column, so the
+// result does not depend on the thread count).
+//
+// Positive parameters are fitted in log space by default (z = ln theta):
+// b_m ~ 1e-4 and mu ~ 1 then have steps and finite-difference increments of
+// the same relative size.
+//
+// Multimodality. Over a long trace a small error in speed accumulates into
+// radians of angle, and the single-shooting cost ripples with many local
+// minima. The fit therefore grows the horizon: it fits the samples in
+// [0, H_1], continues from that estimate on [0, H_2], ..., up to the whole
+// trace (H_k = horizon_start growth^k). Over a short horizon the trajectory
+// depends smoothly and almost linearly on theta, and each longer stage starts
+// inside the basin of the right minimum.
+//
+// Uncertainty. At the estimate, J = d(weighted residuals)/dz; the covariance
+// of z is s^2 (J^T J)^+, s^2 = 2 cost / (N - P) (the residual variance), by
+// SVD of J. Standard errors of theta by the delta method (SE_theta = theta
+// SE_z in log space); the 95% interval is z +- 1.96 SE_z mapped back
+// (asymmetric, and positive, for log-space parameters). Identifiability is
+// judged on J with unit-norm columns: a zero column is a parameter the data do
+// not see; a small singular value (collinearity index 1/sigma_min large) is a
+// combination they cannot separate, named by its singular vector.
+#ifndef STICKSLIP_IDENTIFY_FIT_H_
+#define STICKSLIP_IDENTIFY_FIT_H_
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "stickslip/hybrid_simulator.h"
+#include "stickslip/identify/trace.h"
+
+namespace stickslip::identify {
+
+// One experiment: the fixed set-up (model values of the parameters that are
+// not fitted, voltage, initial state) and what was measured.
+struct Experiment {
+  std::string name;        // for reports; "" = "experiment <index>"
+  Scenario scenario;       // t_a is ignored: the trace's horizon is used
+  Trace trace;
+  // Drive the simulation with the trace's voltage channel, piecewise-linearly
+  // through the samples, instead of scenario.voltage.
+  bool use_recorded_voltage{false};
+  bool use_current{true};  // fit the current channel if recorded
+  bool use_angle{true};    // fit the angle channel if recorded
+  // Noise level per channel [A], [rad]; 0 = estimate (see FitOptions::sigma).
+  double sigma_current{0.0};
+  double sigma_angle{0.0};
+};
+
+enum class Space { kAuto, kLinear, kLog };
+
+// One fitted scalar: any name Scenario::Set accepts except t_a (model
+// parameters, voltage scalars, alpha0, omega0, c0). Initial-state and voltage
+// names are per experiment: each experiment gets its own copy, reported as
+// "c0" with one experiment and "c0[k]" with several.
+struct FitParameter {
+  std::string name;
+  // Initial guess; NaN = the experiment's scenario value (for c0 without a
+  // value: v(0)/r).
+  double initial{std::numeric_limits<double>::quiet_NaN()};
+  // Bounds; -inf/+inf = none. The parameter table's bounds (ModelParameterTable)
+  // are always added (e.g. mu >= 0; in log space > 0).
+  double lower{-std::numeric_limits<double>::infinity()};
+  double upper{std::numeric_limits<double>::infinity()};
+  // kAuto: log space for the model parameters that must be > 0 (l, r, k_e,
+  // j_m); scaled linear space z = x / |initial| for everything else (b_m,
+  // mu, m, d, g, mu_static may be 0; voltage and initial-state names).
+  Space space{Space::kAuto};
+};
+
+enum class Derivative { kForward, kCentral, kRidders };
+enum class Loss { kNone, kHuber, kCauchy };
+enum class StartDesign { kHalton, kLatinHypercube };
+const char* DerivativeName(Derivative d);  // "forward", "central", "ridders"
+const char* LossName(Loss l);              // "none", "huber", "cauchy"
+const char* StartDesignName(StartDesign s);  // "halton", "lhs"
+
+struct FitOptions {
+  // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
+  std::vector<FitParameter> parameters;
+
+  // Simulator used for every residual evaluation (sample_times, energy and
+  // event recording are managed by the fit).
+  SimulatorOptions simulator;
+
+  // Finite differences, in the fitted coordinate z (ln theta in log space):
+  // step h = relative_step (log space: a relative change of theta), or
+  // relative_step max(|z|, 1) in linear space. Central differences have
+  // truncation error ~h^2 and integration-noise error ~rtol/h; with the
+  // default rtol 1e-10, h = 1e-5 makes both about 1e-10 and 1e-5 relative,
+  // small against the noise of real data. Forward differences have
+  // error ~h + rtol/h. At a bound a one-sided difference is used.
+  Derivative derivative{Derivative::kCentral};
+  double relative_step{1e-5};
+  // Ridders: central differences at ridders_initial_step / 2^k, k = 0 ..
+  // ridders_levels - 1, extrapolated (Richardson, ratio 4); the entry with
+  // the smallest error estimate is kept. 2 ridders_levels runs per parameter.
+  double ridders_initial_step{1e-3};
+  int ridders_levels{3};
+
+  Loss loss{Loss::kNone};
+  double loss_scale{2.0};  // in units of sigma: Huber/Cauchy threshold a
+
+  // Growing horizon [s]: stages [0, horizon_start growth^k] up to the end of
+  // the longest trace; a last stage shorter than 1.5x the previous one is
+  // merged into the full trace. 0 = fit the whole trace at once.
+  double horizon_start{1.0};
+  double horizon_growth{2.0};
+
+  // Channels with sigma 0 get a first estimate from the data
+  // (EstimateNoiseSigma, floored at sigma_floor_fraction of the channel's
+  // range); after the fit it is replaced by the RMS residual of the channel
+  // (corrected for the P fitted degrees of freedom) and the last stage is
+  // solved once more with the new weights.
+  double sigma_floor_fraction{1e-9};
+
+  // Multi-start: `starts` fits, the first from the initial guesses (if
+  // include_initial_guess), the others from a seeded design over the bounds
+  // box in z. An unbounded side of the box is replaced by initial / 4 (x 4)
+  // in log space, initial -+ max(|initial|, 1) in linear space.
+  int starts{1};
+  StartDesign start_design{StartDesign::kHalton};
+  std::uint64_t seed{1};
+  bool include_initial_guess{true};
+
+  // Ceres trust region, final stage (earlier stages use 1e3 x looser
+  // tolerances: they only have to land in the right basin).
+  int max_iterations{100};
+  double function_tolerance{1e-12};
+  double gradient_tolerance{1e-14};
+  double parameter_tolerance{1e-11};
+
+  // Identifiability thresholds on J with unit-norm columns.
+  // Singular values below this are a combination the data cannot determine
+  // (to finite-difference accuracy; collinearity index above 1 / this).
+  double rank_tolerance{1e-4};
+  // A parameter whose standard error exceeds this fraction of its value (log
+  // space: this SE in ln theta) is reported as poorly identified.
+  double poor_relative_se{0.5};
+
+  int threads{0};  // OpenMP threads for the perturbations; 0 = all
+
+  bool IsValid(std::string* error) const;
+};
+
+// The result for one fitted parameter.
+struct ParameterEstimate {
+  std::string name;       // "mu", or "c0[1]" for experiment 1's c0
+  std::string scenario_name;  // "mu", "c0"
+  int experiment{-1};     // -1: shared by all experiments
+  bool log_space{false};
+  double initial{0.0};    // guess of the best start
+  double lower{0.0}, upper{0.0};  // bounds used
+  double estimate{0.0};
+  double std_error{0.0};  // inf when not identifiable
+  double ci95_low{0.0}, ci95_high{0.0};
+  bool at_bound{false};   // the estimate sits on a bound
+  // "ok", "poor" (large SE or in a badly conditioned combination) or
+  // "not identifiable" (zero Jacobian column or a null-space direction).
+  std::string identifiability{"ok"};
+};
+
+struct ChannelFit {
+  int experiment{0};
+  Channel channel{Channel::kCurrent};
+  long samples{0};
+  double sigma{0.0};          // weight used in the final fit
+  bool sigma_estimated{false};
+  double rmse{0.0};           // unweighted RMS residual [A] or [rad]
+};
+
+struct StartReport {
+  int index{0};
+  bool from_initial_guess{false};
+  std::vector<double> initial;  // per parameter, physical units
+  bool ok{false};
+  std::string message;          // why it failed, or Ceres' termination
+  std::vector<double> estimate; // per parameter
+  double cost{0.0};             // final cost at the full horizon
+  int iterations{0};
+  long simulations{0};
+  double wall_seconds{0.0};
+};
+
+struct FitReport {
+  bool ok{false};                 // a best fit exists (covariance may still warn)
+  std::string message{"not run"};
+  std::vector<ParameterEstimate> parameters;
+  // correlation[i][j] of the estimates (in the fitted coordinates);
+  // covariance in physical units (delta method).
+  std::vector<std::vector<double>> correlation;
+  std::vector<std::vector<double>> covariance;
+  double cost{0.0};               // 1/2 sum of squared weighted residuals
+  long residuals{0};              // N
+  double residual_variance{0.0};  // s^2 = 2 cost / (N - P)
+  std::vector<ChannelFit> channels;
+  int iterations{0};              // Ceres iterations, all stages, best start
+  long simulations{0};            // every simulation run, all starts
+  double wall_seconds{0.0};
+  std::string termination;        // Ceres termination of the best start's last stage
+  std::vector<double> horizons;   // stages [s]
+  int best_start{-1};
+  std::vector<StartReport> starts;
+  // Identifiability of the Jacobian at the estimate (unit-norm columns).
+  std::vector<double> singular_values;
+  double collinearity_index{0.0};  // 1 / smallest singular value
+  bool identifiable{false};        // every parameter "ok"
+  std::vector<std::string> warnings;
+  // The simulation at the estimate, at the trace times, per experiment
+  // (current and angle filled for every sample; voltage too).
+  std::vector<Trace> fitted;
+
+  // A few lines: estimates with SE, cost, warnings.
+  std::string BriefReport() const;
+  bool IsUsable() const { return ok && identifiable; }
+};
+
+// Fits. Bad options or experiments give ok == false and a message naming the
+// problem (never an exception); a start whose simulation fails is recorded
+// in `starts` and skipped.
+FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& options);
+
+// The default parameter list: mu, b_m, k_e at the scenario's values.
+std::vector<FitParameter> DefaultFitParameters();
+
+// Simulates an experiment (its scenario, recorded voltage if asked) at the
+// trace times. ok == false with a message on failure.
+bool SimulateExperiment(const Experiment& experiment,
+                        const SimulatorOptions& options, Trace* fitted,
+                        std::string* error);
+
+}  // namespace stickslip::identify
+
+#endif  // STICKSLIP_IDENTIFY_FIT_H_

@@ -1,0 +1,91 @@
+#include "stickslip/identify/synthesize.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "stickslip/identify/random.h"
+
+namespace stickslip::identify {
+
+bool SynthesisOptions::IsValid(std::string* error) const {
+  std::ostringstream os;
+  os.precision(17);
+  if (!(sample_rate > 0.0) || !std::isfinite(sample_rate))
+    os << "sample_rate = " << sample_rate << ": must be > 0 [Hz]";
+  else if (!(sigma_current >= 0.0) || !std::isfinite(sigma_current))
+    os << "sigma_current = " << sigma_current << ": must be >= 0 [A]";
+  else if (!(sigma_angle >= 0.0) || !std::isfinite(sigma_angle))
+    os << "sigma_angle = " << sigma_angle << ": must be >= 0 [rad]";
+  else if (counts_per_rev < 0)
+    os << "counts_per_rev = " << counts_per_rev << ": must be >= 0 (0 = exact angle)";
+  else if (!current && !angle)
+    os << "current = false and angle = false: record at least one channel";
+  else
+    return true;
+  if (error) *error = os.str();
+  return false;
+}
+
+SynthesisResult Synthesize(const Scenario& scenario,
+                           const SimulatorOptions& options,
+                           const SynthesisOptions& synthesis) {
+  SynthesisResult out;
+  std::string error;
+  if (!synthesis.IsValid(&error) || !scenario.IsValid(&error)) {
+    out.message = error;
+    return out;
+  }
+  const double n_max = std::floor(scenario.t_a * synthesis.sample_rate * (1.0 + 1e-12));
+  if (n_max > 1e8) {
+    out.message = "sample_rate x t_a gives more than 1e8 samples";
+    return out;
+  }
+  SimulatorOptions o = options;
+  o.sample_times.clear();
+  o.record_every_step = false;
+  o.track_energy = false;
+  const long n = static_cast<long>(n_max) + 1;
+  for (long i = 0; i < n; ++i) {
+    // i / rate, not i * (1 / rate): exact for integral rates and times.
+    o.sample_times.push_back(std::fmin(static_cast<double>(i) / synthesis.sample_rate,
+                                       scenario.t_a));
+  }
+  out.simulation = HybridSimulator().Run(scenario, o);
+  if (!out.simulation.ok) {
+    out.message = "simulation failed: " + out.simulation.message;
+    return out;
+  }
+  if (out.simulation.trajectory.size() != o.sample_times.size()) {
+    out.message = "simulation returned " +
+                  std::to_string(out.simulation.trajectory.size()) +
+                  " samples, expected " + std::to_string(o.sample_times.size());
+    return out;
+  }
+  NormalGenerator noise(synthesis.seed);
+  const double q = synthesis.counts_per_rev > 0
+                       ? 6.283185307179586 / static_cast<double>(synthesis.counts_per_rev)
+                       : 0.0;
+  Trace& tr = out.trace;
+  for (const Sample& s : out.simulation.trajectory) {
+    tr.t.push_back(s.t);
+    if (synthesis.current) {
+      double c = s.c;
+      if (synthesis.sigma_current > 0.0) c += synthesis.sigma_current * noise.Normal();
+      tr.current.push_back(c);
+    }
+    if (synthesis.angle) {
+      double a = s.alpha;
+      if (synthesis.sigma_angle > 0.0) a += synthesis.sigma_angle * noise.Normal();
+      if (q > 0.0) a = q * std::round(a / q);
+      tr.angle.push_back(a);
+    }
+    if (synthesis.voltage) tr.voltage.push_back(s.v);
+  }
+  out.ok = true;
+  std::ostringstream msg;
+  msg << tr.size() << " samples at " << synthesis.sample_rate << " Hz";
+  out.message = msg.str();
+  return out;
+}
+
+}  // namespace stickslip::identify

@@ -1,0 +1,75 @@
+#include "stickslip/identify/trace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace stickslip::identify {
+
+const char* ChannelName(Channel c) {
+  return c == Channel::kCurrent ? "current" : "angle";
+}
+
+bool Trace::IsValid(std::string* error) const {
+  std::ostringstream os;
+  os.precision(17);
+  auto fail = [&]() {
+    if (error) *error = os.str();
+    return false;
+  };
+  if (t.empty()) {
+    os << "trace has no samples";
+    return fail();
+  }
+  if (!has_current() && !has_angle()) {
+    os << "trace has neither a current nor an angle channel";
+    return fail();
+  }
+  const struct {
+    const char* name;
+    const std::vector<double>* v;
+  } channels[] = {{"current", &current}, {"angle", &angle}, {"voltage", &voltage}};
+  for (const auto& ch : channels) {
+    if (!ch.v->empty() && ch.v->size() != t.size()) {
+      os << ch.name << " has " << ch.v->size() << " samples but t has " << t.size();
+      return fail();
+    }
+  }
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i])) {
+      os << "t[" << i << "] = " << t[i] << ": must be finite";
+      return fail();
+    }
+    if (i == 0 && t[0] < 0.0) {
+      os << "t[0] = " << t[0] << ": must be >= 0 (simulations start at t = 0)";
+      return fail();
+    }
+    if (i > 0 && !(t[i] > t[i - 1])) {
+      os << "t[" << i << "] = " << t[i] << ": not greater than t[" << i - 1
+         << "] = " << t[i - 1] << " (times must be strictly increasing)";
+      return fail();
+    }
+    for (const auto& ch : channels) {
+      if (!ch.v->empty() && !std::isfinite((*ch.v)[i])) {
+        os << ch.name << "[" << i << "] = " << (*ch.v)[i] << ": must be finite";
+        return fail();
+      }
+    }
+  }
+  return true;
+}
+
+double EstimateNoiseSigma(const std::vector<double>& y) {
+  if (y.size() < 3) return 0.0;
+  std::vector<double> d2;
+  d2.reserve(y.size() - 2);
+  for (size_t i = 1; i + 1 < y.size(); ++i) {
+    d2.push_back(std::fabs(y[i + 1] - 2.0 * y[i] + y[i - 1]));
+  }
+  const size_t mid = d2.size() / 2;
+  std::nth_element(d2.begin(), d2.begin() + static_cast<long>(mid), d2.end());
+  // median |N(0, 6 s^2)| = 0.67449 sqrt(6) s
+  return d2[mid] / (0.6744897501960817 * std::sqrt(6.0));
+}
+
+}  // namespace stickslip::identify

@@ -1,0 +1,191 @@
+#include "uncertainty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+namespace stickslip::identify::internal {
+
+namespace {
+
+constexpr double kZ95 = 1.959963984540054;  // two-sided 95% normal quantile
+const double kInf = std::numeric_limits<double>::infinity();
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+
+std::string Num(double x, int digits = 3) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << x;
+  return os.str();
+}
+
+std::string Coordinate(const Slot& s) {
+  return s.log_space ? "ln(" + s.name + ")" : s.name + "/" + Num(s.scale);
+}
+
+}  // namespace
+
+void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double>& z,
+                        const std::vector<double>& residuals,
+                        const std::vector<double>& jacobian, const FitOptions& options,
+                        FitReport* report) {
+  const int p = static_cast<int>(slots.size());
+  const int n = static_cast<int>(residuals.size());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+      j(jacobian.data(), n, p);
+  const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), n);
+  const double s2 = n > p ? r.squaredNorm() / (n - p) : kNaN;
+  report->residual_variance = s2;
+
+  std::vector<std::string> status(static_cast<size_t>(p), "ok");
+  // Columns the data do not see at all.
+  Eigen::VectorXd norms = j.colwise().norm();
+  const double largest = norms.size() > 0 ? norms.maxCoeff() : 0.0;
+  std::vector<int> live;  // columns with a nonzero norm
+  for (int k = 0; k < p; ++k) {
+    if (!(norms(k) > 1e-14 * largest) || largest == 0.0) {
+      status[static_cast<size_t>(k)] = "not identifiable";
+      report->warnings.push_back(
+          "parameter " + slots[static_cast<size_t>(k)].name +
+          " is not identifiable: the simulated traces do not depend on it "
+          "(its Jacobian column is zero), so its value is only the starting guess");
+    } else {
+      live.push_back(k);
+    }
+  }
+  const int m = static_cast<int>(live.size());
+  Eigen::MatrixXd cov_z = Eigen::MatrixXd::Constant(p, p, kNaN);
+  report->singular_values.clear();
+  report->collinearity_index = kInf;
+  if (m > 0) {
+    Eigen::MatrixXd jn(n, m);
+    for (int c = 0; c < m; ++c) jn.col(c) = j.col(live[static_cast<size_t>(c)]) / norms(live[static_cast<size_t>(c)]);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(jn, Eigen::ComputeThinV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    const Eigen::MatrixXd v = svd.matrixV();
+    for (int i = 0; i < m; ++i) report->singular_values.push_back(sv(i));
+    report->collinearity_index = sv(m - 1) > 0.0 ? 1.0 / sv(m - 1) : kInf;
+    // Pseudo-inverse of Jn^T Jn without the null directions.
+    Eigen::MatrixXd inv = Eigen::MatrixXd::Zero(m, m);
+    std::vector<bool> in_null(static_cast<size_t>(m), false);
+    for (int i = 0; i < m; ++i) {
+      if (sv(i) < options.rank_tolerance) {
+        // Name the combination: the components of the singular vector.
+        std::vector<std::pair<double, int>> parts;
+        for (int c = 0; c < m; ++c) {
+          if (std::fabs(v(c, i)) >= 0.1) parts.emplace_back(v(c, i), c);
+        }
+        std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) {
+          return std::fabs(a.first) > std::fabs(b.first);
+        });
+        if (!parts.empty() && parts[0].first < 0) {
+          for (auto& part : parts) part.first = -part.first;
+        }
+        std::ostringstream combo, names;
+        for (size_t q = 0; q < parts.size(); ++q) {
+          const Slot& s = slots[static_cast<size_t>(live[static_cast<size_t>(parts[q].second)])];
+          combo << (q == 0 ? (parts[q].first < 0 ? "-" : "")
+                           : (parts[q].first < 0 ? " - " : " + "))
+                << Num(std::fabs(parts[q].first)) << " " << Coordinate(s);
+          names << (q == 0 ? "" : (q + 1 == parts.size() ? " and " : ", ")) << s.name;
+          in_null[static_cast<size_t>(parts[q].second)] = true;
+        }
+        report->warnings.push_back(
+            "rank-deficient Jacobian: the data cannot separate " + names.str() +
+            "; only combinations orthogonal to " + combo.str() +
+            " are determined (singular value " + Num(sv(i)) +
+            " of the column-normalised Jacobian, below rank_tolerance " +
+            Num(options.rank_tolerance) + "; collinearity index " +
+            Num(sv(i) > 0 ? 1.0 / sv(i) : kInf) + ")");
+      } else {
+        inv += v.col(i) * v.col(i).transpose() / (sv(i) * sv(i));
+      }
+    }
+    for (int a = 0; a < m; ++a) {
+      for (int b = 0; b < m; ++b) {
+        const int ka = live[static_cast<size_t>(a)], kb = live[static_cast<size_t>(b)];
+        cov_z(ka, kb) = s2 * inv(a, b) / (norms(ka) * norms(kb));
+      }
+      if (in_null[static_cast<size_t>(a)]) {
+        const int ka = live[static_cast<size_t>(a)];
+        status[static_cast<size_t>(ka)] = "not identifiable";
+        for (int k = 0; k < p; ++k) cov_z(ka, k) = cov_z(k, ka) = kNaN;
+        cov_z(ka, ka) = kInf;
+      }
+    }
+    if (report->collinearity_index > 1.0 / options.rank_tolerance) {
+      // Warned above, per null direction.
+    } else if (report->collinearity_index > 1e3) {
+      report->warnings.push_back(
+          "badly conditioned Jacobian (collinearity index " +
+          Num(report->collinearity_index) +
+          "): the parameters are strongly correlated; see the correlation matrix");
+    }
+  }
+
+  report->parameters.clear();
+  report->covariance.assign(static_cast<size_t>(p), std::vector<double>(static_cast<size_t>(p), kNaN));
+  report->correlation.assign(static_cast<size_t>(p), std::vector<double>(static_cast<size_t>(p), kNaN));
+  for (int k = 0; k < p; ++k) {
+    const Slot& s = slots[static_cast<size_t>(k)];
+    ParameterEstimate est;
+    est.name = s.name;
+    est.scenario_name = s.scenario_name;
+    est.experiment = s.experiment;
+    est.log_space = s.log_space;
+    est.lower = s.lower;
+    est.upper = s.upper;
+    est.estimate = s.ToPhysical(z[static_cast<size_t>(k)]);
+    const double zk = z[static_cast<size_t>(k)];
+    est.at_bound = zk <= s.z_lower + 1e-9 * (1.0 + std::fabs(zk)) ||
+                   zk >= s.z_upper - 1e-9 * (1.0 + std::fabs(zk));
+    const double var = cov_z(k, k);
+    const double se_z = std::isnan(var) ? kInf : std::sqrt(std::max(var, 0.0));
+    if (s.log_space) {
+      est.std_error = std::isfinite(se_z) ? est.estimate * se_z : kInf;
+      est.ci95_low = std::isfinite(se_z) ? std::exp(zk - kZ95 * se_z) : 0.0;
+      est.ci95_high = std::isfinite(se_z) ? std::exp(zk + kZ95 * se_z) : kInf;
+    } else {
+      est.std_error = se_z * s.scale;
+      est.ci95_low = std::isfinite(se_z) ? est.estimate - kZ95 * est.std_error : -kInf;
+      est.ci95_high = std::isfinite(se_z) ? est.estimate + kZ95 * est.std_error : kInf;
+    }
+    std::string& st = status[static_cast<size_t>(k)];
+    const double relative =
+        s.log_space ? se_z
+                    : (est.estimate != 0.0 ? est.std_error / std::fabs(est.estimate) : se_z);
+    if (st == "ok" && relative > options.poor_relative_se) {
+      st = "poor";
+      report->warnings.push_back(
+          "parameter " + s.name + " is poorly identified: its standard error is " +
+          Num(100.0 * relative) + "% of its value (threshold " +
+          Num(100.0 * options.poor_relative_se) + "%)");
+    }
+    if (est.at_bound) {
+      report->warnings.push_back("parameter " + s.name +
+                                 " is at a bound: its standard error and interval "
+                                 "ignore the bound and are not reliable");
+    }
+    est.identifiability = st;
+    report->parameters.push_back(est);
+  }
+  for (int a = 0; a < p; ++a) {
+    const double ga = slots[static_cast<size_t>(a)].log_space ? report->parameters[static_cast<size_t>(a)].estimate : slots[static_cast<size_t>(a)].scale;
+    for (int b = 0; b < p; ++b) {
+      const double gb = slots[static_cast<size_t>(b)].log_space ? report->parameters[static_cast<size_t>(b)].estimate : slots[static_cast<size_t>(b)].scale;
+      const double c = cov_z(a, b);
+      report->covariance[static_cast<size_t>(a)][static_cast<size_t>(b)] = ga * gb * c;
+      const double d = std::sqrt(cov_z(a, a) * cov_z(b, b));
+      report->correlation[static_cast<size_t>(a)][static_cast<size_t>(b)] =
+          std::isfinite(d) && d > 0.0 ? c / d : (a == b ? 1.0 : kNaN);
+    }
+  }
+  report->identifiable = std::all_of(status.begin(), status.end(),
+                                     [](const std::string& x) { return x == "ok"; });
+}
+
+}  // namespace stickslip::identify::internal

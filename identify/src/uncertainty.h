@@ -1,0 +1,24 @@
+// identify/src/uncertainty.h — standard errors, correlation, intervals and
+// identifiability from the Jacobian at the estimate (see fit.h for the maths).
+#ifndef STICKSLIP_IDENTIFY_SRC_UNCERTAINTY_H_
+#define STICKSLIP_IDENTIFY_SRC_UNCERTAINTY_H_
+
+#include <vector>
+
+#include "stickslip/identify/fit.h"
+#include "trace_problem.h"
+
+namespace stickslip::identify::internal {
+
+// `jacobian` is row-major n x p (dr/dz, weighted residuals r at z). Fills
+// report->parameters (estimate, SE, ci95, identifiability), covariance,
+// correlation, singular_values, collinearity_index, identifiable, warnings
+// and residual_variance.
+void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double>& z,
+                        const std::vector<double>& residuals,
+                        const std::vector<double>& jacobian, const FitOptions& options,
+                        FitReport* report);
+
+}  // namespace stickslip::identify::internal
+
+#endif  // STICKSLIP_IDENTIFY_SRC_UNCERTAINTY_H_

@@ -7,6 +7,7 @@ add_library(stickslip_jobs
   job_common.cc
   json_config.cc
   json_reader.cc
+  optimize_job.cc
   output_dir.cc
   plot.cc
   simulate_job.cc
@@ -19,6 +20,7 @@ target_include_directories(stickslip_jobs PUBLIC
 target_compile_features(stickslip_jobs PUBLIC cxx_std_17)
 target_compile_options(stickslip_jobs PRIVATE -Wall -Wextra)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohmann_json)
+target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
 
 add_executable(stickslip main.cc)
 target_compile_options(stickslip PRIVATE -Wall -Wextra)

@@ -8,6 +8,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "optimize_job.h"
 #include "output_dir.h"
 #include "simulate_job.h"
 #include "stickslip/hybrid_simulator.h"
@@ -42,6 +43,7 @@ const JobRegistry& BuiltinJobs() {
     JobRegistry r;
     r.Add(SimulateJobKind());
     r.Add(SweepJobKind());
+    r.Add(OptimizeJobKind());
     return r;
   }();
   return registry;

@@ -22,3 +22,6 @@ stickslip_add_test(libsim_tests
 
 # CLI / JSON jobs
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/tests.cmake)
+
+# Voltage design (optimize/)
+include(${CMAKE_CURRENT_SOURCE_DIR}/optimize/tests.cmake)

@@ -1,0 +1,6 @@
+# Tests of the voltage design library (optimize/) and of the optimize job,
+# included from tests/CMakeLists.txt.
+stickslip_add_test(optimize_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/profile_budget_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/design_test.cc
+  LIBS stickslip::optimize)

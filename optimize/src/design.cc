@@ -403,13 +403,13 @@ bool DesignProblem::IsValid(std::string* error) const {
     if (error) *error = what;
     return false;
   };
-  if (!scenario.IsValid(error) || !simulator.IsValid(error) || !family.IsValid(error) ||
-      !budget.IsValid(error))
-    return false;
   if (!budget.HasAny())
     return fail(
         "no budget: give at least one of v_peak, v_rms, p_mean. Without a limit on "
         "what the supply can give, the answer is trivially full voltage all the time");
+  if (!scenario.IsValid(error) || !simulator.IsValid(error) || !family.IsValid(error) ||
+      !budget.IsValid(error))
+    return false;
   if (!(t_skip >= 0.0) || !(t_skip < scenario.t_a))
     return fail("t_skip = " + Shortest(t_skip) + ": must be in [0, t_a = " +
                 Shortest(scenario.t_a) + ") [s]");

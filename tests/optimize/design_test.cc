@@ -16,6 +16,216 @@ TEST(SearchOptions, DefaultsAreValid) {
   EXPECT_TRUE(SearchOptions{}.IsValid(&error)) << error;
 }
 
+TEST(DesignProblem, WithoutABudgetIsRefusedWithAnExplanation) {
+  DesignProblem p;
+  std::string error;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("no budget"), std::string::npos) << error;
+  EXPECT_NE(error.find("full voltage"), std::string::npos) << error;
+  const DesignResult r = Optimize(p, SearchOptions{});
+  EXPECT_FALSE(r.ok);
+}
+
+TEST(DesignProblem, BudgetBelowTheFamilysReachIsDetected) {
+  DesignProblem p;
+  p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
+  p.family.lower[0] = 3.0;  // v0 >= 3 V: every profile has a peak >= 3 V
+  p.budget.v_peak = 2.0;
+  std::string error;
+  ASSERT_TRUE(p.IsValid(&error)) << error;
+  EXPECT_FALSE(CheckBudgetReachable(p, &error));
+  EXPECT_NE(error.find("v_peak = 2"), std::string::npos) << error;
+  EXPECT_NE(error.find("lowest peak is 3 V"), std::string::npos) << error;
+  p.budget.v_peak = 3.5;
+  EXPECT_TRUE(CheckBudgetReachable(p, &error)) << error;
+}
+
+// Known answer. With a constant voltage v the stall torque is k_e v / r; a
+// slip arc can end (omega -> 0) only where the drive falls below the friction
+// capacity mu m g d |sin alpha| <= mu m g d, and at omega = 0 the current is
+// at most v / r. So v > v_break = mu m g d r / k_e never sticks: for mu = 1
+// and the paper's values v_break = 1 * 5 * 9.81 * 0.01 * 0.307 / 0.0533 =
+// 2.826 V. With V_peak = 6 V a sine v0 + v1 sin(w t) with v0 - v1 > v_break
+// (plus a margin for the inertia) is inside the budget and never stops, so
+// the optimum is exactly zero stick time.
+DesignProblem KnownAnswerProblem() {
+  DesignProblem p;
+  p.scenario.model.mu = 1.0;
+  p.scenario.t_a = 5.0;
+  p.family = ProfileFamily::Default(FamilyKind::kSine, 6.0);
+  p.family.lower[2] = 5.0;
+  p.family.upper[2] = 60.0;
+  p.budget.v_peak = 6.0;
+  return p;
+}
+
+TEST(Design, ConstantAboveBreakawayIsTheKnownZeroStickAnswer) {
+  const DesignProblem p = KnownAnswerProblem();
+  const ModelParameters& m = p.scenario.model;
+  const double v_break = m.mu * m.m * m.g * m.d * m.r / m.k_e;
+  ASSERT_NEAR(v_break, 2.826, 1e-3);
+  // The witness: a constant 6 V never sticks (exactly zero, no episode).
+  Scenario constant = p.scenario;
+  constant.voltage = VoltageProfile::Constant(6.0);
+  const SimulationResult witness = Simulate(constant);
+  ASSERT_TRUE(witness.ok) << witness.message;
+  ASSERT_EQ(witness.stick_time, 0.0);
+
+  SearchOptions s;
+  s.global_samples = 16;
+  s.local_starts = 1;
+  s.max_iterations = 2;
+  s.threads = 2;
+  const DesignResult r = Optimize(p, s);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.best.stick_time, 0.0) << r.BriefReport();
+  EXPECT_TRUE(r.best.constraints.feasible);
+  EXPECT_GT(r.baseline.stick_time, 0.1);  // the paper's sine does stick at mu = 1
+  // Independent re-simulation of the returned profile: no stick at all.
+  Scenario check = p.scenario;
+  check.voltage = r.profile;
+  const SimulationResult again = Simulate(check);
+  ASSERT_TRUE(again.ok);
+  EXPECT_EQ(again.stick_time, 0.0);
+  EXPECT_TRUE(again.stick_episodes.empty());
+  EXPECT_TRUE(r.robustness.passed);
+}
+
+// A short, cheap stick-time problem at mu = 2 for the properties below.
+DesignProblem ShortMu2Problem(FamilyKind kind) {
+  DesignProblem p;
+  p.scenario.model.mu = 2.0;
+  p.scenario.t_a = 3.0;
+  p.family = ProfileFamily::Default(kind, 8.0, kind == FamilyKind::kFourier ? 2 : 4);
+  p.budget.v_peak = 8.0;
+  p.budget.v_rms = std::sqrt(24.0);
+  return p;
+}
+
+SearchOptions SmallSearch(int threads) {
+  SearchOptions s;
+  s.global_samples = 8;
+  s.local_starts = 1;
+  s.max_iterations = 2;
+  s.max_evaluations = 40;
+  s.robust_candidates = 3;
+  s.threads = threads;
+  return s;
+}
+
+TEST(Design, SameSeedSameAnswerForAnyThreadCount) {
+  const DesignProblem p = ShortMu2Problem(FamilyKind::kSine);
+  const DesignResult one = Optimize(p, SmallSearch(1));
+  const DesignResult two = Optimize(p, SmallSearch(2));
+  const DesignResult three = Optimize(p, SmallSearch(3));
+  ASSERT_TRUE(one.ok && two.ok && three.ok) << one.message << two.message;
+  // Bit-identical: every evaluation is a pure function of its point.
+  EXPECT_EQ(one.best_parameters, two.best_parameters);
+  EXPECT_EQ(one.best_parameters, three.best_parameters);
+  EXPECT_EQ(one.best.objective, two.best.objective);
+  EXPECT_EQ(one.evaluations, two.evaluations);
+  EXPECT_EQ(one.evaluations, three.evaluations);
+  ASSERT_EQ(one.history.size(), two.history.size());
+  for (size_t i = 0; i < one.history.size(); ++i)
+    EXPECT_EQ(one.history[i].objective, two.history[i].objective) << i;
+  // A different seed explores different points.
+  SearchOptions other = SmallSearch(2);
+  other.seed = 7;
+  const DesignResult seven = Optimize(p, other);
+  ASSERT_TRUE(seven.ok);
+  EXPECT_NE(seven.history[1].objective, one.history[1].objective);
+}
+
+// Re-measures the returned profile from scratch: peak and RMS of v(t) over
+// the horizon, the mean power from a fresh simulation's energy ledger, and
+// the bounds. Nothing may exceed its limit by more than rounding (1e-12
+// relative: the projection lands exactly on the active limit).
+void ExpectWithinBudget(const DesignProblem& p, const DesignResult& r) {
+  ASSERT_TRUE(r.ok) << r.message;
+  const VoltageMeasures m = MeasureVoltage(r.profile, p.scenario.t_a);
+  EXPECT_LE(m.peak, p.budget.v_peak * (1.0 + 1e-12));
+  EXPECT_LE(m.rms, p.budget.v_rms * (1.0 + 1e-12));
+  if (std::isfinite(p.budget.p_mean)) {
+    Scenario sc = p.scenario;
+    sc.voltage = r.profile;
+    SimulatorOptions o = p.simulator;
+    o.track_energy = true;
+    const SimulationResult s = Simulate(sc, o);
+    ASSERT_TRUE(s.ok);
+    EXPECT_LE(s.energy.input / sc.t_a, p.budget.p_mean * (1.0 + 1e-12));
+  }
+  for (size_t i = 0; i < r.best_parameters.size(); ++i) {
+    EXPECT_GE(r.best_parameters[i], p.family.lower[i]) << r.names[i];
+    EXPECT_LE(r.best_parameters[i], p.family.upper[i]) << r.names[i];
+  }
+}
+
+TEST(Design, NoReturnedProfileViolatesPeakOrRms) {
+  for (FamilyKind k : {FamilyKind::kSine, FamilyKind::kFourier, FamilyKind::kPiecewiseLinear}) {
+    SCOPED_TRACE(FamilyKindName(k));
+    const DesignProblem p = ShortMu2Problem(k);
+    ExpectWithinBudget(p, Optimize(p, SmallSearch(2)));
+  }
+}
+
+TEST(Design, NoReturnedProfileViolatesAMeanPowerLimit) {
+  DesignProblem p = ShortMu2Problem(FamilyKind::kSine);
+  // The paper's sine draws about 10 W at mu = 2 over 3 s (measured below);
+  // half of it is binding for most of the box.
+  Scenario sc = p.scenario;
+  SimulatorOptions o;
+  o.track_energy = true;
+  const double paper_power = Simulate(sc, o).energy.input / sc.t_a;
+  p.budget.p_mean = 0.5 * paper_power;
+  const DesignResult r = Optimize(p, SmallSearch(2));
+  ExpectWithinBudget(p, r);
+  EXPECT_FALSE(r.baseline.constraints.feasible);
+}
+
+}  // namespace
+}  // namespace stickslip::optimize
+
+namespace stickslip::optimize {
+namespace {
+
+// D-optimal design. The paper's sine and the designed voltage are scored on
+// the same measurement model (1 kHz current and angle, sigma_c = 10 mA,
+// sigma_a = 1 mrad, over 1 s at mu = 1) and the same budget: V_peak = 8 V and
+// V_rms = the paper's sine's own RMS over the 1 s horizon (so the baseline is
+// exactly feasible; sqrt(24) holds only over whole periods). The designed one must give smaller
+// predicted (Cramer-Rao) standard errors on every one of mu, b_m, k_e.
+// identify/ has no public Jacobian or Fisher API yet, so the prediction comes
+// from optimize/fisher.h; the end-to-end check (synthesize + identify fits
+// with the same noise) is pending on identify.
+TEST(Design, DOptimalBeatsThePaperSineOnPredictedStandardErrors) {
+  DesignProblem p;
+  p.scenario.model.mu = 1.0;
+  p.scenario.t_a = 1.0;
+  p.objective = ObjectiveKind::kDOptimal;
+  p.fisher.sample_rate = 1000.0;
+  p.fisher.sigma_current = 0.01;
+  p.fisher.sigma_angle = 1e-3;
+  p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
+  p.budget.v_peak = 8.0;
+  p.budget.v_rms = MeasureVoltage(p.scenario.voltage, p.scenario.t_a).rms;
+  SearchOptions s;
+  s.global_samples = 16;
+  s.local_starts = 1;
+  s.max_iterations = 4;
+  s.max_evaluations = 80;
+  s.threads = 2;
+  const DesignResult r = Optimize(p, s);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.best.relative_std_errors.size(), 3u);
+  ASSERT_EQ(r.baseline.relative_std_errors.size(), 3u);
+  EXPECT_GT(r.best.log_det, r.baseline.log_det);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_LT(r.best.relative_std_errors[i], r.baseline.relative_std_errors[i])
+        << p.fisher.parameters[i] << ": " << r.BriefReport();
+  }
+  EXPECT_TRUE(r.robustness.passed) << r.robustness.relative_change;
+}
+
 }  // namespace
 }  // namespace stickslip::optimize
 

@@ -4,3 +4,7 @@ stickslip_add_test(optimize_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/profile_budget_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/design_test.cc
   LIBS stickslip::optimize)
+stickslip_add_test(optimize_job_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/optimize_job_test.cc
+  LIBS stickslip::jobs)
+add_dependencies(optimize_job_tests stickslip)

@@ -12,3 +12,14 @@ if(STICKSLIP_BUILD_TESTS)
                    --benchmark_min_time=0.01)
   set_tests_properties(bench_simulate_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
+
+# Voltage design (optimize/): the mu = 2.0 sine design of
+# configs/design_paper_mu2.json, target <= 60 s wall on 2 threads.
+add_executable(bench_optimize bench_optimize.cc)
+target_link_libraries(bench_optimize PRIVATE stickslip::optimize benchmark::benchmark)
+target_compile_options(bench_optimize PRIVATE -Wall -Wextra)
+if(STICKSLIP_BUILD_TESTS)
+  add_test(NAME bench_optimize_smoke
+           COMMAND bench_optimize "--benchmark_filter=^Design/short_mu2_sine/")
+  set_tests_properties(bench_optimize_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

@@ -3,6 +3,7 @@
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
   csv.cc
+  identify_job.cc
   job.cc
   job_common.cc
   json_config.cc
@@ -13,6 +14,8 @@ add_library(stickslip_jobs
   simulate_job.cc
   suggest.cc
   sweep_job.cc
+  synthesize_job.cc
+  trace_csv.cc
 )
 add_library(stickslip::jobs ALIAS stickslip_jobs)
 target_include_directories(stickslip_jobs PUBLIC
@@ -21,6 +24,7 @@ target_compile_features(stickslip_jobs PUBLIC cxx_std_17)
 target_compile_options(stickslip_jobs PRIVATE -Wall -Wextra)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohmann_json)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
+target_link_libraries(stickslip_jobs PUBLIC stickslip::identify)
 
 add_executable(stickslip main.cc)
 target_compile_options(stickslip PRIVATE -Wall -Wextra)

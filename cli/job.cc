@@ -15,6 +15,8 @@
 #include "stickslip/model.h"
 #include "suggest.h"
 #include "sweep_job.h"
+#include "synthesize_job.h"
+#include "identify_job.h"
 
 namespace stickslip::cli {
 
@@ -44,6 +46,8 @@ const JobRegistry& BuiltinJobs() {
     r.Add(SimulateJobKind());
     r.Add(SweepJobKind());
     r.Add(OptimizeJobKind());
+    r.Add(SynthesizeJobKind());
+    r.Add(IdentifyJobKind());
     return r;
   }();
   return registry;

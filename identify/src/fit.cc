@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -90,19 +90,32 @@ StageResult SolveStage(TraceProblem* problem, std::vector<double>* z,
   const int p = problem->num_parameters();
   cp.AddResidualBlock(new TraceCostFunction(problem, options.loss, options.loss_scale),
                       nullptr, z->data());
-  // Bounds are enforced inside TraceCostFunction (see there).
+  // Box bounds through Ceres (projected steps). TraceCostFunction also
+  // rejects any point outside the box, so no simulation ever runs there.
+  for (int k = 0; k < p; ++k) {
+    const Slot& s = problem->slots()[static_cast<size_t>(k)];
+    if (std::isfinite(s.z_lower)) cp.SetParameterLowerBound(z->data(), k, s.z_lower);
+    if (std::isfinite(s.z_upper)) cp.SetParameterUpperBound(z->data(), k, s.z_upper);
+  }
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_QR;
   so.num_threads = 1;  // the parallelism is inside the cost function
+  // The trust region lives in z itself, not in Jacobi-scaled coordinates:
+  // z is already of order 1 for every parameter (ln x, or x / |initial|),
+  // and a radius in z limits each step to a relative change of the
+  // parameters. Jacobi scaling would instead let a weakly determined
+  // parameter (b_m over a short horizon, whose column is small) take huge
+  // steps along the valley of the cost.
+  so.jacobi_scaling = false;
   so.max_num_iterations = options.max_iterations;
   // Earlier stages only have to land in the basin of the next one.
-  so.function_tolerance = final_stage ? options.function_tolerance : 1e-6;
+  so.function_tolerance = final_stage ? options.function_tolerance : 1e-5;
   so.gradient_tolerance = final_stage ? options.gradient_tolerance : 1e-10;
   so.parameter_tolerance = final_stage ? options.parameter_tolerance : 1e-7;
   so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = std::getenv("STICKSLIP_FIT_DEBUG") != nullptr;
+  so.minimizer_progress_to_stdout = std::getenv("STICKSLIP_FIT_PROGRESS") != nullptr;
   if (so.minimizer_progress_to_stdout) so.logging_type = ceres::PER_MINIMIZER_ITERATION;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &cp, &summary);
@@ -171,6 +184,8 @@ bool FitOptions::IsValid(std::string* error) const {
     return false;
   } else if (!(relative_step > 0.0 && relative_step < 0.1)) {
     os << "relative_step = " << relative_step << ": must be in (0, 0.1)";
+  } else if (!(step_target >= 0.0 && step_target < 0.1)) {
+    os << "step_target = " << step_target << ": must be in [0, 0.1) (0 = fixed relative_step)";
   } else if (!(ridders_initial_step > 0.0 && ridders_initial_step < 1.0)) {
     os << "ridders_initial_step = " << ridders_initial_step << ": must be in (0, 1)";
   } else if (ridders_levels < 1 || ridders_levels > 10) {
@@ -413,7 +428,16 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     sr.ok = true;
     for (size_t st = 0; st < report.horizons.size(); ++st) {
       problem.SetHorizon(report.horizons[st]);
+      const auto stage_start = std::chrono::steady_clock::now();
+      const long stage_sims = problem.simulations();
       const StageResult r = SolveStage(&problem, &z, options, st + 1 == report.horizons.size());
+      StageReport stage;
+      stage.horizon = report.horizons[st];
+      stage.iterations = r.iterations;
+      stage.simulations = problem.simulations() - stage_sims;
+      stage.cost = r.cost;
+      stage.wall_seconds = SecondsSince(stage_start);
+      sr.stages.push_back(stage);
       sr.iterations += std::max(r.iterations, 0);
       if (!r.ok) {
         sr.ok = false;

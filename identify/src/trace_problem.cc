@@ -23,7 +23,7 @@ TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
   sim_options_.track_energy = false;
   sim_options_.record_events = false;
   sim_options_.record_every_step = false;
-  threads_ = options.threads > 0 ? options.threads : omp_get_max_threads();
+  threads_ = options.threads > 0 ? options.threads : omp_get_num_procs();
   threads_ = std::max(threads_, 1);
   for (int i = 0; i < threads_; ++i) {
     simulators_.push_back(std::make_unique<HybridSimulator>());
@@ -51,6 +51,7 @@ void TraceProblem::SetHorizon(double horizon) {
   }
   last_valid_ = false;
   jacobian_valid_ = false;
+  steps_.clear();
 }
 
 Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
@@ -146,10 +147,65 @@ bool TraceProblem::Residuals(const double* z, double* r, std::string* error) {
 
 double TraceProblem::Step(int k, const double* z) const {
   const Slot& s = slots_[static_cast<size_t>(k)];
-  const double h = options_.derivative == Derivative::kRidders
-                       ? options_.ridders_initial_step
-                       : options_.relative_step;
+  if (options_.derivative == Derivative::kRidders) {
+    const double h = options_.ridders_initial_step;
+    return s.log_space ? h : h * std::max(std::fabs(z[k]), 1.0);
+  }
+  if (!steps_.empty()) return steps_[static_cast<size_t>(k)];
+  const double h = options_.relative_step;
   return s.log_space ? h : h * std::max(std::fabs(z[k]), 1.0);
+}
+
+bool TraceProblem::CalibrateSteps(const double* z, const double* r, std::string* error) {
+  const int p = num_parameters();
+  const int ne = static_cast<int>(experiments_.size());
+  // Size of the simulated traces in the weighted units of r: y/sigma.
+  double y2 = 0.0;
+  for (int e = 0; e < ne; ++e) {
+    const ExperimentData& x = experiments_[static_cast<size_t>(e)];
+    int i = offset_[static_cast<size_t>(e)];
+    for (int c = 0; c < 2; ++c) {
+      if (!x.fit_channel[c]) continue;
+      const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+      for (int k = 0; k < samples_[static_cast<size_t>(e)]; ++k, ++i) {
+        const double sim = y[static_cast<size_t>(k)] / x.sigma[c] - r[i];
+        y2 += sim * sim;
+      }
+    }
+  }
+  std::vector<Task> tasks;
+  for (int k = 0; k < p; ++k) {
+    for (int e = 0; e < ne; ++e) {
+      if (!slots_[static_cast<size_t>(k)].Affects(e)) continue;
+      Task t;
+      t.experiment = e, t.slot = k, t.dz = Step(k, z);
+      if (z[k] + t.dz > slots_[static_cast<size_t>(k)].z_upper) t.dz = -t.dz;
+      tasks.push_back(std::move(t));
+    }
+  }
+  if (!RunTasks(z, &tasks, error)) return false;
+  std::vector<double> d2(static_cast<size_t>(p), 0.0);
+  for (const Task& t : tasks) {
+    const int off = offset_[static_cast<size_t>(t.experiment)];
+    for (size_t i = 0; i < t.out.size(); ++i) {
+      const double d = t.out[i] - r[off + static_cast<int>(i)];
+      d2[static_cast<size_t>(t.slot)] += d * d;
+    }
+  }
+  std::vector<double> steps(static_cast<size_t>(p));
+  for (int k = 0; k < p; ++k) {
+    const double h = std::fabs(Step(k, z));
+    const double change = std::sqrt(d2[static_cast<size_t>(k)] / std::max(y2, 1e-300));
+    const Slot& s = slots_[static_cast<size_t>(k)];
+    const double unit = s.log_space ? 1.0 : std::max(std::fabs(z[k]), 1.0);
+    double next = change > 0.0 ? h * options_.step_target / change : h;
+    // Keep the step within [1e-8, 1e-2] relative: below, integration noise
+    // dominates whatever the sensitivity; above, nothing is linear.
+    next = std::min(std::max(next, 1e-8 * unit), 1e-2 * unit);
+    steps[static_cast<size_t>(k)] = next;
+  }
+  steps_ = steps;
+  return true;
 }
 
 bool TraceProblem::ResidualsAndJacobian(const double* z, double* r, double* jacobian,
@@ -161,6 +217,12 @@ bool TraceProblem::ResidualsAndJacobian(const double* z, double* r, double* jaco
     std::copy(last_r_.begin(), last_r_.end(), r);
     std::copy(last_j_.begin(), last_j_.end(), jacobian);
     return true;
+  }
+  if (steps_.empty() && options_.step_target > 0.0 &&
+      options_.derivative != Derivative::kRidders) {
+    if (!have_base && !Residuals(z, r, error)) return false;
+    if (!CalibrateSteps(z, last_r_.data(), error)) return false;
+    return ResidualsAndJacobian(z, r, jacobian, error);
   }
   const int levels =
       options_.derivative == Derivative::kRidders ? std::max(options_.ridders_levels, 1) : 1;
@@ -321,11 +383,8 @@ void TraceCostFunction::ApplyLoss(double* residuals, double* jacobian) const {
 
 bool TraceCostFunction::Evaluate(double const* const* parameters, double* residuals,
                                  double** jacobians) const {
-  // Bounds: a trial point outside the box is a failed evaluation, which
-  // Ceres treats as a rejected step and answers by shrinking the trust
-  // region. (Ceres' own bounds switch its trust region to a projected line
-  // search that evaluates the full Jacobian at every trial point: 2P + 1
-  // simulations instead of one.)
+  // Outside the box: a failed evaluation (Ceres rejects the step). Fit()
+  // also gives Ceres the bounds, so this only guards the simulator.
   const double* z = parameters[0];
   for (int k = 0; k < problem_->num_parameters(); ++k) {
     const Slot& s = problem_->slots()[static_cast<size_t>(k)];

@@ -93,6 +93,8 @@ class TraceProblem {
               std::vector<double>* out, std::string* error);
   bool RunTasks(const double* z, std::vector<Task>* tasks, std::string* error);
   double Step(int k, const double* z) const;
+  // Chooses steps_ (see FitOptions::step_target) at z, with base residuals r.
+  bool CalibrateSteps(const double* z, const double* r, std::string* error);
 
   std::vector<ExperimentData> experiments_;
   std::vector<Slot> slots_;
@@ -111,6 +113,9 @@ class TraceProblem {
   bool last_valid_{false};
   bool jacobian_valid_{false};  // last_j_ belongs to last_z_
   std::vector<double> last_z_, last_r_, last_j_;
+  // Finite-difference step per slot for the current horizon (empty: not yet
+  // chosen).
+  std::vector<double> steps_;
 };
 
 // The Ceres view of a TraceProblem: one residual block over all samples,

@@ -106,13 +106,25 @@ struct FitOptions {
 
   // Finite differences, in the fitted coordinate z (ln theta in log space):
   // step h = relative_step (log space: a relative change of theta), or
-  // relative_step max(|z|, 1) in linear space. Central differences have
-  // truncation error ~h^2 and integration-noise error ~rtol/h; with the
-  // default rtol 1e-10, h = 1e-5 makes both about 1e-10 and 1e-5 relative,
-  // small against the noise of real data. Forward differences have
-  // error ~h + rtol/h. At a bound a one-sided difference is used.
+  // relative_step max(|z|, 1) in linear space (z = x / |initial|, so this is
+  // a relative change too) until calibrated (step_target). Central
+  // differences have truncation error ~h^2 and integration-noise error
+  // ~rtol/h; forward differences ~h + rtol/h. At a bound a one-sided
+  // difference is used.
   Derivative derivative{Derivative::kCentral};
   double relative_step{1e-5};
+  // Step calibration (central and forward): at the first Jacobian of each
+  // horizon stage, the step of each parameter is rescaled so that the
+  // perturbation changes the simulated traces (in weighted units) by
+  // step_target relative to their size. Parameters differ by orders of
+  // magnitude in their effect (a 1e-5 change of mu at mu = 1 moves a 2 s
+  // trace as much as a 1e-3 change of b_m), so no single relative step
+  // suits all: too small and the rtol-level integration noise of the
+  // perturbed runs dominates the difference, too large and the flow is not
+  // linear. Measured on 2 s traces at rtol 1e-10 (tests/identify): columns
+  // reproducible to ~1e-3 need an output change of 3e-5..1e-4. Steps stay
+  // within [1e-8, 1e-2] relative. 0 = always relative_step.
+  double step_target{1e-4};
   // Ridders: central differences at ridders_initial_step / 2^k, k = 0 ..
   // ridders_levels - 1, extrapolated (Richardson, ratio 4); the entry with
   // the smallest error estimate is kept. 2 ridders_levels runs per parameter.
@@ -125,7 +137,7 @@ struct FitOptions {
   // Growing horizon [s]: stages [0, horizon_start growth^k] up to the end of
   // the longest trace; a last stage shorter than 1.5x the previous one is
   // merged into the full trace. 0 = fit the whole trace at once.
-  double horizon_start{1.0};
+  double horizon_start{0.1};
   double horizon_growth{2.0};
 
   // Channels with sigma 0 get a first estimate from the data
@@ -147,7 +159,7 @@ struct FitOptions {
   // Ceres trust region, final stage (earlier stages use 1e3 x looser
   // tolerances: they only have to land in the right basin).
   int max_iterations{100};
-  double function_tolerance{1e-12};
+  double function_tolerance{1e-10};
   double gradient_tolerance{1e-14};
   double parameter_tolerance{1e-11};
 
@@ -190,6 +202,15 @@ struct ChannelFit {
   double rmse{0.0};           // unweighted RMS residual [A] or [rad]
 };
 
+// One growing-horizon stage of one start.
+struct StageReport {
+  double horizon{0.0};   // [s]
+  int iterations{0};
+  long simulations{0};
+  double cost{0.0};      // final cost of the stage
+  double wall_seconds{0.0};
+};
+
 struct StartReport {
   int index{0};
   bool from_initial_guess{false};
@@ -201,6 +222,7 @@ struct StartReport {
   int iterations{0};
   long simulations{0};
   double wall_seconds{0.0};
+  std::vector<StageReport> stages;
 };
 
 struct FitReport {

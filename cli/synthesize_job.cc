@@ -1,0 +1,168 @@
+#include "synthesize_job.h"
+
+#include <iomanip>
+#include <sstream>
+
+#include "csv.h"
+#include "errors.h"
+#include "job_common.h"
+#include "json_config.h"
+#include "output_dir.h"
+#include "stickslip/identify/synthesize.h"
+#include "trace_csv.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kRecipeFormat = "stickslip-trace-recipe-1";
+
+class SynthesizeJob : public Job {
+ public:
+  SynthesizeJob(ParseContext context, Scenario scenario, SimulatorOptions options,
+                identify::SynthesisOptions synthesis)
+      : context_(std::move(context)),
+        scenario_(std::move(scenario)),
+        options_(std::move(options)),
+        synthesis_(synthesis) {}
+
+  std::string kind() const override { return "synthesize"; }
+
+  std::string Describe() const override {
+    std::ostringstream os;
+    os << "synthesize, t_a = " << FormatDouble(scenario_.t_a) << " s at "
+       << FormatDouble(synthesis_.sample_rate) << " Hz, mu = "
+       << FormatDouble(scenario_.model.mu) << ", " << DescribeVoltage(scenario_.voltage)
+       << ", noise " << FormatDouble(synthesis_.sigma_current) << " A / "
+       << FormatDouble(synthesis_.sigma_angle) << " rad, "
+       << synthesis_.counts_per_rev << " counts/rev, seed " << synthesis_.seed;
+    return os.str();
+  }
+
+  Json SynthesisJson() const {
+    Json channels = Json::array();
+    if (synthesis_.current) channels.push_back("current");
+    if (synthesis_.angle) channels.push_back("angle");
+    return Json{{"sample_rate", synthesis_.sample_rate},
+                {"sigma_current", synthesis_.sigma_current},
+                {"sigma_angle", synthesis_.sigma_angle},
+                {"counts_per_rev", synthesis_.counts_per_rev},
+                {"seed", synthesis_.seed},
+                {"channels", channels},
+                {"voltage", synthesis_.voltage}};
+  }
+
+  Json Resolved(const RunContext&) const override {
+    Json j = ResolvedBase(kind(), context_.description, scenario_,
+                          /*resolve_defaults=*/true, options_);
+    j["synthesize"] = SynthesisJson();
+    return j;
+  }
+
+  RunReport Run(const fs::path& staging, const RunContext& ctx) override {
+    const auto start = std::chrono::steady_clock::now();
+    const identify::SynthesisResult r = identify::Synthesize(scenario_, options_, synthesis_);
+    const double wall = SecondsSince(start);
+    Json recipe = Json::object();
+    recipe["format"] = kRecipeFormat;
+    recipe["made_by"] = "stickslip synthesize job";
+    recipe["file"] = "trace.csv";
+    recipe["samples"] = r.trace.size();
+    recipe["noise"] = Json{
+        {"generator",
+         "std::mt19937_64(seed), top 53 bits -> u in (0, 1], Box-Muller "
+         "z = sqrt(-2 ln u1) (cos, sin)(2 pi u2) (stickslip::identify::NormalGenerator)"},
+        {"draw_order", "current_0, angle_0, current_1, angle_1, ... (a channel with sigma 0 draws nothing)"},
+        {"quantisation", "angle = q round((alpha + noise) / q), q = 2 pi / counts_per_rev"}};
+    recipe["job"] = Resolved(ctx);
+
+    Json j = Json::object();
+    j["job"] = kind();
+    j["ok"] = r.ok;
+    j["message"] = r.message;
+    j["samples"] = r.trace.size();
+    j["stick_time"] = r.simulation.stick_time;
+    j["stick_episodes"] = r.simulation.stick_episodes.size();
+    j["files"] = Json{{"trace", "trace.csv"}, {"recipe", "trace.json"}};
+    j["wall_seconds"] = wall;
+    j["scenario"] = Resolved(ctx);
+    if (r.ok) {
+      WriteTextFile(staging / "trace.csv", TraceToCsv(r.trace));
+      WriteTextFile(staging / "trace.json", DumpJson(recipe));
+    }
+    WriteTextFile(staging / "result.json", DumpJson(j));
+    RunReport report;
+    report.ok = r.ok;
+    report.units_total = report.units_computed = 1;
+    std::ostringstream msg;
+    if (r.ok) {
+      msg << "synthesize: " << r.message << " in trace.csv (recipe trace.json); "
+          << std::fixed << std::setprecision(2) << wall << " s";
+    } else {
+      msg << "synthesize failed: " << r.message;
+    }
+    report.message = msg.str();
+    return report;
+  }
+
+ private:
+  ParseContext context_;
+  Scenario scenario_;
+  SimulatorOptions options_;
+  identify::SynthesisOptions synthesis_;
+};
+
+std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
+  Scenario scenario = ReadScenario(top, ctx.job_dir);
+  SimulatorOptions options = ReadSolverOptions(top);
+  identify::SynthesisOptions synthesis;
+  if (std::optional<JsonObject> s = top.ReadObject("synthesize")) {
+    s->ReadNumber("sample_rate", &synthesis.sample_rate);
+    s->ReadNumber("sigma_current", &synthesis.sigma_current);
+    s->ReadNumber("sigma_angle", &synthesis.sigma_angle);
+    s->ReadInteger("counts_per_rev", &synthesis.counts_per_rev, 0, 1000000000L);
+    long seed = 1;
+    if (s->ReadInteger("seed", &seed, 0, 9007199254740992L)) {
+      synthesis.seed = static_cast<std::uint64_t>(seed);
+    }
+    std::vector<std::string> channels;
+    if (const Json* c = s->Get("channels")) {
+      if (!c->is_array() || c->empty()) {
+        s->TypeError("channels", "a non-empty array of \"current\", \"angle\"");
+      }
+      synthesis.current = synthesis.angle = false;
+      for (const Json& x : *c) {
+        if (x == "current") {
+          synthesis.current = true;
+        } else if (x == "angle") {
+          synthesis.angle = true;
+        } else {
+          throw InputError("field \"" + s->FieldName("channels") +
+                           "\" may hold only \"current\" and \"angle\", got " + Abbreviate(x));
+        }
+      }
+    }
+    s->ReadBool("voltage", &synthesis.voltage);
+    s->CheckNoUnknownKeys();
+  }
+  top.CheckNoUnknownKeys();
+  std::string error;
+  if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);
+  if (scenario.t_a * synthesis.sample_rate > 2e7) {
+    throw InputError("synthesize.sample_rate = " + FormatDouble(synthesis.sample_rate) +
+                     ": more than 2e7 samples for t_a = " + FormatDouble(scenario.t_a) + " s");
+  }
+  return std::make_unique<SynthesizeJob>(ctx, std::move(scenario), std::move(options),
+                                         synthesis);
+}
+
+}  // namespace
+
+JobKind SynthesizeJobKind() {
+  return {"synthesize", "a trace as the rig records it: simulation, noise, encoder",
+          ParseSynthesize};
+}
+
+}  // namespace stickslip::cli

@@ -1,0 +1,97 @@
+#include "trace_csv.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "csv.h"
+#include "errors.h"
+
+namespace stickslip::cli {
+
+namespace {
+
+bool HasColumn(const std::vector<std::string>& header, const std::string& name) {
+  return std::find(header.begin(), header.end(), name) != header.end();
+}
+
+}  // namespace
+
+identify::Trace ParseTraceCsv(const std::string& text, const std::string& display_name,
+                              const TraceColumns& columns) {
+  // The header first (this also checks every row's field count).
+  const CsvColumns header_only = ParseCsvColumns(text, {}, display_name);
+  const std::vector<std::string>& header = header_only.header;
+  std::vector<std::string> names = {"t"};
+  if (columns.channels.empty()) {
+    for (const char* ch : {"current", "angle"}) {
+      if (HasColumn(header, ch)) names.push_back(ch);
+    }
+    if (names.size() == 1) {
+      // Let the reader report the missing column with a suggestion.
+      ParseCsvColumns(text, {"t", "current"}, display_name);
+      throw InputError("no column \"current\" or \"angle\" in the header", display_name);
+    }
+  } else {
+    for (const std::string& ch : columns.channels) names.push_back(ch);
+  }
+  if (columns.voltage) names.push_back("voltage");
+  CsvColumns table = ParseCsvColumns(text, names, display_name);
+
+  identify::Trace trace;
+  for (size_t k = 0; k < names.size(); ++k) {
+    std::vector<double>& data = table.data[k];
+    if (names[k] == "t") trace.t = std::move(data);
+    if (names[k] == "current") trace.current = std::move(data);
+    if (names[k] == "angle") trace.angle = std::move(data);
+    if (names[k] == "voltage") trace.voltage = std::move(data);
+  }
+  if (trace.t.empty()) {
+    throw InputError("no data rows after the header", display_name);
+  }
+  const std::string line0 = display_name + ":" + std::to_string(table.lines[0]);
+  if (trace.t[0] < 0.0) {
+    throw InputError("column \"t\": first time " + FormatDouble(trace.t[0]) +
+                         " is negative (simulations start at t = 0)",
+                     line0);
+  }
+  for (size_t i = 1; i < trace.t.size(); ++i) {
+    if (!(trace.t[i] > trace.t[i - 1])) {
+      throw InputError("column \"t\": time " + FormatDouble(trace.t[i]) +
+                           " is not greater than the previous time " +
+                           FormatDouble(trace.t[i - 1]) +
+                           " (times must be strictly increasing)",
+                       display_name + ":" + std::to_string(table.lines[i]));
+    }
+  }
+  return trace;
+}
+
+identify::Trace ReadTraceCsv(const std::filesystem::path& path,
+                             const std::string& display_name,
+                             const TraceColumns& columns) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read file", display_name);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseTraceCsv(text.str(), display_name, columns);
+}
+
+std::string TraceToCsv(const identify::Trace& trace) {
+  std::string s = "t";
+  if (trace.has_current()) s += ",current";
+  if (trace.has_angle()) s += ",angle";
+  if (trace.has_voltage()) s += ",voltage";
+  s += "\n";
+  s.reserve(trace.size() * 64 + s.size());
+  for (size_t i = 0; i < trace.size(); ++i) {
+    s += FormatDouble(trace.t[i]);
+    if (trace.has_current()) s += "," + FormatDouble(trace.current[i]);
+    if (trace.has_angle()) s += "," + FormatDouble(trace.angle[i]);
+    if (trace.has_voltage()) s += "," + FormatDouble(trace.voltage[i]);
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace stickslip::cli

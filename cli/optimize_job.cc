@@ -83,6 +83,7 @@ Json SearchToJson(const SearchOptions& s, int threads) {
               {"robust_tight_factor", s.robust_tight_factor},
               {"robust_tolerance", s.robust_tolerance},
               {"robust_candidates", s.robust_candidates},
+              {"robust_step_tolerance", s.robust_step_tolerance},
               {"penalty_scale", s.penalty_scale}};
 }
 
@@ -198,6 +199,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
                            {"objective_tight", Number(r.robustness.objective_tight)},
                            {"relative_change", Number(r.robustness.relative_change)},
                            {"tolerance", search.robust_tolerance},
+                           {"fd_step_change", Number(r.robustness.step_change)},
+                           {"fd_step_tolerance", search.robust_step_tolerance},
                            {"candidates_tried", r.robustness.candidates_tried}};
     // The best profile once more with a trajectory, for the plot and CSV.
     Scenario sc = problem_.scenario;
@@ -474,6 +477,7 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
     s->ReadNumber("robust_tolerance", &search.robust_tolerance);
     if (s->ReadInteger("robust_candidates", &v, 1, 1000)) search.robust_candidates = static_cast<int>(v);
     s->ReadNumber("penalty_scale", &search.penalty_scale);
+    s->ReadNumber("robust_step_tolerance", &search.robust_step_tolerance);
     s->CheckNoUnknownKeys();
     std::string error;
     if (!search.IsValid(&error)) throw InputError("search." + error);

@@ -185,10 +185,12 @@ class Designer {
     return index;
   }
 
-  // Scores the parameters at the given options (no projection).
-  Score Rescore(HybridSimulator& sim, const std::vector<double>& params,
-                const SimulatorOptions& options, long* sims) const {
-    return ScoreWith(sim, problem_, options, problem_.family.ToProfile(params), sims);
+  // Scores the parameters at the given options (no projection), for
+  // `problem` (the design's, or a variant of it).
+  Score Rescore(HybridSimulator& sim, const DesignProblem& problem,
+                const std::vector<double>& params, const SimulatorOptions& options,
+                long* sims) const {
+    return ScoreWith(sim, problem, options, problem_.family.ToProfile(params), sims);
   }
 
  private:
@@ -487,6 +489,8 @@ bool SearchOptions::IsValid(std::string* error) const {
   if (threads < 0) return fail("threads = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
   if (!(robust_tight_factor > 1.0))
     return fail("robust_tight_factor = " + Shortest(robust_tight_factor) + ": must be > 1");
+  if (!(robust_step_tolerance > 0.0))
+    return fail("robust_step_tolerance = " + Shortest(robust_step_tolerance) + ": must be > 0");
   if (!(robust_tolerance > 0.0))
     return fail("robust_tolerance = " + Shortest(robust_tolerance) + ": must be > 0");
   if (robust_candidates < 1)
@@ -647,24 +651,38 @@ DesignResult Optimize(const DesignProblem& problem, const SearchOptions& search)
     SimulatorOptions tight = problem.simulator;
     tight.rtol = problem.simulator.rtol / search.robust_tight_factor;
     tight.atol = problem.simulator.atol / search.robust_tight_factor;
+    const bool dopt = problem.objective == ObjectiveKind::kDOptimal;
+    DesignProblem fine_step = problem;
+    fine_step.fisher.relative_step = problem.fisher.relative_step / 10.0;
     long robust_sims = 0;
     int chosen = -1;
-    std::vector<Score> tight_scores(candidates.size());
+    std::vector<Score> tight_scores(candidates.size()), step_scores(candidates.size());
+    std::vector<double> step_changes(candidates.size(), 0.0);
     for (size_t begin = 0; begin < candidates.size() && chosen < 0;
          begin += static_cast<size_t>(d.threads())) {
       const size_t end = std::min(candidates.size(), begin + static_cast<size_t>(d.threads()));
       std::vector<long> sims(end - begin, 0);
 #pragma omp parallel for num_threads(d.threads()) schedule(dynamic, 1)
       for (long k = static_cast<long>(begin); k < static_cast<long>(end); ++k) {
-        tight_scores[k] = d.Rescore(d.simulator(omp_get_thread_num()),
-                                    ev[candidates[k]].params, tight, &sims[k - begin]);
+        HybridSimulator& sim = d.simulator(omp_get_thread_num());
+        tight_scores[k] = d.Rescore(sim, problem, ev[candidates[k]].params, tight, &sims[k - begin]);
+        if (dopt) {
+          step_scores[k] = d.Rescore(sim, fine_step, ev[candidates[k]].params,
+                                     problem.simulator, &sims[k - begin]);
+        }
       }
       for (long s : sims) robust_sims += s;
       for (size_t k = begin; k < end && chosen < 0; ++k) {
         const double change = tight_scores[k].ok ? RelativeChange(problem, ev[candidates[k]].score,
                                                                   tight_scores[k])
                                                  : kInf;
-        if (change < search.robust_tolerance) chosen = static_cast<int>(k);
+        if (dopt) {
+          step_changes[k] = step_scores[k].ok
+                                ? RelativeChange(problem, ev[candidates[k]].score, step_scores[k])
+                                : kInf;
+        }
+        if (change < search.robust_tolerance && step_changes[k] < search.robust_step_tolerance)
+          chosen = static_cast<int>(k);
       }
     }
     const bool passed = chosen >= 0;
@@ -683,6 +701,7 @@ DesignResult Optimize(const DesignProblem& problem, const SearchOptions& search)
         tight_scores[static_cast<size_t>(chosen)].ok
             ? RelativeChange(problem, best.score, tight_scores[static_cast<size_t>(chosen)])
             : kInf;
+    out.robustness.step_change = step_changes[static_cast<size_t>(chosen)];
     out.robustness.candidates_tried = passed ? chosen + 1 : static_cast<int>(candidates.size());
 
     long baseline_sims = 0;

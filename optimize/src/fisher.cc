@@ -40,9 +40,28 @@ std::vector<double> FisherSampleTimes(double t_a, double sample_rate) {
   return t;
 }
 
+namespace {
+FisherResult FisherAtStep(HybridSimulator& simulator, const Scenario& scenario,
+                          const SimulatorOptions& options, const FisherOptions& fisher);
+}  // namespace
+
 FisherResult FisherInformation(HybridSimulator& simulator, const Scenario& scenario,
                                const SimulatorOptions& options,
                                const FisherOptions& fisher) {
+  FisherResult a = FisherAtStep(simulator, scenario, options, fisher);
+  if (!fisher.conservative || !a.ok) return a;
+  FisherOptions fine = fisher;
+  fine.relative_step = fisher.relative_step / 10.0;
+  FisherResult b = FisherAtStep(simulator, scenario, options, fine);
+  const long sims = a.simulations + b.simulations;
+  FisherResult& keep = (b.ok && b.log_det < a.log_det) ? b : a;
+  keep.simulations = sims;
+  return keep;
+}
+
+namespace {
+FisherResult FisherAtStep(HybridSimulator& simulator, const Scenario& scenario,
+                          const SimulatorOptions& options, const FisherOptions& fisher) {
   FisherResult out;
   std::string error;
   if (!fisher.IsValid(&error)) {
@@ -112,5 +131,6 @@ FisherResult FisherInformation(HybridSimulator& simulator, const Scenario& scena
   out.message = "ok";
   return out;
 }
+}  // namespace
 
 }  // namespace stickslip::optimize

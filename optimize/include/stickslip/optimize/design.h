@@ -42,7 +42,11 @@
 //      (atol likewise); the first whose objective changes by less than
 //      robust_tolerance (relative; stick time: |dT| <= tol T + 1e-9 s;
 //      d_optimal: |d ln det| / P) is reported. Where the flow is chaotic
-//      an 'optimum' can be integration noise; this rejects it.
+//      an 'optimum' can be integration noise; this rejects it. A d_optimal
+//      candidate must also keep |d ln det| / P < robust_step_tolerance when
+//      the Fisher information is recomputed with a 10x smaller
+//      finite-difference step: a design can otherwise exploit difference
+//      quotients that straddle stick events (see fisher.h).
 // Determinism: each evaluation is a pure function of its point, evaluated on
 // a per-thread HybridSimulator and stored by index; Ceres sees the same
 // numbers in the same order, so the answer does not depend on the thread
@@ -99,6 +103,12 @@ struct SearchOptions {
   double robust_tight_factor{100.0};  // > 1
   double robust_tolerance{0.01};      // relative, > 0
   int robust_candidates{6};           // >= 1
+  // d_optimal: allowed |d ln det F| / P between FD steps h and h / 10.
+  // Measured for the paper's sine (1 s, mu = 1): 0.02 between 1e-5 and
+  // 1e-6, so 1 % would reject even the baseline; 0.1 (10 % in the
+  // geometric-mean standard error) still rejects step artefacts, which
+  // change ln det by several units.
+  double robust_step_tolerance{0.1};  // > 0
   // Objective added to infeasible points: penalty_scale (1 + 10 violation);
   // 0 = automatic (t_a for stick_time, 10 for d_optimal).
   double penalty_scale{0.0};
@@ -125,6 +135,7 @@ struct Robustness {
   double rtol{0.0}, tight_rtol{0.0};
   double objective{0.0}, objective_tight{0.0};
   double relative_change{0.0};  // as defined in the header comment
+  double step_change{0.0};      // d_optimal: |d ln det| / P for FD step / 10
   int candidates_tried{0};
 };
 

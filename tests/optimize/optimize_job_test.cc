@@ -80,6 +80,46 @@ TEST(OptimizeJob, SineDesignAtMu2CutsStickTimeByThirtyPercentCheckedBySimulate) 
   }
 }
 
+TEST(OptimizeJob, ShippedDesignConfigsAreValid) {
+  for (const char* name : {"design_paper_mu2.json", "design_paper_mu2_fourier.json",
+                           "design_paper_mu2_piecewise_linear.json", "design_dopt_sine.json"}) {
+    SCOPED_TRACE(name);
+    const CliResult r =
+        RunCli(STICKSLIP_SOURCE_DIR, std::string("validate configs/") + name);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("optimize"), std::string::npos) << r.out;
+  }
+}
+
+// The D-optimal job writes predicted standard errors for the design and the
+// baseline (a short search: the full one is configs/design_dopt_sine.json).
+TEST(OptimizeJob, DOptimalJobReportsStandardErrors) {
+  ScratchDir dir("optimize_dopt");
+  WriteFile(dir / "job.json", R"({
+    "job": "optimize", "mu": 2.0, "t_a": 0.5,
+    "family": {"type": "sine", "bounds": {"v0": [0, 8], "v1": [0, 8], "omega_v": [1, 100]}},
+    "budget": {"v_peak": 8, "v_rms": 4.898979485566356},
+    "objective": {"type": "d_optimal", "sample_rate": 1000, "sigma_current": 0.01,
+                  "sigma_angle": 0.001},
+    "search": {"global_samples": 8, "local_starts": 0, "threads": 2},
+    "output": {"plot": false}
+  })");
+  const CliResult r = RunCli(dir.path(), "run job.json --out res --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json j = ReadJson(dir / "res/result.json");
+  for (const char* who : {"best", "baseline"}) {
+    SCOPED_TRACE(who);
+    for (const char* p : {"mu", "b_m", "k_e"}) {
+      EXPECT_GT(j[who]["std_errors"][p].get<double>(), 0.0) << p;
+      EXPECT_GT(j[who]["relative_std_errors"][p].get<double>(), 0.0) << p;
+    }
+    EXPECT_TRUE(j[who]["log_det_fisher"].is_number());
+  }
+  // The objective is -ln det F.
+  EXPECT_EQ(j["objective"]["value"].get<double>(), -j["best"]["log_det_fisher"].get<double>());
+  EXPECT_TRUE(j["robustness"].contains("fd_step_change"));
+}
+
 // Bad input: exit 2, one line "error: ...", no result directory.
 void ExpectRejected(const std::string& job, const std::vector<std::string>& expected) {
   ScratchDir dir("optimize_bad");

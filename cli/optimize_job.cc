@@ -276,7 +276,7 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
   }
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot profile.gp\n"
-     << "set terminal pngcairo size 1800,1000 noenhanced font \"Sans,11\"\n"
+     << "set terminal pngcairo size 1800,1300 noenhanced font \"Sans,11\"\n"
      << "set output \"profile.png\"\n"
      << "set datafile separator \",\"\n"
      << "set xrange [0:" << FormatDouble(t_a) << "]\n"
@@ -295,7 +295,10 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
         << FormatDouble(std::round(r.baseline.stick_time * 1e6) / 1e6) << " s), peak "
         << FormatDouble(std::round(r.best.constraints.peak * 1e4) / 1e4) << " V, rms "
         << FormatDouble(std::round(r.best.constraints.rms * 1e4) / 1e4) << " V";
-  gp << "set multiplot layout 2,1 title " << GnuplotQuote(title.str()) << "\n"
+  // A third panel zooms into the first second (or the whole horizon if
+  // shorter), where the waveform and the stick episodes can be told apart.
+  const double zoom = std::min(t_a, 1.0);
+  gp << "set multiplot layout 3,1 title " << GnuplotQuote(title.str()) << "\n"
      << "set key top right opaque\n"
      << "set format x \"\"\n"
      << "set ylabel \"v [V]\"\n"
@@ -304,6 +307,11 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
      << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
      << "set ylabel \"dα/dt [rad/s]\"\n"
      << "plot \"best_trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\"\n"
+     << "set xrange [0:" << FormatDouble(zoom) << "]\n"
+     << "set ylabel \"v [V]\"\nset y2label \"dα/dt [rad/s]\"\nset ytics nomirror\nset y2tics\n"
+     << "set title \"zoom: first " << FormatDouble(zoom) << " s\"\n"
+     << "plot \"best_trajectory.csv\" skip 1 using 1:2 axes x1y1 with lines lw 1.5 lc rgb \"#762a83\" title \"v\", \\\n"
+     << "     \"best_trajectory.csv\" skip 1 using 1:3 axes x1y2 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\"\n"
      << "unset multiplot\n";
   WriteTextFile(staging / "profile.gp", gp.str());
   RunGnuplot(staging, "profile.gp", *ctx.err);
@@ -321,7 +329,7 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
                                           : "-ln det F") << "\n"
      << "set key top right opaque\n"
      << "set title " << GnuplotQuote("convergence: " + std::to_string(r.evaluations) +
-                                     " evaluations, best " + FormatDouble(r.best.objective)) << "\n"
+                                     " evaluations, best " + FormatDouble(std::round(r.best.objective * 1e6) / 1e6)) << "\n"
      << "plot \"history.csv\" skip 1 using 1:($3 < " << FormatDouble(r.baseline.objective + 10.0 * std::max(1.0, std::fabs(r.baseline.objective)))
      << " ? $3 : 1/0) with points pt 7 ps 0.5 lc rgb \"#999999\" title \"evaluation\", \\\n"
      << "     \"history.csv\" skip 1 using 1:4 with lines lw 2 lc rgb \"#2166ac\" title \"best feasible\", \\\n"

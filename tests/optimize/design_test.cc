@@ -226,3 +226,30 @@ TEST(Design, DOptimalBeatsThePaperSineOnPredictedStandardErrors) {
 
 }  // namespace
 }  // namespace stickslip::optimize
+
+namespace stickslip::optimize {
+namespace {
+
+// t_skip: only stick inside [t_skip, t_a] counts; episodes straddling
+// t_skip are clipped. Checked against the episode list of a plain run.
+TEST(ScoreProfile, StickTimeAfterTSkipClipsTheEpisodes) {
+  DesignProblem p;
+  p.scenario.model.mu = 2.0;
+  p.scenario.t_a = 3.0;
+  p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
+  p.budget.v_peak = 8.0;
+  p.t_skip = 1.234;
+  const Score s = ScoreProfile(p, p.scenario.voltage, p.simulator);
+  ASSERT_TRUE(s.ok) << s.message;
+  const SimulationResult r = Simulate(p.scenario);
+  double expected = 0.0;
+  for (const StickEpisode& e : r.stick_episodes)
+    expected += std::max(0.0, e.end - std::max(e.start, p.t_skip));
+  EXPECT_NEAR(s.stick_time, expected, 1e-12);
+  EXPECT_NEAR(s.stick_time_total, r.stick_time, 1e-12);
+  EXPECT_LT(s.stick_time, s.stick_time_total);
+  EXPECT_EQ(s.objective, s.stick_time);
+}
+
+}  // namespace
+}  // namespace stickslip::optimize

@@ -41,9 +41,12 @@ identify::FitReport SynthesizeAndFit(const Scenario& truth, const VoltageProfile
 // the parameters: see optimize/fisher.h), V_peak = 8 V, V_rms = sqrt(24) V.
 // Over 0.5 s the paper's sine itself has an RMS of 5.29 V, so the designed
 // voltage wins with less than the baseline's power. One synthetic trace per
-// voltage (same seed, same noise): a standard error is itself estimated, but
-// the predicted gains (x1.6 on mu, x2.5 on b_m, x1.4 on k_e) are far larger
-// than the scatter of the estimate over seeds.
+// voltage (same seed, same noise). A fitted standard error is itself an
+// estimate: s^2 from ~1000 residuals per channel scatters by ~1/sqrt(2N), a
+// few per cent, and J is taken at the estimate, which is within ~1e-4 of
+// the truth. The predicted gains (x1.6 on mu, x2.5 on b_m, x1.4 on k_e, from
+// optimize/fisher.h at the truth) are far larger than that; measured with
+// seed 1 the fits give x1.60, x2.49, x1.36.
 TEST(DOptimalEndToEnd, DesignedVoltageFitsWithSmallerStandardErrorsThanThePaperSine) {
   DesignProblem p;
   p.scenario.model.mu = 2.0;

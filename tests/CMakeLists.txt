@@ -20,6 +20,9 @@ stickslip_add_test(libsim_tests
           libsim/paper_curve_test.cc libsim/sensitivity_sweep_test.cc
   LIBS stickslip::sim)
 
+# Identification (identify/)
+include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake)
+
 # CLI / JSON jobs
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/tests.cmake)
 

@@ -161,7 +161,7 @@ struct FitOptions {
   int max_iterations{100};
   double function_tolerance{1e-10};
   double gradient_tolerance{1e-14};
-  double parameter_tolerance{1e-11};
+  double parameter_tolerance{1e-9};
 
   // Identifiability thresholds on J with unit-norm columns.
   // Singular values below this are a combination the data cannot determine

@@ -23,3 +23,14 @@ if(STICKSLIP_BUILD_TESTS)
            COMMAND bench_optimize "--benchmark_filter=^Design/short_mu2_sine/")
   set_tests_properties(bench_optimize_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
+
+# Identification (identify/): mu, b_m, k_e from a 10 s, 1 kHz, two-channel
+# trace, guesses a factor 2 off; issue 3's target is <= 3 s wall on 2 cores.
+add_executable(bench_identify bench_identify.cc)
+target_link_libraries(bench_identify PRIVATE stickslip::identify benchmark::benchmark)
+target_compile_options(bench_identify PRIVATE -Wall -Wextra)
+if(STICKSLIP_BUILD_TESTS)
+  add_test(NAME bench_identify_smoke
+           COMMAND bench_identify "--benchmark_filter=^Fit/mu:1.5/trace_s:1/")
+  set_tests_properties(bench_identify_smoke PROPERTIES LABELS bench TIMEOUT 300)
+endif()

@@ -1,0 +1,121 @@
+// bench/bench_identify.cc — wall time of fitting mu, b_m, k_e to a trace.
+//
+// Target (issue 3): a 10 s trace sampled at 1 kHz on both channels (current
+// and angle), guesses a factor 2 off in every parameter, fitted in <= 3 s
+// wall on the 2-core reference machine (Release build, 2 threads).
+//
+//   Fit/mu:<mu>/trace_s:<T>/noise:<0|1>/guess:<0.5|2>/rtol:<r>
+//     mu     the true friction coefficient: 1.5 (regular motion over 10 s);
+//            1.0 is near the chaotic band 1.05-1.2, where over 10 s the
+//            single-shooting cost has basins narrower than the noise moves
+//            the minimum (measured: the fit lands thousands of SE off)
+//     T      trace length [s] (10 = the target; 1 for the CTest smoke run)
+//     noise  0: noise-free; 1: 0.05 A on the current and a 1000-count
+//            encoder on the angle (sd 1.8e-3 rad), seed 7
+//     guess  every initial guess = truth x this factor
+//     rtol   simulator rtol of the fit (the data are made at 1e-10)
+//   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
+//   differences with calibrated steps, 2 threads). One iteration, real time.
+//   Counters: simulations, iterations, digits_worst (the fewest digits of
+//   agreement with the truth among mu, b_m, k_e), worst_z (largest
+//   |estimate - truth| / SE; noisy data only).
+//
+// Exits 1 if a fit fails, so the smoke test catches a broken fit.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "stickslip/identify/fit.h"
+#include "stickslip/identify/synthesize.h"
+
+namespace stickslip::identify {
+namespace {
+
+std::atomic<int> g_failures{0};
+
+void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double guess,
+            double rtol) {
+  Scenario s;  // the paper's set-up
+  s.model.mu = mu;
+  s.t_a = t_a;
+  SynthesisOptions so;
+  so.sample_rate = 1000;
+  if (noise) {
+    so.sigma_current = 0.05;
+    so.counts_per_rev = 1000;
+    so.seed = 7;
+  }
+  const SynthesisResult syn = Synthesize(s, {}, so);
+  if (!syn.ok) {
+    state.SkipWithError(syn.message.c_str());
+    ++g_failures;
+    return;
+  }
+  Experiment x;
+  x.scenario = s;
+  x.trace = syn.trace;
+  x.sigma_current = noise ? 0.05 : 1e-2;
+  x.sigma_angle = noise ? 2.0 * M_PI / 1000.0 / std::sqrt(12.0) : 1e-3;
+  FitOptions o;
+  o.simulator.rtol = rtol;
+  o.threads = 2;
+  o.parameters = DefaultFitParameters();
+  const double truth[3] = {s.model.mu, s.model.b_m, s.model.k_e};
+  for (int k = 0; k < 3; ++k) o.parameters[static_cast<size_t>(k)].initial = truth[k] * guess;
+  FitReport r;
+  for (auto _ : state) {
+    r = Fit({x}, o);
+    if (!r.ok) {
+      state.SkipWithError(r.message.c_str());
+      ++g_failures;
+      return;
+    }
+  }
+  double digits = 17.0, worst_z = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const ParameterEstimate& p = r.parameters[static_cast<size_t>(k)];
+    const double rel = std::fabs(p.estimate / truth[k] - 1.0);
+    digits = std::min(digits, rel > 0 ? -std::log10(rel) : 17.0);
+    worst_z = std::max(worst_z, std::fabs(p.estimate - truth[k]) / p.std_error);
+  }
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters["iterations"] = r.iterations;
+  state.counters["digits_worst"] = digits;
+  if (noise) state.counters["worst_z"] = worst_z;
+}
+
+void Register() {
+  struct Case {
+    double mu, t_a;
+    int noise;
+    double guess, rtol;
+  };
+  const Case cases[] = {
+      {1.5, 10, 1, 2.0, 1e-10}, {1.5, 10, 1, 0.5, 1e-10}, {1.5, 10, 0, 2.0, 1e-10},
+      {1.5, 10, 0, 0.5, 1e-10}, {1.5, 10, 1, 2.0, 1e-8},  {1.0, 10, 1, 2.0, 1e-10},
+      {1.5, 1, 1, 2.0, 1e-10},  {1.5, 1, 0, 0.5, 1e-10},
+  };
+  for (const Case& c : cases) {
+    char name[128];
+    std::snprintf(name, sizeof name, "Fit/mu:%g/trace_s:%g/noise:%d/guess:%g/rtol:%g", c.mu, c.t_a,
+                  c.noise, c.guess, c.rtol);
+    benchmark::RegisterBenchmark(name, [c](benchmark::State& st) {
+      BM_Fit(st, c.mu, c.t_a, c.noise != 0, c.guess, c.rtol);
+    })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+  }
+}
+
+}  // namespace
+}  // namespace stickslip::identify
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  stickslip::identify::Register();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return stickslip::identify::g_failures.load() == 0 ? 0 : 1;
+}

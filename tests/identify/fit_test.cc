@@ -333,6 +333,44 @@ TEST(RecordedVoltage, DrivesTheSimulationThroughTheSamples) {
   EXPECT_GE(Digits(r.parameters[0].estimate, 1.0), 3.0) << r.BriefReport();
 }
 
+TEST(InitialState, EncoderOriginIsFittedPerExperiment) {
+  // An encoder whose zero is unknown: alpha0 fitted with mu. Noise-free
+  // data, alpha0 guessed 0.05 rad off, mu 10% off; both come back to 6
+  // digits (same reasoning as the zero-noise test above).
+  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+  FitOptions o;
+  o.parameters = {Param("mu", 1.1), Param("alpha0", M_PI / 2 + 0.05)};
+  const FitReport r = Fit({m.experiment}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.parameters[1].name, "alpha0");
+  EXPECT_GE(Digits(r.parameters[0].estimate, 1.0), 6.0) << r.BriefReport();
+  EXPECT_GE(Digits(r.parameters[1].estimate, M_PI / 2), 6.0) << r.BriefReport();
+  // With two experiments each gets its own copy, named by index.
+  const FitReport two = Fit({m.experiment, m.experiment}, o);
+  ASSERT_TRUE(two.ok) << two.message;
+  ASSERT_EQ(two.parameters.size(), 3u);
+  EXPECT_EQ(two.parameters[1].name, "alpha0[0]");
+  EXPECT_EQ(two.parameters[2].name, "alpha0[1]");
+}
+
+TEST(NoiseLevels, EstimatedFromTheFitWhenNotGiven) {
+  // sigma = 0 means "estimate": the final weights are the channels' RMS
+  // residuals (corrected for P degrees of freedom). With 251 samples per
+  // channel the sample sd is within ~4.5% (1 sd) of the truth; 15% is >3 sd.
+  Made m = MakeExperiment(1.0, 0.5, 500, 0.05, 2e-3, 41);
+  m.experiment.sigma_current = 0.0;
+  m.experiment.sigma_angle = 0.0;
+  FitOptions o = NoisyOptions();
+  o.parameters = {Param("mu", 1.0), Param("b_m", kTruth.b_m), Param("k_e", kTruth.k_e)};
+  const FitReport r = Fit({m.experiment}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.channels.size(), 2u);
+  EXPECT_TRUE(r.channels[0].sigma_estimated);
+  EXPECT_NEAR(r.channels[0].sigma, 0.05, 0.15 * 0.05);
+  EXPECT_NEAR(r.channels[1].sigma, 2e-3, 0.15 * 2e-3);
+  EXPECT_NEAR(r.residual_variance, 1.0, 0.05);  // the weights are the RMS residuals
+}
+
 TEST(BadInput, IsAReportWithAMessage) {
   const Made m = MakeExperiment(1.0, 0.1, 100, 0.0, 0.0, 1);
   FitOptions o;

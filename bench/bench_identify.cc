@@ -14,6 +14,8 @@
 //            encoder on the angle (sd 1.8e-3 rad), seed 7
 //     guess  every initial guess = truth x this factor
 //     rtol   simulator rtol of the fit (the data are made at 1e-10)
+//   Measured (identify/README-section.md): 2.3-2.7 s at rtol 1e-8, 3.1-4.8 s
+//   at 1e-10 for mu = 1.5.
 //   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
 //   differences with calibrated steps, 2 threads). One iteration, real time.
 //   Counters: simulations, iterations, digits_worst (the fewest digits of
@@ -96,7 +98,8 @@ void Register() {
   };
   const Case cases[] = {
       {1.5, 10, 1, 2.0, 1e-10}, {1.5, 10, 1, 0.5, 1e-10}, {1.5, 10, 0, 2.0, 1e-10},
-      {1.5, 10, 0, 0.5, 1e-10}, {1.5, 10, 1, 2.0, 1e-8},  {1.0, 10, 1, 2.0, 1e-10},
+      {1.5, 10, 0, 0.5, 1e-10}, {1.5, 10, 1, 2.0, 1e-8},  {1.5, 10, 1, 0.5, 1e-8},
+      {1.5, 10, 0, 2.0, 1e-8},  {1.0, 10, 1, 2.0, 1e-10},
       {1.5, 1, 1, 2.0, 1e-10},  {1.5, 1, 0, 0.5, 1e-10},
   };
   for (const Case& c : cases) {

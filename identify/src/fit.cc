@@ -83,19 +83,34 @@ struct StageResult {
 };
 
 StageResult SolveStage(TraceProblem* problem, std::vector<double>* z,
-                       const FitOptions& options, bool final_stage) {
+                       const FitOptions& options, bool final_stage, bool all_bounds) {
   StageResult out;
   ceres::Problem::Options problem_options;
   ceres::Problem cp(problem_options);
   const int p = problem->num_parameters();
   cp.AddResidualBlock(new TraceCostFunction(problem, options.loss, options.loss_scale),
                       nullptr, z->data());
-  // Box bounds through Ceres (projected steps). TraceCostFunction also
-  // rejects any point outside the box, so no simulation ever runs there.
+  // Box bounds through Ceres (projected steps). With bounds, Ceres' trust
+  // region tries each step by a projected line search that evaluates the
+  // gradient, i.e. the whole finite-difference Jacobian (2P + 1 runs), at
+  // every trial point; without, a trial costs one run. The first stage is
+  // short and needs the projection (from guesses a factor 2 off, b_m is
+  // pushed against 0 there). Later stages start from the previous stage's
+  // estimate, so there only bounds within 0.25 of z (25% of the initial
+  // value, or a factor 1.28 in log space) are given to Ceres; a trial
+  // beyond any other bound is rejected by TraceCostFunction without a
+  // simulation. (Measured on the 10 s benchmark: the last stage went from
+  // 142 to 46 runs.)
   for (int k = 0; k < p; ++k) {
     const Slot& s = problem->slots()[static_cast<size_t>(k)];
-    if (std::isfinite(s.z_lower)) cp.SetParameterLowerBound(z->data(), k, s.z_lower);
-    if (std::isfinite(s.z_upper)) cp.SetParameterUpperBound(z->data(), k, s.z_upper);
+    const double zk = (*z)[static_cast<size_t>(k)];
+    const double near = 0.25;
+    if (std::isfinite(s.z_lower) && (all_bounds || zk - s.z_lower < near)) {
+      cp.SetParameterLowerBound(z->data(), k, s.z_lower);
+    }
+    if (std::isfinite(s.z_upper) && (all_bounds || s.z_upper - zk < near)) {
+      cp.SetParameterUpperBound(z->data(), k, s.z_upper);
+    }
   }
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
@@ -430,7 +445,8 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
       problem.SetHorizon(report.horizons[st]);
       const auto stage_start = std::chrono::steady_clock::now();
       const long stage_sims = problem.simulations();
-      const StageResult r = SolveStage(&problem, &z, options, st + 1 == report.horizons.size());
+      const StageResult r =
+          SolveStage(&problem, &z, options, st + 1 == report.horizons.size(), st == 0);
       StageReport stage;
       stage.horizon = report.horizons[st];
       stage.iterations = r.iterations;
@@ -501,7 +517,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     StageResult rs;
     rs.ok = true;
     rs.termination = report.termination;
-    if (highest > 1.5 * lowest) rs = SolveStage(&problem, &z, options, true);
+    if (highest > 1.5 * lowest) rs = SolveStage(&problem, &z, options, true, false);
     report.iterations += std::max(rs.iterations, 0);
     if (!rs.ok) return fail("re-weighted fit failed: " + rs.message);
     report.termination = rs.termination;

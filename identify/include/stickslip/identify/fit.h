@@ -19,9 +19,11 @@
 // HybridSimulator per thread; each perturbation writes its own column, so the
 // result does not depend on the thread count).
 //
-// Positive parameters are fitted in log space by default (z = ln theta):
-// b_m ~ 1e-4 and mu ~ 1 then have steps and finite-difference increments of
-// the same relative size.
+// Fitted coordinates z are of order 1 whatever the unit (b_m ~ 1e-4 and
+// mu ~ 1 differ by four orders of magnitude): z = ln theta for the
+// parameters that must be positive (l, r, k_e, j_m), z = theta / |theta_0|
+// for the others. b_m and mu may be 0, and in log space theta = 0 would be a
+// spurious stationary point at z = -inf where the gradient vanishes.
 //
 // Multimodality. Over a long trace a small error in speed accumulates into
 // radians of angle, and the single-shooting cost ripples with many local

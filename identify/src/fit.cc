@@ -457,8 +457,9 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
       sr.iterations += std::max(r.iterations, 0);
       if (!r.ok) {
         sr.ok = false;
-        sr.message = "stage " + std::to_string(st + 1) + " (horizon " +
-                     Num(report.horizons[st]) + " s) failed: " + r.message;
+        std::ostringstream where;
+        where << "stage " << st + 1 << " (horizon " << report.horizons[st] << " s) failed: ";
+        sr.message = where.str() + r.message;
         break;
       }
       sr.cost = r.cost;

@@ -155,6 +155,28 @@ TEST(SynthesizeJob, HeaderHasTheRecordedChannels) {
   EXPECT_EQ(lines[0], "t,angle,voltage");
 }
 
+TEST(IdentifyJob, AFitWhoseEveryStartFailsWritesAResultAndExitsWith1) {
+  // A step budget no simulation can meet: both starts fail; the job still
+  // writes result.json with every start and its message, prints one error
+  // line (no solver log), and exits 1.
+  ScratchDir dir("idfail");
+  WriteFile(dir / "job.json", R"({"job": "identify", "mu": 0.8,
+    "trace": ")" + (kSource / "data/trace_mu08_sine.csv").string() + R"(",
+    "solver": {"max_steps": 5}, "fit": {"starts": 2}})");
+  const CliResult r = RunCli(dir.path(), "run job.json --out out");
+  EXPECT_EQ(r.exit_code, 1);
+  const std::vector<std::string> lines = Lines(r.err);
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("every start failed"), std::string::npos) << lines[0];
+  const auto j = nlohmann::json::parse(ReadFile(dir / "out/result.json"));
+  EXPECT_FALSE(j["ok"].get<bool>());
+  ASSERT_EQ(j["starts"].size(), 2u);
+  for (const auto& s : j["starts"]) {
+    EXPECT_FALSE(s["ok"].get<bool>());
+    EXPECT_NE(s["message"].get<std::string>().find("step limit"), std::string::npos);
+  }
+}
+
 TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
   // configs/identify_example.json fits mu, b_m, k_e to data/trace_mu10_noisy.csv
   // from guesses a factor 2 off; the truth is in the recipe.

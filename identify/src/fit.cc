@@ -222,6 +222,8 @@ bool FitOptions::IsValid(std::string* error) const {
     os << "function_tolerance, gradient_tolerance, parameter_tolerance must be > 0";
   } else if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
     os << "rank_tolerance = " << rank_tolerance << ": must be in (0, 1)";
+  } else if (!(stage_consistency > 0.0)) {
+    os << "stage_consistency = " << stage_consistency << ": must be > 0";
   } else if (!(poor_relative_se > 0.0)) {
     os << "poor_relative_se = " << poor_relative_se << ": must be > 0";
   } else if (threads < 0) {
@@ -533,6 +535,62 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   for (double x : r) ss += x * x;
   report.cost = 0.5 * ss;  // without the robust loss
   internal::ComputeUncertainty(slots, z, r, jac, options, &report);
+  // Consistency with a shorter horizon. Where the flow is regular, the
+  // information grows about linearly with the trace, so the SE from the
+  // samples t <= H_{n-1} exceeds the final SE by about sqrt(N / N_{n-1}).
+  // Where it is chaotic over the trace, the sensitivity and hence the
+  // information grow exponentially: the cost has many narrow minima of equal
+  // depth (each as good a fit), and the SE at any one of them describes that
+  // well, not the uncertainty (measured: mu = 1, 10 s trace, SE 9e-9 while the
+  // estimate is 7e-5 off). The shorter-horizon SEs come from the rows of the
+  // same Jacobian, so this costs no simulation. Only checked when the
+  // residuals are noise (residual variance > 0.1), not integration error.
+  double worst_growth = 0.0, worst_horizon = 0.0;
+  std::string poor_names;
+  for (size_t hi = 0; hi + 1 < report.horizons.size() && report.residual_variance > 0.1; ++hi) {
+    const double h_prev = report.horizons[hi];
+    std::vector<int> rows;
+    for (int e = 0; e < ne; ++e) {
+      const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
+      const std::vector<double>& t = x.trace->t;
+      const int n = problem.samples(e);
+      const int m = static_cast<int>(std::upper_bound(t.begin(), t.begin() + n, h_prev * (1 + 1e-12)) - t.begin());
+      int block = problem.offset(e);
+      for (int c = 0; c < 2; ++c) {
+        if (!x.fit_channel[c]) continue;
+        for (int i = 0; i < m; ++i) rows.push_back(block + i);
+        block += n;
+      }
+    }
+    if (static_cast<int>(rows.size()) > p) {
+      const std::vector<double> se_prev = internal::StandardErrorsZ(
+          jac, problem.num_residuals(), p, rows, report.residual_variance);
+      const double expected = std::sqrt(static_cast<double>(problem.num_residuals()) / rows.size());
+      for (int k = 0; k < p; ++k) {
+        ParameterEstimate& est = report.parameters[static_cast<size_t>(k)];
+        const Slot& sl = slots[static_cast<size_t>(k)];
+        const double se_z = sl.log_space ? est.std_error / est.estimate : est.std_error / sl.scale;
+        if (!(se_z > 0.0) || !std::isfinite(se_z) || !std::isfinite(se_prev[static_cast<size_t>(k)])) continue;
+        const double growth = se_prev[static_cast<size_t>(k)] / se_z / expected;
+        if (growth > worst_growth) worst_growth = growth, worst_horizon = h_prev;
+        if (growth > options.stage_consistency && est.identifiability == "ok") {
+          est.identifiability = "poor";
+          poor_names += (poor_names.empty() ? "" : ", ") + est.name;
+        }
+      }
+    }
+  }
+  if (!poor_names.empty()) {
+    std::ostringstream w;
+    w.precision(3);
+    w << "standard errors not trustworthy for " << poor_names << ": from " << worst_horizon
+      << " s to " << report.horizons.back() << " s of data they shrink " << worst_growth
+      << " times faster than the amount of data explains; the trajectory is too sensitive to "
+         "the parameters over this trace (chaotic stick-slip), so the cost has many equally "
+         "good narrow minima. Fit shorter traces, or several experiments";
+    report.warnings.push_back(w.str());
+    report.identifiable = false;
+  }
   for (ChannelFit& ch : report.channels) {
     ch.rmse = channel_rms(r, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
   }

@@ -29,6 +29,31 @@ std::string Coordinate(const Slot& s) {
 
 }  // namespace
 
+std::vector<double> StandardErrorsZ(const std::vector<double>& jacobian, int n, int p,
+                                    const std::vector<int>& rows, double s2) {
+  (void)n;
+  Eigen::MatrixXd j(static_cast<int>(rows.size()), p);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (int k = 0; k < p; ++k) j(static_cast<int>(i), k) = jacobian[static_cast<size_t>(rows[i]) * p + k];
+  }
+  const Eigen::VectorXd norms = j.colwise().norm();
+  std::vector<double> se(static_cast<size_t>(p), kInf);
+  for (int k = 0; k < p; ++k) {
+    if (!(norms(k) > 0.0)) return se;
+    j.col(k) /= norms(k);
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (sv.size() < p || !(sv(p - 1) > 0.0)) return se;
+  const Eigen::MatrixXd v = svd.matrixV();
+  for (int k = 0; k < p; ++k) {
+    double var = 0.0;
+    for (int i = 0; i < p; ++i) var += v(k, i) * v(k, i) / (sv(i) * sv(i));
+    se[static_cast<size_t>(k)] = std::sqrt(s2 * var) / norms(k);
+  }
+  return se;
+}
+
 void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double>& z,
                         const std::vector<double>& residuals,
                         const std::vector<double>& jacobian, const FitOptions& options,

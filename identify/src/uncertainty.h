@@ -19,6 +19,11 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
                         const std::vector<double>& jacobian, const FitOptions& options,
                         FitReport* report);
 
+// Standard errors in z from the rows `rows` of the row-major n x p Jacobian,
+// scaled by s2: sqrt(diag(s2 (J_rows^T J_rows)^-1)); infinite where singular.
+std::vector<double> StandardErrorsZ(const std::vector<double>& jacobian, int n, int p,
+                                    const std::vector<int>& rows, double s2);
+
 }  // namespace stickslip::identify::internal
 
 #endif  // STICKSLIP_IDENTIFY_SRC_UNCERTAINTY_H_

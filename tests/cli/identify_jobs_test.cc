@@ -205,6 +205,8 @@ TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["correlation"]["names"].size(), 3u);
+  // Regular motion over 2 s: no parameter is flagged.
+  EXPECT_TRUE(j["identifiable"].get<bool>()) << j["warnings"].dump();
   // RMSE per channel close to the noise levels (0.05 A; q/sqrt(12) rad).
   EXPECT_NEAR(j["rmse"]["current"].get<double>(), 0.05, 0.005);
   EXPECT_NEAR(j["rmse"]["angle"].get<double>(), 1.8138e-3, 2e-4);

@@ -211,6 +211,40 @@ TEST(PoorIdentifiability, FrictionAndGravityEnterOnlyAsAProduct) {
   EXPECT_TRUE(named) << r.BriefReport();
 }
 
+TEST(PoorIdentifiability, ChaoticTraceGetsNoTrustedStandardErrors) {
+  // mu = 1 is next to the chaotic band 1.05-1.2 of the paper's sine. Over
+  // 10 s (1 kHz, 0.05 A, 1000-count encoder) the cost has many narrow minima
+  // that fit the data equally well (residual variance ~1): the fit lands on
+  // one 7e-5 from the truth with SE(mu) ~ 9e-9, i.e. 7900 "standard errors"
+  // off. The horizon check sees the SEs shrink 1e4 times faster than the
+  // amount of data explains and reports them as untrustworthy instead of
+  // handing out a number. (The same check stays silent at mu = 1.5 and 2.0
+  // over 10 s, and on the 2 s example at mu = 1: tests/cli, bench_identify.)
+  Scenario s;
+  s.t_a = 10.0;
+  SynthesisOptions so;
+  so.sample_rate = 1000;
+  so.sigma_current = 0.05;
+  so.counts_per_rev = 1000;
+  so.seed = 7;
+  const SynthesisResult syn = Synthesize(s, {}, so);
+  ASSERT_TRUE(syn.ok);
+  Experiment x;
+  x.scenario = s;
+  x.trace = syn.trace;
+  x.sigma_current = 0.05;
+  x.sigma_angle = 2.0 * M_PI / 1000.0 / std::sqrt(12.0);
+  FitOptions o;
+  o.parameters = {Param("mu", 2.0), Param("b_m", kTruth.b_m * 2), Param("k_e", kTruth.k_e * 2)};
+  const FitReport r = Fit({x}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_FALSE(r.identifiable);
+  EXPECT_EQ(r.parameters[0].identifiability, "poor") << r.BriefReport();
+  bool warned = false;
+  for (const std::string& w : r.warnings) warned = warned || w.find("not trustworthy for mu") != std::string::npos;
+  EXPECT_TRUE(warned) << r.BriefReport();
+}
+
 // ---- Options ------------------------------------------------------------
 
 TEST(Derivatives, RiddersAndForwardRecoverTheTruthToo) {

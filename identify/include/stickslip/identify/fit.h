@@ -172,6 +172,16 @@ struct FitOptions {
   // A parameter whose standard error exceeds this fraction of its value (log
   // space: this SE in ln theta) is reported as poorly identified.
   double poor_relative_se{0.5};
+  // A parameter whose SE from the samples of an earlier horizon stage
+  // exceeds its final SE by more than this factor times sqrt(N / N_stage)
+  // (what more data explains) is "poor": its SE describes one of many
+  // equally good narrow minima of a chaotic fit, not the uncertainty (see
+  // Fit()). Checked when the residual variance is > 0.1. Measured on 10 s,
+  // 1 kHz noisy traces: the factor stays <= 3.1 at mu = 1.5 and 2.0 (regular
+  // motion) and on a 2 s trace at mu = 1; it reaches 1e4 (mu), 100 (b_m) and
+  // 4.8 (k_e) at mu = 1 over 10 s, where the estimates are 7900, 97 and 4.4
+  // of their SEs from the truth.
+  double stage_consistency{4.0};
 
   int threads{0};  // OpenMP threads for the perturbations; 0 = all
 

@@ -14,7 +14,7 @@
 //            encoder on the angle (sd 1.8e-3 rad), seed 7
 //     guess  every initial guess = truth x this factor
 //     rtol   simulator rtol of the fit (the data are made at 1e-10)
-//   Measured (identify/README-section.md, shared machine): 1.9-2.7 s at
+//   Measured (README, "Identification", shared machine): 1.9-2.7 s at
 //   rtol 1e-8, 2.6-4.8 s at 1e-10, for mu = 1.5.
 //   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
 //   differences with calibrated steps, 2 threads). One iteration, real time.

@@ -264,16 +264,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
 void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
                              const SimulationResult& best, const RunContext& ctx) const {
   const double t_a = problem_.scenario.t_a;
-  const double pixel = t_a / 1700.0;
-  std::vector<std::pair<double, double>> shades;
-  for (const StickEpisode& e : best.stick_episodes) {
-    const double a = e.start, b = std::max(e.end, e.start + pixel);
-    if (!shades.empty() && a - shades.back().second < pixel) {
-      shades.back().second = std::max(shades.back().second, b);
-    } else {
-      shades.emplace_back(a, b);
-    }
-  }
+  const std::vector<std::pair<double, double>> shades =
+      StickShades(best.stick_episodes, 0.0, t_a);
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot profile.gp\n"
      << "set terminal pngcairo size 1800,1300 noenhanced font \"Sans,11\"\n"

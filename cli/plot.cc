@@ -1,5 +1,7 @@
 #include "plot.h"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -112,6 +114,22 @@ std::string GnuplotQuote(const std::string& s) {
     out += ch;
   }
   return out + "\"";
+}
+
+std::vector<std::pair<double, double>> StickShades(
+    const std::vector<StickEpisode>& episodes, double t0, double t1) {
+  const double pixel = (t1 - t0) / 1700.0;
+  std::vector<std::pair<double, double>> shades;
+  for (const StickEpisode& e : episodes) {
+    if (e.end < t0 || e.start > t1) continue;
+    const double a = e.start, b = std::max(e.end, e.start + pixel);
+    if (!shades.empty() && a - shades.back().second < pixel) {
+      shades.back().second = std::max(shades.back().second, b);
+    } else {
+      shades.emplace_back(a, b);
+    }
+  }
+  return shades;
 }
 
 }  // namespace stickslip::cli

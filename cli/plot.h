@@ -9,6 +9,10 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "stickslip/trajectory.h"
 
 namespace stickslip::cli {
 
@@ -17,6 +21,13 @@ namespace stickslip::cli {
 // exited with status 0; otherwise writes one warning line to `warn`.
 bool RunGnuplot(const std::filesystem::path& dir, const std::string& script,
                 std::ostream& warn);
+
+// The stick episodes that overlap [t0, t1] as shading intervals for a plot
+// about 1700 px wide: episodes narrower than a pixel are widened to one
+// pixel so they stay visible, and ones closer than a pixel are merged, so
+// that hundreds of episodes stay readable and the script stays small.
+std::vector<std::pair<double, double>> StickShades(
+    const std::vector<StickEpisode>& episodes, double t0, double t1);
 
 // Escapes a string for a double-quoted gnuplot string literal.
 std::string GnuplotQuote(const std::string& s);

@@ -221,21 +221,9 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
   const bool windowed = !output_.plot_window.empty();
   const double t0 = windowed ? output_.plot_window[0] : 0.0;
   const double t1 = windowed ? output_.plot_window[1] : scenario_.t_a;
-  // Stick episodes are shaded behind all three panels. Episodes narrower than
-  // about one pixel (the plot is ~1700 px wide) are widened to one pixel so
-  // that they stay visible, and ones closer than a pixel merged, so that
-  // hundreds of episodes stay readable and the script stays small.
-  const double pixel = (t1 - t0) / 1700.0;
-  std::vector<std::pair<double, double>> shades;
-  for (const StickEpisode& e : result.stick_episodes) {
-    if (e.end < t0 || e.start > t1) continue;
-    double a = e.start, b = std::max(e.end, e.start + pixel);
-    if (!shades.empty() && a - shades.back().second < pixel) {
-      shades.back().second = std::max(shades.back().second, b);
-    } else {
-      shades.emplace_back(a, b);
-    }
-  }
+  // Stick episodes are shaded behind all three panels.
+  const std::vector<std::pair<double, double>> shades =
+      StickShades(result.stick_episodes, t0, t1);
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot simulate.gp\n"
      << "set terminal pngcairo size 1800,1200 noenhanced font \"Sans,11\"\n"

@@ -4,18 +4,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "format.h"
+
 namespace stickslip::optimize {
 
+using internal::Shortest;
+using internal::kTwoPi;
+
 namespace {
-
-constexpr double kTwoPi = 6.283185307179586;
-
-std::string Shortest(double x) {
-  std::ostringstream os;
-  os.precision(15);
-  os << x;
-  return os.str();
-}
 
 // Period of the highest harmonic of a smooth profile [s]; 0 for a constant.
 double ShortestPeriod(const VoltageProfile& v) {

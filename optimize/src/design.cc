@@ -17,18 +17,16 @@
 #include <ceres/gradient_problem_solver.h>
 #include <ceres/iteration_callback.h>
 
+#include "format.h"
+
 namespace stickslip::optimize {
+
+using internal::Shortest;
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Shortest(double x) {
-  std::ostringstream os;
-  os.precision(15);
-  os << x;
-  return os.str();
-}
 
 // Stick time inside [t_skip, t_a].
 double WindowedStickTime(const SimulationResult& r, double t_skip, double t_a) {

@@ -4,18 +4,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "format.h"
+
 namespace stickslip::optimize {
 
-namespace {
-constexpr double kTwoPi = 6.283185307179586;
-
-std::string Shortest(double x) {
-  std::ostringstream os;
-  os.precision(15);
-  os << x;
-  return os.str();
-}
-}  // namespace
+using internal::Shortest;
+using internal::kTwoPi;
 
 const char* FamilyKindName(FamilyKind kind) {
   switch (kind) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "dopt_problem.h"
 #include "stickslip/optimize/design.h"
 
 namespace stickslip::optimize {
@@ -196,22 +197,8 @@ namespace {
 // but not every marginal SE.) The end-to-end version through identify's
 // synthesize + fit is dopt_identify_test.cc.
 TEST(Design, DOptimalBeatsThePaperSineOnPredictedStandardErrors) {
-  DesignProblem p;
-  p.scenario.model.mu = 2.0;
-  p.scenario.t_a = 0.5;
-  p.objective = ObjectiveKind::kDOptimal;
-  p.fisher.sample_rate = 1000.0;
-  p.fisher.sigma_current = 0.01;
-  p.fisher.sigma_angle = 1e-3;
-  p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
-  p.budget.v_peak = 8.0;
-  p.budget.v_rms = std::sqrt(24.0);
-  SearchOptions s;
-  s.global_samples = 32;
-  s.local_starts = 2;
-  s.max_iterations = 6;
-  s.max_evaluations = 150;
-  s.threads = 2;
+  const DesignProblem p = testing::DOptimalMu2Problem();
+  const SearchOptions s = testing::DOptimalMu2Search();
   const DesignResult r = Optimize(p, s);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_EQ(r.best.relative_std_errors.size(), 3u);

@@ -8,6 +8,7 @@
 
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/synthesize.h"
+#include "dopt_problem.h"
 #include "stickslip/optimize/design.h"
 
 namespace stickslip::optimize {
@@ -48,22 +49,8 @@ identify::FitReport SynthesizeAndFit(const Scenario& truth, const VoltageProfile
 // optimize/fisher.h at the truth) are far larger than that; measured with
 // seed 1 the fits give x1.60, x2.49, x1.36.
 TEST(DOptimalEndToEnd, DesignedVoltageFitsWithSmallerStandardErrorsThanThePaperSine) {
-  DesignProblem p;
-  p.scenario.model.mu = 2.0;
-  p.scenario.t_a = 0.5;
-  p.objective = ObjectiveKind::kDOptimal;
-  p.fisher.sample_rate = 1000.0;
-  p.fisher.sigma_current = 0.01;
-  p.fisher.sigma_angle = 1e-3;
-  p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
-  p.budget.v_peak = 8.0;
-  p.budget.v_rms = std::sqrt(24.0);
-  SearchOptions s;
-  s.global_samples = 32;
-  s.local_starts = 2;
-  s.max_iterations = 6;
-  s.max_evaluations = 150;
-  s.threads = 2;
+  const DesignProblem p = testing::DOptimalMu2Problem();
+  const SearchOptions s = testing::DOptimalMu2Search();
   const DesignResult design = Optimize(p, s);
   ASSERT_TRUE(design.ok) << design.message;
   std::cout << design.BriefReport() << "predicted SE designed " << design.best.relative_std_errors[0] << " " << design.best.relative_std_errors[1] << " " << design.best.relative_std_errors[2] << " baseline " << design.baseline.relative_std_errors[0] << " " << design.baseline.relative_std_errors[1] << " " << design.baseline.relative_std_errors[2] << " step change " << design.robustness.step_change << "\n";

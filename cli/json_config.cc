@@ -191,7 +191,7 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
     o = PaperSimulatorOptions();
   }
   static const std::vector<std::string> kMethods = {
-      MethodName(Method::kArkodeFehlberg78), MethodName(Method::kArkodeVerner65),
+      MethodName(Method::kDop853), MethodName(Method::kArkodeFehlberg78), MethodName(Method::kArkodeVerner65),
       MethodName(Method::kArkodeDormandPrince54), MethodName(Method::kCvodeBdf),
       MethodName(Method::kCvodeAdams)};
   std::string method;
@@ -203,6 +203,7 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
   solver->ReadNumber("rtol", &o.rtol);
   solver->ReadNumber("atol", &o.atol);
   solver->ReadNumber("max_step", &o.max_step);
+  solver->ReadNumber("current_tol_scale", &o.current_tol_scale);
   solver->ReadInteger("max_steps", &o.max_steps, 1,
                       std::numeric_limits<long>::max() / 2);
   solver->ReadInteger("max_events", &o.max_events, 1,
@@ -291,6 +292,7 @@ Json SolverOptionsToJson(const SimulatorOptions& o) {
   j["rtol"] = o.rtol;
   j["atol"] = o.atol;
   j["max_step"] = o.max_step;
+  j["current_tol_scale"] = o.current_tol_scale;
   j["max_steps"] = o.max_steps;
   j["max_events"] = o.max_events;
   return j;

@@ -7,7 +7,10 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include "dop853.h"
+#include "fast_trig.h"
 #include "integrator.h"
+#include "stick_arc.h"
 
 namespace stickslip {
 namespace {
@@ -28,24 +31,32 @@ struct Flow {
   double capacity{0.0};   // holding capacity F at alpha* (stick)
   bool guards_off{false}; // while re-stepping to a located event
   double rtol{0.0}, atol{0.0};
+  double current_scale{1.0};  // tolerance multiplier of the current (SUNDIALS)
+  // The paper's sine voltage inline (the hot path); other kinds call voltage.
+  bool sine{false};
+  double v0{0.0}, v1{0.0}, omega_v{0.0};
+
+  double Voltage(double t) const {
+    return sine ? v0 + v1 * internal::Sin(omega_v * t) : (*voltage)(t);
+  }
+  void Rhs(double t, const double* y, double* dy) const;
+  void Guards(double t, const double* y, double* g) const;
 };
 
 // Vector field of the current mode (paper Eqs. 9, 10 corrected, 12).
-int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {
-  const Flow& f = *static_cast<const Flow*>(data);
-  const double* y = N_VGetArrayPointer(yv);
-  double* dy = N_VGetArrayPointer(ydotv);
-  const double v = (*f.voltage)(t);
+inline void Flow::Rhs(double t, const double* y, double* dy) const {
+  const Flow& f = *this;
+  const double v = f.Voltage(t);
   const double c = y[kCurrent];
   if (f.mode == Mode::kStick) {
     dy[kAlpha] = 0.0;
     dy[kOmega] = 0.0;
     dy[kCurrent] = (v - f.r * c) / f.l;  // Eq. (12)
-    return 0;
+    return;
   }
   const double w = y[kOmega];
-  const double s = std::sin(y[kAlpha]);
-  const double co = std::cos(y[kAlpha]);
+  double s, co;
+  internal::SinCos(y[kAlpha], &s, &co);
   const double inertia = f.j_m + f.md2 * s * s;
   const double centripetal =
       f.quadratic ? f.md2 * s * co * w * w : f.md2 * s * co * w;
@@ -53,13 +64,17 @@ int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {
   dy[kAlpha] = w;
   dy[kOmega] = (f.k_e * c - f.b_m * w - centripetal - friction) / inertia;
   dy[kCurrent] = (v - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
+}
+
+int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {
+  static_cast<const Flow*>(data)->Rhs(t, N_VGetArrayPointer(yv), N_VGetArrayPointer(ydotv));
   return 0;
 }
 
 // Powers [W] booked by the energy ledger at (t, y) in the current mode.
 void AddPowers(const Flow& f, double t, const double* y, double weight,
                EnergyLedger* e) {
-  const double v = (*f.voltage)(t);
+  const double v = f.Voltage(t);
   const double c = y[kCurrent];
   e->input += weight * v * c;
   e->resistive += weight * f.r * c * c;
@@ -70,9 +85,8 @@ void AddPowers(const Flow& f, double t, const double* y, double weight,
 }
 
 // Guards of the current mode; the second slot is unused (constant) in slip.
-int FlowGuards(sunrealtype, N_Vector yv, sunrealtype* g, void* data) {
-  const Flow& f = *static_cast<const Flow*>(data);
-  const double* y = N_VGetArrayPointer(yv);
+inline void Flow::Guards(double, const double* y, double* g) const {
+  const Flow& f = *this;
   if (f.guards_off) {
     g[0] = g[1] = 1.0;
   } else if (f.mode == Mode::kStick) {
@@ -83,6 +97,10 @@ int FlowGuards(sunrealtype, N_Vector yv, sunrealtype* g, void* data) {
     g[0] = y[kOmega];  // triggers when omega crosses 0 against sigma
     g[1] = 1.0;
   }
+}
+
+int FlowGuards(sunrealtype t, N_Vector yv, sunrealtype* g, void* data) {
+  static_cast<const Flow*>(data)->Guards(t, N_VGetArrayPointer(yv), g);
   return 0;
 }
 
@@ -92,6 +110,7 @@ int FlowErrorWeights(N_Vector yv, N_Vector ewtv, void* data) {
   const double* y = N_VGetArrayPointer(yv);
   double* w = N_VGetArrayPointer(ewtv);
   for (int i = 0; i < kStateSize; ++i) w[i] = 1.0 / (f.rtol * std::fabs(y[i]) + f.atol);
+  w[kCurrent] /= f.current_scale;
   return 0;
 }
 
@@ -109,6 +128,7 @@ Mode SlipMode(double sigma) {
 // ---------------------------------------------------------------------------
 const char* MethodName(Method m) {
   switch (m) {
+    case Method::kDop853: return "dop853";
     case Method::kArkodeFehlberg78: return "fehlberg78";
     case Method::kArkodeVerner65: return "verner65";
     case Method::kArkodeDormandPrince54: return "dopri54";
@@ -119,7 +139,7 @@ const char* MethodName(Method m) {
 }
 
 bool ParseMethod(const std::string& name, Method* m) {
-  for (Method c : {Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+  for (Method c : {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
                    Method::kArkodeDormandPrince54, Method::kCvodeBdf,
                    Method::kCvodeAdams}) {
     if (name == MethodName(c)) {
@@ -139,6 +159,8 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     os << "atol = " << atol << ": must be > 0";
   else if (!(max_step >= 0.0) || !std::isfinite(max_step))
     os << "max_step = " << max_step << ": must be >= 0 (0 = no limit) [s]";
+  else if (!(current_tol_scale > 0.0) || !std::isfinite(current_tol_scale))
+    os << "current_tol_scale = " << current_tol_scale << ": must be > 0";
   else if (max_order < 0 || max_order > 12)
     os << "max_order = " << max_order << ": must be in 0..12 (0 = method maximum)";
   else if (max_steps < 1)
@@ -293,7 +315,10 @@ class Run {
   Flow flow_;
   const int n_{kStateSize};
   NVectorPtr y_, tmp_, dy_;
-  std::unique_ptr<internal::Integrator> integ_;
+  // The integrator of the current mode: integ_main_, or for a stick arc with
+  // the native method and a closed-form voltage, integ_stick_.
+  std::unique_ptr<internal::Integrator> integ_main_, integ_stick_;
+  internal::Integrator* integ_{nullptr};
   double last_sigma_{0.0};
   double episode_start_{0.0};
   size_t next_sample_{0};
@@ -307,7 +332,7 @@ Mode Run::Decide(double t, const double* y) const {
   if (std::fabs(torque) > capacity) return SlipMode(torque > 0 ? 1.0 : -1.0);
   // |T| == F exactly: a zero-length stick if |T| is rising, else stick.
   const double torque_rate =
-      flow_.k_e * ((*flow_.voltage)(t) - flow_.r * y[kCurrent]) / flow_.l;
+      flow_.k_e * (flow_.Voltage(t) - flow_.r * y[kCurrent]) / flow_.l;
   const double direction = torque != 0.0 ? (torque > 0 ? 1.0 : -1.0)
                                          : (torque_rate > 0 ? 1.0 : -1.0);
   if (direction * torque_rate > 0.0) return SlipMode(direction);
@@ -317,6 +342,7 @@ Mode Run::Decide(double t, const double* y) const {
 bool Run::Enter(Mode mode, double t) {
   double* y = N_VGetArrayPointer(y_.get());
   flow_.mode = mode;
+  integ_ = mode == Mode::kStick && integ_stick_ ? integ_stick_.get() : integ_main_.get();
   if (mode == Mode::kStick) {
     y[kOmega] = 0.0;
     flow_.sigma = 0.0;
@@ -342,7 +368,7 @@ void Run::AddSample(double t, const double* y) {
   s.alpha = y[kAlpha];
   s.omega = y[kOmega];
   s.c = y[kCurrent];
-  s.v = (*flow_.voltage)(t);
+  s.v = flow_.Voltage(t);
   s.mode = flow_.mode;
   res_->trajectory.push_back(s);
 }
@@ -483,7 +509,15 @@ void Run::Finish(double t) {
   res_->final_alpha = y[kAlpha];
   res_->final_omega = y[kOmega];
   res_->final_c = y[kCurrent];
-  if (integ_) res_->stats = integ_->Stats();
+  for (internal::Integrator* in : {integ_main_.get(), integ_stick_.get()}) {
+    if (in == nullptr) continue;
+    const IntegratorStats s = in->Stats();
+    res_->stats.steps += s.steps;
+    res_->stats.rhs_evaluations += s.rhs_evaluations;
+    res_->stats.failed_steps += s.failed_steps;
+    res_->stats.root_evaluations += s.root_evaluations;
+    res_->stats.reinits += s.reinits;
+  }
   if (opt_.track_energy) {
     EnergyLedger& e = res_->energy;
     const ModelParameters& p = sc_.model;
@@ -511,6 +545,10 @@ void Run::Execute() {
   flow_.mu_k = p.mu;
   flow_.quadratic = p.centripetal == Centripetal::kQuadratic;
   flow_.voltage = &sc_.voltage;
+  flow_.sine = sc_.voltage.kind == VoltageKind::kSine;
+  flow_.v0 = sc_.voltage.v0;
+  flow_.v1 = sc_.voltage.v1;
+  flow_.omega_v = sc_.voltage.omega_v;
 
   y_.reset(N_VNew_Serial(n_, ctx_));
   // Fused vector kernels: an ERK stage is one linear combination instead of
@@ -520,14 +558,23 @@ void Run::Execute() {
   dy_.reset(N_VNew_Serial(n_, ctx_));
   flow_.rtol = opt_.rtol;
   flow_.atol = opt_.atol;
+  flow_.current_scale = opt_.current_tol_scale;
   double* y = N_VGetArrayPointer(y_.get());
   N_VConst(0.0, y_.get());
   y[kAlpha] = sc_.initial.alpha0;
   y[kOmega] = sc_.initial.omega0;
   y[kCurrent] = std::isnan(sc_.initial.c0) ? sc_.voltage(0.0) / p.r : sc_.initial.c0;
 
-  integ_ = internal::MakeIntegrator(ctx_, opt_, n_, FlowErrorWeights, FlowRhs,
-                                    FlowGuards, &flow_);
+  if (opt_.method == Method::kDop853) {
+    integ_main_ = std::make_unique<internal::Dop853Integrator<Flow>>(opt_, &flow_);
+    internal::StickCurrent current;
+    if (internal::StickCurrent::For(sc_.voltage, p.l, p.r, &current))
+      integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(current, &flow_);
+  } else {
+    integ_main_ = internal::MakeIntegrator(ctx_, opt_, n_, FlowErrorWeights, FlowRhs,
+                                           FlowGuards, &flow_);
+  }
+  integ_ = integ_main_.get();
   Mode mode;
   if (y[kOmega] > 0) mode = Mode::kSlipPositive;
   else if (y[kOmega] < 0) mode = Mode::kSlipNegative;

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "fast_trig.h"
+
 namespace stickslip {
 
 VoltageProfile VoltageProfile::Constant(double v) {
@@ -75,9 +77,10 @@ double VoltageProfile::operator()(double t) const {
     case VoltageKind::kConstant:
       return v0;
     case VoltageKind::kSine:
-      return v0 + v1 * std::sin(omega_v * t);
+      return v0 + v1 * internal::Sin(omega_v * t);
     case VoltageKind::kFourier: {
-      const double c1 = std::cos(omega_v * t), s1 = std::sin(omega_v * t);
+      double c1, s1;
+      internal::SinCos(omega_v * t, &s1, &c1);
       double ck = c1, sk = s1, v = v0;
       const size_t n = std::max(a.size(), b.size());
       for (size_t k = 0; k < n; ++k) {

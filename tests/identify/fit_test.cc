@@ -193,7 +193,8 @@ TEST(PoorIdentifiability, StaticFrictionWithoutStickIsNotIdentifiable) {
 TEST(PoorIdentifiability, FrictionAndGravityEnterOnlyAsAProduct) {
   // g appears in the model only in the friction torque mu m g d |sin alpha|:
   // the data fix mu g, not mu and g. The Jacobian has a null direction
-  // ln-wise mu/|mu| - g/|g|; the warning names both.
+  // ln-wise mu/|mu| - g/|g|; the warning names both. Their two weights are
+  // equal (0.707 each), so which is named first is decided by rounding.
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.05, 2e-3, 6);
   FitOptions o;
   o.parameters = {Param("mu", 1.0), Param("g", 9.81)};
@@ -206,7 +207,8 @@ TEST(PoorIdentifiability, FrictionAndGravityEnterOnlyAsAProduct) {
   bool named = false;
   for (const std::string& w : r.warnings) {
     named = named || (w.find("rank-deficient") != std::string::npos &&
-                      w.find("mu and g") != std::string::npos);
+                      (w.find("mu and g") != std::string::npos ||
+                       w.find("g and mu") != std::string::npos));
   }
   EXPECT_TRUE(named) << r.BriefReport();
 }

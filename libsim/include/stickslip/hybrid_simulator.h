@@ -56,12 +56,17 @@ struct Scenario {
 
 // Integrators. Measured on the paper's set-up (README "Accuracy and speed"):
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
-// (coupled eigenvalue about -1550 1/s), and for every explicit method here it
-// is that eigenvalue, not the 30 rad/s forcing, that limits the step at tight
-// tolerances. CVODE Adams (orders up to 12, Newton) is the fastest at a
-// given stick-time accuracy, so it is the default.
+// (coupled eigenvalue about -1550 1/s); for every explicit method here it is
+// that eigenvalue, not the 30 rad/s forcing, that limits the step. The
+// SUNDIALS methods pay 1.3-2.5 us of bookkeeping per step on this 3-state
+// system, so the default is the native DOP853 (about 10x faster at equal
+// stick-time accuracy); the SUNDIALS methods stay for cross-checks.
 enum class Method {
-  kCvodeAdams,            // CVODE Adams-Moulton 1-12, Newton, dense Jacobian: default
+  kDop853,                // native Dormand-Prince 8(5,3) (Hairer's dop853)
+                          // outside SUNDIALS: guards located on its 7th-order
+                          // continuous extension; stick arcs in closed form
+                          // for constant / sine / Fourier voltages: default
+  kCvodeAdams,            // CVODE Adams-Moulton 1-12, Newton, dense Jacobian
   kCvodeBdf,              // CVODE BDF 1-5, Newton with dense Jacobian
   kArkodeVerner65,        // ARKODE ERK, Verner 8-stage 6(5)
   kArkodeDormandPrince54, // ARKODE ERK, Dormand-Prince 7-stage 5(4) (= ode45)
@@ -69,17 +74,26 @@ enum class Method {
                           // estimate is known to be unreliable: converges
                           // visibly worse than the others, kept to compare
 };
-const char* MethodName(Method m);  // "adams", "bdf", "verner65", "dopri54", "fehlberg78"
+const char* MethodName(Method m);  // "adams", "bdf", "verner65", "dopri54", "fehlberg78", "dop853"
 bool ParseMethod(const std::string& name, Method* m);
 
 struct SimulatorOptions {
-  Method method{Method::kCvodeAdams};
-  // Relative tolerance. The default makes 30 s stick times agree with an
-  // rtol = 1e-12 run to better than 1e-7 s wherever the flow is not chaotic
-  // (tests/libsim/closed_form_test.cc, ToleranceConvergence).
+  Method method{Method::kDop853};
+  // Relative tolerance. With the default method it makes 30 s stick times
+  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 4.5e-7 s)
+  // at all 232 points of the paper's curve where the flow is not chaotic
+  // (README "Accuracy and speed"; tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
+  // The current's rtol and atol are this multiple of rtol and atol (> 0).
+  // The current is the stiff component (l/r = 0.6 ms): its error estimate
+  // limits the step. With dop853, 100 halves the evaluations and keeps 30 s
+  // stick times within 1e-6 s of rtol 1e-12 (paper_fig3.json uses it), but
+  // it lets the current trace right after a stick exit, where c changes at
+  // ~1e4 A/s, be off by up to ~5e-4 A (measured on
+  // configs/synthesize_mu15_fourier.json; 4e-6 A with 1): hence 1 by default.
+  double current_tol_scale{1.0};
   double max_step{0.0};    // largest step [s]; 0 = no limit
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
   long max_steps{20000000};  // bound on integrator steps over the run

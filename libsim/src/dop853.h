@@ -1,0 +1,345 @@
+// Internal: a native, allocation-free DOP853 stepper behind the same
+// Integrator interface as the SUNDIALS wrappers.
+//
+// Why it exists: on this 3-state system SUNDIALS spends 1.3-2.5 us per step
+// on bookkeeping (measured, README "Accuracy and speed") against ~25 ns per
+// right-hand side, so no SUNDIALS method reaches the 20 ms budget for a 30 s
+// run. This stepper works on raw arrays with the right-hand side inlined
+// (it is a template on the flow), evaluates the continuous extension only
+// for steps that need it (a bracketed guard, a sample time, the energy
+// ledger), and locates guards on the 7th-order continuous extension
+// (native_guards.h: SUNDIALS' semantics, Illinois iteration to a few ulp).
+//
+// Like the SUNDIALS wrappers: one step per Step() call, a stop time that is
+// hit exactly, statistics accumulated across Start() calls. After a kRoot
+// return the caller restarts (Start) at the event, as the hybrid loop does.
+//
+// Flow must provide
+//   void Rhs(double t, const double* y, double* ydot) const;
+//   void Guards(double t, const double* y, double* g) const;   // 2 guards
+// on a state of size 3.
+#ifndef STICKSLIP_SRC_DOP853_H_
+#define STICKSLIP_SRC_DOP853_H_
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "dop853_table.h"
+#include "integrator.h"
+#include "native_guards.h"
+
+namespace stickslip {
+namespace internal {
+
+template <class Flow>
+class Dop853Integrator : public Integrator {
+ public:
+  static constexpr int kN = 3;       // state size of the hybrid flow
+  static constexpr int kGuards = GuardLocator::kGuards;
+
+  Dop853Integrator(const SimulatorOptions& o, const Flow* flow)
+      : rtol_(o.rtol), atol_(o.atol), max_step_(o.max_step > 0 ? o.max_step : kInf),
+        scale_{1.0, 1.0, o.current_tol_scale}, flow_(flow) {}
+
+  bool Start(double t0, N_Vector y0) override {
+    if (started_) {
+      Harvest(&accumulated_);
+      ++accumulated_.reinits;
+      nst_ = nfe_ = nfail_ = nge_ = 0;
+    }
+    const double* y = N_VGetArrayPointer(y0);
+    t_ = t0;
+    std::copy(y, y + kN, y_);
+    Rhs(t_, y_, k_[1]);
+    double g[kGuards];
+    flow_->Guards(t_, y_, g);
+    ++nge_;
+    guards_.Reset(g);
+    // The step proposal survives a restart: alpha and c are continuous across
+    // a switch, and a first step that is too long is simply rejected.
+    if (!(h_ > 0.0)) h_ = InitialStep();
+    t_stop_ = kInf;
+    fsal_pending_ = false;
+    have_step_ = false;
+    dense_ready_ = false;
+    rejected_last_ = false;
+    started_ = true;
+    return true;
+  }
+
+  void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
+  void SetRootDirection(int dir0, int dir1) override { guards_.SetDirection(dir0, dir1); }
+
+  StepStatus Step(double, N_Vector yv, double* t_ret) override {
+    if (fsal_pending_) {  // k1 of this step = f(t_n, y_n) of the last one
+      std::copy(k_[13], k_[13] + kN, k_[1]);
+      fsal_pending_ = false;
+    }
+    int rejections = 0;
+    for (;;) {
+      double h = std::min(h_, max_step_);
+      bool last = false;
+      if (t_ + 1.01 * h >= t_stop_) {  // hit the stop time exactly, no sliver step
+        h = t_stop_ - t_;
+        last = true;
+      }
+      if (!(h > 16.0 * kEps * std::max(1.0, std::fabs(t_)))) {
+        error_ = "dop853: step size " + std::to_string(h) + " too small at t = " +
+                 std::to_string(t_);
+        return StepStatus::kError;
+      }
+      const double err = Attempt(h);
+      if (err <= 1.0) {
+        // Hairer's controller: h_new = h / clamp(err^(1/8) / 0.9, 1/6, 3).
+        const double fac = std::clamp(Root8(err) / kSafety, 1.0 / kFacMax,
+                                      1.0 / kFacMin);
+        double h_new = h / fac;
+        if (rejected_last_) h_new = std::min(h_new, h);
+        // A step cut short by the stop time says little about the next one.
+        if (last) h_new = std::max(h_new, std::min(h_, max_step_));
+        h_ = h_new;
+        rejected_last_ = false;
+        t_old_ = t_;
+        h_last_ = h;
+        std::copy(y_, y_ + kN, y_old_);
+        t_ = last ? t_stop_ : t_ + h;
+        std::copy(y_new_, y_new_ + kN, y_);
+        Rhs(t_, y_, k_[13]);  // first-same-as-last: k1 of the next step
+        fsal_pending_ = true;
+        have_step_ = true;
+        dense_ready_ = false;
+        ++nst_;
+        break;
+      }
+      ++nfail_;
+      rejected_last_ = true;
+      if (!std::isfinite(err)) {
+        h_ = 0.1 * h;  // the right-hand side left its domain: back off hard
+      } else {
+        h_ = h / std::min(1.0 / kFacMin, Root8(err) / kSafety);
+      }
+      if (++rejections > kMaxRejections) {
+        error_ = "dop853: " + std::to_string(kMaxRejections) +
+                 " rejected steps in a row at t = " + std::to_string(t_);
+        return StepStatus::kError;
+      }
+    }
+    double* y = N_VGetArrayPointer(yv);
+    if (LocateRoot(t_ret, y)) return StepStatus::kRoot;
+    std::copy(y_, y_ + kN, y);
+    *t_ret = t_;
+    return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
+  }
+
+  bool Interpolate(double t, N_Vector yv) override {
+    double* y = N_VGetArrayPointer(yv);
+    if (!have_step_) {
+      if (t != t_) return false;
+      std::copy(y_, y_ + kN, y);
+      return true;
+    }
+    const double slack = 1e-12 * h_last_;
+    if (t < t_old_ - slack || t > t_ + slack) return false;
+    Dense(t, y);
+    return true;
+  }
+
+  double LastStepStart() override { return have_step_ ? t_old_ : t_; }
+  int RootIndex() override { return root_index_; }
+
+  void Harvest(IntegratorStats* s) override {
+    s->steps += nst_;
+    s->rhs_evaluations += nfe_;
+    s->failed_steps += nfail_;
+    s->root_evaluations += nge_;
+  }
+
+ private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr double kEps = std::numeric_limits<double>::epsilon();
+  // Step-size controller of Hairer's dop853: safety 0.9, ratio h_new / h in
+  // [0.333, 6], pure I-controller (beta = 0; a PI controller with beta 0.04
+  // or 0.08 rejected fewer steps here but cost 5-40% more evaluations).
+  static constexpr double kSafety = 0.9;
+  static constexpr double kFacMin = 0.333;
+  static constexpr double kFacMax = 6.0;
+  static constexpr int kMaxRejections = 200;  // in a row
+
+  bool started() const override { return started_; }
+  // err^(1/8) by three square roots: exact to an ulp, and a fifth of pow's cost.
+  static double Root8(double x) { return std::sqrt(std::sqrt(std::sqrt(x))); }
+
+  void Rhs(double t, const double* y, double* dy) {
+    flow_->Rhs(t, y, dy);
+    ++nfe_;
+  }
+
+  // sum_{j<I} a[I][j] k_j[m], with the zero coefficients of the table
+  // dropped at compile time (x + -0.0 folds to x).
+  template <int I, std::size_t... J>
+  double RowSum(int m, std::index_sequence<J...>) const {
+    return (Term<I, static_cast<int>(J) + 1>(m) + ... + -0.0);
+  }
+  template <int I, int J>
+  double Term(int m) const {
+    if constexpr (dop853::a[I][J] == 0.0) {
+      return -0.0;
+    } else {
+      return dop853::a[I][J] * k_[J][m];
+    }
+  }
+  template <int I>
+  void Combine(const double* y0, double h, double* out) const {
+    for (int m = 0; m < kN; ++m)
+      out[m] = y0[m] + h * RowSum<I>(m, std::make_index_sequence<I - 1>{});
+  }
+  template <int I>
+  void Stage(double h) {
+    double yt[kN];
+    Combine<I>(y_, h, yt);
+    Rhs(t_ + dop853::c[I] * h, yt, k_[I]);
+  }
+  template <int I>
+  void DenseStage(double h) {
+    double yt[kN];
+    Combine<I>(y_old_, h, yt);
+    Rhs(t_old_ + dop853::c[I] * h, yt, k_[I]);
+  }
+
+  // Stages 2..12 from k_[1]; fills y_new_ and returns the scaled error norm
+  // of Hairer's dop853 (5th-order estimate, corrected by the 3rd-order one).
+  double Attempt(double h) {
+    Stage<2>(h); Stage<3>(h); Stage<4>(h); Stage<5>(h); Stage<6>(h); Stage<7>(h);
+    Stage<8>(h); Stage<9>(h); Stage<10>(h); Stage<11>(h); Stage<12>(h);
+    double err5 = 0.0, err3 = 0.0;
+    for (int m = 0; m < kN; ++m) {
+      const double incr = RowSum<13>(m, std::make_index_sequence<12>{});  // row 13 = b
+      y_new_[m] = y_[m] + h * incr;
+      double e5 = 0.0;
+      for (int j = 1; j <= 12; ++j) e5 += dop853::e5[j] * k_[j][m];
+      const double e3 = incr - dop853::bhh1 * k_[1][m] - dop853::bhh2 * k_[9][m] -
+                        dop853::bhh3 * k_[12][m];
+      const double sk =
+          scale_[m] * (atol_ + rtol_ * std::max(std::fabs(y_[m]), std::fabs(y_new_[m])));
+      err5 += (e5 / sk) * (e5 / sk);
+      err3 += (e3 / sk) * (e3 / sk);
+    }
+    double deno = err5 + 0.01 * err3;
+    if (deno <= 0.0) deno = 1.0;
+    return std::fabs(h) * err5 / std::sqrt(kN * deno);
+  }
+
+  // Hairer's starting step (HINIT) for an 8th-order method.
+  double InitialStep() {
+    double dnf = 0.0, dny = 0.0;
+    for (int m = 0; m < kN; ++m) {
+      const double sk = atol_ + rtol_ * std::fabs(y_[m]);
+      dnf += (k_[1][m] / sk) * (k_[1][m] / sk);
+      dny += (y_[m] / sk) * (y_[m] / sk);
+    }
+    double h = (dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : 0.01 * std::sqrt(dny / dnf);
+    h = std::min(h, max_step_);
+    double y1[kN], f1[kN];
+    for (int m = 0; m < kN; ++m) y1[m] = y_[m] + h * k_[1][m];
+    Rhs(t_ + h, y1, f1);
+    double der2 = 0.0;
+    for (int m = 0; m < kN; ++m) {
+      const double sk = atol_ + rtol_ * std::fabs(y_[m]);
+      der2 += ((f1[m] - k_[1][m]) / sk) * ((f1[m] - k_[1][m]) / sk);
+    }
+    der2 = std::sqrt(der2) / h;
+    const double der12 = std::max(std::fabs(der2), std::sqrt(dnf));
+    const double h1 = der12 <= 1e-15 ? std::max(1e-6, h * 1e-3)
+                                     : std::pow(0.01 / der12, 1.0 / 8.0);
+    return std::min({100.0 * h, h1, max_step_});
+  }
+
+  // Continuous extension of the last accepted step (stages 14..16 on demand).
+  void BuildDense() {
+    if (dense_ready_) return;
+    const double h = h_last_;
+    DenseStage<14>(h);
+    DenseStage<15>(h);
+    DenseStage<16>(h);
+    for (int m = 0; m < kN; ++m) {
+      const double ydiff = y_[m] - y_old_[m];
+      const double bspl = h * k_[1][m] - ydiff;
+      rc_[0][m] = y_old_[m];
+      rc_[1][m] = ydiff;
+      rc_[2][m] = bspl;
+      rc_[3][m] = ydiff - h * k_[13][m] - bspl;
+      for (int r = 4; r < 8; ++r) {
+        double s = 0.0;
+        for (int j = 1; j <= 16; ++j) s += dop853::d[r][j] * k_[j][m];
+        rc_[r][m] = h * s;
+      }
+    }
+    dense_ready_ = true;
+  }
+
+  void Dense(double t, double* y) {
+    if (t == t_) {
+      std::copy(y_, y_ + kN, y);
+      return;
+    }
+    if (t == t_old_) {
+      std::copy(y_old_, y_old_ + kN, y);
+      return;
+    }
+    BuildDense();
+    const double s = (t - t_old_) / h_last_, s1 = 1.0 - s;
+    for (int m = 0; m < kN; ++m) {
+      y[m] = rc_[0][m] +
+             s * (rc_[1][m] +
+                  s1 * (rc_[2][m] +
+                        s * (rc_[3][m] +
+                             s1 * (rc_[4][m] +
+                                   s * (rc_[5][m] + s1 * (rc_[6][m] + s * rc_[7][m]))))));
+    }
+  }
+
+  // Guards at the end of the accepted step; a crossing is located on the
+  // continuous extension. On a root, *t_root and y get its time and state.
+  bool LocateRoot(double* t_root, double* y) {
+    double g_new[kGuards];
+    flow_->Guards(t_, y_, g_new);
+    ++nge_;
+    const int found = guards_.Check(
+        t_old_, t_, g_new,
+        [this](double t, double* g) {
+          double ym[kN];
+          Dense(t, ym);
+          flow_->Guards(t, ym, g);
+        },
+        t_root, &nge_);
+    if (found < 0) return false;
+    root_index_ = found;
+    Dense(*t_root, y);
+    return true;
+  }
+
+  // Configuration.
+  double rtol_, atol_, max_step_;
+  double scale_[kN];  // per-component tolerance multipliers (alpha, omega, c)
+  const Flow* flow_;
+  // State of the integration.
+  double t_{0.0}, h_{0.0}, t_stop_{kInf};
+  double y_[kN]{}, y_new_[kN]{}, y_old_[kN]{};
+  double t_old_{0.0}, h_last_{0.0};
+  double k_[dop853::kStages + 1][kN]{};  // stage derivatives, 1-based
+  double rc_[8][kN]{};                   // continuous-extension coefficients
+  GuardLocator guards_;
+  int root_index_{-1};
+  bool started_{false}, fsal_pending_{false}, have_step_{false};
+  bool dense_ready_{false}, rejected_last_{false};
+  // Counters since the last Start().
+  long nst_{0}, nfe_{0}, nfail_{0}, nge_{0};
+};
+
+}  // namespace internal
+}  // namespace stickslip
+
+#endif  // STICKSLIP_SRC_DOP853_H_

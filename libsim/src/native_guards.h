@@ -1,0 +1,110 @@
+// Internal: guard bookkeeping shared by the native steppers (DOP853 and the
+// closed-form stick arc): signs, directions and root location, with the
+// semantics of SUNDIALS' root finding:
+//   - direction +1 triggers only when a guard rises through 0, -1 only when
+//     it falls, 0 either way;
+//   - a guard that is exactly 0 at the start of an arc is inactive until it
+//     takes a sign (an event does not fire again at the point it was found);
+//   - a crossing is located by the Illinois variant of regula falsi on the
+//     stepper's continuous representation of the step, to a few ulp in t,
+//     and reported at the end of the final bracket past the crossing.
+#ifndef STICKSLIP_SRC_NATIVE_GUARDS_H_
+#define STICKSLIP_SRC_NATIVE_GUARDS_H_
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace stickslip {
+namespace internal {
+
+class GuardLocator {
+ public:
+  static constexpr int kGuards = 2;
+
+  // Guards at the start of an arc.
+  void Reset(const double* g) {
+    for (int i = 0; i < kGuards; ++i) {
+      g_[i] = g[i];
+      sign_[i] = Sign(g[i]);  // 0: inactive for now
+    }
+  }
+  void SetDirection(int dir0, int dir1) {
+    dir_[0] = dir0;
+    dir_[1] = dir1;
+  }
+
+  // g_new: guards at t_hi, the end of the step [t_lo, t_hi] just taken.
+  // guards_at(t, g) evaluates the guards inside the step. Returns the index
+  // of the first guard to fire (and *t_root), or -1.
+  template <class GuardsAt>
+  int Check(double t_lo, double t_hi, const double* g_new, GuardsAt&& guards_at,
+            double* t_root, long* evaluations) {
+    int found = -1;
+    double t_found = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < kGuards; ++i) {
+      const double s_new = Sign(g_new[i]);
+      const double s_old = sign_[i];
+      if (s_old == 0.0) {  // inactive since the start: it now takes its sign
+        sign_[i] = s_new;
+        continue;
+      }
+      if (s_new == s_old) continue;
+      const int direction = s_old < 0 ? +1 : -1;  // rising or falling through 0
+      if (dir_[i] != 0 && dir_[i] != direction) {
+        if (s_new != 0.0) sign_[i] = s_new;
+        continue;
+      }
+      const double tr = Bracket(i, t_lo, t_hi, g_[i], g_new[i], guards_at, evaluations);
+      if (tr < t_found) {
+        t_found = tr;
+        found = i;
+      }
+    }
+    std::copy(g_new, g_new + kGuards, g_);
+    if (found >= 0) *t_root = t_found;
+    return found;
+  }
+
+ private:
+  static double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+
+  template <class GuardsAt>
+  static double Bracket(int i, double lo, double hi, double g_lo, double g_hi,
+                        GuardsAt&& guards_at, long* evaluations) {
+    if (g_hi == 0.0) return hi;
+    constexpr double kEps = std::numeric_limits<double>::epsilon();
+    const double tol = 4.0 * kEps * std::max(std::fabs(hi), 1.0);
+    double g[kGuards];
+    int side = 0;
+    for (int it = 0; it < 100 && hi - lo > tol; ++it) {
+      double tm = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+      const double margin = 0.5 * tol;  // keep the iterate strictly inside
+      if (!(tm > lo + margin && tm < hi - margin)) tm = 0.5 * (lo + hi);
+      guards_at(tm, g);
+      ++*evaluations;
+      const double gm = g[i];
+      if (gm == 0.0) return tm;
+      if (Sign(gm) == Sign(g_hi)) {
+        hi = tm;
+        g_hi = gm;
+        if (side == +1) g_lo *= 0.5;  // Illinois: the same end moved twice
+        side = +1;
+      } else {
+        lo = tm;
+        g_lo = gm;
+        if (side == -1) g_hi *= 0.5;
+        side = -1;
+      }
+    }
+    return hi;
+  }
+
+  double g_[kGuards]{}, sign_[kGuards]{};
+  int dir_[kGuards]{0, 0};
+};
+
+}  // namespace internal
+}  // namespace stickslip
+
+#endif  // STICKSLIP_SRC_NATIVE_GUARDS_H_

@@ -1,0 +1,200 @@
+// Internal: a stick arc solved in closed form, behind the Integrator
+// interface.
+//
+// In stick only l c' + r c = v(t) is left (paper Eq. 12): linear with
+// constant coefficients, so for a constant, sine or Fourier voltage
+//     c(t) = c_p(t) + (c(t0) - c_p(t0)) exp(-(r/l) (t - t0)),
+// with c_p the periodic particular solution (each harmonic
+// A cos(W t) + B sin(W t) gives [A (r cos W t + l W sin W t) +
+// B (r sin W t - l W cos W t)] / (r^2 + l^2 W^2)). There is nothing to
+// integrate, and no step-size limit from the l/r = 0.6 ms time constant that
+// makes an explicit method take ~1 step per 0.6 ms of stick.
+//
+// The "steps" only scan for the guards: at most 1/256 of the shortest
+// voltage period, and at most 0.3 r/l while the exponential transient is
+// still above 1e-13 of itself, so that a double crossing between two scan
+// points is as unlikely as between two integrator steps, and so that the
+// energy ledger's 3-point Gauss rule per step stays exact to ~1e-12 on the
+// transient. Guards are then located on the closed form (native_guards.h).
+//
+// Flow must provide Guards(t, y, g) as for Dop853Integrator.
+#ifndef STICKSLIP_SRC_STICK_ARC_H_
+#define STICKSLIP_SRC_STICK_ARC_H_
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "fast_trig.h"
+#include "integrator.h"
+#include "native_guards.h"
+#include "stickslip/voltage.h"
+
+namespace stickslip {
+namespace internal {
+
+// The periodic particular solution of l c' + r c = v(t).
+struct StickCurrent {
+  double lambda{0.0};   // r / l [1/s]
+  double dc{0.0};       // v0 / r [A]
+  double omega{0.0};    // base angular frequency [rad/s]
+  // Per harmonic k = 1..K: c_p gets p_k cos(k omega t) + q_k sin(k omega t).
+  std::vector<double> p, q;
+
+  // True (and *out filled) for the voltage kinds with a closed form.
+  static bool For(const VoltageProfile& v, double l, double r, StickCurrent* out) {
+    std::vector<double> a, b;  // v = v0 + sum a_k cos(k w t) + b_k sin(k w t)
+    switch (v.kind) {
+      case VoltageKind::kConstant: break;
+      case VoltageKind::kSine: b = {v.v1}; break;
+      case VoltageKind::kFourier: a = v.a; b = v.b; break;
+      case VoltageKind::kPiecewiseLinear: return false;
+    }
+    StickCurrent s;
+    s.lambda = r / l;
+    s.dc = v.v0 / r;
+    s.omega = v.omega_v;
+    const size_t K = std::max(a.size(), b.size());
+    for (size_t k = 0; k < K; ++k) {
+      const double A = k < a.size() ? a[k] : 0.0, B = k < b.size() ? b[k] : 0.0;
+      const double w = static_cast<double>(k + 1) * v.omega_v * l;  // l W
+      const double den = r * r + w * w;
+      s.p.push_back((A * r - B * w) / den);
+      s.q.push_back((A * w + B * r) / den);
+    }
+    *out = std::move(s);
+    return true;
+  }
+
+  double Particular(double t) const {
+    double c = dc;
+    if (p.empty()) return c;
+    double c1, s1;
+    SinCos(omega * t, &s1, &c1);
+    double ck = c1, sk = s1;
+    for (size_t k = 0; k < p.size(); ++k) {
+      c += p[k] * ck + q[k] * sk;
+      const double cn = ck * c1 - sk * s1;  // angle addition: (k+2) omega t
+      sk = sk * c1 + ck * s1;
+      ck = cn;
+    }
+    return c;
+  }
+
+  // Longest scan step: 1/256 of the shortest period (or unbounded).
+  double ScanStep() const {
+    if (p.empty() || !(omega > 0)) return std::numeric_limits<double>::infinity();
+    return 2.0 * 3.14159265358979323846 / (omega * static_cast<double>(p.size())) / 256.0;
+  }
+};
+
+template <class Flow>
+class StickArcIntegrator : public Integrator {
+ public:
+  static constexpr int kN = 3;
+  enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2 };
+
+  StickArcIntegrator(StickCurrent current, const Flow* flow)
+      : cur_(std::move(current)), scan_(cur_.ScanStep()), flow_(flow) {}
+
+  bool Start(double t0, N_Vector y0) override {
+    if (started_) {
+      Harvest(&accumulated_);
+      ++accumulated_.reinits;
+      nst_ = nfe_ = nge_ = 0;
+    }
+    const double* y = N_VGetArrayPointer(y0);
+    t0_ = t_ = t_old_ = t0;
+    alpha_ = y[kAlpha];
+    c0_ = y[kCurrent];
+    transient_ = c0_ - cur_.Particular(t0);
+    ++nfe_;
+    double g[GuardLocator::kGuards], ys[kN];
+    State(t0, ys);
+    flow_->Guards(t0, ys, g);
+    ++nge_;
+    guards_.Reset(g);
+    t_stop_ = std::numeric_limits<double>::infinity();
+    started_ = true;
+    return true;
+  }
+  void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
+  void SetRootDirection(int dir0, int dir1) override { guards_.SetDirection(dir0, dir1); }
+
+  StepStatus Step(double, N_Vector yv, double* t_ret) override {
+    double h = scan_;
+    // While the transient matters (exp(-30) ~ 1e-13), keep steps <= 0.3 l/r.
+    if (cur_.lambda * (t_ - t0_) < 30.0 && transient_ != 0.0)
+      h = std::min(h, 0.3 / cur_.lambda);
+    t_old_ = t_;
+    if (t_ + 1.01 * h >= t_stop_) {
+      t_ = t_stop_;
+    } else {
+      t_ = t_ + h;
+    }
+    ++nst_;
+    double* y = N_VGetArrayPointer(yv);
+    State(t_, y);
+    double g[GuardLocator::kGuards];
+    flow_->Guards(t_, y, g);
+    ++nge_;
+    double t_root = 0.0;
+    const int found = guards_.Check(
+        t_old_, t_, g,
+        [this](double t, double* gg) {
+          double ys[kN];
+          State(t, ys);
+          flow_->Guards(t, ys, gg);
+        },
+        &t_root, &nge_);
+    if (found >= 0) {
+      root_index_ = found;
+      State(t_root, y);
+      *t_ret = t_root;
+      return StepStatus::kRoot;
+    }
+    *t_ret = t_;
+    return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
+  }
+
+  // The closed form holds anywhere on the arc; only the last step is asked for.
+  bool Interpolate(double t, N_Vector yv) override {
+    if (t < t0_ || t > t_) return false;
+    State(t, N_VGetArrayPointer(yv));
+    return true;
+  }
+  double LastStepStart() override { return t_old_; }
+  int RootIndex() override { return root_index_; }
+  void Harvest(IntegratorStats* s) override {
+    s->steps += nst_;
+    s->rhs_evaluations += nfe_;  // evaluations of the closed form
+    s->root_evaluations += nge_;
+  }
+
+ private:
+  bool started() const override { return started_; }
+
+  void State(double t, double* y) {
+    y[kAlpha] = alpha_;
+    y[kOmega] = 0.0;
+    y[kCurrent] = t == t0_ ? c0_
+                           : cur_.Particular(t) + transient_ * std::exp(-cur_.lambda * (t - t0_));
+    ++nfe_;
+  }
+
+  StickCurrent cur_;
+  double scan_;
+  const Flow* flow_;
+  GuardLocator guards_;
+  double t0_{0.0}, t_{0.0}, t_old_{0.0}, t_stop_{0.0};
+  double alpha_{0.0}, c0_{0.0}, transient_{0.0};
+  int root_index_{-1};
+  bool started_{false};
+  long nst_{0}, nfe_{0}, nge_{0};
+};
+
+}  // namespace internal
+}  // namespace stickslip
+
+#endif  // STICKSLIP_SRC_STICK_ARC_H_

@@ -218,7 +218,7 @@ TEST(Integrators, CvodeAndArkodeAgreeOnStickTime) {
   ref_options.atol = 1e-14;
   const SimulationResult ref = Simulate(s, ref_options);
   ASSERT_TRUE(ref.ok);
-  for (Method m : {Method::kCvodeBdf, Method::kArkodeVerner65,
+  for (Method m : {Method::kCvodeAdams, Method::kCvodeBdf, Method::kArkodeVerner65,
                    Method::kArkodeDormandPrince54}) {
     SimulatorOptions o;
     o.method = m;
@@ -226,9 +226,9 @@ TEST(Integrators, CvodeAndArkodeAgreeOnStickTime) {
     o.atol = 1e-13;
     const SimulationResult r = Simulate(s, o);
     ASSERT_TRUE(r.ok) << MethodName(m) << ": " << r.message;
-    // mu = 2 is converged (previous test); independent methods at 1e-11
-    // agree with Adams at 1e-12 to ~1e-8 s (measured), 1e-6 s is the
-    // accuracy the issue asks of a stick time.
+    // mu = 2 is converged (previous test); the SUNDIALS methods at 1e-11
+    // agree with the default dop853 at 1e-12 to ~1e-8 s (measured), 1e-6 s
+    // is the accuracy the issue asks of a stick time.
     EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-6) << MethodName(m);
     EXPECT_EQ(r.stick_episodes.size(), ref.stick_episodes.size()) << MethodName(m);
   }

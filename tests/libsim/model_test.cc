@@ -117,8 +117,9 @@ TEST(SimulatorOptions, BadTolerancesAreRejected) {
 }
 
 TEST(SimulatorOptions, MethodNamesRoundTrip) {
-  for (Method m : {Method::kCvodeAdams, Method::kCvodeBdf, Method::kArkodeVerner65,
-                   Method::kArkodeDormandPrince54, Method::kArkodeFehlberg78}) {
+  for (Method m : {Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
+                   Method::kArkodeVerner65, Method::kArkodeDormandPrince54,
+                   Method::kArkodeFehlberg78}) {
     Method parsed{};
     ASSERT_TRUE(ParseMethod(MethodName(m), &parsed));
     EXPECT_EQ(parsed, m);

@@ -1,0 +1,193 @@
+// The native method's building blocks, checked against independent facts:
+// the DOP853 table against the Runge-Kutta order conditions, the fast sincos
+// against libm, the closed-form stick current against its differential
+// equation, and whole runs against the SUNDIALS methods.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "dop853_table.h"
+#include "fast_trig.h"
+#include "stick_arc.h"
+#include "stickslip/hybrid_simulator.h"
+
+namespace stickslip {
+namespace {
+
+namespace tab = internal::dop853;
+
+// A transcription error in one of the ~150 coefficients breaks one of these
+// identities by far more than rounding: the table's values have 30 digits,
+// so the sums hold to a few ulp of the largest term (|a_ij| < 50).
+constexpr double kTableTol = 1e-13;
+
+TEST(Dop853Table, RowSumsAreTheNodes) {
+  for (int i = 2; i <= tab::kStages; ++i) {
+    double s = 0.0;
+    for (int j = 1; j < i; ++j) s += tab::a[i][j];
+    EXPECT_NEAR(s, tab::c[i], kTableTol) << "stage " << i;
+  }
+}
+
+TEST(Dop853Table, WeightsIntegratePolynomialsToDegreeSeven) {
+  // Bushy-tree conditions sum_j b_j c_j^(k-1) = 1/k, k = 1..8: necessary for order 8.
+  for (int k = 1; k <= 8; ++k) {
+    double s = 0.0;
+    for (int j = 1; j <= 12; ++j) s += tab::b[j] * std::pow(tab::c[j], k - 1);
+    EXPECT_NEAR(s, 1.0 / k, kTableTol) << "k = " << k;
+  }
+}
+
+TEST(Dop853Table, ErrorEstimatorsVanishOnLowDegreePolynomials) {
+  // e5 = b - (5th-order weights): annihilates c^(k-1) for k = 1..5.
+  for (int k = 1; k <= 5; ++k) {
+    double s = 0.0;
+    for (int j = 1; j <= 12; ++j) s += tab::e5[j] * std::pow(tab::c[j], k - 1);
+    EXPECT_NEAR(s, 0.0, kTableTol) << "k = " << k;
+  }
+  // The 3rd-order weights on stages 1, 9, 12 integrate 1, c, c^2 exactly.
+  for (int k = 1; k <= 3; ++k) {
+    const double s = tab::bhh1 * std::pow(tab::c[1], k - 1) +
+                     tab::bhh2 * std::pow(tab::c[9], k - 1) +
+                     tab::bhh3 * std::pow(tab::c[12], k - 1);
+    EXPECT_NEAR(s, 1.0 / k, kTableTol) << "k = " << k;
+  }
+}
+
+TEST(FastTrig, MatchesLibmOverTheAnglesARunVisits) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> angle(-5000.0, 5000.0);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x = i < 1000 ? (i - 500) * 0.7853981633974483 : angle(rng);  // k pi/4 too
+    double s, c;
+    internal::SinCos(x, &s, &c);
+    worst = std::max({worst, std::fabs(s - std::sin(x)), std::fabs(c - std::cos(x))});
+  }
+  // fdlibm's kernels are < 1 ulp on the reduced argument; the 3-part
+  // reduction adds < 1 ulp of |x| * 2^-100. Both are ~1e-16 absolute for
+  // values in [-1, 1]; 4e-16 allows one ulp each from libm and from us.
+  EXPECT_LT(worst, 4e-16);
+  double s, c;
+  internal::SinCos(1e7, &s, &c);  // beyond the reduction's range: libm
+  EXPECT_EQ(s, std::sin(1e7));
+  EXPECT_EQ(c, std::cos(1e7));
+}
+
+TEST(StickArc, ClosedFormCurrentSolvesTheStickEquation) {
+  // l c' + r c = v(t) (paper Eq. 12), checked with a central difference
+  // for the sine and a two-harmonic Fourier voltage.
+  const ModelParameters p;
+  VoltageProfile sine;
+  VoltageProfile fourier;
+  fourier.kind = VoltageKind::kFourier;
+  fourier.v0 = 5.0;
+  fourier.omega_v = 20.0;
+  fourier.a = {1.0, 0.0};
+  fourier.b = {3.0, 1.5};
+  for (const VoltageProfile& v : {sine, fourier}) {
+    internal::StickCurrent cur;
+    ASSERT_TRUE(internal::StickCurrent::For(v, p.l, p.r, &cur));
+    for (double t : {0.0, 0.123, 1.0, 7.77, 29.9}) {
+      const double h = 1e-5;
+      const double dc = (cur.Particular(t + h) - cur.Particular(t - h)) / (2 * h);
+      const double residual = p.l * dc + p.r * cur.Particular(t) - v(t);
+      // Central difference: error h^2/6 c''' l ~ 1e-10 * (80 rad/s)^3 * 1 A * 2e-4 H
+      // ~ 1e-8 V, plus rounding 1e-16 * 20 A / h * l ~ 4e-14 V.
+      EXPECT_NEAR(residual, 0.0, 1e-7) << "t = " << t;
+    }
+  }
+  VoltageProfile table;
+  table.kind = VoltageKind::kPiecewiseLinear;
+  internal::StickCurrent cur;
+  EXPECT_FALSE(internal::StickCurrent::For(table, p.l, p.r, &cur));  // integrated instead
+}
+
+Scenario PaperAt(double mu) {
+  Scenario s;
+  s.model.mu = mu;
+  return s;
+}
+
+TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
+  // 3 s at mu = 1.5 (not chaotic), samples every 1 ms by dense output.
+  // Reference: CVODE Adams at rtol 1e-12. dop853 at its default 1e-10.
+  Scenario s = PaperAt(1.5);
+  s.t_a = 3.0;
+  SimulatorOptions ref_o;
+  ref_o.method = Method::kCvodeAdams;
+  ref_o.rtol = 1e-12;
+  ref_o.atol = 1e-14;
+  SimulatorOptions o;
+  for (int i = 0; i <= 3000; ++i) ref_o.sample_times.push_back(i * 1e-3);
+  o.sample_times = ref_o.sample_times;
+  const SimulationResult ref = Simulate(s, ref_o);
+  const SimulationResult r = Simulate(s, o);
+  ASSERT_TRUE(ref.ok && r.ok) << r.message;
+  ASSERT_EQ(r.events.size(), ref.events.size());
+  for (size_t k = 0; k < r.events.size(); ++k) {
+    EXPECT_EQ(r.events[k].kind, ref.events[k].kind) << k;
+    // Event times: measured 2.6e-10 s apart at most; 1e-8 s leaves a factor
+    // 40 for other compilers / libm (the SUNDIALS reference uses libm sin).
+    EXPECT_NEAR(r.events[k].t, ref.events[k].t, 1e-8) << k;
+  }
+  ASSERT_EQ(r.trajectory.size(), ref.trajectory.size());
+  double worst_c = 0.0, worst_a = 0.0;
+  for (size_t i = 0; i < r.trajectory.size(); ++i) {
+    worst_c = std::max(worst_c, std::fabs(r.trajectory[i].c - ref.trajectory[i].c));
+    worst_a = std::max(worst_a, std::fabs(r.trajectory[i].alpha - ref.trajectory[i].alpha));
+  }
+  // The current changes at up to ~1e4 A/s just after a stick exit, so the
+  // event-time differences above show as ~1e-6 A there; the angle moves at
+  // < 100 rad/s. Measured: 2.8e-7 A and 1.0e-8 rad; bounds a factor 10-35 up.
+  EXPECT_LT(worst_c, 1e-5);
+  EXPECT_LT(worst_a, 1e-7);
+}
+
+TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
+  // mu = 2 is converged (Integrators test in closed_form_test.cc); each
+  // decade of rtol must not make the error larger by more than noise, and
+  // rtol 1e-12 must be within 1e-8 s of Adams at 1e-12.
+  const Scenario s = PaperAt(2.0);
+  SimulatorOptions ref_o;
+  ref_o.method = Method::kCvodeAdams;
+  ref_o.rtol = 1e-12;
+  ref_o.atol = 1e-14;
+  const double ref = Simulate(s, ref_o).stick_time;
+  double previous = 1.0;
+  for (double rtol : {1e-8, 1e-10, 1e-12}) {
+    SimulatorOptions o;
+    o.rtol = rtol;
+    o.atol = rtol * 1e-2;
+    const SimulationResult r = Simulate(s, o);
+    ASSERT_TRUE(r.ok);
+    const double err = std::fabs(r.stick_time - ref);
+    // 8th order: steps shrink 1.33x per decade, errors fall ~10x; allow the
+    // error to stall at the reference's own ~1e-10 s.
+    EXPECT_LT(err, std::max(previous, 1e-9)) << "rtol " << rtol;
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-8);
+}
+
+TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
+  const Scenario s = PaperAt(1.0);
+  SimulatorOptions a, b;
+  b.current_tol_scale = 100.0;
+  const SimulationResult ra = Simulate(s, a), rb = Simulate(s, b);
+  ASSERT_TRUE(ra.ok && rb.ok);
+  // 100x looser on the component that limits the step: an 8th-order
+  // method takes 100^(1/8) = 1.8x fewer steps if the current alone set them.
+  EXPECT_LT(static_cast<double>(rb.stats.steps), 0.8 * static_cast<double>(ra.stats.steps));
+  // ...and the 30 s stick time stays within the 1e-6 s the issue asks for.
+  EXPECT_NEAR(rb.stick_time, ra.stick_time, 1e-6);
+  SimulatorOptions bad;
+  bad.current_tol_scale = 0.0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("current_tol_scale = 0"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace stickslip

@@ -16,6 +16,8 @@
 //                     (integrator memory) per run
 //     with_energy     SimulatorOptions{} with track_energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
+//     current_x1      the default with current_tol_scale = 1 (dop853's
+//                     default relaxes the current's tolerance x100)
 //     method:<name>   each Method at the default tolerances (mu = 1.0 only)
 //   counters: steps, rhs_evaluations, events (mode decisions), stick_time [s]
 //   and err_vs_rtol1e-12 = |stick_time - stick_time at rtol 1e-12| [s] (the
@@ -255,11 +257,18 @@ void RegisterAll() {
 
   SimulatorOptions with_energy;
   with_energy.track_energy = true;
+  SimulatorOptions current_x1;
+  current_x1.current_tol_scale = 1.0;
 
   for (double mu : mus) {
     const std::string m = MuLabel(mu);
     benchmark::RegisterBenchmark(("Simulate/default/" + m).c_str(),
                                  BM_SimulateReused, mu, SimulatorOptions{})
+        ->Unit(kMillisecond);
+  }
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(("Simulate/current_x1/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateReused, mu, current_x1)
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {
@@ -279,7 +288,7 @@ void RegisterAll() {
         ->Unit(kMillisecond);
   }
   for (Method method :
-       {Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+       {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
         Method::kArkodeDormandPrince54, Method::kCvodeBdf,
         Method::kCvodeAdams}) {
     SimulatorOptions options;  // default tolerances

@@ -42,7 +42,7 @@ class Dop853Integrator : public Integrator {
 
   Dop853Integrator(const SimulatorOptions& o, const Flow* flow)
       : rtol_(o.rtol), atol_(o.atol), max_step_(o.max_step > 0 ? o.max_step : kInf),
-        scale_{1.0, 1.0, o.current_tol_scale}, flow_(flow) {}
+        scale_{1.0, 1.0, o.CurrentToleranceScale()}, flow_(flow) {}
 
   bool Start(double t0, N_Vector y0) override {
     if (started_) {
@@ -147,6 +147,23 @@ class Dop853Integrator : public Integrator {
     return true;
   }
 
+  // The continuous extension is not error-controlled. With the current's
+  // tolerance relaxed (scale > 1) its error on the stiff current reaches
+  // ~5e-4 A between steps (measured on 2 s traces, 1 kHz, against CVODE
+  // Adams at rtol 1e-13); a step of the method itself from the start of the
+  // last step to t (11 evaluations, not changing the step sequence) brings
+  // that back to the ~1e-5 A of the integration error.
+  bool Sample(double t, N_Vector yv) override {
+    if (!(scale_[kN - 1] > 1.0) || !have_step_ || t == t_ || t == t_old_ ||
+        t < t_old_ || t > t_)
+      return Interpolate(t, yv);
+    Stages ks;
+    std::copy(k_[1], k_[1] + kN, ks[1]);
+    double incr[kN];
+    Stages2To12(t_old_, y_old_, t - t_old_, ks, N_VGetArrayPointer(yv), incr);
+    return true;
+  }
+
   double LastStepStart() override { return have_step_ ? t_old_ : t_; }
   int RootIndex() override { return root_index_; }
 
@@ -177,50 +194,54 @@ class Dop853Integrator : public Integrator {
     ++nfe_;
   }
 
+  using Stages = double[dop853::kStages + 1][kN];
+
   // sum_{j<I} a[I][j] k_j[m], with the zero coefficients of the table
   // dropped at compile time (x + -0.0 folds to x).
   template <int I, std::size_t... J>
-  double RowSum(int m, std::index_sequence<J...>) const {
-    return (Term<I, static_cast<int>(J) + 1>(m) + ... + -0.0);
+  static double RowSum(const Stages& k, int m, std::index_sequence<J...>) {
+    return (Term<I, static_cast<int>(J) + 1>(k, m) + ... + -0.0);
   }
   template <int I, int J>
-  double Term(int m) const {
+  static double Term(const Stages& k, int m) {
     if constexpr (dop853::a[I][J] == 0.0) {
       return -0.0;
     } else {
-      return dop853::a[I][J] * k_[J][m];
+      return dop853::a[I][J] * k[J][m];
     }
   }
+  // Stage I of a step of size h from (t0, y0): fills k[I].
   template <int I>
-  void Combine(const double* y0, double h, double* out) const {
+  void Stage(double t0, const double* y0, double h, Stages& k) {
+    double yt[kN];
     for (int m = 0; m < kN; ++m)
-      out[m] = y0[m] + h * RowSum<I>(m, std::make_index_sequence<I - 1>{});
+      yt[m] = y0[m] + h * RowSum<I>(k, m, std::make_index_sequence<I - 1>{});
+    Rhs(t0 + dop853::c[I] * h, yt, k[I]);
   }
-  template <int I>
-  void Stage(double h) {
-    double yt[kN];
-    Combine<I>(y_, h, yt);
-    Rhs(t_ + dop853::c[I] * h, yt, k_[I]);
-  }
-  template <int I>
-  void DenseStage(double h) {
-    double yt[kN];
-    Combine<I>(y_old_, h, yt);
-    Rhs(t_old_ + dop853::c[I] * h, yt, k_[I]);
+  // Stages 2..12 and the 8th-order solution y1 = y0 + h incr of a step from
+  // (t0, y0), with k[1] = f(t0, y0) given.
+  void Stages2To12(double t0, const double* y0, double h, Stages& k, double* y1,
+                   double* incr) {
+    Stage<2>(t0, y0, h, k); Stage<3>(t0, y0, h, k); Stage<4>(t0, y0, h, k);
+    Stage<5>(t0, y0, h, k); Stage<6>(t0, y0, h, k); Stage<7>(t0, y0, h, k);
+    Stage<8>(t0, y0, h, k); Stage<9>(t0, y0, h, k); Stage<10>(t0, y0, h, k);
+    Stage<11>(t0, y0, h, k); Stage<12>(t0, y0, h, k);
+    for (int m = 0; m < kN; ++m) {  // row 13 of a = the weights b
+      incr[m] = RowSum<13>(k, m, std::make_index_sequence<12>{});
+      y1[m] = y0[m] + h * incr[m];
+    }
   }
 
   // Stages 2..12 from k_[1]; fills y_new_ and returns the scaled error norm
   // of Hairer's dop853 (5th-order estimate, corrected by the 3rd-order one).
   double Attempt(double h) {
-    Stage<2>(h); Stage<3>(h); Stage<4>(h); Stage<5>(h); Stage<6>(h); Stage<7>(h);
-    Stage<8>(h); Stage<9>(h); Stage<10>(h); Stage<11>(h); Stage<12>(h);
+    double incr[kN];
+    Stages2To12(t_, y_, h, k_, y_new_, incr);
     double err5 = 0.0, err3 = 0.0;
     for (int m = 0; m < kN; ++m) {
-      const double incr = RowSum<13>(m, std::make_index_sequence<12>{});  // row 13 = b
-      y_new_[m] = y_[m] + h * incr;
       double e5 = 0.0;
       for (int j = 1; j <= 12; ++j) e5 += dop853::e5[j] * k_[j][m];
-      const double e3 = incr - dop853::bhh1 * k_[1][m] - dop853::bhh2 * k_[9][m] -
+      const double e3 = incr[m] - dop853::bhh1 * k_[1][m] - dop853::bhh2 * k_[9][m] -
                         dop853::bhh3 * k_[12][m];
       const double sk =
           scale_[m] * (atol_ + rtol_ * std::max(std::fabs(y_[m]), std::fabs(y_new_[m])));
@@ -261,9 +282,9 @@ class Dop853Integrator : public Integrator {
   void BuildDense() {
     if (dense_ready_) return;
     const double h = h_last_;
-    DenseStage<14>(h);
-    DenseStage<15>(h);
-    DenseStage<16>(h);
+    Stage<14>(t_old_, y_old_, h, k_);
+    Stage<15>(t_old_, y_old_, h, k_);
+    Stage<16>(t_old_, y_old_, h, k_);
     for (int m = 0; m < kN; ++m) {
       const double ydiff = y_[m] - y_old_[m];
       const double bspl = h * k_[1][m] - ydiff;
@@ -329,7 +350,7 @@ class Dop853Integrator : public Integrator {
   double t_{0.0}, h_{0.0}, t_stop_{kInf};
   double y_[kN]{}, y_new_[kN]{}, y_old_[kN]{};
   double t_old_{0.0}, h_last_{0.0};
-  double k_[dop853::kStages + 1][kN]{};  // stage derivatives, 1-based
+  Stages k_{};  // stage derivatives of the last step, 1-based
   double rc_[8][kN]{};                   // continuous-extension coefficients
   GuardLocator guards_;
   int root_index_{-1};

@@ -159,8 +159,8 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     os << "atol = " << atol << ": must be > 0";
   else if (!(max_step >= 0.0) || !std::isfinite(max_step))
     os << "max_step = " << max_step << ": must be >= 0 (0 = no limit) [s]";
-  else if (!(current_tol_scale > 0.0) || !std::isfinite(current_tol_scale))
-    os << "current_tol_scale = " << current_tol_scale << ": must be > 0";
+  else if (!(current_tol_scale >= 0.0) || !std::isfinite(current_tol_scale))
+    os << "current_tol_scale = " << current_tol_scale << ": must be >= 0 (0 = method default)";
   else if (max_order < 0 || max_order > 12)
     os << "max_order = " << max_order << ": must be in 0..12 (0 = method maximum)";
   else if (max_steps < 1)
@@ -395,7 +395,7 @@ void Run::EmitSamples(double t_from, double t_to, bool inclusive) {
     if (ts_i == t_to) {
       AddSample(ts_i, N_VGetArrayPointer(y_.get()));
     } else {
-      integ_->Interpolate(ts_i, tmp_.get());
+      integ_->Sample(ts_i, tmp_.get());
       AddSample(ts_i, N_VGetArrayPointer(tmp_.get()));
     }
   }
@@ -558,7 +558,7 @@ void Run::Execute() {
   dy_.reset(N_VNew_Serial(n_, ctx_));
   flow_.rtol = opt_.rtol;
   flow_.atol = opt_.atol;
-  flow_.current_scale = opt_.current_tol_scale;
+  flow_.current_scale = opt_.CurrentToleranceScale();
   double* y = N_VGetArrayPointer(y_.get());
   N_VConst(0.0, y_.get());
   y[kAlpha] = sc_.initial.alpha0;

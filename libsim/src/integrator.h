@@ -36,6 +36,10 @@ class Integrator {
   virtual StepStatus Step(double t_out, N_Vector y, double* t) = 0;
   // Dense output inside the last step.
   virtual bool Interpolate(double t, N_Vector y) = 0;
+  // A trajectory sample inside the last step: the dense output, unless the
+  // integrator has a more accurate way (Dop853Integrator with a relaxed
+  // current tolerance steps to t).
+  virtual bool Sample(double t, N_Vector y) { return Interpolate(t, y); }
   // Start of the last step taken (t_n - h_last).
   virtual double LastStepStart() = 0;
   // Which guard a kRoot return found (0 or 1).

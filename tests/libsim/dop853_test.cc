@@ -174,7 +174,8 @@ TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
 TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   const Scenario s = PaperAt(1.0);
   SimulatorOptions a, b;
-  b.current_tol_scale = 100.0;
+  a.current_tol_scale = 1.0;
+  EXPECT_EQ(b.CurrentToleranceScale(), 100.0);  // dop853's default
   const SimulationResult ra = Simulate(s, a), rb = Simulate(s, b);
   ASSERT_TRUE(ra.ok && rb.ok);
   // 100x looser on the component that limits the step: an 8th-order
@@ -182,11 +183,14 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   EXPECT_LT(static_cast<double>(rb.stats.steps), 0.8 * static_cast<double>(ra.stats.steps));
   // ...and the 30 s stick time stays within the 1e-6 s the issue asks for.
   EXPECT_NEAR(rb.stick_time, ra.stick_time, 1e-6);
+  SimulatorOptions adams;
+  adams.method = Method::kCvodeAdams;
+  EXPECT_EQ(adams.CurrentToleranceScale(), 1.0);  // SUNDIALS as measured before
   SimulatorOptions bad;
-  bad.current_tol_scale = 0.0;
+  bad.current_tol_scale = -1.0;
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
-  EXPECT_NE(error.find("current_tol_scale = 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("current_tol_scale = -1"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -22,13 +22,6 @@ inline DesignProblem DOptimalMu2Problem() {
   p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);
   p.budget.v_peak = 8.0;
   p.budget.v_rms = std::sqrt(24.0);
-  // Pinned to CVODE Adams, with which this design outcome was established.
-  // With the native dop853 the same search ends elsewhere (measured
-  // 2026-12-13): with its default current tolerance x100 the robustness
-  // stage rejects every candidate (|d ln det| / P = 0.8 at rtol / 100); with
-  // x1 the design is robust and raises ln det from 52.0 to 62.3 but SE(k_e)
-  // grows 16%. Fisher-based design on dop853 is an open question (issue 2 note).
-  p.simulator.method = Method::kCvodeAdams;
   return p;
 }
 

@@ -86,14 +86,21 @@ struct SimulatorOptions {
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
-  // The current's rtol and atol are this multiple of rtol and atol (> 0).
-  // The current is the stiff component (l/r = 0.6 ms): its error estimate
-  // limits the step. With dop853, 100 halves the evaluations and keeps 30 s
-  // stick times within 1e-6 s of rtol 1e-12 (paper_fig3.json uses it), but
-  // it lets the current trace right after a stick exit, where c changes at
-  // ~1e4 A/s, be off by up to ~5e-4 A (measured on
-  // configs/synthesize_mu15_fourier.json; 4e-6 A with 1): hence 1 by default.
-  double current_tol_scale{1.0};
+  // The current's rtol and atol are this multiple of rtol and atol; 0 = the
+  // method's default: 100 for dop853, 1 for the SUNDIALS methods (as they
+  // were measured and used as references). The current is the stiff
+  // component (l/r = 0.6 ms) and its error estimate limits the step. With
+  // dop853, 100 halves the
+  // evaluations; measured: 30 s stick times stay within 1e-6 s of rtol 1e-12
+  // at every non-chaotic point of the paper's curve (largest 4.5e-7 s), and
+  // sampled traces (taken by exact steps to the sample times) within ~3e-5 A
+  // and ~2e-6 rad of CVODE Adams at 1e-13 on 2 s traces (1: ~4e-6 A where
+  // the flow is not sensitive).
+  double current_tol_scale{0.0};
+  double CurrentToleranceScale() const {
+    if (current_tol_scale > 0.0) return current_tol_scale;
+    return method == Method::kDop853 ? 100.0 : 1.0;
+  }
   double max_step{0.0};    // largest step [s]; 0 = no limit
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
   long max_steps{20000000};  // bound on integrator steps over the run

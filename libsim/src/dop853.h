@@ -196,18 +196,20 @@ class Dop853Integrator : public Integrator {
 
   using Stages = double[dop853::kStages + 1][kN];
 
-  // sum_{j<I} a[I][j] k_j[m], with the zero coefficients of the table
-  // dropped at compile time (x + -0.0 folds to x).
+  // sum_{j<I} (scale a[I][j]) k_j[m], with the zero coefficients of the
+  // table dropped at compile time (x + -0.0 folds to x). A left fold, and
+  // scale * a computed apart from k: the newest stage, on the critical path,
+  // enters last through one multiply and one add.
   template <int I, std::size_t... J>
-  static double RowSum(const Stages& k, int m, std::index_sequence<J...>) {
-    return (Term<I, static_cast<int>(J) + 1>(k, m) + ... + -0.0);
+  static double RowSum(const Stages& k, int m, double scale, std::index_sequence<J...>) {
+    return (-0.0 + ... + Term<I, static_cast<int>(J) + 1>(k, m, scale));
   }
   template <int I, int J>
-  static double Term(const Stages& k, int m) {
+  static double Term(const Stages& k, int m, double scale) {
     if constexpr (dop853::a[I][J] == 0.0) {
       return -0.0;
     } else {
-      return dop853::a[I][J] * k[J][m];
+      return (scale * dop853::a[I][J]) * k[J][m];
     }
   }
   // Stage I of a step of size h from (t0, y0): fills k[I].
@@ -215,7 +217,7 @@ class Dop853Integrator : public Integrator {
   void Stage(double t0, const double* y0, double h, Stages& k) {
     double yt[kN];
     for (int m = 0; m < kN; ++m)
-      yt[m] = y0[m] + h * RowSum<I>(k, m, std::make_index_sequence<I - 1>{});
+      yt[m] = y0[m] + RowSum<I>(k, m, h, std::make_index_sequence<I - 1>{});
     Rhs(t0 + dop853::c[I] * h, yt, k[I]);
   }
   // Stages 2..12 and the 8th-order solution y1 = y0 + h incr of a step from
@@ -227,7 +229,7 @@ class Dop853Integrator : public Integrator {
     Stage<8>(t0, y0, h, k); Stage<9>(t0, y0, h, k); Stage<10>(t0, y0, h, k);
     Stage<11>(t0, y0, h, k); Stage<12>(t0, y0, h, k);
     for (int m = 0; m < kN; ++m) {  // row 13 of a = the weights b
-      incr[m] = RowSum<13>(k, m, std::make_index_sequence<12>{});
+      incr[m] = RowSum<13>(k, m, 1.0, std::make_index_sequence<12>{});
       y1[m] = y0[m] + h * incr[m];
     }
   }

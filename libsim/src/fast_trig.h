@@ -2,7 +2,7 @@
 //
 // sin/cos are more than half the cost of the slip right-hand side
 // (shared/spec/performance.md). This is the classic fdlibm scheme: reduce
-// x by multiples of pi/2 with a three-part Cody-Waite constant (exact for
+// x by multiples of pi/2 with a two-part Cody-Waite constant (to < 4e-21 for
 // |x| < 2^19, far beyond the few thousand radians a run turns through), then
 // evaluate fdlibm's minimax kernels on [-pi/4, pi/4] (error < 1 ulp of the
 // reduced argument). Larger |x| and non-finite x fall back to std::sin/cos.
@@ -18,38 +18,33 @@ namespace internal {
 
 inline void SinCos(double x, double* sin_x, double* cos_x) {
   constexpr double kTwoOverPi = 6.36619772367581382433e-01;
-  // pi/2 = kPio2_1 + kPio2_2 + kPio2_3 (33 + 33 + 53 bits; fdlibm's pio2_1..3).
+  // pi/2 = kPio2_1 + kPio2_1t: 33 significant bits + the rounded tail
+  // (fdlibm's pio2_1, pio2_1t). For |k| < 2^19 the product k * kPio2_1 is
+  // exact and the tail's rounding contributes < |k| 2^-53 6.1e-11 < 4e-21.
   constexpr double kPio2_1 = 1.57079632673412561417e+00;
-  constexpr double kPio2_2 = 6.07710050630396597660e-11;
-  constexpr double kPio2_3 = 2.02226624871116645580e-21;
+  constexpr double kPio2_1t = 6.07710050650619224932e-11;
   if (!(std::fabs(x) < 524288.0)) {  // 2^19, or NaN / inf
     *sin_x = std::sin(x);
     *cos_x = std::cos(x);
     return;
   }
-  // Round x * 2/pi to the nearest integer (|k| < 2^19: the product k * kPio2_1
-  // is exact because kPio2_1 has 33 significant bits).
+  // Round x * 2/pi to the nearest integer.
   constexpr double kShifter = 6755399441055744.0;  // 1.5 * 2^52
   const double kd = (x * kTwoOverPi + kShifter) - kShifter;
   const long k = static_cast<long>(kd);
-  const double r = ((x - kd * kPio2_1) - kd * kPio2_2) - kd * kPio2_3;
-  const double z = r * r;
-  // fdlibm __kernel_sin / __kernel_cos coefficients.
-  const double s = r + r * z *
-                           (-1.66666666666666324348e-01 +
-                            z * (8.33333333332248946124e-03 +
-                                 z * (-1.98412698298579493134e-04 +
-                                      z * (2.75573137070700676789e-06 +
-                                           z * (-2.50507602534068634195e-08 +
-                                                z * 1.58969099521155010221e-10)))));
-  const double c = 1.0 - 0.5 * z +
-                   z * z *
-                       (4.16666666666666019037e-02 +
-                        z * (-1.38888888888741095749e-03 +
-                             z * (2.48015872894767294178e-05 +
-                                  z * (-2.75573143513906633035e-07 +
-                                       z * (2.08757232129817482790e-09 +
-                                            z * -1.13596475577881948265e-11)))));
+  const double r = (x - kd * kPio2_1) - kd * kPio2_1t;
+  const double z = r * r, z2 = z * z, z4 = z2 * z2;
+  // fdlibm __kernel_sin / __kernel_cos coefficients, evaluated by Estrin's
+  // scheme (three levels instead of Horner's six: this sits on the critical
+  // path of every right-hand side).
+  const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03) +
+                    z2 * (-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06) +
+                    z4 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10);
+  const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03) +
+                    z2 * (2.48015872894767294178e-05 + z * -2.75573143513906633035e-07) +
+                    z4 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11);
+  const double s = r + (r * z) * ps;
+  const double c = (1.0 - 0.5 * z) + z2 * pc;
   switch (k & 3) {
     case 0: *sin_x = s;  *cos_x = c;  break;
     case 1: *sin_x = c;  *cos_x = -s; break;

@@ -57,12 +57,14 @@ inline void Flow::Rhs(double t, const double* y, double* dy) const {
   const double w = y[kOmega];
   double s, co;
   internal::SinCos(y[kAlpha], &s, &co);
-  const double inertia = f.j_m + f.md2 * s * s;
+  // 1 / J(alpha) first: the division then overlaps the numerator (this is
+  // the critical path of every Runge-Kutta stage).
+  const double inv_inertia = 1.0 / (f.j_m + f.md2 * s * s);
   const double centripetal =
       f.quadratic ? f.md2 * s * co * w * w : f.md2 * s * co * w;
   const double friction = f.sigma * f.mu_k * f.mgd * std::fabs(s);
   dy[kAlpha] = w;
-  dy[kOmega] = (f.k_e * c - f.b_m * w - centripetal - friction) / inertia;
+  dy[kOmega] = (f.k_e * c - f.b_m * w - centripetal - friction) * inv_inertia;
   dy[kCurrent] = (v - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
 }
 

@@ -28,6 +28,7 @@ struct Flow {
   const VoltageProfile* voltage{nullptr};
   Mode mode{Mode::kStick};
   double sigma{0.0};      // +1 / -1 in slip
+  double friction_torque{0.0};  // sigma mu_k m g d (slip), 0 in stick
   double capacity{0.0};   // holding capacity F at alpha* (stick)
   bool guards_off{false}; // while re-stepping to a located event
   double rtol{0.0}, atol{0.0};
@@ -55,16 +56,17 @@ inline void Flow::Rhs(double t, const double* y, double* dy) const {
     return;
   }
   const double w = y[kOmega];
+  // Grouped so that the terms not depending on alpha are ready before
+  // sin/cos, and 1 / J(alpha) overlaps the rest: the chain alpha -> sin/cos
+  // -> omega' is the critical path of every Runge-Kutta stage.
+  const double drive = f.k_e * c - f.b_m * w;
+  const double w_term = f.quadratic ? f.md2 * w * w : f.md2 * w;  // centripetal / (s co)
   double s, co;
   internal::SinCos(y[kAlpha], &s, &co);
-  // 1 / J(alpha) first: the division then overlaps the numerator (this is
-  // the critical path of every Runge-Kutta stage).
   const double inv_inertia = 1.0 / (f.j_m + f.md2 * s * s);
-  const double centripetal =
-      f.quadratic ? f.md2 * s * co * w * w : f.md2 * s * co * w;
-  const double friction = f.sigma * f.mu_k * f.mgd * std::fabs(s);
+  const double friction = f.friction_torque * std::fabs(s);  // sigma mu_k m g d |s|
   dy[kAlpha] = w;
-  dy[kOmega] = (f.k_e * c - f.b_m * w - centripetal - friction) * inv_inertia;
+  dy[kOmega] = (drive - ((s * co) * w_term + friction)) * inv_inertia;
   dy[kCurrent] = (v - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
 }
 
@@ -348,9 +350,11 @@ bool Run::Enter(Mode mode, double t) {
   if (mode == Mode::kStick) {
     y[kOmega] = 0.0;
     flow_.sigma = 0.0;
+    flow_.friction_torque = 0.0;
     flow_.capacity = HoldingCapacity(sc_.model, y[kAlpha]);
   } else {
     flow_.sigma = mode == Mode::kSlipPositive ? 1.0 : -1.0;
+    flow_.friction_torque = flow_.sigma * flow_.mu_k * flow_.mgd;
   }
   if (!integ_->Start(t, y_.get())) {
     Fail("integrator start failed at t = " + std::to_string(t) + ": " +

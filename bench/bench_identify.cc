@@ -14,8 +14,8 @@
 //            encoder on the angle (sd 1.8e-3 rad), seed 7
 //     guess  every initial guess = truth x this factor
 //     rtol   simulator rtol of the fit (the data are made at 1e-10)
-//   Measured (README, "Identification", shared machine): 1.9-2.7 s at
-//   rtol 1e-8, 2.6-4.8 s at 1e-10, for mu = 1.5.
+//   Measured (README, "Identification"): 0.45-0.72 s at the default rtol
+//   1e-10 with the native DOP853 (CVODE Adams took 2.6-4.8 s), mu = 1.5.
 //   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
 //   differences with calibrated steps, 2 threads). One iteration, real time.
 //   Counters: simulations, iterations, digits_worst (the fewest digits of

@@ -2,7 +2,7 @@
 // Integrator interface as the SUNDIALS wrappers.
 //
 // Why it exists: on this 3-state system SUNDIALS spends 1.3-2.5 us per step
-// on bookkeeping (measured, README "Accuracy and speed") against ~25 ns per
+// on bookkeeping (measured, README "Performance") against ~17 ns per
 // right-hand side, so no SUNDIALS method reaches the 20 ms budget for a 30 s
 // run. This stepper works on raw arrays with the right-hand side inlined
 // (it is a template on the flow), evaluates the continuous extension only
@@ -186,7 +186,8 @@ class Dop853Integrator : public Integrator {
   static constexpr int kMaxRejections = 200;  // in a row
 
   bool started() const override { return started_; }
-  // err^(1/8) by three square roots: exact to an ulp, and a fifth of pow's cost.
+  // err^(1/8) by three square roots, cheaper than std::pow (which was 6% of
+  // a run in the profile).
   static double Root8(double x) { return std::sqrt(std::sqrt(std::sqrt(x))); }
 
   void Rhs(double t, const double* y, double* dy) {

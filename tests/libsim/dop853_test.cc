@@ -4,6 +4,7 @@
 // equation, and whole runs against the SUNDIALS methods.
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -191,6 +192,63 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   std::string error;
   EXPECT_FALSE(bad.IsValid(&error));
   EXPECT_NE(error.find("current_tol_scale = -1"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace stickslip
+
+namespace stickslip {
+namespace {
+
+TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
+  // Constant, sine and Fourier voltages take the closed-form stick arc; a
+  // piecewise-linear table is integrated by DOP853. Each against CVODE
+  // Adams (which integrates every stick arc), both at rtol 1e-12 with the
+  // current's tolerance not relaxed, so that the comparison is of the stick
+  // arcs and not of tolerances; over 5 s at mu = 1.5.
+  std::vector<VoltageProfile> voltages(4);
+  voltages[0].kind = VoltageKind::kConstant;
+  // Constant 3.5 V: k_e v0 / r = 0.61 N m, below the 0.74 N m capacity at
+  // alpha = pi/2; started at alpha = 0.3 (capacity 0.22) it slips, then sticks.
+  voltages[0].v0 = 3.5;
+  voltages[2].kind = VoltageKind::kFourier;
+  voltages[2].v0 = 5.0;
+  voltages[2].omega_v = 20.0;
+  voltages[2].a = {1.0, 0.0};
+  voltages[2].b = {3.0, 1.5};
+  voltages[3].kind = VoltageKind::kPiecewiseLinear;
+  for (int i = 0; i <= 500; ++i) {  // the paper's sine sampled at 100 Hz
+    voltages[3].times.push_back(0.01 * i);
+    voltages[3].values.push_back(4.0 + 4.0 * std::sin(30.0 * 0.01 * i));
+  }
+  for (const VoltageProfile& v : voltages) {
+    SCOPED_TRACE(static_cast<int>(v.kind));
+    Scenario s = PaperAt(1.5);
+    s.t_a = 5.0;
+    s.voltage = v;
+    if (v.kind == VoltageKind::kConstant) s.initial.alpha0 = 0.3;
+    SimulatorOptions ref_o;
+    ref_o.method = Method::kCvodeAdams;
+    ref_o.rtol = 1e-12;
+    ref_o.atol = 1e-14;
+    SimulatorOptions o = ref_o;
+    o.method = Method::kDop853;
+    o.current_tol_scale = 1.0;
+    const SimulationResult ref = Simulate(s, ref_o);
+    const SimulationResult r = Simulate(s, o);
+    ASSERT_TRUE(ref.ok && r.ok) << r.message;
+    ASSERT_GT(ref.stick_episodes.size(), 0u);  // the case exercises stick arcs
+    ASSERT_EQ(r.stick_episodes.size(), ref.stick_episodes.size());
+    // Measured: the episodes agree to 3e-14 s (constant), 1.2e-10 s (sine)
+    // and 7e-11 s (table); for the Fourier voltage to 1e-8 s up to t = 4.3 s
+    // and to 5.4e-8 s after (CVODE Adams itself moves by 1.2e-7 s there between
+    // rtol 1e-12 and 1e-13: the flow is sensitive). 2e-7 s covers that.
+    EXPECT_NEAR(r.stick_time, ref.stick_time, 2e-7);
+    for (size_t k = 0; k < r.stick_episodes.size(); ++k) {
+      EXPECT_NEAR(r.stick_episodes[k].start, ref.stick_episodes[k].start, 2e-7) << k;
+      EXPECT_NEAR(r.stick_episodes[k].end, ref.stick_episodes[k].end, 2e-7) << k;
+    }
+  }
 }
 
 }  // namespace

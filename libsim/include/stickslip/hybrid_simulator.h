@@ -80,8 +80,8 @@ bool ParseMethod(const std::string& name, Method* m);
 struct SimulatorOptions {
   Method method{Method::kDop853};
   // Relative tolerance. With the default method it makes 30 s stick times
-  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 4.5e-7 s)
-  // at all 232 points of the paper's curve where the flow is not chaotic
+  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 4.9e-7 s)
+  // at all 231 points of the paper's curve where the flow is not chaotic
   // (README "Accuracy and speed"; tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
@@ -90,12 +90,12 @@ struct SimulatorOptions {
   // method's default: 100 for dop853, 1 for the SUNDIALS methods (as they
   // were measured and used as references). The current is the stiff
   // component (l/r = 0.6 ms) and its error estimate limits the step. With
-  // dop853, 100 halves the
-  // evaluations; measured: 30 s stick times stay within 1e-6 s of rtol 1e-12
-  // at every non-chaotic point of the paper's curve (largest 4.5e-7 s), and
-  // sampled traces (taken by exact steps to the sample times) within ~3e-5 A
-  // and ~2e-6 rad of CVODE Adams at 1e-13 on 2 s traces (1: ~4e-6 A where
-  // the flow is not sensitive).
+  // dop853, 100 halves the evaluations. Measured (README "Accuracy"): 30 s
+  // stick times within 1e-6 s of rtol 1e-12 at every non-chaotic point of
+  // the paper's curve (largest 4.9e-7 s); on 5 s sweeps with other voltages
+  // a few points off by up to 2.4e-6 s, where 1 keeps all within 4e-7 s;
+  // sampled traces (exact steps to the sample times) within ~3e-5 A of CVODE
+  // Adams at 1e-13 (1: ~4e-6 A where the flow is not sensitive).
   double current_tol_scale{0.0};
   double CurrentToleranceScale() const {
     if (current_tol_scale > 0.0) return current_tol_scale;

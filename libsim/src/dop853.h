@@ -14,10 +14,12 @@
 // hit exactly, statistics accumulated across Start() calls. After a kRoot
 // return the caller restarts (Start) at the event, as the hybrid loop does.
 //
-// Flow must provide
+// Flow must provide, on a state of size 3 with the angle first,
 //   void Rhs(double t, const double* y, double* ydot) const;
+//   void SetBase(const double* y0) const;  // a step's start, before its stages
+//   void RhsNear(double t, const double* y, double d_angle, double* ydot) const;
+//                                // = Rhs at y, where y[0] = y0[0] + d_angle
 //   void Guards(double t, const double* y, double* g) const;   // 2 guards
-// on a state of size 3.
 #ifndef STICKSLIP_SRC_DOP853_H_
 #define STICKSLIP_SRC_DOP853_H_
 
@@ -214,17 +216,23 @@ class Dop853Integrator : public Integrator {
     }
   }
   // Stage I of a step of size h from (t0, y0): fills k[I].
+  // The flow gets the angle's offset from y0 too: with sin/cos of y0's
+  // angle cached (SetBase), it needs only short polynomials of the offset.
   template <int I>
   void Stage(double t0, const double* y0, double h, Stages& k) {
-    double yt[kN];
-    for (int m = 0; m < kN; ++m)
-      yt[m] = y0[m] + RowSum<I>(k, m, h, std::make_index_sequence<I - 1>{});
-    Rhs(t0 + dop853::c[I] * h, yt, k[I]);
+    double d[kN], yt[kN];
+    for (int m = 0; m < kN; ++m) {
+      d[m] = RowSum<I>(k, m, h, std::make_index_sequence<I - 1>{});
+      yt[m] = y0[m] + d[m];
+    }
+    flow_->RhsNear(t0 + dop853::c[I] * h, yt, d[0], k[I]);
+    ++nfe_;
   }
   // Stages 2..12 and the 8th-order solution y1 = y0 + h incr of a step from
   // (t0, y0), with k[1] = f(t0, y0) given.
   void Stages2To12(double t0, const double* y0, double h, Stages& k, double* y1,
                    double* incr) {
+    flow_->SetBase(y0);
     Stage<2>(t0, y0, h, k); Stage<3>(t0, y0, h, k); Stage<4>(t0, y0, h, k);
     Stage<5>(t0, y0, h, k); Stage<6>(t0, y0, h, k); Stage<7>(t0, y0, h, k);
     Stage<8>(t0, y0, h, k); Stage<9>(t0, y0, h, k); Stage<10>(t0, y0, h, k);
@@ -285,6 +293,7 @@ class Dop853Integrator : public Integrator {
   void BuildDense() {
     if (dense_ready_) return;
     const double h = h_last_;
+    flow_->SetBase(y_old_);
     Stage<14>(t_old_, y_old_, h, k_);
     Stage<15>(t_old_, y_old_, h, k_);
     Stage<16>(t_old_, y_old_, h, k_);

@@ -53,6 +53,24 @@ inline void SinCos(double x, double* sin_x, double* cos_x) {
   }
 }
 
+// sin and cos of x0 + d from s0 = sin x0, c0 = cos x0 and a small offset
+// |d| <= 0.125 (a Runge-Kutta stage's angle relative to the step's start):
+// angle addition with Taylor polynomials of sin d, cos d (truncation
+// < 0.125^11 / 11! = 3e-18 and 0.125^12 / 12! = 2e-20), about half the
+// latency of SinCos. Callers check |d|.
+inline void SinCosNear(double s0, double c0, double d, double* sin_x, double* cos_x) {
+  const double z = d * d, z2 = z * z, z4 = z2 * z2;
+  // sin d = d (1 - z/6 + z^2/120 - z^3/5040 + z^4/362880), Estrin
+  const double sd = d + (d * z) * ((-1.0 / 6.0 + z * (1.0 / 120.0)) +
+                                   z2 * (-1.0 / 5040.0 + z * (1.0 / 362880.0)));
+  // cos d - 1 = -z/2 + z^2/24 - z^3/720 + z^4/40320 - z^5/3628800
+  const double cm1 = z * (-0.5 + z * (1.0 / 24.0)) +
+                     z2 * z * (-1.0 / 720.0 + z * (1.0 / 40320.0)) +
+                     z4 * z * (-1.0 / 3628800.0);
+  *sin_x = s0 + (s0 * cm1 + c0 * sd);
+  *cos_x = c0 + (c0 * cm1 - s0 * sd);
+}
+
 inline double Sin(double x) {
   double s, c;
   SinCos(x, &s, &c);

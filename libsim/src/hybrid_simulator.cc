@@ -42,32 +42,55 @@ struct Flow {
   }
   void Rhs(double t, const double* y, double* dy) const;
   void Guards(double t, const double* y, double* g) const;
+  // For the native stepper: sin/cos of the angle at a step's start, and the
+  // right-hand side at a stage whose angle is that start + d_alpha.
+  void SetBase(const double* y0) const {
+    base_alpha = y0[kAlpha];
+    internal::SinCos(base_alpha, &base_sin, &base_cos);
+  }
+  void RhsNear(double t, const double* y, double d_alpha, double* dy) const;
+  void SlipRhs(double t, const double* y, double s, double co, double* dy) const;
+  mutable double base_alpha{0.0}, base_sin{0.0}, base_cos{1.0};
 };
 
 // Vector field of the current mode (paper Eqs. 9, 10 corrected, 12).
 inline void Flow::Rhs(double t, const double* y, double* dy) const {
-  const Flow& f = *this;
-  const double v = f.Voltage(t);
-  const double c = y[kCurrent];
-  if (f.mode == Mode::kStick) {
+  if (mode == Mode::kStick) {
     dy[kAlpha] = 0.0;
     dy[kOmega] = 0.0;
-    dy[kCurrent] = (v - f.r * c) / f.l;  // Eq. (12)
+    dy[kCurrent] = (Voltage(t) - r * y[kCurrent]) / l;  // Eq. (12)
     return;
   }
-  const double w = y[kOmega];
-  // Grouped so that the terms not depending on alpha are ready before
-  // sin/cos, and 1 / J(alpha) overlaps the rest: the chain alpha -> sin/cos
-  // -> omega' is the critical path of every Runge-Kutta stage.
-  const double drive = f.k_e * c - f.b_m * w;
-  const double w_term = f.quadratic ? f.md2 * w * w : f.md2 * w;  // centripetal / (s co)
   double s, co;
   internal::SinCos(y[kAlpha], &s, &co);
+  SlipRhs(t, y, s, co, dy);
+}
+
+inline void Flow::RhsNear(double t, const double* y, double d_alpha, double* dy) const {
+  if (mode == Mode::kStick || !(std::fabs(d_alpha) <= 0.125)) {
+    Rhs(t, y, dy);
+    return;
+  }
+  double s, co;
+  internal::SinCosNear(base_sin, base_cos, d_alpha, &s, &co);
+  SlipRhs(t, y, s, co, dy);
+}
+
+// Slip vector field given s = sin(alpha), co = cos(alpha). Grouped so that
+// the terms not depending on alpha are ready before sin/cos, and 1 / J(alpha)
+// overlaps the rest: alpha -> sin/cos -> omega' is the critical path of
+// every Runge-Kutta stage.
+inline void Flow::SlipRhs(double t, const double* y, double s, double co, double* dy) const {
+  const Flow& f = *this;
+  const double c = y[kCurrent];
+  const double w = y[kOmega];
+  const double drive = f.k_e * c - f.b_m * w;
+  const double w_term = f.quadratic ? f.md2 * w * w : f.md2 * w;  // centripetal / (s co)
   const double inv_inertia = 1.0 / (f.j_m + f.md2 * s * s);
   const double friction = f.friction_torque * std::fabs(s);  // sigma mu_k m g d |s|
   dy[kAlpha] = w;
   dy[kOmega] = (drive - ((s * co) * w_term + friction)) * inv_inertia;
-  dy[kCurrent] = (v - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
+  dy[kCurrent] = (f.Voltage(t) - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
 }
 
 int FlowRhs(sunrealtype t, N_Vector yv, N_Vector ydotv, void* data) {

@@ -76,6 +76,25 @@ TEST(FastTrig, MatchesLibmOverTheAnglesARunVisits) {
   EXPECT_EQ(c, std::cos(1e7));
 }
 
+TEST(FastTrig, AngleAdditionForSmallOffsetsMatchesLongDoubleLibm) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-2000.0, 2000.0), offset(-0.125, 0.125);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double x0 = angle(rng), d = offset(rng);
+    double s0, c0, s, c;
+    internal::SinCos(x0, &s0, &c0);
+    internal::SinCosNear(s0, c0, d, &s, &c);
+    const long double x = static_cast<long double>(x0) + d;  // exact sum
+    worst = std::max({worst, std::fabs(s - static_cast<double>(std::sin(x))),
+                      std::fabs(c - static_cast<double>(std::cos(x)))});
+  }
+  // s0, c0 carry <= 2.2e-16 each (measured, as the result's worst); the
+  // combination adds a few roundings of terms <= 1 and the truncated series
+  // < 3e-18: 6e-16 is a bound with room, not a fit to the measurement.
+  EXPECT_LT(worst, 6e-16);
+}
+
 TEST(StickArc, ClosedFormCurrentSolvesTheStickEquation) {
   // l c' + r c = v(t) (paper Eq. 12), checked with a central difference
   // for the sine and a two-harmonic Fourier voltage.

@@ -599,6 +599,9 @@ void Run::Execute() {
     internal::StickCurrent current;
     if (internal::StickCurrent::For(sc_.voltage, p.l, p.r, &current))
       integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(current, &flow_);
+    else  // piecewise linear
+      integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(
+          &sc_.voltage, p.l, p.r, &flow_);
   } else {
     integ_main_ = internal::MakeIntegrator(ctx_, opt_, n_, FlowErrorWeights, FlowRhs,
                                            FlowGuards, &flow_);

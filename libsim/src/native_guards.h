@@ -3,8 +3,10 @@
 // semantics of SUNDIALS' root finding:
 //   - direction +1 triggers only when a guard rises through 0, -1 only when
 //     it falls, 0 either way;
-//   - a guard that is exactly 0 at the start of an arc is inactive until it
-//     takes a sign (an event does not fire again at the point it was found);
+//   - a guard that is exactly 0 at the start of an arc (omega = 0 when slip
+//     starts) does not fire there; its sign is the one it has just after the
+//     start (evaluated at a small offset into the first step), so an arc
+//     that leaves 0 and returns within the first step is still caught;
 //   - a crossing is located by the Illinois variant of regula falsi on the
 //     stepper's continuous representation of the step, to a few ulp in t,
 //     and reported at the end of the final bracket past the crossing.
@@ -43,19 +45,37 @@ class GuardLocator {
     int found = -1;
     double t_found = std::numeric_limits<double>::infinity();
     for (int i = 0; i < kGuards; ++i) {
+      double lo = t_lo;
+      if (sign_[i] == 0.0) {
+        // Zero at the start of the arc: its sign is the one it takes just
+        // after (as SUNDIALS looks at t0 + a small offset), so that an arc
+        // that leaves 0 and comes back within the first step is not missed.
+        const double offset = std::max(1e-9 * (t_hi - t_lo),
+                                       100.0 * kEps * (std::fabs(t_lo) + (t_hi - t_lo)));
+        if (offset < t_hi - t_lo) {
+          double g[kGuards];
+          guards_at(t_lo + offset, g);
+          ++*evaluations;
+          if (g[i] != 0.0) {
+            sign_[i] = Sign(g[i]);
+            g_[i] = g[i];
+            lo = t_lo + offset;
+          }
+        }
+        if (sign_[i] == 0.0) {  // still 0 (or no room): take the end's sign
+          sign_[i] = Sign(g_new[i]);
+          continue;
+        }
+      }
       const double s_new = Sign(g_new[i]);
       const double s_old = sign_[i];
-      if (s_old == 0.0) {  // inactive since the start: it now takes its sign
-        sign_[i] = s_new;
-        continue;
-      }
       if (s_new == s_old) continue;
       const int direction = s_old < 0 ? +1 : -1;  // rising or falling through 0
       if (dir_[i] != 0 && dir_[i] != direction) {
         if (s_new != 0.0) sign_[i] = s_new;
         continue;
       }
-      const double tr = Bracket(i, t_lo, t_hi, g_[i], g_new[i], guards_at, evaluations);
+      const double tr = Bracket(i, lo, t_hi, g_[i], g_new[i], guards_at, evaluations);
       if (tr < t_found) {
         t_found = tr;
         found = i;
@@ -67,13 +87,13 @@ class GuardLocator {
   }
 
  private:
+  static constexpr double kEps = std::numeric_limits<double>::epsilon();
   static double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
   template <class GuardsAt>
   static double Bracket(int i, double lo, double hi, double g_lo, double g_hi,
                         GuardsAt&& guards_at, long* evaluations) {
     if (g_hi == 0.0) return hi;
-    constexpr double kEps = std::numeric_limits<double>::epsilon();
     const double tol = 4.0 * kEps * std::max(std::fabs(hi), 1.0);
     double g[kGuards];
     int side = 0;

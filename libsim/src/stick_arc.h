@@ -17,6 +17,9 @@
 // energy ledger's 3-point Gauss rule per step stays exact to ~1e-12 on the
 // transient. Guards are then located on the closed form (native_guards.h).
 //
+// A piecewise-linear voltage is solved in closed form per step instead (see
+// the second constructor).
+//
 // Flow must provide Guards(t, y, g) as for Dop853Integrator.
 #ifndef STICKSLIP_SRC_STICK_ARC_H_
 #define STICKSLIP_SRC_STICK_ARC_H_
@@ -95,8 +98,21 @@ class StickArcIntegrator : public Integrator {
   static constexpr int kN = 3;
   enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2 };
 
+  // Constant, sine or Fourier voltage: one closed form for the whole arc.
   StickArcIntegrator(StickCurrent current, const Flow* flow)
       : cur_(std::move(current)), scan_(cur_.ScanStep()), flow_(flow) {}
+  // Piecewise-linear voltage: on each step, which never straddles a knot
+  // (the knots are stop times), v = v(t_old) + s (t - t_old) and
+  //   c = A + B (t - t_old) + C exp(-(r/l) (t - t_old)),  B = s / r,
+  //   A = (v(t_old) - l B) / r,  C = c(t_old) - A.
+  // c then has at most one extremum per step, at a time known in closed
+  // form; the guards are checked there too, so a short excursion of k_e c
+  // past +-F (a peak of the recorded voltage) is never stepped over.
+  StickArcIntegrator(const VoltageProfile* table, double l, double r, const Flow* flow)
+      : scan_(std::numeric_limits<double>::infinity()), flow_(flow), table_(table),
+        l_(l), r_(r) {
+    cur_.lambda = r / l;
+  }
 
   bool Start(double t0, N_Vector y0) override {
     if (started_) {
@@ -108,8 +124,11 @@ class StickArcIntegrator : public Integrator {
     t0_ = t_ = t_old_ = t0;
     alpha_ = y[kAlpha];
     c0_ = y[kCurrent];
-    transient_ = c0_ - cur_.Particular(t0);
-    ++nfe_;
+    c_old_ = c0_;
+    if (table_ == nullptr) {
+      transient_ = c0_ - cur_.Particular(t0);
+      ++nfe_;
+    }
     double g[GuardLocator::kGuards], ys[kN];
     State(t0, ys);
     flow_->Guards(t0, ys, g);
@@ -123,9 +142,13 @@ class StickArcIntegrator : public Integrator {
   void SetRootDirection(int dir0, int dir1) override { guards_.SetDirection(dir0, dir1); }
 
   StepStatus Step(double, N_Vector yv, double* t_ret) override {
+    if (table_ != nullptr && t_ > t0_) c_old_ = Current(t_);  // last step's end
     double h = scan_;
-    // While the transient matters (exp(-30) ~ 1e-13), keep steps <= 0.3 l/r.
-    if (cur_.lambda * (t_ - t0_) < 30.0 && transient_ != 0.0)
+    // While a transient matters (exp(-30) ~ 1e-13), keep steps <= 0.3 l/r
+    // (root bracketing, and the energy ledger's 3-point Gauss rule per step).
+    if (table_ == nullptr ? cur_.lambda * (t_ - t0_) < 30.0 && transient_ != 0.0
+                          : std::fabs(c_old_ - PwlParticular(t_)) >
+                                1e-13 * (1.0 + std::fabs(c_old_)))
       h = std::min(h, 0.3 / cur_.lambda);
     t_old_ = t_;
     if (t_ + 1.01 * h >= t_stop_) {
@@ -133,34 +156,47 @@ class StickArcIntegrator : public Integrator {
     } else {
       t_ = t_ + h;
     }
+    if (table_ != nullptr) Rebase();
     ++nst_;
     double* y = N_VGetArrayPointer(yv);
-    State(t_, y);
-    double g[GuardLocator::kGuards];
-    flow_->Guards(t_, y, g);
-    ++nge_;
+    auto guards_at = [this](double t, double* gg) {
+      double ys[kN];
+      State(t, ys);
+      flow_->Guards(t, ys, gg);
+    };
     double t_root = 0.0;
-    const int found = guards_.Check(
-        t_old_, t_, g,
-        [this](double t, double* gg) {
-          double ys[kN];
-          State(t, ys);
-          flow_->Guards(t, ys, gg);
-        },
-        &t_root, &nge_);
+    int found = -1;
+    double g[GuardLocator::kGuards];
+    // The one extremum of c inside the step (piecewise-linear voltage).
+    const double t_ext = ExtremumTime();
+    if (t_ext > t_old_ && t_ext < t_) {
+      guards_at(t_ext, g);
+      ++nge_;
+      found = guards_.Check(t_old_, t_ext, g, guards_at, &t_root, &nge_);
+      if (found < 0) {
+        guards_at(t_, g);
+        ++nge_;
+        found = guards_.Check(t_ext, t_, g, guards_at, &t_root, &nge_);
+      }
+    } else {
+      guards_at(t_, g);
+      ++nge_;
+      found = guards_.Check(t_old_, t_, g, guards_at, &t_root, &nge_);
+    }
     if (found >= 0) {
       root_index_ = found;
       State(t_root, y);
       *t_ret = t_root;
       return StepStatus::kRoot;
     }
+    State(t_, y);
     *t_ret = t_;
     return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
   }
 
-  // The closed form holds anywhere on the arc; only the last step is asked for.
+  // The closed form holds anywhere on the arc (on the last step for a table).
   bool Interpolate(double t, N_Vector yv) override {
-    if (t < t0_ || t > t_) return false;
+    if (t < (table_ != nullptr ? t_old_ : t0_) || t > t_) return false;
     State(t, N_VGetArrayPointer(yv));
     return true;
   }
@@ -175,12 +211,42 @@ class StickArcIntegrator : public Integrator {
  private:
   bool started() const override { return started_; }
 
+  double Current(double t) {
+    ++nfe_;
+    if (table_ != nullptr) {
+      if (t == t_old_) return c_old_;
+      const double tau = t - t_old_;
+      return pwl_a_ + pwl_b_ * tau + pwl_c_ * std::exp(-cur_.lambda * tau);
+    }
+    if (t == t0_) return c0_;
+    return cur_.Particular(t) + transient_ * std::exp(-cur_.lambda * (t - t0_));
+  }
   void State(double t, double* y) {
     y[kAlpha] = alpha_;
     y[kOmega] = 0.0;
-    y[kCurrent] = t == t0_ ? c0_
-                           : cur_.Particular(t) + transient_ * std::exp(-cur_.lambda * (t - t0_));
-    ++nfe_;
+    y[kCurrent] = Current(t);
+  }
+  // Particular solution at t for the slope of the segment that starts at t
+  // (used only to decide whether a transient is still alive).
+  double PwlParticular(double t) const {
+    const double dt = 1e-6;
+    const double slope = ((*table_)(t + dt) - (*table_)(t)) / dt;
+    return ((*table_)(t) - l_ * slope / r_) / r_;
+  }
+  // Coefficients of c on [t_old_, t_] (piecewise-linear voltage).
+  void Rebase() {
+    const double v0 = (*table_)(t_old_);
+    const double slope = t_ > t_old_ ? ((*table_)(t_) - v0) / (t_ - t_old_) : 0.0;
+    pwl_b_ = slope / r_;
+    pwl_a_ = (v0 - l_ * pwl_b_) / r_;
+    pwl_c_ = c_old_ - pwl_a_;
+  }
+  // Where c' = B - lambda C exp(-lambda tau) = 0 inside the step, or -inf.
+  double ExtremumTime() const {
+    if (table_ == nullptr || pwl_c_ == 0.0) return -std::numeric_limits<double>::infinity();
+    const double q = pwl_b_ / (cur_.lambda * pwl_c_);
+    if (!(q > 0.0 && q < 1.0)) return -std::numeric_limits<double>::infinity();
+    return t_old_ - std::log(q) / cur_.lambda;
   }
 
   StickCurrent cur_;
@@ -189,6 +255,10 @@ class StickArcIntegrator : public Integrator {
   GuardLocator guards_;
   double t0_{0.0}, t_{0.0}, t_old_{0.0}, t_stop_{0.0};
   double alpha_{0.0}, c0_{0.0}, transient_{0.0};
+  // Piecewise-linear voltage: the table, l, r, and c on the current step.
+  const VoltageProfile* table_{nullptr};
+  double l_{0.0}, r_{0.0};
+  double c_old_{0.0}, pwl_a_{0.0}, pwl_b_{0.0}, pwl_c_{0.0};
   int root_index_{-1};
   bool started_{false};
   long nst_{0}, nfe_{0}, nge_{0};

@@ -272,3 +272,50 @@ TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
 
 }  // namespace
 }  // namespace stickslip
+
+namespace stickslip {
+namespace {
+
+// The 8-knot periodic table found by configs/design_paper_mu2_piecewise_linear.json:
+// steep knots drive short excursions that a step-end sign test misses.
+VoltageProfile DesignedTable() {
+  VoltageProfile v;
+  v.kind = VoltageKind::kPiecewiseLinear;
+  v.periodic = true;
+  const double knots[8] = {-6.276, -2.830, -4.576, -5.947, 2.157, 7.839, 4.228, 7.794};
+  for (int j = 0; j <= 8; ++j) {
+    v.times.push_back(0.0628 * j / 8);
+    v.values.push_back(knots[j % 8]);
+  }
+  return v;
+}
+
+TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
+  // Regression, found by sweeping mu for DesignedTable() against CVODE
+  // Adams: at mu = 2.12 a slip- arc of 160 us left omega = 0 and came back
+  // inside DOP853's first step (the guard, 0 at the arc's start, took its
+  // sign only at the step's end: the event was lost and the run slipped to
+  // the end); at mu = 2.26 and 2.68 k_e c passed -F or +F and returned
+  // within one stick step (a stick exit lost: 0.41 s and 0.013 s of stick
+  // time wrong). Now the guard's initial sign is taken just after the start,
+  // and stick arcs under a table are solved in closed form with the current's
+  // one extremum per step checked.
+  for (double mu : {2.12, 2.26, 2.68}) {
+    Scenario s = PaperAt(mu);
+    s.t_a = 5.0;
+    s.voltage = DesignedTable();
+    SimulatorOptions ref_o;
+    ref_o.method = Method::kCvodeAdams;
+    ref_o.rtol = 1e-12;
+    ref_o.atol = 1e-14;
+    const SimulationResult ref = Simulate(s, ref_o);
+    const SimulationResult r = Simulate(s, SimulatorOptions{});
+    ASSERT_TRUE(ref.ok && r.ok) << r.message;
+    EXPECT_EQ(r.events.size(), ref.events.size()) << "mu = " << mu;
+    // Measured after the fix: 1.1e-10 s at worst over mu = 0 .. 3.5.
+    EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-8) << "mu = " << mu;
+  }
+}
+
+}  // namespace
+}  // namespace stickslip

@@ -195,11 +195,12 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   const Scenario s = PaperAt(1.0);
   SimulatorOptions a, b;
   a.current_tol_scale = 1.0;
-  EXPECT_EQ(b.CurrentToleranceScale(), 100.0);  // dop853's default
+  EXPECT_EQ(b.CurrentToleranceScale(), 10.0);  // dop853's default
   const SimulationResult ra = Simulate(s, a), rb = Simulate(s, b);
   ASSERT_TRUE(ra.ok && rb.ok);
-  // 100x looser on the component that limits the step: an 8th-order
-  // method takes 100^(1/8) = 1.8x fewer steps if the current alone set them.
+  // 10x looser on the component that limits the step: an 8th-order method
+  // takes 10^(1/8) = 1.33x fewer steps if the current alone set them
+  // (measured 83.4 k -> 61.7 k).
   EXPECT_LT(static_cast<double>(rb.stats.steps), 0.8 * static_cast<double>(ra.stats.steps));
   // ...and the 30 s stick time stays within the 1e-6 s the issue asks for.
   EXPECT_NEAR(rb.stick_time, ra.stick_time, 1e-6);

@@ -99,7 +99,7 @@ struct SimulatorOptions {
   double current_tol_scale{0.0};
   double CurrentToleranceScale() const {
     if (current_tol_scale > 0.0) return current_tol_scale;
-    return method == Method::kDop853 ? 100.0 : 1.0;
+    return method == Method::kDop853 ? 10.0 : 1.0;
   }
   double max_step{0.0};    // largest step [s]; 0 = no limit
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum

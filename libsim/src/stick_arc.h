@@ -169,19 +169,18 @@ class StickArcIntegrator : public Integrator {
     double g[GuardLocator::kGuards];
     // The one extremum of c inside the step (piecewise-linear voltage).
     const double t_ext = ExtremumTime();
+    double t_mid = t_old_;
     if (t_ext > t_old_ && t_ext < t_) {
       guards_at(t_ext, g);
       ++nge_;
       found = guards_.Check(t_old_, t_ext, g, guards_at, &t_root, &nge_);
-      if (found < 0) {
-        guards_at(t_, g);
-        ++nge_;
-        found = guards_.Check(t_ext, t_, g, guards_at, &t_root, &nge_);
-      }
-    } else {
-      guards_at(t_, g);
+      t_mid = t_ext;
+    }
+    if (found < 0) {
+      State(t_, y);  // the step's end state, returned below
+      flow_->Guards(t_, y, g);
       ++nge_;
-      found = guards_.Check(t_old_, t_, g, guards_at, &t_root, &nge_);
+      found = guards_.Check(t_mid, t_, g, guards_at, &t_root, &nge_);
     }
     if (found >= 0) {
       root_index_ = found;
@@ -189,7 +188,6 @@ class StickArcIntegrator : public Integrator {
       *t_ret = t_root;
       return StepStatus::kRoot;
     }
-    State(t_, y);
     *t_ret = t_;
     return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
   }

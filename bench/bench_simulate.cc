@@ -17,7 +17,7 @@
 //     with_energy     SimulatorOptions{} with track_energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
 //     current_x1      the default with current_tol_scale = 1 (dop853's
-//                     default relaxes the current's tolerance x100)
+//                     default relaxes the current's tolerance x10)
 //     method:<name>   each Method at the default tolerances (mu = 1.0 only)
 //   counters: steps, rhs_evaluations, events (mode decisions), stick_time [s]
 //   and err_vs_rtol1e-12 = |stick_time - stick_time at rtol 1e-12| [s] (the

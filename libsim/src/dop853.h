@@ -150,11 +150,11 @@ class Dop853Integrator : public Integrator {
   }
 
   // The continuous extension is not error-controlled. With the current's
-  // tolerance relaxed (scale > 1) its error on the stiff current reaches
-  // ~5e-4 A between steps (measured on 2 s traces, 1 kHz, against CVODE
-  // Adams at rtol 1e-13); a step of the method itself from the start of the
-  // last step to t (11 evaluations, not changing the step sequence) brings
-  // that back to the ~1e-5 A of the integration error.
+  // tolerance relaxed (scale > 1) its error on the stiff current reached
+  // 6e-4 A between steps at x100 (measured on 2 s traces, 1 kHz, against
+  // CVODE Adams at rtol 1e-13); a step of the method itself from the start
+  // of the last step to t (11 evaluations, not changing the step sequence)
+  // brings that back to the integration error.
   bool Sample(double t, N_Vector yv) override {
     if (!(scale_[kN - 1] > 1.0) || !have_step_ || t == t_ || t == t_old_ ||
         t < t_old_ || t > t_)

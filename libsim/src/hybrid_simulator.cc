@@ -598,10 +598,11 @@ void Run::Execute() {
     integ_main_ = std::make_unique<internal::Dop853Integrator<Flow>>(opt_, &flow_);
     internal::StickCurrent current;
     if (internal::StickCurrent::For(sc_.voltage, p.l, p.r, &current))
-      integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(current, &flow_);
+      integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(
+          current, opt_.max_step, &flow_);
     else  // piecewise linear
       integ_stick_ = std::make_unique<internal::StickArcIntegrator<Flow>>(
-          &sc_.voltage, p.l, p.r, &flow_);
+          &sc_.voltage, p.l, p.r, opt_.max_step, &flow_);
   } else {
     integ_main_ = internal::MakeIntegrator(ctx_, opt_, n_, FlowErrorWeights, FlowRhs,
                                            FlowGuards, &flow_);

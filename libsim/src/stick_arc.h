@@ -99,8 +99,9 @@ class StickArcIntegrator : public Integrator {
   enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2 };
 
   // Constant, sine or Fourier voltage: one closed form for the whole arc.
-  StickArcIntegrator(StickCurrent current, const Flow* flow)
-      : cur_(std::move(current)), scan_(cur_.ScanStep()), flow_(flow) {}
+  // max_step (0 = none) bounds the scan steps as it bounds integrator steps.
+  StickArcIntegrator(StickCurrent current, double max_step, const Flow* flow)
+      : cur_(std::move(current)), scan_(Bounded(cur_.ScanStep(), max_step)), flow_(flow) {}
   // Piecewise-linear voltage: on each step, which never straddles a knot
   // (the knots are stop times), v = v(t_old) + s (t - t_old) and
   //   c = A + B (t - t_old) + C exp(-(r/l) (t - t_old)),  B = s / r,
@@ -108,9 +109,10 @@ class StickArcIntegrator : public Integrator {
   // c then has at most one extremum per step, at a time known in closed
   // form; the guards are checked there too, so a short excursion of k_e c
   // past +-F (a peak of the recorded voltage) is never stepped over.
-  StickArcIntegrator(const VoltageProfile* table, double l, double r, const Flow* flow)
-      : scan_(std::numeric_limits<double>::infinity()), flow_(flow), table_(table),
-        l_(l), r_(r) {
+  StickArcIntegrator(const VoltageProfile* table, double l, double r, double max_step,
+                     const Flow* flow)
+      : scan_(Bounded(std::numeric_limits<double>::infinity(), max_step)), flow_(flow),
+        table_(table), l_(l), r_(r) {
     cur_.lambda = r / l;
   }
 
@@ -208,6 +210,9 @@ class StickArcIntegrator : public Integrator {
 
  private:
   bool started() const override { return started_; }
+  static double Bounded(double scan, double max_step) {
+    return max_step > 0.0 ? std::min(scan, max_step) : scan;
+  }
 
   double Current(double t) {
     ++nfe_;

@@ -320,3 +320,28 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
 
 }  // namespace
 }  // namespace stickslip
+
+namespace stickslip {
+namespace {
+
+TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
+  // 3 s at mu = 1.0: slip arcs (DOP853) and stick arcs (closed form, whose
+  // scan steps are 1/256 of the voltage period = 8.2e-4 s by themselves).
+  Scenario s = PaperAt(1.0);
+  s.t_a = 3.0;
+  SimulatorOptions o;
+  o.max_step = 2e-4;
+  o.record_every_step = true;
+  const SimulationResult r = Simulate(s, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_GT(r.stick_time, 0.1);  // both kinds of arc are exercised
+  double widest = 0.0;
+  for (size_t i = 1; i < r.trajectory.size(); ++i)
+    widest = std::max(widest, r.trajectory[i].t - r.trajectory[i - 1].t);
+  // Every sample is a step end (or an event); rounding of t only.
+  EXPECT_LE(widest, 2e-4 * (1.0 + 1e-9));
+  EXPECT_GE(r.stats.steps, static_cast<long>(3.0 / 2e-4));
+}
+
+}  // namespace
+}  // namespace stickslip

@@ -29,6 +29,12 @@ struct Flow {
   Mode mode{Mode::kStick};
   double sigma{0.0};      // +1 / -1 in slip
   double friction_torque{0.0};  // sigma mu_k m g d (slip), 0 in stick
+  // Dead-centre split (native method): |sin alpha| in the friction torque is
+  // written s_sign sin alpha, smooth, and a guard s_sign sin alpha = 0 ends
+  // the half turn (the kink otherwise sits inside a step at every dead
+  // centre: measured ~12% of a slip-heavy run in rejected and small steps).
+  bool dead_centre_guard{false};
+  double s_sign{1.0};
   double capacity{0.0};   // holding capacity F at alpha* (stick)
   bool guards_off{false}; // while re-stepping to a located event
   double rtol{0.0}, atol{0.0};
@@ -87,7 +93,8 @@ inline void Flow::SlipRhs(double t, const double* y, double s, double co, double
   const double drive = f.k_e * c - f.b_m * w;
   const double w_term = f.quadratic ? f.md2 * w * w : f.md2 * w;  // centripetal / (s co)
   const double inv_inertia = 1.0 / (f.j_m + f.md2 * s * s);
-  const double friction = f.friction_torque * std::fabs(s);  // sigma mu_k m g d |s|
+  const double abs_s = f.dead_centre_guard ? f.s_sign * s : std::fabs(s);
+  const double friction = f.friction_torque * abs_s;  // sigma mu_k m g d |s|
   dy[kAlpha] = w;
   dy[kOmega] = (drive - ((s * co) * w_term + friction)) * inv_inertia;
   dy[kCurrent] = (f.Voltage(t) - f.r * c - f.k_e * w) / f.l;  // Eq. (9)
@@ -122,7 +129,8 @@ inline void Flow::Guards(double, const double* y, double* g) const {
     g[1] = torque + f.capacity;  // triggers when k_e c falls to -F
   } else {
     g[0] = y[kOmega];  // triggers when omega crosses 0 against sigma
-    g[1] = 1.0;
+    // Second slot: the dead centre (falling through 0), or unused.
+    g[1] = f.dead_centre_guard ? f.s_sign * internal::Sin(y[kAlpha]) : 1.0;
   }
 }
 
@@ -322,6 +330,8 @@ class Run {
   bool Refine(double* t_event, int guard);
   // Applies the transition for a located guard.
   bool Transition(double t, int guard);
+  // Slip reached a dead centre (dead_centre_guard): the next half turn, same mode.
+  bool PassDeadCentre(double t);
   void EmitSamples(double t_from, double t_to, bool inclusive);
   // Adds the ledger's integrals over [a, b] (inside the last step) by
   // 3-point Gauss-Legendre quadrature on the dense output.
@@ -378,6 +388,10 @@ bool Run::Enter(Mode mode, double t) {
   } else {
     flow_.sigma = mode == Mode::kSlipPositive ? 1.0 : -1.0;
     flow_.friction_torque = flow_.sigma * flow_.mu_k * flow_.mgd;
+    // The half turn being entered: sign of sin alpha, or at a dead centre
+    // the side the motion heads for (sin alpha ~ sigma cos alpha dt).
+    const double s = std::sin(y[kAlpha]);
+    flow_.s_sign = s > 0 ? 1.0 : (s < 0 ? -1.0 : (flow_.sigma * std::cos(y[kAlpha]) > 0 ? 1.0 : -1.0));
   }
   if (!integ_->Start(t, y_.get())) {
     Fail("integrator start failed at t = " + std::to_string(t) + ": " +
@@ -387,7 +401,18 @@ bool Run::Enter(Mode mode, double t) {
   if (mode == Mode::kStick)
     integ_->SetRootDirection(+1, -1);
   else
-    integ_->SetRootDirection(flow_.sigma > 0 ? -1 : +1, 0);
+    integ_->SetRootDirection(flow_.sigma > 0 ? -1 : +1, flow_.dead_centre_guard ? -1 : 0);
+  return true;
+}
+
+bool Run::PassDeadCentre(double t) {
+  flow_.s_sign = -flow_.s_sign;
+  if (!integ_->Start(t, y_.get())) {
+    Fail("integrator restart at a dead centre failed at t = " + std::to_string(t) + ": " +
+         integ_->error());
+    return false;
+  }
+  integ_->SetRootDirection(flow_.sigma > 0 ? -1 : +1, -1);
   return true;
 }
 
@@ -467,6 +492,9 @@ bool Run::Refine(double* t_event, int guard) {
   if (flow_.mode == Mode::kStick) {
     g = flow_.k_e * y[kCurrent] + (guard == 0 ? -flow_.capacity : flow_.capacity);
     g_rate = flow_.k_e * dy[kCurrent];
+  } else if (guard == 1) {  // dead centre: s_sign sin alpha = 0
+    g = flow_.s_sign * std::sin(y[kAlpha]);
+    g_rate = flow_.s_sign * std::cos(y[kAlpha]) * dy[kAlpha];
   } else {
     g = y[kOmega];
     g_rate = dy[kOmega];
@@ -575,6 +603,7 @@ void Run::Execute() {
   flow_.quadratic = p.centripetal == Centripetal::kQuadratic;
   flow_.voltage = &sc_.voltage;
   flow_.sine = sc_.voltage.kind == VoltageKind::kSine;
+  flow_.dead_centre_guard = opt_.method == Method::kDop853;
   flow_.v0 = sc_.voltage.v0;
   flow_.v1 = sc_.voltage.v1;
   flow_.omega_v = sc_.voltage.omega_v;
@@ -658,7 +687,11 @@ void Run::Execute() {
       if (!Refine(&t_event, guard)) break;
       if (t_event > t_a) t_event = t_a;  // a Newton step never leaves the horizon
       if (opt_.record_every_step) AddSample(t_event, y);
-      if (!Transition(t_event, guard)) break;
+      if (flow_.mode != Mode::kStick && guard == 1) {
+        if (!PassDeadCentre(t_event)) break;
+      } else if (!Transition(t_event, guard)) {
+        break;
+      }
       t = t_event;
       if (t >= t_a) break;
       continue;

@@ -345,3 +345,38 @@ TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
 
 }  // namespace
 }  // namespace stickslip
+
+namespace stickslip {
+namespace {
+
+TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
+  // mu = 0.3 never sticks: 3 s of slip pass ~57 dead centres, where the
+  // native method restarts on the guard sin(alpha) = 0 (the friction torque
+  // is written s_sign sin alpha inside each half turn). The user-visible
+  // events stay the mode switches only, and the state matches CVODE Adams
+  // (which integrates |sin alpha| with its kink) at rtol 1e-12.
+  Scenario s = PaperAt(0.3);
+  s.t_a = 3.0;
+  SimulatorOptions ref_o;
+  ref_o.method = Method::kCvodeAdams;
+  ref_o.rtol = 1e-12;
+  ref_o.atol = 1e-14;
+  ref_o.track_energy = true;
+  SimulatorOptions o;
+  o.track_energy = true;
+  const SimulationResult ref = Simulate(s, ref_o);
+  const SimulationResult r = Simulate(s, o);
+  ASSERT_TRUE(ref.ok && r.ok) << r.message;
+  ASSERT_GT(r.final_alpha, s.initial.alpha0 + 20 * 3.14159);  // many dead centres passed
+  EXPECT_EQ(r.events.size(), ref.events.size());
+  EXPECT_EQ(r.num_events, ref.num_events);
+  // rtol 1e-10 on an angle of ~180 rad allows ~1e-8 rad of accumulated
+  // error; measured 4.4e-11 rad and 4.9e-10 rad/s. Bounds 1e-7 rad, 1e-6 rad/s.
+  EXPECT_NEAR(r.final_alpha, ref.final_alpha, 1e-7);
+  EXPECT_NEAR(r.final_omega, ref.final_omega, 1e-6);
+  // The friction work is booked with |sin alpha| as before: the ledger closes.
+  EXPECT_LT(r.energy.relative_residual, 1e-8);
+}
+
+}  // namespace
+}  // namespace stickslip

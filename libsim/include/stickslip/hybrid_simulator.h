@@ -80,8 +80,8 @@ bool ParseMethod(const std::string& name, Method* m);
 struct SimulatorOptions {
   Method method{Method::kDop853};
   // Relative tolerance. With the default method it makes 30 s stick times
-  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 5.2e-8 s)
-  // at all 228 points of the paper's curve where the flow is not chaotic
+  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 9.4e-9 s)
+  // at all 229 points of the paper's curve where the flow is not chaotic
   // (README "Accuracy and speed"; tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
@@ -92,10 +92,9 @@ struct SimulatorOptions {
   // component (l/r = 0.6 ms) and its error estimate limits the step; a
   // current error dc moves omega by ~k_e dc / (J r/l) = 0.05-0.27 rad/s per A,
   // so x10 is as strict on the motion as omega's own tolerance. Measured
-  // (README "Accuracy"): 1.4x fewer evaluations than x1; stick times within
-  // 1e-6 s of rtol 1e-12 on the paper's curve and on five other voltage
-  // sweeps, where x20 .. x100 were off by up to 8e-5 s at single points.
-  // Trajectory samples are then exact steps to the sample times.
+  // (README "Accuracy"): 1.5x fewer evaluations than x1; stick times within
+  // 1e-8 s of rtol 1e-12 on the paper's curve and on five other voltage
+  // sweeps. Trajectory samples are then exact steps to the sample times.
   double current_tol_scale{0.0};
   double CurrentToleranceScale() const {
     if (current_tol_scale > 0.0) return current_tol_scale;

@@ -148,8 +148,8 @@ TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
   ASSERT_EQ(r.events.size(), ref.events.size());
   for (size_t k = 0; k < r.events.size(); ++k) {
     EXPECT_EQ(r.events[k].kind, ref.events[k].kind) << k;
-    // Event times: measured 2.6e-10 s apart at most; 1e-8 s leaves a factor
-    // 40 for other compilers / libm (the SUNDIALS reference uses libm sin).
+    // Event times: measured 9.4e-11 s apart at most; 1e-8 s leaves a factor
+    // 100 for other compilers / libm (the SUNDIALS reference uses libm sin).
     EXPECT_NEAR(r.events[k].t, ref.events[k].t, 1e-8) << k;
   }
   ASSERT_EQ(r.trajectory.size(), ref.trajectory.size());
@@ -160,7 +160,8 @@ TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
   }
   // The current changes at up to ~1e4 A/s just after a stick exit, so the
   // event-time differences above show as ~1e-6 A there; the angle moves at
-  // < 100 rad/s. Measured: 2.8e-7 A and 1.0e-8 rad; bounds a factor 10-35 up.
+  // < 100 rad/s. Measured: 3.7e-8 A and 3.5e-9 rad; bounds well above, for
+  // other compilers and libm.
   EXPECT_LT(worst_c, 1e-5);
   EXPECT_LT(worst_a, 1e-7);
 }
@@ -200,7 +201,7 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   ASSERT_TRUE(ra.ok && rb.ok);
   // 10x looser on the component that limits the step: an 8th-order method
   // takes 10^(1/8) = 1.33x fewer steps if the current alone set them
-  // (measured 83.4 k -> 61.7 k).
+  // (measured 81.9 k -> 59.9 k).
   EXPECT_LT(static_cast<double>(rb.stats.steps), 0.8 * static_cast<double>(ra.stats.steps));
   // ...and the 30 s stick time stays within the 1e-6 s the issue asks for.
   EXPECT_NEAR(rb.stick_time, ra.stick_time, 1e-6);
@@ -261,7 +262,7 @@ TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
     ASSERT_EQ(r.stick_episodes.size(), ref.stick_episodes.size());
     // Measured: the episodes agree to 3e-14 s (constant), 1.2e-10 s (sine)
     // and 7e-11 s (table); for the Fourier voltage to 1e-8 s up to t = 4.3 s
-    // and to 5.4e-8 s after (CVODE Adams itself moves by 1.2e-7 s there between
+    // and to 5.3e-8 s after (CVODE Adams itself moves by 1.2e-7 s there between
     // rtol 1e-12 and 1e-13: the flow is sensitive). 2e-7 s covers that.
     EXPECT_NEAR(r.stick_time, ref.stick_time, 2e-7);
     for (size_t k = 0; k < r.stick_episodes.size(); ++k) {

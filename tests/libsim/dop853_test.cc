@@ -158,12 +158,12 @@ TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
     worst_c = std::max(worst_c, std::fabs(r.trajectory[i].c - ref.trajectory[i].c));
     worst_a = std::max(worst_a, std::fabs(r.trajectory[i].alpha - ref.trajectory[i].alpha));
   }
-  // The current changes at up to ~1e4 A/s just after a stick exit, so the
-  // event-time differences above show as ~1e-6 A there; the angle moves at
-  // < 100 rad/s. Measured: 3.7e-8 A and 3.5e-9 rad; bounds well above, for
-  // other compilers and libm.
-  EXPECT_LT(worst_c, 1e-5);
-  EXPECT_LT(worst_a, 1e-7);
+  // The current changes at up to ~1e4 A/s just after a stick exit, so an
+  // event-time difference of 1e-10 s (measured above) can show as 1e-6 A in
+  // a sample there: that is the current's bound. Measured 3.7e-8 A and
+  // 3.5e-9 rad; the angle's bound is ~15x that.
+  EXPECT_LT(worst_c, 1e-6);
+  EXPECT_LT(worst_a, 5e-8);
 }
 
 TEST(Dop853, StickTimeConvergesAsRtolShrinks) {

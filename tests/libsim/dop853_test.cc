@@ -130,15 +130,22 @@ Scenario PaperAt(double mu) {
   return s;
 }
 
+// The independent reference of these tests: CVODE Adams (SUNDIALS, which
+// integrates every stick arc and the |sin alpha| kink) at rtol 1e-12.
+SimulatorOptions AdamsReference() {
+  SimulatorOptions o;
+  o.method = Method::kCvodeAdams;
+  o.rtol = 1e-12;
+  o.atol = 1e-14;
+  return o;
+}
+
 TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
   // 3 s at mu = 1.5 (not chaotic), samples every 1 ms by dense output.
   // Reference: CVODE Adams at rtol 1e-12. dop853 at its default 1e-10.
   Scenario s = PaperAt(1.5);
   s.t_a = 3.0;
-  SimulatorOptions ref_o;
-  ref_o.method = Method::kCvodeAdams;
-  ref_o.rtol = 1e-12;
-  ref_o.atol = 1e-14;
+  SimulatorOptions ref_o = AdamsReference();
   SimulatorOptions o;
   for (int i = 0; i <= 3000; ++i) ref_o.sample_times.push_back(i * 1e-3);
   o.sample_times = ref_o.sample_times;
@@ -171,10 +178,7 @@ TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
   // decade of rtol must not make the error larger by more than noise, and
   // rtol 1e-12 must be within 1e-8 s of Adams at 1e-12.
   const Scenario s = PaperAt(2.0);
-  SimulatorOptions ref_o;
-  ref_o.method = Method::kCvodeAdams;
-  ref_o.rtol = 1e-12;
-  ref_o.atol = 1e-14;
+  SimulatorOptions ref_o = AdamsReference();
   const double ref = Simulate(s, ref_o).stick_time;
   double previous = 1.0;
   for (double rtol : {1e-8, 1e-10, 1e-12}) {
@@ -215,11 +219,6 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   EXPECT_NE(error.find("current_tol_scale = -1"), std::string::npos) << error;
 }
 
-}  // namespace
-}  // namespace stickslip
-
-namespace stickslip {
-namespace {
 
 TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
   // Constant, sine and Fourier voltages take the closed-form stick arc; a
@@ -248,10 +247,7 @@ TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
     s.t_a = 5.0;
     s.voltage = v;
     if (v.kind == VoltageKind::kConstant) s.initial.alpha0 = 0.3;
-    SimulatorOptions ref_o;
-    ref_o.method = Method::kCvodeAdams;
-    ref_o.rtol = 1e-12;
-    ref_o.atol = 1e-14;
+    SimulatorOptions ref_o = AdamsReference();
     SimulatorOptions o = ref_o;
     o.method = Method::kDop853;
     o.current_tol_scale = 1.0;
@@ -272,11 +268,6 @@ TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
   }
 }
 
-}  // namespace
-}  // namespace stickslip
-
-namespace stickslip {
-namespace {
 
 // The 8-knot periodic table found by configs/design_paper_mu2_piecewise_linear.json:
 // steep knots drive short excursions that a step-end sign test misses.
@@ -306,10 +297,7 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
     Scenario s = PaperAt(mu);
     s.t_a = 5.0;
     s.voltage = DesignedTable();
-    SimulatorOptions ref_o;
-    ref_o.method = Method::kCvodeAdams;
-    ref_o.rtol = 1e-12;
-    ref_o.atol = 1e-14;
+    SimulatorOptions ref_o = AdamsReference();
     const SimulationResult ref = Simulate(s, ref_o);
     const SimulationResult r = Simulate(s, SimulatorOptions{});
     ASSERT_TRUE(ref.ok && r.ok) << r.message;
@@ -319,11 +307,6 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
   }
 }
 
-}  // namespace
-}  // namespace stickslip
-
-namespace stickslip {
-namespace {
 
 TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
   // 3 s at mu = 1.0: slip arcs (DOP853) and stick arcs (closed form, whose
@@ -344,11 +327,6 @@ TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
   EXPECT_GE(r.stats.steps, static_cast<long>(3.0 / 2e-4));
 }
 
-}  // namespace
-}  // namespace stickslip
-
-namespace stickslip {
-namespace {
 
 TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   // mu = 0.3 never sticks: 3 s of slip pass ~57 dead centres, where the
@@ -358,10 +336,7 @@ TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   // (which integrates |sin alpha| with its kink) at rtol 1e-12.
   Scenario s = PaperAt(0.3);
   s.t_a = 3.0;
-  SimulatorOptions ref_o;
-  ref_o.method = Method::kCvodeAdams;
-  ref_o.rtol = 1e-12;
-  ref_o.atol = 1e-14;
+  SimulatorOptions ref_o = AdamsReference();
   ref_o.track_energy = true;
   SimulatorOptions o;
   o.track_energy = true;

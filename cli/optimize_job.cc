@@ -264,22 +264,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
 void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
                              const SimulationResult& best, const RunContext& ctx) const {
   const double t_a = problem_.scenario.t_a;
-  const std::vector<std::pair<double, double>> shades =
-      StickShades(best.stick_episodes, 0.0, t_a);
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot profile.gp\n"
-     << "set terminal pngcairo size 1800,1300 noenhanced font \"Sans,11\"\n"
-     << "set output \"profile.png\"\n"
-     << "set datafile separator \",\"\n"
-     << "set xrange [0:" << FormatDouble(t_a) << "]\n"
-     << "set grid lc rgb \"#dddddd\"\n"
-     << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
-     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
-  int id = 1;
-  for (const auto& [a, b] : shades) {
-    gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
-       << ", graph 0 to first " << FormatDouble(b) << ", graph 1 behind\n";
-  }
+  WriteShadedTimePlotHeader(gp, "profile", 1300, 0.0, t_a, best.stick_episodes);
   std::ostringstream title;
   title << "best " << optimize::FamilyKindName(problem_.family.kind) << " profile, mu = "
         << FormatDouble(problem_.scenario.model.mu) << ": stick time "

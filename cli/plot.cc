@@ -11,6 +11,8 @@
 #include <fstream>
 #include <vector>
 
+#include "csv.h"
+
 extern char** environ;
 
 namespace stickslip::cli {
@@ -130,6 +132,24 @@ std::vector<std::pair<double, double>> StickShades(
     }
   }
   return shades;
+}
+
+void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,
+                               double t0, double t1,
+                               const std::vector<StickEpisode>& episodes) {
+  gp << "# gnuplot script written by stickslip; redraw with: gnuplot " << name << ".gp\n"
+     << "set terminal pngcairo size 1800," << height << " noenhanced font \"Sans,11\"\n"
+     << "set output \"" << name << ".png\"\n"
+     << "set datafile separator \",\"\n"
+     << "set xrange [" << FormatDouble(t0) << ":" << FormatDouble(t1) << "]\n"
+     << "set grid lc rgb \"#dddddd\"\n"
+     << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
+     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
+  int id = 1;
+  for (const auto& [a, b] : StickShades(episodes, t0, t1)) {
+    gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
+       << ", graph 0 to first " << FormatDouble(b) << ", graph 1 behind\n";
+  }
 }
 
 }  // namespace stickslip::cli

@@ -29,6 +29,14 @@ bool RunGnuplot(const std::filesystem::path& dir, const std::string& script,
 std::vector<std::pair<double, double>> StickShades(
     const std::vector<StickEpisode>& episodes, double t0, double t1);
 
+// The opening of a time-axis figure with the stick episodes shaded behind
+// every panel: the redraw comment, a pngcairo terminal 1800 x `height` px
+// writing `name`.png, CSV input, x range [t0, t1], grid, margins, and one
+// rectangle per StickShades interval. `name`.gp is the script's own name.
+void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,
+                               double t0, double t1,
+                               const std::vector<StickEpisode>& episodes);
+
 // Escapes a string for a double-quoted gnuplot string literal.
 std::string GnuplotQuote(const std::string& s);
 

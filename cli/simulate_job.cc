@@ -222,22 +222,8 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
   const double t0 = windowed ? output_.plot_window[0] : 0.0;
   const double t1 = windowed ? output_.plot_window[1] : scenario_.t_a;
   // Stick episodes are shaded behind all three panels.
-  const std::vector<std::pair<double, double>> shades =
-      StickShades(result.stick_episodes, t0, t1);
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot simulate.gp\n"
-     << "set terminal pngcairo size 1800,1200 noenhanced font \"Sans,11\"\n"
-     << "set output \"simulate.png\"\n"
-     << "set datafile separator \",\"\n"
-     << "set xrange [" << FormatDouble(t0) << ":" << FormatDouble(t1) << "]\n"
-     << "set grid lc rgb \"#dddddd\"\n"
-     << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
-     << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
-  int id = 1;
-  for (const auto& [a, b] : shades) {
-    gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
-       << ", graph 0 to first " << FormatDouble(b) << ", graph 1 behind\n";
-  }
+  WriteShadedTimePlotHeader(gp, "simulate", 1200, t0, t1, result.stick_episodes);
   std::ostringstream title;
   title << "mu = " << FormatDouble(scenario_.model.mu) << ", "
         << DescribeVoltage(scenario_.voltage) << ": stick time "

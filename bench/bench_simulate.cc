@@ -14,7 +14,7 @@
 //                     iterations, as each sweep thread reuses its own
 //     fresh           SimulatorOptions{} through Simulate(): a new simulator
 //                     (integrator memory) per run
-//     with_energy     SimulatorOptions{} with track_energy = true (the ledger)
+//     with_energy     RecordOptions with energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
 //     current_x1      the default with current_tol_scale = 1 (dop853's
 //                     default relaxes the current's tolerance x10)
@@ -85,9 +85,7 @@ double ReferenceStickTime(double mu) {
   SimulatorOptions tight;
   tight.rtol = 1e-12;
   tight.atol = 1e-14;
-  tight.track_energy = false;
-  tight.record_events = false;
-  const SimulationResult r = Simulate(PaperScenario(mu), tight);
+  const SimulationResult r = Simulate(PaperScenario(mu), tight, RecordOptions::None());
   const double value = r.ok ? r.stick_time : std::nan("");
   cache.emplace(mu, value);
   return value;
@@ -106,12 +104,12 @@ void SetCounters(benchmark::State& state, const SimulationResult& r,
 
 // One 30 s run per iteration with a simulator reused across iterations.
 void BM_SimulateReused(benchmark::State& state, double mu,
-                       SimulatorOptions options) {
+                       SimulatorOptions options, RecordOptions record) {
   const Scenario scenario = PaperScenario(mu);
   HybridSimulator simulator;
   SimulationResult result;
   for (auto _ : state) {
-    result = simulator.Run(scenario, options);
+    result = simulator.Run(scenario, options, record);
     // On the whole struct, not on the double: with GCC, benchmark 1.7's
     // DoNotOptimize on a double lvalue can corrupt it (google/benchmark#903,
     // GCC PR 92597); seen here as stick_time = 6.9e-310.
@@ -255,20 +253,20 @@ void RegisterAll() {
   using benchmark::kMillisecond;
   const std::vector<double> mus{0.3, 1.0, 2.0, 3.0};
 
-  SimulatorOptions with_energy;
-  with_energy.track_energy = true;
+  RecordOptions with_energy;
+  with_energy.energy = true;
   SimulatorOptions current_x1;
   current_x1.current_tol_scale = 1.0;
 
   for (double mu : mus) {
     const std::string m = MuLabel(mu);
     benchmark::RegisterBenchmark(("Simulate/default/" + m).c_str(),
-                                 BM_SimulateReused, mu, SimulatorOptions{})
+                                 BM_SimulateReused, mu, SimulatorOptions{}, RecordOptions{})
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {
     benchmark::RegisterBenchmark(("Simulate/current_x1/" + MuLabel(mu)).c_str(),
-                                 BM_SimulateReused, mu, current_x1)
+                                 BM_SimulateReused, mu, current_x1, RecordOptions{})
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {
@@ -278,13 +276,13 @@ void RegisterAll() {
   }
   for (double mu : mus) {
     benchmark::RegisterBenchmark(("Simulate/with_energy/" + MuLabel(mu)).c_str(),
-                                 BM_SimulateReused, mu, with_energy)
+                                 BM_SimulateReused, mu, SimulatorOptions{}, with_energy)
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {
     benchmark::RegisterBenchmark(
         ("Simulate/paper_preset/" + MuLabel(mu)).c_str(), BM_SimulateReused,
-        mu, PaperSimulatorOptions())
+        mu, PaperSimulatorOptions(), RecordOptions{})
         ->Unit(kMillisecond);
   }
   for (Method method :
@@ -297,7 +295,7 @@ void RegisterAll() {
         (std::string("Simulate/method:") + MethodName(method) + "/" +
          MuLabel(1.0))
             .c_str(),
-        BM_SimulateReused, 1.0, options)
+        BM_SimulateReused, 1.0, options, RecordOptions{})
         ->Unit(kMillisecond);
   }
 

@@ -309,7 +309,7 @@ class IdentifyJob : public Job {
                                                       : Json("estimate");
       x["alpha0"] = e.experiment.scenario.initial.alpha0;
       x["omega0"] = e.experiment.scenario.initial.omega0;
-      if (!std::isnan(e.experiment.scenario.initial.c0)) x["c0"] = e.experiment.scenario.initial.c0;
+      if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;
       if (!e.experiment.use_recorded_voltage) x["voltage"] = VoltageToJson(e.experiment.scenario.voltage);
       exps.push_back(x);
     }

@@ -189,7 +189,7 @@ void PrintParameterTable(std::ostream& out) {
     Row row;
     row.name = info.name;
     row.unit = info.unit;
-    if (row.name == "mu_static" && std::isnan(defaults.mu_static)) {
+    if (row.name == "mu_static" && !defaults.mu_static) {
       row.fallback = "= mu";
     } else {
       double value = 0.0;

@@ -175,7 +175,8 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
 
   top.ReadNumber("alpha0", &s.initial.alpha0);
   top.ReadNumber("omega0", &s.initial.omega0);
-  top.ReadNumber("c0", &s.initial.c0);
+  double c0 = 0.0;
+  if (top.ReadNumber("c0", &c0)) s.initial.c0 = c0;
   top.ReadNumber("t_a", &s.t_a);
   ThrowIfInvalid(s.IsValid(&error), error);
   return s;
@@ -240,7 +241,7 @@ bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
 void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
   for (const ParameterInfo& info : ModelParameterTable()) {
     const std::string name = info.name;
-    if (name == "mu_static" && std::isnan(s.model.mu_static) && !resolve_defaults) {
+    if (name == "mu_static" && !s.model.mu_static && !resolve_defaults) {
       continue;
     }
     double value = 0.0;
@@ -251,10 +252,8 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
   AddNumber(out, "t_a", s.t_a);
   AddNumber(out, "alpha0", s.initial.alpha0);
   AddNumber(out, "omega0", s.initial.omega0);
-  if (!std::isnan(s.initial.c0)) {
-    AddNumber(out, "c0", s.initial.c0);
-  } else if (resolve_defaults) {
-    AddNumber(out, "c0", s.voltage(0.0) / s.model.r);  // the documented default
+  if (s.initial.c0 || resolve_defaults) {
+    AddNumber(out, "c0", InitialCurrent(s));  // unset: the documented default v(0)/r
   }
   (*out)["voltage"] = VoltageToJson(s.voltage);
 }

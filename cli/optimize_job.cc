@@ -205,11 +205,11 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
     // The best profile once more with a trajectory, for the plot and CSV.
     Scenario sc = problem_.scenario;
     sc.voltage = r.profile;
-    SimulatorOptions o = problem_.simulator;
+    RecordOptions record;
     const double dt = output_.sample_interval;
-    for (long i = 0; static_cast<double>(i) * dt < sc.t_a; ++i) o.sample_times.push_back(static_cast<double>(i) * dt);
-    o.sample_times.push_back(sc.t_a);
-    best_run = Simulate(sc, o);
+    for (long i = 0; static_cast<double>(i) * dt < sc.t_a; ++i) record.sample_times.push_back(static_cast<double>(i) * dt);
+    record.sample_times.push_back(sc.t_a);
+    best_run = Simulate(sc, problem_.simulator, record);
   }
   j["evaluations"] = r.evaluations;
   j["simulations"] = r.simulations;

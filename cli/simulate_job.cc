@@ -135,23 +135,18 @@ std::string EpisodesCsv(const SimulationResult& r) {
 }
 
 RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
-  SimulatorOptions options = options_;
-  options.sample_times = SampleTimes();
-  options.record_every_step = output_.every_step;
-  options.track_energy = true;
-  options.record_events = true;
+  RecordOptions record;
+  record.sample_times = SampleTimes();
+  record.every_step = output_.every_step;
+  record.energy = true;
+  record.events = true;
 
   const auto start = std::chrono::steady_clock::now();
   HybridSimulator simulator;
-  const SimulationResult result = simulator.Run(scenario_, options);
+  const SimulationResult result = simulator.Run(scenario_, options_, record);
   SensitivityEstimate estimate;
   if (sensitivity_) {
-    // The reference runs need no trajectory of their own.
-    SimulatorOptions quiet_options = options_;
-    quiet_options.sample_times.clear();
-    quiet_options.record_every_step = false;
-    estimate = EstimateSensitivity(scenario_, quiet_options,
-                                   sensitivity_options_, &result);
+    estimate = EstimateSensitivity(scenario_, options_, sensitivity_options_, &result);
   }
   const double wall = SecondsSince(start);
 

@@ -384,11 +384,6 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   std::sort(skip.begin(), skip.end());
   const long resumed_count = static_cast<long>(skip.size());
 
-  SimulatorOptions options = options_;
-  options.sample_times.clear();
-  options.record_every_step = false;
-  options.track_energy = false;  // a sweep reports stick times only
-  options.record_events = false;
   SweepOptions sweep = sweep_;
   sweep.threads = Threads(ctx);
 
@@ -418,7 +413,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     progress.Update(computed, false);
   };
   std::string error;
-  const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
+  const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
   if (!swept && !write_failed) throw InputError(error);
   append.close();
   if (write_failed) {

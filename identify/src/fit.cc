@@ -46,19 +46,6 @@ const ParameterInfo* TableEntry(const std::string& name) {
   return nullptr;
 }
 
-// Value of `name` in a scenario, with the derived defaults resolved.
-bool ResolvedValue(const Scenario& s, const std::string& name, double* value) {
-  if (name == "c0" && std::isnan(s.initial.c0)) {
-    *value = s.voltage(0.0) / s.model.r;
-    return true;
-  }
-  if (name == "mu_static" && std::isnan(s.model.mu_static)) {
-    *value = s.model.mu;
-    return true;
-  }
-  return s.Get(name, value);
-}
-
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -247,12 +234,9 @@ bool SimulateExperiment(const Experiment& experiment, const SimulatorOptions& op
     s.voltage = VoltageProfile::PiecewiseLinear(tr.t, tr.voltage);
   }
   s.t_a = std::max(tr.t.back(), 1e-9);
-  SimulatorOptions o = options;
-  o.sample_times = tr.t;
-  o.track_energy = false;
-  o.record_events = false;
-  o.record_every_step = false;
-  const SimulationResult result = Simulate(s, o);
+  RecordOptions record = RecordOptions::None();
+  record.sample_times = tr.t;
+  const SimulationResult result = Simulate(s, options, record);
   if (!result.ok || result.trajectory.size() != tr.t.size()) {
     *error = "simulation failed: " + result.message;
     return false;
@@ -344,7 +328,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
       s.name = model || ne == 1 ? fp.name : fp.name + "[" + std::to_string(c) + "]";
       const Scenario& sc = data[static_cast<size_t>(model ? 0 : c)].scenario;
       double value = 0.0;
-      if (!ResolvedValue(sc, fp.name, &value)) {
+      if (!sc.Get(fp.name, &value)) {
         std::string names;
         for (const std::string& nm : sc.ScalarNames()) {
           if (nm != "t_a") names += (names.empty() ? "" : ", ") + nm;

@@ -40,17 +40,14 @@ SynthesisResult Synthesize(const Scenario& scenario,
     out.message = "sample_rate x t_a gives more than 1e8 samples";
     return out;
   }
-  SimulatorOptions o = options;
-  o.sample_times.clear();
-  o.record_every_step = false;
-  o.track_energy = false;
+  RecordOptions o;  // events kept: they are part of the synthesis result
   const long n = static_cast<long>(n_max) + 1;
   for (long i = 0; i < n; ++i) {
     // i / rate, not i * (1 / rate): exact for integral rates and times.
     o.sample_times.push_back(std::fmin(static_cast<double>(i) / synthesis.sample_rate,
                                        scenario.t_a));
   }
-  out.simulation = HybridSimulator().Run(scenario, o);
+  out.simulation = HybridSimulator().Run(scenario, options, o);
   if (!out.simulation.ok) {
     out.message = "simulation failed: " + out.simulation.message;
     return out;

@@ -20,9 +20,6 @@ TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
       slots_(std::move(slots)),
       options_(options),
       sim_options_(options.simulator) {
-  sim_options_.track_energy = false;
-  sim_options_.record_events = false;
-  sim_options_.record_every_step = false;
   threads_ = options.threads > 0 ? options.threads : omp_get_num_procs();
   threads_ = std::max(threads_, 1);
   for (int i = 0; i < threads_; ++i) {
@@ -72,10 +69,10 @@ bool TraceProblem::RunOne(HybridSimulator* sim, int e, const double* z, int slot
   const std::vector<double>& t = x.trace->t;
   // The run ends at the last sample used (a tiny horizon if that is t = 0).
   s.t_a = n > 0 ? std::max(t[static_cast<size_t>(n - 1)], 1e-9) : 1e-9;
-  SimulatorOptions o = sim_options_;
-  o.sample_times.assign(t.begin(), t.begin() + n);
+  RecordOptions record = RecordOptions::None();
+  record.sample_times.assign(t.begin(), t.begin() + n);
   ++simulations_;
-  const SimulationResult result = sim->Run(s, o);
+  const SimulationResult result = sim->Run(s, sim_options_, record);
   if (!result.ok) {
     *error = "simulation failed at t = " + std::to_string(result.t_end) + " s: " +
              result.message;

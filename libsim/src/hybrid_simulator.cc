@@ -202,22 +202,28 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     os << "max_steps = " << max_steps << ": must be >= 1";
   else if (max_events < 1)
     os << "max_events = " << max_events << ": must be >= 1";
-  else {
-    for (size_t i = 0; i < sample_times.size(); ++i) {
-      if (!std::isfinite(sample_times[i])) {
-        os << "sample_times[" << i << "] = " << sample_times[i] << ": must be finite";
-        break;
-      }
-      if (i > 0 && sample_times[i] < sample_times[i - 1]) {
-        os << "sample_times[" << i << "] = " << sample_times[i]
-           << ": sample times must be sorted (previous " << sample_times[i - 1] << ")";
-        break;
-      }
-    }
-    if (os.str().empty()) return true;
-  }
+  else
+    return true;
   if (error) *error = os.str();
   return false;
+}
+
+bool RecordOptions::IsValid(std::string* error) const {
+  std::ostringstream os;
+  os.precision(17);
+  for (size_t i = 0; i < sample_times.size(); ++i) {
+    if (!std::isfinite(sample_times[i])) {
+      os << "sample_times[" << i << "] = " << sample_times[i] << ": must be finite";
+    } else if (i > 0 && sample_times[i] < sample_times[i - 1]) {
+      os << "sample_times[" << i << "] = " << sample_times[i]
+         << ": sample times must be sorted (previous " << sample_times[i - 1] << ")";
+    } else {
+      continue;
+    }
+    if (error) *error = os.str();
+    return false;
+  }
+  return true;
 }
 
 SimulatorOptions PaperSimulatorOptions() {
@@ -245,8 +251,8 @@ bool Scenario::IsValid(std::string* error) const {
     os << "alpha0 = " << initial.alpha0 << ": must be finite [rad]";
   else if (!std::isfinite(initial.omega0))
     os << "omega0 = " << initial.omega0 << ": must be finite [rad/s]";
-  else if (!std::isnan(initial.c0) && !std::isfinite(initial.c0))
-    os << "c0 = " << initial.c0 << ": must be finite [A]";
+  else if (initial.c0 && !std::isfinite(*initial.c0))
+    os << "c0 = " << *initial.c0 << ": must be finite [A]";
   else
     return true;
   if (error) *error = os.str();
@@ -259,7 +265,7 @@ bool Scenario::Get(const std::string& name, double* value) const {
   if (name == "alpha0") { *value = initial.alpha0; return true; }
   if (name == "omega0") { *value = initial.omega0; return true; }
   if (name == "c0") {
-    *value = std::isnan(initial.c0) ? voltage(0.0) / model.r : initial.c0;
+    *value = InitialCurrent(*this);
     return true;
   }
   if (name == "t_a") { *value = t_a; return true; }
@@ -274,6 +280,10 @@ bool Scenario::Set(const std::string& name, double value) {
   if (name == "c0") { initial.c0 = value; return true; }
   if (name == "t_a") { t_a = value; return true; }
   return false;
+}
+
+double InitialCurrent(const Scenario& s) {
+  return s.initial.c0 ? *s.initial.c0 : s.voltage(0.0) / s.model.r;
 }
 
 std::vector<std::string> Scenario::ScalarNames() const {
@@ -301,9 +311,10 @@ HybridSimulator::HybridSimulator() : impl_(std::make_unique<Impl>()) {}
 HybridSimulator::~HybridSimulator() = default;
 
 SimulationResult Simulate(const Scenario& scenario,
-                          const SimulatorOptions& options) {
+                          const SimulatorOptions& options,
+                          const RecordOptions& record) {
   HybridSimulator sim;
-  return sim.Run(scenario, options);
+  return sim.Run(scenario, options, record);
 }
 
 namespace {
@@ -313,8 +324,8 @@ namespace {
 class Run {
  public:
   Run(SUNContext ctx, const Scenario& sc, const SimulatorOptions& opt,
-      SimulationResult* res)
-      : ctx_(ctx), sc_(sc), opt_(opt), res_(res) {}
+      const RecordOptions& rec, SimulationResult* res)
+      : ctx_(ctx), sc_(sc), opt_(opt), rec_(rec), res_(res) {}
 
   void Execute();
 
@@ -348,6 +359,7 @@ class Run {
   SUNContext ctx_;
   const Scenario& sc_;
   const SimulatorOptions& opt_;
+  const RecordOptions& rec_;
   SimulationResult* res_;
   Flow flow_;
   const int n_{kStateSize};
@@ -428,7 +440,7 @@ void Run::AddSample(double t, const double* y) {
 }
 
 void Run::Accumulate(double a, double b) {
-  if (!opt_.track_energy || !(b > a)) return;
+  if (!rec_.energy || !(b > a)) return;
   static const double kNode = std::sqrt(0.6);  // nodes 0, +-sqrt(3/5) on [-1, 1]
   static const double kNodes[3] = {-kNode, 0.0, kNode};
   static const double kWeights[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
@@ -441,7 +453,7 @@ void Run::Accumulate(double a, double b) {
 }
 
 void Run::EmitSamples(double t_from, double t_to, bool inclusive) {
-  const std::vector<double>& ts = opt_.sample_times;
+  const std::vector<double>& ts = rec_.sample_times;
   while (next_sample_ < ts.size() &&
          (ts[next_sample_] < t_to || (inclusive && ts[next_sample_] == t_to))) {
     const double ts_i = ts[next_sample_++];
@@ -503,7 +515,7 @@ bool Run::Refine(double* t_event, int guard) {
     const double dt = -g / g_rate;
     // Only a correction of the size of the integration error is taken.
     if (std::fabs(dt) < 1e-6 * (1.0 + std::fabs(*t_event))) {
-      if (opt_.track_energy) AddPowers(flow_, *t_event, y, dt, &res_->energy);
+      if (rec_.energy) AddPowers(flow_, *t_event, y, dt, &res_->energy);
       for (int i = 0; i < n_; ++i) y[i] += dt * dy[i];
       *t_event += dt;
     }
@@ -543,7 +555,7 @@ bool Run::Transition(double t, int guard) {
   ev.alpha = y[kAlpha];
   ev.omega = y[kOmega];
   ev.c = y[kCurrent];
-  if (opt_.record_events) res_->events.push_back(ev);
+  if (rec_.events) res_->events.push_back(ev);
   if (++res_->num_events > opt_.max_events) {
     Fail("event limit reached: more than " + std::to_string(opt_.max_events) +
          " mode switches by t = " + std::to_string(t) +
@@ -575,10 +587,10 @@ void Run::Finish(double t) {
     res_->stats.root_evaluations += s.root_evaluations;
     res_->stats.reinits += s.reinits;
   }
-  if (opt_.track_energy) {
+  if (rec_.energy) {
     EnergyLedger& e = res_->energy;
     const ModelParameters& p = sc_.model;
-    const double c0 = std::isnan(sc_.initial.c0) ? sc_.voltage(0.0) / p.r : sc_.initial.c0;
+    const double c0 = InitialCurrent(sc_);
     e.delta_kinetic = 0.5 * Inertia(p, y[kAlpha]) * y[kOmega] * y[kOmega] -
                       0.5 * Inertia(p, sc_.initial.alpha0) * sc_.initial.omega0 *
                           sc_.initial.omega0;
@@ -621,7 +633,7 @@ void Run::Execute() {
   N_VConst(0.0, y_.get());
   y[kAlpha] = sc_.initial.alpha0;
   y[kOmega] = sc_.initial.omega0;
-  y[kCurrent] = std::isnan(sc_.initial.c0) ? sc_.voltage(0.0) / p.r : sc_.initial.c0;
+  y[kCurrent] = InitialCurrent(sc_);
 
   if (opt_.method == Method::kDop853) {
     integ_main_ = std::make_unique<internal::Dop853Integrator<Flow>>(opt_, &flow_);
@@ -644,7 +656,7 @@ void Run::Execute() {
   if (mode != Mode::kStick) last_sigma_ = mode == Mode::kSlipPositive ? 1.0 : -1.0;
   flow_.mode = mode;
   episode_start_ = 0.0;
-  if (opt_.record_events) {
+  if (rec_.events) {
     Event ev;
     ev.kind = EventKind::kStart;
     ev.from = ev.to = mode;
@@ -662,7 +674,7 @@ void Run::Execute() {
       opt_.method == Method::kCvodeBdf || opt_.method == Method::kCvodeAdams;
   double t = 0.0;
   EmitSamples(-1.0, 0.0, true);
-  if (opt_.record_every_step) AddSample(0.0, y);
+  if (rec_.every_step) AddSample(0.0, y);
   res_->ok = true;
   res_->message = "ok";
   while (t < t_a) {
@@ -686,7 +698,7 @@ void Run::Execute() {
       const int guard = std::max(0, integ_->RootIndex());
       if (!Refine(&t_event, guard)) break;
       if (t_event > t_a) t_event = t_a;  // a Newton step never leaves the horizon
-      if (opt_.record_every_step) AddSample(t_event, y);
+      if (rec_.every_step) AddSample(t_event, y);
       if (flow_.mode != Mode::kStick && guard == 1) {
         if (!PassDeadCentre(t_event)) break;
       } else if (!Transition(t_event, guard)) {
@@ -698,7 +710,7 @@ void Run::Execute() {
     }
     EmitSamples(t, t_new, true);
     Accumulate(t, t_new);
-    if (opt_.record_every_step) AddSample(t_new, y);
+    if (rec_.every_step) AddSample(t_new, y);
     t = t_new;
     if (st == internal::StepStatus::kStopTime && next_kink < kinks.size() &&
         t >= kinks[next_kink]) {
@@ -715,14 +727,15 @@ void Run::Execute() {
 }  // namespace
 
 SimulationResult HybridSimulator::Run(const Scenario& scenario,
-                                      const SimulatorOptions& options) {
+                                      const SimulatorOptions& options,
+                                      const RecordOptions& record) {
   SimulationResult result;
   std::string error;
-  if (!scenario.IsValid(&error) || !options.IsValid(&error)) {
+  if (!scenario.IsValid(&error) || !options.IsValid(&error) || !record.IsValid(&error)) {
     result.message = "invalid input: " + error;
     return result;
   }
-  class Run run(impl_->ctx, scenario, options, &result);
+  class Run run(impl_->ctx, scenario, options, record, &result);
   run.Execute();
   return result;
 }

@@ -33,7 +33,6 @@ double* Field(ModelParameters* p, const std::string& name) {
   if (name == "d") return &p->d;
   if (name == "g") return &p->g;
   if (name == "mu") return &p->mu;
-  if (name == "mu_static") return &p->mu_static;
   return nullptr;
 }
 }  // namespace
@@ -52,6 +51,10 @@ bool GetModelParameter(const ModelParameters& p, const std::string& name,
 
 bool SetModelParameter(ModelParameters* p, const std::string& name,
                        double value) {
+  if (name == "mu_static") {
+    p->mu_static = value;
+    return true;
+  }
   double* f = Field(p, name);
   if (f == nullptr) return false;
   *f = value;

@@ -52,23 +52,20 @@ SensitivityEstimate EstimateSensitivity(const Scenario& scenario,
     return out;
   }
   HybridSimulator sim;
-  SimulatorOptions quiet = options;
-  quiet.sample_times.clear();
-  quiet.record_every_step = false;
-  quiet.track_energy = false;
+  const RecordOptions quiet = RecordOptions::None();
   SimulationResult own;
   if (base == nullptr) {
-    own = sim.Run(scenario, quiet);
+    own = sim.Run(scenario, options, quiet);
     base = &own;
   }
   if (!base->ok) {
     out.message = "base run failed: " + base->message;
     return out;
   }
-  SimulatorOptions tight = quiet;
+  SimulatorOptions tight = options;
   tight.rtol = options.rtol / sens.tight_factor;
   tight.atol = options.atol / sens.tight_factor;
-  const SimulationResult ref = sim.Run(scenario, tight);
+  const SimulationResult ref = sim.Run(scenario, tight, quiet);
   if (!ref.ok) {
     out.message = "tight-tolerance run failed: " + ref.message;
     return out;
@@ -85,13 +82,13 @@ SensitivityEstimate EstimateSensitivity(const Scenario& scenario,
 
   // Two trajectories delta0 apart in alpha0, both at the tight tolerance so
   // that integration error stays far below the separation being measured.
-  SimulatorOptions sampled = tight;
+  RecordOptions sampled = quiet;
   for (double t = 0.0; t <= scenario.t_a; t += sens.sample_interval)
     sampled.sample_times.push_back(t);
   Scenario perturbed = scenario;
   perturbed.initial.alpha0 += sens.delta0;
-  const SimulationResult a = sim.Run(scenario, sampled);
-  const SimulationResult b = sim.Run(perturbed, sampled);
+  const SimulationResult a = sim.Run(scenario, tight, sampled);
+  const SimulationResult b = sim.Run(perturbed, tight, sampled);
   if (!a.ok || !b.ok || a.trajectory.size() != b.trajectory.size()) {
     out.message = "Lyapunov estimate skipped: a perturbed run failed";
     return out;

@@ -77,11 +77,6 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
   for (long i = 0; i < total; ++i)
     if (!std::binary_search(skip.begin(), skip.end(), i)) todo.push_back(i);
 
-  SimulatorOptions point_options = options;
-  point_options.sample_times.clear();
-  point_options.record_every_step = false;
-  point_options.record_events = false;
-  point_options.track_energy = false;
   SensitivityOptions sens = sweep.sensitivity;
   sens.estimate_lyapunov = false;
 
@@ -99,7 +94,7 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
       pt.values = SweepValues(axes, pt.index);
       Scenario sc = base;
       for (size_t a = 0; a < axes.size(); ++a) sc.Set(axes[a].name, pt.values[a]);
-      const SimulationResult r = sim.Run(sc, point_options);
+      const SimulationResult r = sim.Run(sc, options, RecordOptions::None());
       pt.ok = r.ok;
       pt.message = r.message;
       pt.stick_time = r.stick_time;
@@ -107,7 +102,7 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
       pt.reversals = static_cast<int>(r.reversal_times.size());
       pt.steps = r.stats.steps;
       if (r.ok && sweep.check_convergence) {
-        const SensitivityEstimate e = EstimateSensitivity(sc, point_options, sens, &r);
+        const SensitivityEstimate e = EstimateSensitivity(sc, options, sens, &r);
         pt.convergence_checked = e.ok;
         pt.stick_time_tight = e.stick_time_tight;
         pt.converged = e.ok && e.converged;

@@ -47,12 +47,9 @@ Score ScoreWith(HybridSimulator& sim, const DesignProblem& problem,
   const VoltageMeasures m = MeasureVoltage(v, sc.t_a);
   s.constraints.peak = m.peak;
   s.constraints.rms = m.rms;
-  SimulatorOptions o = base;
-  o.sample_times.clear();
-  o.record_every_step = false;
-  o.record_events = false;
-  o.track_energy = std::isfinite(problem.budget.p_mean);
-  const SimulationResult r = sim.Run(sc, o);
+  RecordOptions record = RecordOptions::None();
+  record.energy = std::isfinite(problem.budget.p_mean);
+  const SimulationResult r = sim.Run(sc, base, record);
   ++*simulations;
   if (!r.ok) {
     s.message = "simulation failed at t = " + Shortest(r.t_end) + " s: " + r.message;
@@ -62,7 +59,7 @@ Score ScoreWith(HybridSimulator& sim, const DesignProblem& problem,
   s.stick_time_total = r.stick_time;
   s.stick_time = WindowedStickTime(r, problem.t_skip, sc.t_a);
   s.stick_episodes = static_cast<int>(r.stick_episodes.size());
-  if (o.track_energy) s.constraints.power = r.energy.input / sc.t_a;
+  if (record.energy) s.constraints.power = r.energy.input / sc.t_a;
   CheckBudget(problem.budget, &s.constraints);
   if (problem.objective == ObjectiveKind::kStickTime) {
     s.objective = s.stick_time;
@@ -460,11 +457,9 @@ bool CheckBudgetReachable(const DesignProblem& problem, std::string* error) {
   if (std::isfinite(problem.budget.p_mean)) {
     Scenario sc = problem.scenario;
     sc.voltage = v;
-    SimulatorOptions o = problem.simulator;
-    o.sample_times.clear();
-    o.record_events = false;
-    o.track_energy = true;
-    const SimulationResult r = Simulate(sc, o);
+    RecordOptions record = RecordOptions::None();
+    record.energy = true;
+    const SimulationResult r = Simulate(sc, problem.simulator, record);
     if (r.ok && r.energy.input / sc.t_a > problem.budget.p_mean * (1.0 + 1e-12))
       return fail("p_mean = " + Shortest(problem.budget.p_mean) +
                   " W: no profile of the family can meet it; the lowest mean power is " +

@@ -68,12 +68,9 @@ FisherResult FisherAtStep(HybridSimulator& simulator, const Scenario& scenario,
     out.message = error;
     return out;
   }
-  SimulatorOptions o = options;
-  o.sample_times = FisherSampleTimes(scenario.t_a, fisher.sample_rate);
-  o.record_every_step = false;
-  o.record_events = false;
-  o.track_energy = false;
-  const size_t n = o.sample_times.size();
+  RecordOptions record = RecordOptions::None();
+  record.sample_times = FisherSampleTimes(scenario.t_a, fisher.sample_rate);
+  const size_t n = record.sample_times.size();
   const size_t p = fisher.parameters.size();
   out.samples = static_cast<long>(n);
   const double h = fisher.relative_step;
@@ -93,7 +90,7 @@ FisherResult FisherAtStep(HybridSimulator& simulator, const Scenario& scenario,
       Scenario sc = scenario;
       SetModelParameter(&sc.model, fisher.parameters[j],
                         theta * std::exp(s == 0 ? h : -h));
-      SimulationResult r = simulator.Run(sc, o);
+      SimulationResult r = simulator.Run(sc, options, record);
       ++out.simulations;
       if (!r.ok || r.trajectory.size() != n) {
         out.message = "simulation at " + fisher.parameters[j] + " perturbed failed: " +

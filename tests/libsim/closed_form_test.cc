@@ -29,15 +29,15 @@ double UpperThreshold(const Scenario& s) {
 }
 
 // ---- Check 1: energy balance ------------------------------------------------
-SimulatorOptions WithEnergy() {
-  SimulatorOptions o;
-  o.track_energy = true;
+RecordOptions WithEnergy() {
+  RecordOptions o;
+  o.energy = true;
   return o;
 }
 
 TEST(EnergyBalance, ClosesForTheQuadraticForm) {
   for (double mu : {0.3, 1.0, 2.0}) {
-    const SimulationResult r = Simulate(Paper(mu), WithEnergy());
+    const SimulationResult r = Simulate(Paper(mu), {}, WithEnergy());
     ASSERT_TRUE(r.ok) << r.message;
     ASSERT_TRUE(r.energy_tracked);
     // The ledger integrates the powers by Gauss quadrature on the dense
@@ -57,7 +57,7 @@ TEST(EnergyBalance, ClosesForTheQuadraticForm) {
 TEST(EnergyBalance, VisiblyFailsForThePrintedForm) {
   Scenario s = Paper(0.3);
   s.model.centripetal = Centripetal::kAsPrinted;
-  const SimulationResult r = Simulate(s, WithEnergy());
+  const SimulationResult r = Simulate(s, {}, WithEnergy());
   ASSERT_TRUE(r.ok) << r.message;
   // The printed term m d^2 sin cos omega does work that no ledger entry books:
   // its power m d^2 s co omega^2 is of the order of the damping power, so
@@ -147,9 +147,9 @@ TEST(LinearLimit, MatchesTheClosedFormWithAndWithoutReversals) {
     s.model.mu = 1.0;
     s.voltage = VoltageProfile::Sine(v0, 4.0, 30.0);
     s.t_a = 3.0;
-    SimulatorOptions o;
-    for (double t = 0.0; t <= s.t_a; t += 0.01) o.sample_times.push_back(t);
-    const SimulationResult r = Simulate(s, o);
+    RecordOptions rec;
+    for (double t = 0.0; t <= s.t_a; t += 0.01) rec.sample_times.push_back(t);
+    const SimulationResult r = Simulate(s, {}, rec);
     ASSERT_TRUE(r.ok) << r.message;
     EXPECT_EQ(r.stick_time, 0.0);
     if (v0 < 4.0) {
@@ -204,7 +204,7 @@ TEST(ToleranceConvergence, DefaultToleranceAgreesWithTightRunWhereConverged) {
 // ---- CVODE and ARKODE agree ---------------------------------------------------
 TEST(EnergyBalance, TrackingTheLedgerDoesNotChangeTheRun) {
   // The ledger is quadrature on the dense output, outside the error test.
-  const SimulationResult a = Simulate(Paper(1.0)), b = Simulate(Paper(1.0), WithEnergy());
+  const SimulationResult a = Simulate(Paper(1.0)), b = Simulate(Paper(1.0), {}, WithEnergy());
   EXPECT_EQ(a.stick_time, b.stick_time);
   EXPECT_EQ(a.stats.steps, b.stats.steps);
   EXPECT_FALSE(a.energy_tracked);

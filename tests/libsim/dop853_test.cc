@@ -147,10 +147,10 @@ TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
   s.t_a = 3.0;
   SimulatorOptions ref_o = AdamsReference();
   SimulatorOptions o;
-  for (int i = 0; i <= 3000; ++i) ref_o.sample_times.push_back(i * 1e-3);
-  o.sample_times = ref_o.sample_times;
-  const SimulationResult ref = Simulate(s, ref_o);
-  const SimulationResult r = Simulate(s, o);
+  RecordOptions rec;
+  for (int i = 0; i <= 3000; ++i) rec.sample_times.push_back(i * 1e-3);
+  const SimulationResult ref = Simulate(s, ref_o, rec);
+  const SimulationResult r = Simulate(s, o, rec);
   ASSERT_TRUE(ref.ok && r.ok) << r.message;
   ASSERT_EQ(r.events.size(), ref.events.size());
   for (size_t k = 0; k < r.events.size(); ++k) {
@@ -315,8 +315,9 @@ TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
   s.t_a = 3.0;
   SimulatorOptions o;
   o.max_step = 2e-4;
-  o.record_every_step = true;
-  const SimulationResult r = Simulate(s, o);
+  RecordOptions rec;
+  rec.every_step = true;
+  const SimulationResult r = Simulate(s, o, rec);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_GT(r.stick_time, 0.1);  // both kinds of arc are exercised
   double widest = 0.0;
@@ -337,11 +338,11 @@ TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   Scenario s = PaperAt(0.3);
   s.t_a = 3.0;
   SimulatorOptions ref_o = AdamsReference();
-  ref_o.track_energy = true;
   SimulatorOptions o;
-  o.track_energy = true;
-  const SimulationResult ref = Simulate(s, ref_o);
-  const SimulationResult r = Simulate(s, o);
+  RecordOptions rec;
+  rec.energy = true;
+  const SimulationResult ref = Simulate(s, ref_o, rec);
+  const SimulationResult r = Simulate(s, o, rec);
   ASSERT_TRUE(ref.ok && r.ok) << r.message;
   ASSERT_GT(r.final_alpha, s.initial.alpha0 + 20 * 3.14159);  // many dead centres passed
   EXPECT_EQ(r.events.size(), ref.events.size());

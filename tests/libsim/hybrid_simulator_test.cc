@@ -61,9 +61,9 @@ TEST(HybridSimulator, BookkeepingIsConsistentAndDeterministic) {
 
 TEST(HybridSimulator, SamplesAreAtTheRequestedTimesAndFrozenInStick) {
   Scenario s = Short(2.0, 2.0);
-  SimulatorOptions o;
-  for (int i = 0; i <= 2000; ++i) o.sample_times.push_back(i * 1e-3);
-  const SimulationResult r = Simulate(s, o);
+  RecordOptions rec;
+  for (int i = 0; i <= 2000; ++i) rec.sample_times.push_back(i * 1e-3);
+  const SimulationResult r = Simulate(s, {}, rec);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_EQ(r.trajectory.size(), 2001u);
   for (size_t i = 0; i < r.trajectory.size(); ++i) {
@@ -87,9 +87,9 @@ TEST(HybridSimulator, SamplesAreAtTheRequestedTimesAndFrozenInStick) {
 }
 
 TEST(HybridSimulator, EveryStepRecordingIsMonotoneInTime) {
-  SimulatorOptions o;
-  o.record_every_step = true;
-  const SimulationResult r = Simulate(Short(1.0, 1.0), o);
+  RecordOptions rec;
+  rec.every_step = true;
+  const SimulationResult r = Simulate(Short(1.0, 1.0), {}, rec);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_GT(r.trajectory.size(), 100u);
   for (size_t i = 1; i < r.trajectory.size(); ++i)
@@ -124,12 +124,12 @@ TEST(HybridSimulator, ZeroLengthStickWhenTorqueEqualsCapacityAndRises) {
   Scenario s = Short(1.0, 0.5);
   const ModelParameters& p = s.model;
   s.initial.c0 = p.mu * p.m * p.g * p.d / p.k_e;  // T = F at alpha = pi/2
-  ASSERT_GT(s.voltage(0.0), p.r * s.initial.c0);
+  ASSERT_GT(s.voltage(0.0), p.r * *s.initial.c0);
   const SimulationResult rising = Simulate(s);
   ASSERT_TRUE(rising.ok) << rising.message;
   EXPECT_EQ(rising.events[0].to, Mode::kSlipPositive);
   // Same state with T falling (a voltage below r c0) sticks.
-  s.voltage = VoltageProfile::Constant(0.5 * p.r * s.initial.c0);
+  s.voltage = VoltageProfile::Constant(0.5 * p.r * *s.initial.c0);
   const SimulationResult falling = Simulate(s);
   ASSERT_TRUE(falling.ok) << falling.message;
   EXPECT_EQ(falling.events[0].to, Mode::kStick);

@@ -110,9 +110,9 @@ TEST(SimulatorOptions, BadTolerancesAreRejected) {
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("rtol"), std::string::npos);
-  o = SimulatorOptions{};
-  o.sample_times = {0.0, 2.0, 1.0};
-  EXPECT_FALSE(o.IsValid(&error));
+  RecordOptions rec;
+  rec.sample_times = {0.0, 2.0, 1.0};
+  EXPECT_FALSE(rec.IsValid(&error));
   EXPECT_NE(error.find("sorted"), std::string::npos);
 }
 

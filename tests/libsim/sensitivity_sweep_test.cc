@@ -66,9 +66,8 @@ TEST(Sweep, GridPointsEqualDirectSimulationsAtTheSameValues) {
     s.t_a = 4.0;
     s.model.mu = v[0];
     s.voltage.v1 = v[1];
-    SimulatorOptions o;
-    o.track_energy = false;
-    EXPECT_EQ(Simulate(s, o).stick_time, p.stick_time) << i;
+    EXPECT_EQ(Simulate(s, SimulatorOptions{}, RecordOptions::None()).stick_time, p.stick_time)
+        << i;
   }
   EXPECT_EQ(out.at(4).values, (std::vector<double>{2.0, 3.0}));  // row-major
 }

@@ -147,9 +147,9 @@ void ExpectWithinBudget(const DesignProblem& p, const DesignResult& r) {
   if (std::isfinite(p.budget.p_mean)) {
     Scenario sc = p.scenario;
     sc.voltage = r.profile;
-    SimulatorOptions o = p.simulator;
-    o.track_energy = true;
-    const SimulationResult s = Simulate(sc, o);
+    RecordOptions rec;
+    rec.energy = true;
+    const SimulationResult s = Simulate(sc, p.simulator, rec);
     ASSERT_TRUE(s.ok);
     EXPECT_LE(s.energy.input / sc.t_a, p.budget.p_mean * (1.0 + 1e-12));
   }
@@ -172,9 +172,9 @@ TEST(Design, NoReturnedProfileViolatesAMeanPowerLimit) {
   // The paper's sine draws about 10 W at mu = 2 over 3 s (measured below);
   // half of it is binding for most of the box.
   Scenario sc = p.scenario;
-  SimulatorOptions o;
-  o.track_energy = true;
-  const double paper_power = Simulate(sc, o).energy.input / sc.t_a;
+  RecordOptions rec;
+  rec.energy = true;
+  const double paper_power = Simulate(sc, {}, rec).energy.input / sc.t_a;
   p.budget.p_mean = 0.5 * paper_power;
   const DesignResult r = Optimize(p, SmallSearch(2));
   ExpectWithinBudget(p, r);

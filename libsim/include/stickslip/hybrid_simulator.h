@@ -25,34 +25,10 @@
 #include <string>
 #include <vector>
 
-#include "stickslip/model.h"
+#include "stickslip/scenario.h"
 #include "stickslip/trajectory.h"
-#include "stickslip/voltage.h"
 
 namespace stickslip {
-
-// Initial state at t = 0.
-struct InitialState {
-  double alpha0{1.5707963267948966};  // [rad], the paper's pi/2
-  double omega0{0.0};                 // [rad/s]
-  double c0{std::nan("")};            // [A]; NaN means v(0)/r (paper: v0/r)
-};
-
-// Everything that defines one physical experiment.
-struct Scenario {
-  ModelParameters model;
-  VoltageProfile voltage;
-  InitialState initial;
-  double t_a{30.0};  // analysis horizon [s], > 0
-
-  bool IsValid(std::string* error) const;
-  // Named scalar access across model ("l", "mu", ...), voltage ("v0", ...),
-  // initial state ("alpha0", "omega0", "c0") and "t_a".
-  bool Get(const std::string& name, double* value) const;
-  bool Set(const std::string& name, double value);
-  // All names Get/Set accept for this scenario (depends on the voltage kind).
-  std::vector<std::string> ScalarNames() const;
-};
 
 // Integrators. Measured on the paper's set-up (README "Accuracy and speed"):
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
@@ -102,18 +78,35 @@ struct SimulatorOptions {
   }
   double max_step{0.0};    // largest step [s]; 0 = no limit
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
-  long max_steps{20000000};  // bound on integrator steps over the run
-  long max_events{1000000};  // bound on mode switches over the run
-  // Integrate the energy ledger (Gauss quadrature of the powers on the dense
-  // output of every step; never changes the steps). Costs ~30-50% more per
-  // run with CVODE, hence off unless asked for.
-  bool track_energy{false};
-  bool record_events{true};  // keep the event list (counts are kept anyway)
-  // Trajectory: samples at these times (sorted, inside [0, t_a]), by dense
-  // output; and/or a sample after every internal step.
-  std::vector<double> sample_times;
-  bool record_every_step{false};
+  long max_steps{20000000};  // bound on integrator steps over the run, >= 1
+  long max_events{1000000};  // bound on mode switches over the run, >= 1
 
+  bool IsValid(std::string* error) const;
+};
+
+// What a run records besides the stick episodes, reversal times, event
+// count, statistics and final state (always kept). Recording never changes
+// the steps or the numbers of a run.
+struct RecordOptions {
+  // Integrate the energy ledger (Gauss quadrature of the powers on the dense
+  // output of every step). Costs ~30-50% more per run, hence off unless
+  // asked for.
+  bool energy{false};
+  // Keep the event list (SimulationResult::events).
+  bool events{true};
+  // Trajectory samples at these times [s] (sorted, finite; those outside
+  // [0, t_a] are skipped), by dense output or exact side steps.
+  std::vector<double> sample_times;
+  // A trajectory sample after every internal step (and at every event).
+  bool every_step{false};
+
+  // Stick episodes, counts and final state only: what sweeps and repeated
+  // runs need.
+  static RecordOptions None() {
+    RecordOptions r;
+    r.events = false;
+    return r;
+  }
   bool IsValid(std::string* error) const;
 };
 
@@ -127,11 +120,12 @@ class HybridSimulator {
   HybridSimulator(const HybridSimulator&) = delete;
   HybridSimulator& operator=(const HybridSimulator&) = delete;
 
-  // Runs one simulation over [0, scenario.t_a]. Invalid input or an
-  // integrator failure is reported in the result (ok == false, message),
-  // never thrown.
+  // Runs one simulation over [0, scenario.t_a], integrated as `options`
+  // says, recording what `record` asks for. Invalid input or an integrator
+  // failure is reported in the result (ok == false, message), never thrown.
   SimulationResult Run(const Scenario& scenario,
-                       const SimulatorOptions& options);
+                       const SimulatorOptions& options,
+                       const RecordOptions& record = {});
 
  private:
   struct Impl;
@@ -140,7 +134,8 @@ class HybridSimulator {
 
 // Convenience: one run with a fresh simulator.
 SimulationResult Simulate(const Scenario& scenario,
-                          const SimulatorOptions& options = {});
+                          const SimulatorOptions& options = {},
+                          const RecordOptions& record = {});
 
 }  // namespace stickslip
 

@@ -21,6 +21,7 @@
 #define STICKSLIP_MODEL_H_
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,13 +44,13 @@ struct ModelParameters {
   double d{0.01};        // pin eccentricity [m], >= 0
   double g{9.81};        // gravity [m/s^2], >= 0
   double mu{1.0};        // kinetic friction coefficient (acts in slip), >= 0
-  // Static friction coefficient (holds stick), >= 0. NaN means "same as mu",
-  // which is the paper's model.
-  double mu_static{std::nan("")};
+  // Static friction coefficient (holds stick), >= 0. Unset means "same as
+  // mu", which is the paper's model.
+  std::optional<double> mu_static;
   Centripetal centripetal{Centripetal::kQuadratic};
 
   double EffectiveMuStatic() const {
-    return std::isnan(mu_static) ? mu : mu_static;
+    return mu_static.value_or(mu);
   }
   // Returns true if every parameter is finite and inside its bounds; else
   // writes "field = value: reason" to *error.

@@ -102,8 +102,8 @@ struct FitOptions {
   // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
   std::vector<FitParameter> parameters;
 
-  // Simulator used for every residual evaluation (sample_times, energy and
-  // event recording are managed by the fit).
+  // How every residual evaluation is integrated (what is recorded is the
+  // fit's business: the trace times only).
   SimulatorOptions simulator;
 
   // Finite differences, in the fitted coordinate z (ln theta in log space):

@@ -41,8 +41,8 @@ struct SynthesisResult {
   SimulationResult simulation;  // the noise-free run (trajectory at t_i)
 };
 
-// Simulates `scenario` over [0, t_a] with `options` (its sample_times are
-// replaced) and records the trace. Never throws for bad input: ok == false.
+// Simulates `scenario` over [0, t_a] with `options`, sampled at
+// i / sample_rate, and records the trace. Never throws for bad input: ok == false.
 SynthesisResult Synthesize(const Scenario& scenario,
                            const SimulatorOptions& options,
                            const SynthesisOptions& synthesis);

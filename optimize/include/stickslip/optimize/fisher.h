@@ -68,7 +68,7 @@ struct FisherResult {
 // The sample times t_i of the measurement model.
 std::vector<double> FisherSampleTimes(double t_a, double sample_rate);
 
-// 2 P simulations with `simulator` (options' sample_times replaced); 4 P
+// 2 P simulations with `simulator` (sampled at the Fisher sample times); 4 P
 // when conservative.
 FisherResult FisherInformation(HybridSimulator& simulator, const Scenario& scenario,
                                const SimulatorOptions& options,

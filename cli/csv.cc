@@ -137,23 +137,15 @@ void ReadTimeSeriesCsv(const std::filesystem::path& path,
   for (size_t i = 1; i < t.size(); ++i) {
     if (!(t[i] > t[i - 1])) {
       throw InputError("column \"" + time_column + "\": time " +
-                           FormatDouble(t[i]) +
+                           FormatNumber(t[i]) +
                            " is not greater than the previous time " +
-                           FormatDouble(t[i - 1]) +
+                           FormatNumber(t[i - 1]) +
                            " (times must be strictly increasing)",
                        display_name + ":" + std::to_string(table.lines[i]));
     }
   }
   *times = std::move(table.data[0]);
   *values = std::move(table.data[1]);
-}
-
-std::string FormatDouble(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof buffer, x);
-  return std::string(buffer, ec == std::errc() ? ptr : buffer);
 }
 
 }  // namespace stickslip::cli

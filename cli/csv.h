@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "stickslip/format.h"
+
 namespace stickslip::cli {
 
 struct CsvColumns {
@@ -39,10 +41,6 @@ void ReadTimeSeriesCsv(const std::filesystem::path& path,
                        const std::string& time_column,
                        const std::string& value_column,
                        std::vector<double>* times, std::vector<double>* values);
-
-// Shortest text that reads back as exactly `x` ("0.1", "1e-05"); "nan",
-// "inf" and "-inf" for non-finite values.
-std::string FormatDouble(double x);
 
 }  // namespace stickslip::cli
 

@@ -359,14 +359,14 @@ void IdentifyJob::WriteFitCsv(const fs::path& path, const Experiment& x,
   if (a) s += ",angle,angle_fit,angle_residual";
   s += "\n";
   for (size_t i = 0; i < x.trace.size(); ++i) {
-    s += FormatDouble(x.trace.t[i]);
+    s += FormatNumber(x.trace.t[i]);
     if (c) {
-      s += "," + FormatDouble(x.trace.current[i]) + "," + FormatDouble(fit.current[i]) + "," +
-           FormatDouble(x.trace.current[i] - fit.current[i]);
+      s += "," + FormatNumber(x.trace.current[i]) + "," + FormatNumber(fit.current[i]) + "," +
+           FormatNumber(x.trace.current[i] - fit.current[i]);
     }
     if (a) {
-      s += "," + FormatDouble(x.trace.angle[i]) + "," + FormatDouble(fit.angle[i]) + "," +
-           FormatDouble(x.trace.angle[i] - fit.angle[i]);
+      s += "," + FormatNumber(x.trace.angle[i]) + "," + FormatNumber(fit.angle[i]) + "," +
+           FormatNumber(x.trace.angle[i] - fit.angle[i]);
     }
     s += "\n";
   }

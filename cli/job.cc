@@ -175,7 +175,6 @@ int ValidateCommand(const fs::path& job_file, std::ostream& out,
 
 namespace {
 
-std::string Shortest(double x) { return FormatDouble(x); }
 
 }  // namespace
 
@@ -194,27 +193,27 @@ void PrintParameterTable(std::ostream& out) {
     } else {
       double value = 0.0;
       GetModelParameter(defaults, info.name, &value);
-      row.fallback = Shortest(value);
+      row.fallback = FormatNumber(value);
     }
-    row.bounds = (info.strictly_positive ? "> " : ">= ") + Shortest(info.lower);
+    row.bounds = (info.strictly_positive ? "> " : ">= ") + FormatNumber(info.lower);
     row.description = info.description;
     rows.push_back(row);
   }
   const Scenario scenario;
   rows.push_back({"centripetal", "-", "quadratic", "quadratic|as_printed",
                   "centripetal term of Eq. (10): physical or as printed"});
-  rows.push_back({"v0", "V", Shortest(scenario.voltage.v0), "",
+  rows.push_back({"v0", "V", FormatNumber(scenario.voltage.v0), "",
                   "voltage offset (sine shorthand; also constant, fourier)"});
-  rows.push_back({"v1", "V", Shortest(scenario.voltage.v1), "",
+  rows.push_back({"v1", "V", FormatNumber(scenario.voltage.v1), "",
                   "sine amplitude: v = v0 + v1 sin(omega_v t)"});
-  rows.push_back({"omega_v", "rad/s", Shortest(scenario.voltage.omega_v), "",
+  rows.push_back({"omega_v", "rad/s", FormatNumber(scenario.voltage.omega_v), "",
                   "voltage angular frequency (sine, fourier)"});
-  rows.push_back({"alpha0", "rad", Shortest(scenario.initial.alpha0), "",
+  rows.push_back({"alpha0", "rad", FormatNumber(scenario.initial.alpha0), "",
                   "initial motor angle (the paper's pi/2)"});
-  rows.push_back({"omega0", "rad/s", Shortest(scenario.initial.omega0), "",
+  rows.push_back({"omega0", "rad/s", FormatNumber(scenario.initial.omega0), "",
                   "initial angular speed"});
   rows.push_back({"c0", "A", "v(0)/r", "", "initial armature current"});
-  rows.push_back({"t_a", "s", Shortest(scenario.t_a), "> 0", "analysis horizon"});
+  rows.push_back({"t_a", "s", FormatNumber(scenario.t_a), "> 0", "analysis horizon"});
 
   const std::vector<std::string> headings = {"name", "unit", "default", "bounds",
                                              "description"};

@@ -29,15 +29,15 @@ std::string DescribeVoltage(const VoltageProfile& v) {
   std::ostringstream os;
   switch (v.kind) {
     case VoltageKind::kConstant:
-      os << "v = " << FormatDouble(v.v0) << " V";
+      os << "v = " << FormatNumber(v.v0) << " V";
       break;
     case VoltageKind::kSine:
-      os << "v = " << FormatDouble(v.v0) << " + " << FormatDouble(v.v1) << " sin("
-         << FormatDouble(v.omega_v) << " t) V";
+      os << "v = " << FormatNumber(v.v0) << " + " << FormatNumber(v.v1) << " sin("
+         << FormatNumber(v.omega_v) << " t) V";
       break;
     case VoltageKind::kFourier:
       os << "v = Fourier series, " << std::max(v.a.size(), v.b.size())
-         << " harmonics of " << FormatDouble(v.omega_v) << " rad/s";
+         << " harmonics of " << FormatNumber(v.omega_v) << " rad/s";
       break;
     case VoltageKind::kPiecewiseLinear:
       os << "v = piecewise linear, " << v.times.size() << " knots"

@@ -132,11 +132,11 @@ class OptimizeJob : public Job {
     os << "optimize " << optimize::ObjectiveKindName(problem_.objective) << ", "
        << optimize::FamilyKindName(problem_.family.kind) << " family ("
        << problem_.family.size() << " parameters), budget";
-    if (std::isfinite(problem_.budget.v_peak)) os << " v_peak " << FormatDouble(problem_.budget.v_peak) << " V";
-    if (std::isfinite(problem_.budget.v_rms)) os << " v_rms " << FormatDouble(problem_.budget.v_rms) << " V";
-    if (std::isfinite(problem_.budget.p_mean)) os << " p_mean " << FormatDouble(problem_.budget.p_mean) << " W";
-    os << ", mu = " << FormatDouble(problem_.scenario.model.mu) << ", t_a = "
-       << FormatDouble(problem_.scenario.t_a) << " s, " << search_.global_samples
+    if (std::isfinite(problem_.budget.v_peak)) os << " v_peak " << FormatNumber(problem_.budget.v_peak) << " V";
+    if (std::isfinite(problem_.budget.v_rms)) os << " v_rms " << FormatNumber(problem_.budget.v_rms) << " V";
+    if (std::isfinite(problem_.budget.p_mean)) os << " p_mean " << FormatNumber(problem_.budget.p_mean) << " W";
+    os << ", mu = " << FormatNumber(problem_.scenario.model.mu) << ", t_a = "
+       << FormatNumber(problem_.scenario.t_a) << " s, " << search_.global_samples
        << " global samples + " << search_.local_starts << " local starts";
     return os.str();
   }
@@ -229,8 +229,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   for (const optimize::HistoryEntry& h : r.history) {
     history.push_back(Json{{"evaluation", h.evaluation}, {"stage", h.stage},
                            {"objective", Number(h.objective)}, {"best", Number(h.best)}});
-    history_csv += std::to_string(h.evaluation) + "," + h.stage + "," + FormatDouble(h.objective) +
-                   "," + (std::isfinite(h.best) ? FormatDouble(h.best) : std::string("nan")) + "\n";
+    history_csv += std::to_string(h.evaluation) + "," + h.stage + "," + FormatNumber(h.objective) +
+                   "," + (std::isfinite(h.best) ? FormatNumber(h.best) : std::string("nan")) + "\n";
   }
   j["history"] = std::move(history);
   j["scenario"] = Resolved(ctx);
@@ -239,8 +239,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (r.ok && best_run.ok) {
     std::string csv = "t,v,omega,c,mode\n";
     for (const Sample& x : best_run.trajectory) {
-      csv += FormatDouble(x.t) + "," + FormatDouble(x.v) + "," + FormatDouble(x.omega) + "," +
-             FormatDouble(x.c) + "," + ModeName(x.mode) + "\n";
+      csv += FormatNumber(x.t) + "," + FormatNumber(x.v) + "," + FormatNumber(x.omega) + "," +
+             FormatNumber(x.c) + "," + ModeName(x.mode) + "\n";
     }
     WriteTextFile(staging / "best_trajectory.csv", csv);
     if (output_.plot) WritePlots(staging, r, best_run, ctx);
@@ -268,11 +268,11 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
   WriteShadedTimePlotHeader(gp, "profile", 1300, 0.0, t_a, best.stick_episodes);
   std::ostringstream title;
   title << "best " << optimize::FamilyKindName(problem_.family.kind) << " profile, mu = "
-        << FormatDouble(problem_.scenario.model.mu) << ": stick time "
-        << FormatDouble(std::round(r.best.stick_time * 1e6) / 1e6) << " s (shaded; baseline "
-        << FormatDouble(std::round(r.baseline.stick_time * 1e6) / 1e6) << " s), peak "
-        << FormatDouble(std::round(r.best.constraints.peak * 1e4) / 1e4) << " V, rms "
-        << FormatDouble(std::round(r.best.constraints.rms * 1e4) / 1e4) << " V";
+        << FormatNumber(problem_.scenario.model.mu) << ": stick time "
+        << FormatNumber(std::round(r.best.stick_time * 1e6) / 1e6) << " s (shaded; baseline "
+        << FormatNumber(std::round(r.baseline.stick_time * 1e6) / 1e6) << " s), peak "
+        << FormatNumber(std::round(r.best.constraints.peak * 1e4) / 1e4) << " V, rms "
+        << FormatNumber(std::round(r.best.constraints.rms * 1e4) / 1e4) << " V";
   // A third panel zooms into the first second (or the whole horizon if
   // shorter), where the waveform and the stick episodes can be told apart.
   const double zoom = std::min(t_a, 1.0);
@@ -285,9 +285,9 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
      << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
      << "set ylabel \"dα/dt [rad/s]\"\n"
      << "plot \"best_trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\"\n"
-     << "set xrange [0:" << FormatDouble(zoom) << "]\n"
+     << "set xrange [0:" << FormatNumber(zoom) << "]\n"
      << "set ylabel \"v [V]\"\nset y2label \"dα/dt [rad/s]\"\nset ytics nomirror\nset y2tics\n"
-     << "set title \"zoom: first " << FormatDouble(zoom) << " s\"\n"
+     << "set title \"zoom: first " << FormatNumber(zoom) << " s\"\n"
      << "plot \"best_trajectory.csv\" skip 1 using 1:2 axes x1y1 with lines lw 1.5 lc rgb \"#762a83\" title \"v\", \\\n"
      << "     \"best_trajectory.csv\" skip 1 using 1:3 axes x1y2 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\"\n"
      << "unset multiplot\n";
@@ -307,11 +307,11 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
                                           : "-ln det F") << "\n"
      << "set key top right opaque\n"
      << "set title " << GnuplotQuote("convergence: " + std::to_string(r.evaluations) +
-                                     " evaluations, best " + FormatDouble(std::round(r.best.objective * 1e6) / 1e6)) << "\n"
-     << "plot \"history.csv\" skip 1 using 1:($3 < " << FormatDouble(r.baseline.objective + 10.0 * std::max(1.0, std::fabs(r.baseline.objective)))
+                                     " evaluations, best " + FormatNumber(std::round(r.best.objective * 1e6) / 1e6)) << "\n"
+     << "plot \"history.csv\" skip 1 using 1:($3 < " << FormatNumber(r.baseline.objective + 10.0 * std::max(1.0, std::fabs(r.baseline.objective)))
      << " ? $3 : 1/0) with points pt 7 ps 0.5 lc rgb \"#999999\" title \"evaluation\", \\\n"
      << "     \"history.csv\" skip 1 using 1:4 with lines lw 2 lc rgb \"#2166ac\" title \"best feasible\", \\\n"
-     << "     " << FormatDouble(r.baseline.objective) << " with lines dt 2 lc rgb \"#b2182b\" title \"baseline\"\n";
+     << "     " << FormatNumber(r.baseline.objective) << " with lines dt 2 lc rgb \"#b2182b\" title \"baseline\"\n";
   WriteTextFile(staging / "convergence.gp", cg.str());
   RunGnuplot(staging, "convergence.gp", *ctx.err);
 }
@@ -326,9 +326,9 @@ void ReadBound(JsonObject& bounds, const std::string& key, double* lower, double
                      std::to_string(pair.size()) + " numbers");
   }
   if (pair[0] > pair[1]) {
-    throw InputError(field + " = [" + FormatDouble(pair[0]) + ", " + FormatDouble(pair[1]) +
-                     "]: lower bound " + FormatDouble(pair[0]) + " > upper bound " +
-                     FormatDouble(pair[1]));
+    throw InputError(field + " = [" + FormatNumber(pair[0]) + ", " + FormatNumber(pair[1]) +
+                     "]: lower bound " + FormatNumber(pair[0]) + " > upper bound " +
+                     FormatNumber(pair[1]));
   }
   *lower = pair[0];
   *upper = pair[1];
@@ -474,7 +474,7 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
     o->ReadNumber("sample_interval", &output.sample_interval);
     o->CheckNoUnknownKeys();
     if (!(output.sample_interval > 0.0) || problem.scenario.t_a / output.sample_interval > 2e7) {
-      throw InputError(o->FieldName("sample_interval") + " = " + FormatDouble(output.sample_interval) +
+      throw InputError(o->FieldName("sample_interval") + " = " + FormatNumber(output.sample_interval) +
                        ": must be > 0 [s] and give at most 2e7 rows");
     }
   }

@@ -141,14 +141,14 @@ void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int he
      << "set terminal pngcairo size 1800," << height << " noenhanced font \"Sans,11\"\n"
      << "set output \"" << name << ".png\"\n"
      << "set datafile separator \",\"\n"
-     << "set xrange [" << FormatDouble(t0) << ":" << FormatDouble(t1) << "]\n"
+     << "set xrange [" << FormatNumber(t0) << ":" << FormatNumber(t1) << "]\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"
      << "set style rectangle fillcolor rgb \"#f4a582\" fillstyle solid 0.6 noborder\n";
   int id = 1;
   for (const auto& [a, b] : StickShades(episodes, t0, t1)) {
-    gp << "set object " << id++ << " rectangle from first " << FormatDouble(a)
-       << ", graph 0 to first " << FormatDouble(b) << ", graph 1 behind\n";
+    gp << "set object " << id++ << " rectangle from first " << FormatNumber(a)
+       << ", graph 0 to first " << FormatNumber(b) << ", graph 1 behind\n";
   }
 }
 

@@ -50,10 +50,10 @@ class SimulateJob : public Job {
 
   std::string Describe() const override {
     std::ostringstream os;
-    os << "simulate, t_a = " << FormatDouble(scenario_.t_a) << " s, mu = "
-       << FormatDouble(scenario_.model.mu) << ", "
+    os << "simulate, t_a = " << FormatNumber(scenario_.t_a) << " s, mu = "
+       << FormatNumber(scenario_.model.mu) << ", "
        << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
-       << " rtol " << FormatDouble(options_.rtol)
+       << " rtol " << FormatNumber(options_.rtol)
        << (sensitivity_ ? ", with sensitivity estimate" : "");
     return os.str();
   }
@@ -108,9 +108,9 @@ std::string TrajectoryCsv(const SimulationResult& r) {
   std::string s = "t,alpha,omega,c,v,mode\n";
   s.reserve(r.trajectory.size() * 80 + s.size());
   for (const Sample& x : r.trajectory) {
-    s += FormatDouble(x.t) + "," + FormatDouble(x.alpha) + "," +
-         FormatDouble(x.omega) + "," + FormatDouble(x.c) + "," +
-         FormatDouble(x.v) + "," + ModeName(x.mode) + "\n";
+    s += FormatNumber(x.t) + "," + FormatNumber(x.alpha) + "," +
+         FormatNumber(x.omega) + "," + FormatNumber(x.c) + "," +
+         FormatNumber(x.v) + "," + ModeName(x.mode) + "\n";
   }
   return s;
 }
@@ -118,9 +118,9 @@ std::string TrajectoryCsv(const SimulationResult& r) {
 std::string EventsCsv(const SimulationResult& r) {
   std::string s = "t,kind,from,to,alpha,omega,c\n";
   for (const Event& e : r.events) {
-    s += FormatDouble(e.t) + "," + EventKindName(e.kind) + "," + ModeName(e.from) +
-         "," + ModeName(e.to) + "," + FormatDouble(e.alpha) + "," +
-         FormatDouble(e.omega) + "," + FormatDouble(e.c) + "\n";
+    s += FormatNumber(e.t) + "," + EventKindName(e.kind) + "," + ModeName(e.from) +
+         "," + ModeName(e.to) + "," + FormatNumber(e.alpha) + "," +
+         FormatNumber(e.omega) + "," + FormatNumber(e.c) + "\n";
   }
   return s;
 }
@@ -128,8 +128,8 @@ std::string EventsCsv(const SimulationResult& r) {
 std::string EpisodesCsv(const SimulationResult& r) {
   std::string s = "start,end,alpha\n";
   for (const StickEpisode& e : r.stick_episodes) {
-    s += FormatDouble(e.start) + "," + FormatDouble(e.end) + "," +
-         FormatDouble(e.alpha) + "\n";
+    s += FormatNumber(e.start) + "," + FormatNumber(e.end) + "," +
+         FormatNumber(e.alpha) + "\n";
   }
   return s;
 }
@@ -193,17 +193,17 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   report.units_computed = 1;
   std::ostringstream msg;
   if (result.ok) {
-    msg << "simulate: stick time " << FormatDouble(result.stick_time) << " s in "
+    msg << "simulate: stick time " << FormatNumber(result.stick_time) << " s in "
         << result.stick_episodes.size() << " episodes, "
         << result.reversal_times.size() << " reversals";
     if (sensitivity_ && estimate.ok) {
       msg << " (" << (estimate.converged ? "converged" : "NOT converged")
           << ": tight-tolerance difference "
-          << FormatDouble(estimate.stick_time_difference) << " s)";
+          << FormatNumber(estimate.stick_time_difference) << " s)";
     }
     msg << "; " << std::fixed << std::setprecision(2) << wall << " s";
   } else {
-    msg << "simulation failed at t = " << FormatDouble(result.t_end)
+    msg << "simulation failed at t = " << FormatNumber(result.t_end)
         << " s: " << result.message;
   }
   report.message = msg.str();
@@ -220,12 +220,12 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
   std::ostringstream gp;
   WriteShadedTimePlotHeader(gp, "simulate", 1200, t0, t1, result.stick_episodes);
   std::ostringstream title;
-  title << "mu = " << FormatDouble(scenario_.model.mu) << ", "
+  title << "mu = " << FormatNumber(scenario_.model.mu) << ", "
         << DescribeVoltage(scenario_.voltage) << ": stick time "
-        << FormatDouble(std::round(result.stick_time * 1e6) / 1e6) << " s in "
+        << FormatNumber(std::round(result.stick_time * 1e6) / 1e6) << " s in "
         << result.stick_episodes.size() << " episodes (shaded), "
         << result.reversal_times.size() << " reversals";
-  if (windowed) title << "; shown: t in [" << FormatDouble(t0) << ", " << FormatDouble(t1) << "] s";
+  if (windowed) title << "; shown: t in [" << FormatNumber(t0) << ", " << FormatNumber(t1) << "] s";
   gp << "set multiplot layout 3,1 title " << GnuplotQuote(title.str()) << "\n"
      << "set key top right opaque\n"
      << "set format x \"\"\n"
@@ -261,15 +261,15 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
       if (w.size() != 2 || !(w[0] >= 0.0) || !(w[1] > w[0]) || w[1] > scenario.t_a) {
         std::ostringstream msg;
         msg << wf << " = [";
-        for (size_t i = 0; i < w.size(); ++i) msg << (i ? ", " : "") << FormatDouble(w[i]);
-        msg << "]: must be [t0, t1] with 0 <= t0 < t1 <= t_a = " << FormatDouble(scenario.t_a);
+        for (size_t i = 0; i < w.size(); ++i) msg << (i ? ", " : "") << FormatNumber(w[i]);
+        msg << "]: must be [t0, t1] with 0 <= t0 < t1 <= t_a = " << FormatNumber(scenario.t_a);
         throw InputError(msg.str());
       }
     }
     o->CheckNoUnknownKeys();
     const std::string field = o->FieldName("sample_interval");
     if (output.sample_interval < 0.0) {
-      throw InputError(field + " = " + FormatDouble(output.sample_interval) +
+      throw InputError(field + " = " + FormatNumber(output.sample_interval) +
                        ": must be > 0 [s] (or 0 with every_step)");
     }
     if (output.sample_interval == 0.0 && !output.every_step) {
@@ -278,9 +278,9 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
     }
     if (output.sample_interval > 0.0 &&
         scenario.t_a / output.sample_interval > kMaxSamples) {
-      throw InputError(field + " = " + FormatDouble(output.sample_interval) +
+      throw InputError(field + " = " + FormatNumber(output.sample_interval) +
                        ": gives more than 2e7 trajectory rows for t_a = " +
-                       FormatDouble(scenario.t_a) + " s");
+                       FormatNumber(scenario.t_a) + " s");
     }
   }
   SensitivityOptions sensitivity_options;

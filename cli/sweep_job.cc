@@ -60,7 +60,7 @@ void CheckValue(const Scenario& base, const std::string& name, double value,
   std::string error;
   if (!s.Set(name, value) || !s.IsValid(&error)) {
     throw InputError(field + ": " + (error.empty() ? name + " = " +
-                                         FormatDouble(value) + ": rejected"
+                                         FormatNumber(value) + ": rejected"
                                                    : error));
   }
 }
@@ -114,25 +114,25 @@ AxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     o.ReadNumber("stop", &stop);
     o.ReadNumber("step", &step);
     if (!(step > 0.0)) {
-      throw InputError(o.FieldName("step") + " = " + FormatDouble(step) +
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
                        ": must be > 0 (empty sweep range)");
     }
     if (start > stop) {
-      throw InputError(o.FieldName("start") + " = " + FormatDouble(start) +
-                       " > " + o.FieldName("stop") + " = " + FormatDouble(stop) +
+      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) +
+                       " > " + o.FieldName("stop") + " = " + FormatNumber(stop) +
                        ": empty sweep range");
     }
     if ((stop - start) / step + 1.0 > kMaxPoints) {
-      throw InputError(o.FieldName("step") + " = " + FormatDouble(step) +
-                       ": more than 1e7 points from " + FormatDouble(start) +
-                       " to " + FormatDouble(stop));
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
+                       ": more than 1e7 points from " + FormatNumber(start) +
+                       " to " + FormatNumber(stop));
     }
     a.axis.values = RangeValues(start, stop, step);
     for (double& v : a.axis.values) v = SnapToShortDecimal(v, 1e-10 * step);
     if (a.axis.values.empty()) {
-      throw InputError(o.FieldName("start") + " = " + FormatDouble(start) + ", " +
-                       o.FieldName("stop") + " = " + FormatDouble(stop) + ", " +
-                       o.FieldName("step") + " = " + FormatDouble(step) +
+      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) + ", " +
+                       o.FieldName("stop") + " = " + FormatNumber(stop) + ", " +
+                       o.FieldName("step") + " = " + FormatNumber(step) +
                        ": empty sweep range");
     }
     // Validity bounds are intervals, so the two ends decide.
@@ -167,16 +167,16 @@ class SweepJob : public Job {
     for (size_t i = 0; i < axes_.size(); ++i) {
       os << (i ? " x " : "") << axes_[i].axis.name << " ("
          << axes_[i].axis.values.size() << " values, "
-         << FormatDouble(*std::min_element(axes_[i].axis.values.begin(),
+         << FormatNumber(*std::min_element(axes_[i].axis.values.begin(),
                                            axes_[i].axis.values.end()))
          << " .. "
-         << FormatDouble(*std::max_element(axes_[i].axis.values.begin(),
+         << FormatNumber(*std::max_element(axes_[i].axis.values.begin(),
                                            axes_[i].axis.values.end()))
          << ")";
     }
     os << ": " << SweepSize(sweep_axes_) << " points, t_a = "
-       << FormatDouble(scenario_.t_a) << " s, " << MethodName(options_.method)
-       << " rtol " << FormatDouble(options_.rtol)
+       << FormatNumber(scenario_.t_a) << " s, " << MethodName(options_.method)
+       << " rtol " << FormatNumber(options_.rtol)
        << (sweep_.check_convergence ? ", convergence checked" : "");
     return os.str();
   }
@@ -509,12 +509,12 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   csv += "\n";
   for (const SweepPoint& p : points) {
     csv += std::to_string(p.index);
-    for (double v : p.values) csv += "," + FormatDouble(v);
-    csv += "," + FormatDouble(p.stick_time) + "," + (p.ok ? "1" : "0") + "," +
+    for (double v : p.values) csv += "," + FormatNumber(v);
+    csv += "," + FormatNumber(p.stick_time) + "," + (p.ok ? "1" : "0") + "," +
            std::to_string(p.stick_episodes) + "," + std::to_string(p.reversals) +
            "," + std::to_string(p.steps);
     if (sweep_.check_convergence) {
-      csv += "," + FormatDouble(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
+      csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
     }
     csv += "\n";
   }
@@ -548,9 +548,9 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
      << "set output \"sweep.png\"\n"
      << "set grid lc rgb \"#dddddd\"\n";
   std::ostringstream title;
-  title << "Total stick time over t_a = " << FormatDouble(scenario_.t_a) << " s ("
+  title << "Total stick time over t_a = " << FormatNumber(scenario_.t_a) << " s ("
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
-        << " rtol " << FormatDouble(options_.rtol) << ")";
+        << " rtol " << FormatNumber(options_.rtol) << ")";
   long unconverged = 0, failed = 0;
   for (const SweepPoint& p : points) {
     unconverged += p.convergence_checked && !p.converged ? 1 : 0;
@@ -565,7 +565,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
                        return a->values[0] < b->values[0];
                      });
     for (const SweepPoint* p : sorted) {
-      data += FormatDouble(p->values[0]) + " " + FormatDouble(p->stick_time) + " " +
+      data += FormatNumber(p->values[0]) + " " + FormatNumber(p->stick_time) + " " +
               (p->ok ? "1" : "0") + " " +
               (p->convergence_checked && !p->converged ? "0" : "1") + "\n";
     }
@@ -583,8 +583,8 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
       gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) "
             "with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
          << GnuplotQuote("not converged: |T(rtol) - T(rtol/" +
-                         FormatDouble(sweep_.sensitivity.tight_factor) + ")| > " +
-                         FormatDouble(sweep_.sensitivity.converged_threshold) +
+                         FormatNumber(sweep_.sensitivity.tight_factor) + ")| > " +
+                         FormatNumber(sweep_.sensitivity.converged_threshold) +
                          " s (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
@@ -599,10 +599,10 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
     const std::map<double, double> hy = HalfWidths(sweep_axes_[1].values);
     for (const SweepPoint& p : points) {
       const double x = p.values[0], y = p.values[1];
-      data += FormatDouble(x) + " " + FormatDouble(y) + " " +
-              FormatDouble(p.stick_time) + " " + (p.ok ? "1" : "0") + " " +
+      data += FormatNumber(x) + " " + FormatNumber(y) + " " +
+              FormatNumber(p.stick_time) + " " + (p.ok ? "1" : "0") + " " +
               (p.convergence_checked && !p.converged ? "0" : "1") + " " +
-              FormatDouble(hx.at(x)) + " " + FormatDouble(hy.at(y)) + "\n";
+              FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) + "\n";
     }
     WriteTextFile(staging / "sweep_plot.dat", data);
     gp << "set title " << GnuplotQuote(title.str()) << "\n"

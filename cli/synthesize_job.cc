@@ -32,11 +32,11 @@ class SynthesizeJob : public Job {
 
   std::string Describe() const override {
     std::ostringstream os;
-    os << "synthesize, t_a = " << FormatDouble(scenario_.t_a) << " s at "
-       << FormatDouble(synthesis_.sample_rate) << " Hz, mu = "
-       << FormatDouble(scenario_.model.mu) << ", " << DescribeVoltage(scenario_.voltage)
-       << ", noise " << FormatDouble(synthesis_.sigma_current) << " A / "
-       << FormatDouble(synthesis_.sigma_angle) << " rad, "
+    os << "synthesize, t_a = " << FormatNumber(scenario_.t_a) << " s at "
+       << FormatNumber(synthesis_.sample_rate) << " Hz, mu = "
+       << FormatNumber(scenario_.model.mu) << ", " << DescribeVoltage(scenario_.voltage)
+       << ", noise " << FormatNumber(synthesis_.sigma_current) << " A / "
+       << FormatNumber(synthesis_.sigma_angle) << " rad, "
        << synthesis_.counts_per_rev << " counts/rev, seed " << synthesis_.seed;
     return os.str();
   }
@@ -151,8 +151,8 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
   std::string error;
   if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);
   if (scenario.t_a * synthesis.sample_rate > 2e7) {
-    throw InputError("synthesize.sample_rate = " + FormatDouble(synthesis.sample_rate) +
-                     ": more than 2e7 samples for t_a = " + FormatDouble(scenario.t_a) + " s");
+    throw InputError("synthesize.sample_rate = " + FormatNumber(synthesis.sample_rate) +
+                     ": more than 2e7 samples for t_a = " + FormatNumber(scenario.t_a) + " s");
   }
   return std::make_unique<SynthesizeJob>(ctx, std::move(scenario), std::move(options),
                                          synthesis);

@@ -51,15 +51,15 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   }
   const std::string line0 = display_name + ":" + std::to_string(table.lines[0]);
   if (trace.t[0] < 0.0) {
-    throw InputError("column \"t\": first time " + FormatDouble(trace.t[0]) +
+    throw InputError("column \"t\": first time " + FormatNumber(trace.t[0]) +
                          " is negative (simulations start at t = 0)",
                      line0);
   }
   for (size_t i = 1; i < trace.t.size(); ++i) {
     if (!(trace.t[i] > trace.t[i - 1])) {
-      throw InputError("column \"t\": time " + FormatDouble(trace.t[i]) +
+      throw InputError("column \"t\": time " + FormatNumber(trace.t[i]) +
                            " is not greater than the previous time " +
-                           FormatDouble(trace.t[i - 1]) +
+                           FormatNumber(trace.t[i - 1]) +
                            " (times must be strictly increasing)",
                        display_name + ":" + std::to_string(table.lines[i]));
     }
@@ -85,10 +85,10 @@ std::string TraceToCsv(const identify::Trace& trace) {
   s += "\n";
   s.reserve(trace.size() * 64 + s.size());
   for (size_t i = 0; i < trace.size(); ++i) {
-    s += FormatDouble(trace.t[i]);
-    if (trace.has_current()) s += "," + FormatDouble(trace.current[i]);
-    if (trace.has_angle()) s += "," + FormatDouble(trace.angle[i]);
-    if (trace.has_voltage()) s += "," + FormatDouble(trace.voltage[i]);
+    s += FormatNumber(trace.t[i]);
+    if (trace.has_current()) s += "," + FormatNumber(trace.current[i]);
+    if (trace.has_angle()) s += "," + FormatNumber(trace.angle[i]);
+    if (trace.has_voltage()) s += "," + FormatNumber(trace.voltage[i]);
     s += "\n";
   }
   return s;

@@ -1,4 +1,5 @@
 add_library(stickslip_sim
+  src/format.cc
   src/model.cc
   src/voltage.cc
   src/trajectory.cc

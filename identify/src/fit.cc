@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "stickslip/format.h"
+
 #include <ceres/ceres.h>
 
 #include "start_design.h"
@@ -25,12 +27,6 @@ using internal::TraceProblem;
 
 const double kInf = std::numeric_limits<double>::infinity();
 
-std::string Num(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
 
 bool IsModelParameter(const std::string& name) {
   for (const ParameterInfo& info : ModelParameterTable()) {
@@ -294,7 +290,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     for (int c = 0; c < 2; ++c) {
       if (!(given[c] >= 0.0) || !std::isfinite(given[c])) {
         return fail(label + (c == 0 ? "sigma_current = " : "sigma_angle = ") +
-                    Num(given[c]) + ": must be >= 0 (0 = estimate)");
+                    FormatNumber(given[c]) + ": must be >= 0 (0 = estimate)");
       }
       if (!d.fit_channel[c]) continue;
       ChannelFit ch;
@@ -356,18 +352,18 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
                     (fp.space == Space::kAuto && entry != nullptr && entry->strictly_positive);
       if (s.log_space && !(s.initial > 0.0)) {
         if (fp.space == Space::kLog) {
-          return fail(s.name + ": initial = " + Num(s.initial) +
+          return fail(s.name + ": initial = " + FormatNumber(s.initial) +
                       ": log space needs a positive initial value");
         }
         s.log_space = false;
       }
       if (s.log_space && s.upper <= 0.0) {
-        return fail(s.name + ": upper = " + Num(s.upper) + ": log space needs upper > 0");
+        return fail(s.name + ": upper = " + FormatNumber(s.upper) + ": log space needs upper > 0");
       }
       if (!(s.initial >= s.lower && s.initial <= s.upper) ||
           (s.log_space && !(s.initial > 0.0))) {
-        return fail(s.name + ": initial = " + Num(s.initial) + " is outside its bounds [" +
-                    Num(s.lower) + ", " + Num(s.upper) + "]");
+        return fail(s.name + ": initial = " + FormatNumber(s.initial) + " is outside its bounds [" +
+                    FormatNumber(s.lower) + ", " + FormatNumber(s.upper) + "]");
       }
       s.scale = s.initial != 0.0 ? std::fabs(s.initial) : 1.0;
       s.z_lower = s.log_space ? (s.lower > 0.0 ? std::log(s.lower) : -kInf) : s.lower / s.scale;

@@ -1,5 +1,7 @@
 #include "uncertainty.h"
 
+#include "stickslip/format.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,15 +18,9 @@ const double kInf = std::numeric_limits<double>::infinity();
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 
-std::string Num(double x, int digits = 3) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << x;
-  return os.str();
-}
 
 std::string Coordinate(const Slot& s) {
-  return s.log_space ? "ln(" + s.name + ")" : s.name + "/" + Num(s.scale);
+  return s.log_space ? "ln(" + s.name + ")" : s.name + "/" + FormatNumber(s.scale, 3);
 }
 
 }  // namespace
@@ -115,17 +111,17 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
           const Slot& s = slots[static_cast<size_t>(live[static_cast<size_t>(parts[q].second)])];
           combo << (q == 0 ? (parts[q].first < 0 ? "-" : "")
                            : (parts[q].first < 0 ? " - " : " + "))
-                << Num(std::fabs(parts[q].first)) << " " << Coordinate(s);
+                << FormatNumber(std::fabs(parts[q].first), 3) << " " << Coordinate(s);
           names << (q == 0 ? "" : (q + 1 == parts.size() ? " and " : ", ")) << s.name;
           in_null[static_cast<size_t>(parts[q].second)] = true;
         }
         report->warnings.push_back(
             "rank-deficient Jacobian: the data cannot separate " + names.str() +
             "; only combinations orthogonal to " + combo.str() +
-            " are determined (singular value " + Num(sv(i)) +
+            " are determined (singular value " + FormatNumber(sv(i), 3) +
             " of the column-normalised Jacobian, below rank_tolerance " +
-            Num(options.rank_tolerance) + "; collinearity index " +
-            Num(sv(i) > 0 ? 1.0 / sv(i) : kInf) + ")");
+            FormatNumber(options.rank_tolerance, 3) + "; collinearity index " +
+            FormatNumber(sv(i) > 0 ? 1.0 / sv(i) : kInf, 3) + ")");
       } else {
         inv += v.col(i) * v.col(i).transpose() / (sv(i) * sv(i));
       }
@@ -147,7 +143,7 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
     } else if (report->collinearity_index > 1e3) {
       report->warnings.push_back(
           "badly conditioned Jacobian (collinearity index " +
-          Num(report->collinearity_index) +
+          FormatNumber(report->collinearity_index, 3) +
           "): the parameters are strongly correlated; see the correlation matrix");
     }
   }
@@ -187,8 +183,8 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
       st = "poor";
       report->warnings.push_back(
           "parameter " + s.name + " is poorly identified: its standard error is " +
-          Num(100.0 * relative) + "% of its value (threshold " +
-          Num(100.0 * options.poor_relative_se) + "%)");
+          FormatNumber(100.0 * relative, 3) + "% of its value (threshold " +
+          FormatNumber(100.0 * options.poor_relative_se, 3) + "%)");
     }
     if (est.at_bound) {
       report->warnings.push_back("parameter " + s.name +

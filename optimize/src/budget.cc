@@ -8,7 +8,6 @@
 
 namespace stickslip::optimize {
 
-using internal::Shortest;
 using internal::kTwoPi;
 
 namespace {
@@ -64,7 +63,7 @@ bool SupplyBudget::HasAny() const {
 bool SupplyBudget::IsValid(std::string* error) const {
   auto check = [&](const char* name, double x, const char* unit) {
     if (std::isnan(x) || !(x > 0.0)) {
-      if (error) *error = std::string(name) + " = " + Shortest(x) + ": must be > 0 [" + unit + "]";
+      if (error) *error = std::string(name) + " = " + FormatNumber(x) + ": must be > 0 [" + unit + "]";
       return false;
     }
     return true;

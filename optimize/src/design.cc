@@ -21,7 +21,6 @@
 
 namespace stickslip::optimize {
 
-using internal::Shortest;
 
 namespace {
 
@@ -52,7 +51,7 @@ Score ScoreWith(HybridSimulator& sim, const DesignProblem& problem,
   const SimulationResult r = sim.Run(sc, base, record);
   ++*simulations;
   if (!r.ok) {
-    s.message = "simulation failed at t = " + Shortest(r.t_end) + " s: " + r.message;
+    s.message = "simulation failed at t = " + FormatNumber(r.t_end) + " s: " + r.message;
     CheckBudget(problem.budget, &s.constraints);
     return s;
   }
@@ -408,15 +407,15 @@ bool DesignProblem::IsValid(std::string* error) const {
       !budget.IsValid(error))
     return false;
   if (!(t_skip >= 0.0) || !(t_skip < scenario.t_a))
-    return fail("t_skip = " + Shortest(t_skip) + ": must be in [0, t_a = " +
-                Shortest(scenario.t_a) + ") [s]");
+    return fail("t_skip = " + FormatNumber(t_skip) + ": must be in [0, t_a = " +
+                FormatNumber(scenario.t_a) + ") [s]");
   if (objective == ObjectiveKind::kDOptimal) {
     if (!fisher.IsValid(error)) return false;
     for (const std::string& name : fisher.parameters) {
       double v = 0.0;
       GetModelParameter(scenario.model, name, &v);
       if (!(v > 0.0))
-        return fail(name + " = " + Shortest(v) +
+        return fail(name + " = " + FormatNumber(v) +
                     ": a D-optimal design needs it > 0 (log coordinates)");
     }
   }
@@ -437,7 +436,7 @@ bool CheckBudgetReachable(const DesignProblem& problem, std::string* error) {
   std::string smallest;
   for (size_t i = 0; i < p.size(); ++i)
     if (voltage[i] && p[i] != 0.0)
-      smallest += (smallest.empty() ? "" : ", ") + names[i] + " = " + Shortest(p[i]);
+      smallest += (smallest.empty() ? "" : ", ") + names[i] + " = " + FormatNumber(p[i]);
   const std::string why = " (the smallest voltage the " +
                           std::string(FamilyKindName(f.kind)) +
                           " family's bounds allow" +
@@ -447,13 +446,13 @@ bool CheckBudgetReachable(const DesignProblem& problem, std::string* error) {
     return false;
   };
   if (m.peak > problem.budget.v_peak * (1.0 + 1e-12))
-    return fail("v_peak = " + Shortest(problem.budget.v_peak) +
+    return fail("v_peak = " + FormatNumber(problem.budget.v_peak) +
                 " V: no profile of the family can meet it; the lowest peak is " +
-                Shortest(m.peak) + " V" + why);
+                FormatNumber(m.peak) + " V" + why);
   if (m.rms > problem.budget.v_rms * (1.0 + 1e-12))
-    return fail("v_rms = " + Shortest(problem.budget.v_rms) +
+    return fail("v_rms = " + FormatNumber(problem.budget.v_rms) +
                 " V: no profile of the family can meet it; the lowest RMS is " +
-                Shortest(m.rms) + " V" + why);
+                FormatNumber(m.rms) + " V" + why);
   if (std::isfinite(problem.budget.p_mean)) {
     Scenario sc = problem.scenario;
     sc.voltage = v;
@@ -461,9 +460,9 @@ bool CheckBudgetReachable(const DesignProblem& problem, std::string* error) {
     record.energy = true;
     const SimulationResult r = Simulate(sc, problem.simulator, record);
     if (r.ok && r.energy.input / sc.t_a > problem.budget.p_mean * (1.0 + 1e-12))
-      return fail("p_mean = " + Shortest(problem.budget.p_mean) +
+      return fail("p_mean = " + FormatNumber(problem.budget.p_mean) +
                   " W: no profile of the family can meet it; the lowest mean power is " +
-                  Shortest(r.energy.input / sc.t_a) + " W" + why);
+                  FormatNumber(r.energy.input / sc.t_a) + " W" + why);
   }
   return true;
 }
@@ -478,17 +477,17 @@ bool SearchOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + ": must be >= 1");
   if (max_evaluations < 1) return fail("max_evaluations = " + std::to_string(max_evaluations) + ": must be >= 1");
   if (!(fd_relative_step > 0.0 && fd_relative_step <= 0.1))
-    return fail("fd_relative_step = " + Shortest(fd_relative_step) + ": must be in (0, 0.1]");
+    return fail("fd_relative_step = " + FormatNumber(fd_relative_step) + ": must be in (0, 0.1]");
   if (threads < 0) return fail("threads = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
   if (!(robust_tight_factor > 1.0))
-    return fail("robust_tight_factor = " + Shortest(robust_tight_factor) + ": must be > 1");
+    return fail("robust_tight_factor = " + FormatNumber(robust_tight_factor) + ": must be > 1");
   if (!(robust_step_tolerance > 0.0))
-    return fail("robust_step_tolerance = " + Shortest(robust_step_tolerance) + ": must be > 0");
+    return fail("robust_step_tolerance = " + FormatNumber(robust_step_tolerance) + ": must be > 0");
   if (!(robust_tolerance > 0.0))
-    return fail("robust_tolerance = " + Shortest(robust_tolerance) + ": must be > 0");
+    return fail("robust_tolerance = " + FormatNumber(robust_tolerance) + ": must be > 0");
   if (robust_candidates < 1)
     return fail("robust_candidates = " + std::to_string(robust_candidates) + ": must be >= 1");
-  if (!(penalty_scale >= 0.0)) return fail("penalty_scale = " + Shortest(penalty_scale) + ": must be >= 0");
+  if (!(penalty_scale >= 0.0)) return fail("penalty_scale = " + FormatNumber(penalty_scale) + ": must be >= 0");
   return true;
 }
 
@@ -504,11 +503,11 @@ std::string DesignResult::BriefReport() const {
   os << message << "\n";
   if (!ok) return os.str();
   os << "best:";
-  for (size_t i = 0; i < names.size(); ++i) os << " " << names[i] << " = " << Shortest(best_parameters[i]);
-  os << "\nobjective " << Shortest(best.objective) << " (baseline " << Shortest(baseline.objective)
-     << "), peak " << Shortest(best.constraints.peak) << " V, rms " << Shortest(best.constraints.rms)
+  for (size_t i = 0; i < names.size(); ++i) os << " " << names[i] << " = " << FormatNumber(best_parameters[i]);
+  os << "\nobjective " << FormatNumber(best.objective) << " (baseline " << FormatNumber(baseline.objective)
+     << "), peak " << FormatNumber(best.constraints.peak) << " V, rms " << FormatNumber(best.constraints.rms)
      << " V\nrobustness: " << (robustness.passed ? "passed" : "FAILED") << ", relative change "
-     << Shortest(robustness.relative_change) << " at rtol " << Shortest(robustness.tight_rtol)
+     << FormatNumber(robustness.relative_change) << " at rtol " << FormatNumber(robustness.tight_rtol)
      << "\n" << evaluations << " evaluations, " << simulations << " simulations, "
      << std::fixed << std::setprecision(2) << wall_seconds << " s on " << threads << " threads\n";
   return os.str();
@@ -704,11 +703,11 @@ DesignResult Optimize(const DesignProblem& problem, const SearchOptions& search)
     out.ok = true;
     std::ostringstream msg;
     msg << ObjectiveKindName(problem.objective) << " design, " << FamilyKindName(problem.family.kind)
-        << " family: objective " << Shortest(out.best.objective) << " (baseline "
-        << Shortest(out.baseline.objective) << ")";
+        << " family: objective " << FormatNumber(out.best.objective) << " (baseline "
+        << FormatNumber(out.baseline.objective) << ")";
     if (!passed)
       msg << "; WARNING: none of the " << candidates.size()
-          << " best profiles is robust to a " << Shortest(search.robust_tight_factor)
+          << " best profiles is robust to a " << FormatNumber(search.robust_tight_factor)
           << "x tighter rtol (the flow is sensitive there); reporting the best anyway";
     out.message = msg.str();
   } catch (const std::exception& e) {

@@ -8,7 +8,6 @@
 
 namespace stickslip::optimize {
 
-using internal::Shortest;
 using internal::kTwoPi;
 
 const char* FamilyKindName(FamilyKind kind) {
@@ -165,12 +164,12 @@ bool ProfileFamily::IsValid(std::string* error) const {
                 std::to_string(names.size()) + " parameters");
   for (size_t i = 0; i < names.size(); ++i) {
     const std::string range =
-        "[" + Shortest(lower[i]) + ", " + Shortest(upper[i]) + "]";
+        "[" + FormatNumber(lower[i]) + ", " + FormatNumber(upper[i]) + "]";
     if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]))
       return fail("bounds of " + names[i] + " = " + range + ": must be finite");
     if (lower[i] > upper[i])
       return fail("bounds of " + names[i] + " = " + range + ": lower bound " +
-                  Shortest(lower[i]) + " > upper bound " + Shortest(upper[i]));
+                  FormatNumber(lower[i]) + " > upper bound " + FormatNumber(upper[i]));
     if ((names[i] == "omega_v" || names[i] == "period") && !(lower[i] > 0.0))
       return fail("bounds of " + names[i] + " = " + range + ": must be > 0");
   }

@@ -122,11 +122,11 @@ TEST(Csv, RejectsRowsWithTheWrongNumberOfFields) {
   EXPECT_NE(e.find("v.csv:3: expected 2 comma-separated fields"), std::string::npos) << e;
 }
 
-TEST(FormatDouble, RoundTripsExactly) {
+TEST(FormatNumber, RoundTripsExactly) {
   for (double x : {0.1, 1.0 / 3.0, 2.831e-7, -1e300, 6.02214076e23}) {
-    EXPECT_EQ(std::stod(FormatDouble(x)), x);
+    EXPECT_EQ(std::stod(FormatNumber(x)), x);
   }
-  EXPECT_EQ(FormatDouble(0.57), "0.57");
+  EXPECT_EQ(FormatNumber(0.57), "0.57");
 }
 
 }  // namespace

@@ -16,8 +16,13 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Ceres CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
+# Ceres logs through glog; identify/ sets its level (libgoogle-glog-dev, a
+# dependency of libceres-dev).
+find_package(glog CONFIG REQUIRED)
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/StickslipLibrary.cmake)
 add_subdirectory(libsim)
+add_subdirectory(estimation)
 add_subdirectory(identify)
 add_subdirectory(optimize)
 add_subdirectory(cli)

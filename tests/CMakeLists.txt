@@ -23,6 +23,9 @@ stickslip_add_test(libsim_tests
 # dop853_test.cc checks internal building blocks (header-only) of libsim/src.
 target_include_directories(libsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/libsim/src)
 
+# Shared estimation layer (estimation/)
+include(${CMAKE_CURRENT_SOURCE_DIR}/estimation/tests.cmake)
+
 # Identification (identify/)
 include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake)
 

@@ -5,8 +5,6 @@
 #include <iomanip>
 #include <sstream>
 
-#include <glog/logging.h>
-
 #include "csv.h"
 #include "errors.h"
 #include "job_common.h"
@@ -422,10 +420,6 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
 }
 
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
-  // Ceres logs a failed evaluation (a start whose simulation fails) through
-  // glog straight to stderr; the job reports such starts itself, in
-  // result.json and its one-line summary, so only glog's fatal messages stay.
-  FLAGS_minloglevel = google::GLOG_FATAL;
   FitOptions options = options_;
   if (ctx.threads) options.threads = *ctx.threads;
   std::vector<Experiment> experiments;

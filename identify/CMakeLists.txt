@@ -1,23 +1,9 @@
 # stickslip::identify — fitting model parameters to measured traces with Ceres.
-# Depends on libsim only; knows nothing of JSON or files (those are in cli/).
-add_library(stickslip_identify
-  src/trace.cc
-  src/random.cc
-  src/synthesize.cc
-  src/start_design.cc
-  src/trace_problem.cc
-  src/uncertainty.cc
-  src/fit.cc
-)
-add_library(stickslip::identify ALIAS stickslip_identify)
-target_include_directories(stickslip_identify PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_features(stickslip_identify PUBLIC cxx_std_17)
-target_compile_options(stickslip_identify PRIVATE -Wall -Wextra)
-# Ceres and Eigen stay private: the public headers are plain structs.
-target_link_libraries(stickslip_identify
-  PUBLIC stickslip::sim OpenMP::OpenMP_CXX
-  PRIVATE Ceres::ceres Eigen3::Eigen)
-install(TARGETS stickslip_identify EXPORT stickslipTargets)
-install(DIRECTORY include/ DESTINATION include)
+# Depends on libsim and estimation/ only; knows nothing of JSON or files
+# (those are in cli/). Ceres, Eigen and glog (Ceres' logging, whose level
+# src/fit_solve.cc sets) stay private: the public headers are plain structs.
+stickslip_library(stickslip_identify ALIAS identify
+  SOURCES src/trace.cc src/random.cc src/synthesize.cc src/trace_problem.cc
+          src/uncertainty.cc src/fit_setup.cc src/fit_solve.cc src/fit.cc
+  PUBLIC stickslip::estimation stickslip::sim OpenMP::OpenMP_CXX
+  PRIVATE Ceres::ceres Eigen3::Eigen glog::glog)

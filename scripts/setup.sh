@@ -16,7 +16,7 @@ set -euo pipefail
 # "Dependencies and why").
 readonly PACKAGES=(
   build-essential cmake pkg-config
-  libsundials-dev libceres-dev libeigen3-dev
+  libsundials-dev libceres-dev libeigen3-dev libgoogle-glog-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3

@@ -1,28 +1,28 @@
 #include "stickslip/identify/synthesize.h"
 
 #include <cmath>
-#include <sstream>
+#include <string>
 
+#include "stickslip/format.h"
 #include "stickslip/identify/random.h"
 
 namespace stickslip::identify {
 
 bool SynthesisOptions::IsValid(std::string* error) const {
-  std::ostringstream os;
-  os.precision(17);
+  std::string why;
   if (!(sample_rate > 0.0) || !std::isfinite(sample_rate))
-    os << "sample_rate = " << sample_rate << ": must be > 0 [Hz]";
+    why = "sample_rate = " + FormatNumber(sample_rate) + ": must be > 0 [Hz]";
   else if (!(sigma_current >= 0.0) || !std::isfinite(sigma_current))
-    os << "sigma_current = " << sigma_current << ": must be >= 0 [A]";
+    why = "sigma_current = " + FormatNumber(sigma_current) + ": must be >= 0 [A]";
   else if (!(sigma_angle >= 0.0) || !std::isfinite(sigma_angle))
-    os << "sigma_angle = " << sigma_angle << ": must be >= 0 [rad]";
+    why = "sigma_angle = " + FormatNumber(sigma_angle) + ": must be >= 0 [rad]";
   else if (counts_per_rev < 0)
-    os << "counts_per_rev = " << counts_per_rev << ": must be >= 0 (0 = exact angle)";
+    why = "counts_per_rev = " + std::to_string(counts_per_rev) + ": must be >= 0 (0 = exact angle)";
   else if (!current && !angle)
-    os << "current = false and angle = false: record at least one channel";
+    why = "current = false and angle = false: record at least one channel";
   else
     return true;
-  if (error) *error = os.str();
+  if (error) *error = why;
   return false;
 }
 
@@ -79,9 +79,8 @@ SynthesisResult Synthesize(const Scenario& scenario,
     if (synthesis.voltage) tr.voltage.push_back(s.v);
   }
   out.ok = true;
-  std::ostringstream msg;
-  msg << tr.size() << " samples at " << synthesis.sample_rate << " Hz";
-  out.message = msg.str();
+  out.message = std::to_string(tr.size()) + " samples at " +
+                FormatNumber(synthesis.sample_rate, 6) + " Hz";
   return out;
 }
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <string>
+
+#include "stickslip/format.h"
 
 namespace stickslip::identify {
 
@@ -11,19 +13,13 @@ const char* ChannelName(Channel c) {
 }
 
 bool Trace::IsValid(std::string* error) const {
-  std::ostringstream os;
-  os.precision(17);
-  auto fail = [&]() {
-    if (error) *error = os.str();
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
     return false;
   };
-  if (t.empty()) {
-    os << "trace has no samples";
-    return fail();
-  }
+  if (t.empty()) return fail("trace has no samples");
   if (!has_current() && !has_angle()) {
-    os << "trace has neither a current nor an angle channel";
-    return fail();
+    return fail("trace has neither a current nor an angle channel");
   }
   const struct {
     const char* name;
@@ -31,28 +27,25 @@ bool Trace::IsValid(std::string* error) const {
   } channels[] = {{"current", &current}, {"angle", &angle}, {"voltage", &voltage}};
   for (const auto& ch : channels) {
     if (!ch.v->empty() && ch.v->size() != t.size()) {
-      os << ch.name << " has " << ch.v->size() << " samples but t has " << t.size();
-      return fail();
+      return fail(std::string(ch.name) + " has " + std::to_string(ch.v->size()) +
+                  " samples but t has " + std::to_string(t.size()));
     }
   }
+  auto at = [](const char* name, size_t i, double v) {
+    return std::string(name) + "[" + std::to_string(i) + "] = " + FormatNumber(v);
+  };
   for (size_t i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(t[i])) {
-      os << "t[" << i << "] = " << t[i] << ": must be finite";
-      return fail();
-    }
+    if (!std::isfinite(t[i])) return fail(at("t", i, t[i]) + ": must be finite");
     if (i == 0 && t[0] < 0.0) {
-      os << "t[0] = " << t[0] << ": must be >= 0 (simulations start at t = 0)";
-      return fail();
+      return fail(at("t", 0, t[0]) + ": must be >= 0 (simulations start at t = 0)");
     }
     if (i > 0 && !(t[i] > t[i - 1])) {
-      os << "t[" << i << "] = " << t[i] << ": not greater than t[" << i - 1
-         << "] = " << t[i - 1] << " (times must be strictly increasing)";
-      return fail();
+      return fail(at("t", i, t[i]) + ": not greater than " + at("t", i - 1, t[i - 1]) +
+                  " (times must be strictly increasing)");
     }
     for (const auto& ch : channels) {
       if (!ch.v->empty() && !std::isfinite((*ch.v)[i])) {
-        os << ch.name << "[" << i << "] = " << (*ch.v)[i] << ": must be finite";
-        return fail();
+        return fail(at(ch.name, i, (*ch.v)[i]) + ": must be finite");
       }
     }
   }

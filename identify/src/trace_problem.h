@@ -15,6 +15,8 @@
 
 #include <ceres/ceres.h>
 
+#include "stickslip/estimation/sampled_jacobian.h"
+#include "stickslip/estimation/simulator_pool.h"
 #include "stickslip/identify/fit.h"
 
 namespace stickslip::identify::internal {
@@ -44,11 +46,14 @@ struct ExperimentData {
   double sigma[2]{1.0, 1.0};          // current [A], angle [rad]
 };
 
-class TraceProblem {
+// The residual vector as a SampledFunction: one block per experiment, the
+// finite-difference Jacobian from estimation::SampledJacobian (perturbed runs
+// in parallel on one simulator per thread, steps calibrated per horizon).
+class TraceProblem : public estimation::SampledFunction {
  public:
   TraceProblem(std::vector<ExperimentData> experiments, std::vector<Slot> slots,
                const FitOptions& options);
-  ~TraceProblem();
+  ~TraceProblem() override;
 
   // Uses the samples with t_i <= horizon (every experiment) from now on.
   void SetHorizon(double horizon);
@@ -79,43 +84,42 @@ class TraceProblem {
   long simulations() const { return simulations_.load(); }
   const std::string& last_error() const { return last_error_; }
 
- private:
-  struct Task {
-    int experiment{0};
-    int slot{-1};        // -1: the unperturbed run
-    double dz{0.0};      // perturbation of z[slot]
-    std::vector<double> out;
-    bool ok{false};
-    std::string error;
-  };
-  // Simulates experiment e at z (with z[slot] += dz) into out (size samples).
-  bool RunOne(HybridSimulator* sim, int e, const double* z, int slot, double dz,
-              std::vector<double>* out, std::string* error);
-  bool RunTasks(const double* z, std::vector<Task>* tasks, std::string* error);
-  double Step(int k, const double* z) const;
-  // Chooses steps_ (see FitOptions::step_target) at z, with base residuals r.
-  bool CalibrateSteps(const double* z, const double* r, std::string* error);
+  // estimation::SampledFunction: experiment e is block e.
+  int num_coordinates() const override { return num_parameters(); }
+  int num_blocks() const override { return static_cast<int>(experiments_.size()); }
+  int num_rows() const override { return total_; }
+  int block_offset(int e) const override { return offset(e); }
+  bool DependsOn(int e, int k) const override {
+    return slots_[static_cast<size_t>(k)].Affects(e);
+  }
+  double lower(int k) const override { return slots_[static_cast<size_t>(k)].z_lower; }
+  double upper(int k) const override { return slots_[static_cast<size_t>(k)].z_upper; }
+  // 1 in log space (z = ln theta is relative already), max(|z|, 1) in
+  // linear space (z = x / |initial|).
+  double StepUnit(int k, const double* z) const override;
+  // The simulated traces in weighted units: y / sigma - r.
+  double SignalNorm2(const double* r) const override;
+  // Simulates experiment e at z (with z[k] += dz) into out: its residuals.
+  bool EvaluateBlock(HybridSimulator& sim, int e, const double* z, int k, double dz,
+                     std::vector<double>* out, std::string* error) const override;
 
+ private:
   std::vector<ExperimentData> experiments_;
   std::vector<Slot> slots_;
-  FitOptions options_;
   SimulatorOptions sim_options_;
-  int threads_{1};
-  std::vector<std::unique_ptr<HybridSimulator>> simulators_;  // one per thread
+  estimation::SimulatorPool pool_;
+  estimation::SampledJacobian jacobian_;
   double horizon_{0.0};
   std::vector<int> samples_;  // per experiment: samples with t <= horizon
   std::vector<int> offset_;   // per experiment: first residual
   int total_{0};
-  std::atomic<long> simulations_{0};
+  mutable std::atomic<long> simulations_{0};
   std::string last_error_;
   // Cache of the last unperturbed evaluation (Ceres evaluates the cost at a
   // trial point, then the Jacobian at the same point if the step is taken).
   bool last_valid_{false};
   bool jacobian_valid_{false};  // last_j_ belongs to last_z_
   std::vector<double> last_z_, last_r_, last_j_;
-  // Finite-difference step per slot for the current horizon (empty: not yet
-  // chosen).
-  std::vector<double> steps_;
 };
 
 // The Ceres view of a TraceProblem: one residual block over all samples,

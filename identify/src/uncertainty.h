@@ -19,6 +19,16 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
                         const std::vector<double>& jacobian, const FitOptions& options,
                         FitReport* report);
 
+// Marks "poor" the parameters whose SE from the samples of an earlier
+// horizon stage exceeds their final SE by more than
+// options.stage_consistency sqrt(N / N_stage) (see
+// FitOptions::stage_consistency), with one warning; only when the residual
+// variance is > 0.1. `jacobian` is the row-major N x P Jacobian at the
+// estimate, at the problem's (full) horizon; report->parameters and
+// report->horizons filled.
+void CheckStageConsistency(const TraceProblem& problem, const std::vector<double>& jacobian,
+                           const FitOptions& options, FitReport* report);
+
 // Standard errors in z from the rows `rows` of the row-major n x p Jacobian,
 // scaled by s2: sqrt(diag(s2 (J_rows^T J_rows)^-1)); infinite where singular.
 std::vector<double> StandardErrorsZ(const std::vector<double>& jacobian, int n, int p,

@@ -14,10 +14,10 @@
 //
 // Solver: Ceres trust-region (Levenberg–Marquardt, dense QR) with box bounds.
 // The Jacobian is a finite difference through the simulator (central by
-// default, or Ridders' extrapolation), computed in a custom ceres::CostFunction
-// that runs the perturbed simulations in parallel (OpenMP, one
-// HybridSimulator per thread; each perturbation writes its own column, so the
-// result does not depend on the thread count).
+// default, or Ridders' extrapolation), by estimation::SampledJacobian
+// (stickslip/estimation/sampled_jacobian.h): the perturbed simulations run in
+// parallel (OpenMP, one HybridSimulator per thread; each perturbation writes
+// its own column, so the result does not depend on the thread count).
 //
 // Fitted coordinates z are of order 1 whatever the unit (b_m ~ 1e-4 and
 // mu ~ 1 differ by four orders of magnitude): z = ln theta for the
@@ -45,10 +45,13 @@
 #define STICKSLIP_IDENTIFY_FIT_H_
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "stickslip/estimation/sampled_jacobian.h"
+#include "stickslip/estimation/start_design.h"
 #include "stickslip/hybrid_simulator.h"
 #include "stickslip/identify/trace.h"
 
@@ -91,12 +94,24 @@ struct FitParameter {
   Space space{Space::kAuto};
 };
 
-enum class Derivative { kForward, kCentral, kRidders };
+// kForward, kCentral, kRidders; kHalton, kLatinHypercube (the shared
+// estimation layer's enums).
+using Derivative = estimation::Difference;
+using StartDesign = estimation::StartDesign;
+using estimation::StartDesignName;         // "halton", "lhs"
 enum class Loss { kNone, kHuber, kCauchy };
-enum class StartDesign { kHalton, kLatinHypercube };
 const char* DerivativeName(Derivative d);  // "forward", "central", "ridders"
 const char* LossName(Loss l);              // "none", "huber", "cauchy"
-const char* StartDesignName(StartDesign s);  // "halton", "lhs"
+
+// One Ceres iteration of one solve, for FitOptions::progress.
+struct FitProgress {
+  int start{0};         // index of the start (FitReport::starts)
+  int stage{0};         // growing-horizon stage, 0-based; -1: the re-weighted solve
+  double horizon{0.0};  // [s] of the stage
+  int iteration{0};     // Ceres iteration within the solve, 0 = its start point
+  double cost{0.0};     // Ceres' cost there: 1/2 sum of the (robustified) squared
+                        // weighted residuals of the stage's samples
+};
 
 struct FitOptions {
   // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
@@ -158,8 +173,10 @@ struct FitOptions {
   std::uint64_t seed{1};
   bool include_initial_guess{true};
 
-  // Ceres trust region, final stage (earlier stages use 1e3 x looser
-  // tolerances: they only have to land in the right basin).
+  // Ceres trust region, final stage and the re-weighted solve. Earlier
+  // stages only have to land in the basin of the next one and use fixed
+  // looser tolerances: function 1e-5, gradient 1e-10, parameter 1e-7
+  // (max_iterations applies to every stage).
   int max_iterations{100};
   double function_tolerance{1e-10};
   double gradient_tolerance{1e-14};
@@ -184,6 +201,10 @@ struct FitOptions {
   double stage_consistency{4.0};
 
   int threads{0};  // OpenMP threads for the perturbations; 0 = all
+
+  // Called after every Ceres iteration of every solve, in the thread that
+  // called Fit(); empty = no progress reports. Does not change the fit.
+  std::function<void(const FitProgress&)> progress;
 
   bool IsValid(std::string* error) const;
 };

@@ -1,0 +1,254 @@
+// Stages 5-6 of Fit(): Ceres solves of the growing-horizon stages of one
+// start, and the re-weighted final solve.
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include <ceres/ceres.h>
+
+#include "fit_stages.h"
+#include "stickslip/format.h"
+
+namespace stickslip::identify::internal {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Ceres reports an evaluation that fails (a start whose simulation fails at
+// a trial point) through glog, straight to stderr. Fit reports such starts
+// itself (StartReport::message), so while a solve runs only glog's fatal
+// messages are let through; the level is restored when the last concurrent
+// solve ends.
+class QuietCeresLog {
+ public:
+  QuietCeresLog() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (Depth()++ == 0) {
+      saved_ = FLAGS_minloglevel;
+      FLAGS_minloglevel = std::max(saved_, static_cast<int>(google::GLOG_FATAL));
+    }
+  }
+  ~QuietCeresLog() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (--Depth() == 0) FLAGS_minloglevel = saved_;
+  }
+  QuietCeresLog(const QuietCeresLog&) = delete;
+  QuietCeresLog& operator=(const QuietCeresLog&) = delete;
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& Depth() {
+    static int depth = 0;
+    return depth;
+  }
+  static inline int saved_ = 0;
+};
+
+// FitOptions::progress as a Ceres callback.
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(const FitOptions& options, FitProgress where)
+      : options_(options), where_(where) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    where_.iteration = summary.iteration;
+    where_.cost = summary.cost;
+    options_.progress(where_);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const FitOptions& options_;
+  FitProgress where_;
+};
+
+struct StageResult {
+  bool ok{false};
+  std::string message;
+  double cost{0.0};
+  int iterations{0};
+  std::string termination;
+};
+
+// Box bounds through Ceres (projected steps). With bounds, Ceres' trust
+// region tries each step by a projected line search that evaluates the
+// gradient, i.e. the whole finite-difference Jacobian (2P + 1 runs), at
+// every trial point; without, a trial costs one run. The first stage is
+// short and needs the projection (from guesses a factor 2 off, b_m is
+// pushed against 0 there). Later stages start from the previous stage's
+// estimate, so there only bounds within 0.25 of z (25% of the initial
+// value, or a factor 1.28 in log space) are given to Ceres; a trial
+// beyond any other bound is rejected by TraceCostFunction without a
+// simulation. (Measured on the 10 s benchmark: the last stage went from
+// 142 to 46 runs.)
+void SetBounds(const TraceProblem& problem, bool all_bounds, std::vector<double>* z,
+               ceres::Problem* cp) {
+  for (int k = 0; k < problem.num_parameters(); ++k) {
+    const Slot& s = problem.slots()[static_cast<size_t>(k)];
+    const double zk = (*z)[static_cast<size_t>(k)];
+    const double near = 0.25;
+    if (std::isfinite(s.z_lower) && (all_bounds || zk - s.z_lower < near)) {
+      cp->SetParameterLowerBound(z->data(), k, s.z_lower);
+    }
+    if (std::isfinite(s.z_upper) && (all_bounds || s.z_upper - zk < near)) {
+      cp->SetParameterUpperBound(z->data(), k, s.z_upper);
+    }
+  }
+}
+
+StageResult SolveStage(TraceProblem* problem, std::vector<double>* z,
+                       const FitOptions& options, bool final_stage, bool all_bounds,
+                       const FitProgress& where) {
+  StageResult out;
+  ceres::Problem::Options problem_options;
+  ceres::Problem cp(problem_options);
+  cp.AddResidualBlock(new TraceCostFunction(problem, options.loss, options.loss_scale),
+                      nullptr, z->data());
+  SetBounds(*problem, all_bounds, z, &cp);
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.num_threads = 1;  // the parallelism is inside the cost function
+  // The trust region lives in z itself, not in Jacobi-scaled coordinates:
+  // z is already of order 1 for every parameter (ln x, or x / |initial|),
+  // and a radius in z limits each step to a relative change of the
+  // parameters. Jacobi scaling would instead let a weakly determined
+  // parameter (b_m over a short horizon, whose column is small) take huge
+  // steps along the valley of the cost.
+  so.jacobi_scaling = false;
+  so.max_num_iterations = options.max_iterations;
+  // Earlier stages only have to land in the basin of the next one.
+  so.function_tolerance = final_stage ? options.function_tolerance : 1e-5;
+  so.gradient_tolerance = final_stage ? options.gradient_tolerance : 1e-10;
+  so.parameter_tolerance = final_stage ? options.parameter_tolerance : 1e-7;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ProgressCallback progress(options, where);
+  if (options.progress) so.callbacks.push_back(&progress);
+  ceres::Solver::Summary summary;
+  {
+    QuietCeresLog quiet;
+    ceres::Solve(so, &cp, &summary);
+  }
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.cost = summary.final_cost;
+  out.termination = summary.message;
+  out.ok = summary.IsSolutionUsable();
+  if (!out.ok) {
+    out.message = summary.message;
+    if (!problem->last_error().empty()) out.message += " (" + problem->last_error() + ")";
+  }
+  return out;
+}
+
+}  // namespace
+
+StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
+                     const FitOptions& options, std::vector<double>* z) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const long sims0 = problem->simulations();
+  const std::vector<Slot>& slots = problem->slots();
+  StartReport sr;
+  sr.index = index;
+  sr.from_initial_guess = options.include_initial_guess && index == 0;
+  for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical((*z)[k]));
+  sr.ok = true;
+  for (size_t st = 0; st < horizons.size(); ++st) {
+    problem->SetHorizon(horizons[st]);
+    const auto stage_start = std::chrono::steady_clock::now();
+    const long stage_sims = problem->simulations();
+    FitProgress where;
+    where.start = index;
+    where.stage = static_cast<int>(st);
+    where.horizon = horizons[st];
+    const StageResult r =
+        SolveStage(problem, z, options, st + 1 == horizons.size(), st == 0, where);
+    StageReport stage;
+    stage.horizon = horizons[st];
+    stage.iterations = r.iterations;
+    stage.simulations = problem->simulations() - stage_sims;
+    stage.cost = r.cost;
+    stage.wall_seconds = SecondsSince(stage_start);
+    sr.stages.push_back(stage);
+    sr.iterations += std::max(r.iterations, 0);
+    if (!r.ok) {
+      sr.ok = false;
+      sr.message = "stage " + std::to_string(st + 1) + " (horizon " +
+                   FormatNumber(horizons[st], 6) + " s) failed: " + r.message;
+      break;
+    }
+    sr.cost = r.cost;
+    sr.message = r.termination;
+  }
+  for (size_t k = 0; k < slots.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical((*z)[k]));
+  sr.simulations = problem->simulations() - sims0;
+  sr.wall_seconds = SecondsSince(t0);
+  return sr;
+}
+
+double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c) {
+  const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
+  const int n = problem.samples(e);
+  const int first = problem.offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+  double ss = 0.0;
+  for (int i = 0; i < n; ++i) {
+    ss += r[static_cast<size_t>(first + i)] * r[static_cast<size_t>(first + i)];
+  }
+  return std::sqrt(ss / std::max(n, 1)) * x.sigma[c];
+}
+
+bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
+              FitReport* report, std::string* error) {
+  std::vector<double> r(static_cast<size_t>(problem->num_residuals()));
+  if (!problem->Residuals(z->data(), r.data(), error)) return false;
+  const bool any_estimated = std::any_of(report->channels.begin(), report->channels.end(),
+                                         [](const ChannelFit& c) { return c.sigma_estimated; });
+  if (!any_estimated) return true;
+  const int p = problem->num_parameters();
+  const double dof =
+      static_cast<double>(problem->num_residuals() - p) / problem->num_residuals();
+  // Only the relative weights of the channels move the estimate (a common
+  // factor does not); re-solve only if they changed by more than 1.5x.
+  double lowest = std::numeric_limits<double>::infinity(), highest = 0.0;
+  for (ChannelFit& ch : report->channels) {
+    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    double sigma = ch.sigma;
+    if (ch.sigma_estimated) {
+      sigma = ChannelRms(*problem, r, ch.experiment, c) / std::sqrt(dof);
+      if (!(sigma > 0.0)) sigma = ch.sigma;
+    }
+    lowest = std::min(lowest, sigma / ch.sigma);
+    highest = std::max(highest, sigma / ch.sigma);
+    problem->set_sigma(ch.experiment, c, sigma);
+    ch.sigma = sigma;
+  }
+  StageResult rs;
+  rs.ok = true;
+  rs.termination = report->termination;
+  if (highest > 1.5 * lowest) {
+    FitProgress where;
+    where.start = report->best_start;
+    where.stage = -1;
+    where.horizon = problem->horizon();
+    rs = SolveStage(problem, z, options, true, false, where);
+  }
+  report->iterations += std::max(rs.iterations, 0);
+  if (!rs.ok) {
+    *error = "re-weighted fit failed: " + rs.message;
+    return false;
+  }
+  report->termination = rs.termination;
+  return true;
+}
+
+}  // namespace stickslip::identify::internal

@@ -1,0 +1,67 @@
+// identify/src/fit_stages.h — the named stages of Fit() (fit.cc runs them in
+// this order; fit.h states the method):
+//   1. PrepareExperiments  experiments -> what the problem sees: recorded
+//                          voltage, fitted channels, noise levels
+//   2. ResolveSlots        fitted parameters -> coordinates z (space, scale,
+//                          bounds), one copy per experiment for
+//                          initial-state and voltage names
+//   3. PlanHorizons        the growing-horizon stages
+//   4. StartPoints         the initial guess and the seeded design in z
+//   5. RunStart            one start through every horizon stage (Ceres)
+//   6. Reweight            estimated noise levels -> RMS residuals, solve again
+//   7. uncertainty.h       standard errors, identifiability, stage consistency
+#ifndef STICKSLIP_IDENTIFY_SRC_FIT_STAGES_H_
+#define STICKSLIP_IDENTIFY_SRC_FIT_STAGES_H_
+
+#include <string>
+#include <vector>
+
+#include "stickslip/identify/fit.h"
+#include "trace_problem.h"
+
+namespace stickslip::identify::internal {
+
+// Stage 1. Fills data (one per experiment; trace pointers into
+// `experiments`, which must outlive them) and appends a ChannelFit per
+// fitted channel, with its given or first-estimated sigma. False with
+// *error naming the experiment (when there are several) and the problem.
+bool PrepareExperiments(const std::vector<Experiment>& experiments, const FitOptions& options,
+                        std::vector<ExperimentData>* data, std::vector<ChannelFit>* channels,
+                        std::string* error);
+
+// Stage 2. Slots of options.parameters (not empty) over the prepared
+// experiments. False with *error naming the parameter.
+bool ResolveSlots(const FitOptions& options, const std::vector<ExperimentData>& data,
+                  std::vector<Slot>* slots, std::string* error);
+
+// Stage 3. Horizons [s] of the stages, the last one the whole trace; a
+// stage with no more residuals than parameters is dropped. Leaves the
+// problem's horizon at the first stage.
+std::vector<double> PlanHorizons(TraceProblem* problem, const FitOptions& options);
+
+// Stage 4. options.starts points in z: the initial guesses first if
+// options.include_initial_guess, then the start design over the box.
+std::vector<std::vector<double>> StartPoints(const std::vector<Slot>& slots,
+                                             const FitOptions& options);
+
+// Stage 5. Start `index` from *z through every horizon; *z ends at its
+// estimate. Records iterations, simulations, costs and wall time per stage.
+StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
+                     const FitOptions& options, std::vector<double>* z);
+
+// Stage 6, at the full horizon and the best start's *z (updated): if some
+// channel's sigma was estimated, the estimates are replaced by the RMS
+// residuals (corrected for the fitted degrees of freedom) and, if the
+// relative weights moved by more than 1.5x, the last stage is solved again.
+// Updates report->channels, iterations and termination. False with *error
+// if a simulation or the solve failed.
+bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
+              FitReport* report, std::string* error);
+
+// Unweighted RMS [A] or [rad] of channel c (0 current, 1 angle) of
+// experiment e, from the weighted residuals r at the problem's horizon.
+double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c);
+
+}  // namespace stickslip::identify::internal
+
+#endif  // STICKSLIP_IDENTIFY_SRC_FIT_STAGES_H_

@@ -1,22 +1,10 @@
 # stickslip::optimize — voltage design over libsim: profile families, supply
 # budgets, stick-time and D-optimal objectives, seeded global search + Ceres
-# local refinement. Depends on libsim only; knows nothing of JSON or files
-# (those are in cli/).
-add_library(stickslip_optimize
-  src/profile_family.cc
-  src/budget.cc
-  src/fisher.cc
-  src/design.cc
-)
-add_library(stickslip::optimize ALIAS stickslip_optimize)
-target_include_directories(stickslip_optimize PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_features(stickslip_optimize PUBLIC cxx_std_17)
-target_compile_options(stickslip_optimize PRIVATE -Wall -Wextra)
-# Ceres and Eigen stay private: the public headers are plain structs.
-target_link_libraries(stickslip_optimize
-  PUBLIC stickslip::sim OpenMP::OpenMP_CXX
+# local refinement. Depends on libsim and estimation/ only; knows nothing of
+# JSON or files (those are in cli/). Ceres and Eigen stay private: the public
+# headers are plain structs.
+stickslip_library(stickslip_optimize ALIAS optimize
+  SOURCES src/profile_family.cc src/budget.cc src/fisher.cc src/designer.cc
+          src/local_search.cc src/design.cc
+  PUBLIC stickslip::estimation stickslip::sim OpenMP::OpenMP_CXX
   PRIVATE Ceres::ceres Eigen3::Eigen)
-install(TARGETS stickslip_optimize EXPORT stickslipTargets)
-install(DIRECTORY include/ DESTINATION include)

@@ -12,10 +12,9 @@
 // i.e. relative standard errors of theta_j.
 //
 // Jacobian: central finite differences of the sampled trajectory (dense
-// output at t_i, so the samples do not move with theta) in z, step
-// relative_step. This is a small stand-in for the identify library's
-// finite-difference Jacobian: identify/ exposes no Jacobian or Fisher API in
-// its public headers yet, so this file is kept isolated to be swapped for it.
+// output at t_i, so the samples do not move with theta) in z, fixed step
+// relative_step (theta_j exp(+-h)), by estimation::SampledJacobian
+// (stickslip/estimation/sampled_jacobian.h), the one that identify's fits use.
 //
 // Chaos: over a long horizon d y / d z grows like exp(lambda t) in chaotic
 // bands of mu; F then reflects integration noise more than information. Use
@@ -26,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "stickslip/estimation/simulator_pool.h"
 #include "stickslip/hybrid_simulator.h"
 
 namespace stickslip::optimize {
@@ -68,8 +68,13 @@ struct FisherResult {
 // The sample times t_i of the measurement model.
 std::vector<double> FisherSampleTimes(double t_a, double sample_rate);
 
-// 2 P simulations with `simulator` (sampled at the Fisher sample times); 4 P
-// when conservative.
+// 2 P simulations (sampled at the Fisher sample times); 4 P when
+// conservative. With a pool the perturbed runs go in parallel on its
+// simulators; with one simulator they run one after the other in the calling
+// thread. The result is the same either way.
+FisherResult FisherInformation(estimation::SimulatorPool& pool, const Scenario& scenario,
+                               const SimulatorOptions& options,
+                               const FisherOptions& fisher);
 FisherResult FisherInformation(HybridSimulator& simulator, const Scenario& scenario,
                                const SimulatorOptions& options,
                                const FisherOptions& fisher);

@@ -285,6 +285,46 @@ TEST(Threads, OneAndTwoThreadsGiveBitIdenticalFits) {
   EXPECT_EQ(r1.simulations, r2.simulations);
 }
 
+TEST(Progress, OneCallPerCeresIterationAndTheFitUnchanged) {
+  const Made m = MakeExperiment(1.5, 0.5, 500, 0.05, 2e-3, 21);
+  FitOptions o;
+  o.parameters = {Param("mu", 1.6), Param("b_m", 1.4e-4), Param("k_e", 0.05)};
+  o.horizon_start = 0.1;  // 0.1, 0.2, 0.5 s: three stages
+  const FitReport quiet = Fit({m.experiment}, o);
+  std::vector<FitProgress> calls;
+  o.progress = [&](const FitProgress& p) { calls.push_back(p); };
+  const FitReport r = Fit({m.experiment}, o);
+  ASSERT_TRUE(quiet.ok && r.ok) << r.message;
+  // A report only: the same numbers bit for bit.
+  for (size_t k = 0; k < r.parameters.size(); ++k) {
+    EXPECT_EQ(r.parameters[k].estimate, quiet.parameters[k].estimate);
+  }
+  EXPECT_EQ(r.simulations, quiet.simulations);
+  // Ceres calls back at iteration 0 (the start point) and after each
+  // iteration: stage s gets iterations + 1 calls, numbered 0, 1, ...,
+  // the last one at the point the stage ends with (Ceres' final cost).
+  ASSERT_EQ(r.starts.size(), 1u);
+  const std::vector<StageReport>& stages = r.starts[0].stages;
+  ASSERT_EQ(stages.size(), 3u);
+  size_t i = 0;
+  for (size_t s = 0; s < stages.size(); ++s) {
+    for (int it = 0; it <= stages[s].iterations; ++it, ++i) {
+      ASSERT_LT(i, calls.size());
+      EXPECT_EQ(calls[i].start, 0);
+      EXPECT_EQ(calls[i].stage, static_cast<int>(s));
+      EXPECT_EQ(calls[i].horizon, stages[s].horizon);
+      EXPECT_EQ(calls[i].iteration, it);
+    }
+    EXPECT_EQ(calls[i - 1].cost, stages[s].cost);
+  }
+  // Then the re-weighted solve (stage -1) only if the weights moved; its
+  // calls, if any, are at the full horizon.
+  for (; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].stage, -1);
+    EXPECT_EQ(calls[i].horizon, 0.5);
+  }
+}
+
 TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
   FitOptions o;

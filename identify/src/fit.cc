@@ -16,14 +16,14 @@
 namespace stickslip::identify {
 
 using internal::ChannelRms;
+using internal::CheckStageConsistency;
+using internal::ComputeUncertainty;
 using internal::ExperimentData;
 using internal::PlanHorizons;
 using internal::PrepareExperiments;
 using internal::ResolveSlots;
 using internal::Reweight;
 using internal::RunStart;
-using internal::CheckStageConsistency;
-using internal::ComputeUncertainty;
 using internal::Slot;
 using internal::StartPoints;
 using internal::TraceProblem;

@@ -17,10 +17,42 @@ find_package(OpenMP REQUIRED)
 find_package(Ceres CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
 
+# Install directories (lib/, include/, bin/ under the prefix); included before
+# the libraries so that their install(TARGETS) calls use them.
+include(GNUInstallDirs)
+
 add_subdirectory(libsim)
 add_subdirectory(identify)
 add_subdirectory(optimize)
 add_subdirectory(cli)
+
+# The CMake package: `cmake --install` writes stickslipTargets.cmake (the
+# export set stickslip::sim, stickslip::identify, stickslip::optimize, filled
+# by the install(TARGETS) calls of the libraries) and stickslipConfig.cmake +
+# stickslipConfigVersion.cmake, so that another project can
+# find_package(stickslip CONFIG). tests/package/ checks it end to end.
+include(CMakePackageConfigHelpers)
+set(STICKSLIP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/stickslip)
+get_target_property(_stickslip_sim_type stickslip_sim TYPE)
+if(_stickslip_sim_type STREQUAL "STATIC_LIBRARY")
+  set(STICKSLIP_LIBRARY_KIND static)
+  set(STICKSLIP_STATIC_LIBRARIES TRUE)
+else()
+  set(STICKSLIP_LIBRARY_KIND shared)
+  set(STICKSLIP_STATIC_LIBRARIES FALSE)
+endif()
+configure_package_config_file(cmake/stickslipConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/stickslipConfig.cmake
+  INSTALL_DESTINATION ${STICKSLIP_INSTALL_CMAKEDIR})
+# 0.y.z: a new minor version may change the API, so only the same minor
+# version is compatible.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/stickslipConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(EXPORT stickslipTargets NAMESPACE stickslip::
+        DESTINATION ${STICKSLIP_INSTALL_CMAKEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/stickslipConfig.cmake
+              ${PROJECT_BINARY_DIR}/stickslipConfigVersion.cmake
+        DESTINATION ${STICKSLIP_INSTALL_CMAKEDIR})
 
 if(STICKSLIP_BUILD_TESTS)
   enable_testing()

@@ -10,14 +10,17 @@ add_library(stickslip_identify
   src/fit.cc
 )
 add_library(stickslip::identify ALIAS stickslip_identify)
+# Exported as stickslip::identify too (the namespace is added by install(EXPORT)).
+set_target_properties(stickslip_identify PROPERTIES EXPORT_NAME identify)
 target_include_directories(stickslip_identify PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(stickslip_identify PUBLIC cxx_std_17)
 target_compile_options(stickslip_identify PRIVATE -Wall -Wextra)
-# Ceres and Eigen stay private: the public headers are plain structs.
+# Ceres, Eigen and OpenMP (used in src/trace_problem.cc) stay private: the
+# public headers are plain structs.
 target_link_libraries(stickslip_identify
-  PUBLIC stickslip::sim OpenMP::OpenMP_CXX
-  PRIVATE Ceres::ceres Eigen3::Eigen)
+  PUBLIC stickslip::sim
+  PRIVATE OpenMP::OpenMP_CXX Ceres::ceres Eigen3::Eigen)
 install(TARGETS stickslip_identify EXPORT stickslipTargets)
-install(DIRECTORY include/ DESTINATION include)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -9,15 +9,18 @@ add_library(stickslip_sim
   src/sweep.cc
 )
 add_library(stickslip::sim ALIAS stickslip_sim)
+# Exported as stickslip::sim too (the namespace is added by install(EXPORT)).
+set_target_properties(stickslip_sim PROPERTIES EXPORT_NAME sim)
 target_include_directories(stickslip_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(stickslip_sim PUBLIC cxx_std_17)
 target_compile_options(stickslip_sim PRIVATE -Wall -Wextra)
+# OpenMP is private: only src/sweep.cc uses it, no public header includes
+# omp.h. (A static library still passes it on to the link as $<LINK_ONLY:>.)
 target_link_libraries(stickslip_sim
-  PUBLIC OpenMP::OpenMP_CXX
-  PRIVATE SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE OpenMP::OpenMP_CXX
+          SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 install(TARGETS stickslip_sim EXPORT stickslipTargets)
-install(DIRECTORY include/ DESTINATION include)
-install(EXPORT stickslipTargets NAMESPACE stickslip:: DESTINATION lib/cmake/stickslip)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -31,3 +31,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cli/tests.cmake)
 
 # Voltage design (optimize/)
 include(${CMAKE_CURRENT_SOURCE_DIR}/optimize/tests.cmake)
+
+# The installed CMake package, used by a project outside the tree
+include(${CMAKE_CURRENT_SOURCE_DIR}/package/tests.cmake)

@@ -1,6 +1,6 @@
 // bench/bench_identify.cc — wall time of fitting mu, b_m, k_e to a trace.
 //
-// Target (issue 3): a 10 s trace sampled at 1 kHz on both channels (current
+// Target: a 10 s trace sampled at 1 kHz on both channels (current
 // and angle), guesses a factor 2 off in every parameter, fitted in <= 3 s
 // wall on the 2-core reference machine (Release build, 2 threads).
 //
@@ -14,8 +14,8 @@
 //            encoder on the angle (sd 1.8e-3 rad), seed 7
 //     guess  every initial guess = truth x this factor
 //     rtol   simulator rtol of the fit (the data are made at 1e-10)
-//   Measured (README, "Identification"): 0.45-0.72 s at the default rtol
-//   1e-10 with the native DOP853 (CVODE Adams took 2.6-4.8 s), mu = 1.5.
+//   Measured (docs/identification.md, "Speed"): 0.34-0.56 s at the default
+//   rtol 1e-10 with the native DOP853 (CVODE Adams: 2.6-4.8 s), mu = 1.5.
 //   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
 //   differences with calibrated steps, 2 threads). One iteration, real time.
 //   Counters: simulations, iterations, digits_worst (the fewest digits of

@@ -1,8 +1,8 @@
 // bench/bench_optimize.cc — wall time of voltage designs (optimize/).
 //
-// Target (issue 4): the mu = 2.0 stick-time design for the sine family —
-// the problem and search of configs/design_paper_mu2.json — in <= 60 s wall
-// on 2 cores, Release build, otherwise idle machine.
+// Target (measured in docs/design.md): the mu = 2.0 stick-time design for
+// the sine family — the problem and search of configs/design_paper_mu2.json —
+// in <= 60 s wall on 2 cores, Release build, otherwise idle machine.
 //
 //   Design/paper_mu2_sine/threads:<n>   that design, one run, wall time;
 //     counters: stick_time [s] of the best profile, baseline [s] (the paper's

@@ -3,9 +3,8 @@
 //
 // A job file is a JSON object whose "job" key names its kind. Kinds live in
 // a JobRegistry (name -> parser); each kind is one source file that knows its
-// own keys and outputs (simulate_job.cc, sweep_job.cc). Adding a kind
-// ("synthesize", "identify", "optimize") means a new file and one line in
-// BuiltinJobs(); nothing else changes.
+// own keys and outputs (simulate_job.cc, sweep_job.cc, ...). Adding a kind
+// means a new file and one line in BuiltinJobs(); nothing else changes.
 //
 // Error channels (errors.h): anything wrong with the job file, its data files
 // or the command line throws InputError before anything is written (exit 2);
@@ -89,7 +88,7 @@ class JobRegistry {
   std::map<std::string, JobKind> kinds_;
 };
 
-// simulate and sweep (and, in later issues, more).
+// The built-in kinds: simulate, sweep, synthesize, identify, optimize.
 const JobRegistry& BuiltinJobs();
 
 // Reads, parses and validates a job file. Throws InputError, whose

@@ -330,7 +330,7 @@ class Run {
   void Execute();
 
  private:
-  // Mode decision at omega == 0 (spec "The hybrid automaton").
+  // Mode decision at omega == 0 (docs/model.md, "The decision at omega = 0").
   Mode Decide(double t, const double* y) const;
   // Switches the flow to `mode` at (t, y) and restarts the integrator.
   bool Enter(Mode mode, double t);

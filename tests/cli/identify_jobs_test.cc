@@ -1,6 +1,6 @@
 // The synthesize and identify jobs through the real command line: every
-// bad-data case of issue 3 (exit 2, one line naming file, line and column,
-// nothing written), the shipped recordings reproduced byte for byte from
+// bad-data case of docs/identification.md (exit 2, one line naming file,
+// line and column, nothing written), the shipped recordings reproduced byte for byte from
 // their recipes, and the example fit's result contract.
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@ stickslip_add_test(cli_tests
 # The binary must be built before the tests that run it.
 add_dependencies(cli_tests stickslip)
 
-# The synthesize and identify jobs (issue 3): bad trace data through the real
+# The synthesize and identify jobs: bad trace data through the real
 # binary, shipped data reproduced from their recipes, the example fit.
 stickslip_add_test(cli_identify_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/identify_jobs_test.cc

@@ -1,6 +1,6 @@
-// Parameter identification: the judging criteria of issue 3 on short traces
-// (0.5-1.5 s, so that the whole file runs in well under a minute on 2
-// cores). Data are synthesised with the same simulator and tolerance as the
+// Parameter identification: recovery, coverage and identifiability
+// (docs/identification.md, "What holds") on short traces (0.5-1.5 s, so
+// that the whole file runs in well under a minute on 2 cores). Data are synthesised with the same simulator and tolerance as the
 // fit, with explicit seeds.
 #include <cmath>
 #include <string>
@@ -168,7 +168,7 @@ TEST(TwoExperiments, GiveSmallerStandardErrorsThanEitherAlone) {
 
 TEST(PoorIdentifiability, StaticFrictionWithoutStickIsNotIdentifiable) {
   // At mu = 0.3 (below the stick onset near 0.57) the motor never stops: mu_s
-  // only enters the decision at omega = 0 (model.md), so the traces do not
+  // only enters the decision at omega = 0 (docs/model.md), so the traces do not
   // depend on it at all and its Jacobian column is exactly zero. mu, the
   // kinetic coefficient, acts in slip through mu m g d |sin alpha| and is
   // still well determined: a trace without stick does identify mu.

@@ -1,4 +1,4 @@
-// Closed-form solutions used as oracles (shared/spec/model.md, "Checks").
+// Closed-form solutions used as oracles (docs/checks.md).
 #ifndef STICKSLIP_TESTS_CLOSED_FORM_H_
 #define STICKSLIP_TESTS_CLOSED_FORM_H_
 

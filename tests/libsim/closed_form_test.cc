@@ -1,4 +1,4 @@
-// The spec's closed-form checks (shared/spec/model.md, "Checks").
+// The closed-form and conservation checks of docs/checks.md (1-5).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -66,8 +66,9 @@ TEST(EnergyBalance, VisiblyFailsForThePrintedForm) {
 }
 
 // ---- Check 2: upper threshold in closed form --------------------------------
-TEST(UpperThreshold, MatchesTheSpecsValue) {
-  // The spec quotes ~2.831 (the paper reads 2.84 off its figure).
+TEST(UpperThreshold, Is2831ForThePapersValues) {
+  // 2.8314 for the paper's values (docs/model.md, section 7); the paper reads
+  // 2.84 off its figure.
   EXPECT_NEAR(UpperThreshold(Paper(1.0)), 2.831, 5e-4);
 }
 
@@ -171,8 +172,9 @@ TEST(LinearLimit, MatchesTheClosedFormWithAndWithoutReversals) {
 // ---- Check 5: tolerance convergence ------------------------------------------
 TEST(ToleranceConvergence, DefaultToleranceAgreesWithTightRunWhereConverged) {
   // mu = 0.8, 1.5 and 2.0 are in the non-chaotic part of the curve (their
-  // tight-tolerance runs agree across methods to ~1e-8 s; see README). There
-  // the default tolerance must agree with rtol 1e-12 to 1e-6 s (issue 2).
+  // tight-tolerance runs agree across methods to ~1e-8 s; docs/accuracy.md).
+  // There the default tolerance must agree with rtol 1e-12 to 1e-6 s, the
+  // accuracy stated for a 30 s stick time.
   for (double mu : {0.8, 1.5, 2.0}) {
     const Scenario s = Paper(mu);
     SimulatorOptions tight;
@@ -228,7 +230,7 @@ TEST(Integrators, CvodeAndArkodeAgreeOnStickTime) {
     ASSERT_TRUE(r.ok) << MethodName(m) << ": " << r.message;
     // mu = 2 is converged (previous test); the SUNDIALS methods at 1e-11
     // agree with the default dop853 at 1e-12 to ~1e-8 s (measured), 1e-6 s
-    // is the accuracy the issue asks of a stick time.
+    // is the accuracy stated for a stick time (docs/accuracy.md).
     EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-6) << MethodName(m);
     EXPECT_EQ(r.stick_episodes.size(), ref.stick_episodes.size()) << MethodName(m);
   }

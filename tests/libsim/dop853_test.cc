@@ -66,9 +66,9 @@ TEST(FastTrig, MatchesLibmOverTheAnglesARunVisits) {
     internal::SinCos(x, &s, &c);
     worst = std::max({worst, std::fabs(s - std::sin(x)), std::fabs(c - std::cos(x))});
   }
-  // fdlibm's kernels are < 1 ulp on the reduced argument; the 3-part
-  // reduction adds < 1 ulp of |x| * 2^-100. Both are ~1e-16 absolute for
-  // values in [-1, 1]; 4e-16 allows one ulp each from libm and from us.
+  // fdlibm's kernels are < 1 ulp on the reduced argument (~1e-16 absolute
+  // for values in [-1, 1]); the two-part reduction adds < 4e-21 for
+  // |x| < 2^19 (fast_trig.h). 4e-16 allows one ulp each from libm and from us.
   EXPECT_LT(worst, 4e-16);
   double s, c;
   internal::SinCos(1e7, &s, &c);  // beyond the reduction's range: libm
@@ -121,7 +121,7 @@ TEST(StickArc, ClosedFormCurrentSolvesTheStickEquation) {
   VoltageProfile table;
   table.kind = VoltageKind::kPiecewiseLinear;
   internal::StickCurrent cur;
-  EXPECT_FALSE(internal::StickCurrent::For(table, p.l, p.r, &cur));  // integrated instead
+  EXPECT_FALSE(internal::StickCurrent::For(table, p.l, p.r, &cur));  // per-step form instead
 }
 
 Scenario PaperAt(double mu) {
@@ -207,11 +207,11 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   // takes 10^(1/8) = 1.33x fewer steps if the current alone set them
   // (measured 81.9 k -> 59.9 k).
   EXPECT_LT(static_cast<double>(rb.stats.steps), 0.8 * static_cast<double>(ra.stats.steps));
-  // ...and the 30 s stick time stays within the 1e-6 s the issue asks for.
+  // ...and the 30 s stick time stays within the stated 1e-6 s (docs/accuracy.md).
   EXPECT_NEAR(rb.stick_time, ra.stick_time, 1e-6);
   SimulatorOptions adams;
   adams.method = Method::kCvodeAdams;
-  EXPECT_EQ(adams.CurrentToleranceScale(), 1.0);  // SUNDIALS as measured before
+  EXPECT_EQ(adams.CurrentToleranceScale(), 1.0);  // SUNDIALS methods: unscaled
   SimulatorOptions bad;
   bad.current_tol_scale = -1.0;
   std::string error;
@@ -222,7 +222,7 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
 
 TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
   // Constant, sine and Fourier voltages take the closed-form stick arc; a
-  // piecewise-linear table is integrated by DOP853. Each against CVODE
+  // piecewise-linear table is solved in closed form per step. Each against CVODE
   // Adams (which integrates every stick arc), both at rtol 1e-12 with the
   // current's tolerance not relaxed, so that the comparison is of the stick
   // arcs and not of tolerances; over 5 s at mu = 1.5.
@@ -290,9 +290,9 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
   // sign only at the step's end: the event was lost and the run slipped to
   // the end); at mu = 2.26 and 2.68 k_e c passed -F or +F and returned
   // within one stick step (a stick exit lost: 0.41 s and 0.013 s of stick
-  // time wrong). Now the guard's initial sign is taken just after the start,
-  // and stick arcs under a table are solved in closed form with the current's
-  // one extremum per step checked.
+  // time wrong). The guard's initial sign is taken just after the start, and
+  // stick arcs under a table are solved in closed form per step with the
+  // current's one extremum per step checked (docs/model.md, 5.4).
   for (double mu : {2.12, 2.26, 2.68}) {
     Scenario s = PaperAt(mu);
     s.t_a = 5.0;
@@ -302,7 +302,7 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
     const SimulationResult r = Simulate(s, SimulatorOptions{});
     ASSERT_TRUE(ref.ok && r.ok) << r.message;
     EXPECT_EQ(r.events.size(), ref.events.size()) << "mu = " << mu;
-    // Measured after the fix: 1.1e-10 s at worst over mu = 0 .. 3.5.
+    // Measured: 1.1e-10 s at worst over mu = 0 .. 3.5.
     EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-8) << "mu = " << mu;
   }
 }
@@ -351,7 +351,7 @@ TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   // error; measured 4.4e-11 rad and 4.9e-10 rad/s. Bounds 1e-7 rad, 1e-6 rad/s.
   EXPECT_NEAR(r.final_alpha, ref.final_alpha, 1e-7);
   EXPECT_NEAR(r.final_omega, ref.final_omega, 1e-6);
-  // The friction work is booked with |sin alpha| as before: the ledger closes.
+  // The friction work is booked with |sin alpha|: the ledger closes.
   EXPECT_LT(r.energy.relative_residual, 1e-8);
 }
 

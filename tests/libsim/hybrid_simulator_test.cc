@@ -1,5 +1,6 @@
 // The hybrid automaton's transitions, bookkeeping and edge cases
-// (stickslip/hybrid_simulator.h; shared/spec/model.md "Edge cases").
+// (stickslip/hybrid_simulator.h; docs/model.md, "Special states";
+// docs/checks.md, check 7).
 #include "stickslip/hybrid_simulator.h"
 
 #include <gtest/gtest.h>

@@ -13,7 +13,7 @@ namespace stickslip {
 namespace {
 
 TEST(ModelParameters, DefaultsAreThePapersValues) {
-  // Table 1 and Section 3 of the paper; g = 9.81 is the spec's assumption.
+  // Table 1 and Section 3 of the paper; g = 9.81 is assumed (docs/model.md).
   const ModelParameters p;
   EXPECT_EQ(p.l, 1.880e-4);
   EXPECT_EQ(p.r, 0.307);

@@ -1,4 +1,4 @@
-// The paper's Fig. 3 regime boundaries (shared/spec/model.md, check 6).
+// The paper's Fig. 3 regime boundaries (docs/checks.md, check 6).
 #include <gtest/gtest.h>
 
 #include "stickslip/hybrid_simulator.h"
@@ -22,8 +22,8 @@ double StickTime(double mu, Centripetal form = Centripetal::kQuadratic) {
 }
 
 TEST(PaperCurve, NoStickBelowTheOnsetBetween05And06) {
-  // The spec's reference computation puts the onset between 0.5 and 0.6
-  // (paper: 0.57). Below it the motor never stops: exactly zero.
+  // With the quadratic centripetal term the onset lies between 0.5 and 0.6
+  // (docs/model.md; paper: 0.57). Below it the motor never stops: exactly zero.
   EXPECT_EQ(StickTime(0.3), 0.0);
   EXPECT_EQ(StickTime(0.5), 0.0);
   // At 0.6 stick exists; the value itself is tolerance-sensitive (about

@@ -103,7 +103,7 @@ TEST(Sweep, RejectsUnknownParametersAndEmptyAxes) {
 
 TEST(Sensitivity, ConvergedPointIsMarkedConverged) {
   Scenario s;
-  s.model.mu = 2.0;  // converged: see the Fig. 3 sweep in the README
+  s.model.mu = 2.0;  // converged: docs/accuracy.md, the Fig. 3 sweep
   SensitivityOptions o;
   o.estimate_lyapunov = false;
   const SensitivityEstimate e = EstimateSensitivity(s, {}, o);
@@ -115,7 +115,7 @@ TEST(Sensitivity, ConvergedPointIsMarkedConverged) {
 
 TEST(Sensitivity, NearTheOnsetTheStickTimeIsFlaggedAsUnconverged) {
   // Near the onset of stick (mu ~ 0.6) the 30 s stick time changes in its
-  // second digit between rtol 1e-10 and 1e-12 (issue 2) while the first
+  // second digit between rtol 1e-10 and 1e-12 (docs/accuracy.md) while the first
   // episodes still agree; the estimate must say so.
   Scenario s;
   s.model.mu = 0.6;

@@ -27,7 +27,7 @@ double SimulateStickTime(const ScratchDir& dir, const Json& voltage, double rtol
   return ReadJson(dir / tag / "result.json")["stick_time"].get<double>();
 }
 
-// The set-up: mu = 2.0, the paper's sine gives ~10.95 s of stick in
+// configs/design_paper_mu2.json's set-up: mu = 2.0, the paper's sine gives ~10.95 s of stick in
 // 30 s; V_peak = 8 V, V_rms <= sqrt(24) V. A modest search of the sine family
 // (24 Halton points, one short local refinement: ~50 evaluations, ~10 s on
 // two cores) must cut the stick time by at least 30 %; the full design is

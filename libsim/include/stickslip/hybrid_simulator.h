@@ -30,7 +30,7 @@
 
 namespace stickslip {
 
-// Integrators. Measured on the paper's set-up (README "Accuracy and speed"):
+// Integrators. Measured on the paper's set-up (docs/performance.md):
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
 // (coupled eigenvalue about -1550 1/s); for every explicit method here it is
 // that eigenvalue, not the 30 rad/s forcing, that limits the step. The
@@ -58,17 +58,17 @@ struct SimulatorOptions {
   // Relative tolerance. With the default method it makes 30 s stick times
   // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 9.4e-9 s)
   // at all 229 points of the paper's curve where the flow is not chaotic
-  // (README "Accuracy and speed"; tests/libsim/closed_form_test.cc).
+  // (docs/accuracy.md; tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
   // The current's rtol and atol are this multiple of rtol and atol; 0 = the
   // method's default: 10 for dop853, 1 for the SUNDIALS methods (as they
-  // were measured and used as references). The current is the stiff
+  // are measured and used as references). The current is the stiff
   // component (l/r = 0.6 ms) and its error estimate limits the step; a
   // current error dc moves omega by ~k_e dc / (J r/l) = 0.05-0.27 rad/s per A,
   // so x10 is as strict on the motion as omega's own tolerance. Measured
-  // (README "Accuracy"): 1.5x fewer evaluations than x1; stick times within
+  // (docs/accuracy.md): 1.5x fewer evaluations than x1; stick times within
   // 1e-8 s of rtol 1e-12 on the paper's curve and on five other voltage
   // sweeps. Trajectory samples are then exact steps to the sample times.
   double current_tol_scale{0.0};

@@ -158,8 +158,10 @@ struct FitOptions {
   std::uint64_t seed{1};
   bool include_initial_guess{true};
 
-  // Ceres trust region, final stage (earlier stages use 1e3 x looser
-  // tolerances: they only have to land in the right basin).
+  // Ceres trust region, final stage. The stages before the last stop at
+  // fixed looser tolerances (function 1e-5, gradient 1e-10, parameter 1e-7)
+  // whatever these are set to: they only have to land in the next stage's
+  // basin. The simulator's tolerance is the same in every stage.
   int max_iterations{100};
   double function_tolerance{1e-10};
   double gradient_tolerance{1e-14};

@@ -14,12 +14,13 @@
 // Jacobian: central finite differences of the sampled trajectory (dense
 // output at t_i, so the samples do not move with theta) in z, step
 // relative_step. This is a small stand-in for the identify library's
-// finite-difference Jacobian: identify/ exposes no Jacobian or Fisher API in
-// its public headers yet, so this file is kept isolated to be swapped for it.
+// finite-difference Jacobian, which identify/ does not expose in its public
+// headers; it is kept isolated so that a shared Jacobian API could replace it.
 //
 // Chaos: over a long horizon d y / d z grows like exp(lambda t) in chaotic
 // bands of mu; F then reflects integration noise more than information. Use
-// a horizon of a few seconds (the D-optimal configs use 2 s).
+// a horizon of a few seconds or less (configs/design_dopt_sine.json uses
+// 0.5 s).
 #ifndef STICKSLIP_OPTIMIZE_FISHER_H_
 #define STICKSLIP_OPTIMIZE_FISHER_H_
 

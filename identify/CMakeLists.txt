@@ -5,5 +5,5 @@
 stickslip_library(stickslip_identify ALIAS identify
   SOURCES src/trace.cc src/random.cc src/synthesize.cc src/trace_problem.cc
           src/uncertainty.cc src/fit_setup.cc src/fit_solve.cc src/fit.cc
-  PUBLIC stickslip::estimation stickslip::sim OpenMP::OpenMP_CXX
+  PUBLIC stickslip::estimation stickslip::sim
   PRIVATE Ceres::ceres Eigen3::Eigen glog::glog)

@@ -6,5 +6,5 @@
 stickslip_library(stickslip_optimize ALIAS optimize
   SOURCES src/profile_family.cc src/budget.cc src/fisher.cc src/designer.cc
           src/local_search.cc src/design.cc
-  PUBLIC stickslip::estimation stickslip::sim OpenMP::OpenMP_CXX
+  PUBLIC stickslip::estimation stickslip::sim
   PRIVATE Ceres::ceres Eigen3::Eigen)

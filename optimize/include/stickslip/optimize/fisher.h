@@ -18,7 +18,8 @@
 //
 // Chaos: over a long horizon d y / d z grows like exp(lambda t) in chaotic
 // bands of mu; F then reflects integration noise more than information. Use
-// a horizon of a few seconds (the D-optimal configs use 2 s).
+// a horizon of a few seconds or less (configs/design_dopt_sine.json uses
+// 0.5 s).
 #ifndef STICKSLIP_OPTIMIZE_FISHER_H_
 #define STICKSLIP_OPTIMIZE_FISHER_H_
 

@@ -1,0 +1,5 @@
+"""Command line of rig.py: `python3 rig.py JOB.json --out DIR` (placeholder)."""
+
+
+def main(argv):
+    raise SystemExit("not yet")

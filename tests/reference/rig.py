@@ -30,11 +30,8 @@ How it integrates (README.md, "Integration"):
   them with the closed form). Every guard is linear in the state.
 """
 
-import argparse
 import bisect
-import json
 import math
-import os
 import sys
 
 import numpy as np

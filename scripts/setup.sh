@@ -19,7 +19,7 @@ readonly PACKAGES=(
   libsundials-dev libceres-dev libeigen3-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox python3
+  gnuplot-nox python3 python3-numpy python3-scipy
 )
 readonly DEFAULT_JOB=configs/paper_fig3.json
 

@@ -13,6 +13,11 @@ function(stickslip_add_test name)
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# The independent reference simulator and its corpus of lab recordings
+# (tests/reference/, Python); first, so that later suites can require the
+# reference_corpus fixture and read STICKSLIP_REFERENCE_CORPUS_DIR.
+include(${CMAKE_CURRENT_SOURCE_DIR}/reference/tests.cmake)
+
 # libsim
 stickslip_add_test(libsim_tests
   SOURCES libsim/model_test.cc libsim/voltage_test.cc

@@ -2,9 +2,9 @@
 
 A recording has N samples i = 0..N-1 at the logger's nominal sample times
 t_i = t_start + i / rate (rig time: the clock of the simulation, 0 at the rig's
-initial state). Its columns are
+initial state; t_start > 0 is a record that begins mid-motion). Its columns are
 
-    t        t_i - t_start + time_origin      (time_origin: the logger's clock at the first sample)
+    t        time_origin + i / rate            (time_origin: the logger's clock at the first sample)
     current  gain c(t_i - delay) + offset + sigma_c n_i (+ spike_i)
     angle    encoder: q floor((alpha(t_i - delay) + offset) / q), q = 2 pi / counts_per_rev
              (quantizer "round": q round(...)); otherwise alpha(t_i - delay) + offset + sigma_a n_i
@@ -20,10 +20,10 @@ so that two recordings with the same seed number get different noise; each
 uniform double is the generator's 53-bit `random()`, and each normal is
 Box-Muller's cos branch sqrt(-2 ln(1 - u1)) cos(2 pi u2), evaluated with the
 scalar libm (math.log, math.cos) so the numbers do not depend on numpy's SIMD
-dispatch. Draw order, always: current noise (N normals), angle noise
-(N normals, only if sigma_angle > 0 and no encoder... see Effects), voltage noise
-(N normals, if sigma_voltage > 0), spikes (N uniforms for where, then N uniforms
-for the size and N for the sign, if spike_rate > 0).
+dispatch. Draw order: current noise (N normals, if sigma_current > 0), angle
+noise (N normals, if sigma_angle > 0), voltage noise (N normals, if
+sigma_voltage > 0), spikes (if spike_rate > 0: N uniforms for where, N for
+the size, N for the sign).
 """
 
 import math
@@ -101,21 +101,20 @@ def quantize(angle, counts_per_rev, quantizer):
     return q * op(np.asarray(angle) / q)
 
 
-def record(t_rig, alpha_sensed, c_sensed, v_clean, effects, seed, name, t_start=None):
+def record(t_rel, alpha_sensed, c_sensed, v_clean, effects, seed, name):
     """The recorded columns, and the truth of what was added.
 
-    t_rig         nominal sample times t_i in rig time [s] (voltage column's times)
+    t_rel         i / rate: logger time since the first sample [s]
     alpha_sensed  rig angle at t_i - delay [rad]
     c_sensed      rig current at t_i - delay [A]
     v_clean       v(t_i) [V]
-    t_start       rig time that the time column maps to time_origin (default t_rig[0])
+    seed, name    the noise stream (Noise)
     Returns (columns: dict t, current, angle, voltage of arrays; added: dict
     with the spike indices and sizes).
     """
     effects.validate()
-    n = len(t_rig)
-    t_rig = np.asarray(t_rig, float)
-    t_start = t_rig[0] if t_start is None else t_start
+    t_rel = np.asarray(t_rel, float)
+    n = len(t_rel)
     noise = Noise(seed, name)
     current = effects.current_gain * np.asarray(c_sensed, float) + effects.current_offset
     if effects.sigma_current > 0:
@@ -136,7 +135,7 @@ def record(t_rig, alpha_sensed, c_sensed, v_clean, effects, seed, name, t_start=
         current = current + np.where(where, sign * size, 0.0)
         idx = np.nonzero(where)[0]
         spikes = {"index": idx.tolist(), "size": (sign * size)[idx].tolist()}
-    columns = {"t": t_rig - t_start + effects.time_origin, "current": current,
+    columns = {"t": effects.time_origin + t_rel, "current": current,
                "angle": angle, "voltage": voltage}
     return columns, {"spikes": spikes}
 

@@ -71,17 +71,25 @@ def _stick_current_pwl(voltage, l, r, t0, c0, t):
     return c
 
 
-def first_exit(voltage, l, r, t0, c0, threshold, t_max, scan=2e-5):
-    """First t in (t0, t_max] with |c(t)| = threshold, c from stick_current, or None."""
-    ts = np.arange(t0, t_max + scan, scan)
-    ts[0] = t0
-    g = np.abs(stick_current(voltage, l, r, t0, c0, ts)) - threshold
-    up = np.nonzero((g[:-1] < 0) & (g[1:] >= 0))[0]
-    if not len(up):
-        return None
-    j = up[0]
+def first_exit(voltage, l, r, t0, c0, threshold, t_max, scan=2e-5, window=0.05):
+    """First t in (t0, t_max] with |c(t)| = threshold, c from stick_current, or None.
+
+    Scanned on a 2e-5 s grid window by window (a pair of crossings closer
+    than that would be missed; the time scales of c are l/r = 0.6 ms and the
+    voltage's), then refined by brentq to machine precision.
+    """
     f = lambda tt: abs(stick_current(voltage, l, r, t0, c0, tt)[0]) - threshold
-    return brentq(f, ts[j], ts[j + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    a = t0
+    while a < t_max:
+        b = min(a + window, t_max)
+        ts = np.linspace(a, b, max(2, int(round((b - a) / scan)) + 1))
+        g = np.abs(stick_current(voltage, l, r, t0, c0, ts)) - threshold
+        up = np.nonzero((g[:-1] < 0) & (g[1:] >= 0))[0]
+        if len(up):
+            j = up[0]
+            return brentq(f, ts[j], ts[j + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+        a = b
+    return None
 
 
 def linear_motor(params, voltage, alpha0, omega0, c0, t):

@@ -81,7 +81,11 @@ class CrossCheck(unittest.TestCase):
         self.assertLess(np.max(np.abs(s["c"] - traj["c"])), 1e-6 * rate_c)
         modes = np.array([rig.MODE_NAMES[int(m)] for m in s["mode"]])
         self.assertLessEqual(np.sum(modes != traj["mode"]), 2 * len(ref.events))
-        return max(dt), np.max(np.abs(s["c"] - traj["c"])), np.max(np.abs(s["alpha"] - traj["alpha"]))
+        return {"events": len(ref.events), "max |dt_event| [s]": max(dt),
+                "|d stick_time| [s]": abs(ref.stick_time - cpp["stick_time"]),
+                "max |dc| [A]": np.max(np.abs(s["c"] - traj["c"])),
+                "max |dalpha| [rad]": np.max(np.abs(s["alpha"] - traj["alpha"])),
+                "max |domega| [rad/s]": np.max(np.abs(s["omega"] - traj["omega"]))}
 
     def test_mid_motion_start(self):
         # The state of the reference at t = 2 s (mu = 1.5, in slip) and the
@@ -107,10 +111,10 @@ class CrossCheck(unittest.TestCase):
         print("\nmid-motion start: max |dt_event| =", dt)
 
     def test_mu_1_5(self):
-        print("\nmu 1.5: max |dt_event|, |dc|, |dalpha| =", self.compare(1.5))
+        print("\nmu 1.5:", self.compare(1.5))
 
     def test_mu_2_0(self):
-        print("\nmu 2.0: max |dt_event|, |dc|, |dalpha| =", self.compare(2.0))
+        print("\nmu 2.0:", self.compare(2.0))
 
 
 if __name__ == "__main__":

@@ -54,8 +54,12 @@ function(stickslip_add_reference_test name)
                        ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endfunction()
 
-# The simulator against closed forms and conservation laws.
-stickslip_add_reference_test(reference_rig -m unittest -v test_rig)
+# The simulator against closed forms and conservation laws, one CTest test per
+# unittest class so that CTest can run them side by side.
+foreach(_class EnergyBalance UpperThreshold StickCurrent DecoupledLinearLimit
+               Convergence FrictionLaws Decisions)
+  stickslip_add_reference_test(reference_rig.${_class} -m unittest -v test_rig.${_class})
+endforeach()
 
 # The simulator against the built stickslip (paper set-up, mu = 1.5 and 2.0).
 stickslip_add_reference_test(reference_crosscheck -m unittest -v test_crosscheck)

@@ -16,8 +16,9 @@ does not model:
 
 (`friction` replaces top-level mu / mu_static). Writes DIR/result.json
 (stick_time, stick_episodes, events, crossings, energy, final_state),
-DIR/trajectory.csv (t,alpha,omega,c,v,mode) and DIR/events.csv. Bad input:
-one line on stderr naming the file and the field, exit code 2.
+DIR/trajectory.csv (t,alpha,omega,c,v,mode) and DIR/events.csv, built in
+DIR.partial/ and renamed. Bad input: one line on stderr naming the file and
+the field, exit code 2, nothing written.
 """
 
 import argparse
@@ -25,7 +26,7 @@ import json
 import math
 import os
 import sys
-import tempfile
+import shutil
 
 import numpy as np
 
@@ -98,32 +99,39 @@ def sample_grid(t_end, interval):
     return ts if ts[-1] >= t_end else np.append(ts, t_end)
 
 
-def _write_atomically(path, text):
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".")
-    with os.fdopen(fd, "w") as f:
+def _write(path, text):
+    with open(path, "w") as f:
         f.write(text)
-    os.replace(tmp, path)
 
 
 def write_outputs(out, res):
-    os.makedirs(out, exist_ok=True)
+    """Files are written into OUT.partial/, which then replaces OUT."""
+    final, out = out, out.rstrip("/") + ".partial"
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(out)
     result = {"stick_time": res.stick_time,
               "stick_episodes": [{"start": a, "end": b, "alpha": al} for a, b, al in res.stick_episodes],
               "events": res.events,
               "crossings": [{"t": t, "kind": k} for t, k in res.crossings],
               "energy": res.energy, "final_state": res.final,
               "stats": {"steps": res.steps, "rhs_evaluations": res.rhs_evaluations}}
-    _write_atomically(os.path.join(out, "result.json"), json.dumps(result, indent=1) + "\n")
+    _write(os.path.join(out, "result.json"), json.dumps(result, indent=1) + "\n")
     s = res.samples
     rows = ["t,alpha,omega,c,v,mode"] + [
         f"{t!r},{a!r},{w!r},{c!r},{v!r},{rig.MODE_NAMES[int(m)]}"
         for t, a, w, c, v, m in zip(s["t"].tolist(), s["alpha"].tolist(), s["omega"].tolist(),
                                     s["c"].tolist(), s["v"].tolist(), s["mode"].tolist())]
-    _write_atomically(os.path.join(out, "trajectory.csv"), "\n".join(rows) + "\n")
+    _write(os.path.join(out, "trajectory.csv"), "\n".join(rows) + "\n")
     rows = ["t,kind,from,to,alpha,omega,c"] + [
         f"{e['t']!r},{e['kind']},{e['from']},{e['to']},{e['alpha']!r},{e['omega']!r},{e['c']!r}"
         for e in res.events]
-    _write_atomically(os.path.join(out, "events.csv"), "\n".join(rows) + "\n")
+    _write(os.path.join(out, "events.csv"), "\n".join(rows) + "\n")
+    old = final.rstrip("/") + ".old"
+    if os.path.exists(final):
+        shutil.rmtree(old, ignore_errors=True)
+        os.rename(final, old)
+    os.rename(out, final)
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def main(argv):

@@ -6,6 +6,7 @@ add_library(stickslip_jobs
   identify_job.cc
   job.cc
   job_common.cc
+  journal.cc
   json_config.cc
   json_reader.cc
   optimize_job.cc

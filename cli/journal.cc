@@ -1,0 +1,175 @@
+#include "journal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "errors.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string CompactLine(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+// Writes all of `text` to `fd`, retrying short writes and EINTR.
+bool WriteAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+// Writes `text` to `path` and flushes it to disk; throws RuntimeError.
+void WriteDurably(const fs::path& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const bool ok = fd >= 0 && WriteAll(fd, text) && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw RuntimeError("cannot write \"" + path.string() + "\"");
+}
+
+// The record line for `index` and `payload` (an object without "index").
+std::string RecordLine(long index, const Json& payload) {
+  Json line = Json::object();
+  line["index"] = index;
+  for (auto it = payload.begin(); it != payload.end(); ++it) line[it.key()] = it.value();
+  return CompactLine(line);
+}
+
+}  // namespace
+
+Journal::Journal(fs::path path, Identity identity)
+    : path_(std::move(path)), identity_(std::move(identity)) {
+  if (identity_.fingerprint.empty() || identity_.items < 0 || !identity_.header.is_object() ||
+      identity_.header.contains("format") || identity_.header.contains("fingerprint")) {
+    throw std::logic_error("Journal: invalid identity for " + path_.string());
+  }
+}
+
+Journal::~Journal() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string Journal::HeaderLine() const {
+  Json header = Json::object();
+  header["format"] = identity_.format;
+  header["fingerprint"] = identity_.fingerprint;
+  for (auto it = identity_.header.begin(); it != identity_.header.end(); ++it) {
+    header[it.key()] = it.value();
+  }
+  return CompactLine(header);
+}
+
+std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* notes) {
+  if (fd_ >= 0) throw std::logic_error("Journal::Open called twice for " + path_.string());
+  std::vector<Record> kept;
+  const std::string where = path_.string();
+  std::ifstream in(path_, std::ios::binary);
+  std::string line;
+  if (in && std::getline(in, line)) {
+    const Json header = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+    const std::string found = header.is_object() && header.contains("fingerprint") &&
+                                      header["fingerprint"].is_string()
+                                  ? header["fingerprint"].get<std::string>()
+                                  : std::string("unreadable");
+    if (found != identity_.fingerprint) {
+      if (notes) {
+        *notes << "note: " << where << " is from a different job (fingerprint " << found
+               << ", this job " << identity_.fingerprint << "); starting over\n";
+      }
+    } else {
+      std::vector<char> taken(static_cast<size_t>(identity_.items), 0);
+      long dropped = 0;
+      while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+        Record r;
+        const bool well_formed = j.is_object() && j.contains("index") &&
+                                 j["index"].is_number_integer();
+        if (well_formed) {
+          r.index = j["index"].get<long>();
+          j.erase("index");
+          r.payload = std::move(j);
+        }
+        if (!well_formed || r.index < 0 || r.index >= identity_.items ||
+            taken[static_cast<size_t>(r.index)] || (accept && !accept(r))) {
+          ++dropped;
+          continue;
+        }
+        taken[static_cast<size_t>(r.index)] = 1;
+        kept.push_back(std::move(r));
+      }
+      if (dropped > 0 && notes) {
+        *notes << "note: " << where << ": ignored " << dropped
+               << " incomplete or stray line(s) (e.g. cut off by a kill); those "
+               << identity_.noun << " are computed again\n";
+      }
+    }
+  }
+  in.close();
+  if (!kept.empty() && notes) {
+    *notes << "note: resuming: " << kept.size() << " of " << identity_.items << " "
+           << identity_.noun << " already done in " << path_.parent_path().string() << "\n";
+  }
+  // Rewrite cleanly (a cut-off last line must not be appended to), then
+  // append.
+  std::string text = HeaderLine();
+  for (const Record& r : kept) text += RecordLine(r.index, r.payload);
+  fs::path tmp = path_;
+  tmp += ".tmp";
+  WriteDurably(tmp, text);
+  std::error_code ec;
+  fs::rename(tmp, path_, ec);
+  if (ec) {
+    throw RuntimeError("cannot move \"" + tmp.string() + "\" to \"" + where + "\": " +
+                       ec.message());
+  }
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw RuntimeError("cannot append to \"" + where + "\"");
+  return kept;
+}
+
+bool Journal::Append(long index, const Json& payload) {
+  if (!payload.is_object() || payload.contains("index") || index < 0 ||
+      index >= identity_.items) {
+    throw std::logic_error("Journal::Append: bad record for index " + std::to_string(index));
+  }
+  const std::string line = RecordLine(index, payload);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (failed_ || fd_ < 0) {
+    failed_ = true;
+    return false;
+  }
+  if (!WriteAll(fd_, line) || (identity_.sync_each_record && ::fdatasync(fd_) != 0)) {
+    failed_ = true;
+  }
+  return !failed_;
+}
+
+bool Journal::failed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return failed_;
+}
+
+void Journal::Close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (fd_ >= 0) {
+    if (::close(fd_) != 0) failed_ = true;
+    fd_ = -1;
+  }
+  if (failed_) throw RuntimeError("cannot append to \"" + path_.string() + "\"");
+}
+
+}  // namespace stickslip::cli

@@ -7,8 +7,9 @@ add_library(stickslip_jobs
   job.cc
   job_common.cc
   journal.cc
-  json_config.cc
+  json_libsim.cc
   json_reader.cc
+  json_sweep.cc
   optimize_job.cc
   output_dir.cc
   plot.cc

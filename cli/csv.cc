@@ -121,6 +121,24 @@ CsvColumns ReadCsvColumns(const std::filesystem::path& path,
   return ParseCsvColumns(text.str(), names, display_name);
 }
 
+std::filesystem::path ResolveDataFile(const std::string& field, const std::string& given,
+                                      const std::filesystem::path& job_dir) {
+  namespace fs = std::filesystem;
+  const fs::path p(given);
+  if (p.is_absolute()) {
+    if (fs::is_regular_file(p)) return p;
+  } else {
+    const fs::path beside_job = (job_dir / p).lexically_normal();
+    if (fs::is_regular_file(beside_job)) return beside_job;
+    if (fs::is_regular_file(p)) return p.lexically_normal();
+  }
+  const std::string looked =
+      p.is_absolute() ? ""
+                      : " (looked in \"" + (job_dir.empty() ? fs::path(".") : job_dir).string() +
+                            "\" and in the working directory)";
+  throw InputError(field + " = \"" + given + "\": file not found" + looked);
+}
+
 void ReadTimeSeriesCsv(const std::filesystem::path& path,
                        const std::string& display_name,
                        const std::string& time_column,

@@ -34,6 +34,16 @@ CsvColumns ReadCsvColumns(const std::filesystem::path& path,
                           const std::vector<std::string>& names,
                           const std::string& display_name);
 
+// Where a data file named in a job file is: `given` as written in the job
+// (field `field`, e.g. "voltage.csv" or "experiments[1].trace"), an absolute
+// path, or a path relative to `job_dir` (the job file's directory) or, failing
+// that, to the working directory. Returns the path found (lexically
+// normalised when relative). Throws InputError
+//   <field> = "<given>": file not found (looked in "<job_dir>" and in the working directory)
+// when there is no regular file at any of these places.
+std::filesystem::path ResolveDataFile(const std::string& field, const std::string& given,
+                                      const std::filesystem::path& job_dir);
+
 // Reads a (time, value) pair of columns: times strictly increasing, at
 // least two rows.
 void ReadTimeSeriesCsv(const std::filesystem::path& path,

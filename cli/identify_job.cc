@@ -8,7 +8,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "job_common.h"
-#include "json_config.h"
+#include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/identify/fit.h"
@@ -33,25 +33,6 @@ struct ExperimentSpec {
   fs::path resolved_path;   // where it was read
   std::vector<std::string> channels;
 };
-
-fs::path ResolvePath(const std::string& field, const std::string& given,
-                     const fs::path& job_dir) {
-  const fs::path p(given);
-  if (p.is_absolute()) {
-    if (fs::is_regular_file(p)) return p;
-  } else {
-    const fs::path beside = (job_dir / p).lexically_normal();
-    if (fs::is_regular_file(beside)) return beside;
-    if (fs::is_regular_file(p)) return p.lexically_normal();
-  }
-  throw InputError(field + " = \"" + given + "\": file not found" +
-                   (p.is_absolute() ? ""
-                                    : " (looked in \"" +
-                                          (job_dir.empty() ? fs::path(".") : job_dir).string() +
-                                          "\" and in the working directory)"));
-}
-
-Json NumberOrNull(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
 
 const std::vector<std::string>& ModelNames() {
   static const std::vector<std::string> names = [] {
@@ -122,7 +103,7 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
       }
     }
   }
-  spec.resolved_path = ResolvePath(obj.FieldName("trace"), spec.trace_path, job_dir);
+  spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
   TraceColumns columns;
   columns.channels = spec.channels;
   columns.voltage = x.use_recorded_voltage;

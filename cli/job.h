@@ -60,7 +60,8 @@ class Job {
   // as "scenario" into the result so the result documents exactly what ran.
   virtual Json Resolved(const RunContext& ctx) const = 0;
   // True if the staging directory of an interrupted run may hold reusable
-  // work (a sweep's points.jsonl); then it is kept, not cleared.
+  // work (a Journal, journal.h, such as a sweep's points.jsonl); then it is
+  // kept, not cleared.
   virtual bool ResumesFromStaging() const { return false; }
   // Runs the job, writing every result file into `staging` (which exists).
   // Throws RuntimeError if it cannot finish writing.

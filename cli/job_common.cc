@@ -3,7 +3,7 @@
 #include <sstream>
 
 #include "csv.h"
-#include "json_config.h"
+#include "json_libsim.h"
 
 namespace stickslip::cli {
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "errors.h"
@@ -26,6 +27,12 @@ std::string ParseErrorReason(const std::string& what) {
 }
 
 }  // namespace
+
+Json NumberOrNull(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
+
+double NumberOrNaN(const Json& value) {
+  return value.is_null() ? std::numeric_limits<double>::quiet_NaN() : value.get<double>();
+}
 
 Json ParseJsonText(const std::string& text, const std::string& display_name) {
   // Duplicate keys would silently keep the last value; reject them. The

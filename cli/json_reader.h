@@ -1,4 +1,5 @@
-// cli/json_reader.h — strict reading of JSON job files.
+// cli/json_reader.h — strict reading of JSON job files, and the two number
+// conversions every result writer shares.
 //
 // Every object of a job file is read through a JsonObject. Each accessor
 // records the key it asks for as valid, whether or not the key is present;
@@ -27,6 +28,13 @@ Json ParseJsonText(const std::string& text, const std::string& display_name);
 
 // A JSON value shown in a message: compact, cut at about 40 characters.
 std::string Abbreviate(const Json& value);
+
+// JSON has no NaN or infinity: a non-finite double is written as null
+// (a standard error of an unidentifiable parameter, an unbounded limit).
+Json NumberOrNull(double x);
+// The inverse when reading a result back: null is NaN. Throws
+// Json::exception if `value` is neither a number nor null.
+double NumberOrNaN(const Json& value);
 
 class JsonObject {
  public:

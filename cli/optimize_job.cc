@@ -10,7 +10,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "job_common.h"
-#include "json_config.h"
+#include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/optimize/design.h"
@@ -33,9 +33,6 @@ struct OptimizeOutput {
   bool plot{true};
   double sample_interval{0.002};  // best_trajectory.csv rows [s]
 };
-
-// Nulls for non-finite numbers (JSON has no inf/NaN).
-Json Number(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
 
 Json BudgetToJson(const optimize::SupplyBudget& b) {
   Json j = Json::object();
@@ -90,18 +87,18 @@ Json SearchToJson(const SearchOptions& s, int threads) {
 Json ScoreToJson(const DesignProblem& p, const Score& s) {
   Json j = Json::object();
   j["ok"] = s.ok;
-  j["objective"] = Number(s.objective);
+  j["objective"] = NumberOrNull(s.objective);
   j["stick_time"] = s.stick_time;
   j["stick_time_total"] = s.stick_time_total;
   j["stick_episodes"] = s.stick_episodes;
   if (p.objective == ObjectiveKind::kDOptimal) {
-    j["log_det_fisher"] = Number(s.log_det);
+    j["log_det_fisher"] = NumberOrNull(s.log_det);
     Json se = Json::object(), abs = Json::object();
     for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
       double theta = 0.0;
       GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
-      se[p.fisher.parameters[i]] = Number(s.relative_std_errors[i]);
-      abs[p.fisher.parameters[i]] = Number(theta * s.relative_std_errors[i]);
+      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
+      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
     }
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
@@ -109,9 +106,9 @@ Json ScoreToJson(const DesignProblem& p, const Score& s) {
   Json c = Json::object();
   c["peak"] = s.constraints.peak;
   c["rms"] = s.constraints.rms;
-  c["power"] = Number(s.constraints.power);
+  c["power"] = NumberOrNull(s.constraints.power);
   c["feasible"] = s.constraints.feasible;
-  c["violation"] = Number(s.constraints.violation);
+  c["violation"] = NumberOrNull(s.constraints.violation);
   j["constraints"] = std::move(c);
   return j;
 }
@@ -182,8 +179,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
     for (size_t i = 0; i < r.names.size(); ++i) params[r.names[i]] = r.best_parameters[i];
     j["best_parameters"] = std::move(params);
     j["objective"] = ObjectiveToJson(problem_);
-    j["objective"]["value"] = Number(r.best.objective);
-    j["objective"]["baseline"] = Number(r.baseline.objective);
+    j["objective"]["value"] = NumberOrNull(r.best.objective);
+    j["objective"]["baseline"] = NumberOrNull(r.baseline.objective);
     if (problem_.objective == ObjectiveKind::kStickTime && r.baseline.stick_time > 0.0) {
       j["objective"]["reduction"] = 1.0 - r.best.stick_time / r.baseline.stick_time;
     }
@@ -195,11 +192,11 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
     j["robustness"] = Json{{"passed", r.robustness.passed},
                            {"rtol", r.robustness.rtol},
                            {"tight_rtol", r.robustness.tight_rtol},
-                           {"objective", Number(r.robustness.objective)},
-                           {"objective_tight", Number(r.robustness.objective_tight)},
-                           {"relative_change", Number(r.robustness.relative_change)},
+                           {"objective", NumberOrNull(r.robustness.objective)},
+                           {"objective_tight", NumberOrNull(r.robustness.objective_tight)},
+                           {"relative_change", NumberOrNull(r.robustness.relative_change)},
                            {"tolerance", search.robust_tolerance},
-                           {"fd_step_change", Number(r.robustness.step_change)},
+                           {"fd_step_change", NumberOrNull(r.robustness.step_change)},
                            {"fd_step_tolerance", search.robust_step_tolerance},
                            {"candidates_tried", r.robustness.candidates_tried}};
     // The best profile once more with a trajectory, for the plot and CSV.
@@ -218,8 +215,8 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   Json local = Json::array();
   for (const optimize::LocalRun& l : r.local_runs) {
     local.push_back(Json{{"start", l.start},
-                         {"start_objective", Number(l.start_objective)},
-                         {"end_objective", Number(l.end_objective)},
+                         {"start_objective", NumberOrNull(l.start_objective)},
+                         {"end_objective", NumberOrNull(l.end_objective)},
                          {"iterations", l.iterations},
                          {"termination", l.termination}});
   }
@@ -228,7 +225,7 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   std::string history_csv = "evaluation,stage,objective,best\n";
   for (const optimize::HistoryEntry& h : r.history) {
     history.push_back(Json{{"evaluation", h.evaluation}, {"stage", h.stage},
-                           {"objective", Number(h.objective)}, {"best", Number(h.best)}});
+                           {"objective", NumberOrNull(h.objective)}, {"best", NumberOrNull(h.best)}});
     history_csv += std::to_string(h.evaluation) + "," + h.stage + "," + FormatNumber(h.objective) +
                    "," + (std::isfinite(h.best) ? FormatNumber(h.best) : std::string("nan")) + "\n";
   }

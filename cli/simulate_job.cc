@@ -8,7 +8,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "job_common.h"
-#include "json_config.h"
+#include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/hybrid_simulator.h"
@@ -154,25 +154,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   j["job"] = kind();
   j["ok"] = result.ok;
   j["message"] = result.message;
-  j["stick_time"] = result.stick_time;
-  Json episodes = Json::array();
-  for (const StickEpisode& e : result.stick_episodes) {
-    episodes.push_back(StickEpisodeToJson(e));
-  }
-  j["stick_episodes"] = std::move(episodes);
-  j["reversals"] = result.reversal_times.size();
-  j["reversal_times"] = result.reversal_times;
-  j["energy"] = EnergyLedgerToJson(result.energy);
-  Json events = Json::array();
-  for (const Event& e : result.events) events.push_back(EventToJson(e));
-  j["events"] = std::move(events);
-  j["num_events"] = result.num_events;
-  j["stats"] = IntegratorStatsToJson(result.stats);
-  j["t_end"] = result.t_end;
-  j["final_state"] = Json{{"mode", ModeName(result.final_mode)},
-                          {"alpha", result.final_alpha},
-                          {"omega", result.final_omega},
-                          {"c", result.final_c}};
+  WriteSimulationResult(result, &j);
   if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
   j["wall_seconds"] = wall;
   j["scenario"] = Resolved(ctx);

@@ -5,21 +5,19 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
-#include "csv.h"
 #include "errors.h"
 #include "job_common.h"
-#include "json_config.h"
+#include "journal.h"
+#include "json_libsim.h"
+#include "json_sweep.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "stickslip/format.h"
 #include "stickslip/sweep.h"
-#include "suggest.h"
 
 namespace stickslip::cli {
 
@@ -27,136 +25,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Bound on the number of sweep points, so that a typo in a step cannot ask
-// for billions of simulations.
-constexpr double kMaxPoints = 1e7;
 constexpr const char* kPointsFile = "points.jsonl";
 // Changes whenever the meaning of a points.jsonl line changes.
 constexpr const char* kPointsFormat = "stickslip-sweep-points-1";
 
-// One swept parameter as the user wrote it, and its values.
-struct AxisSpec {
-  SweepAxis axis;
-  Json spec;  // {"parameter", "start", "stop", "step"} or {"parameter", "values"}
-};
-
-// RangeValues gives start + i step, so 57 * 0.01 arrives as
-// 0.5700000000000001. Each value is replaced by the shortest decimal within
-// 1e-10 step of it ("mu": 0.57), which changes the simulated parameter by far
-// less than any tolerance while keeping results readable and matchable.
-double SnapToShortDecimal(double x, double tolerance) {
-  for (int digits = 1; digits <= 17; ++digits) {
-    char buffer[40];
-    std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
-    const double y = std::strtod(buffer, nullptr);
-    if (std::fabs(y - x) <= tolerance) return y;
-  }
-  return x;
-}
-
-void CheckValue(const Scenario& base, const std::string& name, double value,
-                const std::string& field) {
-  Scenario s = base;
-  std::string error;
-  if (!s.Set(name, value) || !s.IsValid(&error)) {
-    throw InputError(field + ": " + (error.empty() ? name + " = " +
-                                         FormatNumber(value) + ": rejected"
-                                                   : error));
-  }
-}
-
-AxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
-  AxisSpec a;
-  std::string name;
-  // Keys nobody asked for yet (the range or list keys) are marked first, so
-  // a misspelt key is reported as such, not as a missing one.
-  for (const char* key : {"start", "stop", "step", "values"}) o.Has(key);
-  if (!o.ReadString("parameter", &name)) {
-    o.CheckNoUnknownKeys();
-    throw InputError("field \"" + o.FieldName("parameter") +
-                     "\" is required (the name of the swept parameter)");
-  }
-  const std::vector<std::string> names = base.ScalarNames();
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw InputError(o.FieldName("parameter") + " = \"" + name +
-                     "\": not a scalar parameter of this scenario" +
-                     SuggestionSuffix(name, names));
-  }
-  a.axis.name = name;
-  a.spec = Json{{"parameter", name}};
-  const bool has_range = o.Has("start") || o.Has("stop") || o.Has("step");
-  const bool has_values = o.Has("values");
-  if (has_range && has_values) {
-    throw InputError("give either \"" + o.FieldName("values") + "\" or \"" +
-                     o.FieldName("start") + "\"/\"stop\"/\"step\", not both");
-  }
-  if (has_values) {
-    o.ReadNumberArray("values", &a.axis.values);
-    if (a.axis.values.empty()) {
-      throw InputError("field \"" + o.FieldName("values") +
-                       "\" is empty: nothing to sweep");
-    }
-    for (size_t i = 0; i < a.axis.values.size(); ++i) {
-      CheckValue(base, name, a.axis.values[i],
-                 o.FieldName("values") + "[" + std::to_string(i) + "]");
-    }
-    a.spec["values"] = a.axis.values;
-  } else {
-    double start = 0.0, stop = 0.0, step = 0.0;
-    for (const char* key : {"start", "stop", "step"}) {
-      if (!o.Has(key)) {
-        o.CheckNoUnknownKeys();
-        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range "
-                         "needs start, stop and step; or give \"values\")");
-      }
-    }
-    o.ReadNumber("start", &start);
-    o.ReadNumber("stop", &stop);
-    o.ReadNumber("step", &step);
-    if (!(step > 0.0)) {
-      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
-                       ": must be > 0 (empty sweep range)");
-    }
-    if (start > stop) {
-      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) +
-                       " > " + o.FieldName("stop") + " = " + FormatNumber(stop) +
-                       ": empty sweep range");
-    }
-    if ((stop - start) / step + 1.0 > kMaxPoints) {
-      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
-                       ": more than 1e7 points from " + FormatNumber(start) +
-                       " to " + FormatNumber(stop));
-    }
-    a.axis.values = RangeValues(start, stop, step);
-    for (double& v : a.axis.values) v = SnapToShortDecimal(v, 1e-10 * step);
-    if (a.axis.values.empty()) {
-      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) + ", " +
-                       o.FieldName("stop") + " = " + FormatNumber(stop) + ", " +
-                       o.FieldName("step") + " = " + FormatNumber(step) +
-                       ": empty sweep range");
-    }
-    // Validity bounds are intervals, so the two ends decide.
-    CheckValue(base, name, a.axis.values.front(), o.FieldName("start"));
-    CheckValue(base, name, a.axis.values.back(), o.FieldName("stop"));
-    a.spec["start"] = start;
-    a.spec["stop"] = stop;
-    a.spec["step"] = step;
-  }
-  return a;
-}
-
 class SweepJob : public Job {
  public:
   SweepJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-           std::vector<AxisSpec> axes, SweepOptions sweep, bool plot)
+           SweepSpec spec, bool plot)
       : context_(std::move(context)),
         scenario_(std::move(scenario)),
         options_(std::move(options)),
-        axes_(std::move(axes)),
-        sweep_(sweep),
-        plot_(plot) {
-    for (const AxisSpec& a : axes_) sweep_axes_.push_back(a.axis);
-  }
+        spec_(std::move(spec)),
+        sweep_axes_(spec_.Axes()),
+        plot_(plot) {}
 
   std::string kind() const override { return "sweep"; }
   bool ResumesFromStaging() const override { return true; }
@@ -164,39 +46,23 @@ class SweepJob : public Job {
   std::string Describe() const override {
     std::ostringstream os;
     os << "sweep over ";
-    for (size_t i = 0; i < axes_.size(); ++i) {
-      os << (i ? " x " : "") << axes_[i].axis.name << " ("
-         << axes_[i].axis.values.size() << " values, "
-         << FormatNumber(*std::min_element(axes_[i].axis.values.begin(),
-                                           axes_[i].axis.values.end()))
-         << " .. "
-         << FormatNumber(*std::max_element(axes_[i].axis.values.begin(),
-                                           axes_[i].axis.values.end()))
-         << ")";
+    for (size_t i = 0; i < sweep_axes_.size(); ++i) {
+      const std::vector<double>& v = sweep_axes_[i].values;
+      os << (i ? " x " : "") << sweep_axes_[i].name << " (" << v.size() << " values, "
+         << FormatNumber(*std::min_element(v.begin(), v.end())) << " .. "
+         << FormatNumber(*std::max_element(v.begin(), v.end())) << ")";
     }
     os << ": " << SweepSize(sweep_axes_) << " points, t_a = "
        << FormatNumber(scenario_.t_a) << " s, " << MethodName(options_.method)
        << " rtol " << FormatNumber(options_.rtol)
-       << (sweep_.check_convergence ? ", convergence checked" : "");
+       << (spec_.options.check_convergence ? ", convergence checked" : "");
     return os.str();
   }
 
   Json Resolved(const RunContext& ctx) const override {
     Json j = ResolvedBase(kind(), context_.description, scenario_,
                           /*resolve_defaults=*/false, options_);
-    Json s = Json::object();
-    if (axes_.size() == 1) {
-      s = axes_[0].spec;
-    } else {
-      Json grid = Json::array();
-      for (const AxisSpec& a : axes_) grid.push_back(a.spec);
-      s["grid"] = std::move(grid);
-    }
-    s["threads"] = Threads(ctx);
-    s["check_convergence"] = sweep_.check_convergence;
-    s["convergence_threshold"] = sweep_.sensitivity.converged_threshold;
-    s["tight_factor"] = sweep_.sensitivity.tight_factor;
-    j["sweep"] = std::move(s);
+    j["sweep"] = SweepToJson(spec_, Threads(ctx));
     j["output"] = Json{{"plot", plot_}};
     return j;
   }
@@ -205,7 +71,7 @@ class SweepJob : public Job {
 
  private:
   int Threads(const RunContext& ctx) const {
-    return ctx.threads ? *ctx.threads : sweep_.threads;
+    return ctx.threads ? *ctx.threads : spec_.options.threads;
   }
   // The resolved job without what cannot change a point's numbers (threads,
   // plotting, description): the identity of a points.jsonl file.
@@ -218,9 +84,7 @@ class SweepJob : public Job {
     j["format"] = kPointsFormat;
     return Fingerprint(j.dump());
   }
-  std::vector<SweepPoint> LoadFinishedPoints(const fs::path& file,
-                                             const std::string& fingerprint,
-                                             const RunContext& ctx) const;
+  Journal::Identity PointsIdentity() const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
                     double wall, long resumed, const RunContext& ctx) const;
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
@@ -229,67 +93,22 @@ class SweepJob : public Job {
   ParseContext context_;
   Scenario scenario_;
   SimulatorOptions options_;
-  std::vector<AxisSpec> axes_;
+  SweepSpec spec_;
   std::vector<SweepAxis> sweep_axes_;
-  SweepOptions sweep_;
   bool plot_;
 };
 
-Json HeaderLine(const std::string& fingerprint, long total,
-                const std::vector<SweepAxis>& axes) {
+// points.jsonl: one record per finished point, keyed by its grid index.
+Journal::Identity SweepJob::PointsIdentity() const {
+  Journal::Identity id;
+  id.format = kPointsFormat;
+  id.fingerprint = PointsFingerprint();
   Json names = Json::array();
-  for (const SweepAxis& a : axes) names.push_back(a.name);
-  return Json{{"format", kPointsFormat},
-              {"fingerprint", fingerprint},
-              {"points_total", total},
-              {"parameters", names}};
-}
-
-// Reads the finished points of an interrupted run of the same job. Lines
-// that do not parse (a truncated last line after a kill), that name another
-// grid position, or that repeat an index are dropped; those points are
-// simply computed again.
-std::vector<SweepPoint> SweepJob::LoadFinishedPoints(
-    const fs::path& file, const std::string& fingerprint,
-    const RunContext& ctx) const {
-  std::vector<SweepPoint> points;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return points;
-  const std::string where = file.string();
-  std::string line;
-  if (!std::getline(in, line)) return points;
-  Json header = Json::parse(line, nullptr, /*allow_exceptions=*/false);
-  const std::string found = header.is_object() && header.contains("fingerprint") &&
-                                    header["fingerprint"].is_string()
-                                ? header["fingerprint"].get<std::string>()
-                                : std::string("unreadable");
-  if (found != fingerprint) {
-    *ctx.err << "note: " << where << " is from a different job (fingerprint "
-             << found << ", this job " << fingerprint << "); starting over\n";
-    return points;
-  }
-  const long total = SweepSize(sweep_axes_);
-  std::vector<char> seen(static_cast<size_t>(total), 0);
-  long dropped = 0;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
-    SweepPoint p;
-    if (j.is_discarded() || !SweepPointFromJson(j, &p) || p.index < 0 ||
-        p.index >= total || seen[static_cast<size_t>(p.index)] ||
-        p.values != SweepValues(sweep_axes_, p.index)) {
-      ++dropped;
-      continue;
-    }
-    seen[static_cast<size_t>(p.index)] = 1;
-    points.push_back(std::move(p));
-  }
-  if (dropped > 0) {
-    *ctx.err << "note: " << where << ": ignored " << dropped
-             << " incomplete or stray line(s) (e.g. cut off by a kill); those "
-                "points are computed again\n";
-  }
-  return points;
+  for (const SweepAxis& a : sweep_axes_) names.push_back(a.name);
+  id.header = Json{{"points_total", SweepSize(sweep_axes_)}, {"parameters", names}};
+  id.items = SweepSize(sweep_axes_);
+  id.noun = "points";
+  return id;
 }
 
 // Progress lines on stderr: at most two a second (a terminal line is
@@ -345,51 +164,35 @@ class Progress {
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
-  const fs::path points_file = staging / kPointsFile;
-  const std::string fingerprint = PointsFingerprint();
-
-  // Keep only the finished points of an interrupted run of this very job;
+  // Only the journal of an interrupted run of this very job may be reused;
   // everything else in the staging directory is stale.
-  std::vector<SweepPoint> resumed = LoadFinishedPoints(points_file, fingerprint, ctx);
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
     if (entry.path().filename() != kPointsFile) fs::remove_all(entry.path());
   }
-  if (!resumed.empty()) {
-    *ctx.err << "note: resuming: " << resumed.size() << " of " << total
-             << " points already done in " << staging.string() << "\n";
-  }
-  // Rewrite the file cleanly (a cut-off last line must not be appended to),
-  // then append to it.
-  {
-    std::string text = HeaderLine(fingerprint, total, sweep_axes_).dump() + "\n";
-    for (const SweepPoint& p : resumed) {
-      text += SweepPointToJson(p).dump(-1, ' ', false, Json::error_handler_t::replace) +
-              "\n";
-    }
-    const fs::path tmp = staging / "points.jsonl.tmp";
-    WriteTextFile(tmp, text);
-    fs::rename(tmp, points_file);
-  }
-  std::ofstream append(points_file, std::ios::binary | std::ios::app);
-  if (!append) throw RuntimeError("cannot append to \"" + points_file.string() + "\"");
-
   std::vector<SweepPoint> points(static_cast<size_t>(total));
   std::vector<char> have(static_cast<size_t>(total), 0);
+  // A record is reused if it is a whole point of this grid position.
+  auto accept = [&](const Journal::Record& r) {
+    SweepPoint p;
+    if (!SweepPointFromJson(r.index, r.payload, &p) ||
+        p.values != SweepValues(sweep_axes_, r.index)) {
+      return false;
+    }
+    points[static_cast<size_t>(r.index)] = std::move(p);
+    have[static_cast<size_t>(r.index)] = 1;
+    return true;
+  };
+  Journal journal(staging / kPointsFile, PointsIdentity());
   std::vector<long> skip;
-  for (SweepPoint& p : resumed) {
-    skip.push_back(p.index);
-    have[static_cast<size_t>(p.index)] = 1;
-    points[static_cast<size_t>(p.index)] = std::move(p);
-  }
+  for (const Journal::Record& r : journal.Open(accept, ctx.err)) skip.push_back(r.index);
   std::sort(skip.begin(), skip.end());
   const long resumed_count = static_cast<long>(skip.size());
 
-  SweepOptions sweep = sweep_;
+  SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
 
   Progress progress(ctx.err, !ctx.quiet, total, resumed_count);
   long computed = 0;
-  bool write_failed = false;
   // A failed append stops the sweep: points computed after it would be lost.
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
@@ -397,16 +200,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   // parallel region), so failures are recorded and raised afterwards.
   auto on_point = [&](const SweepPoint& p) {
     if (p.index < 0 || p.index >= total) return;
-    if (!write_failed) {
-      append << SweepPointToJson(p).dump(-1, ' ', false,
-                                         Json::error_handler_t::replace)
-             << "\n"
-             << std::flush;
-      if (!append) {
-        write_failed = true;
-        cancel = true;
-      }
-    }
+    if (!journal.Append(p.index, SweepPointToJson(p))) cancel = true;
     points[static_cast<size_t>(p.index)] = p;
     have[static_cast<size_t>(p.index)] = 1;
     ++computed;
@@ -414,11 +208,8 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   };
   std::string error;
   const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
-  if (!swept && !write_failed) throw InputError(error);
-  append.close();
-  if (write_failed) {
-    throw RuntimeError("cannot append to \"" + points_file.string() + "\"");
-  }
+  if (!swept && !journal.failed()) throw InputError(error);
+  journal.Close();  // throws if a point could not be recorded
   progress.Update(computed, true);
   const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));
   if (missing > 0) {
@@ -442,7 +233,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (failed == 0) {
     msg << "sweep: " << total << " points";
     if (resumed_count > 0) msg << " (" << resumed_count << " resumed)";
-    if (sweep_.check_convergence) msg << ", " << unconverged << " not converged";
+    if (spec_.options.check_convergence) msg << ", " << unconverged << " not converged";
     msg << "; " << std::fixed << std::setprecision(2) << wall << " s";
   } else {
     msg << failed << " of " << total << " sweep points failed";
@@ -457,33 +248,16 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   long failed = 0, unconverged = 0;
   Json list = Json::array();
   for (const SweepPoint& p : points) {
-    Json j = Json::object();
-    j["index"] = p.index;
-    for (size_t k = 0; k < sweep_axes_.size(); ++k) {
-      j[sweep_axes_[k].name] = p.values[k];
-    }
-    j["stick_time"] = p.stick_time;
-    j["ok"] = p.ok;
-    j["stick_episodes"] = p.stick_episodes;
-    j["reversals"] = p.reversals;
-    j["steps"] = p.steps;
-    if (p.convergence_checked) {
-      j["stick_time_tight"] = p.stick_time_tight;
-      j["converged"] = p.converged;
-      unconverged += p.converged ? 0 : 1;
-    }
-    if (!p.ok) {
-      j["message"] = p.message;
-      ++failed;
-    }
-    list.push_back(std::move(j));
+    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
+    failed += p.ok ? 0 : 1;
+    list.push_back(SweepPointResultJson(p, sweep_axes_));
   }
   Json r = Json::object();
   r["job"] = kind();
   r["ok"] = failed == 0;
   std::ostringstream message;
   message << points.size() << " points, " << failed << " failed";
-  if (sweep_.check_convergence) message << ", " << unconverged << " not converged";
+  if (spec_.options.check_convergence) message << ", " << unconverged << " not converged";
   r["message"] = message.str();
   Json names = Json::array(), shape = Json::array();
   for (const SweepAxis& a : sweep_axes_) {
@@ -495,7 +269,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   r["points_total"] = points.size();
   r["points_resumed"] = resumed;
   r["failed_points"] = failed;
-  r["convergence_checked"] = sweep_.check_convergence;
+  r["convergence_checked"] = spec_.options.check_convergence;
   r["unconverged_points"] = unconverged;
   r["points"] = std::move(list);
   r["wall_seconds"] = wall;
@@ -505,7 +279,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   std::string csv = "index";
   for (const SweepAxis& a : sweep_axes_) csv += "," + a.name;
   csv += ",stick_time,ok,stick_episodes,reversals,steps";
-  if (sweep_.check_convergence) csv += ",stick_time_tight,converged";
+  if (spec_.options.check_convergence) csv += ",stick_time_tight,converged";
   csv += "\n";
   for (const SweepPoint& p : points) {
     csv += std::to_string(p.index);
@@ -513,7 +287,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
     csv += "," + FormatNumber(p.stick_time) + "," + (p.ok ? "1" : "0") + "," +
            std::to_string(p.stick_episodes) + "," + std::to_string(p.reversals) +
            "," + std::to_string(p.steps);
-    if (sweep_.check_convergence) {
+    if (spec_.options.check_convergence) {
       csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
     }
     csv += "\n";
@@ -541,7 +315,7 @@ std::map<double, double> HalfWidths(std::vector<double> values) {
 
 void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
                          const RunContext& ctx) const {
-  const bool checked = sweep_.check_convergence;
+  const bool checked = spec_.options.check_convergence;
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot sweep.gp\n"
      << "set terminal pngcairo size 1400,900 noenhanced font \"Sans,12\"\n"
@@ -583,8 +357,8 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
       gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) "
             "with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
          << GnuplotQuote("not converged: |T(rtol) - T(rtol/" +
-                         FormatNumber(sweep_.sensitivity.tight_factor) + ")| > " +
-                         FormatNumber(sweep_.sensitivity.converged_threshold) +
+                         FormatNumber(spec_.options.sensitivity.tight_factor) + ")| > " +
+                         FormatNumber(spec_.options.sensitivity.converged_threshold) +
                          " s (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
@@ -650,54 +424,10 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
     throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": "
                      "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
-  // The sweep's own settings, known before an axis is read from the same
-  // object (see ReadAxis).
-  for (const char* key : {"threads", "check_convergence", "convergence_threshold",
-                          "tight_factor"}) {
-    s->Has(key);
-  }
-  std::vector<AxisSpec> axes;
-  if (const Json* grid = s->Get("grid")) {
-    for (const char* key : {"parameter", "start", "stop", "step", "values"}) {
-      if (s->Has(key)) {
-        throw InputError("give either \"sweep.grid\" or \"sweep." +
-                         std::string(key) + "\", not both");
-      }
-    }
-    if (!grid->is_array()) s->TypeError("grid", "an array of two axis objects");
-    if (grid->size() != 2) {
-      throw InputError("field \"sweep.grid\" must list exactly 2 axes, got " +
-                       std::to_string(grid->size()) +
-                       " (a 1-D sweep puts \"parameter\" in \"sweep\" itself)");
-    }
-    for (size_t i = 0; i < grid->size(); ++i) {
-      JsonObject axis((*grid)[i], "sweep.grid[" + std::to_string(i) + "]");
-      axes.push_back(ReadAxis(axis, scenario));
-      axis.CheckNoUnknownKeys();
-    }
-    if (axes[0].axis.name == axes[1].axis.name) {
-      throw InputError("sweep.grid[1].parameter = \"" + axes[1].axis.name +
-                       "\": the same parameter as sweep.grid[0]");
-    }
-  } else {
-    axes.push_back(ReadAxis(*s, scenario));
-  }
-  SweepOptions sweep;
-  long threads = 0;
-  if (s->ReadInteger("threads", &threads, 0, 4096)) {
-    sweep.threads = static_cast<int>(threads);
-  }
-  s->ReadBool("check_convergence", &sweep.check_convergence);
-  s->ReadNumber("convergence_threshold", &sweep.sensitivity.converged_threshold);
-  s->ReadNumber("tight_factor", &sweep.sensitivity.tight_factor);
-  s->CheckNoUnknownKeys();
-  // A sweep compares stick times only; the Lyapunov estimate is for simulate.
-  sweep.sensitivity.estimate_lyapunov = false;
-  std::string error;
-  if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
+  SweepSpec spec = ReadSweep(*s, scenario);
   top.CheckNoUnknownKeys();
   return std::make_unique<SweepJob>(ctx, std::move(scenario), std::move(options),
-                                    std::move(axes), sweep, plot);
+                                    std::move(spec), plot);
 }
 
 }  // namespace

@@ -6,7 +6,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "job_common.h"
-#include "json_config.h"
+#include "json_libsim.h"
 #include "output_dir.h"
 #include "stickslip/identify/synthesize.h"
 #include "trace_csv.h"

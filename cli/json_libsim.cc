@@ -1,4 +1,4 @@
-#include "json_config.h"
+#include "json_libsim.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,24 +20,6 @@ void ThrowIfInvalid(bool valid, const std::string& error) {
 
 // Top-level shorthand keys of the paper's sine voltage.
 const char* const kSineShorthand[] = {"v0", "v1", "omega_v"};
-
-fs::path ResolveDataPath(const std::string& field, const std::string& given,
-                         const fs::path& job_dir) {
-  const fs::path p(given);
-  if (p.is_absolute()) {
-    if (fs::is_regular_file(p)) return p;
-  } else {
-    const fs::path beside_job = (job_dir / p).lexically_normal();
-    if (fs::is_regular_file(beside_job)) return beside_job;
-    if (fs::is_regular_file(p)) return p.lexically_normal();
-  }
-  std::string looked = p.is_absolute()
-                           ? ""
-                           : " (looked in \"" +
-                                 (job_dir.empty() ? fs::path(".") : job_dir).string() +
-                                 "\" and in the working directory)";
-  throw InputError(field + " = \"" + given + "\": file not found" + looked);
-}
 
 VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
   static const std::vector<std::string> kTypes = {"sine", "constant", "fourier",
@@ -82,7 +64,7 @@ VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
       std::string time_column = "t", value_column = "v";
       v.ReadString("time_column", &time_column);
       v.ReadString("value_column", &value_column);
-      const fs::path path = ResolveDataPath(v.FieldName("csv"), csv, job_dir);
+      const fs::path path = ResolveDataFile(v.FieldName("csv"), csv, job_dir);
       ReadTimeSeriesCsv(path, path.string(), time_column, value_column,
                         &p.times, &p.values);
     } else {
@@ -358,48 +340,25 @@ Json IntegratorStatsToJson(const IntegratorStats& s) {
               {"reinits", s.reinits}};
 }
 
-Json SweepPointToJson(const SweepPoint& p) {
-  return Json{{"index", p.index},
-              {"values", p.values},
-              {"ok", p.ok},
-              {"message", p.message},
-              {"stick_time", p.stick_time},
-              {"stick_episodes", p.stick_episodes},
-              {"reversals", p.reversals},
-              {"steps", p.steps},
-              {"convergence_checked", p.convergence_checked},
-              {"stick_time_tight", p.stick_time_tight},
-              {"converged", p.converged},
-              {"wall_seconds", p.wall_seconds}};
-}
-
-bool SweepPointFromJson(const Json& j, SweepPoint* p) {
-  if (!j.is_object()) return false;
-  // Non-finite doubles are written as null; read them back as NaN.
-  auto number = [&j](const char* key) {
-    const Json& v = j.at(key);
-    return v.is_null() ? std::numeric_limits<double>::quiet_NaN()
-                       : v.get<double>();
-  };
-  try {
-    SweepPoint q;
-    q.index = j.at("index").get<long>();
-    q.values = j.at("values").get<std::vector<double>>();
-    q.ok = j.at("ok").get<bool>();
-    q.message = j.at("message").get<std::string>();
-    q.stick_time = number("stick_time");
-    q.stick_episodes = j.at("stick_episodes").get<int>();
-    q.reversals = j.at("reversals").get<int>();
-    q.steps = j.at("steps").get<long>();
-    q.convergence_checked = j.at("convergence_checked").get<bool>();
-    q.stick_time_tight = number("stick_time_tight");
-    q.converged = j.at("converged").get<bool>();
-    q.wall_seconds = number("wall_seconds");
-    *p = std::move(q);
-    return true;
-  } catch (const Json::exception&) {
-    return false;
-  }
+void WriteSimulationResult(const SimulationResult& r, Json* out) {
+  Json& j = *out;
+  j["stick_time"] = r.stick_time;
+  Json episodes = Json::array();
+  for (const StickEpisode& e : r.stick_episodes) episodes.push_back(StickEpisodeToJson(e));
+  j["stick_episodes"] = std::move(episodes);
+  j["reversals"] = r.reversal_times.size();
+  j["reversal_times"] = r.reversal_times;
+  j["energy"] = EnergyLedgerToJson(r.energy);
+  Json events = Json::array();
+  for (const Event& e : r.events) events.push_back(EventToJson(e));
+  j["events"] = std::move(events);
+  j["num_events"] = r.num_events;
+  j["stats"] = IntegratorStatsToJson(r.stats);
+  j["t_end"] = r.t_end;
+  j["final_state"] = Json{{"mode", ModeName(r.final_mode)},
+                          {"alpha", r.final_alpha},
+                          {"omega", r.final_omega},
+                          {"c", r.final_c}};
 }
 
 }  // namespace stickslip::cli

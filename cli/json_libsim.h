@@ -1,4 +1,4 @@
-// cli/json_config.h — the one place where libsim's plain structs meet JSON.
+// cli/json_libsim.h — the one place where libsim's plain structs meet JSON.
 //
 // libsim knows nothing of JSON or files (Drake keeps SimulatorConfig apart
 // from the simulator the same way). Readers take a strict JsonObject (see
@@ -6,9 +6,10 @@
 // delegated to the structs' own IsValid(), whose "field = value: reason"
 // message becomes the error. Writers produce the keys of the job schema
 // documented in cli/SCHEMA.md, so a "scenario" written into a result reads
-// back as the same job.
-#ifndef STICKSLIP_CLI_JSON_CONFIG_H_
-#define STICKSLIP_CLI_JSON_CONFIG_H_
+// back as the same job. The structs of the other libraries have their own
+// files: json_sweep.h (libsim's sweeps), json_identify.h, json_optimize.h.
+#ifndef STICKSLIP_CLI_JSON_LIBSIM_H_
+#define STICKSLIP_CLI_JSON_LIBSIM_H_
 
 #include <filesystem>
 #include <string>
@@ -16,7 +17,6 @@
 #include "json_reader.h"
 #include "stickslip/hybrid_simulator.h"
 #include "stickslip/sensitivity.h"
-#include "stickslip/sweep.h"
 #include "stickslip/trajectory.h"
 
 namespace stickslip::cli {
@@ -58,12 +58,11 @@ Json EventToJson(const Event& e);
 Json EnergyLedgerToJson(const EnergyLedger& e);
 Json IntegratorStatsToJson(const IntegratorStats& s);
 
-// A sweep point as one line of points.jsonl (every field, doubles
-// round-trip exactly) and back. PointFromJson returns false for anything
-// that is not a complete point record.
-Json SweepPointToJson(const SweepPoint& p);
-bool SweepPointFromJson(const Json& j, SweepPoint* p);
+// Adds the outcome of a simulation to `out` (an object): stick_time,
+// stick_episodes, reversals (count), reversal_times, energy, events,
+// num_events, stats, t_end, final_state (mode, alpha, omega, c).
+void WriteSimulationResult(const SimulationResult& r, Json* out);
 
 }  // namespace stickslip::cli
 
-#endif  // STICKSLIP_CLI_JSON_CONFIG_H_
+#endif  // STICKSLIP_CLI_JSON_LIBSIM_H_

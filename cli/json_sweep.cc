@@ -1,0 +1,254 @@
+#include "json_sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "errors.h"
+#include "json_reader.h"
+#include "stickslip/format.h"
+#include "suggest.h"
+
+namespace stickslip::cli {
+
+namespace {
+
+// Bound on the number of sweep points, so that a typo in a step cannot ask
+// for billions of simulations.
+constexpr double kMaxPoints = 1e7;
+
+// RangeValues gives start + i step, so 57 * 0.01 arrives as
+// 0.5700000000000001. Each value is replaced by the shortest decimal within
+// 1e-10 step of it ("mu": 0.57), which changes the simulated parameter by far
+// less than any tolerance while keeping results readable and matchable.
+double SnapToShortDecimal(double x, double tolerance) {
+  for (int digits = 1; digits <= 17; ++digits) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
+    const double y = std::strtod(buffer, nullptr);
+    if (std::fabs(y - x) <= tolerance) return y;
+  }
+  return x;
+}
+
+void CheckValue(const Scenario& base, const std::string& name, double value,
+                const std::string& field) {
+  Scenario s = base;
+  std::string error;
+  if (!s.Set(name, value) || !s.IsValid(&error)) {
+    throw InputError(field + ": " + (error.empty() ? name + " = " +
+                                         FormatNumber(value) + ": rejected"
+                                                   : error));
+  }
+}
+
+SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
+  SweepAxisSpec a;
+  std::string name;
+  // Keys nobody asked for yet (the range or list keys) are marked first, so
+  // a misspelt key is reported as such, not as a missing one.
+  for (const char* key : {"start", "stop", "step", "values"}) o.Has(key);
+  if (!o.ReadString("parameter", &name)) {
+    o.CheckNoUnknownKeys();
+    throw InputError("field \"" + o.FieldName("parameter") +
+                     "\" is required (the name of the swept parameter)");
+  }
+  const std::vector<std::string> names = base.ScalarNames();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw InputError(o.FieldName("parameter") + " = \"" + name +
+                     "\": not a scalar parameter of this scenario" +
+                     SuggestionSuffix(name, names));
+  }
+  a.axis.name = name;
+  a.spec = Json{{"parameter", name}};
+  const bool has_range = o.Has("start") || o.Has("stop") || o.Has("step");
+  const bool has_values = o.Has("values");
+  if (has_range && has_values) {
+    throw InputError("give either \"" + o.FieldName("values") + "\" or \"" +
+                     o.FieldName("start") + "\"/\"stop\"/\"step\", not both");
+  }
+  if (has_values) {
+    o.ReadNumberArray("values", &a.axis.values);
+    if (a.axis.values.empty()) {
+      throw InputError("field \"" + o.FieldName("values") +
+                       "\" is empty: nothing to sweep");
+    }
+    for (size_t i = 0; i < a.axis.values.size(); ++i) {
+      CheckValue(base, name, a.axis.values[i],
+                 o.FieldName("values") + "[" + std::to_string(i) + "]");
+    }
+    a.spec["values"] = a.axis.values;
+  } else {
+    double start = 0.0, stop = 0.0, step = 0.0;
+    for (const char* key : {"start", "stop", "step"}) {
+      if (!o.Has(key)) {
+        o.CheckNoUnknownKeys();
+        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range "
+                         "needs start, stop and step; or give \"values\")");
+      }
+    }
+    o.ReadNumber("start", &start);
+    o.ReadNumber("stop", &stop);
+    o.ReadNumber("step", &step);
+    if (!(step > 0.0)) {
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
+                       ": must be > 0 (empty sweep range)");
+    }
+    if (start > stop) {
+      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) +
+                       " > " + o.FieldName("stop") + " = " + FormatNumber(stop) +
+                       ": empty sweep range");
+    }
+    if ((stop - start) / step + 1.0 > kMaxPoints) {
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
+                       ": more than 1e7 points from " + FormatNumber(start) +
+                       " to " + FormatNumber(stop));
+    }
+    a.axis.values = RangeValues(start, stop, step);
+    for (double& v : a.axis.values) v = SnapToShortDecimal(v, 1e-10 * step);
+    if (a.axis.values.empty()) {
+      throw InputError(o.FieldName("start") + " = " + FormatNumber(start) + ", " +
+                       o.FieldName("stop") + " = " + FormatNumber(stop) + ", " +
+                       o.FieldName("step") + " = " + FormatNumber(step) +
+                       ": empty sweep range");
+    }
+    // Validity bounds are intervals, so the two ends decide.
+    CheckValue(base, name, a.axis.values.front(), o.FieldName("start"));
+    CheckValue(base, name, a.axis.values.back(), o.FieldName("stop"));
+    a.spec["start"] = start;
+    a.spec["stop"] = stop;
+    a.spec["step"] = step;
+  }
+  return a;
+}
+
+}  // namespace
+
+std::vector<SweepAxis> SweepSpec::Axes() const {
+  std::vector<SweepAxis> axes;
+  for (const SweepAxisSpec& a : this->axes) axes.push_back(a.axis);
+  return axes;
+}
+
+SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
+  SweepSpec spec;
+  // The sweep's own settings, known before an axis is read from the same
+  // object (see ReadAxis).
+  for (const char* key : {"threads", "check_convergence", "convergence_threshold",
+                          "tight_factor"}) {
+    s.Has(key);
+  }
+  std::vector<SweepAxisSpec>& axes = spec.axes;
+  if (const Json* grid = s.Get("grid")) {
+    for (const char* key : {"parameter", "start", "stop", "step", "values"}) {
+      if (s.Has(key)) {
+        throw InputError("give either \"sweep.grid\" or \"sweep." +
+                         std::string(key) + "\", not both");
+      }
+    }
+    if (!grid->is_array()) s.TypeError("grid", "an array of two axis objects");
+    if (grid->size() != 2) {
+      throw InputError("field \"sweep.grid\" must list exactly 2 axes, got " +
+                       std::to_string(grid->size()) +
+                       " (a 1-D sweep puts \"parameter\" in \"sweep\" itself)");
+    }
+    for (size_t i = 0; i < grid->size(); ++i) {
+      JsonObject axis((*grid)[i], "sweep.grid[" + std::to_string(i) + "]");
+      axes.push_back(ReadAxis(axis, base));
+      axis.CheckNoUnknownKeys();
+    }
+    if (axes[0].axis.name == axes[1].axis.name) {
+      throw InputError("sweep.grid[1].parameter = \"" + axes[1].axis.name +
+                       "\": the same parameter as sweep.grid[0]");
+    }
+  } else {
+    axes.push_back(ReadAxis(s, base));
+  }
+  SweepOptions& sweep = spec.options;
+  long threads = 0;
+  if (s.ReadInteger("threads", &threads, 0, 4096)) {
+    sweep.threads = static_cast<int>(threads);
+  }
+  s.ReadBool("check_convergence", &sweep.check_convergence);
+  s.ReadNumber("convergence_threshold", &sweep.sensitivity.converged_threshold);
+  s.ReadNumber("tight_factor", &sweep.sensitivity.tight_factor);
+  s.CheckNoUnknownKeys();
+  // A sweep compares stick times only; the Lyapunov estimate is for simulate.
+  sweep.sensitivity.estimate_lyapunov = false;
+  std::string error;
+  if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
+  return spec;
+}
+
+Json SweepToJson(const SweepSpec& spec, int threads) {
+  Json s = Json::object();
+  if (spec.axes.size() == 1) {
+    s = spec.axes[0].spec;
+  } else {
+    Json grid = Json::array();
+    for (const SweepAxisSpec& a : spec.axes) grid.push_back(a.spec);
+    s["grid"] = std::move(grid);
+  }
+  s["threads"] = threads;
+  s["check_convergence"] = spec.options.check_convergence;
+  s["convergence_threshold"] = spec.options.sensitivity.converged_threshold;
+  s["tight_factor"] = spec.options.sensitivity.tight_factor;
+  return s;
+}
+
+Json SweepPointResultJson(const SweepPoint& p, const std::vector<SweepAxis>& axes) {
+  Json j = Json::object();
+  j["index"] = p.index;
+  for (size_t k = 0; k < axes.size(); ++k) j[axes[k].name] = p.values[k];
+  j["stick_time"] = p.stick_time;
+  j["ok"] = p.ok;
+  j["stick_episodes"] = p.stick_episodes;
+  j["reversals"] = p.reversals;
+  j["steps"] = p.steps;
+  if (p.convergence_checked) {
+    j["stick_time_tight"] = p.stick_time_tight;
+    j["converged"] = p.converged;
+  }
+  if (!p.ok) j["message"] = p.message;
+  return j;
+}
+
+Json SweepPointToJson(const SweepPoint& p) {
+  return Json{{"values", p.values},
+              {"ok", p.ok},
+              {"message", p.message},
+              {"stick_time", p.stick_time},
+              {"stick_episodes", p.stick_episodes},
+              {"reversals", p.reversals},
+              {"steps", p.steps},
+              {"convergence_checked", p.convergence_checked},
+              {"stick_time_tight", p.stick_time_tight},
+              {"converged", p.converged},
+              {"wall_seconds", p.wall_seconds}};
+}
+
+bool SweepPointFromJson(long index, const Json& j, SweepPoint* p) {
+  if (!j.is_object()) return false;
+  try {
+    SweepPoint q;
+    q.index = index;
+    q.values = j.at("values").get<std::vector<double>>();
+    q.ok = j.at("ok").get<bool>();
+    q.message = j.at("message").get<std::string>();
+    q.stick_time = NumberOrNaN(j.at("stick_time"));
+    q.stick_episodes = j.at("stick_episodes").get<int>();
+    q.reversals = j.at("reversals").get<int>();
+    q.steps = j.at("steps").get<long>();
+    q.convergence_checked = j.at("convergence_checked").get<bool>();
+    q.stick_time_tight = NumberOrNaN(j.at("stick_time_tight"));
+    q.converged = j.at("converged").get<bool>();
+    q.wall_seconds = NumberOrNaN(j.at("wall_seconds"));
+    *p = std::move(q);
+    return true;
+  } catch (const Json::exception&) {
+    return false;
+  }
+}
+
+}  // namespace stickslip::cli

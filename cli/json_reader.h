@@ -12,6 +12,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -83,6 +84,22 @@ class JsonObject {
   std::string path_;
   std::vector<std::string> known_;
 };
+
+// An enumerator chosen by name: `key` must hold one of the names of
+// `choices` (as JsonObject::ReadChoice, whose messages list the names in
+// this order); *out becomes its value. False when absent.
+template <typename T>
+bool ReadEnum(JsonObject& o, const std::string& key,
+              const std::vector<std::pair<std::string, T>>& choices, T* out) {
+  std::vector<std::string> names;
+  for (const auto& c : choices) names.push_back(c.first);
+  std::string name;
+  if (!o.ReadChoice(key, names, &name)) return false;
+  for (const auto& c : choices) {
+    if (c.first == name) *out = c.second;
+  }
+  return true;
+}
 
 }  // namespace stickslip::cli
 

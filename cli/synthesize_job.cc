@@ -3,11 +3,12 @@
 #include <iomanip>
 #include <sstream>
 
-#include "csv.h"
 #include "errors.h"
 #include "job_common.h"
+#include "json_identify.h"
 #include "json_libsim.h"
 #include "output_dir.h"
+#include "stickslip/format.h"
 #include "stickslip/identify/synthesize.h"
 #include "trace_csv.h"
 
@@ -41,23 +42,10 @@ class SynthesizeJob : public Job {
     return os.str();
   }
 
-  Json SynthesisJson() const {
-    Json channels = Json::array();
-    if (synthesis_.current) channels.push_back("current");
-    if (synthesis_.angle) channels.push_back("angle");
-    return Json{{"sample_rate", synthesis_.sample_rate},
-                {"sigma_current", synthesis_.sigma_current},
-                {"sigma_angle", synthesis_.sigma_angle},
-                {"counts_per_rev", synthesis_.counts_per_rev},
-                {"seed", synthesis_.seed},
-                {"channels", channels},
-                {"voltage", synthesis_.voltage}};
-  }
-
   Json Resolved(const RunContext&) const override {
     Json j = ResolvedBase(kind(), context_.description, scenario_,
                           /*resolve_defaults=*/true, options_);
-    j["synthesize"] = SynthesisJson();
+    j["synthesize"] = SynthesisOptionsToJson(synthesis_);
     return j;
   }
 
@@ -117,36 +105,7 @@ class SynthesizeJob : public Job {
 std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
   Scenario scenario = ReadScenario(top, ctx.job_dir);
   SimulatorOptions options = ReadSolverOptions(top);
-  identify::SynthesisOptions synthesis;
-  if (std::optional<JsonObject> s = top.ReadObject("synthesize")) {
-    s->ReadNumber("sample_rate", &synthesis.sample_rate);
-    s->ReadNumber("sigma_current", &synthesis.sigma_current);
-    s->ReadNumber("sigma_angle", &synthesis.sigma_angle);
-    s->ReadInteger("counts_per_rev", &synthesis.counts_per_rev, 0, 1000000000L);
-    long seed = 1;
-    if (s->ReadInteger("seed", &seed, 0, 9007199254740992L)) {
-      synthesis.seed = static_cast<std::uint64_t>(seed);
-    }
-    std::vector<std::string> channels;
-    if (const Json* c = s->Get("channels")) {
-      if (!c->is_array() || c->empty()) {
-        s->TypeError("channels", "a non-empty array of \"current\", \"angle\"");
-      }
-      synthesis.current = synthesis.angle = false;
-      for (const Json& x : *c) {
-        if (x == "current") {
-          synthesis.current = true;
-        } else if (x == "angle") {
-          synthesis.angle = true;
-        } else {
-          throw InputError("field \"" + s->FieldName("channels") +
-                           "\" may hold only \"current\" and \"angle\", got " + Abbreviate(x));
-        }
-      }
-    }
-    s->ReadBool("voltage", &synthesis.voltage);
-    s->CheckNoUnknownKeys();
-  }
+  identify::SynthesisOptions synthesis = ReadSynthesisOptions(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);

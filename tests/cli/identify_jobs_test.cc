@@ -118,6 +118,30 @@ TEST(IdentifyBadData, WrongRowLengthAndMissingFile) {
                  {"trace = \"data/none.csv\": file not found"});
 }
 
+// "channels" means the same in a synthesize job and in an identify
+// experiment (cli/SCHEMA.md): a non-empty list of "current" and "angle".
+TEST(IdentifyBadData, ChannelsHoldOnlyCurrentAndAngle) {
+  ExpectBadInput(R"({"job": "identify", "trace": "data/t.csv", "channels": ["current", "torque"]})",
+                 GoodTrace(),
+                 {"field \"channels\" may hold only \"current\" and \"angle\", got \"torque\""});
+  ExpectBadInput(R"({"job": "identify", "experiments": [{"trace": "data/t.csv", "channels": []}]})",
+                 GoodTrace(), {"field \"experiments[0].channels\" must be a non-empty array"});
+  ExpectBadInput(R"({"job": "synthesize", "synthesize": {"channels": ["angle", "torque"]}})",
+                 GoodTrace(),
+                 {"field \"synthesize.channels\" may hold only \"current\" and \"angle\", got "
+                  "\"torque\""});
+}
+
+TEST(IdentifyBadData, UnknownFitChoiceListsTheChoices) {
+  ExpectBadInput(R"({"job": "identify", "trace": "data/t.csv", "fit": {"derivative": "backward"}})",
+                 GoodTrace(),
+                 {"fit.derivative = \"backward\"",
+                  "(expected one of \"central\", \"forward\", \"ridders\")"});
+  ExpectBadInput(R"({"job": "identify", "trace": "data/t.csv",
+                     "fit": {"parameters": {"mu": {"space": "logg"}}}})",
+                 GoodTrace(), {"fit.parameters.mu.space = \"logg\"", "did you mean \"log\"?"});
+}
+
 TEST(IdentifyBadData, UnknownParameterAndFitKeySuggest) {
   ExpectBadInput(R"({"job": "identify", "trace": "data/t.csv", "fit": {"parameters": ["muu"]}})",
                  GoodTrace(), {"\"muu\" is not a fittable parameter", "did you mean \"mu\"?"});

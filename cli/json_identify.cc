@@ -1,0 +1,379 @@
+#include "json_identify.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "csv.h"
+#include "errors.h"
+#include "json_libsim.h"
+#include "suggest.h"
+#include "trace_csv.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+using identify::Experiment;
+using identify::FitOptions;
+using identify::FitParameter;
+using identify::FitReport;
+
+namespace {
+
+const std::vector<std::string>& ModelNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const ParameterInfo& info : ModelParameterTable()) n.push_back(info.name);
+    n.push_back("centripetal");
+    return n;
+  }();
+  return names;
+}
+
+FitParameter ReadParameterSpec(const std::string& name, JsonObject* p) {
+  FitParameter fp;
+  fp.name = name;
+  if (p == nullptr) return fp;
+  p->ReadNumber("initial", &fp.initial);
+  p->ReadNumber("lower", &fp.lower);
+  p->ReadNumber("upper", &fp.upper);
+  ReadEnum<identify::Space>(*p, "space",
+                            {{"auto", identify::Space::kAuto},
+                             {"log", identify::Space::kLog},
+                             {"linear", identify::Space::kLinear}},
+                            &fp.space);
+  p->CheckNoUnknownKeys();
+  return fp;
+}
+
+Json ParameterEstimateToJson(const identify::ParameterEstimate& p) {
+  return Json{{"estimate", p.estimate},
+              {"std_error", NumberOrNull(p.std_error)},
+              {"ci95", Json::array({NumberOrNull(p.ci95_low), NumberOrNull(p.ci95_high)})},
+              {"initial", p.initial},
+              {"lower", NumberOrNull(p.lower)},
+              {"upper", NumberOrNull(p.upper)},
+              {"space", p.log_space ? "log" : "linear"},
+              {"at_bound", p.at_bound},
+              {"identifiability", p.identifiability}};
+}
+
+// Rows of numbers, non-finite entries as null.
+Json MatrixToJson(const std::vector<std::vector<double>>& m) {
+  Json a = Json::array();
+  for (const std::vector<double>& row : m) {
+    Json jr = Json::array();
+    for (double v : row) jr.push_back(NumberOrNull(v));
+    a.push_back(jr);
+  }
+  return a;
+}
+
+// One start of a multi-start fit; `names` are the fitted parameters, in
+// the order of the start's initial and estimate vectors.
+Json StartReportToJson(const identify::StartReport& s, const std::vector<std::string>& names) {
+  Json init = Json::object(), est = Json::object();
+  for (size_t k = 0; k < names.size() && k < s.initial.size(); ++k) {
+    init[names[k]] = s.initial[k];
+    if (k < s.estimate.size()) est[names[k]] = s.estimate[k];
+  }
+  Json stages = Json::array();
+  for (const identify::StageReport& st : s.stages) {
+    stages.push_back(Json{{"horizon", st.horizon},
+                          {"iterations", st.iterations},
+                          {"simulations", st.simulations},
+                          {"cost", st.cost},
+                          {"wall_seconds", st.wall_seconds}});
+  }
+  return Json{{"index", s.index},
+              {"from_initial_guess", s.from_initial_guess},
+              {"ok", s.ok},
+              {"message", s.message},
+              {"initial", init},
+              {"estimate", est},
+              {"cost", s.cost},
+              {"iterations", s.iterations},
+              {"simulations", s.simulations},
+              {"wall_seconds", s.wall_seconds},
+              {"stages", stages}};
+}
+
+}  // namespace
+
+bool ReadChannels(JsonObject& o, const std::string& key, bool* current, bool* angle) {
+  const Json* c = o.Get(key);
+  if (c == nullptr) return false;
+  if (!c->is_array() || c->empty()) {
+    o.TypeError(key, "a non-empty array of \"current\", \"angle\"");
+  }
+  *current = *angle = false;
+  for (const Json& v : *c) {
+    if (v == "current") {
+      *current = true;
+    } else if (v == "angle") {
+      *angle = true;
+    } else {
+      throw InputError("field \"" + o.FieldName(key) +
+                       "\" may hold only \"current\" and \"angle\", got " + Abbreviate(v));
+    }
+  }
+  return true;
+}
+
+std::vector<std::string> ChannelNames(bool current, bool angle) {
+  std::vector<std::string> names;
+  if (current) names.push_back("current");
+  if (angle) names.push_back("angle");
+  return names;
+}
+
+identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
+  identify::SynthesisOptions synthesis;
+  if (std::optional<JsonObject> s = top.ReadObject("synthesize")) {
+    s->ReadNumber("sample_rate", &synthesis.sample_rate);
+    s->ReadNumber("sigma_current", &synthesis.sigma_current);
+    s->ReadNumber("sigma_angle", &synthesis.sigma_angle);
+    s->ReadInteger("counts_per_rev", &synthesis.counts_per_rev, 0, 1000000000L);
+    long seed = 1;
+    if (s->ReadInteger("seed", &seed, 0, 9007199254740992L)) {
+      synthesis.seed = static_cast<std::uint64_t>(seed);
+    }
+    ReadChannels(*s, "channels", &synthesis.current, &synthesis.angle);
+    s->ReadBool("voltage", &synthesis.voltage);
+    s->CheckNoUnknownKeys();
+  }
+  return synthesis;
+}
+
+Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
+  return Json{{"sample_rate", o.sample_rate},
+              {"sigma_current", o.sigma_current},
+              {"sigma_angle", o.sigma_angle},
+              {"counts_per_rev", o.counts_per_rev},
+              {"seed", o.seed},
+              {"channels", ChannelNames(o.current, o.angle)},
+              {"voltage", o.voltage}};
+}
+
+ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
+                              const fs::path& job_dir) {
+  ExperimentSpec spec;
+  Experiment& x = spec.experiment;
+  x.scenario = base;
+  if (!top_level) {
+    for (const std::string& key : obj.Keys()) {
+      const auto& m = ModelNames();
+      if (std::find(m.begin(), m.end(), key) != m.end() || key == "t_a" || key == "solver") {
+        throw InputError("\"" + obj.FieldName(key) + "\": model parameters and the solver "
+                         "are shared by all experiments; give them at the top level");
+      }
+    }
+    bool voltage_given = obj.Has("voltage") || obj.Has("v0") || obj.Has("v1") || obj.Has("omega_v");
+    const bool initial_given[3] = {obj.Has("alpha0"), obj.Has("omega0"), obj.Has("c0")};
+    Scenario own = ReadScenario(obj, job_dir);
+    if (voltage_given) x.scenario.voltage = own.voltage;
+    if (initial_given[0]) x.scenario.initial.alpha0 = own.initial.alpha0;
+    if (initial_given[1]) x.scenario.initial.omega0 = own.initial.omega0;
+    if (initial_given[2]) x.scenario.initial.c0 = own.initial.c0;
+    obj.ReadString("name", &x.name);
+  }
+  if (!obj.ReadString("trace", &spec.trace_path)) {
+    throw InputError("field \"" + obj.FieldName("trace") +
+                     "\" is required: the CSV file of the measured trace");
+  }
+  obj.ReadBool("use_recorded_voltage", &x.use_recorded_voltage);
+  if (ReadChannels(obj, "channels", &x.use_current, &x.use_angle)) {
+    spec.channels = ChannelNames(x.use_current, x.use_angle);
+  }
+  for (const char* key : {"sigma_current", "sigma_angle"}) {
+    double* target = std::string(key) == "sigma_current" ? &x.sigma_current : &x.sigma_angle;
+    if (const Json* v = obj.Get(key)) {
+      if (v->is_string() && *v == "estimate") {
+        *target = 0.0;
+      } else if (v->is_number() && v->get<double>() > 0.0 && std::isfinite(v->get<double>())) {
+        *target = v->get<double>();
+      } else {
+        obj.TypeError(key, "a number > 0 or \"estimate\"");
+      }
+    }
+  }
+  spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
+  TraceColumns columns;
+  columns.channels = spec.channels;
+  columns.voltage = x.use_recorded_voltage;
+  x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
+  if (!x.trace.has_current()) x.use_current = false;
+  if (!x.trace.has_angle()) x.use_angle = false;
+  if (spec.channels.empty()) spec.channels = ChannelNames(x.use_current, x.use_angle);
+  return spec;
+}
+
+Json ExperimentToJson(const ExperimentSpec& e) {
+  Json x = Json::object();
+  if (!e.experiment.name.empty()) x["name"] = e.experiment.name;
+  x["trace"] = e.trace_path;
+  x["channels"] = e.channels;
+  x["use_recorded_voltage"] = e.experiment.use_recorded_voltage;
+  x["sigma_current"] = e.experiment.sigma_current > 0 ? Json(e.experiment.sigma_current)
+                                                      : Json("estimate");
+  x["sigma_angle"] = e.experiment.sigma_angle > 0 ? Json(e.experiment.sigma_angle)
+                                                  : Json("estimate");
+  x["alpha0"] = e.experiment.scenario.initial.alpha0;
+  x["omega0"] = e.experiment.scenario.initial.omega0;
+  if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;
+  if (!e.experiment.use_recorded_voltage) x["voltage"] = VoltageToJson(e.experiment.scenario.voltage);
+  return x;
+}
+
+FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
+  FitOptions o;
+  o.parameters = identify::DefaultFitParameters();
+  std::optional<JsonObject> f = top.ReadObject("fit");
+  if (!f) return o;
+  std::vector<std::string> valid = scenario.ScalarNames();
+  valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
+  auto check_name = [&](const std::string& name, const std::string& field) {
+    if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
+      throw InputError(field + ": \"" + name + "\" is not a fittable parameter" +
+                       SuggestionSuffix(name, valid) + " (fittable: " + QuotedList(valid) + ")");
+    }
+  };
+  if (const Json* ps = f->Get("parameters")) {
+    o.parameters.clear();
+    const std::string field = f->FieldName("parameters");
+    if (ps->is_array()) {
+      for (size_t i = 0; i < ps->size(); ++i) {
+        if (!(*ps)[i].is_string()) {
+          f->TypeError("parameters", "an array of names or an object of name -> settings");
+        }
+        const std::string name = (*ps)[i].get<std::string>();
+        check_name(name, field + "[" + std::to_string(i) + "]");
+        o.parameters.push_back(ReadParameterSpec(name, nullptr));
+      }
+    } else if (ps->is_object()) {
+      for (auto it = ps->begin(); it != ps->end(); ++it) {
+        check_name(it.key(), field);
+        JsonObject p(it.value(), field + "." + it.key());
+        o.parameters.push_back(ReadParameterSpec(it.key(), &p));
+      }
+    } else {
+      f->TypeError("parameters", "an array of names or an object of name -> settings");
+    }
+    if (o.parameters.empty()) throw InputError("field \"" + field + "\" is empty: nothing to fit");
+  }
+  ReadEnum<identify::Derivative>(*f, "derivative",
+                                 {{"central", identify::Derivative::kCentral},
+                                  {"forward", identify::Derivative::kForward},
+                                  {"ridders", identify::Derivative::kRidders}},
+                                 &o.derivative);
+  f->ReadNumber("relative_step", &o.relative_step);
+  f->ReadNumber("step_target", &o.step_target);
+  f->ReadNumber("ridders_initial_step", &o.ridders_initial_step);
+  long n = 0;
+  if (f->ReadInteger("ridders_levels", &n, 1, 10)) o.ridders_levels = static_cast<int>(n);
+  ReadEnum<identify::Loss>(*f, "loss",
+                           {{"none", identify::Loss::kNone},
+                            {"huber", identify::Loss::kHuber},
+                            {"cauchy", identify::Loss::kCauchy}},
+                           &o.loss);
+  f->ReadNumber("loss_scale", &o.loss_scale);
+  f->ReadNumber("horizon_start", &o.horizon_start);
+  f->ReadNumber("horizon_growth", &o.horizon_growth);
+  if (f->ReadInteger("starts", &n, 1, 10000)) o.starts = static_cast<int>(n);
+  ReadEnum<identify::StartDesign>(*f, "start_design",
+                                  {{"halton", identify::StartDesign::kHalton},
+                                   {"lhs", identify::StartDesign::kLatinHypercube}},
+                                  &o.start_design);
+  if (f->ReadInteger("seed", &n, 0, 9007199254740992L)) o.seed = static_cast<std::uint64_t>(n);
+  f->ReadBool("include_initial_guess", &o.include_initial_guess);
+  if (f->ReadInteger("max_iterations", &n, 1, 100000)) o.max_iterations = static_cast<int>(n);
+  f->ReadNumber("function_tolerance", &o.function_tolerance);
+  f->ReadNumber("gradient_tolerance", &o.gradient_tolerance);
+  f->ReadNumber("parameter_tolerance", &o.parameter_tolerance);
+  f->ReadNumber("rank_tolerance", &o.rank_tolerance);
+  f->ReadNumber("poor_relative_se", &o.poor_relative_se);
+  if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
+  f->CheckNoUnknownKeys();
+  return o;
+}
+
+Json FitOptionsToJson(const FitOptions& o) {
+  Json params = Json::object();
+  for (const FitParameter& p : o.parameters) {
+    Json q = Json::object();
+    q["initial"] = NumberOrNull(p.initial);
+    q["lower"] = NumberOrNull(p.lower);
+    q["upper"] = NumberOrNull(p.upper);
+    q["space"] = p.space == identify::Space::kLog      ? "log"
+                 : p.space == identify::Space::kLinear ? "linear"
+                                                       : "auto";
+    params[p.name] = q;
+  }
+  return Json{{"parameters", params},
+              {"derivative", identify::DerivativeName(o.derivative)},
+              {"relative_step", o.relative_step},
+              {"step_target", o.step_target},
+              {"ridders_initial_step", o.ridders_initial_step},
+              {"ridders_levels", o.ridders_levels},
+              {"loss", identify::LossName(o.loss)},
+              {"loss_scale", o.loss_scale},
+              {"horizon_start", o.horizon_start},
+              {"horizon_growth", o.horizon_growth},
+              {"starts", o.starts},
+              {"start_design", identify::StartDesignName(o.start_design)},
+              {"seed", o.seed},
+              {"include_initial_guess", o.include_initial_guess},
+              {"max_iterations", o.max_iterations},
+              {"function_tolerance", o.function_tolerance},
+              {"gradient_tolerance", o.gradient_tolerance},
+              {"parameter_tolerance", o.parameter_tolerance},
+              {"rank_tolerance", o.rank_tolerance},
+              {"poor_relative_se", o.poor_relative_se},
+              {"threads", o.threads}};
+}
+
+void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
+  Json& j = *out;
+  Json params = Json::object();
+  std::vector<std::string> names;
+  for (const identify::ParameterEstimate& p : r.parameters) {
+    names.push_back(p.name);
+    params[p.name] = ParameterEstimateToJson(p);
+  }
+  j["parameters"] = params;
+  j["identifiable"] = r.identifiable;
+  j["warnings"] = r.warnings;
+  j["correlation"] = Json{{"names", names}, {"matrix", MatrixToJson(r.correlation)}};
+  j["covariance"] = Json{{"names", names}, {"matrix", MatrixToJson(r.covariance)}};
+  j["cost"] = r.cost;
+  j["residuals"] = r.residuals;
+  j["residual_variance"] = NumberOrNull(r.residual_variance);
+  Json rmse = Json::object();
+  Json channels = Json::array();
+  for (const auto& c : r.channels) {
+    const std::string ch = identify::ChannelName(c.channel);
+    const std::string key = experiments == 1 ? ch : ch + "[" + std::to_string(c.experiment) + "]";
+    rmse[key] = c.rmse;
+    channels.push_back(Json{{"experiment", c.experiment},
+                            {"channel", ch},
+                            {"samples", c.samples},
+                            {"sigma", c.sigma},
+                            {"sigma_estimated", c.sigma_estimated},
+                            {"rmse", c.rmse}});
+  }
+  j["rmse"] = rmse;
+  j["channels"] = channels;
+  j["iterations"] = r.iterations;
+  j["simulations"] = r.simulations;
+  j["wall_seconds"] = r.wall_seconds;
+  j["termination"] = r.termination;
+  j["horizons"] = r.horizons;
+  j["collinearity_index"] = NumberOrNull(r.collinearity_index);
+  j["singular_values"] = r.singular_values;
+  j["best_start"] = r.best_start;
+  Json starts = Json::array();
+  for (const identify::StartReport& s : r.starts) starts.push_back(StartReportToJson(s, names));
+  j["starts"] = starts;
+}
+
+}  // namespace stickslip::cli

@@ -9,6 +9,7 @@ add_library(stickslip_jobs
   journal.cc
   json_identify.cc
   json_libsim.cc
+  json_optimize.cc
   json_reader.cc
   json_sweep.cc
   optimize_job.cc

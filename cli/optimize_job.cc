@@ -1,30 +1,25 @@
 #include "optimize_job.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <iomanip>
-#include <limits>
 #include <sstream>
 
-#include "csv.h"
 #include "errors.h"
 #include "job_common.h"
 #include "json_libsim.h"
+#include "json_optimize.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "stickslip/format.h"
 #include "stickslip/optimize/design.h"
-#include "suggest.h"
 
 namespace stickslip::cli {
 
 namespace fs = std::filesystem;
 using optimize::DesignProblem;
 using optimize::DesignResult;
-using optimize::FamilyKind;
 using optimize::ObjectiveKind;
-using optimize::ProfileFamily;
-using optimize::Score;
 using optimize::SearchOptions;
 
 namespace {
@@ -33,85 +28,6 @@ struct OptimizeOutput {
   bool plot{true};
   double sample_interval{0.002};  // best_trajectory.csv rows [s]
 };
-
-Json BudgetToJson(const optimize::SupplyBudget& b) {
-  Json j = Json::object();
-  if (std::isfinite(b.v_peak)) j["v_peak"] = b.v_peak;
-  if (std::isfinite(b.v_rms)) j["v_rms"] = b.v_rms;
-  if (std::isfinite(b.p_mean)) j["p_mean"] = b.p_mean;
-  return j;
-}
-
-Json FamilyToJson(const ProfileFamily& f) {
-  Json j = Json::object();
-  j["type"] = optimize::FamilyKindName(f.kind);
-  if (f.kind == FamilyKind::kFourier) j["harmonics"] = f.harmonics;
-  if (f.kind == FamilyKind::kPiecewiseLinear) j["knots"] = f.knots;
-  Json bounds = Json::object();
-  const std::vector<std::string> names = f.Names();
-  for (size_t i = 0; i < names.size(); ++i) bounds[names[i]] = Json::array({f.lower[i], f.upper[i]});
-  j["bounds"] = std::move(bounds);
-  return j;
-}
-
-Json ObjectiveToJson(const DesignProblem& p) {
-  Json j = Json::object();
-  j["type"] = optimize::ObjectiveKindName(p.objective);
-  if (p.objective == ObjectiveKind::kStickTime) {
-    j["t_skip"] = p.t_skip;
-  } else {
-    j["parameters"] = p.fisher.parameters;
-    j["sample_rate"] = p.fisher.sample_rate;
-    j["sigma_current"] = p.fisher.sigma_current;
-    j["sigma_angle"] = p.fisher.sigma_angle;
-    j["relative_step"] = p.fisher.relative_step;
-  }
-  return j;
-}
-
-Json SearchToJson(const SearchOptions& s, int threads) {
-  return Json{{"seed", s.seed},
-              {"global_samples", s.global_samples},
-              {"local_starts", s.local_starts},
-              {"max_iterations", s.max_iterations},
-              {"max_evaluations", s.max_evaluations},
-              {"fd_relative_step", s.fd_relative_step},
-              {"threads", threads},
-              {"robust_tight_factor", s.robust_tight_factor},
-              {"robust_tolerance", s.robust_tolerance},
-              {"robust_candidates", s.robust_candidates},
-              {"robust_step_tolerance", s.robust_step_tolerance},
-              {"penalty_scale", s.penalty_scale}};
-}
-
-Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  Json j = Json::object();
-  j["ok"] = s.ok;
-  j["objective"] = NumberOrNull(s.objective);
-  j["stick_time"] = s.stick_time;
-  j["stick_time_total"] = s.stick_time_total;
-  j["stick_episodes"] = s.stick_episodes;
-  if (p.objective == ObjectiveKind::kDOptimal) {
-    j["log_det_fisher"] = NumberOrNull(s.log_det);
-    Json se = Json::object(), abs = Json::object();
-    for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
-      double theta = 0.0;
-      GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
-      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
-      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
-    }
-    j["relative_std_errors"] = std::move(se);
-    j["std_errors"] = std::move(abs);
-  }
-  Json c = Json::object();
-  c["peak"] = s.constraints.peak;
-  c["rms"] = s.constraints.rms;
-  c["power"] = NumberOrNull(s.constraints.power);
-  c["feasible"] = s.constraints.feasible;
-  c["violation"] = NumberOrNull(s.constraints.violation);
-  j["constraints"] = std::move(c);
-  return j;
-}
 
 class OptimizeJob : public Job {
  public:
@@ -153,6 +69,7 @@ class OptimizeJob : public Job {
 
  private:
   int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : search_.threads; }
+  SimulationResult SimulateBest(const DesignResult& r) const;
   void WritePlots(const fs::path& staging, const DesignResult& r,
                   const SimulationResult& best, const RunContext& ctx) const;
 
@@ -172,67 +89,17 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   j["job"] = kind();
   j["ok"] = r.ok;
   j["message"] = r.message;
-  SimulationResult best_run;
-  if (r.ok) {
-    j["profile"] = VoltageToJson(r.profile);
-    Json params = Json::object();
-    for (size_t i = 0; i < r.names.size(); ++i) params[r.names[i]] = r.best_parameters[i];
-    j["best_parameters"] = std::move(params);
-    j["objective"] = ObjectiveToJson(problem_);
-    j["objective"]["value"] = NumberOrNull(r.best.objective);
-    j["objective"]["baseline"] = NumberOrNull(r.baseline.objective);
-    if (problem_.objective == ObjectiveKind::kStickTime && r.baseline.stick_time > 0.0) {
-      j["objective"]["reduction"] = 1.0 - r.best.stick_time / r.baseline.stick_time;
-    }
-    j["best"] = ScoreToJson(problem_, r.best);
-    j["constraints"] = j["best"]["constraints"];
-    j["constraints"]["limits"] = BudgetToJson(problem_.budget);
-    j["baseline"] = ScoreToJson(problem_, r.baseline);
-    j["baseline"]["profile"] = VoltageToJson(problem_.scenario.voltage);
-    j["robustness"] = Json{{"passed", r.robustness.passed},
-                           {"rtol", r.robustness.rtol},
-                           {"tight_rtol", r.robustness.tight_rtol},
-                           {"objective", NumberOrNull(r.robustness.objective)},
-                           {"objective_tight", NumberOrNull(r.robustness.objective_tight)},
-                           {"relative_change", NumberOrNull(r.robustness.relative_change)},
-                           {"tolerance", search.robust_tolerance},
-                           {"fd_step_change", NumberOrNull(r.robustness.step_change)},
-                           {"fd_step_tolerance", search.robust_step_tolerance},
-                           {"candidates_tried", r.robustness.candidates_tried}};
-    // The best profile once more with a trajectory, for the plot and CSV.
-    Scenario sc = problem_.scenario;
-    sc.voltage = r.profile;
-    RecordOptions record;
-    const double dt = output_.sample_interval;
-    for (long i = 0; static_cast<double>(i) * dt < sc.t_a; ++i) record.sample_times.push_back(static_cast<double>(i) * dt);
-    record.sample_times.push_back(sc.t_a);
-    best_run = Simulate(sc, problem_.simulator, record);
-  }
-  j["evaluations"] = r.evaluations;
-  j["simulations"] = r.simulations;
-  j["wall_seconds"] = r.wall_seconds;
-  j["threads"] = r.threads;
-  Json local = Json::array();
-  for (const optimize::LocalRun& l : r.local_runs) {
-    local.push_back(Json{{"start", l.start},
-                         {"start_objective", NumberOrNull(l.start_objective)},
-                         {"end_objective", NumberOrNull(l.end_objective)},
-                         {"iterations", l.iterations},
-                         {"termination", l.termination}});
-  }
-  j["local_runs"] = std::move(local);
-  Json history = Json::array();
+  WriteDesignResult(problem_, search, r, &j);
   std::string history_csv = "evaluation,stage,objective,best\n";
   for (const optimize::HistoryEntry& h : r.history) {
-    history.push_back(Json{{"evaluation", h.evaluation}, {"stage", h.stage},
-                           {"objective", NumberOrNull(h.objective)}, {"best", NumberOrNull(h.best)}});
     history_csv += std::to_string(h.evaluation) + "," + h.stage + "," + FormatNumber(h.objective) +
                    "," + (std::isfinite(h.best) ? FormatNumber(h.best) : std::string("nan")) + "\n";
   }
-  j["history"] = std::move(history);
   j["scenario"] = Resolved(ctx);
   WriteTextFile(staging / "result.json", DumpJson(j));
   WriteTextFile(staging / "history.csv", history_csv);
+  // The best profile once more with a trajectory, for the plot and CSV.
+  const SimulationResult best_run = r.ok ? SimulateBest(r) : SimulationResult{};
   if (r.ok && best_run.ok) {
     std::string csv = "t,v,omega,c,mode\n";
     for (const Sample& x : best_run.trajectory) {
@@ -256,6 +123,16 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   }
   report.message = msg.str();
   return report;
+}
+
+SimulationResult OptimizeJob::SimulateBest(const DesignResult& r) const {
+  Scenario sc = problem_.scenario;
+  sc.voltage = r.profile;
+  RecordOptions record;
+  const double dt = output_.sample_interval;
+  for (long i = 0; static_cast<double>(i) * dt < sc.t_a; ++i) record.sample_times.push_back(static_cast<double>(i) * dt);
+  record.sample_times.push_back(sc.t_a);
+  return Simulate(sc, problem_.simulator, record);
 }
 
 void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
@@ -313,158 +190,9 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
   RunGnuplot(staging, "convergence.gp", *ctx.err);
 }
 
-// "name": [lower, upper]
-void ReadBound(JsonObject& bounds, const std::string& key, double* lower, double* upper) {
-  std::vector<double> pair;
-  if (!bounds.ReadNumberArray(key, &pair)) return;
-  const std::string field = bounds.FieldName(key);
-  if (pair.size() != 2) {
-    throw InputError("field \"" + field + "\" must be [lower, upper], got " +
-                     std::to_string(pair.size()) + " numbers");
-  }
-  if (pair[0] > pair[1]) {
-    throw InputError(field + " = [" + FormatNumber(pair[0]) + ", " + FormatNumber(pair[1]) +
-                     "]: lower bound " + FormatNumber(pair[0]) + " > upper bound " +
-                     FormatNumber(pair[1]));
-  }
-  *lower = pair[0];
-  *upper = pair[1];
-}
-
-ProfileFamily ReadFamily(JsonObject& top, double v_max) {
-  std::optional<JsonObject> f = top.ReadObject("family");
-  if (!f) {
-    throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | "
-                     "\"piecewise_linear\", ...}");
-  }
-  static const std::vector<std::string> kTypes = {"sine", "fourier", "piecewise_linear"};
-  std::string type;
-  if (!f->ReadChoice("type", kTypes, &type)) {
-    for (const char* key : {"harmonics", "knots", "bounds"}) f->Has(key);
-    f->CheckNoUnknownKeys();
-    throw InputError("field \"family.type\" is required (one of " + QuotedList(kTypes) + ")");
-  }
-  FamilyKind kind = FamilyKind::kSine;
-  optimize::ParseFamilyKind(type, &kind);
-  long size = 0;
-  if (kind == FamilyKind::kFourier) f->ReadInteger("harmonics", &size, 1, 50);
-  if (kind == FamilyKind::kPiecewiseLinear) f->ReadInteger("knots", &size, 2, 200);
-  for (const char* key : {"harmonics", "knots"}) {
-    if (f->Has(key) && !((kind == FamilyKind::kFourier && std::string(key) == "harmonics") ||
-                         (kind == FamilyKind::kPiecewiseLinear && std::string(key) == "knots"))) {
-      throw InputError("\"" + f->FieldName(key) + "\" does not apply to a \"" + type + "\" family");
-    }
-  }
-  ProfileFamily family = ProfileFamily::Default(kind, v_max, static_cast<int>(size));
-  if (std::optional<JsonObject> b = f->ReadObject("bounds")) {
-    const std::vector<std::string> names = family.Names();
-    // Group keys first ("a", "b", "knot": every a_k, b_k, knot_i), then
-    // single parameters, which override them.
-    auto group = [&](const std::string& key, const std::string& prefix) {
-      double lo = 0.0, hi = 0.0;
-      const bool given = b->Has(key);
-      if (!given) return;
-      lo = std::numeric_limits<double>::quiet_NaN();
-      ReadBound(*b, key, &lo, &hi);
-      for (size_t i = 0; i < names.size(); ++i) {
-        if (names[i].rfind(prefix, 0) == 0 && names[i].size() > prefix.size() &&
-            std::isdigit(static_cast<unsigned char>(names[i][prefix.size()]))) {
-          family.lower[i] = lo;
-          family.upper[i] = hi;
-        }
-      }
-    };
-    if (kind == FamilyKind::kFourier) {
-      group("a", "a");
-      group("b", "b");
-    }
-    if (kind == FamilyKind::kPiecewiseLinear) group("knot", "knot");
-    for (size_t i = 0; i < names.size(); ++i) ReadBound(*b, names[i], &family.lower[i], &family.upper[i]);
-    b->CheckNoUnknownKeys();
-  }
-  f->CheckNoUnknownKeys();
-  std::string error;
-  if (!family.IsValid(&error)) throw InputError("family: " + error);
-  return family;
-}
-
 std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
-  DesignProblem problem;
-  problem.scenario = ReadScenario(top, ctx.job_dir);
-  problem.simulator = ReadSolverOptions(top);
-
-  if (std::optional<JsonObject> b = top.ReadObject("budget")) {
-    b->ReadNumber("v_peak", &problem.budget.v_peak);
-    b->ReadNumber("v_rms", &problem.budget.v_rms);
-    b->ReadNumber("p_mean", &problem.budget.p_mean);
-    b->CheckNoUnknownKeys();
-    std::string error;
-    if (!problem.budget.IsValid(&error)) throw InputError("budget." + error);
-  }
-  if (!problem.budget.HasAny()) {
-    throw InputError(
-        "no supply budget: give \"budget\" with at least one of \"v_peak\" [V], \"v_rms\" [V], "
-        "\"p_mean\" [W]; without a limit on what the supply can give the answer is trivially "
-        "full voltage all the time");
-  }
-  const double v_max = std::isfinite(problem.budget.v_peak)  ? problem.budget.v_peak
-                       : std::isfinite(problem.budget.v_rms) ? 2.0 * problem.budget.v_rms
-                                                             : 24.0;
-  problem.family = ReadFamily(top, v_max);
-
-  if (std::optional<JsonObject> o = top.ReadObject("objective")) {
-    std::string type = "stick_time";
-    o->ReadChoice("type", {"stick_time", "d_optimal"}, &type);
-    optimize::ParseObjectiveKind(type, &problem.objective);
-    if (problem.objective == ObjectiveKind::kStickTime) {
-      o->ReadNumber("t_skip", &problem.t_skip);
-    } else {
-      std::optional<JsonObject> names;
-      if (const Json* p = o->Get("parameters")) {
-        if (!p->is_array()) o->TypeError("parameters", "an array of parameter names");
-        problem.fisher.parameters.clear();
-        for (const Json& name : *p) {
-          if (!name.is_string()) o->TypeError("parameters", "an array of parameter names");
-          problem.fisher.parameters.push_back(name.get<std::string>());
-        }
-      }
-      o->ReadNumber("sample_rate", &problem.fisher.sample_rate);
-      o->ReadNumber("sigma_current", &problem.fisher.sigma_current);
-      o->ReadNumber("sigma_angle", &problem.fisher.sigma_angle);
-      o->ReadNumber("relative_step", &problem.fisher.relative_step);
-    }
-    for (const char* key : {"t_skip", "parameters", "sample_rate", "sigma_current", "sigma_angle",
-                            "relative_step"}) {
-      const std::vector<std::string>& known = o->known();
-      const std::vector<std::string> keys = o->Keys();
-      if (std::find(keys.begin(), keys.end(), key) != keys.end() &&
-          std::find(known.begin(), known.end(), key) == known.end()) {
-        throw InputError("\"" + o->FieldName(key) + "\" does not apply to a \"" + type +
-                         "\" objective");
-      }
-    }
-    o->CheckNoUnknownKeys();
-  }
-
-  SearchOptions search;
-  if (std::optional<JsonObject> s = top.ReadObject("search")) {
-    long v = 0;
-    if (s->ReadInteger("seed", &v, 0, std::numeric_limits<long>::max())) search.seed = static_cast<std::uint64_t>(v);
-    if (s->ReadInteger("global_samples", &v, 1, 100000)) search.global_samples = static_cast<int>(v);
-    if (s->ReadInteger("local_starts", &v, 0, 1000)) search.local_starts = static_cast<int>(v);
-    if (s->ReadInteger("max_iterations", &v, 1, 100000)) search.max_iterations = static_cast<int>(v);
-    s->ReadInteger("max_evaluations", &search.max_evaluations, 1, 100000000);
-    s->ReadNumber("fd_relative_step", &search.fd_relative_step);
-    if (s->ReadInteger("threads", &v, 0, 1024)) search.threads = static_cast<int>(v);
-    s->ReadNumber("robust_tight_factor", &search.robust_tight_factor);
-    s->ReadNumber("robust_tolerance", &search.robust_tolerance);
-    if (s->ReadInteger("robust_candidates", &v, 1, 1000)) search.robust_candidates = static_cast<int>(v);
-    s->ReadNumber("penalty_scale", &search.penalty_scale);
-    s->ReadNumber("robust_step_tolerance", &search.robust_step_tolerance);
-    s->CheckNoUnknownKeys();
-    std::string error;
-    if (!search.IsValid(&error)) throw InputError("search." + error);
-  }
+  DesignProblem problem = ReadDesignProblem(top, ctx.job_dir);
+  const SearchOptions search = ReadSearchOptions(top);
   OptimizeOutput output;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
     o->ReadBool("plot", &output.plot);

@@ -13,12 +13,21 @@ namespace stickslip::cli {
 
 namespace fs = std::filesystem;
 
+using identify::Derivative;
 using identify::Experiment;
 using identify::FitOptions;
 using identify::FitParameter;
 using identify::FitReport;
+using identify::Loss;
+using identify::Space;
+using identify::StartDesign;
 
 namespace {
+
+// The "space" of a fitted parameter (identify has no name function for it).
+const char* SpaceName(Space s) {
+  return s == Space::kLog ? "log" : s == Space::kLinear ? "linear" : "auto";
+}
 
 const std::vector<std::string>& ModelNames() {
   static const std::vector<std::string> names = [] {
@@ -37,11 +46,7 @@ FitParameter ReadParameterSpec(const std::string& name, JsonObject* p) {
   p->ReadNumber("initial", &fp.initial);
   p->ReadNumber("lower", &fp.lower);
   p->ReadNumber("upper", &fp.upper);
-  ReadEnum<identify::Space>(*p, "space",
-                            {{"auto", identify::Space::kAuto},
-                             {"log", identify::Space::kLog},
-                             {"linear", identify::Space::kLinear}},
-                            &fp.space);
+  ReadEnum(*p, "space", {Space::kAuto, Space::kLog, Space::kLinear}, SpaceName, &fp.space);
   p->CheckNoUnknownKeys();
   return fp;
 }
@@ -261,29 +266,20 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
     }
     if (o.parameters.empty()) throw InputError("field \"" + field + "\" is empty: nothing to fit");
   }
-  ReadEnum<identify::Derivative>(*f, "derivative",
-                                 {{"central", identify::Derivative::kCentral},
-                                  {"forward", identify::Derivative::kForward},
-                                  {"ridders", identify::Derivative::kRidders}},
-                                 &o.derivative);
+  ReadEnum(*f, "derivative", {Derivative::kCentral, Derivative::kForward, Derivative::kRidders},
+           identify::DerivativeName, &o.derivative);
   f->ReadNumber("relative_step", &o.relative_step);
   f->ReadNumber("step_target", &o.step_target);
   f->ReadNumber("ridders_initial_step", &o.ridders_initial_step);
   long n = 0;
   if (f->ReadInteger("ridders_levels", &n, 1, 10)) o.ridders_levels = static_cast<int>(n);
-  ReadEnum<identify::Loss>(*f, "loss",
-                           {{"none", identify::Loss::kNone},
-                            {"huber", identify::Loss::kHuber},
-                            {"cauchy", identify::Loss::kCauchy}},
-                           &o.loss);
+  ReadEnum(*f, "loss", {Loss::kNone, Loss::kHuber, Loss::kCauchy}, identify::LossName, &o.loss);
   f->ReadNumber("loss_scale", &o.loss_scale);
   f->ReadNumber("horizon_start", &o.horizon_start);
   f->ReadNumber("horizon_growth", &o.horizon_growth);
   if (f->ReadInteger("starts", &n, 1, 10000)) o.starts = static_cast<int>(n);
-  ReadEnum<identify::StartDesign>(*f, "start_design",
-                                  {{"halton", identify::StartDesign::kHalton},
-                                   {"lhs", identify::StartDesign::kLatinHypercube}},
-                                  &o.start_design);
+  ReadEnum(*f, "start_design", {StartDesign::kHalton, StartDesign::kLatinHypercube},
+           identify::StartDesignName, &o.start_design);
   if (f->ReadInteger("seed", &n, 0, 9007199254740992L)) o.seed = static_cast<std::uint64_t>(n);
   f->ReadBool("include_initial_guess", &o.include_initial_guess);
   if (f->ReadInteger("max_iterations", &n, 1, 100000)) o.max_iterations = static_cast<int>(n);
@@ -304,9 +300,7 @@ Json FitOptionsToJson(const FitOptions& o) {
     q["initial"] = NumberOrNull(p.initial);
     q["lower"] = NumberOrNull(p.lower);
     q["upper"] = NumberOrNull(p.upper);
-    q["space"] = p.space == identify::Space::kLog      ? "log"
-                 : p.space == identify::Space::kLinear ? "linear"
-                                                       : "auto";
+    q["space"] = SpaceName(p.space);
     params[p.name] = q;
   }
   return Json{{"parameters", params},

@@ -128,10 +128,6 @@ void AddNumber(Json* out, const char* key, double value) {
 
 }  // namespace
 
-Centripetal ParseCentripetal(const std::string& name) {
-  return name == "as_printed" ? Centripetal::kAsPrinted : Centripetal::kQuadratic;
-}
-
 const char* CentripetalName(Centripetal c) {
   return c == Centripetal::kAsPrinted ? "as_printed" : "quadratic";
 }
@@ -145,10 +141,8 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
       SetModelParameter(&s.model, info.name, value);
     }
   }
-  std::string centripetal;
-  if (top.ReadChoice("centripetal", {"quadratic", "as_printed"}, &centripetal)) {
-    s.model.centripetal = ParseCentripetal(centripetal);
-  }
+  ReadEnum(top, "centripetal", {Centripetal::kQuadratic, Centripetal::kAsPrinted},
+           CentripetalName, &s.model.centripetal);
   std::string error;
   ThrowIfInvalid(s.model.IsValid(&error), error);
 
@@ -173,16 +167,10 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
       preset == "paper") {
     o = PaperSimulatorOptions();
   }
-  static const std::vector<std::string> kMethods = {
-      MethodName(Method::kDop853), MethodName(Method::kArkodeFehlberg78), MethodName(Method::kArkodeVerner65),
-      MethodName(Method::kArkodeDormandPrince54), MethodName(Method::kCvodeBdf),
-      MethodName(Method::kCvodeAdams)};
-  std::string method;
-  if (solver->ReadChoice("method", kMethods, &method)) {
-    if (!ParseMethod(method, &o.method)) {
-      throw std::logic_error("ParseMethod rejects its own name " + method);
-    }
-  }
+  ReadEnum(*solver, "method",
+           {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+            Method::kArkodeDormandPrince54, Method::kCvodeBdf, Method::kCvodeAdams},
+           MethodName, &o.method);
   solver->ReadNumber("rtol", &o.rtol);
   solver->ReadNumber("atol", &o.atol);
   solver->ReadNumber("max_step", &o.max_step);

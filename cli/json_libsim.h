@@ -37,7 +37,7 @@ SimulatorOptions ReadSolverOptions(JsonObject& top);
 // Returns false when absent or false. Validated.
 bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out);
 
-Centripetal ParseCentripetal(const std::string& name);
+// "quadratic" or "as_printed".
 const char* CentripetalName(Centripetal c);
 
 // ---- Writers (structs -> result JSON) ------------------------------------

@@ -4,7 +4,7 @@ add_library(stickslip_sim
   src/voltage.cc
   src/trajectory.cc
   src/hybrid_simulator.cc
-  src/integrator.cc
+  src/integrators/sundials.cc
   src/sensitivity.cc
   src/sweep.cc
 )
@@ -12,6 +12,7 @@ add_library(stickslip::sim ALIAS stickslip_sim)
 target_include_directories(stickslip_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+target_include_directories(stickslip_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(stickslip_sim PUBLIC cxx_std_17)
 target_compile_options(stickslip_sim PRIVATE -Wall -Wextra)
 target_link_libraries(stickslip_sim

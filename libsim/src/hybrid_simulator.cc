@@ -7,10 +7,10 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
-#include "dop853.h"
 #include "fast_trig.h"
-#include "integrator.h"
-#include "stick_arc.h"
+#include "integrators/dop853.h"
+#include "integrators/integrator.h"
+#include "integrators/stick_arc.h"
 
 namespace stickslip {
 namespace {

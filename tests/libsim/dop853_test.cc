@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "dop853_table.h"
 #include "fast_trig.h"
-#include "stick_arc.h"
+#include "integrators/dop853_table.h"
+#include "integrators/stick_arc.h"
 #include "stickslip/hybrid_simulator.h"
 
 namespace stickslip {

@@ -1,4 +1,4 @@
-#include "integrator.h"
+#include "integrators/integrator.h"
 
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_butcher_erk.h>

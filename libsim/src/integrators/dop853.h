@@ -8,7 +8,7 @@
 // (it is a template on the flow), evaluates the continuous extension only
 // for steps that need it (a bracketed guard, a sample time, the energy
 // ledger), and locates guards on the 7th-order continuous extension
-// (native_guards.h: SUNDIALS' semantics, Illinois iteration to a few ulp).
+// (guard_locator.h: SUNDIALS' semantics, Illinois iteration to a few ulp).
 //
 // Like the SUNDIALS wrappers: one step per Step() call, a stop time that is
 // hit exactly, statistics accumulated across Start() calls. After a kRoot
@@ -20,8 +20,8 @@
 //   void RhsNear(double t, const double* y, double d_angle, double* ydot) const;
 //                                // = Rhs at y, where y[0] = y0[0] + d_angle
 //   void Guards(double t, const double* y, double* g) const;   // 2 guards
-#ifndef STICKSLIP_SRC_DOP853_H_
-#define STICKSLIP_SRC_DOP853_H_
+#ifndef STICKSLIP_SRC_INTEGRATORS_DOP853_H_
+#define STICKSLIP_SRC_INTEGRATORS_DOP853_H_
 
 #include <algorithm>
 #include <cmath>
@@ -29,9 +29,9 @@
 #include <string>
 #include <utility>
 
-#include "dop853_table.h"
-#include "integrator.h"
-#include "native_guards.h"
+#include "integrators/dop853_table.h"
+#include "integrators/integrator.h"
+#include "integrators/guard_locator.h"
 
 namespace stickslip {
 namespace internal {
@@ -375,4 +375,4 @@ class Dop853Integrator : public Integrator {
 }  // namespace internal
 }  // namespace stickslip
 
-#endif  // STICKSLIP_SRC_DOP853_H_
+#endif  // STICKSLIP_SRC_INTEGRATORS_DOP853_H_

@@ -10,8 +10,8 @@
 //   - a crossing is located by the Illinois variant of regula falsi on the
 //     stepper's continuous representation of the step, to a few ulp in t,
 //     and reported at the end of the final bracket past the crossing.
-#ifndef STICKSLIP_SRC_NATIVE_GUARDS_H_
-#define STICKSLIP_SRC_NATIVE_GUARDS_H_
+#ifndef STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
+#define STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
 
 #include <algorithm>
 #include <cmath>
@@ -127,4 +127,4 @@ class GuardLocator {
 }  // namespace internal
 }  // namespace stickslip
 
-#endif  // STICKSLIP_SRC_NATIVE_GUARDS_H_
+#endif  // STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_

@@ -9,8 +9,8 @@
 // tests/libsim/dop853_test.cc checks the transcription against the order
 // conditions (row sums, quadrature conditions to order 8, the continuous
 // extension's end values), so a mistyped digit fails a test.
-#ifndef STICKSLIP_SRC_DOP853_TABLE_H_
-#define STICKSLIP_SRC_DOP853_TABLE_H_
+#ifndef STICKSLIP_SRC_INTEGRATORS_DOP853_TABLE_H_
+#define STICKSLIP_SRC_INTEGRATORS_DOP853_TABLE_H_
 
 namespace stickslip {
 namespace internal {
@@ -147,4 +147,4 @@ constexpr double d[8][kStages + 1] = {
 }  // namespace internal
 }  // namespace stickslip
 
-#endif  // STICKSLIP_SRC_DOP853_TABLE_H_
+#endif  // STICKSLIP_SRC_INTEGRATORS_DOP853_TABLE_H_

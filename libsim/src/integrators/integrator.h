@@ -2,8 +2,8 @@
 // (BDF / Adams) one interface for the hybrid loop: one step at a time, stop
 // times, two root functions with directions, re-initialisation at switches,
 // dense output, and statistics accumulated across re-initialisations.
-#ifndef STICKSLIP_SRC_INTEGRATOR_H_
-#define STICKSLIP_SRC_INTEGRATOR_H_
+#ifndef STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
+#define STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 
 #include <memory>
 #include <string>
@@ -70,4 +70,4 @@ std::unique_ptr<Integrator> MakeIntegrator(SUNContext ctx,
 }  // namespace internal
 }  // namespace stickslip
 
-#endif  // STICKSLIP_SRC_INTEGRATOR_H_
+#endif  // STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_

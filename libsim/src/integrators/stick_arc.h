@@ -15,14 +15,14 @@
 // still above 1e-13 of itself, so that a double crossing between two scan
 // points is as unlikely as between two integrator steps, and so that the
 // energy ledger's 3-point Gauss rule per step stays exact to ~1e-12 on the
-// transient. Guards are then located on the closed form (native_guards.h).
+// transient. Guards are then located on the closed form (guard_locator.h).
 //
 // A piecewise-linear voltage is solved in closed form per step instead (see
 // the second constructor).
 //
 // Flow must provide Guards(t, y, g) as for Dop853Integrator.
-#ifndef STICKSLIP_SRC_STICK_ARC_H_
-#define STICKSLIP_SRC_STICK_ARC_H_
+#ifndef STICKSLIP_SRC_INTEGRATORS_STICK_ARC_H_
+#define STICKSLIP_SRC_INTEGRATORS_STICK_ARC_H_
 
 #include <algorithm>
 #include <cmath>
@@ -30,8 +30,8 @@
 #include <vector>
 
 #include "fast_trig.h"
-#include "integrator.h"
-#include "native_guards.h"
+#include "integrators/integrator.h"
+#include "integrators/guard_locator.h"
 #include "stickslip/voltage.h"
 
 namespace stickslip {
@@ -270,4 +270,4 @@ class StickArcIntegrator : public Integrator {
 }  // namespace internal
 }  // namespace stickslip
 
-#endif  // STICKSLIP_SRC_STICK_ARC_H_
+#endif  // STICKSLIP_SRC_INTEGRATORS_STICK_ARC_H_

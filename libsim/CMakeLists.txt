@@ -3,8 +3,16 @@ add_library(stickslip_sim
   src/model.cc
   src/voltage.cc
   src/trajectory.cc
+  src/scenario.cc
   src/hybrid_simulator.cc
-  src/integrators/sundials.cc
+  src/automaton.cc
+  src/hybrid_loop.cc
+  src/integrator_set.cc
+  src/energy_ledger.cc
+  src/recorder.cc
+  src/integrators/sundials_base.cc
+  src/integrators/cvode.cc
+  src/integrators/arkode.cc
   src/sensitivity.cc
   src/sweep.cc
 )

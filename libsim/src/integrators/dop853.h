@@ -1,5 +1,5 @@
-// Internal: a native, allocation-free DOP853 stepper behind the same
-// Integrator interface as the SUNDIALS wrappers.
+// Internal: a native, allocation-free DOP853 stepper behind the Integrator
+// seam (integrator.h).
 //
 // Why it exists: on this 3-state system SUNDIALS spends 1.3-2.5 us per step
 // on bookkeeping (measured, README "Performance") against ~17 ns per
@@ -7,19 +7,23 @@
 // run. This stepper works on raw arrays with the right-hand side inlined
 // (it is a template on the flow), evaluates the continuous extension only
 // for steps that need it (a bracketed guard, a sample time, the energy
-// ledger), and locates guards on the 7th-order continuous extension
-// (guard_locator.h: SUNDIALS' semantics, Illinois iteration to a few ulp).
+// ledger), and locates witness crossings on the 7th-order continuous
+// extension (guard_locator.h: SUNDIALS' semantics, Illinois iteration to a
+// few ulp).
 //
-// Like the SUNDIALS wrappers: one step per Step() call, a stop time that is
+// Like the SUNDIALS adapters: one step per Step() call, a stop time that is
 // hit exactly, statistics accumulated across Start() calls. After a kRoot
 // return the caller restarts (Start) at the event, as the hybrid loop does.
+// Capabilities: closed-form stick arcs (stick_arc.h), the half-turn split at
+// dead centres, re-step to a located root.
 //
-// Flow must provide, on a state of size 3 with the angle first,
+// System must provide, on the state y[kStateSize] with the angle first,
 //   void Rhs(double t, const double* y, double* ydot) const;
-//   void SetBase(const double* y0) const;  // a step's start, before its stages
-//   void RhsNear(double t, const double* y, double d_angle, double* ydot) const;
+//   SinCosBase Base(const double* y0) const;  // a step's start (flow.h)
+//   void RhsNear(double t, const double* y, const SinCosBase& base,
+//                double d_angle, double* ydot) const;
 //                                // = Rhs at y, where y[0] = y0[0] + d_angle
-//   void Guards(double t, const double* y, double* g) const;   // 2 guards
+//   void Witnesses(double t, const double* y, double* g) const;  // g[kMaxWitnesses]
 #ifndef STICKSLIP_SRC_INTEGRATORS_DOP853_H_
 #define STICKSLIP_SRC_INTEGRATORS_DOP853_H_
 
@@ -29,35 +33,49 @@
 #include <string>
 #include <utility>
 
+#include "flow.h"
 #include "integrators/dop853_table.h"
 #include "integrators/integrator.h"
 #include "integrators/guard_locator.h"
+#include "stickslip/format.h"
 
 namespace stickslip {
 namespace internal {
 
-template <class Flow>
+template <class System>
 class Dop853Integrator : public Integrator {
  public:
-  static constexpr int kN = 3;       // state size of the hybrid flow
-  static constexpr int kGuards = GuardLocator::kGuards;
+  static constexpr int kN = kStateSize;
 
-  Dop853Integrator(const SimulatorOptions& o, const Flow* flow)
-      : rtol_(o.rtol), atol_(o.atol), max_step_(o.max_step > 0 ? o.max_step : kInf),
-        scale_{1.0, 1.0, o.CurrentToleranceScale()}, flow_(flow) {}
+  explicit Dop853Integrator(const System* system) : system_(system) {}
 
-  bool Start(double t0, N_Vector y0) override {
-    if (started_) {
-      Harvest(&accumulated_);
-      ++accumulated_.reinits;
-      nst_ = nfe_ = nfail_ = nge_ = 0;
-    }
-    const double* y = N_VGetArrayPointer(y0);
+  Capabilities capabilities() const override {
+    Capabilities c;
+    c.closed_form_stick = true;
+    c.splits_half_turns = true;
+    c.restep_to_root = true;
+    return c;
+  }
+
+  void BeginRun(const Scenario&, const SimulatorOptions& o) override {
+    ForgetRun();
+    rtol_ = o.rtol;
+    atol_ = o.atol;
+    max_step_ = o.max_step > 0 ? o.max_step : kInf;
+    scale_[kAlpha] = scale_[kOmega] = 1.0;
+    scale_[kCurrent] = o.CurrentToleranceScale();
+    h_ = 0.0;  // a run's first step size is Hairer's starting step
+    root_index_ = -1;
+  }
+
+  bool Start(double t0, const double* y) override {
+    CountStart();
+    nst_ = nfe_ = nfail_ = nge_ = 0;
     t_ = t0;
     std::copy(y, y + kN, y_);
     Rhs(t_, y_, k_[1]);
-    double g[kGuards];
-    flow_->Guards(t_, y_, g);
+    double g[kMaxWitnesses];
+    system_->Witnesses(t_, y_, g);
     ++nge_;
     guards_.Reset(g);
     // The step proposal survives a restart: alpha and c are continuous across
@@ -68,14 +86,15 @@ class Dop853Integrator : public Integrator {
     have_step_ = false;
     dense_ready_ = false;
     rejected_last_ = false;
-    started_ = true;
     return true;
   }
 
   void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
-  void SetRootDirection(int dir0, int dir1) override { guards_.SetDirection(dir0, dir1); }
+  void SetWitnesses(int count, const int* crossings) override {
+    guards_.SetWitnesses(count, crossings);
+  }
 
-  StepStatus Step(double, N_Vector yv, double* t_ret) override {
+  StepStatus Step(double, double* y, double* t_ret) override {
     if (fsal_pending_) {  // k1 of this step = f(t_n, y_n) of the last one
       std::copy(k_[13], k_[13] + kN, k_[1]);
       fsal_pending_ = false;
@@ -89,8 +108,8 @@ class Dop853Integrator : public Integrator {
         last = true;
       }
       if (!(h > 16.0 * kEps * std::max(1.0, std::fabs(t_)))) {
-        error_ = "dop853: step size " + std::to_string(h) + " too small at t = " +
-                 std::to_string(t_);
+        error_ = "dop853: step size " + FormatNumber(h) + " too small at t = " +
+                 FormatNumber(t_);
         return StepStatus::kError;
       }
       const double err = Attempt(h);
@@ -125,19 +144,17 @@ class Dop853Integrator : public Integrator {
       }
       if (++rejections > kMaxRejections) {
         error_ = "dop853: " + std::to_string(kMaxRejections) +
-                 " rejected steps in a row at t = " + std::to_string(t_);
+                 " rejected steps in a row at t = " + FormatNumber(t_);
         return StepStatus::kError;
       }
     }
-    double* y = N_VGetArrayPointer(yv);
     if (LocateRoot(t_ret, y)) return StepStatus::kRoot;
     std::copy(y_, y_ + kN, y);
     *t_ret = t_;
     return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
   }
 
-  bool Interpolate(double t, N_Vector yv) override {
-    double* y = N_VGetArrayPointer(yv);
+  bool Interpolate(double t, double* y) override {
     if (!have_step_) {
       if (t != t_) return false;
       std::copy(y_, y_ + kN, y);
@@ -155,20 +172,21 @@ class Dop853Integrator : public Integrator {
   // CVODE Adams at rtol 1e-13); a step of the method itself from the start
   // of the last step to t (11 evaluations, not changing the step sequence)
   // brings that back to the integration error.
-  bool Sample(double t, N_Vector yv) override {
-    if (!(scale_[kN - 1] > 1.0) || !have_step_ || t == t_ || t == t_old_ ||
+  bool Sample(double t, double* y) override {
+    if (!(scale_[kCurrent] > 1.0) || !have_step_ || t == t_ || t == t_old_ ||
         t < t_old_ || t > t_)
-      return Interpolate(t, yv);
+      return Interpolate(t, y);
     Stages ks;
     std::copy(k_[1], k_[1] + kN, ks[1]);
     double incr[kN];
-    Stages2To12(t_old_, y_old_, t - t_old_, ks, N_VGetArrayPointer(yv), incr);
+    Stages2To12(t_old_, y_old_, t - t_old_, ks, y, incr);
     return true;
   }
 
   double LastStepStart() override { return have_step_ ? t_old_ : t_; }
   int RootIndex() override { return root_index_; }
 
+ private:
   void Harvest(IntegratorStats* s) override {
     s->steps += nst_;
     s->rhs_evaluations += nfe_;
@@ -176,7 +194,6 @@ class Dop853Integrator : public Integrator {
     s->root_evaluations += nge_;
   }
 
- private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr double kEps = std::numeric_limits<double>::epsilon();
   // Step-size controller of Hairer's dop853: safety 0.9, ratio h_new / h in
@@ -187,13 +204,12 @@ class Dop853Integrator : public Integrator {
   static constexpr double kFacMax = 6.0;
   static constexpr int kMaxRejections = 200;  // in a row
 
-  bool started() const override { return started_; }
   // err^(1/8) by three square roots, cheaper than std::pow (which was 6% of
   // a run in the profile).
   static double Root8(double x) { return std::sqrt(std::sqrt(std::sqrt(x))); }
 
   void Rhs(double t, const double* y, double* dy) {
-    flow_->Rhs(t, y, dy);
+    system_->Rhs(t, y, dy);
     ++nfe_;
   }
 
@@ -216,8 +232,8 @@ class Dop853Integrator : public Integrator {
     }
   }
   // Stage I of a step of size h from (t0, y0): fills k[I].
-  // The flow gets the angle's offset from y0 too: with sin/cos of y0's
-  // angle cached (SetBase), it needs only short polynomials of the offset.
+  // The system gets the angle's offset from y0 too: with sin/cos of y0's
+  // angle in base_, it needs only short polynomials of the offset.
   template <int I>
   void Stage(double t0, const double* y0, double h, Stages& k) {
     double d[kN], yt[kN];
@@ -225,14 +241,14 @@ class Dop853Integrator : public Integrator {
       d[m] = RowSum<I>(k, m, h, std::make_index_sequence<I - 1>{});
       yt[m] = y0[m] + d[m];
     }
-    flow_->RhsNear(t0 + dop853::c[I] * h, yt, d[0], k[I]);
+    system_->RhsNear(t0 + dop853::c[I] * h, yt, base_, d[0], k[I]);
     ++nfe_;
   }
   // Stages 2..12 and the 8th-order solution y1 = y0 + h incr of a step from
   // (t0, y0), with k[1] = f(t0, y0) given.
   void Stages2To12(double t0, const double* y0, double h, Stages& k, double* y1,
                    double* incr) {
-    flow_->SetBase(y0);
+    base_ = system_->Base(y0);
     Stage<2>(t0, y0, h, k); Stage<3>(t0, y0, h, k); Stage<4>(t0, y0, h, k);
     Stage<5>(t0, y0, h, k); Stage<6>(t0, y0, h, k); Stage<7>(t0, y0, h, k);
     Stage<8>(t0, y0, h, k); Stage<9>(t0, y0, h, k); Stage<10>(t0, y0, h, k);
@@ -293,7 +309,7 @@ class Dop853Integrator : public Integrator {
   void BuildDense() {
     if (dense_ready_) return;
     const double h = h_last_;
-    flow_->SetBase(y_old_);
+    base_ = system_->Base(y_old_);
     Stage<14>(t_old_, y_old_, h, k_);
     Stage<15>(t_old_, y_old_, h, k_);
     Stage<16>(t_old_, y_old_, h, k_);
@@ -334,18 +350,18 @@ class Dop853Integrator : public Integrator {
     }
   }
 
-  // Guards at the end of the accepted step; a crossing is located on the
+  // Witnesses at the end of the accepted step; a crossing is located on the
   // continuous extension. On a root, *t_root and y get its time and state.
   bool LocateRoot(double* t_root, double* y) {
-    double g_new[kGuards];
-    flow_->Guards(t_, y_, g_new);
+    double g_new[kMaxWitnesses];
+    system_->Witnesses(t_, y_, g_new);
     ++nge_;
     const int found = guards_.Check(
         t_old_, t_, g_new,
         [this](double t, double* g) {
           double ym[kN];
           Dense(t, ym);
-          flow_->Guards(t, ym, g);
+          system_->Witnesses(t, ym, g);
         },
         t_root, &nge_);
     if (found < 0) return false;
@@ -354,10 +370,11 @@ class Dop853Integrator : public Integrator {
     return true;
   }
 
-  // Configuration.
-  double rtol_, atol_, max_step_;
-  double scale_[kN];  // per-component tolerance multipliers (alpha, omega, c)
-  const Flow* flow_;
+  // Configuration (BeginRun).
+  double rtol_{0.0}, atol_{0.0}, max_step_{kInf};
+  double scale_[kN]{1.0, 1.0, 1.0};  // per-component tolerance multipliers (alpha, omega, c)
+  const System* system_;
+  SinCosBase base_;  // sin/cos of the angle at the start of the stages being evaluated
   // State of the integration.
   double t_{0.0}, h_{0.0}, t_stop_{kInf};
   double y_[kN]{}, y_new_[kN]{}, y_old_[kN]{};
@@ -366,7 +383,7 @@ class Dop853Integrator : public Integrator {
   double rc_[8][kN]{};                   // continuous-extension coefficients
   GuardLocator guards_;
   int root_index_{-1};
-  bool started_{false}, fsal_pending_{false}, have_step_{false};
+  bool fsal_pending_{false}, have_step_{false};
   bool dense_ready_{false}, rejected_last_{false};
   // Counters since the last Start().
   long nst_{0}, nfe_{0}, nfail_{0}, nge_{0};

@@ -1,11 +1,12 @@
-// Internal: guard bookkeeping shared by the native steppers (DOP853 and the
-// closed-form stick arc): signs, directions and root location, with the
-// semantics of SUNDIALS' root finding:
-//   - direction +1 triggers only when a guard rises through 0, -1 only when
-//     it falls, 0 either way;
-//   - a guard that is exactly 0 at the start of an arc (omega = 0 when slip
-//     starts) does not fire there; its sign is the one it has just after the
-//     start (evaluated at a small offset into the first step), so an arc
+// Internal: root location for the native steppers (DOP853 and the
+// closed-form stick arc): the signs of the current location's witnesses,
+// their directions, and where the first one crosses, with the semantics of
+// SUNDIALS' root finding:
+//   - direction +1 triggers only when a witness rises through 0, -1 only
+//     when it falls, 0 either way;
+//   - a witness that is exactly 0 at the start of an arc (omega = 0 when
+//     slip starts) does not fire there; its sign is the one it has just after
+//     the start (evaluated at a small offset into the first step), so an arc
 //     that leaves 0 and returns within the first step is still caught;
 //   - a crossing is located by the Illinois variant of regula falsi on the
 //     stepper's continuous representation of the step, to a few ulp in t,
@@ -17,34 +18,35 @@
 #include <cmath>
 #include <limits>
 
+#include "state.h"
+
 namespace stickslip {
 namespace internal {
 
 class GuardLocator {
  public:
-  static constexpr int kGuards = 2;
-
-  // Guards at the start of an arc.
+  // Witness values g[kMaxWitnesses] at the start of an arc.
   void Reset(const double* g) {
-    for (int i = 0; i < kGuards; ++i) {
+    for (int i = 0; i < kMaxWitnesses; ++i) {
       g_[i] = g[i];
       sign_[i] = Sign(g[i]);  // 0: inactive for now
     }
   }
-  void SetDirection(int dir0, int dir1) {
-    dir_[0] = dir0;
-    dir_[1] = dir1;
+  // The witnesses watched: slots 0..count-1, with their directions.
+  void SetWitnesses(int count, const int* directions) {
+    count_ = count;
+    for (int i = 0; i < count; ++i) dir_[i] = directions[i];
   }
 
-  // g_new: guards at t_hi, the end of the step [t_lo, t_hi] just taken.
-  // guards_at(t, g) evaluates the guards inside the step. Returns the index
-  // of the first guard to fire (and *t_root), or -1.
+  // g_new: witness values at t_hi, the end of the step [t_lo, t_hi] just
+  // taken. guards_at(t, g) evaluates them inside the step. Returns the slot
+  // of the first witness to cross (and *t_root), or -1.
   template <class GuardsAt>
   int Check(double t_lo, double t_hi, const double* g_new, GuardsAt&& guards_at,
             double* t_root, long* evaluations) {
     int found = -1;
     double t_found = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < kGuards; ++i) {
+    for (int i = 0; i < count_; ++i) {
       double lo = t_lo;
       if (sign_[i] == 0.0) {
         // Zero at the start of the arc: its sign is the one it takes just
@@ -53,7 +55,7 @@ class GuardLocator {
         const double offset = std::max(1e-9 * (t_hi - t_lo),
                                        100.0 * kEps * (std::fabs(t_lo) + (t_hi - t_lo)));
         if (offset < t_hi - t_lo) {
-          double g[kGuards];
+          double g[kMaxWitnesses];
           guards_at(t_lo + offset, g);
           ++*evaluations;
           if (g[i] != 0.0) {
@@ -81,7 +83,7 @@ class GuardLocator {
         found = i;
       }
     }
-    std::copy(g_new, g_new + kGuards, g_);
+    std::copy(g_new, g_new + kMaxWitnesses, g_);
     if (found >= 0) *t_root = t_found;
     return found;
   }
@@ -95,7 +97,7 @@ class GuardLocator {
                         GuardsAt&& guards_at, long* evaluations) {
     if (g_hi == 0.0) return hi;
     const double tol = 4.0 * kEps * std::max(std::fabs(hi), 1.0);
-    double g[kGuards];
+    double g[kMaxWitnesses];
     int side = 0;
     for (int it = 0; it < 100 && hi - lo > tol; ++it) {
       double tm = hi - g_hi * (hi - lo) / (g_hi - g_lo);
@@ -120,8 +122,9 @@ class GuardLocator {
     return hi;
   }
 
-  double g_[kGuards]{}, sign_[kGuards]{};
-  int dir_[kGuards]{0, 0};
+  double g_[kMaxWitnesses]{}, sign_[kMaxWitnesses]{};
+  int dir_[kMaxWitnesses]{};
+  int count_{0};
 };
 
 }  // namespace internal

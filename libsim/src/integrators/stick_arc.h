@@ -1,5 +1,5 @@
-// Internal: a stick arc solved in closed form, behind the Integrator
-// interface.
+// Internal: a stick arc solved in closed form, behind the Integrator seam
+// (integrator.h).
 //
 // In stick only l c' + r c = v(t) is left (paper Eq. 12): linear with
 // constant coefficients, so for a constant, sine or Fourier voltage
@@ -15,12 +15,17 @@
 // still above 1e-13 of itself, so that a double crossing between two scan
 // points is as unlikely as between two integrator steps, and so that the
 // energy ledger's 3-point Gauss rule per step stays exact to ~1e-12 on the
-// transient. Guards are then located on the closed form (guard_locator.h).
+// transient. Witness crossings are then located on the closed form
+// (guard_locator.h).
 //
 // A piecewise-linear voltage is solved in closed form per step instead (see
-// the second constructor).
+// BeginRun).
 //
-// Flow must provide Guards(t, y, g) as for Dop853Integrator.
+// Capabilities: re-step to a located root. The re-step is the closed form
+// again, restarted at the step's start (the same function up to rounding);
+// the event then lies at a step's end as with the slip integrators.
+//
+// System must provide Witnesses(t, y, g) as for Dop853Integrator.
 #ifndef STICKSLIP_SRC_INTEGRATORS_STICK_ARC_H_
 #define STICKSLIP_SRC_INTEGRATORS_STICK_ARC_H_
 
@@ -92,37 +97,49 @@ struct StickCurrent {
   }
 };
 
-template <class Flow>
+template <class System>
 class StickArcIntegrator : public Integrator {
  public:
-  static constexpr int kN = 3;
-  enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2 };
+  static constexpr int kN = kStateSize;
+
+  explicit StickArcIntegrator(const System* system) : system_(system) {}
+
+  Capabilities capabilities() const override {
+    Capabilities c;
+    c.restep_to_root = true;
+    return c;
+  }
 
   // Constant, sine or Fourier voltage: one closed form for the whole arc.
-  // max_step (0 = none) bounds the scan steps as it bounds integrator steps.
-  StickArcIntegrator(StickCurrent current, double max_step, const Flow* flow)
-      : cur_(std::move(current)), scan_(Bounded(cur_.ScanStep(), max_step)), flow_(flow) {}
   // Piecewise-linear voltage: on each step, which never straddles a knot
   // (the knots are stop times), v = v(t_old) + s (t - t_old) and
   //   c = A + B (t - t_old) + C exp(-(r/l) (t - t_old)),  B = s / r,
   //   A = (v(t_old) - l B) / r,  C = c(t_old) - A.
   // c then has at most one extremum per step, at a time known in closed
-  // form; the guards are checked there too, so a short excursion of k_e c
+  // form; the witnesses are checked there too, so a short excursion of k_e c
   // past +-F (a peak of the recorded voltage) is never stepped over.
-  StickArcIntegrator(const VoltageProfile* table, double l, double r, double max_step,
-                     const Flow* flow)
-      : scan_(Bounded(std::numeric_limits<double>::infinity(), max_step)), flow_(flow),
-        table_(table), l_(l), r_(r) {
-    cur_.lambda = r / l;
+  // options.max_step (0 = none) bounds the scan steps as it bounds
+  // integrator steps.
+  void BeginRun(const Scenario& scenario, const SimulatorOptions& options) override {
+    ForgetRun();
+    const ModelParameters& p = scenario.model;
+    cur_ = StickCurrent{};
+    if (StickCurrent::For(scenario.voltage, p.l, p.r, &cur_)) {
+      table_ = nullptr;
+      scan_ = Bounded(cur_.ScanStep(), options.max_step);
+    } else {
+      table_ = &scenario.voltage;
+      l_ = p.l;
+      r_ = p.r;
+      cur_.lambda = p.r / p.l;
+      scan_ = Bounded(std::numeric_limits<double>::infinity(), options.max_step);
+    }
+    root_index_ = -1;
   }
 
-  bool Start(double t0, N_Vector y0) override {
-    if (started_) {
-      Harvest(&accumulated_);
-      ++accumulated_.reinits;
-      nst_ = nfe_ = nge_ = 0;
-    }
-    const double* y = N_VGetArrayPointer(y0);
+  bool Start(double t0, const double* y) override {
+    CountStart();
+    nst_ = nfe_ = nge_ = 0;
     t0_ = t_ = t_old_ = t0;
     alpha_ = y[kAlpha];
     c0_ = y[kCurrent];
@@ -131,19 +148,20 @@ class StickArcIntegrator : public Integrator {
       transient_ = c0_ - cur_.Particular(t0);
       ++nfe_;
     }
-    double g[GuardLocator::kGuards], ys[kN];
+    double g[kMaxWitnesses], ys[kN];
     State(t0, ys);
-    flow_->Guards(t0, ys, g);
+    system_->Witnesses(t0, ys, g);
     ++nge_;
     guards_.Reset(g);
     t_stop_ = std::numeric_limits<double>::infinity();
-    started_ = true;
     return true;
   }
   void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
-  void SetRootDirection(int dir0, int dir1) override { guards_.SetDirection(dir0, dir1); }
+  void SetWitnesses(int count, const int* crossings) override {
+    guards_.SetWitnesses(count, crossings);
+  }
 
-  StepStatus Step(double, N_Vector yv, double* t_ret) override {
+  StepStatus Step(double, double* y, double* t_ret) override {
     if (table_ != nullptr && t_ > t0_) c_old_ = Current(t_);  // last step's end
     double h = scan_;
     // While a transient matters (exp(-30) ~ 1e-13), keep steps <= 0.3 l/r
@@ -160,15 +178,14 @@ class StickArcIntegrator : public Integrator {
     }
     if (table_ != nullptr) Rebase();
     ++nst_;
-    double* y = N_VGetArrayPointer(yv);
     auto guards_at = [this](double t, double* gg) {
       double ys[kN];
       State(t, ys);
-      flow_->Guards(t, ys, gg);
+      system_->Witnesses(t, ys, gg);
     };
     double t_root = 0.0;
     int found = -1;
-    double g[GuardLocator::kGuards];
+    double g[kMaxWitnesses];
     // The one extremum of c inside the step (piecewise-linear voltage).
     const double t_ext = ExtremumTime();
     double t_mid = t_old_;
@@ -180,7 +197,7 @@ class StickArcIntegrator : public Integrator {
     }
     if (found < 0) {
       State(t_, y);  // the step's end state, returned below
-      flow_->Guards(t_, y, g);
+      system_->Witnesses(t_, y, g);
       ++nge_;
       found = guards_.Check(t_mid, t_, g, guards_at, &t_root, &nge_);
     }
@@ -195,21 +212,20 @@ class StickArcIntegrator : public Integrator {
   }
 
   // The closed form holds anywhere on the arc (on the last step for a table).
-  bool Interpolate(double t, N_Vector yv) override {
+  bool Interpolate(double t, double* y) override {
     if (t < (table_ != nullptr ? t_old_ : t0_) || t > t_) return false;
-    State(t, N_VGetArrayPointer(yv));
+    State(t, y);
     return true;
   }
   double LastStepStart() override { return t_old_; }
   int RootIndex() override { return root_index_; }
+
+ private:
   void Harvest(IntegratorStats* s) override {
     s->steps += nst_;
     s->rhs_evaluations += nfe_;  // evaluations of the closed form
     s->root_evaluations += nge_;
   }
-
- private:
-  bool started() const override { return started_; }
   static double Bounded(double scan, double max_step) {
     return max_step > 0.0 ? std::min(scan, max_step) : scan;
   }
@@ -252,9 +268,10 @@ class StickArcIntegrator : public Integrator {
     return t_old_ - std::log(q) / cur_.lambda;
   }
 
+  const System* system_;
+  // Configuration (BeginRun): the closed form, or the table's l and r.
   StickCurrent cur_;
-  double scan_;
-  const Flow* flow_;
+  double scan_{std::numeric_limits<double>::infinity()};
   GuardLocator guards_;
   double t0_{0.0}, t_{0.0}, t_old_{0.0}, t_stop_{0.0};
   double alpha_{0.0}, c0_{0.0}, transient_{0.0};
@@ -263,7 +280,6 @@ class StickArcIntegrator : public Integrator {
   double l_{0.0}, r_{0.0};
   double c_old_{0.0}, pwl_a_{0.0}, pwl_b_{0.0}, pwl_c_{0.0};
   int root_index_{-1};
-  bool started_{false};
   long nst_{0}, nfe_{0}, nge_{0};
 };
 

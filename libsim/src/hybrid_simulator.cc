@@ -106,7 +106,8 @@ SimulationResult HybridSimulator::Run(const Scenario& scenario,
     result.message = "invalid input: " + error;
     return result;
   }
-  impl_->integrators = std::make_unique<internal::IntegratorSet>(options.method, &impl_->system);
+  if (!impl_->integrators || impl_->integrators->method() != options.method)
+    impl_->integrators = std::make_unique<internal::IntegratorSet>(options.method, &impl_->system);
   const double y0[internal::kStateSize] = {scenario.initial.alpha0, scenario.initial.omega0,
                                            InitialCurrent(scenario)};
   internal::HybridLoop loop(&impl_->system, impl_->integrators.get(), scenario, options, record,

@@ -59,6 +59,52 @@ TEST(HybridSimulator, BookkeepingIsConsistentAndDeterministic) {
     EXPECT_EQ(a.events[i].from, a.events[i - 1].to);
 }
 
+// Every number of two results, bit for bit.
+void ExpectSameRun(const SimulationResult& a, const SimulationResult& b) {
+  ASSERT_EQ(a.ok, b.ok) << a.message << " / " << b.message;
+  EXPECT_EQ(a.stick_time, b.stick_time);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (size_t k = 0; k < a.events.size(); ++k) {
+    EXPECT_EQ(a.events[k].t, b.events[k].t) << k;
+    EXPECT_EQ(a.events[k].c, b.events[k].c) << k;
+  }
+  EXPECT_EQ(a.final_alpha, b.final_alpha);
+  EXPECT_EQ(a.final_omega, b.final_omega);
+  EXPECT_EQ(a.final_c, b.final_c);
+  EXPECT_EQ(a.stats.steps, b.stats.steps);
+  EXPECT_EQ(a.stats.rhs_evaluations, b.stats.rhs_evaluations);
+  EXPECT_EQ(a.stats.failed_steps, b.stats.failed_steps);
+  EXPECT_EQ(a.stats.root_evaluations, b.stats.root_evaluations);
+  EXPECT_EQ(a.stats.reinits, b.stats.reinits);
+}
+
+TEST(HybridSimulator, AReusedSimulatorGivesTheNumbersOfAFreshOne) {
+  // The integrators are made once per simulator and method and reused: a
+  // run must not depend on the runs before it (other options of the same
+  // method, another scenario), for every method.
+  const Scenario x = Short(1.5, 1.0), y = Short(0.8, 0.7);
+  for (Method m : {Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
+                   Method::kArkodeVerner65, Method::kArkodeDormandPrince54,
+                   Method::kArkodeFehlberg78}) {
+    SCOPED_TRACE(MethodName(m));
+    SimulatorOptions a;
+    a.method = m;
+    SimulatorOptions b = a;
+    b.rtol = 1e-8;
+    b.max_step = 1e-3;
+    b.max_order = 3;  // CVODE only
+    HybridSimulator sim;
+    const SimulationResult first = sim.Run(x, a);
+    sim.Run(x, b);
+    sim.Run(y, a);
+    const SimulationResult again = sim.Run(x, a);
+    const SimulationResult fresh = Simulate(x, a);
+    ExpectSameRun(first, fresh);
+    ExpectSameRun(again, fresh);
+    ExpectSameRun(sim.Run(y, b), Simulate(y, b));
+  }
+}
+
 TEST(HybridSimulator, SamplesAreAtTheRequestedTimesAndFrozenInStick) {
   Scenario s = Short(2.0, 2.0);
   RecordOptions rec;

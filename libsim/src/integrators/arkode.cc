@@ -22,6 +22,18 @@ class ArkodeIntegrator : public SundialsIntegrator {
     c.restep_to_root = true;
     return c;
   }
+  // ARKODE keeps root-finding state across ARKStepReInit: after a run that
+  // found a root, the first arc of the next run on the same memory cost one
+  // more witness and 1-4 more right-hand-side evaluations per step than on
+  // a fresh memory (measured; the steps themselves were the same). The
+  // memory is therefore made anew at each run's first start, so that a
+  // run's statistics never depend on the runs before it; within a run it is
+  // re-initialised as usual. (CVODE's statistics do not depend on the runs
+  // before, so its memory is kept.)
+  void BeginRun(const Scenario& scenario, const SimulatorOptions& options) override {
+    if (mem_ != nullptr) ARKStepFree(&mem_);
+    SundialsIntegrator::BeginRun(scenario, options);
+  }
   void SetStopTime(double t_stop) override { ARKStepSetStopTime(mem_, t_stop); }
   void SetWitnesses(int count, const int* crossings) override {
     int dir[kMaxWitnesses];

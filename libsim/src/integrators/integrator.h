@@ -15,8 +15,9 @@
 //
 // An integrator is made once per HybridSimulator and method and reused
 // across runs: BeginRun forgets the last run (state, step-size history,
-// statistics) and keeps the memory, so that a run's numbers do not depend on
-// what the simulator ran before.
+// statistics) and keeps the memory, so that a run's numbers and statistics
+// do not depend on what the simulator ran before (ARKODE's own memory is
+// made anew per run for that reason: arkode.cc).
 #ifndef STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 

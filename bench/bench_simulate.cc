@@ -1,6 +1,6 @@
 // bench/bench_simulate.cc — speed and memory of the hybrid simulator.
 //
-// Targets (issue 2; background in shared/spec/performance.md), on one core of
+// Targets (measurements in docs/performance.md), on one core of
 // the 2-core reference machine, Release build:
 //   * one 30 s simulation of the paper's set-up at the default tolerance in
 //     <= 20 ms                                        -> Simulate/default/...

@@ -1,11 +1,12 @@
 // Internal: sin and cos of one argument together, without a libm call.
 //
-// sin/cos are more than half the cost of the slip right-hand side
-// (shared/spec/performance.md). This is the classic fdlibm scheme: reduce
-// x by multiples of pi/2 with a two-part Cody-Waite constant (to < 4e-21 for
-// |x| < 2^19, far beyond the few thousand radians a run turns through), then
-// evaluate fdlibm's minimax kernels on [-pi/4, pi/4] (error < 1 ulp of the
-// reduced argument). Larger |x| and non-finite x fall back to std::sin/cos.
+// sin/cos sit on the critical path of every Runge-Kutta stage of the slip
+// right-hand side (docs/performance.md, "The critical path of a stage").
+// This is the classic fdlibm scheme: reduce x by multiples of pi/2 with a
+// two-part Cody-Waite constant (to < 4e-21 for |x| < 2^19, far beyond the
+// few thousand radians a run turns through), then evaluate fdlibm's minimax
+// kernels on [-pi/4, pi/4] (error < 1 ulp of the reduced argument). Larger
+// |x| and non-finite x fall back to std::sin/cos.
 // Being plain arithmetic, it gives the same bits on every machine and libm.
 // tests/libsim/dop853_test.cc compares it with std::sin/cos.
 #ifndef STICKSLIP_SRC_FAST_TRIG_H_

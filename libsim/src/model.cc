@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "stickslip/format.h"
+
 namespace stickslip {
 
 const std::vector<ParameterInfo>& ModelParameterTable() {
@@ -72,13 +74,12 @@ bool ModelParameters::IsValid(std::string* error) const {
     double v = 0.0;
     GetModelParameter(*this, info.name, &v);
     std::ostringstream os;
-    os.precision(17);
     if (!std::isfinite(v)) {
-      os << info.name << " = " << v << ": must be a finite number";
+      os << info.name << " = " << FormatNumber(v) << ": must be a finite number";
     } else if (info.strictly_positive && !(v > info.lower)) {
-      os << info.name << " = " << v << ": must be > 0" << Unit(info);
+      os << info.name << " = " << FormatNumber(v) << ": must be > 0" << Unit(info);
     } else if (!info.strictly_positive && v < info.lower) {
-      os << info.name << " = " << v << ": must be >= 0" << Unit(info);
+      os << info.name << " = " << FormatNumber(v) << ": must be >= 0" << Unit(info);
     } else {
       continue;
     }

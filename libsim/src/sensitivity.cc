@@ -4,21 +4,23 @@
 #include <cmath>
 #include <sstream>
 
+#include "stickslip/format.h"
+
 namespace stickslip {
 
 bool SensitivityOptions::IsValid(std::string* error) const {
   std::ostringstream os;
-  os.precision(17);
   if (!(tight_factor > 1.0) || !std::isfinite(tight_factor))
-    os << "tight_factor = " << tight_factor << ": must be > 1";
+    os << "tight_factor = " << FormatNumber(tight_factor) << ": must be > 1";
   else if (!(converged_threshold > 0.0) || !std::isfinite(converged_threshold))
-    os << "converged_threshold = " << converged_threshold << ": must be > 0 [s]";
+    os << "converged_threshold = " << FormatNumber(converged_threshold) << ": must be > 0 [s]";
   else if (!(delta0 > 0.0) || !std::isfinite(delta0))
-    os << "delta0 = " << delta0 << ": must be > 0 [rad]";
+    os << "delta0 = " << FormatNumber(delta0) << ": must be > 0 [rad]";
   else if (!(saturation_separation > delta0) || !std::isfinite(saturation_separation))
-    os << "saturation_separation = " << saturation_separation << ": must be > delta0";
+    os << "saturation_separation = " << FormatNumber(saturation_separation)
+       << ": must be > delta0";
   else if (!(sample_interval > 0.0) || !std::isfinite(sample_interval))
-    os << "sample_interval = " << sample_interval << ": must be > 0 [s]";
+    os << "sample_interval = " << FormatNumber(sample_interval) << ": must be > 0 [s]";
   else
     return true;
   if (error) *error = os.str();

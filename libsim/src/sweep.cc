@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "stickslip/format.h"
+
 namespace stickslip {
 
 std::vector<double> RangeValues(double start, double stop, double step) {
@@ -65,7 +67,7 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
     }
     for (double v : a.values)
       if (!std::isfinite(v)) {
-        if (error) *error = "sweep." + a.name + ": value " + std::to_string(v) + " is not finite";
+        if (error) *error = "sweep." + a.name + " = " + FormatNumber(v) + ": must be finite";
         return false;
       }
   }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "fast_trig.h"
+#include "stickslip/format.h"
 
 namespace stickslip {
 
@@ -167,14 +168,13 @@ const char* VoltageProfile::KindName() const {
 
 bool VoltageProfile::IsValid(std::string* error) const {
   std::ostringstream os;
-  os.precision(17);
   auto fail = [&](const std::string& what) {
     if (error) *error = what;
     return false;
   };
   auto finite = [&](const char* name, double v) {
     if (std::isfinite(v)) return true;
-    os << name << " = " << v << ": must be a finite number";
+    os << name << " = " << FormatNumber(v) << ": must be a finite number";
     return false;
   };
   switch (kind) {
@@ -185,24 +185,24 @@ bool VoltageProfile::IsValid(std::string* error) const {
       if (!finite("v0", v0) || !finite("v1", v1) || !finite("omega_v", omega_v))
         return fail(os.str());
       if (omega_v < 0.0) {
-        os << "omega_v = " << omega_v << ": must be >= 0 [rad/s]";
+        os << "omega_v = " << FormatNumber(omega_v) << ": must be >= 0 [rad/s]";
         return fail(os.str());
       }
       return true;
     case VoltageKind::kFourier:
       if (!finite("v0", v0) || !finite("omega_v", omega_v)) return fail(os.str());
       if (!(omega_v > 0.0)) {
-        os << "omega_v = " << omega_v << ": must be > 0 [rad/s]";
+        os << "omega_v = " << FormatNumber(omega_v) << ": must be > 0 [rad/s]";
         return fail(os.str());
       }
       for (size_t k = 0; k < a.size(); ++k)
         if (!std::isfinite(a[k])) {
-          os << "a[" << k << "] = " << a[k] << ": must be a finite number";
+          os << "a[" << k << "] = " << FormatNumber(a[k]) << ": must be a finite number";
           return fail(os.str());
         }
       for (size_t k = 0; k < b.size(); ++k)
         if (!std::isfinite(b[k])) {
-          os << "b[" << k << "] = " << b[k] << ": must be a finite number";
+          os << "b[" << k << "] = " << FormatNumber(b[k]) << ": must be a finite number";
           return fail(os.str());
         }
       return true;
@@ -215,17 +215,17 @@ bool VoltageProfile::IsValid(std::string* error) const {
       }
       for (size_t i = 0; i < times.size(); ++i) {
         if (!std::isfinite(times[i])) {
-          os << "times[" << i << "] = " << times[i] << ": must be a finite number";
+          os << "times[" << i << "] = " << FormatNumber(times[i]) << ": must be a finite number";
           return fail(os.str());
         }
         if (!std::isfinite(values[i])) {
-          os << "values[" << i << "] = " << values[i] << ": must be a finite number";
+          os << "values[" << i << "] = " << FormatNumber(values[i]) << ": must be a finite number";
           return fail(os.str());
         }
         if (i > 0 && !(times[i] > times[i - 1])) {
-          os << "times[" << i << "] = " << times[i]
+          os << "times[" << i << "] = " << FormatNumber(times[i])
              << ": knot times must be strictly increasing (previous "
-             << times[i - 1] << ")";
+             << FormatNumber(times[i - 1]) << ")";
           return fail(os.str());
         }
       }

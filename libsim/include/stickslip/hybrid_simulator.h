@@ -1,23 +1,48 @@
 // stickslip/hybrid_simulator.h — the exact hybrid (stick/slip) simulator.
 //
-// Hybrid automaton (shared/spec/model.md):
-//   modes  slip+ (omega > 0), slip- (omega < 0), stick (omega == 0, alpha = alpha*)
-//   guards (signed scalars located by SUNDIALS root finding, never by sign
-//   tests on a grid):
-//     slip, direction sigma:  g = omega          triggers when omega crosses 0
-//                                                 moving against sigma
-//     stick:                  g1 = k_e c - F      triggers when k_e c rises to +F
-//                             g2 = k_e c + F      triggers when k_e c falls to -F
-//     with F = holding capacity mu_s m g d |sin alpha*|.
-//   decision at omega == 0 (also at t = 0 when omega0 == 0), T = k_e c:
-//     |T| <= F  -> stick with alpha* = alpha   (if |T| == F and |T| is rising,
-//                                               the stick has zero length and
-//                                               slip starts at once)
-//     otherwise -> slip with sigma = sgn(T)
+// The model (docs/model.md) is executed as a hybrid automaton (docs/model.md
+// section 4; libsim/src/automaton.h holds it as one table):
 //
-// One integrator memory (CVODE or ARKODE) is created per HybridSimulator and
-// re-initialised at each mode switch and voltage kink; a HybridSimulator can be
-// reused for many runs (one per thread in a sweep).
+//   modes: slip+ (omega > 0) and slip- (omega < 0), direction sigma = +-1,
+//     with alpha' = omega and the friction torque -sigma mu m g d |sin alpha|;
+//     stick (omega = 0, alpha frozen at alpha*), where only the circuit moves.
+//   witnesses (guards): signed functions of (t, y); a zero crossing in the
+//     stated direction ends the arc and triggers the reset. F is the holding
+//     capacity max(mu_s, mu) m g d |sin alpha*|.
+//       stick:       k_e c - F          rising   -> slip+  (event: stick exit)
+//                    k_e c + F          falling  -> slip-  (event: stick exit)
+//       slip sigma:  omega              against sigma (falling in slip+,
+//                                       rising in slip-) -> omega := 0, Decide
+//       slip sigma:  s_sign sin alpha   falling  -> s_sign := -s_sign, restart
+//                                                   in the same mode, no event
+//     The last is the native method's dead-centre split (docs/model.md 5.3):
+//     it writes |sin alpha| as s_sign sin alpha (s_sign = sign of sin alpha
+//     on the half turn) and ends each half turn there. The SUNDIALS methods
+//     integrate |sin alpha| with its kink and have no dead-centre witness.
+//   decision at omega = 0 (Decide: after omega := 0, and at t = 0 when
+//     omega0 = 0), with T = k_e c and F at alpha:
+//       |T| < F -> stick with alpha* = alpha       (event: stick onset)
+//       |T| > F -> slip sgn(T)   (event: reversal, or same-direction restart)
+//       |T| = F -> slip sgn(T) (sgn(dT/dt) when T = 0) if |T| is rising, a
+//                  stick of zero length; else stick
+//     A run with omega0 > 0 starts in slip+, with omega0 < 0 in slip-.
+//   resets: omega := 0 when slip reaches rest; alpha and c are continuous
+//     across every switch. The integrator restarts at the switch in the new
+//     mode (at a dead centre: in the same mode).
+//
+// Crossings are located on the integrator's continuous solution, never by
+// sign tests on a grid (docs/model.md 5.1), with SUNDIALS' semantics (a
+// witness exactly 0 at the start of an arc takes its sign just after it):
+//   dop853: on its 7th-order continuous extension, and in stick on the
+//     closed-form current, by Illinois regula falsi to a few ulp;
+//   CVODE, ARKODE: by SUNDIALS' root finding on their interpolants.
+// The explicit Runge-Kutta methods (dop853, ARKODE) then re-step from the
+// start of the last step exactly to the root; every method then takes one
+// Newton step on the witness along the flow.
+//
+// The integrators are made once per HybridSimulator and method and reused
+// across runs (one simulator per thread in a sweep); a run's numbers and
+// statistics never depend on the runs before it.
 #ifndef STICKSLIP_HYBRID_SIMULATOR_H_
 #define STICKSLIP_HYBRID_SIMULATOR_H_
 
@@ -30,7 +55,7 @@
 
 namespace stickslip {
 
-// Integrators. Measured on the paper's set-up (README "Accuracy and speed"):
+// Integrators. Measured on the paper's set-up (docs/performance.md):
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
 // (coupled eigenvalue about -1550 1/s); for every explicit method here it is
 // that eigenvalue, not the 30 rad/s forcing, that limits the step. The
@@ -39,9 +64,9 @@ namespace stickslip {
 // stick-time accuracy); the SUNDIALS methods stay for cross-checks.
 enum class Method {
   kDop853,                // native Dormand-Prince 8(5,3) (Hairer's dop853)
-                          // outside SUNDIALS: guards located on its 7th-order
+                          // outside SUNDIALS: witnesses located on its 7th-order
                           // continuous extension; stick arcs in closed form
-                          // for constant / sine / Fourier voltages: default
+                          // (per step for a piecewise-linear voltage): default
   kCvodeAdams,            // CVODE Adams-Moulton 1-12, Newton, dense Jacobian
   kCvodeBdf,              // CVODE BDF 1-5, Newton with dense Jacobian
   kArkodeVerner65,        // ARKODE ERK, Verner 8-stage 6(5)
@@ -58,17 +83,17 @@ struct SimulatorOptions {
   // Relative tolerance. With the default method it makes 30 s stick times
   // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 9.4e-9 s)
   // at all 229 points of the paper's curve where the flow is not chaotic
-  // (README "Accuracy and speed"; tests/libsim/closed_form_test.cc).
+  // (docs/accuracy.md; tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
   // The current's rtol and atol are this multiple of rtol and atol; 0 = the
   // method's default: 10 for dop853, 1 for the SUNDIALS methods (as they
-  // were measured and used as references). The current is the stiff
+  // are measured and used as references). The current is the stiff
   // component (l/r = 0.6 ms) and its error estimate limits the step; a
   // current error dc moves omega by ~k_e dc / (J r/l) = 0.05-0.27 rad/s per A,
   // so x10 is as strict on the motion as omega's own tolerance. Measured
-  // (README "Accuracy"): 1.5x fewer evaluations than x1; stick times within
+  // (docs/accuracy.md): 1.5x fewer evaluations than x1; stick times within
   // 1e-8 s of rtol 1e-12 on the paper's curve and on five other voltage
   // sweeps. Trajectory samples are then exact steps to the sample times.
   double current_tol_scale{0.0};
@@ -113,6 +138,8 @@ struct RecordOptions {
 // The paper's setting: Dormand-Prince 5(4), max step 1e-4 s, rtol = atol = 1e-4.
 SimulatorOptions PaperSimulatorOptions();
 
+// Holds the integrators between runs; one simulator per thread (Run is not
+// safe to call concurrently on one simulator).
 class HybridSimulator {
  public:
   HybridSimulator();

@@ -1,6 +1,6 @@
 // stickslip/model.h — parameters and vector field of the motor–scotch-yoke–cart
-// system with Coulomb dry friction (Cveticanin-type coupled system; the source
-// paper is shared/seed/paper-nonlinear-dynamics-dry-friction.md).
+// system with Coulomb dry friction (the system of the paper "Nonlinear
+// dynamics of a coupled system with dry-friction"; stated in docs/model.md).
 //
 // State (SI units): alpha [rad] motor angle, omega = d(alpha)/dt [rad/s],
 // c [A] armature current. With s = sin(alpha), co = cos(alpha) and the
@@ -58,7 +58,7 @@ struct ModelParameters {
 };
 
 // One row of the parameter table: name (the paper's symbol), unit, bounds.
-// Used for validation, sweeps and (later) Ceres bounds.
+// Used for validation, sweeps and the bounds of identify's fits.
 struct ParameterInfo {
   const char* name;
   const char* unit;

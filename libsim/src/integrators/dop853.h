@@ -2,10 +2,10 @@
 // seam (integrator.h).
 //
 // Why it exists: on this 3-state system SUNDIALS spends 1.3-2.5 us per step
-// on bookkeeping (measured, README "Performance") against ~17 ns per
+// on bookkeeping (measured, docs/performance.md) against ~17 ns per
 // right-hand side, so no SUNDIALS method reaches the 20 ms budget for a 30 s
 // run. This stepper works on raw arrays with the right-hand side inlined
-// (it is a template on the flow), evaluates the continuous extension only
+// (it is a template on the system), evaluates the continuous extension only
 // for steps that need it (a bracketed guard, a sample time, the energy
 // ledger), and locates witness crossings on the 7th-order continuous
 // extension (guard_locator.h: SUNDIALS' semantics, Illinois iteration to a

@@ -116,8 +116,8 @@ class Automaton {
   // others (never crossing). Evaluated by root location on every step: no
   // indirect call, one switch per witness.
   void Values(const Location& q, double t, const double* y, double* g) const {
-    for (int i = 0; i < q.witnesses.size; ++i) g[i] = Value(q, q.witnesses.at[i].kind, t, y);
-    for (int i = q.witnesses.size; i < kMaxWitnesses; ++i) g[i] = 1.0;
+    for (int i = 0; i < kMaxWitnesses; ++i)  // unrolled: kMaxWitnesses is a constant
+      g[i] = i < q.witnesses.size ? Value(q, q.witnesses.at[i].kind, t, y) : 1.0;
   }
   // Value of witness `slot` of q and its rate (time derivative along the
   // flow, dy = f(t, y)) for the Newton polish of a located crossing. The

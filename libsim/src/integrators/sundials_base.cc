@@ -26,6 +26,7 @@ SundialsIntegrator::~SundialsIntegrator() {
 void SundialsIntegrator::BeginRun(const Scenario&, const SimulatorOptions& options) {
   ForgetRun();
   options_ = options;
+  current_scale_ = options.CurrentToleranceScale();
   if (created()) ApplyRunOptions();
 }
 
@@ -62,11 +63,12 @@ int SundialsIntegrator::Roots(sunrealtype t, N_Vector y, sunrealtype* g, void* s
 }
 
 int SundialsIntegrator::ErrorWeights(N_Vector yv, N_Vector ewtv, void* self) {
-  const SimulatorOptions& o = static_cast<SundialsIntegrator*>(self)->options_;
+  const SundialsIntegrator& s = *static_cast<SundialsIntegrator*>(self);
   const double* y = N_VGetArrayPointer(yv);
   double* w = N_VGetArrayPointer(ewtv);
-  for (int i = 0; i < kStateSize; ++i) w[i] = 1.0 / (o.rtol * std::fabs(y[i]) + o.atol);
-  w[kCurrent] /= o.CurrentToleranceScale();
+  for (int i = 0; i < kStateSize; ++i)
+    w[i] = 1.0 / (s.options_.rtol * std::fabs(y[i]) + s.options_.atol);
+  w[kCurrent] /= s.current_scale_;
   return 0;
 }
 

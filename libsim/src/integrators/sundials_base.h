@@ -59,6 +59,7 @@ class SundialsIntegrator : public Integrator {
 
   const Method method_;
   SimulatorOptions options_;
+  double current_scale_{1.0};  // options_.CurrentToleranceScale()
   SUNContext ctx_{nullptr};
   N_Vector y_{nullptr}, out_{nullptr};
 

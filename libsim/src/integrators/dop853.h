@@ -47,15 +47,10 @@ class Dop853Integrator : public Integrator {
  public:
   static constexpr int kN = kStateSize;
 
-  explicit Dop853Integrator(const System* system) : system_(system) {}
-
-  Capabilities capabilities() const override {
-    Capabilities c;
-    c.closed_form_stick = true;
-    c.splits_half_turns = true;
-    c.restep_to_root = true;
-    return c;
-  }
+  explicit Dop853Integrator(const System* system)
+      : Integrator(Capabilities{/*closed_form_stick=*/true, /*splits_half_turns=*/true,
+                                /*restep_to_root=*/true, /*restart_at_kinks=*/false}),
+        system_(system) {}
 
   void BeginRun(const Scenario&, const SimulatorOptions& o) override {
     ForgetRun();

@@ -73,8 +73,9 @@ struct SystemCallbacks {
 
 class Integrator {
  public:
+  explicit Integrator(const Capabilities& capabilities) : capabilities_(capabilities) {}
   virtual ~Integrator() = default;
-  virtual Capabilities capabilities() const = 0;
+  const Capabilities& capabilities() const { return capabilities_; }
 
   // Prepares a run of `scenario` integrated as `options` say (tolerances,
   // max_step, max_order; the voltage for closed-form stick arcs).
@@ -134,6 +135,7 @@ class Integrator {
   std::string error_;
 
  private:
+  const Capabilities capabilities_;
   IntegratorStats accumulated_;
   bool started_in_run_{false};
 };

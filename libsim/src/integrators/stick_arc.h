@@ -102,13 +102,10 @@ class StickArcIntegrator : public Integrator {
  public:
   static constexpr int kN = kStateSize;
 
-  explicit StickArcIntegrator(const System* system) : system_(system) {}
-
-  Capabilities capabilities() const override {
-    Capabilities c;
-    c.restep_to_root = true;
-    return c;
-  }
+  explicit StickArcIntegrator(const System* system)
+      : Integrator(Capabilities{/*closed_form_stick=*/false, /*splits_half_turns=*/false,
+                                /*restep_to_root=*/true, /*restart_at_kinks=*/false}),
+        system_(system) {}
 
   // Constant, sine or Fourier voltage: one closed form for the whole arc.
   // Piecewise-linear voltage: on each step, which never straddles a knot

@@ -6,8 +6,10 @@
 namespace stickslip {
 namespace internal {
 
-SundialsIntegrator::SundialsIntegrator(Method method, SystemCallbacks system)
-    : method_(method), system_(system) {
+SundialsIntegrator::SundialsIntegrator(const Capabilities& capabilities,
+                                       const SundialsCalls& calls, Method method,
+                                       SystemCallbacks system)
+    : Integrator(capabilities), calls_(calls), method_(method), system_(system) {
   SUNContext_Create(nullptr, &ctx_);
   y_ = N_VNew_Serial(kStateSize, ctx_);
   N_VEnableFusedOps_Serial(y_, SUNTRUE);
@@ -16,38 +18,100 @@ SundialsIntegrator::SundialsIntegrator(Method method, SystemCallbacks system)
   N_VConst(0.0, out_);
 }
 
-// The derived class has freed its memory by now; vectors, then the context.
+// The memory first (a derived class frees what it attached after that),
+// then the vectors, then the context.
 SundialsIntegrator::~SundialsIntegrator() {
+  FreeMemory();
   N_VDestroy(out_);
   N_VDestroy(y_);
   SUNContext_Free(&ctx_);
+}
+
+void SundialsIntegrator::FreeMemory() {
+  if (mem_ != nullptr) calls_.free(&mem_);
+  mem_ = nullptr;
 }
 
 void SundialsIntegrator::BeginRun(const Scenario&, const SimulatorOptions& options) {
   ForgetRun();
   options_ = options;
   current_scale_ = options.CurrentToleranceScale();
-  if (created()) ApplyRunOptions();
+  if (mem_ != nullptr) ApplyRunOptions();
+}
+
+// max_step 0 is "no limit" to SUNDIALS too.
+void SundialsIntegrator::ApplyRunOptions() {
+  calls_.set_max_step(mem_, options_.max_step);
+  ApplyMoreRunOptions();
+}
+
+void SundialsIntegrator::CommonOptions() {
+  ApplyRunOptions();
+  calls_.set_max_num_steps(mem_, -1);  // the hybrid loop bounds the steps
+  calls_.root_init(mem_, kMaxWitnesses, Roots);
+  calls_.set_no_inactive_root_warn(mem_);
+  calls_.set_user_data(mem_, this);
 }
 
 bool SundialsIntegrator::Start(double t0, const double* y0) {
   std::copy(y0, y0 + kStateSize, N_VGetArrayPointer(y_));
   CountStart();
-  return created() ? Reinit(t0) : Create(t0);
+  return mem_ != nullptr ? Reinit(t0) : Create(t0);
+}
+
+void SundialsIntegrator::SetStopTime(double t_stop) { calls_.set_stop_time(mem_, t_stop); }
+
+// Unused slots get direction 0; they read 1 and never cross.
+void SundialsIntegrator::SetWitnesses(int count, const int* crossings) {
+  int dir[kMaxWitnesses];
+  for (int i = 0; i < kMaxWitnesses; ++i) dir[i] = i < count ? crossings[i] : 0;
+  calls_.set_root_direction(mem_, dir);
 }
 
 StepStatus SundialsIntegrator::Step(double t_out, double* y, double* t) {
-  const int flag = Evolve(t_out, t);
+  const int flag = calls_.evolve(mem_, t_out, y_, t, calls_.one_step);
   const double* yc = N_VGetArrayPointer(y_);
   std::copy(yc, yc + kStateSize, y);
-  return Status(flag);
+  if (flag == calls_.root_return) return StepStatus::kRoot;
+  if (flag == calls_.tstop_return) return StepStatus::kStopTime;
+  if (flag >= 0) return StepStatus::kStep;
+  if (error_.empty())
+    error_ = std::string(calls_.package) + " step failed with flag " + std::to_string(flag);
+  return StepStatus::kError;
 }
 
 bool SundialsIntegrator::Interpolate(double t, double* y) {
-  const bool ok = Dky(t, out_);
+  const bool ok = calls_.get_dky(mem_, t, 0, out_) == 0;
   const double* yc = N_VGetArrayPointer(out_);
   std::copy(yc, yc + kStateSize, y);
   return ok;
+}
+
+double SundialsIntegrator::LastStepStart() {
+  sunrealtype h = 0.0, tc = 0.0;
+  calls_.get_last_step(mem_, &h);
+  calls_.get_current_time(mem_, &tc);
+  return tc - h;
+}
+
+int SundialsIntegrator::RootIndex() {
+  int info[kMaxWitnesses] = {};
+  calls_.get_root_info(mem_, info);
+  for (int i = 0; i < kMaxWitnesses; ++i)
+    if (info[i] != 0) return i;
+  return -1;
+}
+
+// Counters since the last (re-)initialisation: SUNDIALS resets them there.
+void SundialsIntegrator::Harvest(IntegratorStats* s) {
+  long nst = 0, netf = 0, nge = 0;
+  calls_.get_num_steps(mem_, &nst);
+  calls_.get_num_err_test_fails(mem_, &netf);
+  calls_.get_num_g_evals(mem_, &nge);
+  s->steps += nst;
+  s->rhs_evaluations += RhsEvaluations();
+  s->failed_steps += netf;
+  s->root_evaluations += nge;
 }
 
 int SundialsIntegrator::Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* self) {
@@ -77,16 +141,6 @@ void SundialsIntegrator::CaptureError(int error_code, const char* module, const 
                                       char* msg, void* error) {
   *static_cast<std::string*>(error) = std::string(module) + "::" + function + " (" +
                                       std::to_string(error_code) + "): " + msg;
-}
-
-void SundialsIntegrator::Directions(int count, const int* crossings, int* dir) {
-  for (int i = 0; i < kMaxWitnesses; ++i) dir[i] = i < count ? crossings[i] : 0;
-}
-
-int SundialsIntegrator::FirstRoot(const int* info) {
-  for (int i = 0; i < kMaxWitnesses; ++i)
-    if (info[i] != 0) return i;
-  return -1;
 }
 
 }  // namespace internal

@@ -38,7 +38,8 @@
 //   CVODE, ARKODE: by SUNDIALS' root finding on their interpolants.
 // The explicit Runge-Kutta methods (dop853, ARKODE) then re-step from the
 // start of the last step exactly to the root; every method then takes one
-// Newton step on the witness along the flow.
+// Newton step on the witness along the flow when that step is of the size
+// of the integration error (|dt| < 1e-6 (1 + |t|)).
 //
 // The integrators are made once per HybridSimulator and method and reused
 // across runs (one simulator per thread in a sweep); a run's numbers and

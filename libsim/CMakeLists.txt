@@ -3,8 +3,16 @@ add_library(stickslip_sim
   src/model.cc
   src/voltage.cc
   src/trajectory.cc
+  src/scenario.cc
   src/hybrid_simulator.cc
-  src/integrator.cc
+  src/automaton.cc
+  src/hybrid_loop.cc
+  src/integrator_set.cc
+  src/energy_ledger.cc
+  src/recorder.cc
+  src/integrators/sundials_base.cc
+  src/integrators/cvode.cc
+  src/integrators/arkode.cc
   src/sensitivity.cc
   src/sweep.cc
 )
@@ -14,6 +22,7 @@ set_target_properties(stickslip_sim PROPERTIES EXPORT_NAME sim)
 target_include_directories(stickslip_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(stickslip_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(stickslip_sim PUBLIC cxx_std_17)
 target_compile_options(stickslip_sim PRIVATE -Wall -Wextra)
 # OpenMP is private: only src/sweep.cc uses it, no public header includes

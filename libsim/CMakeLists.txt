@@ -14,6 +14,7 @@ add_library(stickslip_sim
   src/integrators/cvode.cc
   src/integrators/arkode.cc
   src/sensitivity.cc
+  src/simulator_pool.cc
   src/sweep.cc
 )
 add_library(stickslip::sim ALIAS stickslip_sim)
@@ -25,7 +26,7 @@ target_include_directories(stickslip_sim PUBLIC
 target_include_directories(stickslip_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(stickslip_sim PUBLIC cxx_std_17)
 target_compile_options(stickslip_sim PRIVATE -Wall -Wextra)
-# OpenMP is private: only src/sweep.cc uses it, no public header includes
+# OpenMP is private: only src/simulator_pool.cc uses it, no public header includes
 # omp.h. (A static library still passes it on to the link as $<LINK_ONLY:>.)
 target_link_libraries(stickslip_sim
   PRIVATE OpenMP::OpenMP_CXX

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "stickslip/format.h"
@@ -46,14 +47,20 @@ int LeadingAgreeing(const SimulationResult& a, const SimulationResult& b) {
 SensitivityEstimate EstimateSensitivity(const Scenario& scenario,
                                         const SimulatorOptions& options,
                                         const SensitivityOptions& sens,
-                                        const SimulationResult* base) {
+                                        const SimulationResult* base,
+                                        HybridSimulator* simulator) {
   SensitivityEstimate out;
   std::string error;
   if (!sens.IsValid(&error)) {
     out.message = "invalid sensitivity options: " + error;
     return out;
   }
-  HybridSimulator sim;
+  std::unique_ptr<HybridSimulator> own_simulator;
+  if (simulator == nullptr) {
+    own_simulator = std::make_unique<HybridSimulator>();
+    simulator = own_simulator.get();
+  }
+  HybridSimulator& sim = *simulator;
   const RecordOptions quiet = RecordOptions::None();
   SimulationResult own;
   if (base == nullptr) {

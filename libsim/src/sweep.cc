@@ -1,12 +1,12 @@
 #include "stickslip/sweep.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 #include "stickslip/format.h"
+#include "stickslip/simulator_pool.h"
 
 namespace stickslip {
 
@@ -82,39 +82,34 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
   SensitivityOptions sens = sweep.sensitivity;
   sens.estimate_lyapunov = false;
 
-  const int threads = sweep.threads > 0 ? sweep.threads : omp_get_num_procs();
-  const long n_todo = static_cast<long>(todo.size());
-#pragma omp parallel num_threads(threads)
-  {
-    HybridSimulator sim;  // one integrator workspace per thread
-#pragma omp for schedule(dynamic, 1)
-    for (long k = 0; k < n_todo; ++k) {
-      if (sweep.cancel != nullptr && sweep.cancel->load()) continue;
-      const auto t0 = std::chrono::steady_clock::now();
-      SweepPoint pt;
-      pt.index = todo[k];
-      pt.values = SweepValues(axes, pt.index);
-      Scenario sc = base;
-      for (size_t a = 0; a < axes.size(); ++a) sc.Set(axes[a].name, pt.values[a]);
-      const SimulationResult r = sim.Run(sc, options, RecordOptions::None());
-      pt.ok = r.ok;
-      pt.message = r.message;
-      pt.stick_time = r.stick_time;
-      pt.stick_episodes = static_cast<int>(r.stick_episodes.size());
-      pt.reversals = static_cast<int>(r.reversal_times.size());
-      pt.steps = r.stats.steps;
-      if (r.ok && sweep.check_convergence) {
-        const SensitivityEstimate e = EstimateSensitivity(sc, options, sens, &r);
-        pt.convergence_checked = e.ok;
-        pt.stick_time_tight = e.stick_time_tight;
-        pt.converged = e.ok && e.converged;
-      }
-      pt.wall_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-#pragma omp critical(stickslip_sweep_callback)
-      on_point(pt);
+  SimulatorPool pool(sweep.threads);  // one integrator workspace per thread
+  std::mutex callback_mutex;
+  pool.ForEach(static_cast<long>(todo.size()), [&](long k, HybridSimulator& sim) {
+    if (sweep.cancel != nullptr && sweep.cancel->load()) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    SweepPoint pt;
+    pt.index = todo[static_cast<size_t>(k)];
+    pt.values = SweepValues(axes, pt.index);
+    Scenario sc = base;
+    for (size_t a = 0; a < axes.size(); ++a) sc.Set(axes[a].name, pt.values[a]);
+    const SimulationResult r = sim.Run(sc, options, RecordOptions::None());
+    pt.ok = r.ok;
+    pt.message = r.message;
+    pt.stick_time = r.stick_time;
+    pt.stick_episodes = static_cast<int>(r.stick_episodes.size());
+    pt.reversals = static_cast<int>(r.reversal_times.size());
+    pt.steps = r.stats.steps;
+    if (r.ok && sweep.check_convergence) {
+      const SensitivityEstimate e = EstimateSensitivity(sc, options, sens, &r, &sim);
+      pt.convergence_checked = e.ok;
+      pt.stick_time_tight = e.stick_time_tight;
+      pt.converged = e.ok && e.converged;
     }
-  }
+    pt.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(callback_mutex);
+    on_point(pt);
+  });
   if (sweep.cancel != nullptr && sweep.cancel->load()) {
     if (error) *error = "sweep: cancelled";
     return false;

@@ -49,10 +49,13 @@ struct SensitivityEstimate {
 
 // Runs the tight-tolerance and (optionally) the perturbed simulations. `base`
 // may hold the result of `Run(scenario, options)` to avoid recomputing it.
+// `simulator` (may be nullptr: a fresh one) runs them, e.g. the simulator of
+// the calling thread in a SimulatorPool; the numbers do not depend on it.
 SensitivityEstimate EstimateSensitivity(const Scenario& scenario,
                                         const SimulatorOptions& options,
                                         const SensitivityOptions& sensitivity,
-                                        const SimulationResult* base = nullptr);
+                                        const SimulationResult* base = nullptr,
+                                        HybridSimulator* simulator = nullptr);
 
 }  // namespace stickslip
 

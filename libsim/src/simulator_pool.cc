@@ -1,11 +1,12 @@
-#include "stickslip/estimation/simulator_pool.h"
+#include "stickslip/simulator_pool.h"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <exception>
+#include <mutex>
 
-namespace stickslip::estimation {
+namespace stickslip {
 
 SimulatorPool::SimulatorPool(int threads) {
   const int n = threads > 0 ? threads : std::max(omp_get_num_procs(), 1);
@@ -22,12 +23,19 @@ SimulatorPool::~SimulatorPool() = default;
 void SimulatorPool::ForEach(long n,
                             const std::function<void(long, HybridSimulator&)>& task) {
   if (n <= 0) return;
-  std::vector<std::exception_ptr> failures(static_cast<size_t>(n));
+  // The exception of the lowest failing index, kept in one slot.
+  std::mutex failure_mutex;
+  std::exception_ptr failure;
+  long failure_index = n;
   auto run = [&](long i, HybridSimulator& sim) {
     try {
       task(i, sim);
     } catch (...) {
-      failures[static_cast<size_t>(i)] = std::current_exception();
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (i < failure_index) {
+        failure_index = i;
+        failure = std::current_exception();
+      }
     }
   };
   if (size() == 1) {
@@ -38,9 +46,7 @@ void SimulatorPool::ForEach(long n,
       run(i, *simulators_[static_cast<size_t>(omp_get_thread_num())]);
     }
   }
-  for (const std::exception_ptr& f : failures) {
-    if (f) std::rethrow_exception(f);
-  }
+  if (failure) std::rethrow_exception(failure);
 }
 
-}  // namespace stickslip::estimation
+}  // namespace stickslip

@@ -27,13 +27,14 @@ include(GNUInstallDirs)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/StickslipLibrary.cmake)
 add_subdirectory(libsim)
 add_subdirectory(estimation)
+add_subdirectory(uq)
 add_subdirectory(identify)
 add_subdirectory(optimize)
 add_subdirectory(cli)
 
 # The CMake package: `cmake --install` writes stickslipTargets.cmake (the
-# export set stickslip::sim, stickslip::estimation, stickslip::identify,
-# stickslip::optimize, filled
+# export set stickslip::sim, stickslip::estimation, stickslip::uq,
+# stickslip::identify, stickslip::optimize, filled
 # by the install(TARGETS) calls of the libraries) and stickslipConfig.cmake +
 # stickslipConfigVersion.cmake, so that another project can
 # find_package(stickslip CONFIG). tests/package/ checks it end to end.

@@ -29,6 +29,7 @@ target_compile_options(stickslip_jobs PRIVATE -Wall -Wextra)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohmann_json)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::identify)
+target_link_libraries(stickslip_jobs PUBLIC stickslip::uq)
 
 add_executable(stickslip main.cc)
 target_compile_options(stickslip PRIVATE -Wall -Wextra)

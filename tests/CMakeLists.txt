@@ -31,6 +31,9 @@ target_include_directories(libsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/libsim/src
 # Shared estimation layer (estimation/)
 include(${CMAKE_CURRENT_SOURCE_DIR}/estimation/tests.cmake)
 
+# Uncertainty propagation (uq/)
+include(${CMAKE_CURRENT_SOURCE_DIR}/uq/tests.cmake)
+
 # Identification (identify/)
 include(${CMAKE_CURRENT_SOURCE_DIR}/identify/tests.cmake)
 

@@ -15,6 +15,7 @@ add_library(stickslip_jobs
   optimize_job.cc
   output_dir.cc
   plot.cc
+  progress.cc
   simulate_job.cc
   suggest.cc
   sweep_job.cc

@@ -32,14 +32,6 @@ bool WriteAll(int fd, const std::string& text) {
   return true;
 }
 
-// Writes `text` to `path` and flushes it to disk; throws RuntimeError.
-void WriteDurably(const fs::path& path, const std::string& text) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  const bool ok = fd >= 0 && WriteAll(fd, text) && ::fsync(fd) == 0;
-  if (fd >= 0) ::close(fd);
-  if (!ok) throw RuntimeError("cannot write \"" + path.string() + "\"");
-}
-
 // The record line for `index` and `payload` (an object without "index").
 std::string RecordLine(long index, const Json& payload) {
   Json line = Json::object();
@@ -73,12 +65,31 @@ std::string Journal::HeaderLine() const {
 }
 
 std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* notes) {
-  if (fd_ >= 0) throw std::logic_error("Journal::Open called twice for " + path_.string());
   std::vector<Record> kept;
+  OpenStreaming(
+      [&](const Record& r) {
+        if (accept && !accept(r)) return false;
+        kept.push_back(r);
+        return true;
+      },
+      notes);
+  return kept;
+}
+
+long Journal::OpenStreaming(const Accept& accept, std::ostream* notes) {
+  if (fd_ >= 0) throw std::logic_error("Journal::Open called twice for " + path_.string());
   const std::string where = path_.string();
+  // The kept records are copied to a temporary file as they are read (a
+  // cut-off last line must not be appended to), which is then renamed over
+  // the journal: the file is whole at every moment.
+  fs::path tmp = path_;
+  tmp += ".tmp";
+  const int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  bool written = out >= 0 && WriteAll(out, HeaderLine());
+  long kept = 0;
   std::ifstream in(path_, std::ios::binary);
   std::string line;
-  if (in && std::getline(in, line)) {
+  if (written && in && std::getline(in, line)) {
     const Json header = Json::parse(line, nullptr, /*allow_exceptions=*/false);
     const std::string found = header.is_object() && header.contains("fingerprint") &&
                                       header["fingerprint"].is_string()
@@ -92,7 +103,7 @@ std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* n
     } else {
       std::vector<char> taken(static_cast<size_t>(identity_.items), 0);
       long dropped = 0;
-      while (std::getline(in, line)) {
+      while (written && std::getline(in, line)) {
         if (line.empty()) continue;
         Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
         Record r;
@@ -109,7 +120,8 @@ std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* n
           continue;
         }
         taken[static_cast<size_t>(r.index)] = 1;
-        kept.push_back(std::move(r));
+        written = WriteAll(out, line + "\n");
+        ++kept;
       }
       if (dropped > 0 && notes) {
         *notes << "note: " << where << ": ignored " << dropped
@@ -119,17 +131,13 @@ std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* n
     }
   }
   in.close();
-  if (!kept.empty() && notes) {
-    *notes << "note: resuming: " << kept.size() << " of " << identity_.items << " "
-           << identity_.noun << " already done in " << path_.parent_path().string() << "\n";
+  written = written && ::fsync(out) == 0;
+  if (out >= 0) ::close(out);
+  if (!written) throw RuntimeError("cannot write \"" + tmp.string() + "\"");
+  if (kept > 0 && notes) {
+    *notes << "note: resuming: " << kept << " of " << identity_.items << " " << identity_.noun
+           << " already done in " << path_.parent_path().string() << "\n";
   }
-  // Rewrite cleanly (a cut-off last line must not be appended to), then
-  // append.
-  std::string text = HeaderLine();
-  for (const Record& r : kept) text += RecordLine(r.index, r.payload);
-  fs::path tmp = path_;
-  tmp += ".tmp";
-  WriteDurably(tmp, text);
   std::error_code ec;
   fs::rename(tmp, path_, ec);
   if (ec) {

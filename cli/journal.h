@@ -103,6 +103,14 @@ class Journal {
   // Call once.
   std::vector<Record> Open(const Accept& accept, std::ostream* notes);
 
+  // Open for journals too large to hold in memory (an ensemble's samples
+  // with their episodes): the same reading, rewriting and notes, but each
+  // kept record is only handed to `accept` (which keeps what it needs and
+  // returns whether the record is valid) and none is returned. Kept lines
+  // are copied verbatim. Returns the number of records kept. Call once, and
+  // not together with Open.
+  long OpenStreaming(const Accept& accept, std::ostream* notes);
+
   // Appends the record {"index": index, payload's keys...} as one line.
   // `payload` must be a JSON object without an "index" key and `index` in
   // [0, items) (std::logic_error otherwise). Returns false if the record

@@ -1,7 +1,5 @@
 #include "sweep_job.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include "json_sweep.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "progress.h"
 #include "stickslip/format.h"
 #include "stickslip/sweep.h"
 
@@ -111,56 +110,6 @@ Journal::Identity SweepJob::PointsIdentity() const {
   return id;
 }
 
-// Progress lines on stderr: at most two a second (a terminal line is
-// rewritten in place up to five times a second).
-class Progress {
- public:
-  Progress(std::ostream* err, bool enabled, long total, long resumed)
-      : err_(err),
-        enabled_(enabled),
-        tty_(isatty(STDERR_FILENO) != 0),
-        total_(total),
-        resumed_(resumed),
-        start_(std::chrono::steady_clock::now()) {}
-
-  void Update(long computed, bool final) {
-    if (!enabled_) return;
-    const double elapsed = SecondsSince(start_);
-    const double interval = tty_ ? 0.2 : 0.5;
-    if (!final && elapsed - last_ < interval) return;
-    if (!final && !printed_ && elapsed < 1.0) return;  // quick sweeps stay quiet
-    last_ = elapsed;
-    printed_ = true;
-    const long done = resumed_ + computed;
-    const long remaining = total_ - done;
-    std::ostringstream os;
-    os << "sweep: " << done << "/" << total_ << " points ("
-       << std::fixed << std::setprecision(0)
-       << 100.0 * static_cast<double>(done) / static_cast<double>(total_) << "%)";
-    if (resumed_ > 0) os << ", " << resumed_ << " resumed";
-    os << std::setprecision(1) << ", elapsed " << elapsed << " s";
-    if (!final && computed > 0) {
-      os << ", ETA " << elapsed / static_cast<double>(computed) *
-                            static_cast<double>(remaining)
-         << " s";
-    }
-    if (tty_) {
-      *err_ << "\r" << os.str() << "\033[K" << (final ? "\n" : "") << std::flush;
-    } else {
-      *err_ << os.str() << "\n" << std::flush;
-    }
-  }
-
- private:
-  std::ostream* err_;
-  bool enabled_;
-  bool tty_;
-  long total_, resumed_;
-  std::chrono::steady_clock::time_point start_;
-  double last_{-1.0};
-  bool printed_{false};
-};
-
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
@@ -191,7 +140,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
 
-  Progress progress(ctx.err, !ctx.quiet, total, resumed_count);
+  Progress progress(ctx.err, !ctx.quiet, "sweep", "points", total, resumed_count);
   long computed = 0;
   // A failed append stops the sweep: points computed after it would be lost.
   std::atomic<bool> cancel{false};

@@ -17,6 +17,7 @@ set -euo pipefail
 readonly PACKAGES=(
   build-essential cmake pkg-config
   libsundials-dev libceres-dev libeigen3-dev libgoogle-glog-dev
+  libboost-dev librandom123-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy

@@ -119,6 +119,41 @@ TEST(Journal, TornLastLineIsDroppedAndTheFileRepaired) {
   EXPECT_EQ(notes.find("ignored"), std::string::npos) << notes;
 }
 
+TEST(Journal, StreamingOpenHandsOverEachRecordAndKeepsTheLinesVerbatim) {
+  ScratchDir dir("journal_streaming");
+  const fs::path path = dir / "j.jsonl";
+  {
+    Journal j(path, TestIdentity(6));
+    j.Open({}, nullptr);
+    for (long i : {5, 1, 3, 0}) j.Append(i, Payload(i, 100));
+    j.Close();
+  }
+  const std::string text = ReadFile(path);
+  WriteFile(path, text.substr(0, text.size() - 30));  // record 0 cut by a kill
+  std::vector<long> seen;
+  Journal j(path, TestIdentity(6));
+  std::ostringstream notes;
+  // Records arrive in file order; the accept function may reject some.
+  const long kept = j.OpenStreaming(
+      [&](const Journal::Record& r) {
+        EXPECT_EQ(r.payload, Payload(r.index, 100));
+        seen.push_back(r.index);
+        return r.index != 1;
+      },
+      &notes);
+  j.Close();
+  EXPECT_EQ(seen, (std::vector<long>{5, 1, 3}));
+  EXPECT_EQ(kept, 2);
+  EXPECT_NE(notes.str().find("ignored 2 incomplete or stray"), std::string::npos) << notes.str();
+  EXPECT_NE(notes.str().find("resuming: 2 of 6 things"), std::string::npos) << notes.str();
+  // The file is now the header and the two kept lines, byte for byte as written.
+  const std::vector<std::string> before = Lines(text), after = Lines(ReadFile(path));
+  ASSERT_EQ(after.size(), 3u);
+  EXPECT_EQ(after[0], before[0]);
+  EXPECT_EQ(after[1], before[1]);  // index 5
+  EXPECT_EQ(after[2], before[3]);  // index 3
+}
+
 TEST(Journal, JournalOfOtherWorkIsNotReused) {
   ScratchDir dir("journal_other");
   const fs::path path = dir / "j.jsonl";

@@ -3,6 +3,8 @@
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
   csv.cc
+  ensemble_job.cc
+  ensemble_output.cc
   identify_job.cc
   job.cc
   job_common.cc
@@ -12,6 +14,7 @@ add_library(stickslip_jobs
   json_optimize.cc
   json_reader.cc
   json_sweep.cc
+  json_uq.cc
   optimize_job.cc
   output_dir.cc
   plot.cc

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "csv.h"
+#include "ensemble_job.h"
 #include "errors.h"
 #include "optimize_job.h"
 #include "output_dir.h"
@@ -45,6 +46,7 @@ const JobRegistry& BuiltinJobs() {
     JobRegistry r;
     r.Add(SimulateJobKind());
     r.Add(SweepJobKind());
+    r.Add(EnsembleJobKind());
     r.Add(OptimizeJobKind());
     r.Add(SynthesizeJobKind());
     r.Add(IdentifyJobKind());

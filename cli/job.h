@@ -89,7 +89,7 @@ class JobRegistry {
   std::map<std::string, JobKind> kinds_;
 };
 
-// The built-in kinds: simulate, sweep, synthesize, identify, optimize.
+// The built-in kinds: simulate, sweep, ensemble, synthesize, identify, optimize.
 const JobRegistry& BuiltinJobs();
 
 // Reads, parses and validates a job file. Throws InputError, whose

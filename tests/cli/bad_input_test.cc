@@ -199,6 +199,61 @@ TEST(BadInput, OutDirThatIsNotAResultIsNeverReplaced) {
   EXPECT_FALSE(fs::exists(dir / "precious.partial"));
 }
 
+// An ensemble job around one "parameters" object.
+std::string EnsembleJob(const std::string& parameters, const std::string& extra = "") {
+  return R"({"job": "ensemble", "t_a": 1, "ensemble": {"samples": 16)" + extra +
+         R"(, "parameters": )" + parameters + "}}";
+}
+
+TEST(BadInput, EnsembleUnknownDistribution) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normall", "mean": 1, "sd": 0.1}})"),
+                 {"ensemble.parameters.mu.distribution = \"normall\"", "did you mean \"normal\""});
+}
+
+TEST(BadInput, EnsembleLowerAboveUpper) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 2, "upper": 1}})"),
+                 {"ensemble.parameters.mu.lower = 2 >= upper = 1"});
+  ExpectBadInput(
+      EnsembleJob(R"({"mu": {"distribution": "truncated_normal", "mean": 1, "sd": 0.1, "lower": 1.5, "upper": 1.2}})"),
+      {"ensemble.parameters.mu.lower = 1.5 >= upper = 1.2"});
+}
+
+TEST(BadInput, EnsembleNonPositiveSd) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normal", "mean": 1, "sd": 0}})"),
+                 {"ensemble.parameters.mu.sd = 0: must be > 0"});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1, "sigma_log": -0.2}})"),
+                 {"ensemble.parameters.mu.sigma_log = -0.2: must be > 0"});
+}
+
+TEST(BadInput, EnsembleUnknownParameterName) {
+  ExpectBadInput(EnsembleJob(R"({"muu": {"distribution": "uniform", "lower": 0, "upper": 1}})"),
+                 {"ensemble.parameters.muu", "not a scalar parameter", "did you mean \"mu\""});
+}
+
+TEST(BadInput, EnsembleDrawsOutsideTheParametersRange) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normal", "mean": 0.4, "sd": 0.1}})"),
+                 {"ensemble.parameters.mu: normal(mean 0.4, sd 0.1) draws values down to",
+                  "must be >= 0"});
+}
+
+TEST(BadInput, EnsembleKeysOfAnotherDistributionAndMissingKeys) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1, "sd": 1}})"),
+                 {"unknown key \"sd\""});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "gamma", "mean": 1}})"),
+                 {"ensemble.parameters.mu.cv", "is required for a gamma distribution"});
+  ExpectBadInput(R"({"job": "ensemble", "ensemble": {"parameters": {}}})",
+                 {"ensemble.samples", "is required"});
+}
+
+TEST(BadInput, EnsembleReplicatesThatDoNotDivideTheSamples) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})",
+                             R"(, "method": "qmc", "replicates": 5)"),
+                 {"ensemble.samples = 16: must be a multiple of replicates = 5"});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})",
+                             R"(, "replicates": 4)"),
+                 {"ensemble.replicates = 4: only for \"method\": \"qmc\""});
+}
+
 TEST(BadInput, BadCommandLineIsExitCode2) {
   ScratchDir dir("cmdline");
   EXPECT_EQ(RunCli(dir.path(), "").exit_code, 2);

@@ -1,0 +1,240 @@
+#include "ensemble_job.h"
+
+#include <algorithm>
+#include <atomic>
+#include <iomanip>
+#include <sstream>
+
+#include "ensemble_output.h"
+#include "errors.h"
+#include "job_common.h"
+#include "journal.h"
+#include "json_libsim.h"
+#include "json_uq.h"
+#include "output_dir.h"
+#include "progress.h"
+#include "stickslip/format.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kSamplesFile = "samples.jsonl";
+// Changes whenever the meaning of a samples.jsonl line changes.
+constexpr const char* kSamplesFormat = "stickslip-ensemble-samples-1";
+
+const std::vector<double> kDefaultQuantiles = {0.01, 0.05, 0.1, 0.25, 0.5,
+                                               0.75, 0.9,  0.95, 0.99};
+
+class EnsembleJob : public Job {
+ public:
+  EnsembleJob(ParseContext context, uq::EnsembleProblem problem, int threads,
+              EnsembleOutputOptions output)
+      : context_(std::move(context)),
+        problem_(std::move(problem)),
+        threads_(threads),
+        output_(std::move(output)) {}
+
+  std::string kind() const override { return "ensemble"; }
+  bool ResumesFromStaging() const override { return true; }
+
+  std::string Describe() const override {
+    std::ostringstream os;
+    const uq::EnsembleDesign& d = problem_.design;
+    os << "ensemble of " << d.samples << " samples ("
+       << (d.method == uq::SamplingMethod::kQuasiMonteCarlo
+               ? std::string("randomised QMC, ") + uq::QmcSequenceName(d.sequence) + ", " +
+                     std::to_string(d.replicates) + " replicates"
+               : std::string("Monte Carlo"))
+       << ", seed " << d.seed << ") over ";
+    for (size_t i = 0; i < problem_.parameters.size(); ++i) {
+      os << (i ? ", " : "") << problem_.parameters[i].name << " ~ "
+         << problem_.parameters[i].distribution.Describe();
+    }
+    if (problem_.parameters.empty()) os << "no random parameter";
+    os << "; t_a = " << FormatNumber(problem_.base.t_a) << " s";
+    return os.str();
+  }
+
+  Json Resolved(const RunContext& ctx) const override {
+    Json j = ResolvedBase(kind(), context_.description, problem_.base,
+                          /*resolve_defaults=*/false, problem_.solver);
+    j["ensemble"] = EnsembleToJson(problem_, Threads(ctx));
+    j["output"] = Json{{"plot", output_.plot},
+                       {"episodes", output_.episodes_csv},
+                       {"quantiles", output_.quantiles}};
+    return j;
+  }
+
+  RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+
+ private:
+  int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : threads_; }
+  // The resolved job without what cannot change a sample (threads, output,
+  // description): the identity of a samples.jsonl file.
+  Journal::Identity SamplesIdentity() const {
+    Json j = Resolved(RunContext{});
+    j.erase("description");
+    j.erase("output");
+    j["ensemble"].erase("threads");
+    j["format"] = kSamplesFormat;
+    Journal::Identity id;
+    id.format = kSamplesFormat;
+    id.fingerprint = Fingerprint(j.dump());
+    Json names = Json::array();
+    for (const uq::RandomParameter& p : problem_.parameters) names.push_back(p.name);
+    id.header = Json{{"samples", problem_.design.samples}, {"parameters", names}};
+    id.items = problem_.design.samples;
+    id.noun = "samples";
+    return id;
+  }
+  // Runs the samples the journal does not hold; returns how many.
+  long Compute(Journal* journal, const std::vector<char>& done, long resumed,
+               const RunContext& ctx);
+  Json Result(const EnsembleSummary& s, long resumed, double wall, const RunContext& ctx) const;
+
+  ParseContext context_;
+  uq::EnsembleProblem problem_;
+  int threads_;
+  EnsembleOutputOptions output_;
+};
+
+long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long resumed,
+                          const RunContext& ctx) {
+  Progress progress(ctx.err, !ctx.quiet, "ensemble", "samples", problem_.design.samples,
+                    resumed);
+  long computed = 0;
+  // A failed append stops the ensemble: samples computed after it would be lost.
+  std::atomic<bool> cancel{false};
+  SimulatorPool pool(Threads(ctx));
+  uq::RunSamples(
+      problem_, 0, problem_.design.samples,
+      [&](long i) { return done[static_cast<size_t>(i)] != 0; }, pool,
+      [&](const uq::SampleRecord& r) {
+        if (!journal->Append(r.index, SampleRecordToJson(r))) cancel = true;
+        ++computed;
+        progress.Update(computed, false);
+      },
+      &cancel);
+  journal->Close();  // throws if a sample could not be recorded
+  progress.Update(computed, true);
+  return computed;
+}
+
+RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
+  const auto start = std::chrono::steady_clock::now();
+  // Only the journal of an interrupted run of this very job may be reused.
+  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
+    if (entry.path().filename() != kSamplesFile) fs::remove_all(entry.path());
+  }
+  const long n = problem_.design.samples;
+  std::vector<char> done(static_cast<size_t>(n), 0);
+  // A record is reused if it is a whole sample with this problem's inputs.
+  auto accept = [&](const Journal::Record& r) {
+    uq::SampleRecord rec;
+    if (!SampleRecordFromJson(r.index, r.payload, &rec) ||
+        rec.replicate != problem_.Replicate(r.index) ||
+        rec.inputs.size() != problem_.parameters.size()) {
+      return false;
+    }
+    done[static_cast<size_t>(r.index)] = 1;
+    return true;
+  };
+  Journal journal(staging / kSamplesFile, SamplesIdentity());
+  const long resumed = journal.OpenStreaming(accept, ctx.err);
+  const long computed = Compute(&journal, done, resumed, ctx);
+  const EnsembleSummary summary =
+      WriteEnsembleOutputs(staging, staging / kSamplesFile, problem_, output_, *ctx.err);
+  const double wall = SecondsSince(start);
+  WriteTextFile(staging / "result.json", DumpJson(Result(summary, resumed, wall, ctx)));
+
+  RunReport report;
+  report.units_total = n;
+  report.units_computed = computed;
+  report.units_resumed = resumed;
+  report.ok = summary.failed == 0;
+  std::ostringstream msg;
+  if (summary.failed == 0) {
+    msg << "ensemble: " << n << " samples";
+    if (resumed > 0) msg << " (" << resumed << " resumed)";
+    msg << ", mean stick time " << FormatNumber(summary.stick_time_mean, 6) << " +- "
+        << FormatNumber(summary.stick_time_half_width, 2) << " s (95%); " << std::fixed
+        << std::setprecision(2) << wall << " s";
+  } else {
+    msg << summary.failed << " of " << n << " ensemble samples failed";
+  }
+  report.message = msg.str();
+  return report;
+}
+
+Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
+                         const RunContext& ctx) const {
+  Json r = Json::object();
+  r["job"] = kind();
+  r["ok"] = s.failed == 0;
+  r["message"] = std::to_string(s.samples) + " samples, " + std::to_string(s.failed) + " failed";
+  r["samples"] = s.samples;
+  r["samples_resumed"] = resumed;
+  r["failed_samples"] = s.failed;
+  if (!s.failures.empty()) r["failures"] = s.failures;
+  r["method"] = uq::SamplingMethodName(problem_.design.method);
+  if (problem_.design.method == uq::SamplingMethod::kQuasiMonteCarlo) {
+    r["replicates"] = problem_.design.replicates;
+  }
+  Json names = Json::array();
+  for (const uq::RandomParameter& p : problem_.parameters) names.push_back(p.name);
+  r["parameters"] = names;
+  r["statistics"] = s.statistics;
+  r["files"] = s.files;
+  r["wall_seconds"] = wall;
+  r["scenario"] = Resolved(ctx);
+  return r;
+}
+
+EnsembleOutputOptions ReadOutput(JsonObject& top) {
+  EnsembleOutputOptions out;
+  out.quantiles = kDefaultQuantiles;
+  if (std::optional<JsonObject> o = top.ReadObject("output")) {
+    o->ReadBool("plot", &out.plot);
+    o->ReadBool("episodes", &out.episodes_csv);
+    if (o->ReadNumberArray("quantiles", &out.quantiles)) {
+      for (size_t i = 0; i < out.quantiles.size(); ++i) {
+        const double q = out.quantiles[i];
+        if (!(q >= 0.0 && q <= 1.0)) {
+          throw InputError(o->FieldName("quantiles") + "[" + std::to_string(i) +
+                           "] = " + FormatNumber(q) + ": must be in [0, 1]");
+        }
+      }
+    }
+    o->CheckNoUnknownKeys();
+  }
+  return out;
+}
+
+std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
+  Scenario scenario = ReadScenario(top, ctx.job_dir);
+  SimulatorOptions options = ReadSolverOptions(top);
+  EnsembleOutputOptions output = ReadOutput(top);
+  std::optional<JsonObject> e = top.ReadObject("ensemble");
+  if (!e) {
+    top.CheckNoUnknownKeys();  // "ensemle" is a typo, not a missing key
+    throw InputError("missing key \"ensemble\" (e.g. \"ensemble\": {\"samples\": 1000, "
+                     "\"parameters\": {\"mu\": {\"distribution\": \"uniform\", \"lower\": 0.5, "
+                     "\"upper\": 1.5}}})");
+  }
+  int threads = 0;
+  uq::EnsembleProblem problem = ReadEnsemble(*e, scenario, options, &threads);
+  top.CheckNoUnknownKeys();
+  return std::make_unique<EnsembleJob>(ctx, std::move(problem), threads, std::move(output));
+}
+
+}  // namespace
+
+JobKind EnsembleJobKind() {
+  return {"ensemble", "statistics of the stick time when inputs are random (MC, QMC)",
+          ParseEnsemble};
+}
+
+}  // namespace stickslip::cli

@@ -1,0 +1,416 @@
+#include "ensemble_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "errors.h"
+#include "job_common.h"
+#include "json_uq.h"
+#include "output_dir.h"
+#include "plot.h"
+#include "stickslip/format.h"
+
+namespace stickslip::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Failed samples listed by index and message in result.json.
+constexpr size_t kListedFailures = 10;
+// Bins of the stick-time histogram and of the episode density.
+constexpr int kHistogramBins = 60;
+constexpr int kDensityBins = 48;
+// Episodes shorter than this are drawn at this length on the log axis of
+// the episode density (an episode may be of zero length, docs/model.md).
+constexpr double kShortestDrawnEpisode = 1e-9;
+
+// A text file written row by row; Close() throws if anything failed.
+class TextStream {
+ public:
+  explicit TextStream(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  void Write(const std::string& s) { out_ << s; }
+  void Close() {
+    out_.close();
+    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
+  }
+
+ private:
+  fs::path path_;
+  std::ofstream out_;
+};
+
+// A column of doubles in a binary scratch file, read back by Replay();
+// removed when destroyed.
+class ColumnFile {
+ public:
+  explicit ColumnFile(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  ~ColumnFile() {
+    std::error_code ec;
+    fs::remove(path_, ec);
+  }
+  ColumnFile(const ColumnFile&) = delete;
+  ColumnFile& operator=(const ColumnFile&) = delete;
+
+  void Add(double x) {
+    out_.write(reinterpret_cast<const char*>(&x), sizeof x);
+    ++count_;
+  }
+  void Finish() {
+    out_.close();
+    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
+  }
+  long count() const { return count_; }
+  const fs::path& path() const { return path_; }
+  uq::ColumnReplay Replay() const {
+    return [this](const std::function<void(double)>& visit) {
+      std::ifstream in(path_, std::ios::binary);
+      std::vector<double> chunk(8192);
+      while (in) {
+        in.read(reinterpret_cast<char*>(chunk.data()),
+                static_cast<std::streamsize>(chunk.size() * sizeof(double)));
+        const size_t got = static_cast<size_t>(in.gcount()) / sizeof(double);
+        for (size_t i = 0; i < got; ++i) visit(chunk[i]);
+      }
+    };
+  }
+
+ private:
+  fs::path path_;
+  std::ofstream out_;
+  long count_{0};
+};
+
+// Calls visit(a_i, b_i) for the values of two columns of equal length, in
+// step, a chunk at a time.
+void ReplayPairs(const ColumnFile& a, const ColumnFile& b,
+                 const std::function<void(double, double)>& visit) {
+  std::ifstream in_a(a.path(), std::ios::binary), in_b(b.path(), std::ios::binary);
+  std::vector<double> ca(8192), cb(8192);
+  const auto bytes = static_cast<std::streamsize>(ca.size() * sizeof(double));
+  while (in_a && in_b) {
+    in_a.read(reinterpret_cast<char*>(ca.data()), bytes);
+    in_b.read(reinterpret_cast<char*>(cb.data()), bytes);
+    const size_t got = static_cast<size_t>(std::min(in_a.gcount(), in_b.gcount())) / sizeof(double);
+    for (size_t i = 0; i < got; ++i) visit(ca[i], cb[i]);
+  }
+}
+
+// One output of the samples: its moments (overall and per replicate) and
+// its column.
+struct Output {
+  Output(std::string n, const fs::path& dir, int replicates, bool interval)
+      : name(std::move(n)),
+        per_replicate(static_cast<size_t>(replicates)),
+        column(dir / (".column_" + name + ".bin")),
+        has_interval(interval) {}
+  void Add(double x, int replicate) {
+    moments.Add(x);
+    per_replicate[static_cast<size_t>(replicate)].Add(x);
+    column.Add(x);
+  }
+  std::string name;
+  uq::RunningMoments moments;
+  std::vector<uq::RunningMoments> per_replicate;
+  ColumnFile column;
+  bool has_interval;
+};
+
+// Pass 1: the byte offset of each index's first record in the journal.
+std::vector<std::uint64_t> IndexJournal(const fs::path& journal, long samples) {
+  std::vector<std::uint64_t> offsets(static_cast<size_t>(samples), ~std::uint64_t{0});
+  std::ifstream in(journal, std::ios::binary);
+  std::string line;
+  std::uint64_t offset = 0;
+  bool header = true;
+  static const std::string kPrefix = "{\"index\":";
+  while (std::getline(in, line)) {
+    const std::uint64_t here = offset;
+    offset += line.size() + 1;
+    if (header) {
+      header = false;
+      continue;
+    }
+    if (line.compare(0, kPrefix.size(), kPrefix) != 0) continue;
+    const long index = std::strtol(line.c_str() + kPrefix.size(), nullptr, 10);
+    if (index >= 0 && index < samples && offsets[static_cast<size_t>(index)] == ~std::uint64_t{0}) {
+      offsets[static_cast<size_t>(index)] = here;
+    }
+  }
+  for (long i = 0; i < samples; ++i) {
+    if (offsets[static_cast<size_t>(i)] == ~std::uint64_t{0}) {
+      throw RuntimeError("\"" + journal.string() + "\" has no record of sample " +
+                         std::to_string(i));
+    }
+  }
+  return offsets;
+}
+
+uq::SampleRecord ReadRecordAt(std::ifstream& in, std::uint64_t offset, long index,
+                              const fs::path& journal) {
+  std::string line;
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::getline(in, line);
+  Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+  uq::SampleRecord r;
+  if (j.is_object()) j.erase("index");
+  if (!SampleRecordFromJson(index, j, &r)) {
+    throw RuntimeError("\"" + journal.string() + "\": unreadable record of sample " +
+                       std::to_string(index));
+  }
+  return r;
+}
+
+std::string SamplesHeader(const uq::EnsembleProblem& p) {
+  std::string h = "index";
+  if (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo) h += ",replicate";
+  for (const uq::RandomParameter& r : p.parameters) h += "," + r.name;
+  return h + ",stick_time,episodes,reversals,ok\n";
+}
+
+std::string SampleRow(const uq::EnsembleProblem& p, const uq::SampleRecord& r) {
+  std::string row = std::to_string(r.index);
+  if (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo) {
+    row += "," + std::to_string(r.replicate);
+  }
+  for (double x : r.inputs) row += "," + FormatNumber(x);
+  return row + "," + FormatNumber(r.stick_time) + "," + std::to_string(r.episodes) + "," +
+         std::to_string(r.reversals) + "," + (r.ok ? "1" : "0") + "\n";
+}
+
+}  // namespace
+
+namespace {
+
+// Everything pass 2 accumulates.
+struct Accumulated {
+  Accumulated(const fs::path& dir, int replicates)
+      : stick_time("stick_time", dir, replicates, true),
+        episodes("episodes", dir, replicates, true),
+        reversals("reversals", dir, replicates, true),
+        length("episode_length", dir, 1, false),
+        position("episode_position", dir, 1, false),
+        trace(replicates) {}
+  Output stick_time, episodes, reversals;
+  Output length, position;  // over all episodes of all samples
+  uq::ConvergenceTrace trace;
+  long failed{0};
+  Json failures = Json::array();
+};
+
+// Pass 2: samples.csv, episodes.csv and the columns, in index order.
+void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
+                      const uq::EnsembleProblem& p, const std::vector<std::uint64_t>& offsets,
+                      bool episodes_csv, Accumulated* acc) {
+  std::ifstream in(journal, std::ios::binary);
+  TextStream samples(staging / "samples.csv");
+  samples.Write(SamplesHeader(p));
+  std::optional<TextStream> episodes;
+  if (episodes_csv) {
+    episodes.emplace(staging / "episodes.csv");
+    episodes->Write("sample,start,end,length,position\n");
+  }
+  for (long i = 0; i < p.design.samples; ++i) {
+    const uq::SampleRecord r = ReadRecordAt(in, offsets[static_cast<size_t>(i)], i, journal);
+    samples.Write(SampleRow(p, r));
+    if (!r.ok) {
+      ++acc->failed;
+      acc->trace.Skip();
+      if (acc->failures.size() < kListedFailures) {
+        acc->failures.push_back(Json{{"index", i}, {"message", r.message}});
+      }
+      continue;
+    }
+    acc->stick_time.Add(r.stick_time, r.replicate);
+    acc->episodes.Add(r.episodes, r.replicate);
+    acc->reversals.Add(r.reversals, r.replicate);
+    acc->trace.Add(r.stick_time, r.replicate);
+    std::string rows;
+    for (const uq::EpisodeRecord& e : r.episode_list) {
+      acc->length.Add(e.end - e.start, 0);
+      acc->position.Add(e.position, 0);
+      if (episodes_csv) {
+        rows += std::to_string(i) + "," + FormatNumber(e.start) + "," + FormatNumber(e.end) +
+                "," + FormatNumber(e.end - e.start) + "," + FormatNumber(e.position) + "\n";
+      }
+    }
+    if (episodes) episodes->Write(rows);
+  }
+  acc->trace.Finish();
+  samples.Close();
+  if (episodes) episodes->Close();
+  for (Output* o : {&acc->stick_time, &acc->episodes, &acc->reversals, &acc->length,
+                    &acc->position}) {
+    o->column.Finish();
+  }
+}
+
+OutputSummary Summarise(const Output& o, const uq::EnsembleProblem& p,
+                        const std::vector<double>& probabilities) {
+  OutputSummary s;
+  s.moments = o.moments;
+  s.has_interval = o.has_interval;
+  s.interval = p.design.method == uq::SamplingMethod::kQuasiMonteCarlo
+                   ? uq::ReplicateInterval(o.per_replicate)
+                   : uq::MonteCarloInterval(o.moments);
+  s.probabilities = probabilities;
+  if (o.moments.count() > 0) {
+    s.quantiles = uq::ExactQuantiles(o.column.Replay(), o.moments.count(), probabilities);
+  }
+  return s;
+}
+
+void WriteConvergence(const fs::path& staging, const uq::ConvergenceTrace& trace) {
+  std::string csv = "n,mean,ci95_low,ci95_high\n";
+  for (const uq::ConvergenceTrace::Point& pt : trace.points()) {
+    csv += std::to_string(pt.n) + "," + FormatNumber(pt.interval.mean) + "," +
+           FormatNumber(pt.interval.low()) + "," + FormatNumber(pt.interval.high()) + "\n";
+  }
+  WriteTextFile(staging / "convergence.csv", csv);
+}
+
+// stick_time_hist.dat: bin centre, density, count.
+void WriteStickTimeHistogram(const fs::path& staging, const Output& o) {
+  const double lo = o.moments.min(), hi = o.moments.max();
+  const bool single = !(hi > lo);
+  uq::Histogram h(single ? lo - 0.5 : lo, single ? lo + 0.5 : hi, single ? 1 : kHistogramBins);
+  o.column.Replay()([&](double x) { h.Add(x); });
+  std::string dat;
+  for (int i = 0; i < h.bins(); ++i) {
+    dat += FormatNumber(h.BinCenter(i)) + " " + FormatNumber(h.Density(i)) + " " +
+           std::to_string(h.count(i)) + "\n";
+  }
+  WriteTextFile(staging / "stick_time_hist.dat", dat);
+}
+
+// episodes_density.dat: position, log10 length, density, as gnuplot's
+// image grid (blank line after each position).
+void WriteEpisodeDensity(const fs::path& staging, const Output& length, const Output& position) {
+  auto log_length = [](double l) { return std::log10(std::max(l, kShortestDrawnEpisode)); };
+  const double llo = log_length(length.moments.min()), lhi = log_length(length.moments.max());
+  const double plo = position.moments.min(), phi = position.moments.max();
+  uq::Histogram2D h(plo, phi > plo ? phi : plo + 1e-6, kDensityBins, llo,
+                    lhi > llo ? lhi : llo + 1.0, kDensityBins);
+  ReplayPairs(position.column, length.column,
+              [&](double x, double l) { h.Add(x, log_length(l)); });
+  std::string dat;
+  for (int i = 0; i < h.x_axis().bins(); ++i) {
+    for (int j = 0; j < h.y_axis().bins(); ++j) {
+      // Empty cells are NaN: left blank on the logarithmic colour scale.
+      const double density = h.Density(i, j);
+      dat += FormatNumber(h.x_axis().BinCenter(i)) + " " + FormatNumber(h.y_axis().BinCenter(j)) +
+             " " + (density > 0 ? FormatNumber(density) : std::string("NaN")) + "\n";
+    }
+    dat += "\n";
+  }
+  WriteTextFile(staging / "episodes_density.dat", dat);
+}
+
+}  // namespace
+
+namespace {
+
+std::string Title(const uq::EnsembleProblem& p, const std::string& what) {
+  std::ostringstream t;
+  t << what << ": " << p.design.samples << " samples ("
+    << (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo
+            ? std::string("randomised QMC, ") + uq::QmcSequenceName(p.design.sequence) + ", " +
+                  std::to_string(p.design.replicates) + " replicates"
+            : std::string("Monte Carlo"))
+    << "), t_a = " << FormatNumber(p.base.t_a) << " s";
+  return t.str();
+}
+
+std::string PlotHeader(const std::string& name) {
+  return "# gnuplot script written by stickslip; redraw with: gnuplot " + name + ".gp\n" +
+         "set terminal pngcairo size 1200,800 noenhanced font \"Sans,12\"\n" + "set output \"" +
+         name + ".png\"\n" + "set grid lc rgb \"#dddddd\"\n";
+}
+
+void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const OutputSummary& st,
+                bool have_episodes, std::ostream& warn) {
+  const uq::RunningMoments& m = st.moments;
+  std::ostringstream hist;
+  hist << PlotHeader("stick_time") << "set title " << GnuplotQuote(Title(p, "Total stick time"))
+       << "\nset xlabel \"total stick time [s]\"\nset ylabel \"density [1/s]\"\n"
+       << "set key top right box opaque\nset style fill solid 0.7 noborder\n"
+       << "set arrow from " << FormatNumber(m.mean()) << ", graph 0 to " << FormatNumber(m.mean())
+       << ", graph 1 nohead lw 2 lc rgb \"#b2182b\"\n"
+       << "plot \"stick_time_hist.dat\" using 1:2 with boxes lc rgb \"#2166ac\" title "
+       << GnuplotQuote("density (P(no stick) = " +
+                       FormatNumber(static_cast<double>(m.zeros()) / m.count(), 3) + ")")
+       << ", \\\n     NaN with lines lw 2 lc rgb \"#b2182b\" title "
+       << GnuplotQuote("mean " + FormatNumber(m.mean(), 5) + " s") << "\n";
+  WriteTextFile(staging / "stick_time.gp", hist.str());
+  RunGnuplot(staging, "stick_time.gp", warn);
+
+  std::ostringstream conv;
+  conv << PlotHeader("convergence") << "set datafile separator \",\"\n"
+       << "set title " << GnuplotQuote(Title(p, "Mean stick time against N")) << "\n"
+       << "set xlabel \"samples N\"\nset ylabel \"mean stick time [s]\"\nset logscale x\n"
+       << "set autoscale xfix\n"
+       << "set key top right box opaque\n"
+       << "plot \"convergence.csv\" using 1:3:4 skip 1 with filledcurves fc rgb \"#c6dbef\" "
+          "title \"95% confidence band\", \\\n"
+       << "     \"convergence.csv\" using 1:2 skip 1 with lines lw 2 lc rgb \"#2166ac\" "
+          "title \"running mean\"\n";
+  WriteTextFile(staging / "convergence.gp", conv.str());
+  RunGnuplot(staging, "convergence.gp", warn);
+
+  if (!have_episodes) return;
+  std::ostringstream ep;
+  ep << PlotHeader("episodes") << "set title "
+     << GnuplotQuote(Title(p, "Stick episodes: length and position on the rail")) << "\n"
+     << "set xlabel \"cart position x = d cos(alpha*) [m]\"\n"
+     << "set ylabel \"log10 episode length [s]\"\n"
+     << "set cblabel \"density [1/(m decade)], logarithmic\"\nset logscale cb\n"
+     << "set palette defined (0 \"#ffffff\", 1 \"#c6dbef\", 2 \"#4292c6\", 3 \"#08306b\")\n"
+     << "set autoscale fix\nunset key\n"
+     << "plot \"episodes_density.dat\" using 1:2:3 with image\n";
+  WriteTextFile(staging / "episodes.gp", ep.str());
+  RunGnuplot(staging, "episodes.gp", warn);
+}
+
+}  // namespace
+
+EnsembleSummary WriteEnsembleOutputs(const fs::path& staging, const fs::path& journal,
+                                     const uq::EnsembleProblem& problem,
+                                     const EnsembleOutputOptions& options, std::ostream& warn) {
+  const std::vector<std::uint64_t> offsets = IndexJournal(journal, problem.design.samples);
+  Accumulated acc(staging, problem.design.method == uq::SamplingMethod::kQuasiMonteCarlo
+                               ? problem.design.replicates
+                               : 1);
+  ReadInIndexOrder(staging, journal, problem, offsets, options.episodes_csv, &acc);
+
+  EnsembleSummary out;
+  out.samples = problem.design.samples;
+  out.failed = acc.failed;
+  out.failures = acc.failures;
+  const OutputSummary stick = Summarise(acc.stick_time, problem, options.quantiles);
+  out.statistics["stick_time"] = OutputSummaryToJson(stick);
+  for (const Output* o : {&acc.episodes, &acc.reversals, &acc.length, &acc.position}) {
+    out.statistics[o->name] = OutputSummaryToJson(Summarise(*o, problem, options.quantiles));
+  }
+  out.stick_time_mean = stick.interval.mean;
+  out.stick_time_half_width = stick.interval.half_width;
+  WriteConvergence(staging, acc.trace);
+  out.files = Json::array({"samples.csv"});
+  if (options.episodes_csv) out.files.push_back("episodes.csv");
+  out.files.push_back("convergence.csv");
+  out.files.push_back("samples.jsonl");
+  if (options.plot && acc.stick_time.moments.count() > 0) {
+    WriteStickTimeHistogram(staging, acc.stick_time);
+    const bool have_episodes = acc.length.moments.count() > 0;
+    if (have_episodes) WriteEpisodeDensity(staging, acc.length, acc.position);
+    WritePlots(staging, problem, stick, have_episodes, warn);
+    for (const char* png : {"stick_time.png", "convergence.png", "episodes.png"}) {
+      if (fs::exists(staging / png)) out.files.push_back(png);
+    }
+  }
+  return out;
+}
+
+}  // namespace stickslip::cli

@@ -2,6 +2,7 @@
 # the executable is only the command-line front end. Dependencies point one
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
+  bifurcation_output.cc
   csv.cc
   ensemble_job.cc
   ensemble_output.cc

@@ -123,6 +123,34 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   return a;
 }
 
+// "poincare": true (all defaults) or {"t_skip", "period"}; t_skip defaults
+// to a third of the base horizon.
+void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
+  const Json* v = s.Get("poincare");
+  if (v == nullptr) return;
+  p->t_skip = base.t_a / 3.0;
+  if (v->is_boolean()) {
+    p->enabled = v->get<bool>();
+  } else {
+    JsonObject o = *s.ReadObject("poincare");
+    p->enabled = true;
+    o.ReadNumber("t_skip", &p->t_skip);
+    o.ReadNumber("period", &p->period);
+    o.CheckNoUnknownKeys();
+  }
+  if (!p->enabled) return;
+  std::string error;
+  if (!p->IsValid(&error)) throw InputError("sweep." + error);
+  if (!(StrobePeriod(base, *p) > 0.0)) {
+    throw InputError("sweep.poincare: the " + std::string(base.voltage.KindName()) +
+                     " voltage has no period; give \"sweep.poincare.period\" [s]");
+  }
+  if (p->t_skip >= base.t_a) {
+    throw InputError("sweep.poincare.t_skip = " + FormatNumber(p->t_skip) + " >= t_a = " +
+                     FormatNumber(base.t_a) + ": no stroboscopic sample would be taken");
+  }
+}
+
 }  // namespace
 
 std::vector<SweepAxis> SweepSpec::Axes() const {
@@ -136,7 +164,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   // The sweep's own settings, known before an axis is read from the same
   // object (see ReadAxis).
   for (const char* key : {"threads", "check_convergence", "convergence_threshold",
-                          "tight_factor"}) {
+                          "tight_factor", "poincare", "lyapunov"}) {
     s.Has(key);
   }
   std::vector<SweepAxisSpec>& axes = spec.axes;
@@ -173,8 +201,10 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   s.ReadBool("check_convergence", &sweep.check_convergence);
   s.ReadNumber("convergence_threshold", &sweep.sensitivity.converged_threshold);
   s.ReadNumber("tight_factor", &sweep.sensitivity.tight_factor);
+  s.ReadBool("lyapunov", &sweep.lyapunov);
+  ReadPoincare(s, base, &sweep.poincare);
   s.CheckNoUnknownKeys();
-  // A sweep compares stick times only; the Lyapunov estimate is for simulate.
+  // The Lyapunov estimate is asked for by "lyapunov" (SweepOptions::lyapunov).
   sweep.sensitivity.estimate_lyapunov = false;
   std::string error;
   if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
@@ -194,6 +224,11 @@ Json SweepToJson(const SweepSpec& spec, int threads) {
   s["check_convergence"] = spec.options.check_convergence;
   s["convergence_threshold"] = spec.options.sensitivity.converged_threshold;
   s["tight_factor"] = spec.options.sensitivity.tight_factor;
+  if (spec.options.poincare.enabled) {
+    s["poincare"] = Json{{"t_skip", spec.options.poincare.t_skip},
+                         {"period", spec.options.poincare.period}};
+  }
+  if (spec.options.lyapunov) s["lyapunov"] = true;
   return s;
 }
 
@@ -210,11 +245,14 @@ Json SweepPointResultJson(const SweepPoint& p, const std::vector<SweepAxis>& axe
     j["stick_time_tight"] = p.stick_time_tight;
     j["converged"] = p.converged;
   }
+  if (p.lyapunov_estimated) j["lyapunov_exponent"] = p.lyapunov_exponent;
   if (!p.ok) j["message"] = p.message;
   return j;
 }
 
 Json SweepPointToJson(const SweepPoint& p) {
+  Json strobe = Json::array();
+  for (const StrobeSample& x : p.strobe) strobe.push_back(Json::array({x.t, x.omega, x.alpha_mod, x.c}));
   return Json{{"values", p.values},
               {"ok", p.ok},
               {"message", p.message},
@@ -225,6 +263,9 @@ Json SweepPointToJson(const SweepPoint& p) {
               {"convergence_checked", p.convergence_checked},
               {"stick_time_tight", p.stick_time_tight},
               {"converged", p.converged},
+              {"strobe", std::move(strobe)},
+              {"lyapunov_estimated", p.lyapunov_estimated},
+              {"lyapunov_exponent", p.lyapunov_exponent},
               {"wall_seconds", p.wall_seconds}};
 }
 
@@ -243,6 +284,13 @@ bool SweepPointFromJson(long index, const Json& j, SweepPoint* p) {
     q.convergence_checked = j.at("convergence_checked").get<bool>();
     q.stick_time_tight = NumberOrNaN(j.at("stick_time_tight"));
     q.converged = j.at("converged").get<bool>();
+    for (const Json& x : j.at("strobe")) {
+      if (!x.is_array() || x.size() != 4) return false;
+      q.strobe.push_back({x[0].get<double>(), x[1].get<double>(), x[2].get<double>(),
+                          x[3].get<double>()});
+    }
+    q.lyapunov_estimated = j.at("lyapunov_estimated").get<bool>();
+    q.lyapunov_exponent = NumberOrNaN(j.at("lyapunov_exponent"));
     q.wall_seconds = NumberOrNaN(j.at("wall_seconds"));
     *p = std::move(q);
     return true;

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "bifurcation_output.h"
 #include "errors.h"
 #include "job_common.h"
 #include "journal.h"
@@ -26,7 +27,7 @@ namespace {
 
 constexpr const char* kPointsFile = "points.jsonl";
 // Changes whenever the meaning of a points.jsonl line changes.
-constexpr const char* kPointsFormat = "stickslip-sweep-points-1";
+constexpr const char* kPointsFormat = "stickslip-sweep-points-2";
 
 class SweepJob : public Job {
  public:
@@ -229,6 +230,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   for (const SweepAxis& a : sweep_axes_) csv += "," + a.name;
   csv += ",stick_time,ok,stick_episodes,reversals,steps";
   if (spec_.options.check_convergence) csv += ",stick_time_tight,converged";
+  if (spec_.options.lyapunov) csv += ",lyapunov_exponent";
   csv += "\n";
   for (const SweepPoint& p : points) {
     csv += std::to_string(p.index);
@@ -239,10 +241,17 @@ void SweepJob::WriteOutputs(const fs::path& staging,
     if (spec_.options.check_convergence) {
       csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
     }
+    if (spec_.options.lyapunov) {
+      csv += "," + (p.lyapunov_estimated ? FormatNumber(p.lyapunov_exponent) : std::string("nan"));
+    }
     csv += "\n";
   }
   WriteTextFile(staging / "sweep.csv", csv);
   if (plot_) WritePlot(staging, points, ctx);
+  if (spec_.options.poincare.enabled || spec_.options.lyapunov) {
+    WriteBifurcationOutputs(staging, points, sweep_axes_, spec_.options, scenario_, plot_,
+                            *ctx.err);
+  }
 }
 
 // Half the distance to the neighbouring distinct values: the width of a

@@ -23,7 +23,7 @@ stickslip_add_test(libsim_tests
   SOURCES libsim/model_test.cc libsim/voltage_test.cc
           libsim/hybrid_simulator_test.cc libsim/closed_form_test.cc
           libsim/paper_curve_test.cc libsim/sensitivity_sweep_test.cc
-          libsim/dop853_test.cc libsim/automaton_test.cc
+          libsim/dop853_test.cc libsim/automaton_test.cc libsim/bifurcation_test.cc
   LIBS stickslip::sim)
 # dop853_test.cc and automaton_test.cc check internal building blocks of libsim/src.
 target_include_directories(libsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/libsim/src)

@@ -254,6 +254,16 @@ TEST(BadInput, EnsembleReplicatesThatDoNotDivideTheSamples) {
                  {"ensemble.replicates = 4: only for \"method\": \"qmc\""});
 }
 
+TEST(BadInput, PoincareSweepNeedsAPeriodAndSamples) {
+  ExpectBadInput(R"({"job": "sweep", "voltage": {"type": "constant", "v0": 4},
+    "sweep": {"parameter": "mu", "values": [1], "poincare": true}})",
+                 {"sweep.poincare: the constant voltage has no period",
+                  "sweep.poincare.period"});
+  ExpectBadInput(R"({"job": "sweep", "t_a": 2,
+    "sweep": {"parameter": "mu", "values": [1], "poincare": {"t_skip": 5}}})",
+                 {"sweep.poincare.t_skip = 5 >= t_a = 2"});
+}
+
 TEST(BadInput, BadCommandLineIsExitCode2) {
   ScratchDir dir("cmdline");
   EXPECT_EQ(RunCli(dir.path(), "").exit_code, 2);

@@ -382,6 +382,32 @@ fs::path Config(const std::string& name) {
   return fs::path(STICKSLIP_SOURCE_DIR) / "configs" / name;
 }
 
+TEST(SweepJob, PoincareAndLyapunovOptionsWriteTheStrobeSamplesAndResume) {
+  ScratchDir dir("poincare");
+  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 3,
+    "sweep": {"parameter": "mu", "values": [0.8, 1.1, 1.4],
+              "poincare": {"t_skip": 1}, "lyapunov": true}, "output": {"plot": false}})");
+  const InProcess fresh = RunJob(dir / "job.json", dir / "fresh", 2);
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.err;
+  // t = 1 + k 2 pi / 30 <= 3: k = 0 .. 9, ten rows per point.
+  const std::vector<std::string> rows = Lines(ReadFile(dir / "fresh/poincare.csv"));
+  EXPECT_EQ(rows[0], "index,mu,k,t,omega,alpha_mod,c");
+  EXPECT_EQ(rows.size(), 1u + 3 * 10);
+  EXPECT_NE(Lines(ReadFile(dir / "fresh/sweep.csv"))[0].find(",lyapunov_exponent"),
+            std::string::npos);
+  const Json r = ReadJson(dir / "fresh/result.json");
+  EXPECT_TRUE(r["points"][0].contains("lyapunov_exponent"));
+  EXPECT_EQ(r["scenario"]["sweep"]["poincare"]["t_skip"], 1.0);
+  // The strobe samples survive the journal: a resumed run writes the same file.
+  ASSERT_EQ(RunJob(dir / "job.json", dir / "res", 2).exit_code, 0);
+  SimulateKill(dir / "res", dir / "res", 1);
+  const InProcess resumed = RunJob(dir / "job.json", dir / "res", 1);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(resumed.report.units_resumed, 1);
+  EXPECT_EQ(ReadFile(dir / "res/poincare.csv"), ReadFile(dir / "fresh/poincare.csv"));
+  EXPECT_EQ(ReadFile(dir / "res/sweep.csv"), ReadFile(dir / "fresh/sweep.csv"));
+}
+
 TEST(ShippedConfigs, PaperSimulateIsTheThirtySecondRunAtMuOne) {
   std::unique_ptr<Job> job = LoadJob(Config("paper_simulate.json"));
   EXPECT_EQ(job->kind(), "simulate");

@@ -1,7 +1,8 @@
 // stickslip/sweep.h — parameter sweeps over a scenario, in parallel threads.
 //
 // A sweep evaluates the stick time (and, optionally, its tolerance
-// sensitivity) at every point of a 1-D list or a 2-D grid of two named scalar
+// sensitivity, stroboscopic samples and largest Lyapunov exponent) at every
+// point of a 1-D list or a 2-D grid of two named scalar
 // parameters (any name Scenario::Set accepts). Points are independent, so a
 // parallel run gives bit-identical numbers to a serial one; each worker thread
 // owns one HybridSimulator (integrator memory reused across its points).
@@ -28,10 +29,43 @@ struct SweepAxis {
 // values = start, start + step, ..., up to stop (inclusive within 1e-9 step).
 std::vector<double> RangeValues(double start, double stop, double step);
 
+// Stroboscopic samples of every point: the state at t = t_skip + k T,
+// k = 0, 1, ... while t <= t_a, with T the period of the forcing. For a
+// periodic forcing these are the iterates of the Poincare map of the flow;
+// over a sweep they draw the bifurcation diagram (one period-n orbit gives n
+// distinct values per point, a chaotic one a cloud).
+struct PoincareOptions {
+  bool enabled{false};
+  double t_skip{10.0};  // transient left out [s], >= 0 (a point with t_skip > t_a has no samples)
+  // Strobe period T [s], > 0; 0 = the voltage's own period (StrobePeriod).
+  double period{0.0};
+  bool IsValid(std::string* error) const;
+};
+
+// The strobe period of `scenario`: `poincare.period` if > 0, else 2 pi /
+// omega_v for a sine or Fourier voltage and times.back() - times.front()
+// for a periodic piecewise-linear one; 0 when there is none (a constant or
+// non-periodic voltage).
+double StrobePeriod(const Scenario& scenario, const PoincareOptions& poincare);
+
+struct StrobeSample {
+  double t{0.0};          // [s]
+  double omega{0.0};      // [rad/s]
+  double alpha_mod{0.0};  // alpha mod 2 pi, in [0, 2 pi) [rad]
+  double c{0.0};          // [A]
+};
+
 struct SweepOptions {
   int threads{0};                 // 0 = all hardware threads
   bool check_convergence{false};  // also run at rtol / tight_factor per point
-  SensitivityOptions sensitivity; // used when check_convergence
+  // Sensitivity settings: tight_factor and converged_threshold for the
+  // convergence check; delta0, saturation_separation, sample_interval for
+  // the Lyapunov estimate (estimate_lyapunov is ignored: see `lyapunov`).
+  SensitivityOptions sensitivity;
+  PoincareOptions poincare;       // stroboscopic samples per point
+  // Also estimate the largest Lyapunov exponent of every point
+  // (EstimateSensitivity's two-trajectory estimate, at rtol / tight_factor).
+  bool lyapunov{false};
   // If set, checked before each point: once true, no further point starts
   // (points already running finish and are reported) and RunSweep returns
   // false with "cancelled". For Ctrl-C handlers and failed writes.
@@ -51,6 +85,9 @@ struct SweepPoint {
   bool convergence_checked{false};
   double stick_time_tight{0.0};
   bool converged{true};
+  std::vector<StrobeSample> strobe;  // when poincare.enabled
+  bool lyapunov_estimated{false};    // when lyapunov and the estimate succeeded
+  double lyapunov_exponent{0.0};     // [1/s]
   double wall_seconds{0.0};
 };
 

@@ -27,3 +27,11 @@ stickslip_add_bench(bench_optimize stickslip::optimize
 # trace, guesses a factor 2 off; target <= 3 s wall on 2 cores.
 stickslip_add_bench(bench_identify stickslip::identify
   "--benchmark_filter=^Fit/mu:1.5/trace_s:1/")
+
+# Ensembles (the ensemble job through the jobs library): 10 000 samples of the
+# 30 s paper run, target <= 120 s wall on 2 threads; peak RSS of the built
+# `stickslip` for 1e3 and 1e5 samples (memory flat in N).
+stickslip_add_bench(bench_ensemble stickslip::jobs
+  "--benchmark_filter=^EnsembleMemory/samples:1000/")
+target_compile_definitions(bench_ensemble PRIVATE STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>")
+add_dependencies(bench_ensemble stickslip)

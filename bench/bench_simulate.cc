@@ -51,6 +51,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "child_process.h"
+
 #include "stickslip/hybrid_simulator.h"
 #include "stickslip/sweep.h"
 
@@ -212,37 +214,19 @@ int RunSweepMemoryChild(long points, double t_a, int threads) {
 }
 
 // Parent side: re-executes this program as the child and reads the child's
-// peak resident set size from wait4().
+// peak resident set size (bench/child_process.h).
 void BM_SweepMemory(benchmark::State& state, long points, double t_a) {
   const int threads = 2;
   long max_rss_kib = 0;
   std::string error;
   for (auto _ : state) {
-    const std::string n = std::to_string(points);
-    const std::string t = std::to_string(t_a);
-    const std::string th = std::to_string(threads);
-    const pid_t pid = fork();
-    if (pid < 0) {
-      error = std::string("fork: ") + std::strerror(errno);
+    if (!bench::RunChildPeakRss("/proc/self/exe",
+                                {kChildFlag, std::to_string(points), std::to_string(t_a),
+                                 std::to_string(threads)},
+                                /*quiet=*/false, &max_rss_kib, &error)) {
+      error = "sweep-memory child: " + error;
       break;
     }
-    if (pid == 0) {
-      // Only async-signal-safe calls between fork and exec.
-      execl("/proc/self/exe", "bench_simulate", kChildFlag, n.c_str(),
-            t.c_str(), th.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    int status = 0;
-    struct rusage usage {};
-    if (wait4(pid, &status, 0, &usage) != pid) {
-      error = std::string("wait4: ") + std::strerror(errno);
-      break;
-    }
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      error = "sweep-memory child failed, wait status " + std::to_string(status);
-      break;
-    }
-    max_rss_kib = usage.ru_maxrss;  // Linux: kibibytes
   }
   if (!error.empty()) return Fail(state, error);
   state.counters["points"] = static_cast<double>(points);

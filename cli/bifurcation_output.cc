@@ -53,11 +53,11 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
   const bool strobe = options.poincare.enabled, lyap = options.lyapunov;
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot bifurcation.gp\n"
-     << "set terminal pngcairo size 1400," << (strobe && lyap ? 1100 : 700)
+     << "set terminal pngcairo size 1400," << (strobe ? 900 : 0) + (lyap ? 450 : 0)
      << " noenhanced font \"Sans,12\"\nset output \"bifurcation.png\"\n"
      << "set grid lc rgb \"#dddddd\"\nset autoscale xfix\nunset key\n"
      << "set xlabel " << GnuplotQuote(AxisLabel(axes[0].name)) << "\n";
-  if (strobe && lyap) gp << "set multiplot layout 2,1\n";
+  if (strobe || lyap) gp << "set multiplot layout " << (strobe ? 2 : 0) + (lyap ? 1 : 0) << ",1\n";
   const std::string title = DescribeVoltage(scenario.voltage) + ", t_a = " +
                             FormatNumber(scenario.t_a) + " s";
   if (strobe) {
@@ -66,7 +66,10 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
                                        FormatNumber(options.poincare.t_skip) + " s; " + title + ")")
        << "\nset ylabel \"omega at the strobe times [rad/s]\"\n"
        << "plot \"poincare.csv\" using 2:5 skip 1 with dots lc rgb \"#08306b\"\n"
-       << "set datafile separator whitespace\n";
+       << "set title \"the same for alpha mod 2 pi (where a stick froze the angle, omega is 0)\"\n"
+       << "set ylabel \"alpha mod 2 pi at the strobe times [rad]\"\nset yrange [0:2*pi]\n"
+       << "plot \"poincare.csv\" using 2:6 skip 1 with dots lc rgb \"#08306b\"\n"
+       << "set autoscale y\nset datafile separator whitespace\n";
   }
   if (lyap) {
     WriteTextFile(staging / "lyapunov.dat", lyapunov);
@@ -80,7 +83,7 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
        << "     \"lyapunov.dat\" using 1:2 with linespoints pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", "
           "\\\n     0 with lines lc rgb \"black\"\n";
   }
-  if (strobe && lyap) gp << "unset multiplot\n";
+  gp << "unset multiplot\n";
   WriteTextFile(staging / "bifurcation.gp", gp.str());
   RunGnuplot(staging, "bifurcation.gp", warn);
 }

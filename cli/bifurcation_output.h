@@ -3,10 +3,11 @@
 //
 //   poincare.csv     index, the swept parameters, k, t, omega, alpha_mod, c:
 //                    one row per stroboscopic sample t = t_skip + k T
-//   bifurcation.png  1-D sweeps: the bifurcation diagram (omega at the
-//                    strobe times against the parameter, one dot per
-//                    sample) above the largest Lyapunov exponent against the
-//                    parameter (with zero marked); whichever was asked for.
+//   bifurcation.png  1-D sweeps: the bifurcation diagram (omega, then
+//                    alpha mod 2 pi, at the strobe times against the
+//                    parameter, one dot per sample) above the largest
+//                    Lyapunov exponent against the parameter (positive
+//                    values shaded); whichever was asked for.
 #ifndef STICKSLIP_CLI_BIFURCATION_OUTPUT_H_
 #define STICKSLIP_CLI_BIFURCATION_OUTPUT_H_
 

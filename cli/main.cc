@@ -47,14 +47,14 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", out_dir,
                   "Result directory (default: out/<job file stem>)");
   run->add_option("--threads,-j", threads,
-                  "Worker threads for sweeps, 0 = all cores "
-                  "(overrides \"sweep.threads\")")
+                  "Worker threads for sweeps and ensembles, 0 = all cores "
+                  "(overrides \"sweep.threads\", \"ensemble.threads\")")
       ->check(CLI::Range(0, 4096));
   run->add_flag("--quiet,-q", quiet, "No progress or summary (warnings stay)");
   run->footer(
       "Example: stickslip run configs/paper_fig3.json --out out/fig3 --threads 2\n"
       "Writes result.json, CSV files and a PNG plot (if gnuplot is installed).\n"
-      "A sweep that is interrupted resumes when the same command is run again.");
+      "A sweep or ensemble that is interrupted resumes when the same command is run again.");
 
   CLI::App* validate =
       app.add_subcommand("validate", "Parse and check a job file; run nothing.");

@@ -6,7 +6,7 @@ cmake_minimum_required(VERSION 3.20)
 project(stickslip_consumer LANGUAGES CXX)
 
 find_package(stickslip CONFIG REQUIRED)
-foreach(target stickslip::sim stickslip::estimation stickslip::identify stickslip::optimize)
+foreach(target stickslip::sim stickslip::estimation stickslip::uq stickslip::identify stickslip::optimize)
   if(NOT TARGET ${target})
     message(FATAL_ERROR "find_package(stickslip) did not define ${target}")
   endif()

@@ -49,12 +49,6 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   if (trace.t.empty()) {
     throw InputError("no data rows after the header", display_name);
   }
-  const std::string line0 = display_name + ":" + std::to_string(table.lines[0]);
-  if (trace.t[0] < 0.0) {
-    throw InputError("column \"t\": first time " + FormatNumber(trace.t[0]) +
-                         " is negative (simulations start at t = 0)",
-                     line0);
-  }
   for (size_t i = 1; i < trace.t.size(); ++i) {
     if (!(trace.t[i] > trace.t[i - 1])) {
       throw InputError("column \"t\": time " + FormatNumber(trace.t[i]) +

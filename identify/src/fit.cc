@@ -11,6 +11,7 @@
 #include "fit_stages.h"
 #include "stickslip/format.h"
 #include "trace_problem.h"
+#include "adequacy.h"
 #include "uncertainty.h"
 
 namespace stickslip::identify {
@@ -26,6 +27,7 @@ using internal::Reweight;
 using internal::RunStart;
 using internal::Slot;
 using internal::StartPoints;
+using internal::WithNuisance;
 using internal::TraceProblem;
 
 const char* DerivativeName(Derivative d) { return estimation::DifferenceName(d); }
@@ -55,10 +57,12 @@ std::string Bad(const char* name, double value, const char* rule) {
 
 // The first problem with the list of fitted parameters, or "".
 std::string ParameterListProblem(const std::vector<FitParameter>& parameters) {
-  std::set<std::string> seen;
+  std::set<std::pair<std::string, int>> seen;
   for (const FitParameter& p : parameters) {
     if (p.name.empty()) return "parameters: a fitted parameter has no name";
-    if (!seen.insert(p.name).second) return "parameters: " + p.name + " is listed twice";
+    if (!seen.insert({p.name, p.experiment}).second) {
+      return "parameters: " + p.name + " is listed twice";
+    }
     if (p.name == "t_a") return "parameters: t_a cannot be fitted (the horizon is the trace's)";
     if (std::isnan(p.lower) || std::isnan(p.upper) || !(p.lower < p.upper)) {
       return p.name + ": bounds [" + FormatNumber(p.lower) + ", " + FormatNumber(p.upper) +
@@ -122,24 +126,24 @@ bool SimulateExperiment(const Experiment& experiment, const SimulatorOptions& op
     *error = "empty trace";
     return false;
   }
+  const double origin = std::isnan(experiment.time_origin) ? tr.t.front()
+                                                            : experiment.time_origin;
+  std::vector<double> times(tr.t);
+  for (double& t : times) t -= origin;
   if (experiment.use_recorded_voltage) {
-    s.voltage = VoltageProfile::PiecewiseLinear(tr.t, tr.voltage);
+    s.voltage = VoltageProfile::PiecewiseLinear(times, tr.voltage);
   }
-  s.t_a = std::max(tr.t.back(), 1e-9);
-  RecordOptions record = RecordOptions::None();
-  record.sample_times = tr.t;
-  const SimulationResult result = Simulate(s, options, record);
-  if (!result.ok || result.trajectory.size() != tr.t.size()) {
-    *error = "simulation failed: " + result.message;
+  HybridSimulator sim;
+  internal::Sensed sensed;
+  if (!internal::SimulateSensed(sim, s, experiment.sensors, times,
+                                static_cast<int>(times.size()), options, &sensed, error)) {
     return false;
   }
   *fitted = Trace{};
-  for (const Sample& x : result.trajectory) {
-    fitted->t.push_back(x.t);
-    fitted->current.push_back(x.c);
-    fitted->angle.push_back(x.alpha);
-    fitted->voltage.push_back(x.v);
-  }
+  fitted->t = tr.t;
+  fitted->current = sensed.current;
+  fitted->angle = sensed.angle;
+  for (const Sample& x : sensed.samples) fitted->voltage.push_back(x.v);
   return true;
 }
 
@@ -159,8 +163,13 @@ std::string Summary(const FitReport& report, int p, int ne) {
                     std::to_string(report.starts.size()) +
                     (report.starts.size() == 1 ? " start" : " starts");
   if (failed > 0) msg += " (" + std::to_string(failed) + " failed)";
-  msg += "; " + (report.identifiable ? std::string("all parameters identified")
-                                     : std::to_string(report.warnings.size()) + " warnings");
+  if (!report.adequate) {
+    msg += "; the model does not explain the data (" + std::to_string(report.warnings.size()) +
+           " warnings)";
+  } else {
+    msg += "; " + (report.identifiable ? std::string("all parameters identified")
+                                       : std::to_string(report.warnings.size()) + " warnings");
+  }
   return msg;
 }
 
@@ -185,10 +194,41 @@ bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<dou
   return true;
 }
 
-// Residuals, Jacobian, cost, standard errors and identifiability at the
-// estimate z (full horizon).
+// The simulation at the estimate, per experiment: the predicted channels
+// in report->fitted (at the trace's own times) and the states in *sensed.
+bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem& problem,
+                  const std::vector<double>& z, const FitOptions& options, FitReport* report,
+                  std::vector<internal::Sensed>* sensed, std::string* error) {
+  HybridSimulator sim;
+  for (size_t e = 0; e < experiments.size(); ++e) {
+    const ExperimentData& x = problem.experiments()[e];
+    const int ei = static_cast<int>(e);
+    internal::Sensed out;
+    if (!internal::SimulateSensed(sim, problem.ScenarioAt(ei, z.data()),
+                                  problem.SensorsAt(ei, z.data()), x.trace->t,
+                                  static_cast<int>(x.trace->size()), options.simulator, &out,
+                                  error)) {
+      return false;
+    }
+    Trace fitted;
+    fitted.t = experiments[e].trace.t;
+    fitted.current = out.current;
+    fitted.angle = out.angle;
+    for (const Sample& q : out.samples) fitted.voltage.push_back(q.v);
+    report->fitted.push_back(std::move(fitted));
+    sensed->push_back(std::move(out));
+  }
+  return true;
+}
+
+// Residuals, Jacobian, cost, standard errors, adequacy and identifiability
+// at the estimate z (full horizon). The stage-consistency (chaos) check
+// runs only on an adequate fit: there the residuals are noise, and a
+// standard error that shrinks too fast is the flow's sensitivity, not a
+// misfit.
 bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
-                 const FitOptions& options, FitReport* report, std::string* error) {
+                 const std::vector<internal::Sensed>& sensed, const FitOptions& options,
+                 FitReport* report, std::string* error) {
   const int p = problem->num_parameters();
   std::vector<double> r(static_cast<size_t>(problem->num_residuals()));
   std::vector<double> jac(static_cast<size_t>(problem->num_residuals()) * p);
@@ -200,10 +240,11 @@ bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
   for (double x : r) ss += x * x;
   report->cost = 0.5 * ss;  // without the robust loss
   ComputeUncertainty(problem->slots(), z, r, jac, options, report);
-  CheckStageConsistency(*problem, jac, options, report);
   for (ChannelFit& ch : report->channels) {
     ch.rmse = ChannelRms(*problem, r, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
   }
+  internal::AssessAdequacy(*problem, r, sensed, options, report);
+  if (report->adequate) CheckStageConsistency(*problem, jac, options, report);
   const StartReport& best = report->starts[static_cast<size_t>(report->best_start)];
   for (size_t k = 0; k < report->parameters.size(); ++k) {
     report->parameters[k].initial = best.initial[k];
@@ -211,19 +252,30 @@ bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
   return true;
 }
 
-// The simulation at the estimate, per experiment.
-bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem& problem,
-                  const std::vector<double>& z, const FitOptions& options, FitReport* report,
-                  std::string* error) {
-  for (size_t e = 0; e < experiments.size(); ++e) {
-    Experiment x = experiments[e];
-    x.scenario = problem.ScenarioAt(static_cast<int>(e), z.data());
-    x.use_recorded_voltage = false;  // already in the scenario
-    Trace fitted;
-    if (!SimulateExperiment(x, options.simulator, &fitted, error)) return false;
-    report->fitted.push_back(std::move(fitted));
+// Notes of the preparation (estimated starts, smoothed voltages).
+void PreparationNotes(const TraceProblem& problem, FitReport* report) {
+  const size_t ne = problem.experiments().size();
+  for (size_t e = 0; e < ne; ++e) {
+    const ExperimentData& x = problem.experiments()[e];
+    const std::string who = ne > 1 ? "experiment " + std::to_string(e) + ": " : "";
+    if (x.start == StartState::kEstimate) {
+      report->notes.push_back(
+          who + "initial state estimated (" +
+          (x.guess.moving ? "the record starts moving"
+                          : x.guess.displaced ? "the record starts at rest away from alpha0"
+                                              : "asked") +
+          "): first guess alpha0 = " + FormatNumber(x.guess.alpha0, 6) + " rad, omega0 = " +
+          FormatNumber(x.guess.omega0, 4) + " rad/s, c0 = " + FormatNumber(x.guess.c0, 4) +
+          " A");
+    }
+    if (x.origin != 0.0) {
+      report->notes.push_back(who + "time origin " + FormatNumber(x.origin) +
+                              " s (the simulation's t = 0)");
+    }
+    if (!x.voltage_fit.note.empty()) {
+      (x.voltage_fit.warn ? report->warnings : report->notes).push_back(who + x.voltage_fit.note);
+    }
   }
-  return true;
 }
 
 }  // namespace
@@ -248,6 +300,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   if (!PrepareExperiments(experiments, options, &data, &report.channels, &error)) {
     return fail(error);
   }
+  options.parameters = WithNuisance(options, data);
   std::vector<Slot> slots;
   if (!ResolveSlots(options, data, &slots, &error)) return fail(error);
   const int p = static_cast<int>(slots.size());
@@ -268,8 +321,12 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   }
   problem.SetHorizon(total);
   if (!Reweight(&problem, options, &z, &report, &error)) return fail(error);
-  if (!Uncertainty(&problem, z, options, &report, &error)) return fail(error);
-  if (!FittedTraces(experiments, problem, z, options, &report, &error)) return fail(error);
+  PreparationNotes(problem, &report);
+  std::vector<internal::Sensed> sensed;
+  if (!FittedTraces(experiments, problem, z, options, &report, &sensed, &error)) {
+    return fail(error);
+  }
+  if (!Uncertainty(&problem, z, sensed, options, &report, &error)) return fail(error);
   report.simulations = problem.simulations() + ne;
   report.ok = true;
   report.message = Summary(report, p, ne);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "fit_stages.h"
 #include "stickslip/estimation/start_design.h"
@@ -31,33 +32,51 @@ double ChannelSigma(const std::vector<double>& y, double given, const FitOptions
   return sigma;
 }
 
-// One experiment; channels of it appended to *channels.
-bool PrepareExperiment(const Experiment& x, int e, const FitOptions& options,
-                       ExperimentData* d, std::vector<ChannelFit>* channels,
-                       std::string* error) {
-  if (!x.trace.IsValid(error)) return false;
-  d->scenario = x.scenario;
-  d->trace = &x.trace;
-  if (x.use_recorded_voltage) {
-    if (!x.trace.has_voltage()) {
-      *error = "use_recorded_voltage, but the trace has no voltage channel";
-      return false;
-    }
-    if (x.trace.size() < 2) {
-      *error = "a recorded voltage needs >= 2 samples";
-      return false;
-    }
-    d->scenario.voltage = VoltageProfile::PiecewiseLinear(x.trace.t, x.trace.voltage);
+// The trace with times relative to the origin, and the origin.
+bool ShiftedTrace(const Experiment& x, ExperimentData* d, std::string* error) {
+  const double origin = std::isnan(x.time_origin) ? x.trace.t.front() : x.time_origin;
+  if (!std::isfinite(origin) || origin > x.trace.t.front()) {
+    *error = "time_origin = " + FormatNumber(x.time_origin) +
+             ": must be finite and not after the first sample (" +
+             FormatNumber(x.trace.t.front()) + " s)";
+    return false;
   }
-  d->scenario.t_a = std::max(x.trace.t.back(), 1e-9);
-  if (!d->scenario.IsValid(error)) return false;
-  d->fit_channel[0] = x.use_current && x.trace.has_current();
-  d->fit_channel[1] = x.use_angle && x.trace.has_angle();
+  auto shifted = std::make_shared<Trace>(x.trace);
+  for (double& t : shifted->t) t -= origin;
+  d->origin = origin;
+  d->trace = std::move(shifted);
+  return true;
+}
+
+// The voltage that drives the simulation: the scenario's, or the recorded
+// column (raw or smoothed, VoltageInput).
+bool ChooseVoltage(const Experiment& x, ExperimentData* d, std::string* error) {
+  if (!x.use_recorded_voltage) return true;
+  const Trace& tr = *d->trace;
+  if (!tr.has_voltage()) {
+    *error = "use_recorded_voltage, but the trace has no voltage channel";
+    return false;
+  }
+  if (tr.size() < 2) {
+    *error = "a recorded voltage needs >= 2 samples";
+    return false;
+  }
+  d->scenario.voltage = VoltageProfile::PiecewiseLinear(tr.t, tr.voltage);
+  return RecordedVoltageProfile(x, tr, &d->scenario.voltage, &d->voltage_fit, error);
+}
+
+// Fitted channels, their noise levels and weights; channels appended.
+bool ChooseChannels(const Experiment& x, int e, const FitOptions& options, ExperimentData* d,
+                    std::vector<ChannelFit>* channels, std::string* error) {
+  const Trace& tr = *d->trace;
+  d->fit_channel[0] = x.use_current && tr.has_current();
+  d->fit_channel[1] = x.use_angle && tr.has_angle();
   if (!d->fit_channel[0] && !d->fit_channel[1]) {
     *error = "no channel to fit (current and angle absent or switched off)";
     return false;
   }
   const double given[2] = {x.sigma_current, x.sigma_angle};
+  const double q = x.sensors.quantum();
   for (int c = 0; c < 2; ++c) {
     if (!(given[c] >= 0.0) || !std::isfinite(given[c])) {
       *error = std::string(c == 0 ? "sigma_current = " : "sigma_angle = ") +
@@ -68,11 +87,53 @@ bool PrepareExperiment(const Experiment& x, int e, const FitOptions& options,
     ChannelFit ch;
     ch.experiment = e;
     ch.channel = c == 0 ? Channel::kCurrent : Channel::kAngle;
-    ch.samples = static_cast<long>(x.trace.size());
-    d->sigma[c] = ChannelSigma(c == 0 ? x.trace.current : x.trace.angle, given[c], options);
-    ch.sigma_estimated = !(given[c] > 0.0);
+    ch.samples = static_cast<long>(tr.size());
+    if (c == 1 && q > 0.0) {
+      // An encoder: its quantisation error, uniform over a count (variance
+      // q^2/12), on top of any Gaussian noise before it; stated, not
+      // estimated. Runs of identical readings weigh as one observation.
+      d->sigma[c] = std::sqrt(given[c] * given[c] + q * q / 12.0);
+      ch.sigma_estimated = false;
+      d->weight[c] = EncoderRunWeights(tr.angle);
+    } else {
+      d->sigma[c] = ChannelSigma(c == 0 ? tr.current : tr.angle, given[c], options);
+      ch.sigma_estimated = !(given[c] > 0.0);
+    }
     ch.sigma = d->sigma[c];
     channels->push_back(ch);
+  }
+  return true;
+}
+
+// One experiment; channels of it appended to *channels.
+bool PrepareExperiment(const Experiment& x, int e, const FitOptions& options,
+                       ExperimentData* d, std::vector<ChannelFit>* channels,
+                       std::string* error) {
+  if (!x.trace.IsValid(error)) return false;
+  const double duration = x.trace.t.back() - x.trace.t.front();
+  if (!x.sensors.IsValid(x.trace.size() > 1 ? duration : 1e300, error)) return false;
+  d->scenario = x.scenario;
+  d->sensors = x.sensors;
+  if (!ShiftedTrace(x, d, error) || !ChooseVoltage(x, d, error)) return false;
+  d->scenario.t_a = std::max(d->trace->t.back(), 1e-9);
+  if (!d->scenario.IsValid(error)) return false;
+  if (!ChooseChannels(x, e, options, d, channels, error)) return false;
+  // The start: as stated, or estimated from the first samples.
+  d->guess = GuessStart(*d->trace, d->scenario, d->sensors, x.sensors.quantum() > 0.0
+                                                                 ? x.sigma_angle
+                                                                 : d->sigma[1]);
+  d->start = x.start;
+  if (d->start == StartState::kAuto) {
+    d->start = d->guess.moving || d->guess.displaced ? StartState::kEstimate
+                                                      : StartState::kGiven;
+  }
+  d->estimate_omega0 = d->start == StartState::kEstimate &&
+                       (x.start == StartState::kEstimate || d->guess.moving);
+  if (d->start == StartState::kEstimate) {
+    if (!d->estimate_omega0) d->guess.omega0 = x.scenario.initial.omega0;
+    d->scenario.initial.alpha0 = d->guess.alpha0;
+    d->scenario.initial.omega0 = d->guess.omega0;
+    d->scenario.initial.c0 = d->guess.c0;
   }
   return true;
 }
@@ -87,7 +148,8 @@ std::string NotAScalar(const std::string& name, const Scenario& sc) {
          (sc.voltage.kind == VoltageKind::kPiecewiseLinear
               ? "a piecewise-linear voltage has no scalars; "
               : "") +
-         "fittable: " + names + ")";
+         "fittable: " + names + ", and the sensors' current_offset, current_gain, "
+         "angle_offset, delay)";
 }
 
 // Space, bounds and scale of one slot whose name, experiment and initial
@@ -122,7 +184,9 @@ bool ChooseSpace(const FitParameter& fp, Slot* s, std::string* error) {
              FormatNumber(s->lower) + ", " + FormatNumber(s->upper) + "]";
     return false;
   }
-  s->scale = s->initial != 0.0 ? std::fabs(s->initial) : 1.0;
+  s->scale = std::isfinite(fp.scale) && fp.scale > 0.0 ? fp.scale
+             : s->initial != 0.0                        ? std::fabs(s->initial)
+                                                        : 1.0;
   s->z_lower = s->log_space ? (s->lower > 0.0 ? std::log(s->lower) : -kInf)
                             : s->lower / s->scale;
   s->z_upper = s->log_space ? std::log(s->upper) : s->upper / s->scale;
@@ -150,18 +214,28 @@ bool PrepareExperiments(const std::vector<Experiment>& experiments, const FitOpt
 bool ResolveSlots(const FitOptions& options, const std::vector<ExperimentData>& data,
                   std::vector<Slot>* slots, std::string* error) {
   const int ne = static_cast<int>(data.size());
+  const std::vector<std::string>& sensor_names = SensorParameterNames();
   for (const FitParameter& fp : options.parameters) {
     const bool model = TableEntry(fp.name) != nullptr;
-    const int copies = model ? 1 : ne;
-    for (int c = 0; c < copies; ++c) {
+    const bool sensor =
+        std::find(sensor_names.begin(), sensor_names.end(), fp.name) != sensor_names.end();
+    if (fp.experiment >= ne || (model && fp.experiment >= 0)) {
+      *error = "parameters: " + fp.name + " of experiment " + std::to_string(fp.experiment) +
+               ": " + (model ? "a model parameter is shared by all experiments"
+                             : "no such experiment");
+      return false;
+    }
+    for (int c = 0; c < (model ? 1 : ne); ++c) {
+      if (!model && fp.experiment >= 0 && c != fp.experiment) continue;
       Slot s;
       s.scenario_name = fp.name;
       s.experiment = model ? -1 : c;
+      s.sensor = sensor;
       s.name = model || ne == 1 ? fp.name : fp.name + "[" + std::to_string(c) + "]";
-      const Scenario& sc = data[static_cast<size_t>(model ? 0 : c)].scenario;
+      const ExperimentData& x = data[static_cast<size_t>(model ? 0 : c)];
       double value = 0.0;
-      if (!sc.Get(fp.name, &value)) {
-        *error = NotAScalar(fp.name, sc);
+      if (sensor ? !x.sensors.Get(fp.name, &value) : !x.scenario.Get(fp.name, &value)) {
+        *error = NotAScalar(fp.name, x.scenario);
         return false;
       }
       s.initial = std::isnan(fp.initial) ? value : fp.initial;

@@ -200,11 +200,13 @@ double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int
   const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
   const int n = problem.samples(e);
   const int first = problem.offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
-  double ss = 0.0;
+  // Weighted: a run of identical encoder readings counts once.
+  double ss = 0.0, ww = 0.0;
   for (int i = 0; i < n; ++i) {
     ss += r[static_cast<size_t>(first + i)] * r[static_cast<size_t>(first + i)];
+    ww += x.Weight(c, i) * x.Weight(c, i);
   }
-  return std::sqrt(ss / std::max(n, 1)) * x.sigma[c];
+  return std::sqrt(ss / std::max(ww, 1.0)) * x.sigma[c];
 }
 
 bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,

@@ -29,6 +29,32 @@ bool PrepareExperiments(const std::vector<Experiment>& experiments, const FitOpt
                         std::vector<ExperimentData>* data, std::vector<ChannelFit>* channels,
                         std::string* error);
 
+// Stage 1b. options.parameters (or DefaultFitParameters()) plus, per
+// experiment, the nuisance parameters of FitOptions::sensor_parameters and
+// the initial state of an experiment whose start is estimated, each with
+// its guess, scale and bounds (see fit.h). Names already listed, or in
+// options.fixed, are not added.
+std::vector<FitParameter> WithNuisance(const FitOptions& options,
+                                       const std::vector<ExperimentData>& data);
+
+// Residual weights of an encoder's angle channel: 1/sqrt(n) on each of a
+// run of n identical readings (ExperimentData::weight).
+std::vector<double> EncoderRunWeights(const std::vector<double>& angle);
+
+// The initial state the first samples show: a cubic through the first
+// 20 ms of angle (speed and angle at the first sample; see StartState),
+// the mean of the first three currents. `trace` times are relative to the
+// origin; sigma_angle is the angle's noise before the encoder.
+StartGuess GuessStart(const Trace& trace, const Scenario& scenario, const SensorModel& sensors,
+                      double sigma_angle);
+
+// The recorded voltage column of `tr` (times from the origin) as the
+// simulation's input (fit.h, VoltageInput; voltage_fit.cc states the
+// method). *profile holds the raw piecewise-linear column on entry and is
+// replaced by the smooth profile when that is chosen. False with *error.
+bool RecordedVoltageProfile(const Experiment& x, const Trace& tr, VoltageProfile* profile,
+                            VoltageFitInfo* info, std::string* error);
+
 // Stage 2. Slots of options.parameters (not empty) over the prepared
 // experiments. False with *error naming the parameter.
 bool ResolveSlots(const FitOptions& options, const std::vector<ExperimentData>& data,
@@ -58,8 +84,10 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
 bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
               FitReport* report, std::string* error);
 
-// Unweighted RMS [A] or [rad] of channel c (0 current, 1 angle) of
-// experiment e, from the weighted residuals r at the problem's horizon.
+// RMS residual [A] or [rad] of channel c (0 current, 1 angle) of
+// experiment e, from the weighted residuals r at the problem's horizon; a
+// run of n identical encoder readings counts as one sample
+// (sqrt(sum r^2 / sum w^2) sigma).
 double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c);
 
 }  // namespace stickslip::identify::internal

@@ -36,9 +36,6 @@ bool Trace::IsValid(std::string* error) const {
   };
   for (size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i])) return fail(at("t", i, t[i]) + ": must be finite");
-    if (i == 0 && t[0] < 0.0) {
-      return fail(at("t", 0, t[0]) + ": must be >= 0 (simulations start at t = 0)");
-    }
     if (i > 0 && !(t[i] > t[i - 1])) {
       return fail(at("t", i, t[i]) + ": not greater than " + at("t", i - 1, t[i - 1]) +
                   " (times must be strictly increasing)");

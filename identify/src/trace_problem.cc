@@ -62,9 +62,21 @@ void TraceProblem::SetHorizon(double horizon) {
 Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
   Scenario s = experiments_[static_cast<size_t>(e)].scenario;
   for (size_t k = 0; k < slots_.size(); ++k) {
-    if (slots_[k].Affects(e)) s.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+    if (slots_[k].Affects(e) && !slots_[k].sensor) {
+      s.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+    }
   }
   return s;
+}
+
+SensorModel TraceProblem::SensorsAt(int e, const double* z) const {
+  SensorModel m = experiments_[static_cast<size_t>(e)].sensors;
+  for (size_t k = 0; k < slots_.size(); ++k) {
+    if (slots_[k].Affects(e) && slots_[k].sensor) {
+      m.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+    }
+  }
+  return m;
 }
 
 double TraceProblem::StepUnit(int k, const double* z) const {
@@ -80,7 +92,8 @@ double TraceProblem::SignalNorm2(const double* r) const {
       if (!x.fit_channel[c]) continue;
       const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
       for (int k = 0; k < samples_[e]; ++k, ++i) {
-        const double sim = y[static_cast<size_t>(k)] / x.sigma[c] - r[i];
+        const double sim =
+            y[static_cast<size_t>(k)] * x.Weight(c, k) / x.sigma[c] - r[i];
         y2 += sim * sim;
       }
     }
@@ -88,29 +101,70 @@ double TraceProblem::SignalNorm2(const double* r) const {
   return y2;
 }
 
+bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
+                    const std::vector<double>& times, int n, const SimulatorOptions& options,
+                    Sensed* out, std::string* error) {
+  // The sensors show the rig at times[i] - delay; those before the start
+  // see the initial state.
+  int before = 0;
+  while (before < n && times[static_cast<size_t>(before)] - sensors.delay < 0.0) ++before;
+  Scenario s = scenario;
+  RecordOptions record = RecordOptions::None();
+  record.sample_times.reserve(static_cast<size_t>(n - before));
+  for (int i = before; i < n; ++i) {
+    record.sample_times.push_back(times[static_cast<size_t>(i)] - sensors.delay);
+  }
+  // The run ends at the last sample used (a tiny horizon if that is t = 0).
+  s.t_a = record.sample_times.empty() ? 1e-9 : std::max(record.sample_times.back(), 1e-9);
+  SimulationResult result;
+  if (!record.sample_times.empty()) {
+    result = sim.Run(s, options, record);
+    if (!result.ok) {
+      *error = "simulation failed at t = " + std::to_string(result.t_end) + " s: " +
+               result.message;
+      return false;
+    }
+    if (static_cast<int>(result.trajectory.size()) != n - before) {
+      *error = "simulation returned " + std::to_string(result.trajectory.size()) +
+               " samples, expected " + std::to_string(n - before);
+      return false;
+    }
+  }
+  Sample initial;
+  initial.alpha = s.initial.alpha0;
+  initial.omega = s.initial.omega0;
+  initial.c = InitialCurrent(s);
+  initial.v = s.voltage(0.0);
+  initial.mode = s.initial.omega0 > 0.0 ? Mode::kSlipPositive
+                 : s.initial.omega0 < 0.0 ? Mode::kSlipNegative
+                                          : Mode::kStick;
+  const double q = sensors.quantum();
+  const double bias = q > 0.0 && sensors.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
+  out->samples.resize(static_cast<size_t>(n));
+  out->current.resize(static_cast<size_t>(n));
+  out->angle.resize(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    Sample x = initial;
+    x.t = times[static_cast<size_t>(i)] - sensors.delay;
+    if (i >= before) x = result.trajectory[static_cast<size_t>(i - before)];
+    out->samples[static_cast<size_t>(i)] = x;
+    out->current[static_cast<size_t>(i)] = sensors.current_gain * x.c + sensors.current_offset;
+    out->angle[static_cast<size_t>(i)] = x.alpha + sensors.angle_offset + bias;
+  }
+  return true;
+}
+
 bool TraceProblem::EvaluateBlock(HybridSimulator& sim, int e, const double* z, int slot,
                                  double dz, std::vector<double>* out,
                                  std::string* error) const {
   std::vector<double> zz(z, z + slots_.size());
   if (slot >= 0) zz[static_cast<size_t>(slot)] += dz;
-  Scenario s = ScenarioAt(e, zz.data());
   const ExperimentData& x = experiments_[static_cast<size_t>(e)];
   const int n = samples_[static_cast<size_t>(e)];
-  const std::vector<double>& t = x.trace->t;
-  // The run ends at the last sample used (a tiny horizon if that is t = 0).
-  s.t_a = n > 0 ? std::max(t[static_cast<size_t>(n - 1)], 1e-9) : 1e-9;
-  RecordOptions record = RecordOptions::None();
-  record.sample_times.assign(t.begin(), t.begin() + n);
   ++simulations_;
-  const SimulationResult result = sim.Run(s, sim_options_, record);
-  if (!result.ok) {
-    *error = "simulation failed at t = " + std::to_string(result.t_end) + " s: " +
-             result.message;
-    return false;
-  }
-  if (static_cast<int>(result.trajectory.size()) != n) {
-    *error = "simulation returned " + std::to_string(result.trajectory.size()) +
-             " samples, expected " + std::to_string(n);
+  Sensed sensed;
+  if (!SimulateSensed(sim, ScenarioAt(e, zz.data()), SensorsAt(e, zz.data()), x.trace->t, n,
+                      sim_options_, &sensed, error)) {
     return false;
   }
   out->resize(static_cast<size_t>(n) *
@@ -120,9 +174,9 @@ bool TraceProblem::EvaluateBlock(HybridSimulator& sim, int e, const double* z, i
     if (!x.fit_channel[c]) continue;
     const double w = 1.0 / x.sigma[c];
     const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+    const std::vector<double>& p = c == 0 ? sensed.current : sensed.angle;
     for (int k = 0; k < n; ++k) {
-      const Sample& q = result.trajectory[static_cast<size_t>(k)];
-      (*out)[i++] = (y[static_cast<size_t>(k)] - (c == 0 ? q.c : q.alpha)) * w;
+      (*out)[i++] = (y[static_cast<size_t>(k)] - p[static_cast<size_t>(k)]) * w * x.Weight(c, k);
     }
   }
   return true;

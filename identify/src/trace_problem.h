@@ -3,8 +3,14 @@
 // and their finite-difference Jacobian, run in parallel.
 //
 // Residual layout: experiment by experiment; inside one, the current samples
-// then the angle samples, each restricted to t_i <= horizon:
-//   r = (y_measured - y_simulated) / sigma_channel.
+// then the angle samples, each restricted to t_i <= horizon (t relative to
+// the experiment's time origin):
+//   r_i = w_i (y_measured - y_predicted) / sigma_channel,
+// y_predicted the sensor model (fit.h, SensorModel) applied to the
+// simulation: gain c + offset for the current, alpha + offset - q/2 (the
+// mean floor reading; 0 for round) for the angle, both at t_i - delay; w_i
+// = 1, or 1/sqrt(n) on each reading of a run of n identical encoder
+// readings (see ExperimentData::weight).
 #ifndef STICKSLIP_IDENTIFY_SRC_TRACE_PROBLEM_H_
 #define STICKSLIP_IDENTIFY_SRC_TRACE_PROBLEM_H_
 
@@ -24,8 +30,9 @@ namespace stickslip::identify::internal {
 // One fitted coordinate.
 struct Slot {
   std::string name;           // as reported: "mu", "c0[1]"
-  std::string scenario_name;  // as Scenario::Set takes it
+  std::string scenario_name;  // as Scenario::Set (or SensorModel::Set) takes it
   int experiment{-1};         // -1: shared by all experiments
+  bool sensor{false};         // a SensorModel name, not a Scenario one
   bool log_space{false};
   // Linear space: z = x / scale, scale = |initial| (1 if the guess is 0), so
   // that every z is of order 1 whatever the unit (b_m ~ 1e-4, mu ~ 1).
@@ -38,13 +45,62 @@ struct Slot {
   double ToInternal(double x) const;
 };
 
+// What a record's first samples say about its initial state (GuessStart).
+struct StartGuess {
+  bool moving{false};     // the initial speed is significant
+  bool displaced{false};  // at rest, but not at the stated alpha0
+  double alpha0{0.0}, omega0{0.0}, c0{0.0};  // [rad], [rad/s], [A]
+};
+
+// How a recorded voltage column was turned into the simulation's input.
+struct VoltageFitInfo {
+  double sigma{0.0};      // the column's noise (second differences) [V]
+  bool smoothed{false};   // replaced by a Fourier series
+  int harmonics{0};
+  double omega{0.0};      // its base frequency [rad/s]
+  double rms{0.0};        // its RMS residual against the column [V]
+  bool warn{false};       // `note` is a warning
+  std::string note;       // "" = nothing to report
+};
+
 // One experiment as the problem sees it.
 struct ExperimentData {
   Scenario scenario;     // voltage already replaced by a recorded one
-  const Trace* trace{nullptr};
+  // The trace with times relative to the time origin (t = 0 is the
+  // simulation's start).
+  std::shared_ptr<const Trace> trace;
+  double origin{0.0};    // trace time of t = 0 [s]
+  SensorModel sensors;   // fixed values (fitted ones replaced per z)
+  StartState start{StartState::kGiven};  // as resolved (never kAuto)
+  StartGuess guess;      // from the first samples (the initial state if estimated)
+  bool estimate_omega0{false};  // omega0 is fitted (moving start, or asked)
+  VoltageFitInfo voltage_fit;
   bool fit_channel[2]{false, false};  // current, angle
   double sigma[2]{1.0, 1.0};          // current [A], angle [rad]
+  // Residual weights per sample of the channel; empty = 1 everywhere. The
+  // angle of an encoder: 1/sqrt(n) on each of a run of n identical
+  // readings. While the angle moves less than a count between samples (a
+  // stick episode, slow slip) the quantisation error is one number for
+  // the whole run, not n independent ones; so the run carries the weight
+  // of one observation of variance sigma^2 + q^2/12.
+  std::vector<double> weight[2];
+  double Weight(int channel, int i) const {
+    return weight[channel].empty() ? 1.0 : weight[channel][static_cast<size_t>(i)];
+  }
 };
+
+// The sensed channels of one run: the state at times[i] - delay (times
+// relative to the origin; before 0 the initial state), through the sensor
+// model: current = gain c + offset, angle = alpha + offset + bias (bias
+// -q/2 for a floor encoder, else 0). samples[i] is the state used (mode
+// included; t = times[i] - delay). False with *error if the run failed.
+struct Sensed {
+  std::vector<double> current, angle;
+  std::vector<Sample> samples;
+};
+bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
+                    const std::vector<double>& times, int n, const SimulatorOptions& options,
+                    Sensed* out, std::string* error);
 
 // The residual vector as a SampledFunction: one block per experiment, the
 // finite-difference Jacobian from estimation::SampledJacobian (perturbed runs
@@ -73,6 +129,8 @@ class TraceProblem : public estimation::SampledFunction {
 
   // The scenario of experiment e at z (t_a not set).
   Scenario ScenarioAt(int e, const double* z) const;
+  // The sensor model of experiment e at z.
+  SensorModel SensorsAt(int e, const double* z) const;
 
   // Weighted residuals at z (size num_residuals()). False with *error if a
   // simulation failed.

@@ -60,13 +60,24 @@ double Truth(const std::string& name, double mu) {
   return v;
 }
 
+// The traces of this file carry no sensor effect (no offset, gain or
+// delay), and these tests measure the solver and the uncertainty on the
+// physical parameters alone: the nuisance parameters a fit adds by default
+// (FitOptions::sensor_parameters) are switched off here and tested in
+// sensors_test.cc.
+FitOptions PhysicsOnly() {
+  FitOptions o;
+  o.sensor_parameters = false;
+  return o;
+}
+
 // Solver tolerances for noisy data: stop when a step changes the cost by
 // < 1e-8 relative or z by < 1e-8. With noise, cost ~ N/2 ~ 500 and the
 // standard errors are ~1e-4 relative, so the estimate is then within
 // ~1e-3 SE of the minimum (measured: z-scores agree to 2 decimals with the
 // default tolerances) at a third of the simulations.
 FitOptions NoisyOptions() {
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.function_tolerance = 1e-8;
   o.parameter_tolerance = 1e-8;
   o.horizon_start = 0.0;
@@ -88,7 +99,7 @@ TEST_P(ZeroNoiseRecovery, SixDigitsFromGuessesAFactorTwoOff) {
   const double mu = 1.0;
   const Made m = MakeExperiment(mu, 1.5, 1000, 0.0, 0.0, 1);
   ASSERT_GT(m.simulation.stick_time, 0.0);  // the trace has stick and slip
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", mu * factor), Param("b_m", kTruth.b_m * factor),
                   Param("k_e", kTruth.k_e * factor)};
   const FitReport r = Fit({m.experiment}, o);
@@ -174,7 +185,7 @@ TEST(PoorIdentifiability, StaticFrictionWithoutStickIsNotIdentifiable) {
   // still well determined: a trace without stick does identify mu.
   const Made m = MakeExperiment(0.3, 1.0, 500, 0.05, 2e-3, 5);
   ASSERT_EQ(m.simulation.stick_time, 0.0);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 0.3), Param("mu_static", 0.3)};
   o.horizon_start = 0.0;
   const FitReport r = Fit({m.experiment}, o);
@@ -196,7 +207,7 @@ TEST(PoorIdentifiability, FrictionAndGravityEnterOnlyAsAProduct) {
   // ln-wise mu/|mu| - g/|g|; the warning names both. Their two weights are
   // equal (0.707 each), so which is named first is decided by rounding.
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.05, 2e-3, 6);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.0), Param("g", 9.81)};
   o.horizon_start = 0.0;
   const FitReport r = Fit({m.experiment}, o);
@@ -235,8 +246,13 @@ TEST(PoorIdentifiability, ChaoticTraceGetsNoTrustedStandardErrors) {
   x.scenario = s;
   x.trace = syn.trace;
   x.sigma_current = 0.05;
-  x.sigma_angle = 2.0 * M_PI / 1000.0 / std::sqrt(12.0);
-  FitOptions o;
+  // The encoder declared (Synthesize rounds to the nearest count): its
+  // runs of identical readings in stick are then one observation each,
+  // the fit is adequate, and the shrinking standard errors are the flow's
+  // sensitivity.
+  x.sensors.counts_per_rev = 1000;
+  x.sensors.quantizer = Quantizer::kRound;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 2.0), Param("b_m", kTruth.b_m * 2), Param("k_e", kTruth.k_e * 2)};
   const FitReport r = Fit({x}, o);
   ASSERT_TRUE(r.ok) << r.message;
@@ -253,7 +269,7 @@ TEST(Derivatives, RiddersAndForwardRecoverTheTruthToo) {
   const double mu = 2.0;
   const Made m = MakeExperiment(mu, 1.0, 500, 0.0, 0.0, 1);
   for (Derivative d : {Derivative::kRidders, Derivative::kForward}) {
-    FitOptions o;
+    FitOptions o = PhysicsOnly();
     o.derivative = d;
     o.parameters = {Param("mu", mu * 1.1), Param("b_m", kTruth.b_m * 0.9),
                     Param("k_e", kTruth.k_e * 1.1)};
@@ -271,7 +287,7 @@ TEST(Derivatives, RiddersAndForwardRecoverTheTruthToo) {
 
 TEST(Threads, OneAndTwoThreadsGiveBitIdenticalFits) {
   const Made m = MakeExperiment(1.5, 0.5, 500, 0.05, 2e-3, 21);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.6), Param("b_m", 1.4e-4), Param("k_e", 0.05)};
   o.threads = 1;
   const FitReport r1 = Fit({m.experiment}, o);
@@ -287,7 +303,7 @@ TEST(Threads, OneAndTwoThreadsGiveBitIdenticalFits) {
 
 TEST(Progress, OneCallPerCeresIterationAndTheFitUnchanged) {
   const Made m = MakeExperiment(1.5, 0.5, 500, 0.05, 2e-3, 21);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.6), Param("b_m", 1.4e-4), Param("k_e", 0.05)};
   o.horizon_start = 0.1;  // 0.1, 0.2, 0.5 s: three stages
   const FitReport quiet = Fit({m.experiment}, o);
@@ -327,7 +343,7 @@ TEST(Progress, OneCallPerCeresIterationAndTheFitUnchanged) {
 
 TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.0), Param("k_e", kTruth.k_e)};
   o.parameters[0].lower = 0.5, o.parameters[0].upper = 2.0;
   o.parameters[1].lower = 0.03, o.parameters[1].upper = 0.1;
@@ -355,7 +371,7 @@ TEST(MultiStart, FailedStartsAreRecordedNotFatal) {
   // A step budget no run can meet: every start fails, each with the
   // simulator's message, and the report says so instead of crashing.
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.simulator.max_steps = 5;
   o.starts = 2;
   const FitReport r = Fit({m.experiment}, o);
@@ -402,7 +418,7 @@ TEST(RecordedVoltage, DrivesTheSimulationThroughTheSamples) {
   x.trace = syn.trace;
   x.use_recorded_voltage = true;
   x.sigma_current = 1e-2, x.sigma_angle = 1e-3;
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.1)};
   const FitReport r = Fit({x}, o);
   ASSERT_TRUE(r.ok) << r.message;
@@ -414,7 +430,7 @@ TEST(InitialState, EncoderOriginIsFittedPerExperiment) {
   // data, alpha0 guessed 0.05 rad off, mu 10% off; both come back to 6
   // digits (same reasoning as the zero-noise test above).
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.1), Param("alpha0", M_PI / 2 + 0.05)};
   const FitReport r = Fit({m.experiment}, o);
   ASSERT_TRUE(r.ok) << r.message;
@@ -449,7 +465,7 @@ TEST(NoiseLevels, EstimatedFromTheFitWhenNotGiven) {
 
 TEST(BadInput, IsAReportWithAMessage) {
   const Made m = MakeExperiment(1.0, 0.1, 100, 0.0, 0.0, 1);
-  FitOptions o;
+  FitOptions o = PhysicsOnly();
   EXPECT_NE(Fit({}, o).message.find("no experiments"), std::string::npos);
   o.parameters = {Param("muu", 1.0)};
   EXPECT_NE(Fit({m.experiment}, o).message.find("muu is not a scalar"), std::string::npos);

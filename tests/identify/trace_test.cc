@@ -39,16 +39,17 @@ TEST(Trace, RejectsNonFiniteValues) {
   EXPECT_NE(error.find("current[1]"), std::string::npos) << error;
 }
 
-TEST(Trace, RejectsSizeMismatchNegativeStartAndNoChannel) {
+TEST(Trace, RejectsSizeMismatchAndNoChannelNotANegativeStart) {
   std::string error;
   Trace a = Small();
   a.angle = {1.0};
   EXPECT_FALSE(a.IsValid(&error));
   EXPECT_NE(error.find("angle has 1 samples"), std::string::npos) << error;
   Trace b = Small();
+  // A time column may start anywhere (a fit takes its first sample as
+  // t = 0): a negative first time is valid.
   b.t[0] = -0.1;
-  EXPECT_FALSE(b.IsValid(&error));
-  EXPECT_NE(error.find("must be >= 0"), std::string::npos) << error;
+  EXPECT_TRUE(b.IsValid(&error)) << error;
   Trace c = Small();
   c.current.clear();
   EXPECT_FALSE(c.IsValid(&error));

@@ -57,15 +57,81 @@
 
 namespace stickslip::identify {
 
+// How an encoder turns the angle into a count: floor (a counter that
+// changes at each edge it passes, reading <= angle) or round (the nearest
+// edge).
+enum class Quantizer { kFloor, kRound };
+const char* QuantizerName(Quantizer q);  // "floor", "round"
+
+// The sensors between the rig's state and the recorded channels of one
+// experiment (the measurement model). With s_i = t_i - time origin:
+//   current_i = current_gain c(s_i - delay) + current_offset + noise     [A]
+//   angle_i   = Q(alpha(s_i - delay) + angle_offset + noise)            [rad]
+// Q is the encoder (q floor(x / q) or q round(x / q), q = 2 pi /
+// counts_per_rev), or the identity without one. The delay is that of the
+// sensed channels behind the voltage (its column, or scenario.voltage),
+// fractional in samples; before the start (s_i - delay < 0) the sensors
+// show the initial state. The four numbers are fittable under these names
+// (per experiment); the values here are the fixed values, or the initial
+// guesses of a fit.
+struct SensorModel {
+  long counts_per_rev{0};  // >= 0; 0 = no encoder (angle read exactly + noise)
+  Quantizer quantizer{Quantizer::kFloor};
+  double current_gain{1.0};    // > 0
+  double current_offset{0.0};  // [A]
+  double angle_offset{0.0};    // [rad]
+  double delay{0.0};           // [s], |delay| below the record's duration
+
+  double quantum() const;  // q [rad]; 0 without an encoder
+  bool IsValid(double duration, std::string* error) const;
+  // Named access: "current_gain", "current_offset", "angle_offset", "delay".
+  bool Get(const std::string& name, double* value) const;
+  bool Set(const std::string& name, double value);
+};
+// The names SensorModel::Get takes.
+const std::vector<std::string>& SensorParameterNames();
+
+// The state at the time origin.
+//   kGiven     scenario.initial as stated;
+//   kEstimate  alpha0, omega0, c0 fitted, initialised from the first
+//              samples (angle and speed from a cubic through the first
+//              20 ms of angle, current from the first three samples);
+//   kAuto      kEstimate when the record does not start at rest in the
+//              stated state: its initial speed (from that cubic) exceeds
+//              1 rad/s and 5 of its standard errors (moving: alpha0,
+//              omega0, c0 fitted), or its first angle is more than 5 noise
+//              levels plus a count from alpha0 (at rest elsewhere: alpha0
+//              and c0 fitted, omega0 = 0, so that the simulator decides
+//              stick or slip at the start); otherwise kGiven.
+enum class StartState { kAuto, kGiven, kEstimate };
+const char* StartStateName(StartState s);  // "auto", "given", "estimate"
+
+// What the recorded voltage column drives the simulation with.
+//   kRaw     piecewise-linear through the samples as recorded;
+//   kSmooth  a Fourier series fitted to the column (errors in variables:
+//            the noise of a raw column drives the model's current, see
+//            FitRecordedVoltage);
+//   kAuto    kSmooth when the column's noise (second differences) injects
+//            more than 0.2 sigma_current into the current (sigma_v / r),
+//            kRaw otherwise.
+enum class VoltageInput { kAuto, kRaw, kSmooth };
+const char* VoltageInputName(VoltageInput v);  // "auto", "raw", "smooth"
+
 // One experiment: the fixed set-up (model values of the parameters that are
 // not fitted, voltage, initial state) and what was measured.
 struct Experiment {
   std::string name;        // for reports; "" = "experiment <index>"
   Scenario scenario;       // t_a is ignored: the trace's horizon is used
   Trace trace;
-  // Drive the simulation with the trace's voltage channel, piecewise-linearly
-  // through the samples, instead of scenario.voltage.
+  // The trace time that is the simulation's t = 0 (the voltage's clock and
+  // the initial state's time); NaN = the first sample's time.
+  double time_origin{std::numeric_limits<double>::quiet_NaN()};
+  SensorModel sensors;
+  StartState start{StartState::kAuto};
+  // Drive the simulation with the trace's voltage channel instead of
+  // scenario.voltage (see VoltageInput).
   bool use_recorded_voltage{false};
+  VoltageInput voltage_input{VoltageInput::kAuto};
   bool use_current{true};  // fit the current channel if recorded
   bool use_angle{true};    // fit the angle channel if recorded
   // Noise level per channel [A], [rad]; 0 = estimate (see FitOptions::sigma).
@@ -76,11 +142,17 @@ struct Experiment {
 enum class Space { kAuto, kLinear, kLog };
 
 // One fitted scalar: any name Scenario::Set accepts except t_a (model
-// parameters, voltage scalars, alpha0, omega0, c0). Initial-state and voltage
-// names are per experiment: each experiment gets its own copy, reported as
-// "c0" with one experiment and "c0[k]" with several.
+// parameters, voltage scalars, alpha0, omega0, c0) or a sensor name
+// (SensorParameterNames). Initial-state, voltage and sensor names are per
+// experiment: each experiment gets its own copy, reported as "c0" with one
+// experiment and "c0[k]" with several.
 struct FitParameter {
   std::string name;
+  // Per-experiment names: -1 = a copy for every experiment, k = experiment
+  // k only. Model parameters: -1.
+  int experiment{-1};
+  // Linear space: the unit of z = x / scale; NaN = |initial| (1 if 0).
+  double scale{std::numeric_limits<double>::quiet_NaN()};
   // Initial guess; NaN = the experiment's scenario value (for c0 without a
   // value: v(0)/r).
   double initial{std::numeric_limits<double>::quiet_NaN()};
@@ -116,6 +188,17 @@ struct FitProgress {
 struct FitOptions {
   // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
   std::vector<FitParameter> parameters;
+  // Nuisance parameters added to `parameters` per experiment unless listed
+  // there or in `fixed` (with the experiment's SensorModel values as guesses):
+  // current_offset (current channel fitted), delay, angle_offset (angle
+  // channel fitted and the initial angle not estimated: with alpha0 fitted
+  // too, the two are separated only by the sin(alpha) of the dynamics).
+  // current_gain is never added (a gain is confounded with k_e in the
+  // current channel; list it to fit it). Plus the initial state of every
+  // experiment whose StartState resolves to estimate (alpha0, omega0, c0).
+  bool sensor_parameters{true};
+  // Names never added automatically (their value stays the experiment's).
+  std::vector<std::string> fixed;
 
   // How every residual evaluation is integrated (what is recorded is the
   // fit's business: the trace times only).
@@ -201,6 +284,13 @@ struct FitOptions {
   // of their SEs from the truth.
   double stage_consistency{4.0};
 
+  // Adequacy tests (FitReport::adequate): significance level of each test
+  // (per channel; a false alarm on an adequate model about this often per
+  // test), the Ljung–Box lags and the window around stick exits [s].
+  double adequacy_alpha{1e-4};
+  int ljung_box_lags{20};
+  double stick_window{0.02};
+
   int threads{0};  // OpenMP threads for the perturbations; 0 = all
 
   // Called after every Ceres iteration of every solve, in the thread that
@@ -234,6 +324,31 @@ struct ChannelFit {
   double sigma{0.0};          // weight used in the final fit
   bool sigma_estimated{false};
   double rmse{0.0};           // unweighted RMS residual [A] or [rad]
+  // Adequacy of the fit on this channel (see FitReport::adequate). A run of
+  // identical encoder readings counts as one observation (weight 1/sqrt(n)
+  // on each of its n residuals), so effective_samples <= samples.
+  double effective_samples{0.0};
+  // chi^2 = sum of squared weighted residuals with the stated sigma, against
+  // chi2_dof = effective_samples - P effective_samples / (all of them);
+  // chi2_p its upper tail probability (Wilson–Hilferty). NaN when sigma is
+  // estimated (the statistic is then chi2_dof by construction).
+  double chi2{0.0};
+  double chi2_dof{0.0};
+  double chi2_p{std::numeric_limits<double>::quiet_NaN()};
+  // Ljung–Box Q over lags 1..ljung_box_lags of the weighted residuals in
+  // time order (encoder: one value per run), and its chi^2 tail probability.
+  double ljung_box{0.0};
+  int ljung_box_lags{0};
+  double ljung_box_p{1.0};
+  // Wald–Wolfowitz runs test on the residuals' signs: z < 0 = too few sign
+  // changes (slowly varying, structured residuals).
+  double runs_z{0.0};
+  // Mean square of the weighted residuals within stick_window of the
+  // simulated stick exits, over the mean square elsewhere, and the tail
+  // probability of that ratio (F test); 1 and 1 without stick exits.
+  double stick_ratio{1.0};
+  double stick_p{1.0};
+  bool adequate{true};
 };
 
 // One growing-horizon stage of one start.
@@ -282,14 +397,22 @@ struct FitReport {
   std::vector<double> singular_values;
   double collinearity_index{0.0};  // 1 / smallest singular value
   bool identifiable{false};        // every parameter "ok"
+  // Whether the model explains the data: on every channel, the chi^2 test
+  // against a stated sigma, the Ljung–Box and runs tests of residual
+  // structure and the stick-exit test pass at FitOptions::adequacy_alpha.
+  // When false, a warning names the failing tests and the likely causes.
+  bool adequate{false};
   std::vector<std::string> warnings;
+  // What the fit decided by itself (an estimated initial state, a smoothed
+  // voltage, a time origin), one line each.
+  std::vector<std::string> notes;
   // The simulation at the estimate, at the trace times, per experiment
   // (current and angle filled for every sample; voltage too).
   std::vector<Trace> fitted;
 
   // A few lines: estimates with SE, cost, warnings.
   std::string BriefReport() const;
-  bool IsUsable() const { return ok && identifiable; }
+  bool IsUsable() const { return ok && identifiable && adequate; }
 };
 
 // Fits. Bad options or experiments give ok == false and a message naming the
@@ -300,8 +423,9 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
 // The default parameter list: mu, b_m, k_e at the scenario's values.
 std::vector<FitParameter> DefaultFitParameters();
 
-// Simulates an experiment (its scenario, recorded voltage if asked) at the
-// trace times. ok == false with a message on failure.
+// Simulates an experiment (its scenario, the raw recorded voltage if
+// asked) at the trace times and applies its sensor model (the expected
+// readings, SensorModel). False with a message on failure.
 bool SimulateExperiment(const Experiment& experiment,
                         const SimulatorOptions& options, Trace* fitted,
                         std::string* error);

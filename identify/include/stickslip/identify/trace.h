@@ -1,7 +1,8 @@
 // stickslip/identify/trace.h — a measured (or synthesised) trace in memory.
 //
-// Samples at times t_i [s] (t_0 >= 0, strictly increasing; the simulation
-// starts at t = 0) of up to three channels:
+// Samples at times t_i [s] (strictly increasing, starting anywhere: a fit
+// takes the first sample's time as the simulation's t = 0 unless the
+// experiment says otherwise, Experiment::time_origin) of up to three channels:
 //   current  c(t_i) [A]          armature current
 //   angle    alpha(t_i) [rad]    unwrapped encoder angle, same origin as the
 //                                model's alpha (alpha0 at t = 0)
@@ -36,7 +37,7 @@ struct Trace {
     return c == Channel::kCurrent ? current : angle;
   }
 
-  // Finite values, t[0] >= 0, t strictly increasing, channel sizes equal to
+  // Finite values, t strictly increasing, channel sizes equal to
   // t.size(), at least one of current/angle. Else "what: value" in *error.
   bool IsValid(std::string* error) const;
 };

@@ -1,0 +1,236 @@
+// Adequacy of a fit (adequacy.h): per channel, against the stated noise and
+// for structure, and around the simulated stick exits.
+//
+//   chi^2       sum of squared weighted residuals against effective samples
+//               minus the channel's share of the fitted parameters (only
+//               with a stated sigma: an estimated one makes it fit by
+//               construction);
+//   Ljung–Box   Q = N (N + 2) sum_{k <= L} rho_k^2 / (N - k) of the residuals
+//               in time order, ~chi^2_L for white residuals whatever sigma
+//               is; an encoder's run of identical readings is one value;
+//   runs        Wald–Wolfowitz on the signs: too few sign changes = slowly
+//               varying residuals;
+//   stick exits mean square within stick_window of the simulated stick exits
+//               over the mean square elsewhere (ln of the ratio ~ normal
+//               with variance 2/n_in + 2/n_out for Gaussian residuals):
+//               a misfit of the stick threshold (mu_s != mu) or of the
+//               friction law shows there first.
+// Each test fails below FitOptions::adequacy_alpha.
+#include "adequacy.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "stickslip/format.h"
+
+namespace stickslip::identify::internal {
+
+double ChiSquareTail(double x, double nu) {
+  if (!(nu > 0.0)) return 1.0;
+  const double h = 2.0 / (9.0 * nu);
+  const double z = (std::cbrt(std::max(x, 0.0) / nu) - (1.0 - h)) / std::sqrt(h);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
+}
+
+namespace {
+
+double NormalTail(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
+
+// One value per observation, in time order: residuals, a run of identical
+// encoder readings collapsed into one (sum / sqrt(n) = the run's error /
+// sigma).
+std::vector<double> Observations(const double* r, const ExperimentData& x, int c, int n) {
+  std::vector<double> out;
+  out.reserve(static_cast<size_t>(n));
+  int i = 0;
+  while (i < n) {
+    const double w = x.Weight(c, i);
+    const int len = static_cast<int>(std::lround(1.0 / (w * w)));
+    double sum = 0.0;
+    int k = 0;
+    for (; k < std::max(len, 1) && i + k < n; ++k) sum += r[i + k];
+    out.push_back(sum / std::sqrt(static_cast<double>(k)));
+    i += k;
+  }
+  return out;
+}
+
+void LjungBox(const std::vector<double>& y, int lags, ChannelFit* ch) {
+  const size_t n = y.size();
+  ch->ljung_box_lags = std::min<int>(lags, static_cast<int>(n / 4));
+  if (ch->ljung_box_lags < 1) return;
+  double mean = 0.0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(n);
+  double c0 = 0.0;
+  for (double v : y) c0 += (v - mean) * (v - mean);
+  if (!(c0 > 0.0)) return;
+  double q = 0.0;
+  for (int k = 1; k <= ch->ljung_box_lags; ++k) {
+    double ck = 0.0;
+    for (size_t i = static_cast<size_t>(k); i < n; ++i) ck += (y[i] - mean) * (y[i - k] - mean);
+    const double rho = ck / c0;
+    q += rho * rho / static_cast<double>(n - static_cast<size_t>(k));
+  }
+  ch->ljung_box = static_cast<double>(n) * (static_cast<double>(n) + 2.0) * q;
+  ch->ljung_box_p = ChiSquareTail(ch->ljung_box, ch->ljung_box_lags);
+}
+
+void RunsTest(const std::vector<double>& y, ChannelFit* ch) {
+  double np = 0, nm = 0, runs = 0;
+  int last = 0;
+  for (double v : y) {
+    const int s = v > 0.0 ? 1 : v < 0.0 ? -1 : 0;
+    if (s == 0) continue;
+    (s > 0 ? np : nm) += 1;
+    if (s != last) runs += 1;
+    last = s;
+  }
+  const double n = np + nm;
+  if (np < 2 || nm < 2) return;
+  const double mean = 2.0 * np * nm / n + 1.0;
+  const double var = 2.0 * np * nm * (2.0 * np * nm - n) / (n * n * (n - 1.0));
+  ch->runs_z = var > 0.0 ? (runs - mean) / std::sqrt(var) : 0.0;
+}
+
+// Mean square within the window of stick exits vs elsewhere.
+void StickExits(const double* r, const ExperimentData& x, int c, int n, const Sensed& s,
+                double window, ChannelFit* ch) {
+  std::vector<double> exits;
+  for (int i = 1; i < n && i < static_cast<int>(s.samples.size()); ++i) {
+    if (s.samples[static_cast<size_t>(i - 1)].mode == Mode::kStick &&
+        s.samples[static_cast<size_t>(i)].mode != Mode::kStick) {
+      exits.push_back(s.samples[static_cast<size_t>(i)].t);
+    }
+  }
+  if (exits.empty()) return;
+  double in = 0, out = 0, n_in = 0, n_out = 0;
+  size_t next = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = s.samples[static_cast<size_t>(i)].t;
+    while (next < exits.size() && exits[next] + window < t) ++next;
+    const bool near = next < exits.size() && std::fabs(exits[next] - t) <= window;
+    const double w2 = x.Weight(c, i) * x.Weight(c, i);
+    (near ? in : out) += r[i] * r[i];
+    (near ? n_in : n_out) += w2;
+  }
+  if (n_in < 5 || n_out < 5 || !(out > 0.0)) return;
+  ch->stick_ratio = (in / n_in) / (out / n_out);
+  const double z = std::log(ch->stick_ratio) / std::sqrt(2.0 / n_in + 2.0 / n_out);
+  ch->stick_p = NormalTail(z);
+}
+
+// Likely causes, from what the fit did not include.
+std::string Causes(const FitReport& report, const ExperimentData& x, int e, bool stick) {
+  auto fitted = [&](const std::string& name) {
+    for (const ParameterEstimate& p : report.parameters) {
+      if (p.scenario_name == name && (p.experiment < 0 || p.experiment == e)) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> causes;
+  std::string friction = "unmodelled friction";
+  std::string extra;
+  if (!fitted("mu_static")) extra += "static friction above the kinetic (fit mu_static)";
+  extra += std::string(extra.empty() ? "" : ", ") + "viscous cart friction, a rate- or "
+           "position-dependent friction law";
+  friction += " (" + extra + ")";
+  std::string sensors;
+  for (const std::string& name : SensorParameterNames()) {
+    if (!fitted(name)) sensors += (sensors.empty() ? "" : ", ") + name;
+  }
+  if (stick) causes.push_back(friction);
+  if (!sensors.empty()) causes.push_back("a sensor effect not fitted (" + sensors + ")");
+  if (!fitted("alpha0") || !fitted("c0")) {
+    causes.push_back("a wrong initial state (fit alpha0, omega0, c0: \"start\": \"estimate\")");
+  }
+  if (!stick) causes.push_back(friction);
+  if (x.voltage_fit.sigma > 0.0 && !x.voltage_fit.smoothed &&
+      x.scenario.voltage.kind == VoltageKind::kPiecewiseLinear) {
+    causes.push_back("noise of the recorded voltage");
+  }
+  causes.push_back("sensor noise larger than stated, or outliers");
+  std::string s;
+  for (size_t i = 0; i < causes.size(); ++i) s += (i ? "; " : "") + causes[i];
+  return s;
+}
+
+}  // namespace
+
+void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
+                    const std::vector<Sensed>& sensed, const FitOptions& options,
+                    FitReport* report) {
+  const int p = problem.num_parameters();
+  const double alpha = options.adequacy_alpha;
+  double total_eff = 0.0;
+  for (ChannelFit& ch : report->channels) {
+    const ExperimentData& x = problem.experiments()[static_cast<size_t>(ch.experiment)];
+    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    ch.effective_samples = 0.0;
+    for (int i = 0; i < problem.samples(ch.experiment); ++i) {
+      ch.effective_samples += x.Weight(c, i) * x.Weight(c, i);
+    }
+    total_eff += ch.effective_samples;
+  }
+  report->adequate = true;
+  const size_t ne = problem.experiments().size();
+  for (ChannelFit& ch : report->channels) {
+    const int e = ch.experiment;
+    const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
+    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    const int n = problem.samples(e);
+    const double* rc = r.data() + problem.offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+    // r is weighted with the final sigma; the chi^2 test is against the
+    // stated one, which the final sigma is when not estimated.
+    ch.chi2 = 0.0;
+    for (int i = 0; i < n; ++i) ch.chi2 += rc[i] * rc[i];
+    ch.chi2_dof = ch.effective_samples * (1.0 - p / std::max(total_eff, 1.0));
+    std::vector<std::string> symptoms;
+    if (!ch.sigma_estimated) {
+      ch.chi2_p = ChiSquareTail(ch.chi2, ch.chi2_dof);
+      if (ch.chi2_p < alpha) {
+        symptoms.push_back("residuals " + FormatNumber(std::sqrt(ch.chi2 / ch.chi2_dof), 3) +
+                           " times the stated noise (chi^2/dof = " +
+                           FormatNumber(ch.chi2 / ch.chi2_dof, 4) + ", p = " +
+                           FormatNumber(ch.chi2_p, 2) + ")");
+      }
+    }
+    // Residuals at the integrator's error level (noise-free data, a model
+    // that is the data's own) are structured by nature: the structure
+    // tests need residuals above 1e-7 of the channel's range.
+    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+    const auto [lo, hi] = std::minmax_element(y.begin(), y.begin() + n);
+    const bool numerical = ch.rmse < 1e-7 * std::max(*hi - *lo, std::fabs(*hi));
+    const std::vector<double> obs = Observations(rc, x, c, n);
+    LjungBox(obs, options.ljung_box_lags, &ch);
+    RunsTest(obs, &ch);
+    if (numerical) ch.ljung_box_p = 1.0, ch.runs_z = 0.0;
+    if (ch.ljung_box_p < alpha || NormalTail(-ch.runs_z) < alpha) {
+      symptoms.push_back("structured residuals (Ljung-Box Q = " + FormatNumber(ch.ljung_box, 4) +
+                         " over " + std::to_string(ch.ljung_box_lags) + " lags, p = " +
+                         FormatNumber(ch.ljung_box_p, 2) + "; runs test z = " +
+                         FormatNumber(ch.runs_z, 3) + ")");
+    }
+    if (!numerical) {
+      StickExits(rc, x, c, n, sensed[static_cast<size_t>(e)], options.stick_window, &ch);
+    }
+    const bool stick = ch.stick_p < alpha;
+    if (stick) {
+      symptoms.push_back("misfit concentrated around the stick exits (mean square within " +
+                         FormatNumber(options.stick_window, 3) + " s of them " +
+                         FormatNumber(ch.stick_ratio, 3) + " times that elsewhere, p = " +
+                         FormatNumber(ch.stick_p, 2) + ")");
+    }
+    ch.adequate = symptoms.empty();
+    if (ch.adequate) continue;
+    report->adequate = false;
+    std::string w = "the model does not explain the " + std::string(ChannelName(ch.channel)) +
+                    (ne > 1 ? " of experiment " + std::to_string(e) : "") + ": ";
+    for (size_t i = 0; i < symptoms.size(); ++i) w += (i ? "; " : "") + symptoms[i];
+    w += ". Likely causes: " + Causes(*report, x, e, stick);
+    report->warnings.push_back(w);
+  }
+  if (!report->adequate) report->identifiable = false;
+}
+
+}  // namespace stickslip::identify::internal

@@ -6,6 +6,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "json_libsim.h"
+#include "stickslip/format.h"
 #include "suggest.h"
 #include "trace_csv.h"
 
@@ -103,6 +104,53 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
               {"stages", stages}};
 }
 
+// The sensor and start keys of an experiment (cli/SCHEMA.md).
+void ReadSensors(JsonObject& obj, Experiment* x) {
+  identify::SensorModel& m = x->sensors;
+  obj.ReadInteger("counts_per_rev", &m.counts_per_rev, 0, 1000000000L);
+  ReadEnum(obj, "quantizer", {identify::Quantizer::kFloor, identify::Quantizer::kRound},
+           identify::QuantizerName, &m.quantizer);
+  for (const std::string& name : identify::SensorParameterNames()) {
+    double v = 0.0;
+    if (obj.ReadNumber(name, &v)) m.Set(name, v);
+  }
+  obj.ReadNumber("time_origin", &x->time_origin);
+  ReadEnum(obj, "start",
+           {identify::StartState::kAuto, identify::StartState::kGiven,
+            identify::StartState::kEstimate},
+           identify::StartStateName, &x->start);
+}
+
+// Range checks of the sensor keys once the trace is read (the delay must
+// be shorter than the record, the origin not after its first sample).
+void CheckSensors(JsonObject& obj, const Experiment& x, const std::string& file) {
+  const double duration = x.trace.t.back() - x.trace.t.front();
+  std::string why;
+  if (!x.sensors.IsValid(x.trace.size() > 1 ? duration : 1e300, &why)) {
+    throw InputError(obj.FieldName(why.substr(0, why.find(' '))) + why.substr(why.find(' ')),
+                     file);
+  }
+  if (!std::isnan(x.time_origin) && x.time_origin > x.trace.t.front()) {
+    throw InputError(obj.FieldName("time_origin") + " = " + FormatNumber(x.time_origin) +
+                         ": after the first sample (" + FormatNumber(x.trace.t.front()) + " s)",
+                     file);
+  }
+}
+
+void SensorsToJson(const Experiment& x, Json* out) {
+  Json& j = *out;
+  j["counts_per_rev"] = x.sensors.counts_per_rev;
+  j["quantizer"] = identify::QuantizerName(x.sensors.quantizer);
+  for (const std::string& name : identify::SensorParameterNames()) {
+    double v = 0.0;
+    x.sensors.Get(name, &v);
+    j[name] = v;
+  }
+  if (!std::isnan(x.time_origin)) j["time_origin"] = x.time_origin;
+  j["start"] = identify::StartStateName(x.start);
+  j["voltage_input"] = identify::VoltageInputName(x.voltage_input);
+}
+
 }  // namespace
 
 bool ReadChannels(JsonObject& o, const std::string& key, bool* current, bool* angle) {
@@ -187,6 +235,11 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
                      "\" is required: the CSV file of the measured trace");
   }
   obj.ReadBool("use_recorded_voltage", &x.use_recorded_voltage);
+  ReadEnum(obj, "voltage_input",
+           {identify::VoltageInput::kAuto, identify::VoltageInput::kRaw,
+            identify::VoltageInput::kSmooth},
+           identify::VoltageInputName, &x.voltage_input);
+  ReadSensors(obj, &x);
   if (ReadChannels(obj, "channels", &x.use_current, &x.use_angle)) {
     spec.channels = ChannelNames(x.use_current, x.use_angle);
   }
@@ -207,6 +260,7 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
   columns.channels = spec.channels;
   columns.voltage = x.use_recorded_voltage;
   x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
+  CheckSensors(obj, x, spec.resolved_path.string());
   if (!x.trace.has_current()) x.use_current = false;
   if (!x.trace.has_angle()) x.use_angle = false;
   if (spec.channels.empty()) spec.channels = ChannelNames(x.use_current, x.use_angle);
@@ -223,6 +277,7 @@ Json ExperimentToJson(const ExperimentSpec& e) {
                                                       : Json("estimate");
   x["sigma_angle"] = e.experiment.sigma_angle > 0 ? Json(e.experiment.sigma_angle)
                                                   : Json("estimate");
+  SensorsToJson(e.experiment, &x);
   x["alpha0"] = e.experiment.scenario.initial.alpha0;
   x["omega0"] = e.experiment.scenario.initial.omega0;
   if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;
@@ -237,6 +292,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
   if (!f) return o;
   std::vector<std::string> valid = scenario.ScalarNames();
   valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
+  for (const std::string& name : identify::SensorParameterNames()) valid.push_back(name);
   auto check_name = [&](const std::string& name, const std::string& field) {
     if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
       throw InputError(field + ": \"" + name + "\" is not a fittable parameter" +
@@ -289,6 +345,20 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
   f->ReadNumber("rank_tolerance", &o.rank_tolerance);
   f->ReadNumber("poor_relative_se", &o.poor_relative_se);
   if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
+  f->ReadBool("sensor_parameters", &o.sensor_parameters);
+  if (const Json* fx = f->Get("fixed")) {
+    if (!fx->is_array()) f->TypeError("fixed", "an array of parameter names");
+    for (size_t i = 0; i < fx->size(); ++i) {
+      if (!(*fx)[i].is_string()) f->TypeError("fixed", "an array of parameter names");
+      const std::string name = (*fx)[i].get<std::string>();
+      check_name(name, f->FieldName("fixed") + "[" + std::to_string(i) + "]");
+      o.fixed.push_back(name);
+    }
+  }
+  f->ReadNumber("outlier_false_alarms", &o.outlier_false_alarms);
+  f->ReadNumber("adequacy_alpha", &o.adequacy_alpha);
+  if (f->ReadInteger("ljung_box_lags", &n, 1, 1000)) o.ljung_box_lags = static_cast<int>(n);
+  f->ReadNumber("stick_window", &o.stick_window);
   f->CheckNoUnknownKeys();
   return o;
 }
@@ -323,6 +393,12 @@ Json FitOptionsToJson(const FitOptions& o) {
               {"parameter_tolerance", o.parameter_tolerance},
               {"rank_tolerance", o.rank_tolerance},
               {"poor_relative_se", o.poor_relative_se},
+              {"sensor_parameters", o.sensor_parameters},
+              {"fixed", o.fixed},
+              {"outlier_false_alarms", o.outlier_false_alarms},
+              {"adequacy_alpha", o.adequacy_alpha},
+              {"ljung_box_lags", o.ljung_box_lags},
+              {"stick_window", o.stick_window},
               {"threads", o.threads}};
 }
 
@@ -336,7 +412,9 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
   }
   j["parameters"] = params;
   j["identifiable"] = r.identifiable;
+  j["adequate"] = r.adequate;
   j["warnings"] = r.warnings;
+  j["notes"] = r.notes;
   j["correlation"] = Json{{"names", names}, {"matrix", MatrixToJson(r.correlation)}};
   j["covariance"] = Json{{"names", names}, {"matrix", MatrixToJson(r.covariance)}};
   j["cost"] = r.cost;
@@ -353,7 +431,19 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
                             {"samples", c.samples},
                             {"sigma", c.sigma},
                             {"sigma_estimated", c.sigma_estimated},
-                            {"rmse", c.rmse}});
+                            {"rmse", c.rmse},
+                            {"outliers", c.outliers},
+                            {"adequate", c.adequate},
+                            {"effective_samples", c.effective_samples},
+                            {"chi2", c.chi2},
+                            {"chi2_dof", c.chi2_dof},
+                            {"chi2_p", NumberOrNull(c.chi2_p)},
+                            {"ljung_box", c.ljung_box},
+                            {"ljung_box_lags", c.ljung_box_lags},
+                            {"ljung_box_p", c.ljung_box_p},
+                            {"runs_z", c.runs_z},
+                            {"stick_ratio", c.stick_ratio},
+                            {"stick_p", c.stick_p}});
   }
   j["rmse"] = rmse;
   j["channels"] = channels;

@@ -159,7 +159,7 @@ bool SampledJacobian::Calibrate(const SampledFunction& f, const double* z,
   std::vector<Task> tasks;
   for (int k = 0; k < p; ++k) {
     for (int b = 0; b < f.num_blocks(); ++b) {
-      if (!f.DependsOn(b, k)) continue;
+      if (!f.DependsOn(b, k) || f.ColumnFromBase(b, k)) continue;
       Task t;
       t.block = b, t.coordinate = k, t.dz = Step(f, k, z);
       if (z[k] + t.dz > f.upper(k)) t.dz = -t.dz;
@@ -205,6 +205,7 @@ bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const d
   const int levels =
       options_.method == Difference::kRidders ? std::max(options_.ridders_levels, 1) : 1;
   std::vector<Column> columns;
+  std::vector<std::pair<int, int>> from_base;  // (coordinate, block)
   std::vector<Task> tasks;
   for (int k = 0; k < p; ++k) {
     const double h = Step(f, k, z);
@@ -213,6 +214,10 @@ bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const d
     if (z[k] - h < f.lower(k)) minus = false, plus = true;
     for (int b = 0; b < nb; ++b) {
       if (!f.DependsOn(b, k)) continue;
+      if (f.ColumnFromBase(b, k)) {
+        from_base.emplace_back(k, b);
+        continue;
+      }
       const int lv = plus && minus ? levels : 1;
       columns.push_back(Column{k, b, plus, minus, h, lv, static_cast<int>(tasks.size())});
       for (int l = 0; l < lv; ++l) {
@@ -228,7 +233,8 @@ bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const d
   }
   // g(z) is run (first, in the same batch) when it is unknown and either
   // asked for or needed by a one-sided column.
-  const bool one_sided = std::any_of(columns.begin(), columns.end(),
+  const bool one_sided = !from_base.empty() ||
+                         std::any_of(columns.begin(), columns.end(),
                                      [](const Column& c) { return !(c.plus && c.minus); });
   const int base_runs = base == nullptr && (base_out != nullptr || one_sided) ? nb : 0;
   if (base_runs > 0) {
@@ -257,6 +263,15 @@ bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const d
     const Vector d = ColumnEntries(c, outs, base + off);
     for (size_t i = 0; i < d.size(); ++i) {
       jacobian[(static_cast<size_t>(off) + i) * p + static_cast<size_t>(c.coordinate)] = d[i];
+    }
+  }
+  for (const auto& [k, b] : from_base) {
+    const int off = f.block_offset(b);
+    const int rows = (b + 1 < nb ? f.block_offset(b + 1) : f.num_rows()) - off;
+    Vector d(static_cast<size_t>(rows));
+    f.BaseColumn(b, k, z, base + off, d.data());
+    for (int i = 0; i < rows; ++i) {
+      jacobian[(static_cast<size_t>(off) + i) * p + static_cast<size_t>(k)] = d[static_cast<size_t>(i)];
     }
   }
   return true;

@@ -23,6 +23,7 @@ using internal::ExperimentData;
 using internal::PlanHorizons;
 using internal::PrepareExperiments;
 using internal::ResolveSlots;
+using internal::DropOutliers;
 using internal::Reweight;
 using internal::RunStart;
 using internal::Slot;
@@ -110,6 +111,14 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("stage_consistency", stage_consistency, "must be > 0");
   } else if (!(poor_relative_se > 0.0)) {
     why = Bad("poor_relative_se", poor_relative_se, "must be > 0");
+  } else if (!(outlier_false_alarms >= 0.0 && outlier_false_alarms < 1.0)) {
+    why = Bad("outlier_false_alarms", outlier_false_alarms, "must be in [0, 1) (0 = keep every sample)");
+  } else if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0)) {
+    why = Bad("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
+  } else if (ljung_box_lags < 1) {
+    why = Bad("ljung_box_lags", ljung_box_lags, "must be >= 1");
+  } else if (!(stick_window > 0.0) || !std::isfinite(stick_window)) {
+    why = Bad("stick_window", stick_window, "must be > 0 [s]");
   } else if (threads < 0) {
     why = Bad("threads", threads, "must be >= 0 (0 = all)");
   }
@@ -320,6 +329,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     return fail("every start failed; first: " + report.starts.front().message);
   }
   problem.SetHorizon(total);
+  if (!DropOutliers(&problem, options, &z, &report, &error)) return fail(error);
   if (!Reweight(&problem, options, &z, &report, &error)) return fail(error);
   PreparationNotes(problem, &report);
   std::vector<internal::Sensed> sensed;

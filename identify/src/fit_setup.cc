@@ -184,7 +184,8 @@ bool ChooseSpace(const FitParameter& fp, Slot* s, std::string* error) {
              FormatNumber(s->lower) + ", " + FormatNumber(s->upper) + "]";
     return false;
   }
-  s->scale = std::isfinite(fp.scale) && fp.scale > 0.0 ? fp.scale
+  s->unit_scale = std::isfinite(fp.scale) && fp.scale > 0.0;
+  s->scale = s->unit_scale ? fp.scale
              : s->initial != 0.0                        ? std::fabs(s->initial)
                                                         : 1.0;
   s->z_lower = s->log_space ? (s->lower > 0.0 ? std::log(s->lower) : -kInf)

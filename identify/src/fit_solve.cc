@@ -209,6 +209,89 @@ double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int
   return std::sqrt(ss / std::max(ww, 1.0)) * x.sigma[c];
 }
 
+namespace {
+
+// k with 2 (1 - Phi(k)) = p (bisection on erfc).
+double TwoSidedQuantile(double p) {
+  double lo = 0.0, hi = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Marks the outliers of channel c of experiment e; returns how many new.
+long MarkOutliers(TraceProblem* problem, const std::vector<double>& r, int e, int c,
+                  double false_alarms) {
+  const ExperimentData& x = problem->experiments()[static_cast<size_t>(e)];
+  const int n = problem->samples(e);
+  const int first = problem->offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+  std::vector<double> a;
+  for (int i = 0; i < n; ++i) {
+    const double w = x.Weight(c, i);
+    if (w > 0.0) a.push_back(std::fabs(r[static_cast<size_t>(first + i)]) / w);
+  }
+  if (a.size() < 10) return 0;
+  std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
+  const double robust = std::max(1.4826 * a[a.size() / 2], 1.0);
+  const double k = TwoSidedQuantile(false_alarms / static_cast<double>(a.size()));
+  long added = 0;
+  for (int i = 0; i < n; ++i) {
+    const double w = x.Weight(c, i);
+    if (w > 0.0 && std::fabs(r[static_cast<size_t>(first + i)]) / w > k * robust) {
+      problem->set_weight(e, c, i, 0.0);
+      ++added;
+    }
+  }
+  return added;
+}
+
+}  // namespace
+
+bool DropOutliers(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
+                  FitReport* report, std::string* error) {
+  if (!(options.outlier_false_alarms > 0.0)) return true;
+  long total = 0;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<double> r(static_cast<size_t>(problem->num_residuals()));
+    if (!problem->Residuals(z->data(), r.data(), error)) return false;
+    long added = 0;
+    for (ChannelFit& ch : report->channels) {
+      const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+      const long k = MarkOutliers(problem, r, ch.experiment, c, options.outlier_false_alarms);
+      ch.outliers += k;
+      added += k;
+    }
+    if (added == 0) break;
+    total += added;
+    FitProgress where;
+    where.start = report->best_start;
+    where.stage = -1;
+    where.horizon = problem->horizon();
+    const StageResult rs = SolveStage(problem, z, options, true, false, where);
+    report->iterations += std::max(rs.iterations, 0);
+    if (!rs.ok) {
+      *error = "fit without the outliers failed: " + rs.message;
+      return false;
+    }
+    report->termination = rs.termination;
+  }
+  if (total > 0) {
+    std::string s;
+    for (const ChannelFit& ch : report->channels) {
+      if (ch.outliers == 0) continue;
+      s += (s.empty() ? "" : ", ") + std::to_string(ch.outliers) + " " +
+           ChannelName(ch.channel) +
+           (report->channels.back().experiment > 0 ? "[" + std::to_string(ch.experiment) + "]"
+                                                   : "");
+    }
+    report->notes.push_back("outliers dropped (residuals beyond the Gaussian tail of the "
+                            "robust noise level, e.g. current spikes): " + s + " samples");
+  }
+  return true;
+}
+
 bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
               FitReport* report, std::string* error) {
   std::vector<double> r(static_cast<size_t>(problem->num_residuals()));

@@ -84,6 +84,14 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
 bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
               FitReport* report, std::string* error);
 
+// Stage 5b, at the full horizon and the best start's *z (updated): drops
+// the outliers of every channel (FitOptions::outlier_false_alarms) and
+// solves the last stage again while new ones appear (at most 3 times).
+// Counts them in report->channels and adds a note. False with *error if
+// a simulation or the solve failed.
+bool DropOutliers(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
+                  FitReport* report, std::string* error);
+
 // RMS residual [A] or [rad] of channel c (0 current, 1 angle) of
 // experiment e, from the weighted residuals r at the problem's horizon; a
 // run of n identical encoder readings counts as one sample

@@ -180,7 +180,14 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
       add("c0", e, x.guess.c0, 1.0, -inf, inf, false);
     }
     if (!options.sensor_parameters) continue;
-    if (x.fit_channel[0]) add("current_offset", e, x.sensors.current_offset, 0.01, -inf, inf, true);
+    if (x.fit_channel[0]) {
+      add("current_offset", e, x.sensors.current_offset, 0.01, -inf, inf, true);
+      // The gain is separate from k_e through r (fixed): at rest the
+      // current settles at v / r, read as gain v / r. Measured on the
+      // reference corpus (5 s at 1 kHz): correlation with k_e 0.28, the SEs
+      // of mu, b_m and k_e 3-4% larger than with the gain fixed.
+      add("current_gain", e, x.sensors.current_gain, 0.01, 1e-6, inf, true);
+    }
     // A sensor delay of up to 20 ms (or half the record): well beyond a
     // logger's filter or a bus latency, and short enough that the first
     // horizon stage (0.1 s) still sees the response to the voltage.

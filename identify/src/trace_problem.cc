@@ -101,6 +101,40 @@ double TraceProblem::SignalNorm2(const double* r) const {
   return y2;
 }
 
+bool TraceProblem::ColumnFromBase(int e, int k) const {
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  return s.sensor && s.Affects(e) && s.scenario_name != "delay";
+}
+
+void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
+                              double* column) const {
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  const ExperimentData& x = experiments_[static_cast<size_t>(e)];
+  const SensorModel m = SensorsAt(e, z);
+  const double dx_dz = s.log_space ? s.ToPhysical(z[k]) : s.scale;
+  const int n = samples_[static_cast<size_t>(e)];
+  size_t i = 0;
+  for (int c = 0; c < 2; ++c) {
+    if (!x.fit_channel[c]) continue;
+    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+    const bool acts = (c == 0) == (s.scenario_name != "angle_offset");
+    for (int j = 0; j < n; ++j, ++i) {
+      const double w = x.Weight(c, j) / x.sigma[c];
+      double d = 0.0;
+      if (acts && w > 0.0) {
+        if (s.scenario_name == "current_gain") {
+          // The simulated current c_j from the prediction gain c + offset.
+          const double predicted = y[static_cast<size_t>(j)] - base[i] / w;
+          d = -w * (predicted - m.current_offset) / m.current_gain;
+        } else {
+          d = -w;
+        }
+      }
+      column[i] = d * dx_dz;
+    }
+  }
+}
+
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
                     Sensed* out, std::string* error) {

@@ -37,6 +37,11 @@ struct Slot {
   // Linear space: z = x / scale, scale = |initial| (1 if the guess is 0), so
   // that every z is of order 1 whatever the unit (b_m ~ 1e-4, mu ~ 1).
   double scale{1.0};
+  // The scale is the parameter's natural unit (FitParameter::scale given),
+  // not its initial value: a parameter whose value may be 0 (an offset, a
+  // delay) is "poor" when its SE exceeds max(|estimate|, scale) x
+  // poor_relative_se.
+  bool unit_scale{false};
   double lower{0.0}, upper{0.0};      // physical bounds (may be infinite)
   double z_lower{0.0}, z_upper{0.0};  // the same in z
   double initial{0.0};                // physical
@@ -121,6 +126,14 @@ class TraceProblem : public estimation::SampledFunction {
   int samples(int e) const { return samples_[static_cast<size_t>(e)]; }
   const std::vector<ExperimentData>& experiments() const { return experiments_; }
   const std::vector<Slot>& slots() const { return slots_; }
+  // Sets the weight of sample i of a channel (0 drops it: an outlier).
+  void set_weight(int e, int channel, int i, double w) {
+    std::vector<double>& v = experiments_[static_cast<size_t>(e)].weight[channel];
+    if (v.empty()) v.assign(experiments_[static_cast<size_t>(e)].trace->size(), 1.0);
+    v[static_cast<size_t>(i)] = w;
+    last_valid_ = false;
+    jacobian_valid_ = false;
+  }
   void set_sigma(int e, int channel, double sigma) {
     experiments_[static_cast<size_t>(e)].sigma[channel] = sigma;
     last_valid_ = false;
@@ -157,6 +170,12 @@ class TraceProblem : public estimation::SampledFunction {
   double StepUnit(int k, const double* z) const override;
   // The simulated traces in weighted units: y / sigma - r.
   double SignalNorm2(const double* r) const override;
+  // The offsets and the current gain act on the simulated channels only:
+  // their columns follow from the residuals (r = w (y - gain c - offset) /
+  // sigma), exactly, without perturbed runs.
+  bool ColumnFromBase(int e, int k) const override;
+  void BaseColumn(int e, int k, const double* z, const double* base,
+                  double* column) const override;
   // Simulates experiment e at z (with z[k] += dz) into out: its residuals.
   bool EvaluateBlock(HybridSimulator& sim, int e, const double* z, int k, double dz,
                      std::vector<double>* out, std::string* error) const override;

@@ -165,8 +165,9 @@ ParameterEstimate Estimate(const Slot& s, double zk, double var, const FitOption
     est.ci95_high = std::isfinite(se_z) ? est.estimate + kZ95 * est.std_error : kInf;
   }
   const double relative =
-      s.log_space ? se_z
-                  : (est.estimate != 0.0 ? est.std_error / std::fabs(est.estimate) : se_z);
+      s.log_space    ? se_z
+      : s.unit_scale ? est.std_error / std::max(std::fabs(est.estimate), s.scale)
+      : (est.estimate != 0.0 ? est.std_error / std::fabs(est.estimate) : se_z);
   if (*status == "ok" && relative > options.poor_relative_se) {
     *status = "poor";
     report->warnings.push_back(
@@ -256,6 +257,13 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
   std::string poor_names;
   for (size_t hi = 0; hi + 1 < report->horizons.size() && report->residual_variance > 0.1; ++hi) {
     const double h_prev = report->horizons[hi];
+    // Only stages of at least 1/8 of the trace: over the first 0.1-0.5 s
+    // the initial state, the offsets and the delay take most of the
+    // information and inflate the early SEs of b_m and k_e beyond
+    // sqrt(N / N_stage) without any chaos (measured: 5x from 0.1 s on a
+    // regular 5 s record started mid-motion), while the growth of a
+    // chaotic fit shows over the later doublings too.
+    if (h_prev < report->horizons.back() / 8.0) continue;
     std::vector<int> rows;
     for (int e = 0; e < static_cast<int>(problem.experiments().size()); ++e) {
       const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];

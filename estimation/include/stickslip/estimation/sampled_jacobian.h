@@ -102,6 +102,15 @@ class SampledFunction {
   // measures, given base = g(z) (default: ||g(z)||^2, for a g that is the
   // signal itself).
   virtual double SignalNorm2(const double* base) const;
+  // Whether column k of block b follows from g(z) alone, without a run (a
+  // coordinate that only scales or shifts the output, such as a sensor's
+  // gain or offset): then BaseColumn fills it, and it takes no perturbed
+  // runs and no step calibration. Default: none.
+  virtual bool ColumnFromBase(int /*block*/, int /*coordinate*/) const { return false; }
+  // Rows of block b of column k at z, given base = that block of g(z);
+  // `column` has the block's rows.
+  virtual void BaseColumn(int /*block*/, int /*coordinate*/, const double* /*z*/,
+                          const double* /*base*/, double* /*column*/) const {}
   // Block b of g at z + dz e_k (coordinate -1: at z), run on `simulator`,
   // into *out (resized to the block's rows). False with *error on failure.
   virtual bool EvaluateBlock(HybridSimulator& simulator, int block, const double* z,

@@ -190,12 +190,13 @@ struct FitOptions {
   std::vector<FitParameter> parameters;
   // Nuisance parameters added to `parameters` per experiment unless listed
   // there or in `fixed` (with the experiment's SensorModel values as guesses):
-  // current_offset (current channel fitted), delay, angle_offset (angle
+  // current_offset and current_gain (current channel fitted; the gain is
+  // told from k_e through the fixed r: the current at rest is v / r),
+  // delay (bounded to 20 ms or half the record), angle_offset (angle
   // channel fitted and the initial angle not estimated: with alpha0 fitted
   // too, the two are separated only by the sin(alpha) of the dynamics).
-  // current_gain is never added (a gain is confounded with k_e in the
-  // current channel; list it to fit it). Plus the initial state of every
-  // experiment whose StartState resolves to estimate (alpha0, omega0, c0).
+  // Plus the initial state of every experiment whose StartState resolves
+  // to estimate (alpha0, omega0, c0).
   bool sensor_parameters{true};
   // Names never added automatically (their value stays the experiment's).
   std::vector<std::string> fixed;
@@ -284,6 +285,16 @@ struct FitOptions {
   // of their SEs from the truth.
   double stage_consistency{4.0};
 
+  // Outliers (current spikes, a dropped encoder read): after the starts,
+  // samples whose residual exceeds k times the channel's robust noise
+  // level (1.4826 x the median absolute weighted residual, at least the
+  // stated sigma) are dropped and the last stage is solved again; k is
+  // chosen so that Gaussian noise puts a sample beyond it with probability
+  // outlier_false_alarms / N per channel of N samples (0.01: k = 4.9 at
+  // N = 5000). Repeated up to 3 times while new outliers appear. 0 =
+  // never drop.
+  double outlier_false_alarms{0.01};
+
   // Adequacy tests (FitReport::adequate): significance level of each test
   // (per channel; a false alarm on an adequate model about this often per
   // test), the Ljung–Box lags and the window around stick exits [s].
@@ -323,7 +334,8 @@ struct ChannelFit {
   long samples{0};
   double sigma{0.0};          // weight used in the final fit
   bool sigma_estimated{false};
-  double rmse{0.0};           // unweighted RMS residual [A] or [rad]
+  long outliers{0};           // samples dropped (FitOptions::outlier_false_alarms)
+  double rmse{0.0};           // RMS residual [A] or [rad] (encoder runs counted once)
   // Adequacy of the fit on this channel (see FitReport::adequate). A run of
   // identical encoder readings counts as one observation (weight 1/sqrt(n)
   // on each of its n residuals), so effective_samples <= samples.

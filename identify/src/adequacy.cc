@@ -165,7 +165,7 @@ void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
   double total_eff = 0.0;
   for (ChannelFit& ch : report->channels) {
     const ExperimentData& x = problem.experiments()[static_cast<size_t>(ch.experiment)];
-    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    const int c = static_cast<int>(ch.channel);
     ch.effective_samples = 0.0;
     for (int i = 0; i < problem.samples(ch.experiment); ++i) {
       ch.effective_samples += x.Weight(c, i) * x.Weight(c, i);
@@ -177,9 +177,9 @@ void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
   for (ChannelFit& ch : report->channels) {
     const int e = ch.experiment;
     const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
-    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    const int c = static_cast<int>(ch.channel);
     const int n = problem.samples(e);
-    const double* rc = r.data() + problem.offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+    const double* rc = r.data() + problem.channel_offset(e, c);
     // r is weighted with the final sigma; the chi^2 test is against the
     // stated one, which the final sigma is when not estimated.
     ch.chi2 = 0.0;
@@ -198,7 +198,7 @@ void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
     // Residuals at the integrator's error level (noise-free data, a model
     // that is the data's own) are structured by nature: the structure
     // tests need residuals above 1e-7 of the channel's range.
-    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+    const std::vector<double>& y = x.trace->Of(ch.channel);
     const auto [lo, hi] = std::minmax_element(y.begin(), y.begin() + n);
     const bool numerical = ch.rmse < 1e-7 * std::max(*hi - *lo, std::fabs(*hi));
     const std::vector<double> obs = Observations(rc, x, c, n);

@@ -250,7 +250,7 @@ bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
   report->cost = 0.5 * ss;  // without the robust loss
   ComputeUncertainty(problem->slots(), z, r, jac, options, report);
   for (ChannelFit& ch : report->channels) {
-    ch.rmse = ChannelRms(*problem, r, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
+    ch.rmse = ChannelRms(*problem, r, ch.experiment, static_cast<int>(ch.channel));
   }
   internal::AssessAdequacy(*problem, r, sensed, options, report);
   if (report->adequate) CheckStageConsistency(*problem, jac, options, report);

@@ -102,6 +102,19 @@ bool ChooseChannels(const Experiment& x, int e, const FitOptions& options, Exper
     ch.sigma = d->sigma[c];
     channels->push_back(ch);
   }
+  if (d->voltage_fit.smoothed) {
+    // Errors in variables: the smoothed profile's coefficients are fitted
+    // with the model (WithNuisance), against the column and the response.
+    d->fit_channel[2] = true;
+    d->sigma[2] = d->voltage_fit.sigma;
+    ChannelFit ch;
+    ch.experiment = e;
+    ch.channel = Channel::kVoltage;
+    ch.samples = static_cast<long>(tr.size());
+    ch.sigma = d->sigma[2];
+    ch.sigma_estimated = true;
+    channels->push_back(ch);
+  }
   return true;
 }
 

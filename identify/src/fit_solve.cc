@@ -199,7 +199,7 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
 double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c) {
   const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
   const int n = problem.samples(e);
-  const int first = problem.offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+  const int first = problem.channel_offset(e, c);
   // Weighted: a run of identical encoder readings counts once.
   double ss = 0.0, ww = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -226,7 +226,7 @@ long MarkOutliers(TraceProblem* problem, const std::vector<double>& r, int e, in
                   double false_alarms) {
   const ExperimentData& x = problem->experiments()[static_cast<size_t>(e)];
   const int n = problem->samples(e);
-  const int first = problem->offset(e) + (c == 1 && x.fit_channel[0] ? n : 0);
+  const int first = problem->channel_offset(e, c);
   std::vector<double> a;
   for (int i = 0; i < n; ++i) {
     const double w = x.Weight(c, i);
@@ -258,7 +258,7 @@ bool DropOutliers(TraceProblem* problem, const FitOptions& options, std::vector<
     if (!problem->Residuals(z->data(), r.data(), error)) return false;
     long added = 0;
     for (ChannelFit& ch : report->channels) {
-      const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+      const int c = static_cast<int>(ch.channel);
       const long k = MarkOutliers(problem, r, ch.experiment, c, options.outlier_false_alarms);
       ch.outliers += k;
       added += k;
@@ -306,7 +306,7 @@ bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<doub
   // factor does not); re-solve only if they changed by more than 1.5x.
   double lowest = std::numeric_limits<double>::infinity(), highest = 0.0;
   for (ChannelFit& ch : report->channels) {
-    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    const int c = static_cast<int>(ch.channel);
     double sigma = ch.sigma;
     if (ch.sigma_estimated) {
       sigma = ChannelRms(*problem, r, ch.experiment, c) / std::sqrt(dof);

@@ -144,6 +144,17 @@ StartGuess GuessStart(const Trace& trace, const Scenario& scenario, const Sensor
   return g;
 }
 
+namespace {
+
+std::vector<std::string> FourierNames(const VoltageProfile& v) {
+  std::vector<std::string> names = {"v0", "omega_v"};
+  for (size_t k = 1; k <= v.a.size(); ++k) names.push_back("a" + std::to_string(k));
+  for (size_t k = 1; k <= v.b.size(); ++k) names.push_back("b" + std::to_string(k));
+  return names;
+}
+
+}  // namespace
+
 std::vector<FitParameter> WithNuisance(const FitOptions& options,
                                        const std::vector<ExperimentData>& data) {
   std::vector<FitParameter> out =
@@ -154,8 +165,8 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
     for (const FitParameter& p : listed) {
       if (p.name == name && (p.experiment < 0 || p.experiment == e)) return;
     }
-    if (sensor && std::find(options.fixed.begin(), options.fixed.end(), name) !=
-                      options.fixed.end()) {
+    (void)sensor;
+    if (std::find(options.fixed.begin(), options.fixed.end(), name) != options.fixed.end()) {
       return;
     }
     FitParameter p;
@@ -178,6 +189,19 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
       add("alpha0", e, x.guess.alpha0, 0.1, -inf, inf, false);
       if (x.estimate_omega0) add("omega0", e, x.guess.omega0, 1.0, -inf, inf, false);
       add("c0", e, x.guess.c0, 1.0, -inf, inf, false);
+    }
+    if (x.voltage_fit.smoothed) {
+      // The smoothed voltage's coefficients (errors in variables): the
+      // column alone leaves its frequency uncertain by ~sqrt(12) sigma_v /
+      // (amplitude T sqrt(N)), which over the record is a drifting phase
+      // the response sees.
+      for (const std::string& name : x.scenario.voltage.kind == VoltageKind::kFourier
+                                         ? FourierNames(x.scenario.voltage)
+                                         : std::vector<std::string>{}) {
+        double v = 0.0;
+        x.scenario.voltage.Get(name, &v);
+        add(name, e, v, name == "omega_v" ? 0.01 : 0.1, -inf, inf, false);
+      }
     }
     if (!options.sensor_parameters) continue;
     if (x.fit_channel[0]) {

@@ -9,7 +9,7 @@
 namespace stickslip::identify {
 
 const char* ChannelName(Channel c) {
-  return c == Channel::kCurrent ? "current" : "angle";
+  return c == Channel::kCurrent ? "current" : c == Channel::kAngle ? "angle" : "voltage";
 }
 
 bool Trace::IsValid(std::string* error) const {

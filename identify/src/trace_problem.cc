@@ -52,7 +52,7 @@ void TraceProblem::SetHorizon(double horizon) {
     const int n = static_cast<int>(std::upper_bound(t.begin(), t.end(), limit) - t.begin());
     samples_.push_back(n);
     offset_.push_back(total_);
-    total_ += n * (static_cast<int>(x.fit_channel[0]) + static_cast<int>(x.fit_channel[1]));
+    total_ += n * x.num_channels();
   }
   last_valid_ = false;
   jacobian_valid_ = false;
@@ -88,9 +88,9 @@ double TraceProblem::SignalNorm2(const double* r) const {
   for (size_t e = 0; e < experiments_.size(); ++e) {
     const ExperimentData& x = experiments_[e];
     int i = offset_[e];
-    for (int c = 0; c < 2; ++c) {
+    for (int c = 0; c < 3; ++c) {
       if (!x.fit_channel[c]) continue;
-      const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+      const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
       for (int k = 0; k < samples_[e]; ++k, ++i) {
         const double sim =
             y[static_cast<size_t>(k)] * x.Weight(c, k) / x.sigma[c] - r[i];
@@ -114,10 +114,10 @@ void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
   const double dx_dz = s.log_space ? s.ToPhysical(z[k]) : s.scale;
   const int n = samples_[static_cast<size_t>(e)];
   size_t i = 0;
-  for (int c = 0; c < 2; ++c) {
+  for (int c = 0; c < 3; ++c) {
     if (!x.fit_channel[c]) continue;
-    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
-    const bool acts = (c == 0) == (s.scenario_name != "angle_offset");
+    const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
+    const bool acts = c < 2 && (c == 0) == (s.scenario_name != "angle_offset");
     for (int j = 0; j < n; ++j, ++i) {
       const double w = x.Weight(c, j) / x.sigma[c];
       double d = 0.0;
@@ -197,18 +197,25 @@ bool TraceProblem::EvaluateBlock(HybridSimulator& sim, int e, const double* z, i
   const int n = samples_[static_cast<size_t>(e)];
   ++simulations_;
   Sensed sensed;
-  if (!SimulateSensed(sim, ScenarioAt(e, zz.data()), SensorsAt(e, zz.data()), x.trace->t, n,
-                      sim_options_, &sensed, error)) {
+  const Scenario scenario = ScenarioAt(e, zz.data());
+  if (!SimulateSensed(sim, scenario, SensorsAt(e, zz.data()), x.trace->t, n, sim_options_,
+                      &sensed, error)) {
     return false;
   }
-  out->resize(static_cast<size_t>(n) *
-              (static_cast<size_t>(x.fit_channel[0]) + static_cast<size_t>(x.fit_channel[1])));
+  if (x.fit_channel[2]) {
+    // The voltage channel: the profile at the logger's times (no delay).
+    sensed.voltage.resize(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      sensed.voltage[static_cast<size_t>(k)] = scenario.voltage(x.trace->t[static_cast<size_t>(k)]);
+    }
+  }
+  out->resize(static_cast<size_t>(n) * static_cast<size_t>(x.num_channels()));
   size_t i = 0;
-  for (int c = 0; c < 2; ++c) {
+  for (int c = 0; c < 3; ++c) {
     if (!x.fit_channel[c]) continue;
     const double w = 1.0 / x.sigma[c];
-    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
-    const std::vector<double>& p = c == 0 ? sensed.current : sensed.angle;
+    const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
+    const std::vector<double>& p = c == 0 ? sensed.current : c == 1 ? sensed.angle : sensed.voltage;
     for (int k = 0; k < n; ++k) {
       (*out)[i++] = (y[static_cast<size_t>(k)] - p[static_cast<size_t>(k)]) * w * x.Weight(c, k);
     }

@@ -2,8 +2,9 @@
 // fitted coordinates z -> scenarios -> simulations -> weighted residuals,
 // and their finite-difference Jacobian, run in parallel.
 //
-// Residual layout: experiment by experiment; inside one, the current samples
-// then the angle samples, each restricted to t_i <= horizon (t relative to
+// Residual layout: experiment by experiment; inside one, the current samples,
+// the angle samples, then the voltage samples (only when a smoothed
+// recorded voltage is fitted: r = (v_i - V(t_i)) / sigma_v), each restricted to t_i <= horizon (t relative to
 // the experiment's time origin):
 //   r_i = w_i (y_measured - y_predicted) / sigma_channel,
 // y_predicted the sensor model (fit.h, SensorModel) applied to the
@@ -80,15 +81,23 @@ struct ExperimentData {
   StartGuess guess;      // from the first samples (the initial state if estimated)
   bool estimate_omega0{false};  // omega0 is fitted (moving start, or asked)
   VoltageFitInfo voltage_fit;
-  bool fit_channel[2]{false, false};  // current, angle
-  double sigma[2]{1.0, 1.0};          // current [A], angle [rad]
+  // Channels by index: 0 current, 1 angle, 2 voltage (Channel's order).
+  bool fit_channel[3]{false, false, false};
+  double sigma[3]{1.0, 1.0, 1.0};  // [A], [rad], [V]
+  int num_channels() const { return fit_channel[0] + fit_channel[1] + fit_channel[2]; }
+  // Channels fitted before channel c (its block of rows in the residuals).
+  int rank(int c) const {
+    int k = 0;
+    for (int i = 0; i < c; ++i) k += fit_channel[i];
+    return k;
+  }
   // Residual weights per sample of the channel; empty = 1 everywhere. The
   // angle of an encoder: 1/sqrt(n) on each of a run of n identical
   // readings. While the angle moves less than a count between samples (a
   // stick episode, slow slip) the quantisation error is one number for
   // the whole run, not n independent ones; so the run carries the weight
   // of one observation of variance sigma^2 + q^2/12.
-  std::vector<double> weight[2];
+  std::vector<double> weight[3];
   double Weight(int channel, int i) const {
     return weight[channel].empty() ? 1.0 : weight[channel][static_cast<size_t>(i)];
   }
@@ -101,6 +110,7 @@ struct ExperimentData {
 // included; t = times[i] - delay). False with *error if the run failed.
 struct Sensed {
   std::vector<double> current, angle;
+  std::vector<double> voltage;  // filled by the caller when fitted
   std::vector<Sample> samples;
 };
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
@@ -123,6 +133,10 @@ class TraceProblem : public estimation::SampledFunction {
   int num_residuals() const { return total_; }
   // Offset and count of experiment e's residuals; samples of a channel.
   int offset(int e) const { return offset_[static_cast<size_t>(e)]; }
+  // First residual of channel c (0 current, 1 angle, 2 voltage) of experiment e.
+  int channel_offset(int e, int c) const {
+    return offset(e) + samples(e) * experiments_[static_cast<size_t>(e)].rank(c);
+  }
   int samples(int e) const { return samples_[static_cast<size_t>(e)]; }
   const std::vector<ExperimentData>& experiments() const { return experiments_; }
   const std::vector<Slot>& slots() const { return slots_; }

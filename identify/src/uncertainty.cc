@@ -271,7 +271,7 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
       const int ns = problem.samples(e);
       const int m = static_cast<int>(std::upper_bound(t.begin(), t.begin() + ns, h_prev * (1 + 1e-12)) - t.begin());
       int block = problem.offset(e);
-      for (int c = 0; c < 2; ++c) {
+      for (int c = 0; c < 3; ++c) {
         if (!x.fit_channel[c]) continue;
         for (int i = 0; i < m; ++i) rows.push_back(block + i);
         block += ns;
@@ -284,6 +284,9 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
     for (int k = 0; k < p; ++k) {
       ParameterEstimate& est = report->parameters[static_cast<size_t>(k)];
       const Slot& sl = problem.slots()[static_cast<size_t>(k)];
+      // A frequency's information grows like T^3, not T, in any flow: its
+      // SE shrinks faster than sqrt(N) by nature.
+      if (sl.scenario_name == "omega_v") continue;
       const double se_z = sl.log_space ? est.std_error / est.estimate : est.std_error / sl.scale;
       if (!(se_z > 0.0) || !std::isfinite(se_z) || !std::isfinite(se_prev[static_cast<size_t>(k)])) continue;
       const double growth = se_prev[static_cast<size_t>(k)] / se_z / expected;

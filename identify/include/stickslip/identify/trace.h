@@ -19,8 +19,10 @@
 
 namespace stickslip::identify {
 
-enum class Channel { kCurrent, kAngle };
-const char* ChannelName(Channel c);  // "current", "angle"
+// The voltage is a channel of a fit only when a noisy recorded voltage is
+// smoothed (fit.h, VoltageInput): its column is then fitted too.
+enum class Channel { kCurrent, kAngle, kVoltage };
+const char* ChannelName(Channel c);  // "current", "angle", "voltage"
 
 struct Trace {
   std::vector<double> t;        // [s]
@@ -32,9 +34,9 @@ struct Trace {
   bool has_angle() const { return !angle.empty(); }
   bool has_voltage() const { return !voltage.empty(); }
   size_t size() const { return t.size(); }
-  bool Has(Channel c) const { return c == Channel::kCurrent ? has_current() : has_angle(); }
+  bool Has(Channel c) const { return !Of(c).empty(); }
   const std::vector<double>& Of(Channel c) const {
-    return c == Channel::kCurrent ? current : angle;
+    return c == Channel::kCurrent ? current : c == Channel::kAngle ? angle : voltage;
   }
 
   // Finite values, t strictly increasing, channel sizes equal to

@@ -7,7 +7,7 @@ add_library(stickslip_jobs
   job.cc
   job_common.cc
   journal.cc
-  json_identify.cc
+  json_identify.cc json_compare.cc
   json_libsim.cc
   json_optimize.cc
   json_reader.cc

@@ -28,11 +28,13 @@ using identify::FitReport;
 class IdentifyJob : public Job {
  public:
   IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
-              FitOptions options, bool plot, bool top_level_trace)
+              FitOptions options, std::vector<identify::Candidate> candidates, bool plot,
+              bool top_level_trace)
       : context_(std::move(context)),
         base_(std::move(base)),
         experiments_(std::move(experiments)),
         options_(std::move(options)),
+        candidates_(std::move(candidates)),
         plot_(plot),
         top_level_trace_(top_level_trace) {}
 
@@ -64,6 +66,7 @@ class IdentifyJob : public Job {
     FitOptions o = options_;
     if (ctx.threads) o.threads = *ctx.threads;
     j["fit"] = FitOptionsToJson(o);
+    if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
     j["output"] = Json{{"plot", plot_}};
     return j;
   }
@@ -78,6 +81,7 @@ class IdentifyJob : public Job {
   Scenario base_;
   std::vector<ExperimentSpec> experiments_;
   FitOptions options_;
+  std::vector<identify::Candidate> candidates_;  // empty: one fit
   bool plot_;
   bool top_level_trace_;
 };
@@ -161,13 +165,27 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (ctx.threads) options.threads = *ctx.threads;
   std::vector<Experiment> experiments;
   for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
-  const FitReport r = identify::Fit(experiments, options);
+  // One fit, or the comparison's chosen candidate (the rest of the result
+  // is that candidate's).
+  identify::Comparison comparison;
+  FitReport r;
+  if (candidates_.empty()) {
+    r = identify::Fit(experiments, options);
+  } else {
+    comparison = identify::CompareModels(experiments, options, candidates_);
+    if (comparison.chosen >= 0) {
+      r = comparison.candidates[static_cast<size_t>(comparison.chosen)].report;
+    } else {
+      r.message = comparison.message;
+    }
+  }
 
   Json j = Json::object();
   j["job"] = kind();
   j["ok"] = r.ok;
   j["message"] = r.message;
   WriteFitReport(r, experiments_.size(), &j);
+  if (!candidates_.empty()) j["comparison"] = ComparisonToJson(comparison);
   Json files = Json::array();
   if (r.ok) {
     for (size_t k = 0; k < experiments_.size(); ++k) {
@@ -197,6 +215,8 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
     }
     msg << " " << r.simulations << " simulations, " << std::fixed << std::setprecision(2)
         << r.wall_seconds << " s";
+    if (!candidates_.empty()) msg << "; chose " << comparison.reason;
+    if (!r.adequate) msg << "; NOT ADEQUATE: the model does not explain the data";
   } else {
     msg << "fit failed: " << r.message;
   }
@@ -230,7 +250,8 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   } else {
     throw InputError("missing key \"trace\" (the measured CSV file) or \"experiments\"");
   }
-  FitOptions options = ReadFitOptions(top, base);
+  std::vector<identify::Candidate> candidates;
+  FitOptions options = ReadFitOptions(top, base, &candidates);
   options.simulator = solver;
   bool plot = true;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
@@ -260,7 +281,8 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                      e.resolved_path.string());
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
-                                       std::move(options), plot, has_trace);
+                                       std::move(options), std::move(candidates), plot,
+                                       has_trace);
 }
 
 }  // namespace

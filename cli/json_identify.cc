@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "csv.h"
 #include "errors.h"
@@ -285,7 +286,28 @@ Json ExperimentToJson(const ExperimentSpec& e) {
   return x;
 }
 
-FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
+namespace {
+
+std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
+                                   const std::function<void(const std::string&,
+                                                            const std::string&)>& check) {
+  std::vector<std::string> terms;
+  const Json* a = c.Get(key);
+  if (a == nullptr) return terms;
+  if (!a->is_array()) c.TypeError(key, "an array of parameter names");
+  for (size_t i = 0; i < a->size(); ++i) {
+    if (!(*a)[i].is_string()) c.TypeError(key, "an array of parameter names");
+    const std::string t = (*a)[i].get<std::string>();
+    check(t, c.FieldName(key) + "[" + std::to_string(i) + "]");
+    terms.push_back(t);
+  }
+  return terms;
+}
+
+}  // namespace
+
+FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
+                          std::vector<identify::Candidate>* candidates) {
   FitOptions o;
   o.parameters = identify::DefaultFitParameters();
   std::optional<JsonObject> f = top.ReadObject("fit");
@@ -356,6 +378,29 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
     }
   }
   f->ReadNumber("outlier_false_alarms", &o.outlier_false_alarms);
+  if (candidates != nullptr) {
+    if (const Json* cs = f->Get("candidates")) {
+      if (!cs->is_array() || cs->empty()) {
+        f->TypeError("candidates", "a non-empty array of {\"name\", \"add\", \"remove\"}");
+      }
+      for (size_t i = 0; i < cs->size(); ++i) {
+        JsonObject c((*cs)[i], f->FieldName("candidates") + "[" + std::to_string(i) + "]");
+        identify::Candidate cand;
+        if (!c.ReadString("name", &cand.name) || cand.name.empty()) {
+          throw InputError("field \"" + c.FieldName("name") + "\" is required: the candidate's name");
+        }
+        for (const identify::Candidate& other : *candidates) {
+          if (other.name == cand.name) {
+            throw InputError(c.FieldName("name") + " = \"" + cand.name + "\": listed twice");
+          }
+        }
+        cand.add = ReadTerms(c, "add", check_name);
+        cand.remove = ReadTerms(c, "remove", check_name);
+        c.CheckNoUnknownKeys();
+        candidates->push_back(cand);
+      }
+    }
+  }
   f->ReadNumber("adequacy_alpha", &o.adequacy_alpha);
   if (f->ReadInteger("ljung_box_lags", &n, 1, 1000)) o.ljung_box_lags = static_cast<int>(n);
   f->ReadNumber("stick_window", &o.stick_window);

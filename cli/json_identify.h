@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "json_reader.h"
+#include "stickslip/identify/compare.h"
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/synthesize.h"
 #include "stickslip/scenario.h"
@@ -67,7 +68,11 @@ Json ExperimentToJson(const ExperimentSpec& e);
 // The "fit" object (absent: identify's defaults). Parameter names must be
 // scalar names of `scenario` other than t_a. Checks for unknown keys; range
 // checks are FitOptions::IsValid, the caller's. `simulator` is left as is.
-identify::FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario);
+// `candidates` (may be null: then "candidates" is an unknown key) receives
+// fit.candidates: each {"name", "add": [terms], "remove": [terms]}, a term
+// any fittable name (an unknown one is an InputError naming it).
+identify::FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
+                                    std::vector<identify::Candidate>* candidates = nullptr);
 // The resolved "fit" object, every field (non-finite bounds as null).
 Json FitOptionsToJson(const identify::FitOptions& o);
 
@@ -76,6 +81,9 @@ Json FitOptionsToJson(const identify::FitOptions& o);
 // experiments: with one, "rmse" is keyed by channel ("current"); with more,
 // by channel and experiment ("current[1]").
 void WriteFitReport(const identify::FitReport& r, size_t experiments, Json* out);
+// The "comparison" object of a model comparison (cli/SCHEMA.md).
+Json ComparisonToJson(const identify::Comparison& c);
+Json CandidatesToJson(const std::vector<identify::Candidate>& c);
 
 }  // namespace stickslip::cli
 

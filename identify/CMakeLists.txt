@@ -5,6 +5,6 @@
 stickslip_library(stickslip_identify ALIAS identify
   SOURCES src/trace.cc src/random.cc src/synthesize.cc src/trace_problem.cc
           src/uncertainty.cc src/fit_setup.cc src/fit_solve.cc src/fit.cc
-          src/sensors.cc src/voltage_fit.cc src/adequacy.cc
+          src/sensors.cc src/voltage_fit.cc src/adequacy.cc src/compare.cc
   PUBLIC stickslip::estimation stickslip::sim
   PRIVATE Ceres::ceres Eigen3::Eigen glog::glog)

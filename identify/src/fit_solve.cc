@@ -236,15 +236,22 @@ long MarkOutliers(TraceProblem* problem, const std::vector<double>& r, int e, in
   std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
   const double robust = std::max(1.4826 * a[a.size() / 2], 1.0);
   const double k = TwoSidedQuantile(false_alarms / static_cast<double>(a.size()));
-  long added = 0;
-  for (int i = 0; i < n; ++i) {
+  auto beyond = [&](int i) {
     const double w = x.Weight(c, i);
-    if (w > 0.0 && std::fabs(r[static_cast<size_t>(first + i)]) / w > k * robust) {
-      problem->set_weight(e, c, i, 0.0);
-      ++added;
+    return w > 0.0 && std::fabs(r[static_cast<size_t>(first + i)]) / w > k * robust;
+  };
+  // An outlier is isolated (a spike); a run of samples beyond the tail is
+  // a misfit for the adequacy tests to report, not noise to drop. And
+  // more than 0.5% of a channel beyond it is a misfit too.
+  std::vector<int> marked;
+  for (int i = 0; i < n; ++i) {
+    if (beyond(i) && !(i > 0 && beyond(i - 1)) && !(i + 1 < n && beyond(i + 1))) {
+      marked.push_back(i);
     }
   }
-  return added;
+  if (static_cast<double>(marked.size()) > 0.005 * static_cast<double>(a.size())) return 0;
+  for (int i : marked) problem->set_weight(e, c, i, 0.0);
+  return static_cast<long>(marked.size());
 }
 
 }  // namespace

@@ -286,9 +286,11 @@ struct FitOptions {
   double stage_consistency{4.0};
 
   // Outliers (current spikes, a dropped encoder read): after the starts,
-  // samples whose residual exceeds k times the channel's robust noise
-  // level (1.4826 x the median absolute weighted residual, at least the
-  // stated sigma) are dropped and the last stage is solved again; k is
+  // isolated samples (neither neighbour beyond it too) whose residual
+  // exceeds k times the channel's robust noise level (1.4826 x the median
+  // absolute weighted residual, at least the stated sigma) are dropped,
+  // unless they are more than 0.5% of the channel (a misfit, left to the
+  // adequacy tests), and the last stage is solved again; k is
   // chosen so that Gaussian noise puts a sample beyond it with probability
   // outlier_false_alarms / N per channel of N samples (0.01: k = 4.9 at
   // N = 5000). Repeated up to 3 times while new outliers appear. 0 =

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <tuple>
 
 #include "csv.h"
 #include "errors.h"
@@ -194,19 +195,50 @@ identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
     }
     ReadChannels(*s, "channels", &synthesis.current, &synthesis.angle);
     s->ReadBool("voltage", &synthesis.voltage);
+    ReadEnum(*s, "quantizer", {identify::Quantizer::kRound, identify::Quantizer::kFloor},
+             identify::QuantizerName, &synthesis.quantizer);
+    for (auto [key, target] : std::initializer_list<std::pair<const char*, double*>>{
+             {"current_gain", &synthesis.current_gain},
+             {"current_offset", &synthesis.current_offset},
+             {"angle_offset", &synthesis.angle_offset},
+             {"delay", &synthesis.delay},
+             {"record_start", &synthesis.record_start},
+             {"time_origin", &synthesis.time_origin},
+             {"sigma_voltage", &synthesis.sigma_voltage},
+             {"spike_rate", &synthesis.spike_rate},
+             {"spike_min", &synthesis.spike_min},
+             {"spike_max", &synthesis.spike_max}}) {
+      s->ReadNumber(key, target);
+    }
     s->CheckNoUnknownKeys();
   }
   return synthesis;
 }
 
 Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
-  return Json{{"sample_rate", o.sample_rate},
+  // The lab effects only when used: a recipe without them reads as before.
+  Json j = Json{{"sample_rate", o.sample_rate},
               {"sigma_current", o.sigma_current},
               {"sigma_angle", o.sigma_angle},
               {"counts_per_rev", o.counts_per_rev},
               {"seed", o.seed},
               {"channels", ChannelNames(o.current, o.angle)},
               {"voltage", o.voltage}};
+  const identify::SynthesisOptions d;
+  if (o.quantizer != d.quantizer) j["quantizer"] = identify::QuantizerName(o.quantizer);
+  for (auto [key, v, dv] : std::initializer_list<std::tuple<const char*, double, double>>{
+           {"current_gain", o.current_gain, d.current_gain},
+           {"current_offset", o.current_offset, d.current_offset},
+           {"angle_offset", o.angle_offset, d.angle_offset},
+           {"delay", o.delay, d.delay},
+           {"record_start", o.record_start, d.record_start},
+           {"time_origin", o.time_origin, d.time_origin},
+           {"sigma_voltage", o.sigma_voltage, d.sigma_voltage},
+           {"spike_rate", o.spike_rate, d.spike_rate}}) {
+    if (v != dv) j[key] = v;
+  }
+  if (o.spike_rate > 0.0) j["spike_min"] = o.spike_min, j["spike_max"] = o.spike_max;
+  return j;
 }
 
 ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,

@@ -18,6 +18,22 @@ bool SynthesisOptions::IsValid(std::string* error) const {
     why = "sigma_angle = " + FormatNumber(sigma_angle) + ": must be >= 0 [rad]";
   else if (counts_per_rev < 0)
     why = "counts_per_rev = " + std::to_string(counts_per_rev) + ": must be >= 0 (0 = exact angle)";
+  else if (!(current_gain > 0.0) || !std::isfinite(current_gain))
+    why = "current_gain = " + FormatNumber(current_gain) + ": must be > 0";
+  else if (!std::isfinite(current_offset) || !std::isfinite(angle_offset) ||
+           !std::isfinite(time_origin))
+    why = "current_offset, angle_offset and time_origin must be finite";
+  else if (!(delay >= 0.0) || !std::isfinite(delay))
+    why = "delay = " + FormatNumber(delay) + ": must be >= 0 [s]";
+  else if (!(record_start >= 0.0) || !std::isfinite(record_start))
+    why = "record_start = " + FormatNumber(record_start) + ": must be >= 0 [s]";
+  else if (!(sigma_voltage >= 0.0) || !std::isfinite(sigma_voltage))
+    why = "sigma_voltage = " + FormatNumber(sigma_voltage) + ": must be >= 0 [V]";
+  else if (!(spike_rate >= 0.0 && spike_rate <= 1.0))
+    why = "spike_rate = " + FormatNumber(spike_rate) + ": must be in [0, 1]";
+  else if (!(spike_min >= 0.0 && spike_max >= spike_min) || !std::isfinite(spike_max))
+    why = "spike_min, spike_max = " + FormatNumber(spike_min) + ", " + FormatNumber(spike_max) +
+          ": must satisfy 0 <= spike_min <= spike_max";
   else if (!current && !angle)
     why = "current = false and angle = false: record at least one channel";
   else
@@ -35,17 +51,26 @@ SynthesisResult Synthesize(const Scenario& scenario,
     out.message = error;
     return out;
   }
-  const double n_max = std::floor(scenario.t_a * synthesis.sample_rate * (1.0 + 1e-12));
+  if (!(synthesis.record_start < scenario.t_a)) {
+    out.message = "record_start = " + FormatNumber(synthesis.record_start) +
+                  ": must be before t_a = " + FormatNumber(scenario.t_a);
+    return out;
+  }
+  const double n_max = std::floor((scenario.t_a - synthesis.record_start) *
+                                  synthesis.sample_rate * (1.0 + 1e-12));
   if (n_max > 1e8) {
     out.message = "sample_rate x t_a gives more than 1e8 samples";
     return out;
   }
   RecordOptions o;  // events kept: they are part of the synthesis result
   const long n = static_cast<long>(n_max) + 1;
+  std::vector<double> rig(static_cast<size_t>(n));
   for (long i = 0; i < n; ++i) {
     // i / rate, not i * (1 / rate): exact for integral rates and times.
-    o.sample_times.push_back(std::fmin(static_cast<double>(i) / synthesis.sample_rate,
-                                       scenario.t_a));
+    rig[static_cast<size_t>(i)] = std::fmin(
+        synthesis.record_start + static_cast<double>(i) / synthesis.sample_rate, scenario.t_a);
+    // Sensed at s_i - delay; before the start, the initial state (t = 0).
+    o.sample_times.push_back(std::fmax(rig[static_cast<size_t>(i)] - synthesis.delay, 0.0));
   }
   out.simulation = HybridSimulator().Run(scenario, options, o);
   if (!out.simulation.ok) {
@@ -63,20 +88,36 @@ SynthesisResult Synthesize(const Scenario& scenario,
                        ? 6.283185307179586 / static_cast<double>(synthesis.counts_per_rev)
                        : 0.0;
   Trace& tr = out.trace;
-  for (const Sample& s : out.simulation.trajectory) {
-    tr.t.push_back(s.t);
+  const bool floor = synthesis.quantizer == Quantizer::kFloor;
+  for (size_t i = 0; i < out.simulation.trajectory.size(); ++i) {
+    const Sample& s = out.simulation.trajectory[i];
+    tr.t.push_back(synthesis.time_origin == 0.0 && synthesis.record_start == 0.0 &&
+                           synthesis.delay == 0.0
+                       ? s.t
+                       : synthesis.time_origin + static_cast<double>(i) / synthesis.sample_rate);
     if (synthesis.current) {
-      double c = s.c;
+      double c = synthesis.current_gain * s.c + synthesis.current_offset;
       if (synthesis.sigma_current > 0.0) c += synthesis.sigma_current * noise.Normal();
       tr.current.push_back(c);
     }
     if (synthesis.angle) {
-      double a = s.alpha;
+      double a = s.alpha + synthesis.angle_offset;
       if (synthesis.sigma_angle > 0.0) a += synthesis.sigma_angle * noise.Normal();
-      if (q > 0.0) a = q * std::round(a / q);
+      if (q > 0.0) a = q * (floor ? std::floor(a / q) : std::round(a / q));
       tr.angle.push_back(a);
     }
-    if (synthesis.voltage) tr.voltage.push_back(s.v);
+    if (synthesis.voltage) {
+      double v = scenario.voltage(rig[i]);
+      if (synthesis.sigma_voltage > 0.0) v += synthesis.sigma_voltage * noise.Normal();
+      tr.voltage.push_back(v);
+    }
+    if (synthesis.current && synthesis.spike_rate > 0.0) {
+      const bool spike = noise.Uniform() <= synthesis.spike_rate;
+      const double size = synthesis.spike_min +
+                          (synthesis.spike_max - synthesis.spike_min) * noise.Uniform();
+      const double sign = noise.Uniform() <= 0.5 ? -1.0 : 1.0;
+      if (spike) tr.current.back() += sign * size;
+    }
   }
   out.ok = true;
   out.message = std::to_string(tr.size()) + " samples at " +

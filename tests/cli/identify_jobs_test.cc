@@ -228,7 +228,9 @@ TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
                           "wall_seconds", "termination", "starts", "warnings", "horizons"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j["correlation"]["names"].size(), 3u);
+  // mu, b_m, k_e and the four sensor parameters a fit adds by default
+  // (current_offset, current_gain, delay, angle_offset).
+  EXPECT_EQ(j["correlation"]["names"].size(), 7u);
   // Regular motion over 2 s: no parameter is flagged.
   EXPECT_TRUE(j["identifiable"].get<bool>()) << j["warnings"].dump();
   // RMSE per channel close to the noise levels (0.05 A; q/sqrt(12) rad).

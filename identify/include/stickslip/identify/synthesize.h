@@ -1,15 +1,23 @@
 // stickslip/identify/synthesize.h — making a trace the way the lab rig would
-// record it: simulate, sample, add noise, quantise the encoder.
+// record it: simulate, sample, add noise, quantise the encoder, and the
+// sensor and logger effects of a real rig (fit.h, SensorModel).
 //
-//   t_i       = i / sample_rate, i = 0 .. floor(t_a sample_rate)   [s]
-//   current_i = c(t_i) + sigma_current z_i                          [A]
-//   angle_i   = q round((alpha(t_i) + sigma_angle z'_i) / q),
-//               q = 2 pi / counts_per_rev (no rounding when counts = 0) [rad]
-//   voltage_i = v(t_i) (exact; the rig's voltage command)            [V]
-// with z, z' independent N(0, 1) from NormalGenerator(seed), drawn in the
-// order current_0, angle_0, current_1, angle_1, ... (a channel with sigma = 0
-// draws nothing). Rounding to the nearest count is an ideal encoder read out
-// at its nearest edge; its error is uniform in [-q/2, q/2] (sd q / sqrt 12).
+//   s_i       = record_start + i / sample_rate, i = 0 .. floor((t_a -
+//               record_start) sample_rate)                      [s, rig time]
+//   t_i       = time_origin + i / sample_rate                   [s, the column]
+//   current_i = current_gain c(s_i - delay) + current_offset + sigma_current z_i
+//               (+ a spike with probability spike_rate)         [A]
+//   angle_i   = Q(alpha(s_i - delay) + angle_offset + sigma_angle z'_i),
+//               Q = q round(x / q) or q floor(x / q), q = 2 pi / counts_per_rev
+//               (none when counts = 0)                          [rad]
+//   voltage_i = v(s_i) + sigma_voltage z''_i                    [V]
+// with z, z', z'' independent N(0, 1) from NormalGenerator(seed), drawn per
+// sample in the order current, angle, voltage, then the spike's three
+// uniforms (occurs, size in [spike_min, spike_max], sign); a channel with
+// sigma = 0 or no spikes draws nothing. Before the start (s_i - delay < 0)
+// the sensors show the initial state. Rounding to the nearest count is an
+// ideal encoder read out at its nearest edge; its error is uniform in
+// [-q/2, q/2] (sd q / sqrt 12); floor is a counter (error in [-q, 0]).
 #ifndef STICKSLIP_IDENTIFY_SYNTHESIZE_H_
 #define STICKSLIP_IDENTIFY_SYNTHESIZE_H_
 
@@ -17,6 +25,7 @@
 #include <string>
 
 #include "stickslip/hybrid_simulator.h"
+#include "stickslip/identify/fit.h"
 #include "stickslip/identify/trace.h"
 
 namespace stickslip::identify {
@@ -26,6 +35,16 @@ struct SynthesisOptions {
   double sigma_current{0.0};    // Gaussian noise sd on current [A], >= 0
   double sigma_angle{0.0};      // Gaussian noise sd on angle [rad], >= 0
   long counts_per_rev{0};       // encoder counts per revolution; 0 = exact angle
+  Quantizer quantizer{Quantizer::kRound};  // the encoder's rounding
+  double current_gain{1.0};     // > 0
+  double current_offset{0.0};   // [A]
+  double angle_offset{0.0};     // [rad]
+  double delay{0.0};            // sensed channels behind the voltage [s], >= 0
+  double record_start{0.0};     // rig time of the first sample [s], in [0, t_a)
+  double time_origin{0.0};      // time column of the first sample [s]
+  double sigma_voltage{0.0};    // Gaussian noise sd on the voltage column [V], >= 0
+  double spike_rate{0.0};       // probability of a current spike per sample, [0, 1]
+  double spike_min{0.5}, spike_max{2.0};  // spike sizes [A], 0 <= min <= max
   std::uint64_t seed{1};        // NormalGenerator seed
   bool current{true};           // record the current channel
   bool angle{true};             // record the angle channel

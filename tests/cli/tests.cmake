@@ -16,3 +16,16 @@ stickslip_add_test(cli_identify_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/identify_jobs_test.cc
   LIBS stickslip::jobs)
 add_dependencies(cli_identify_tests stickslip)
+
+# identify on the independent reference corpus (tests/reference), through
+# the binary: needs the corpus fixture.
+add_executable(cli_lab_corpus_tests ${CMAKE_CURRENT_LIST_DIR}/lab_corpus_test.cc)
+target_link_libraries(cli_lab_corpus_tests PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
+target_compile_definitions(cli_lab_corpus_tests PRIVATE
+  STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
+  STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
+add_dependencies(cli_lab_corpus_tests stickslip)
+gtest_discover_tests(cli_lab_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus)

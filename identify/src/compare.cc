@@ -123,6 +123,15 @@ Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOp
       if (listed) continue;
       FitParameter p;
       p.name = t;
+      if (t == "mu_static") {
+        // Just above mu's guess: where mu_s <= mu the holding capacity is
+        // mu's and mu_static's column is zero, a flat start.
+        double mu = experiments.empty() ? 1.0 : experiments[0].scenario.model.mu;
+        for (const FitParameter& q : o.parameters) {
+          if (q.name == "mu" && !std::isnan(q.initial)) mu = q.initial;
+        }
+        p.initial = 1.1 * mu;
+      }
       o.parameters.push_back(p);
     }
     for (const std::string& t : c.remove) {

@@ -145,7 +145,8 @@ bool SimulateExperiment(const Experiment& experiment, const SimulatorOptions& op
   HybridSimulator sim;
   internal::Sensed sensed;
   if (!internal::SimulateSensed(sim, s, experiment.sensors, times,
-                                static_cast<int>(times.size()), options, &sensed, error)) {
+                                static_cast<int>(times.size()), options,
+                                experiment.start == StartState::kEstimate, &sensed, error)) {
     return false;
   }
   *fitted = Trace{};
@@ -215,8 +216,8 @@ bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem
     internal::Sensed out;
     if (!internal::SimulateSensed(sim, problem.ScenarioAt(ei, z.data()),
                                   problem.SensorsAt(ei, z.data()), x.trace->t,
-                                  static_cast<int>(x.trace->size()), options.simulator, &out,
-                                  error)) {
+                                  static_cast<int>(x.trace->size()), options.simulator,
+                                  x.start == StartState::kEstimate, &out, error)) {
       return false;
     }
     Trace fitted;

@@ -135,18 +135,52 @@ void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
   }
 }
 
+VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau) {
+  if (tau == 0.0) return v;
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      return v;
+    case VoltageKind::kSine:
+      // v0 + v1 sin(w (t - tau)) = v0 - v1 sin(w tau) cos(w t) + v1 cos(w tau) sin(w t).
+      return VoltageProfile::Fourier(v.v0, v.omega_v, {-v.v1 * std::sin(v.omega_v * tau)},
+                                     {v.v1 * std::cos(v.omega_v * tau)});
+    case VoltageKind::kFourier: {
+      std::vector<double> a(v.a.size(), 0.0), b(v.b.size(), 0.0);
+      const size_t k_max = std::max(v.a.size(), v.b.size());
+      a.resize(k_max, 0.0), b.resize(k_max, 0.0);
+      for (size_t k = 0; k < k_max; ++k) {
+        const double ak = k < v.a.size() ? v.a[k] : 0.0, bk = k < v.b.size() ? v.b[k] : 0.0;
+        const double c = std::cos((k + 1.0) * v.omega_v * tau);
+        const double s = std::sin((k + 1.0) * v.omega_v * tau);
+        a[k] = ak * c - bk * s;
+        b[k] = ak * s + bk * c;
+      }
+      return VoltageProfile::Fourier(v.v0, v.omega_v, a, b);
+    }
+    case VoltageKind::kPiecewiseLinear: {
+      VoltageProfile d = v;
+      for (double& t : d.times) t += tau;
+      return d;
+    }
+  }
+  return v;
+}
+
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
-                    Sensed* out, std::string* error) {
+                    bool delay_voltage, Sensed* out, std::string* error) {
   // The sensors show the rig at times[i] - delay; those before the start
-  // see the initial state.
+  // see the initial state. With delay_voltage the clock starts at the
+  // first sensed instant instead, and the voltage is the delayed one.
+  const double shift = delay_voltage ? 0.0 : sensors.delay;
   int before = 0;
-  while (before < n && times[static_cast<size_t>(before)] - sensors.delay < 0.0) ++before;
+  while (before < n && times[static_cast<size_t>(before)] - shift < 0.0) ++before;
   Scenario s = scenario;
+  if (delay_voltage) s.voltage = DelayedVoltage(scenario.voltage, sensors.delay);
   RecordOptions record = RecordOptions::None();
   record.sample_times.reserve(static_cast<size_t>(n - before));
   for (int i = before; i < n; ++i) {
-    record.sample_times.push_back(times[static_cast<size_t>(i)] - sensors.delay);
+    record.sample_times.push_back(times[static_cast<size_t>(i)] - shift);
   }
   // The run ends at the last sample used (a tiny horizon if that is t = 0).
   s.t_a = record.sample_times.empty() ? 1e-9 : std::max(record.sample_times.back(), 1e-9);
@@ -179,7 +213,7 @@ bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const Sensor
   out->angle.resize(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     Sample x = initial;
-    x.t = times[static_cast<size_t>(i)] - sensors.delay;
+    x.t = times[static_cast<size_t>(i)] - shift;
     if (i >= before) x = result.trajectory[static_cast<size_t>(i - before)];
     out->samples[static_cast<size_t>(i)] = x;
     out->current[static_cast<size_t>(i)] = sensors.current_gain * x.c + sensors.current_offset;
@@ -199,7 +233,7 @@ bool TraceProblem::EvaluateBlock(HybridSimulator& sim, int e, const double* z, i
   Sensed sensed;
   const Scenario scenario = ScenarioAt(e, zz.data());
   if (!SimulateSensed(sim, scenario, SensorsAt(e, zz.data()), x.trace->t, n, sim_options_,
-                      &sensed, error)) {
+                      x.start == StartState::kEstimate, &sensed, error)) {
     return false;
   }
   if (x.fit_channel[2]) {

@@ -113,9 +113,19 @@ struct Sensed {
   std::vector<double> voltage;  // filled by the caller when fitted
   std::vector<Sample> samples;
 };
+//
+// delay_voltage: the initial state is the one the first sample shows (an
+// estimated start, mid-motion): the simulation starts at the first sensed
+// instant, samples at times[i] and is driven by the voltage delayed by
+// `delay` (DelayedVoltage), so that no sample falls before the start.
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
-                    Sensed* out, std::string* error);
+                    bool delay_voltage, Sensed* out, std::string* error);
+
+// v(t - tau) as a profile of the same kind (sine becomes Fourier): the
+// Fourier coefficients rotated by k omega tau, piecewise-linear knots
+// shifted (held before the first), a constant unchanged.
+VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau);
 
 // The residual vector as a SampledFunction: one block per experiment, the
 // finite-difference Jacobian from estimation::SampledJacobian (perturbed runs

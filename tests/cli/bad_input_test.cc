@@ -180,6 +180,36 @@ TEST(BadInput, CsvThatDoesNotExistIsNamed) {
   ExpectBadInput(kCsvJob, {"voltage.csv = \"data/v.csv\"", "file not found"});
 }
 
+// The identify job's sensor and candidate keys, on a small valid trace.
+const char* const kTrace = "t,current,angle\n0,13,1.57\n0.001,13.1,1.57\n0.002,13.2,1.57\n"
+                           "0.003,13.2,1.58\n0.004,13.3,1.59\n";
+
+std::string IdentifyJob(const std::string& keys) {
+  return R"({"job": "identify", "trace": "t.csv", )" + keys + "}";
+}
+
+TEST(BadInput, UnknownQuantizerSuggests) {
+  ExpectBadInput(IdentifyJob(R"("counts_per_rev": 1000, "quantizer": "flor")"),
+                 {"quantizer", "flor", "floor"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, NegativeEncoderCountsAreRejected) {
+  ExpectBadInput(IdentifyJob(R"("counts_per_rev": -1000)"), {"counts_per_rev", "-1000"},
+                 {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, DelayLongerThanTheRecordIsRejected) {
+  ExpectBadInput(IdentifyJob(R"("delay": 0.5)"),
+                 {"t.csv", "delay = 0.5", "shorter than the record"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, CandidateNamingAnUnknownTermIsRejected) {
+  ExpectBadInput(
+      IdentifyJob(R"("fit": {"candidates": [{"name": "coulomb", "add": []},
+                                            {"name": "viscous", "add": ["c_vv"]}]})"),
+      {"fit.candidates[1].add[0]", "c_vv", "not a fittable parameter"}, {{"t.csv", kTrace}});
+}
+
 TEST(BadInput, MissingJobFileIsBadInput) {
   ScratchDir dir("missing");
   const CliResult r = RunCli(dir.path(), "run nothing.json");

@@ -70,8 +70,12 @@ const char* QuantizerName(Quantizer q);  // "floor", "round"
 // Q is the encoder (q floor(x / q) or q round(x / q), q = 2 pi /
 // counts_per_rev), or the identity without one. The delay is that of the
 // sensed channels behind the voltage (its column, or scenario.voltage),
-// fractional in samples; before the start (s_i - delay < 0) the sensors
-// show the initial state. The four numbers are fittable under these names
+// fractional in samples. With a stated start (the rig at rest until the
+// origin) the simulation starts at the origin and before it (s_i - delay <
+// 0) the sensors show the initial state; with an estimated start (the
+// record begins mid-motion) the initial state is the one the first sample
+// shows, samples are simulated at s_i and the voltage is delayed instead,
+// v(s - delay). The four numbers are fittable under these names
 // (per experiment); the values here are the fixed values, or the initial
 // guesses of a fit.
 struct SensorModel {

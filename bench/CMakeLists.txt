@@ -26,4 +26,4 @@ stickslip_add_bench(bench_optimize stickslip::optimize
 # Identification (identify/): mu, b_m, k_e from a 10 s, 1 kHz, two-channel
 # trace, guesses a factor 2 off; target <= 3 s wall on 2 cores.
 stickslip_add_bench(bench_identify stickslip::identify
-  "--benchmark_filter=^Fit/mu:1.5/trace_s:1/")
+  "--benchmark_filter=^(Fit/mu:1.5|Lab)/trace_s:1/")

@@ -22,6 +22,16 @@
 //   agreement with the truth among mu, b_m, k_e), worst_z (largest
 //   |estimate - truth| / SE; noisy data only).
 //
+//   Lab/trace_s:<T>/guess:<g>
+//     a lab recording: 0.05 A current noise, a 1000-count floor encoder,
+//     current offset 0.03 A, gain 1.02, a 2 ms delay (seed 7), mu = 1.5;
+//     the encoder declared, everything else left to the default job (mu,
+//     b_m, k_e plus current_offset, current_gain, delay, angle_offset).
+//     Target: T = 10 s in <= 3 s wall.
+//   Compare/trace_s:<T>
+//     the same recording, four candidates: the default; + mu_static; the
+//     delay fixed at 0; no sensor parameters. Target: <= 15 s wall.
+//
 // Exits 1 if a fit fails, so the smoke test catches a broken fit.
 #include <algorithm>
 #include <atomic>
@@ -31,6 +41,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "stickslip/identify/compare.h"
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/synthesize.h"
 
@@ -90,7 +101,97 @@ void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double g
   if (noise) state.counters["worst_z"] = worst_z;
 }
 
+Experiment LabRecording(double t_a) {
+  Scenario s;
+  s.model.mu = 1.5;
+  s.t_a = t_a;
+  SynthesisOptions so;
+  so.sigma_current = 0.05;
+  so.counts_per_rev = 1000;
+  so.quantizer = Quantizer::kFloor;
+  so.current_offset = 0.03;
+  so.current_gain = 1.02;
+  so.delay = 0.002;
+  so.seed = 7;
+  const SynthesisResult syn = Synthesize(s, {}, so);
+  Experiment x;
+  x.scenario = s;
+  x.trace = syn.trace;
+  x.sigma_current = 0.05;
+  x.sensors.counts_per_rev = 1000;
+  return x;
+}
+
+FitOptions LabOptions(double guess) {
+  FitOptions o;
+  o.threads = 2;
+  o.parameters = DefaultFitParameters();
+  const Scenario s;
+  const double truth[3] = {1.5, s.model.b_m, s.model.k_e};
+  for (int k = 0; k < 3; ++k) o.parameters[static_cast<size_t>(k)].initial = truth[k] * guess;
+  return o;
+}
+
+void BM_Lab(benchmark::State& state, double t_a, double guess) {
+  const Experiment x = LabRecording(t_a);
+  const FitOptions o = LabOptions(guess);
+  FitReport r;
+  for (auto _ : state) r = Fit({x}, o);
+  if (!r.ok) {
+    state.SkipWithError(r.message.c_str());
+    ++g_failures;
+    return;
+  }
+  const Scenario s;
+  const double truth[3] = {1.5, s.model.b_m, s.model.k_e};
+  double worst_z = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const ParameterEstimate& p = r.parameters[static_cast<size_t>(k)];
+    worst_z = std::max(worst_z, std::fabs(p.estimate - truth[k]) / p.std_error);
+  }
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters["parameters"] = static_cast<double>(r.parameters.size());
+  state.counters["worst_z"] = worst_z;
+  state.counters["adequate"] = r.adequate ? 1 : 0;
+}
+
+void BM_Compare(benchmark::State& state, double t_a) {
+  const Experiment x = LabRecording(t_a);
+  const FitOptions o = LabOptions(2.0);
+  const std::vector<Candidate> candidates = {
+      {"default", {}, {}},
+      {"static", {"mu_static"}, {}},
+      {"no_delay", {}, {"delay"}},
+      {"no_sensors", {}, {"current_offset", "current_gain", "delay", "angle_offset"}}};
+  Comparison c;
+  for (auto _ : state) c = CompareModels({x}, o, candidates);
+  if (!c.ok) {
+    state.SkipWithError(c.message.c_str());
+    ++g_failures;
+    return;
+  }
+  state.counters["chosen"] = c.chosen;
+  long sims = 0;
+  for (const CandidateResult& r : c.candidates) sims += r.report.simulations;
+  state.counters["simulations"] = static_cast<double>(sims);
+}
+
 void Register() {
+  for (double guess : {2.0, 0.5}) {
+    for (double t : {10.0, 1.0}) {
+      char name[64];
+      std::snprintf(name, sizeof name, "Lab/trace_s:%g/guess:%g", t, guess);
+      benchmark::RegisterBenchmark(name, [t, guess](benchmark::State& st) {
+        BM_Lab(st, t, guess);
+      })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+    }
+  }
+  for (double t : {10.0, 1.0}) {
+    char name[64];
+    std::snprintf(name, sizeof name, "Compare/trace_s:%g", t);
+    benchmark::RegisterBenchmark(name, [t](benchmark::State& st) { BM_Compare(st, t); })
+        ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+  }
   struct Case {
     double mu, t_a;
     int noise;

@@ -130,6 +130,24 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
     v << std::setprecision(6) << p.estimate << " +- " << std::setprecision(2) << p.std_error;
     title << (i ? ", " : "") << p.name << " = " << v.str();
   }
+  title << (r.adequate ? "  [adequate]" : "  [NOT ADEQUATE: the model does not explain the data]");
+  // The residual panel's key: the channel's adequacy verdict and tests.
+  auto verdict = [&](const std::string& name) {
+    for (const identify::ChannelFit& ch : r.channels) {
+      if (ch.experiment != 0 || identify::ChannelName(ch.channel) != name) continue;
+      std::ostringstream v;
+      v << (ch.adequate ? "adequate" : "NOT ADEQUATE") << ": ";
+      if (ch.sigma_estimated) {
+        v << "sigma estimated";
+      } else {
+        v << "chi2/dof " << std::setprecision(3) << ch.chi2 / std::max(ch.chi2_dof, 1.0);
+      }
+      v << ", Ljung-Box p " << std::setprecision(2) << ch.ljung_box_p << ", runs z "
+        << std::setprecision(2) << ch.runs_z << ", stick-exit ratio " << ch.stick_ratio;
+      return v.str();
+    }
+    return std::string("measured - fitted");
+  };
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot identify.gp\n"
      << "set terminal pngcairo size 1800," << 450 * channels.size()
@@ -153,7 +171,8 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
        << "set ylabel \"residual [" << unit << "]\"\n"
        << (k + 1 == channels.size() ? "set xlabel \"t [s]\"\n" : "")
        << "plot \"" << csv << "\" skip 1 using 1:" << c + 2
-       << " with points pt 7 ps 0.3 lc rgb \"#b2182b\" title \"measured - fitted\"\n";
+       << " with points pt 7 ps 0.3 lc rgb \"" << (verdict(name).rfind("adequate", 0) == 0 ? "#4d4d4d" : "#b2182b")
+       << "\" title " << GnuplotQuote("measured - fitted; " + verdict(name)) << "\n";
   }
   gp << "unset multiplot\n";
   WriteTextFile(staging / "identify.gp", gp.str());

@@ -62,6 +62,17 @@ void ExpectWithin3SE(const FitReport& r, const std::string& name, double truth) 
       << r.BriefReport();
 }
 
+// The default fit from Guesses(): adequate, mu, b_m, k_e within 3 SE.
+FitReport FitAdequately(const Experiment& x, const Scenario& rig) {
+  const FitReport r = Fit({x}, Guesses());
+  EXPECT_TRUE(r.ok) << r.message;
+  EXPECT_TRUE(r.adequate) << r.BriefReport();
+  ExpectWithin3SE(r, "mu", rig.model.mu);
+  ExpectWithin3SE(r, "b_m", rig.model.b_m);
+  ExpectWithin3SE(r, "k_e", rig.model.k_e);
+  return r;
+}
+
 TEST(Sensors, FloorEncoderOffsetGainDelayAndAShiftedStartAreFittedByDefault) {
   // Recorded from 0.7 s of the motion (mid-slip), with a time column that
   // starts at 100 s; a floor encoder, a current offset of 0.03 A, a gain of
@@ -82,12 +93,7 @@ TEST(Sensors, FloorEncoderOffsetGainDelayAndAShiftedStartAreFittedByDefault) {
   // by 0.7 s, as a Fourier series.
   x.scenario.voltage = VoltageProfile::Fourier(
       4.0, 30.0, {4.0 * std::sin(30.0 * 0.7)}, {4.0 * std::cos(30.0 * 0.7)});
-  const FitReport r = Fit({x}, Guesses());
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_TRUE(r.adequate) << r.BriefReport();
-  ExpectWithin3SE(r, "mu", 1.5);
-  ExpectWithin3SE(r, "b_m", rig.model.b_m);
-  ExpectWithin3SE(r, "k_e", rig.model.k_e);
+  const FitReport r = FitAdequately(x, rig);
   ExpectWithin3SE(r, "current_offset", 0.03);
   ExpectWithin3SE(r, "current_gain", 1.02);
   ExpectWithin3SE(r, "delay", 0.0025);
@@ -105,12 +111,7 @@ TEST(Sensors, NoisyRecordedVoltageAndSpikesDoNotBiasTheFit) {
   const Scenario rig = Rig(2.0);
   Experiment x = Make(e, rig, 2e-3);
   x.use_recorded_voltage = true;
-  const FitReport r = Fit({x}, Guesses());
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_TRUE(r.adequate) << r.BriefReport();
-  ExpectWithin3SE(r, "mu", 1.5);
-  ExpectWithin3SE(r, "b_m", rig.model.b_m);
-  ExpectWithin3SE(r, "k_e", rig.model.k_e);
+  const FitReport r = FitAdequately(x, rig);
   std::string notes;
   for (const std::string& n : r.notes) notes += n + "\n";
   EXPECT_NE(notes.find("recorded voltage smoothed"), std::string::npos) << notes;

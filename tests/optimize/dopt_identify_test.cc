@@ -33,6 +33,10 @@ identify::FitReport SynthesizeAndFit(const Scenario& truth, const VoltageProfile
   e.sigma_angle = syn.sigma_angle;
   identify::FitOptions fit;
   fit.threads = 2;
+  // The design's Fisher information is that of mu, b_m, k_e alone, and the
+  // trace has no sensor effect: the fit's default nuisance parameters
+  // (offsets, gain, delay) are left out so that the SEs compare like for like.
+  fit.sensor_parameters = false;
   return identify::Fit({e}, fit);
 }
 

@@ -1,3 +1,6 @@
+// Over 500 lines on purpose: each key of the synthesize and identify jobs is
+// read and written here side by side, so that a resolved job reads back as
+// the same job; the model comparison's JSON is in json_compare.cc.
 #include "json_identify.h"
 
 #include <algorithm>

@@ -9,6 +9,7 @@ endif()
 
 option(STICKSLIP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STICKSLIP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(STICKSLIP_MPI "Distribute jobs over MPI processes (mpirun -np K stickslip run ...) when MPI is found" ON)
 
 find_package(SUNDIALS CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -19,6 +20,23 @@ find_package(Eigen3 CONFIG REQUIRED)
 # Ceres logs through glog; identify/ sets its level (libgoogle-glog-dev, a
 # dependency of libceres-dev).
 find_package(glog CONFIG REQUIRED)
+# MPI (Open MPI: libopenmpi-dev, openmpi-bin), optional: the CLI's
+# distributed runs (cli/distributed.cc), nothing else. MPI implementations
+# ship no CMake CONFIG package, so this is CMake's own FindMPI module, which
+# asks the mpicxx wrapper for flags. Without it (or with STICKSLIP_MPI OFF)
+# the same sources build a stickslip that runs on one process.
+if(STICKSLIP_MPI)
+  # The C API from C++; the deprecated MPI-2 C++ bindings are not used.
+  set(MPI_CXX_SKIP_MPICXX TRUE)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(STICKSLIP_MPI AND MPI_CXX_FOUND)
+  set(STICKSLIP_HAVE_MPI TRUE)
+  message(STATUS "stickslip: MPI found (${MPIEXEC_EXECUTABLE}); distributed runs enabled")
+else()
+  set(STICKSLIP_HAVE_MPI FALSE)
+  message(STATUS "stickslip: MPI not used; stickslip runs on one process")
+endif()
 
 # Install directories (lib/, include/, bin/ under the prefix); included before
 # the libraries so that their install(TARGETS) calls use them.

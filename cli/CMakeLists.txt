@@ -4,6 +4,8 @@
 add_library(stickslip_jobs
   bifurcation_output.cc
   csv.cc
+  distributed.cc
+  distributed_run.cc
   ensemble_job.cc
   ensemble_output.cc
   identify_job.cc
@@ -35,6 +37,12 @@ target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohma
 target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::identify)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::uq)
+# MPI stays inside distributed.cc: the only file compiled with it.
+if(STICKSLIP_HAVE_MPI)
+  target_link_libraries(stickslip_jobs PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(distributed.cc PROPERTIES
+    COMPILE_DEFINITIONS STICKSLIP_HAVE_MPI)
+endif()
 
 add_executable(stickslip main.cc)
 target_compile_options(stickslip PRIVATE -Wall -Wextra)

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "csv.h"
+#include "distributed.h"
+#include "distributed_run.h"
 #include "ensemble_job.h"
 #include "errors.h"
 #include "optimize_job.h"
@@ -109,8 +111,20 @@ fs::path DefaultOutputDir(const fs::path& job_file) {
   return fs::path("out") / job_file.stem();
 }
 
+bool IsDistributed(const RunContext& ctx) {
+  return ctx.processes != nullptr && ctx.processes->distributed();
+}
+
 int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
                RunReport* report) {
+  if (request.processes != nullptr && request.processes->distributed()) {
+    return RunOnProcesses(request, *request.processes, out, err, report);
+  }
+  return RunHere(request, out, err, report);
+}
+
+int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
+            RunReport* report) {
   const std::string job_name = request.job_file.string();
   std::unique_ptr<Job> job;
   std::optional<OutputDirectory> dir;
@@ -127,6 +141,7 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
   ctx.quiet = request.quiet;
   ctx.out = &out;
   ctx.err = &err;
+  ctx.processes = request.processes;
   RunReport result;
   try {
     if (job->ResumesFromStaging()) {

@@ -25,6 +25,8 @@
 
 namespace stickslip::cli {
 
+class Processes;  // distributed.h
+
 // What a parser needs to know about where the job came from.
 struct ParseContext {
   std::filesystem::path job_file;  // as given on the command line
@@ -38,6 +40,10 @@ struct RunContext {
   bool quiet{false};           // --quiet: no progress, no summary
   std::ostream* out{nullptr};  // summary lines
   std::ostream* err{nullptr};  // progress, warnings, errors
+  // The processes of an MPI run (distributed.h); nullptr or a single
+  // process: the job runs on this process alone. Run is called on rank 0
+  // only, Serve on every other rank.
+  Processes* processes{nullptr};
 };
 
 // What a run did, for the summary line and for tests.
@@ -67,7 +73,16 @@ class Job {
   // Throws RuntimeError if it cannot finish writing.
   virtual RunReport Run(const std::filesystem::path& staging,
                         const RunContext& ctx) = 0;
+  // Under mpirun, on every rank but 0: takes part in the distributed stages
+  // (RunWorkItems, distributed.h) that Run makes on rank 0, in the same
+  // order, then returns; writes nothing. Default: a job without distributed
+  // stages (the other ranks wait while rank 0 runs it).
+  virtual void Serve(const RunContext& ctx) { (void)ctx; }
 };
+
+// True if `ctx` runs on several processes (Run must then distribute its
+// stages through RunWorkItems, and Serve mirror them).
+bool IsDistributed(const RunContext& ctx);
 
 using JobParser = std::function<std::unique_ptr<Job>(JsonObject& top,
                                                      const ParseContext& ctx)>;
@@ -114,6 +129,12 @@ struct RunRequest {
   std::optional<std::filesystem::path> out_dir;  // default: DefaultOutputDir
   std::optional<int> threads;
   bool quiet{false};
+  // The processes of an MPI run (distributed.h), or nullptr. With several,
+  // every rank runs RunCommand: all check that they read the same job file
+  // (else exit 2 on every rank, one line from rank 0) and parse it; rank 0
+  // runs the job and writes the results, the others serve its stages; every
+  // rank returns rank 0's exit code.
+  Processes* processes{nullptr};
 };
 int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
                RunReport* report = nullptr);

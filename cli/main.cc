@@ -1,4 +1,5 @@
-// stickslip — command-line runner of JSON jobs (simulate, sweep).
+// stickslip — command-line runner of JSON jobs (simulate, sweep, ...), on one
+// process or, under mpirun, on several (distributed.h).
 //
 //   stickslip run JOB.json [--out DIR] [--threads N] [--quiet]
 //   stickslip validate JOB.json
@@ -11,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "distributed.h"
 #include "errors.h"
 #include "job.h"
 
@@ -21,6 +23,8 @@ constexpr const char* kFooter = R"(Examples:
   stickslip run configs/paper_fig3.json --threads 2  # the paper's Fig. 3 sweep
   stickslip validate my_job.json                     # check a job, run nothing
   stickslip params                                   # model parameters and units
+  mpirun -np 8 stickslip run configs/paper_fig3.json --threads 1
+                                                     # over 8 MPI processes (docs/cluster.md)
 
 A job is a JSON object: {"job": "simulate", "mu": 0.8, "t_a": 10}. Keys are
 documented in cli/SCHEMA.md; unknown keys are errors.
@@ -30,6 +34,9 @@ Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
 
 int main(int argc, char** argv) {
   using stickslip::cli::kExitBadInput;
+  // Under mpirun: the processes of the run (MPI initialised); else one.
+  stickslip::cli::Processes processes(&argc, &argv);
+  const bool speak = processes.root();  // one rank prints help and usage errors
   CLI::App app{
       "stickslip: simulate a DC motor driving a cart through a scotch yoke with "
       "Coulomb (stick/slip) friction, from JSON job files."};
@@ -66,13 +73,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return speak ? app.exit(e) : 0;
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return speak ? app.exit(e) : 0;
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return speak ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    std::cerr << "error: " << e.what() << " (see stickslip --help)\n";
+    if (speak) std::cerr << "error: " << e.what() << " (see stickslip --help)\n";
     return kExitBadInput;
   }
 
@@ -82,8 +89,10 @@ int main(int argc, char** argv) {
     if (!out_dir.empty()) request.out_dir = out_dir;
     if (threads >= 0) request.threads = threads;
     request.quiet = quiet;
+    request.processes = &processes;
     return stickslip::cli::RunCommand(request, std::cout, std::cerr);
   }
+  if (!speak) return 0;  // validate and params: rank 0 answers for all
   if (*validate) {
     return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
   }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "bifurcation_output.h"
+#include "distributed.h"
 #include "errors.h"
 #include "job_common.h"
 #include "journal.h"
@@ -68,6 +69,7 @@ class SweepJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
 
  private:
   int Threads(const RunContext& ctx) const {
@@ -85,6 +87,9 @@ class SweepJob : public Job {
     return Fingerprint(j.dump());
   }
   Journal::Identity PointsIdentity() const;
+  // The points as work items of a distributed stage: payload = the
+  // points.jsonl record of the point.
+  WorkItems Work(const RunContext& ctx) const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
                     double wall, long resumed, const RunContext& ctx) const;
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
@@ -109,6 +114,19 @@ Journal::Identity SweepJob::PointsIdentity() const {
   id.items = SweepSize(sweep_axes_);
   id.noun = "points";
   return id;
+}
+
+WorkItems SweepJob::Work(const RunContext& ctx) const {
+  WorkItems work;
+  work.noun = "points";
+  work.items = SweepSize(sweep_axes_);
+  work.threads = Threads(ctx);
+  work.label = context_.job_file.string();
+  work.compute = [this](long index, HybridSimulator& simulator) {
+    return SweepPointToJson(
+        RunSweepPoint(scenario_, options_, sweep_axes_, spec_.options, index, simulator));
+  };
+  return work;
 }
 
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
@@ -146,19 +164,42 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   // A failed append stops the sweep: points computed after it would be lost.
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
-  // Serialised by RunSweep. Nothing may throw out of it (it may run inside a
-  // parallel region), so failures are recorded and raised afterwards.
-  auto on_point = [&](const SweepPoint& p) {
-    if (p.index < 0 || p.index >= total) return;
-    if (!journal.Append(p.index, SweepPointToJson(p))) cancel = true;
+  // Stores and journals a finished point; false once the journal failed.
+  auto record = [&](const SweepPoint& p, const Json& payload) {
+    const bool appended = journal.Append(p.index, payload);
     points[static_cast<size_t>(p.index)] = p;
     have[static_cast<size_t>(p.index)] = 1;
     ++computed;
     progress.Update(computed, false);
+    return appended;
   };
-  std::string error;
-  const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
-  if (!swept && !journal.failed()) throw InputError(error);
+  if (IsDistributed(ctx)) {
+    std::string error;
+    if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
+    WorkItems work = Work(ctx);
+    for (long i = 0; i < total; ++i) {
+      if (!have[static_cast<size_t>(i)]) work.todo.push_back(i);
+    }
+    work.on_result = [&](long index, const Json& payload) {
+      SweepPoint p;
+      if (!SweepPointFromJson(index, payload, &p)) {
+        throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
+      }
+      return record(p, payload);
+    };
+    work.journal = journal.path();
+    RunWorkItems(*ctx.processes, work);
+  } else {
+    // Serialised by RunSweep. Nothing may throw out of it (it may run inside
+    // a parallel region), so failures are recorded and raised afterwards.
+    auto on_point = [&](const SweepPoint& p) {
+      if (p.index < 0 || p.index >= total) return;
+      if (!record(p, SweepPointToJson(p))) cancel = true;
+    };
+    std::string error;
+    const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
+    if (!swept && !journal.failed()) throw InputError(error);
+  }
   journal.Close();  // throws if a point could not be recorded
   progress.Update(computed, true);
   const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));

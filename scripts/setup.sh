@@ -21,6 +21,7 @@ readonly PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy
+  libopenmpi-dev openmpi-bin
 )
 readonly DEFAULT_JOB=configs/paper_fig3.json
 

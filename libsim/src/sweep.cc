@@ -71,10 +71,11 @@ std::vector<double> StrobeTimes(const Scenario& sc, const PoincareOptions& poinc
   return times;
 }
 
-// One point of a sweep, run on `sim`.
-SweepPoint RunPoint(const Scenario& base, const SimulatorOptions& options,
-                    const std::vector<SweepAxis>& axes, const SweepOptions& sweep, long index,
-                    HybridSimulator& sim) {
+}  // namespace
+
+SweepPoint RunSweepPoint(const Scenario& base, const SimulatorOptions& options,
+                         const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+                         long index, HybridSimulator& sim) {
   const auto t0 = std::chrono::steady_clock::now();
   SweepPoint pt;
   pt.index = index;
@@ -117,8 +118,6 @@ SweepPoint RunPoint(const Scenario& base, const SimulatorOptions& options,
   return pt;
 }
 
-}  // namespace
-
 long SweepSize(const std::vector<SweepAxis>& axes) {
   long n = axes.empty() ? 0 : 1;
   for (const SweepAxis& a : axes) n *= static_cast<long>(a.values.size());
@@ -135,11 +134,9 @@ std::vector<double> SweepValues(const std::vector<SweepAxis>& axes, long index) 
   return v;
 }
 
-bool RunSweep(const Scenario& base, const SimulatorOptions& options,
-              const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
-              const std::vector<long>& skip,
-              const std::function<void(const SweepPoint&)>& on_point,
-              std::string* error) {
+bool CheckSweep(const Scenario& base, const SimulatorOptions& options,
+                const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+                std::string* error) {
   if (axes.empty() || axes.size() > 2) {
     if (error) *error = "sweep: needs one or two axes, got " + std::to_string(axes.size());
     return false;
@@ -160,7 +157,15 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
         return false;
       }
   }
-  if (!sweep.IsValid(error) || !options.IsValid(error)) return false;
+  return sweep.IsValid(error) && options.IsValid(error);
+}
+
+bool RunSweep(const Scenario& base, const SimulatorOptions& options,
+              const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+              const std::vector<long>& skip,
+              const std::function<void(const SweepPoint&)>& on_point,
+              std::string* error) {
+  if (!CheckSweep(base, options, axes, sweep, error)) return false;
 
   const long total = SweepSize(axes);
   std::vector<long> todo;
@@ -172,7 +177,7 @@ bool RunSweep(const Scenario& base, const SimulatorOptions& options,
   std::mutex callback_mutex;
   pool.ForEach(static_cast<long>(todo.size()), [&](long k, HybridSimulator& sim) {
     if (sweep.cancel != nullptr && sweep.cancel->load()) return;
-    const SweepPoint pt = RunPoint(base, options, axes, sweep, todo[static_cast<size_t>(k)], sim);
+    const SweepPoint pt = RunSweepPoint(base, options, axes, sweep, todo[static_cast<size_t>(k)], sim);
     std::lock_guard<std::mutex> lock(callback_mutex);
     on_point(pt);
   });

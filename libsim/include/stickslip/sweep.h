@@ -96,6 +96,23 @@ long SweepSize(const std::vector<SweepAxis>& axes);
 // The parameter values at a row-major grid index.
 std::vector<double> SweepValues(const std::vector<SweepAxis>& axes, long index);
 
+// True if RunSweep would accept these axes and options (one or two axes,
+// each a parameter of `base` with a non-empty list of finite values; valid
+// sweep and solver options); else false with *error (the message RunSweep
+// returns).
+bool CheckSweep(const Scenario& base, const SimulatorOptions& options,
+                const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+                std::string* error);
+
+// Runs the point at row-major grid index `index` (0 <= index <
+// SweepSize(axes)) on `simulator`: exactly the SweepPoint RunSweep reports
+// for it, whichever simulator, thread or process computes it. For runners
+// that hand out points themselves (the processes of a distributed run).
+// Requires CheckSweep to hold; sweep.threads and sweep.cancel are not used.
+SweepPoint RunSweepPoint(const Scenario& base, const SimulatorOptions& options,
+                         const std::vector<SweepAxis>& axes, const SweepOptions& sweep,
+                         long index, HybridSimulator& simulator);
+
 // Runs the points whose index is not in `skip` (sorted). `on_point` is called
 // once per finished point, serialised (never concurrently), in completion
 // order. Returns false with *error if the axes or options are invalid, or

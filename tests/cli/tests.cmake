@@ -36,14 +36,9 @@ gtest_discover_tests(cli_lab_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR
 # MPI start as root (CI runs as root) and --oversubscribe for 3 processes
 # on 2 cores.
 if(STICKSLIP_HAVE_MPI)
-  add_executable(cli_mpi_tests ${CMAKE_CURRENT_LIST_DIR}/mpi_test.cc)
-  target_link_libraries(cli_mpi_tests PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
-  target_compile_definitions(cli_mpi_tests PRIVATE
-    STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
-    STICKSLIP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  stickslip_add_test(cli_mpi_tests
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpi_test.cc
+    LIBS stickslip::jobs)
+  target_compile_definitions(cli_mpi_tests PRIVATE STICKSLIP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(cli_mpi_tests stickslip)
-  gtest_discover_tests(cli_mpi_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300 LABELS mpi)
 endif()

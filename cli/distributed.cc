@@ -229,7 +229,7 @@ class StopSignals {
                   work.label.c_str());
     std::snprintf(g_note.tail, sizeof g_note.tail,
                   " %s are finished and kept in %s; run the same command again to resume "
-                  "(when a rank died, mpirun names it above)\n",
+                  "(if a rank died, mpirun names it)\n",
                   work.noun.c_str(), work.journal.c_str());
     g_note.total = work.items;
     g_note.finished = already_finished;

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "distributed.h"
 #include "ensemble_output.h"
 #include "errors.h"
 #include "job_common.h"
@@ -69,6 +70,7 @@ class EnsembleJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
 
  private:
   int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : threads_; }
@@ -90,6 +92,19 @@ class EnsembleJob : public Job {
     id.noun = "samples";
     return id;
   }
+  // The samples as work items of a distributed stage: payload = the
+  // samples.jsonl record of the sample.
+  WorkItems Work(const RunContext& ctx) const {
+    WorkItems work;
+    work.noun = "samples";
+    work.items = problem_.design.samples;
+    work.threads = Threads(ctx);
+    work.label = context_.job_file.string();
+    work.compute = [this](long index, HybridSimulator& simulator) {
+      return SampleRecordToJson(uq::RunSample(problem_, index, simulator));
+    };
+    return work;
+  }
   // Runs the samples the journal does not hold; returns how many.
   long Compute(Journal* journal, const std::vector<char>& done, long resumed,
                const RunContext& ctx);
@@ -106,18 +121,33 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
   Progress progress(ctx.err, !ctx.quiet, "ensemble", "samples", problem_.design.samples,
                     resumed);
   long computed = 0;
-  // A failed append stops the ensemble: samples computed after it would be lost.
-  std::atomic<bool> cancel{false};
-  SimulatorPool pool(Threads(ctx));
-  uq::RunSamples(
-      problem_, 0, problem_.design.samples,
-      [&](long i) { return done[static_cast<size_t>(i)] != 0; }, pool,
-      [&](const uq::SampleRecord& r) {
-        if (!journal->Append(r.index, SampleRecordToJson(r))) cancel = true;
-        ++computed;
-        progress.Update(computed, false);
-      },
-      &cancel);
+  // Journals a finished sample; false once the journal failed.
+  auto record = [&](long index, const Json& payload) {
+    const bool appended = journal->Append(index, payload);
+    ++computed;
+    progress.Update(computed, false);
+    return appended;
+  };
+  if (IsDistributed(ctx)) {
+    WorkItems work = Work(ctx);
+    for (long i = 0; i < problem_.design.samples; ++i) {
+      if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
+    }
+    work.on_result = record;
+    work.journal = journal->path();
+    RunWorkItems(*ctx.processes, work);
+  } else {
+    // A failed append stops the ensemble: samples computed after it would be lost.
+    std::atomic<bool> cancel{false};
+    SimulatorPool pool(Threads(ctx));
+    uq::RunSamples(
+        problem_, 0, problem_.design.samples,
+        [&](long i) { return done[static_cast<size_t>(i)] != 0; }, pool,
+        [&](const uq::SampleRecord& r) {
+          if (!record(r.index, SampleRecordToJson(r))) cancel = true;
+        },
+        &cancel);
+  }
   journal->Close();  // throws if a sample could not be recorded
   progress.Update(computed, true);
   return computed;

@@ -11,8 +11,14 @@
 // distribution (batches, messages, JSON transport, gathering on rank 0).
 // Results must be identical, not close: each item is a pure function of its
 // index, and doubles travel as shortest round-trip decimal strings.
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <thread>
+
+#include <algorithm>
 #include <cstdlib>
 #include <set>
 #include <string>
@@ -102,6 +108,35 @@ TEST(Mpi, TwoDimensionalGridEqualsTheThreadedRun) {
   EXPECT_EQ(Numbers(dir / "np3/result.json"), Numbers(dir / "threaded/result.json"));
 }
 
+TEST(Mpi, EnsembleOnTwoAndThreeProcessesEqualsTheThreadedRun) {
+  ScratchDir dir("mpi_ensemble");
+  // Monte Carlo over two inputs and randomised QMC: both are pure functions
+  // of the sample index, so every output file must match.
+  WriteFile(dir / "mc.json", R"({"job": "ensemble", "t_a": 2, "output": {"plot": false},
+    "ensemble": {"samples": 120, "seed": 7,
+                 "parameters": {"mu": {"distribution": "uniform", "lower": 0.5, "upper": 2.5},
+                                "omega_v": {"distribution": "normal", "mean": 30, "sd": 3}}}})");
+  WriteFile(dir / "qmc.json", R"({"job": "ensemble", "t_a": 2, "output": {"plot": false},
+    "ensemble": {"samples": 64, "seed": 3, "method": "qmc", "replicates": 4,
+                 "parameters": {"mu": {"distribution": "lognormal", "median": 1.2,
+                                       "sigma_log": 0.2}}}})");
+  for (const std::string job : {"mc", "qmc"}) {
+    const CliResult threaded =
+        RunCli(dir.path(), "run " + job + ".json --out " + job + "_threaded --threads 2");
+    ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+    for (int np : {2, 3}) {
+      const std::string out = job + "_np" + std::to_string(np);
+      const CliResult r = RunMpi(dir.path(), np, "run " + job + ".json --out " + out + " --threads 1");
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      EXPECT_EQ(Numbers(dir / (out + "/result.json")), Numbers(dir / (job + "_threaded/result.json")))
+          << job << " on " << np << " processes";
+      for (const char* file : {"samples.csv", "episodes.csv", "convergence.csv"}) {
+        EXPECT_EQ(ReadFile(dir / out / file), ReadFile(dir / (job + "_threaded") / file)) << file;
+      }
+    }
+  }
+}
+
 TEST(Mpi, RanksThatReadDifferentJobFilesAreRefused) {
   ScratchDir dir("mpi_mismatch");
   WriteFile(dir / "a.json", R"({"job": "sweep", "t_a": 1, "sweep": {"parameter": "mu", "values": [1, 2]}})");
@@ -154,6 +189,96 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
   const std::multiset<long> idx = JournalIndices(dir / "res/points.jsonl");
   EXPECT_EQ(idx.size(), 21u);  // the 7 kept records were not computed again
   EXPECT_EQ(std::set<long>(idx.begin(), idx.end()).size(), 21u);
+}
+
+// The pid of the process whose environment holds both `marker` and
+// OMPI_COMM_WORLD_RANK=<rank>, or -1.
+pid_t FindRank(const std::string& marker, int rank) {
+  const std::string want = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string env = ReadFile(e.path() / "environ");
+    std::replace(env.begin(), env.end(), '\0', '\n');
+    const std::vector<std::string> vars = Lines(env);
+    const bool marked = std::find(vars.begin(), vars.end(), marker) != vars.end();
+    if (marked && std::find(vars.begin(), vars.end(), want) != vars.end()) return std::stoi(name);
+  }
+  return -1;
+}
+
+long RecordCount(const fs::path& journal) {
+  const long lines = static_cast<long>(Lines(ReadFile(journal)).size());
+  return lines > 0 ? lines - 1 : 0;
+}
+
+TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
+  ScratchDir dir("mpi_kill");
+  // 160 points of 20 s runs: about 2 s of work on 2 cores, so the kill lands
+  // mid-job.
+  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 20, "output": {"plot": false},
+    "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})");
+  const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
+  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+  const long total = static_cast<long>(Json::parse(ReadFile(dir / "threaded/result.json"))
+                                           .at("points_total").get<long>());
+  ASSERT_EQ(total, 160);
+
+  const std::string marker = "STICKSLIP_KILL_TEST=" + std::to_string(getpid());
+  const std::string command =
+      "cd '" + dir.path().string() + "' && " + marker +
+      " OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec " + STICKSLIP_MPIEXEC +
+      " --oversubscribe -np 3 '" + STICKSLIP_CLI_PATH +
+      "' run job.json --out res --threads 1 > run.out 2> run.err";
+  const pid_t mpirun = fork();
+  ASSERT_GE(mpirun, 0);
+  if (mpirun == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill rank 1 once rank 0 has journaled 10 points.
+  const fs::path journal = dir / "res.partial/points.jsonl";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  pid_t victim = -1;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(journal) && RecordCount(journal) >= 10) {
+      victim = FindRank(marker, 1);
+      if (victim > 0) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(victim, 0) << "rank 1 not found while the job ran";
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(mpirun, &status, 0), mpirun);
+  const std::string err = ReadFile(dir / "run.err");
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+  ASSERT_FALSE(fs::exists(dir / "res")) << "a killed job must not commit its results";
+  // mpirun names the dead rank; rank 0 says what is kept and how to resume.
+  EXPECT_NE(err.find("process rank 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("exited on signal 9"), std::string::npos) << err;
+  const std::multiset<long> kept = JournalIndices(journal);
+  ASSERT_GE(kept.size(), 10u);
+  ASSERT_LT(static_cast<long>(kept.size()), total) << "the job finished before the kill";
+  EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
+  EXPECT_NE(err.find(std::string("points are finished and kept in res.partial/points.jsonl; "
+                                 "run the same command again to resume")),
+            std::string::npos)
+      << err;
+
+  // The rerun, here without mpirun, computes exactly the missing points.
+  const CliResult rerun = RunCli(dir.path(), "run job.json --out res --threads 2");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  const long resumed = static_cast<long>(kept.size());
+  EXPECT_NE(rerun.err.find("resuming: " + std::to_string(resumed) + " of 160 points"),
+            std::string::npos)
+      << rerun.err;
+  const std::multiset<long> all = JournalIndices(dir / "res/points.jsonl");
+  EXPECT_EQ(all.size(), 160u) << "a point was computed twice or lost";
+  EXPECT_EQ(std::set<long>(all.begin(), all.end()).size(), 160u);
+  EXPECT_EQ(Numbers(dir / "res/result.json"), Numbers(dir / "threaded/result.json"));
+  EXPECT_EQ(Json::parse(ReadFile(dir / "res/result.json")).at("points_resumed").get<long>(),
+            resumed);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 add_library(stickslip_sim
   src/format.cc
   src/model.cc
+  src/friction.cc
   src/voltage.cc
   src/trajectory.cc
   src/scenario.cc

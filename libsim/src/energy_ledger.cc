@@ -14,7 +14,11 @@ void AddPowers(const Flow& f, double t, const double* y, double weight, EnergyLe
   if (f.mode == Mode::kStick) return;
   const double w = y[kOmega];
   e->damping += weight * f.b_m * w * w;
-  e->friction += weight * f.sigma * f.mu_k * f.mgd * std::fabs(std::sin(y[kAlpha])) * w;
+  const double s = std::sin(y[kAlpha]);
+  e->friction += weight * f.sigma * f.mu_k * f.mgd * std::fabs(s) * w;
+  if (!f.extra_terms) return;
+  e->friction += weight * f.StribeckTorque(std::fabs(s), w) * w;
+  e->viscous_cart += weight * f.ViscousCartTorque(s, w) * w;
 }
 
 void AddStepIntegrals(const Flow& flow, Integrator* integrator, double a, double b,
@@ -36,8 +40,8 @@ void CloseLedger(const ModelParameters& p, const double* y0, const double* y, En
   e->delta_kinetic = 0.5 * Inertia(p, y[kAlpha]) * y[kOmega] * y[kOmega] -
                      0.5 * Inertia(p, y0[kAlpha]) * y0[kOmega] * y0[kOmega];
   e->delta_magnetic = 0.5 * p.l * (y[kCurrent] * y[kCurrent] - y0[kCurrent] * y0[kCurrent]);
-  e->residual =
-      e->input - (e->resistive + e->damping + e->friction + e->delta_kinetic + e->delta_magnetic);
+  e->residual = e->input - (e->resistive + e->damping + e->friction + e->viscous_cart +
+                            e->delta_kinetic + e->delta_magnetic);
   e->relative_residual = std::fabs(e->residual) / std::max(std::fabs(e->input), 1e-300);
 }
 

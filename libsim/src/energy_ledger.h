@@ -4,8 +4,10 @@
 // never changes the steps (or the numbers) of a run.
 //
 // Powers in the flow's mode: input v c, resistive r c^2, and in slip the
-// damping b_m omega^2 and the friction sigma mu m g d |sin alpha| omega
-// (|sin alpha| itself, also where the integrator splits half turns).
+// damping b_m omega^2, the friction sigma mu_k m g d |sin alpha| omega
+// (|sin alpha| itself, also where the integrator splits half turns; mu_k
+// the location's coefficient, with Stribeck's term at the cart's speed) and
+// the viscous cart friction c_v xdot^2 = c_v d^2 sin^2(alpha) omega^2.
 #ifndef STICKSLIP_SRC_ENERGY_LEDGER_H_
 #define STICKSLIP_SRC_ENERGY_LEDGER_H_
 

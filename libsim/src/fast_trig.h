@@ -78,6 +78,12 @@ inline double Sin(double x) {
   return s;
 }
 
+inline double Cos(double x) {
+  double s, c;
+  SinCos(x, &s, &c);
+  return c;
+}
+
 }  // namespace internal
 }  // namespace stickslip
 

@@ -5,8 +5,17 @@
 //   every mode:  l c' = v(t) - r c - k_e omega                (paper Eq. 9)
 //   slip sigma:  alpha' = omega,
 //                J omega' = k_e c - b_m omega - m d^2 s co omega^2
-//                           - sigma mu m g d |s|              (Eq. 10 corrected)
+//                           - sigma mu_k m g d |s|            (Eq. 10 corrected)
+//                           - c_v d^2 s^2 omega               (viscous cart)
 //   stick:       alpha' = omega' = 0                          (Eqs. 11, 12)
+//
+// mu_k is the location's kinetic coefficient mu (per segment of a friction
+// field), or with Stribeck friction
+//   mu_k = mu + (mu_s - mu) exp(-(|xdot| / v_stribeck)^delta),
+//   |xdot| = d |s| sigma omega (the cart's speed: sigma omega = |omega|),
+// smooth inside a half turn and a slip direction. The paper's model (c_v = 0,
+// no Stribeck) takes none of these extra terms: its field is evaluated by
+// the same expressions, bit for bit, as without them.
 //
 // Half-turn split: a method that splits slip at dead centres
 // (Capabilities::splits_half_turns) integrates each half turn with |s|
@@ -36,14 +45,21 @@ struct SinCosBase {
 };
 
 struct Flow {
-  // Parameters of the run (Configure). md2 = m d^2, mgd = m g d, mu_k = mu.
-  double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, mu_k{};
+  // Parameters of the run (Configure). md2 = m d^2, mgd = m g d,
+  // cvd2 = c_v d^2 [N m s], stribeck_scale = d / v_stribeck [s].
+  double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, cvd2{};
+  double stribeck_scale{0.0}, stribeck_exponent{2.0};
   bool quadratic{true};          // centripetal term m d^2 s co omega^2 (else * omega)
   bool split_half_turns{false};  // |s| = s_sign s inside a half turn
-  // The mode whose field Rhs evaluates (SetMode).
+  bool stribeck{false};          // v_stribeck > 0
+  bool extra_terms{false};       // stribeck or c_v > 0: SlipRhs adds ExtraTorque
+  // The location whose field Rhs evaluates (SetMode).
   Mode mode{Mode::kStick};
   double sigma{0.0};            // +1 / -1 in slip, 0 in stick
+  double mu_k{0.0};             // kinetic coefficient mu of the location
+  double mu_s{0.0};             // static coefficient (Stribeck's rest value)
   double friction_torque{0.0};  // sigma mu_k m g d in slip, 0 in stick [N m]
+  double stribeck_torque{0.0};  // sigma (mu_s - mu_k) m g d with Stribeck, else 0 [N m]
   double s_sign{1.0};           // sign of sin(alpha) on the half turn (split only)
 
   // The field of parameters p under voltage *v (kept by pointer: it must
@@ -56,7 +72,13 @@ struct Flow {
     b_m = p.b_m;
     md2 = p.m * p.d * p.d;
     mgd = p.m * p.g * p.d;
+    cvd2 = p.c_v * p.d * p.d;
+    stribeck = p.stribeck();
+    stribeck_scale = stribeck ? p.d / p.v_stribeck : 0.0;
+    stribeck_exponent = p.stribeck_exponent;
+    extra_terms = stribeck || cvd2 > 0.0;
     mu_k = p.mu;
+    mu_s = p.EffectiveMuStatic();
     quadratic = p.centripetal == Centripetal::kQuadratic;
     split_half_turns = split;
     voltage_ = v;
@@ -66,13 +88,32 @@ struct Flow {
     omega_v_ = v->omega_v;
   }
   // Selects the field of `mode` (direction sigma = +-1 in slip) on the half
-  // turn where sin(alpha) has the sign `half_turn`.
+  // turn where sin(alpha) has the sign `half_turn`, with the coefficients
+  // mu_kinetic, mu_static of the location (a friction field's segment).
+  void SetMode(Mode m, double slip_sigma, double half_turn, double mu_kinetic,
+               double mu_static) {
+    mu_k = mu_kinetic;
+    mu_s = mu_static;
+    SetMode(m, slip_sigma, half_turn);
+  }
+  // The same with the coefficients kept (at first the model's mu, mu_s).
   void SetMode(Mode m, double slip_sigma, double half_turn) {
     mode = m;
     sigma = slip_sigma;
     friction_torque = sigma * mu_k * mgd;
+    stribeck_torque = stribeck ? sigma * (mu_s - mu_k) * mgd : 0.0;
     s_sign = half_turn;
   }
+
+  // Stribeck's part of the friction torque in slip, sigma (mu_s - mu_k) m g d
+  // |s| exp(-(|xdot| / v_s)^delta), given |s| (0 without Stribeck) [N m].
+  double StribeckTorque(double abs_s, double w) const {
+    if (!stribeck) return 0.0;
+    return stribeck_torque * abs_s *
+           StribeckFactor(stribeck_scale * abs_s * (sigma * w), stribeck_exponent);
+  }
+  // The viscous cart friction's torque c_v d^2 s^2 omega [N m].
+  double ViscousCartTorque(double s, double w) const { return cvd2 * (s * s) * w; }
 
   // Source voltage [V]; the paper's sine inline (the hot path).
   double Voltage(double t) const {
@@ -122,7 +163,8 @@ struct Flow {
     const double w_term = quadratic ? md2 * w * w : md2 * w;  // centripetal / (s co)
     const double inv_inertia = 1.0 / (j_m + md2 * s * s);
     const double abs_s = split_half_turns ? s_sign * s : std::fabs(s);
-    const double friction = friction_torque * abs_s;  // sigma mu_k m g d |s|
+    double friction = friction_torque * abs_s;  // sigma mu m g d |s|
+    if (extra_terms) friction += StribeckTorque(abs_s, w) + ViscousCartTorque(s, w);
     dy[kAlpha] = w;
     dy[kOmega] = (drive - ((s * co) * w_term + friction)) * inv_inertia;
     dy[kCurrent] = (Voltage(t) - r * c - k_e * w) / l;  // Eq. (9)

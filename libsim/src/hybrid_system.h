@@ -22,10 +22,11 @@ class HybridSystem {
     automaton_.Configure(scenario.model, &flow_, split_half_turns);
     suspended_ = false;
   }
-  // Makes q the current location: its field and its witnesses.
+  // Makes q the current location: its field (with its friction
+  // coefficients) and its witnesses.
   void Enter(const Location& q) {
     location_ = q;
-    flow_.SetMode(q.mode, q.sigma, q.s_sign);
+    flow_.SetMode(q.mode, q.sigma, q.s_sign, q.mu_kinetic, q.mu_static);
   }
   // While the loop re-steps to a located crossing, every witness reads 1
   // (none can cross again on the way).

@@ -58,8 +58,7 @@ double InitialCurrent(const Scenario& s) {
 }
 
 std::vector<std::string> Scenario::ScalarNames() const {
-  std::vector<std::string> names;
-  for (const ParameterInfo& p : ModelParameterTable()) names.push_back(p.name);
+  std::vector<std::string> names = ModelParameterNames(model);
   double dummy = 0.0;
   for (const char* n : {"v0", "v1", "omega_v"})
     if (voltage.Get(n, &dummy)) names.push_back(n);

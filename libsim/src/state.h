@@ -12,7 +12,7 @@ enum : int { kAlpha = 0, kOmega = 1, kCurrent = 2, kStateSize = 3 };
 
 // Witness slots per location: the largest count in the automaton's table
 // (a static_assert in automaton.cc keeps them in step).
-constexpr int kMaxWitnesses = 2;
+constexpr int kMaxWitnesses = 4;
 
 }  // namespace internal
 }  // namespace stickslip

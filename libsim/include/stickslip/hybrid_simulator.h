@@ -4,21 +4,32 @@
 // section 4; libsim/src/automaton.h holds it as one table):
 //
 //   modes: slip+ (omega > 0) and slip- (omega < 0), direction sigma = +-1,
-//     with alpha' = omega and the friction torque -sigma mu m g d |sin alpha|;
-//     stick (omega = 0, alpha frozen at alpha*), where only the circuit moves.
+//     with alpha' = omega and the friction torque -sigma mu_k m g d |sin alpha|
+//     (mu_k = mu, or Stribeck's coefficient of the cart speed) plus the
+//     viscous cart friction's -c_v d^2 sin^2(alpha) omega; with a friction
+//     field (friction.h) slip is also located in a segment k of the cart
+//     position, whose mu and mu_s apply; stick (omega = 0, alpha frozen at
+//     alpha*), where only the circuit moves.
 //   witnesses (guards): signed functions of (t, y); a zero crossing in the
 //     stated direction ends the arc and triggers the reset. F is the holding
-//     capacity max(mu_s, mu) m g d |sin alpha*|.
+//     capacity max(mu_s, mu) m g d |sin alpha*| (of the segment the cart
+//     slid in; with Stribeck friction mu_s m g d |sin alpha*|).
 //       stick:       k_e c - F          rising   -> slip+  (event: stick exit)
 //                    k_e c + F          falling  -> slip-  (event: stick exit)
 //       slip sigma:  omega              against sigma (falling in slip+,
 //                                       rising in slip-) -> omega := 0, Decide
 //       slip sigma:  s_sign sin alpha   falling  -> s_sign := -s_sign, restart
 //                                                   in the same mode, no event
-//     The last is the native method's dead-centre split (docs/model.md 5.3):
-//     it writes |sin alpha| as s_sign sin alpha (s_sign = sign of sin alpha
-//     on the half turn) and ends each half turn there. The SUNDIALS methods
-//     integrate |sin alpha| with its kink and have no dead-centre witness.
+//       slip, field: d cos alpha - x_b   falling (x_b below) or rising (x_b
+//                                        above) -> k := k -+ 1, restart in the
+//                                        same mode, no event
+//     The dead centre is the native method's dead-centre split (docs/model.md
+//     5.3): it writes |sin alpha| as s_sign sin alpha (s_sign = sign of sin
+//     alpha on the half turn) and ends each half turn there. The SUNDIALS
+//     methods integrate |sin alpha| with its kink and have no dead-centre
+//     witness, except in an end segment of a friction field that the cart
+//     crosses towards its dead centre (docs/model.md section 4: only the
+//     breakpoint ahead of the cart is watched).
 //   decision at omega = 0 (Decide: after omega := 0, and at t = 0 when
 //     omega0 = 0), with T = k_e c and F at alpha:
 //       |T| < F -> stick with alpha* = alpha       (event: stick onset)

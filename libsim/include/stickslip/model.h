@@ -10,8 +10,15 @@
 //       l dc/dt = v(t) - r c - k_e omega
 //   mechanical in slip with direction sigma = +-1 (paper Eq. 10, corrected):
 //       J(alpha) domega/dt = k_e c - b_m omega - m d^2 s co omega^2
-//                            - sigma mu m g d |s|
+//                            - sigma mu_k m g d |s| - c_v d^2 s^2 omega
 //   mechanical in stick (paper Eqs. 11, 12): omega == 0, alpha frozen.
+//
+// mu_k is the kinetic coefficient: mu (the paper's model), or with Stribeck
+// friction mu + (mu_s - mu) exp(-(|xdot| / v_stribeck)^delta) of the cart
+// speed xdot = -d s omega, and with a friction field (friction.h) the
+// segment's values at the cart position x = d co. c_v is a viscous cart
+// friction (force -c_v xdot on the cart); it and Stribeck are off (0) by
+// default, which is the paper's model.
 //
 // The paper prints the centripetal term as omega (b_m + m d^2 s co), i.e.
 // linear in omega; that is a misprint (dimensionally inconsistent). The
@@ -24,6 +31,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "stickslip/friction.h"
 
 namespace stickslip {
 
@@ -47,13 +56,27 @@ struct ModelParameters {
   // Static friction coefficient (holds stick), >= 0. Unset means "same as
   // mu", which is the paper's model.
   std::optional<double> mu_static;
+  // Viscous cart friction [N s/m], >= 0: a force -c_v xdot on the cart, a
+  // torque -c_v d^2 sin^2(alpha) omega on the motor in slip. 0 = none.
+  double c_v{0.0};
+  // Stribeck velocity [m/s], >= 0: > 0 makes the kinetic coefficient
+  // mu + (mu_s - mu) exp(-(|xdot| / v_stribeck)^stribeck_exponent) of the
+  // cart speed |xdot| (mu_s at rest, mu when fast); 0 = off (Coulomb mu).
+  double v_stribeck{0.0};
+  // Stribeck exponent delta [1], > 0 (used only with v_stribeck > 0).
+  double stribeck_exponent{2.0};
+  // Position-dependent mu and mu_s; inactive (empty) by default. When
+  // active it replaces mu and mu_static (friction.h).
+  FrictionField friction_field;
   Centripetal centripetal{Centripetal::kQuadratic};
 
   double EffectiveMuStatic() const {
     return mu_static.value_or(mu);
   }
-  // Returns true if every parameter is finite and inside its bounds; else
-  // writes "field = value: reason" to *error.
+  bool stribeck() const { return v_stribeck > 0.0; }
+  // Returns true if every parameter is finite and inside its bounds and the
+  // friction field is valid for d; else writes "field = value: reason" to
+  // *error.
   bool IsValid(std::string* error) const;
 };
 
@@ -68,12 +91,23 @@ struct ParameterInfo {
 };
 const std::vector<ParameterInfo>& ModelParameterTable();
 
-// Named access to the scalar model parameters (names as in the table above).
-// Returns false for an unknown name.
+// The table's row for `name`, also for the scalars of a friction field
+// ("mu_2" gets the row of "mu", "mu_static_2" that of "mu_static"); null
+// for any other name.
+const ParameterInfo* FindParameterInfo(const std::string& name);
+
+// Named access to the scalar model parameters (names as in the table above,
+// and with an active friction field "mu_k" / "mu_static_k" for its segments
+// k = 1..n+1 instead of "mu" / "mu_static"). Returns false for a name the
+// model does not have. Setting "mu_static_k" of a field without static
+// values first copies the kinetic ones.
 bool GetModelParameter(const ModelParameters& p, const std::string& name,
                        double* value);
 bool SetModelParameter(ModelParameters* p, const std::string& name,
                        double value);
+// The scalar names the model has: the table's, with an active friction
+// field its segments' names in place of "mu" and "mu_static".
+std::vector<std::string> ModelParameterNames(const ModelParameters& p);
 
 // Configuration-dependent inertia J(alpha) = j_m + m d^2 sin^2(alpha).
 inline double Inertia(const ModelParameters& p, double alpha) {
@@ -87,14 +121,25 @@ inline double FrictionCapacity(const ModelParameters& p, double mu_coeff,
   return mu_coeff * p.m * p.g * p.d * std::fabs(std::sin(alpha));
 }
 
-// Torque that stick can hold at angle alpha. Normally mu_static governs; if
-// a user sets mu_static < mu, a drive between the two capacities can neither
-// stay stuck (static gives way) nor start to slip (kinetic friction exceeds
-// the drive), so the Filippov sliding solution omega == 0 is taken: the
-// holding capacity is max(mu_static, mu).
+// The coefficient that holds stick, from the static coefficient mu_s and the
+// kinetic one mu: normally mu_s; if mu_s < mu_k(0), the kinetic coefficient
+// of a slip starting from rest, a drive between the two capacities can
+// neither stay stuck (static gives way) nor start to slip (kinetic friction
+// exceeds the drive), so the Filippov sliding solution omega == 0 is taken:
+// max(mu_s, mu_k(0)). mu_k(0) is mu for Coulomb friction and mu_s with
+// Stribeck friction (which then holds with mu_s whatever mu).
+inline double HoldingCoefficient(const ModelParameters& p, double mu_s, double mu) {
+  return std::fmax(mu_s, p.stribeck() ? mu_s : mu);
+}
+
+// Torque that stick can hold at angle alpha [N m]: the holding coefficient
+// (above) times m g d |sin(alpha)|. With a friction field, of the segment of
+// x = d cos(alpha); exactly on a breakpoint the larger of the two sides'
+// (the rail there can hold what either side holds).
+double FieldHoldingCapacity(const ModelParameters& p, double alpha);
 inline double HoldingCapacity(const ModelParameters& p, double alpha) {
-  const double mu_hold = std::fmax(p.EffectiveMuStatic(), p.mu);
-  return FrictionCapacity(p, mu_hold, alpha);
+  if (p.friction_field.active()) return FieldHoldingCapacity(p, alpha);
+  return FrictionCapacity(p, HoldingCoefficient(p, p.EffectiveMuStatic(), p.mu), alpha);
 }
 
 }  // namespace stickslip

@@ -35,7 +35,8 @@ struct Scenario {
   // True if the model, voltage, initial state and horizon are valid; else
   // writes "field = value: reason" to *error.
   bool IsValid(std::string* error) const;
-  // Named scalar access across model ("l", "mu", ...), voltage ("v0", ...),
+  // Named scalar access across model ("l", "mu", ..., with a friction field
+  // "mu_1", "mu_static_1", ...: GetModelParameter), voltage ("v0", ...),
   // initial state ("alpha0", "omega0", "c0") and "t_a". Get returns the
   // value in effect: c0 unset gives InitialCurrent(), mu_static unset gives mu.
   bool Get(const std::string& name, double* value) const;

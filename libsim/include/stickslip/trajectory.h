@@ -51,12 +51,16 @@ struct Sample {
 
 // Energy ledger over [0, t_a]. Power balance of the model (quadratic
 // centripetal form) gives
-//   input = resistive + damping + friction + delta_kinetic + delta_magnetic.
+//   input = resistive + damping + friction + viscous_cart + delta_kinetic
+//           + delta_magnetic.
 struct EnergyLedger {
   double input{0.0};           // integral of v c dt
   double resistive{0.0};       // integral of r c^2 dt
   double damping{0.0};         // integral of b_m omega^2 dt
-  double friction{0.0};        // integral of mu m g d |sin a| |omega| dt
+  double friction{0.0};        // integral of mu_k m g d |sin a| |omega| dt
+                               // (mu_k of the position and, with Stribeck,
+                               // of the cart speed)
+  double viscous_cart{0.0};    // integral of c_v xdot^2 dt (0 when c_v = 0)
   double delta_kinetic{0.0};   // change of 1/2 J(alpha) omega^2
   double delta_magnetic{0.0};  // change of 1/2 l c^2
   // input - (all the rest); zero up to integration error for the physical model.

@@ -200,6 +200,8 @@ void PrintParameterTable(std::ostream& out) {
     rows.push_back(row);
   }
   const Scenario scenario;
+  rows.push_back({"friction_field", "-", "none", "x, mu[, mu_static]",
+                  "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static"});
   rows.push_back({"centripetal", "-", "quadratic", "quadratic|as_printed",
                   "centripetal term of Eq. (10): physical or as printed"});
   rows.push_back({"v0", "V", FormatNumber(scenario.voltage.v0), "",

@@ -8,9 +8,7 @@
 namespace stickslip::cli {
 
 std::string UnitOf(const std::string& name) {
-  for (const ParameterInfo& info : ModelParameterTable()) {
-    if (name == info.name) return info.unit;
-  }
+  if (const ParameterInfo* info = FindParameterInfo(name)) return info->unit;
   if (name == "v0" || name == "v1") return "V";
   if (name == "omega_v" || name == "omega0") return "rad/s";
   if (name == "alpha0") return "rad";
@@ -23,6 +21,18 @@ std::string UnitOf(const std::string& name) {
 std::string AxisLabel(const std::string& name) {
   const std::string unit = UnitOf(name);
   return unit.empty() || unit == "1" ? name : name + " [" + unit + "]";
+}
+
+std::string DescribeFriction(const ModelParameters& m) {
+  std::ostringstream os;
+  if (m.friction_field.active()) {
+    os << "friction field of " << m.friction_field.segments() << " segments";
+  } else {
+    os << "mu = " << FormatNumber(m.mu);
+  }
+  if (m.stribeck()) os << ", Stribeck v_s = " << FormatNumber(m.v_stribeck) << " m/s";
+  if (m.c_v > 0.0) os << ", c_v = " << FormatNumber(m.c_v) << " N s/m";
+  return os.str();
 }
 
 std::string DescribeVoltage(const VoltageProfile& v) {

@@ -14,6 +14,10 @@ namespace stickslip::cli {
 std::string UnitOf(const std::string& name);
 // "v = 4 + 4 sin(30 t) V" and the like, for plot titles and summaries.
 std::string DescribeVoltage(const VoltageProfile& v);
+// "mu = 1" for the paper's friction; with a friction field, Stribeck or
+// viscous cart friction "friction field of 3 segments, Stribeck v_s = 0.01
+// m/s, c_v = 20 N s/m" and the like: for plot titles and summaries.
+std::string DescribeFriction(const ModelParameters& m);
 // "name [unit]" for an axis label.
 std::string AxisLabel(const std::string& name);
 

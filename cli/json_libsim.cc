@@ -126,6 +126,33 @@ void AddNumber(Json* out, const char* key, double value) {
   (*out)[key] = value;
 }
 
+// "friction_field": {"x": [...], "mu": [...], "mu_static": [...]}; the
+// field is validated with the model (it needs d).
+FrictionField ReadFrictionField(JsonObject& f) {
+  FrictionField field;
+  f.ReadNumberArray("x", &field.x);
+  const bool has_mu = f.ReadNumberArray("mu", &field.mu);
+  f.ReadNumberArray("mu_static", &field.mu_static);
+  f.CheckNoUnknownKeys();
+  if (!has_mu || field.mu.empty()) {
+    throw InputError("field \"" + f.FieldName("mu") +
+                     "\" is required: the kinetic coefficient of each segment (one more "
+                     "than the breakpoints in \"" + f.FieldName("x") + "\")");
+  }
+  return field;
+}
+
+// The scalar parameters of the model that a scenario writes only when they
+// differ from the default, which switches their friction term off: a job
+// without them reads and writes as it did before they existed.
+bool OmittedAtDefault(const std::string& name, const ModelParameters& m) {
+  const ModelParameters defaults;
+  if (name == "c_v") return m.c_v == defaults.c_v;
+  if (name == "v_stribeck") return m.v_stribeck == defaults.v_stribeck;
+  if (name == "stribeck_exponent") return m.stribeck_exponent == defaults.stribeck_exponent;
+  return false;
+}
+
 }  // namespace
 
 const char* CentripetalName(Centripetal c) {
@@ -134,11 +161,16 @@ const char* CentripetalName(Centripetal c) {
 
 Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   Scenario s;
+  if (std::optional<JsonObject> field = top.ReadObject("friction_field")) {
+    s.model.friction_field = ReadFrictionField(*field);
+  }
   // Model parameters, flat, in the order of the parameter table.
   for (const ParameterInfo& info : ModelParameterTable()) {
     double value = 0.0;
-    if (top.ReadNumber(info.name, &value)) {
-      SetModelParameter(&s.model, info.name, value);
+    if (top.ReadNumber(info.name, &value) && !SetModelParameter(&s.model, info.name, value)) {
+      throw InputError("give either \"" + top.FieldName(info.name) +
+                       "\" or \"friction_field\" (whose \"mu\" and \"mu_static\" replace it), "
+                       "not both");
     }
   }
   ReadEnum(top, "centripetal", {Centripetal::kQuadratic, Centripetal::kAsPrinted},
@@ -215,9 +247,11 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
       continue;
     }
     double value = 0.0;
-    GetModelParameter(s.model, name, &value);
+    // mu and mu_static are not parameters while a friction field is set.
+    if (OmittedAtDefault(name, s.model) || !GetModelParameter(s.model, name, &value)) continue;
     (*out)[name] = value;
   }
+  if (s.model.friction_field.active()) (*out)["friction_field"] = FrictionFieldToJson(s.model);
   (*out)["centripetal"] = CentripetalName(s.model.centripetal);
   AddNumber(out, "t_a", s.t_a);
   AddNumber(out, "alpha0", s.initial.alpha0);
@@ -226,6 +260,15 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
     AddNumber(out, "c0", InitialCurrent(s));  // unset: the documented default v(0)/r
   }
   (*out)["voltage"] = VoltageToJson(s.voltage);
+}
+
+Json FrictionFieldToJson(const ModelParameters& m) {
+  const FrictionField& f = m.friction_field;
+  Json j = Json::object();
+  j["x"] = f.x;
+  j["mu"] = f.mu;
+  if (!f.mu_static.empty()) j["mu_static"] = f.mu_static;
+  return j;
 }
 
 Json VoltageToJson(const VoltageProfile& v) {
@@ -309,15 +352,17 @@ Json EventToJson(const Event& e) {
               {"c", e.c}};
 }
 
-Json EnergyLedgerToJson(const EnergyLedger& e) {
-  return Json{{"input", e.input},
-              {"resistive", e.resistive},
-              {"damping", e.damping},
-              {"friction", e.friction},
-              {"delta_kinetic", e.delta_kinetic},
-              {"delta_magnetic", e.delta_magnetic},
-              {"residual", e.residual},
-              {"relative_residual", e.relative_residual}};
+Json EnergyLedgerToJson(const EnergyLedger& e, bool viscous_cart) {
+  Json j = Json{{"input", e.input},
+                {"resistive", e.resistive},
+                {"damping", e.damping},
+                {"friction", e.friction}};
+  if (viscous_cart) j["viscous_cart"] = e.viscous_cart;
+  j["delta_kinetic"] = e.delta_kinetic;
+  j["delta_magnetic"] = e.delta_magnetic;
+  j["residual"] = e.residual;
+  j["relative_residual"] = e.relative_residual;
+  return j;
 }
 
 Json IntegratorStatsToJson(const IntegratorStats& s) {
@@ -328,7 +373,7 @@ Json IntegratorStatsToJson(const IntegratorStats& s) {
               {"reinits", s.reinits}};
 }
 
-void WriteSimulationResult(const SimulationResult& r, Json* out) {
+void WriteSimulationResult(const SimulationResult& r, const ModelParameters& model, Json* out) {
   Json& j = *out;
   j["stick_time"] = r.stick_time;
   Json episodes = Json::array();
@@ -336,7 +381,7 @@ void WriteSimulationResult(const SimulationResult& r, Json* out) {
   j["stick_episodes"] = std::move(episodes);
   j["reversals"] = r.reversal_times.size();
   j["reversal_times"] = r.reversal_times;
-  j["energy"] = EnergyLedgerToJson(r.energy);
+  j["energy"] = EnergyLedgerToJson(r.energy, model.c_v > 0.0);
   Json events = Json::array();
   for (const Event& e : r.events) events.push_back(EventToJson(e));
   j["events"] = std::move(events);

@@ -24,10 +24,13 @@ namespace stickslip::cli {
 // ---- Readers (job file -> structs) ----------------------------------------
 
 // The physical experiment from the top level of a job: flat model
-// parameters (l, r, k_e, j_m, b_m, m, d, g, mu, mu_static, centripetal), the
-// voltage (top-level v0/v1/omega_v or a "voltage" object), the initial state
-// (alpha0, omega0, c0) and t_a. A voltage CSV path is looked up relative to
-// `job_dir`, then to the working directory. Validated with IsValid().
+// parameters (l, r, k_e, j_m, b_m, m, d, g, mu, mu_static, c_v, v_stribeck,
+// stribeck_exponent, centripetal), a "friction_field" object (x, mu,
+// mu_static; it replaces top-level mu and mu_static, which may not be given
+// with it), the voltage (top-level v0/v1/omega_v or a "voltage" object),
+// the initial state (alpha0, omega0, c0) and t_a. A voltage CSV path is
+// looked up relative to `job_dir`, then to the working directory. Validated
+// with IsValid().
 Scenario ReadScenario(JsonObject& top, const std::filesystem::path& job_dir);
 
 // The "solver" object (absent: libsim's defaults). Validated.
@@ -45,8 +48,12 @@ const char* CentripetalName(Centripetal c);
 // Adds the scenario's keys to `out` (an object) in job-schema form. With
 // `resolve_defaults`, derived defaults are written as the numbers used
 // (mu_static = mu, c0 = v(0)/r); without, they are left out when not set, so
-// that a sweep over mu or v0 keeps them derived.
+// that a sweep over mu or v0 keeps them derived. c_v, v_stribeck and
+// stribeck_exponent are written only when not at their defaults (their
+// terms off), friction_field only when set (then without mu, mu_static).
 void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out);
+// The "friction_field" object of m (x, mu, and mu_static when given).
+Json FrictionFieldToJson(const ModelParameters& m);
 Json VoltageToJson(const VoltageProfile& v);
 // The "solver" object: method, rtol, atol, max_step, max_steps, max_events.
 Json SolverOptionsToJson(const SimulatorOptions& o);
@@ -55,13 +62,16 @@ Json SensitivityEstimateToJson(const SensitivityEstimate& e);
 
 Json StickEpisodeToJson(const StickEpisode& e);
 Json EventToJson(const Event& e);
-Json EnergyLedgerToJson(const EnergyLedger& e);
+// The ledger's terms; viscous_cart only when asked for (the model has
+// c_v > 0), so that the ledger of a model without it is written unchanged.
+Json EnergyLedgerToJson(const EnergyLedger& e, bool viscous_cart);
 Json IntegratorStatsToJson(const IntegratorStats& s);
 
-// Adds the outcome of a simulation to `out` (an object): stick_time,
-// stick_episodes, reversals (count), reversal_times, energy, events,
-// num_events, stats, t_end, final_state (mode, alpha, omega, c).
-void WriteSimulationResult(const SimulationResult& r, Json* out);
+// Adds the outcome of a simulation of `model` to `out` (an object):
+// stick_time, stick_episodes, reversals (count), reversal_times, energy
+// (with viscous_cart when model.c_v > 0), events, num_events, stats, t_end,
+// final_state (mode, alpha, omega, c).
+void WriteSimulationResult(const SimulationResult& r, const ModelParameters& model, Json* out);
 
 }  // namespace stickslip::cli
 

@@ -56,9 +56,14 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   }
   const std::vector<std::string> names = base.ScalarNames();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
+    const bool replaced =
+        base.model.friction_field.active() && (name == "mu" || name == "mu_static");
     throw InputError(o.FieldName("parameter") + " = \"" + name +
                      "\": not a scalar parameter of this scenario" +
-                     SuggestionSuffix(name, names));
+                     (replaced ? " (its friction_field replaces it by \"" + name + "_1\" ... \"" +
+                                     name + "_" +
+                                     std::to_string(base.model.friction_field.segments()) + "\")"
+                               : SuggestionSuffix(name, names)));
   }
   a.axis.name = name;
   a.spec = Json{{"parameter", name}};

@@ -48,7 +48,7 @@ class OptimizeJob : public Job {
     if (std::isfinite(problem_.budget.v_peak)) os << " v_peak " << FormatNumber(problem_.budget.v_peak) << " V";
     if (std::isfinite(problem_.budget.v_rms)) os << " v_rms " << FormatNumber(problem_.budget.v_rms) << " V";
     if (std::isfinite(problem_.budget.p_mean)) os << " p_mean " << FormatNumber(problem_.budget.p_mean) << " W";
-    os << ", mu = " << FormatNumber(problem_.scenario.model.mu) << ", t_a = "
+    os << ", " << DescribeFriction(problem_.scenario.model) << ", t_a = "
        << FormatNumber(problem_.scenario.t_a) << " s, " << search_.global_samples
        << " global samples + " << search_.local_starts << " local starts";
     return os.str();
@@ -141,8 +141,8 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
   std::ostringstream gp;
   WriteShadedTimePlotHeader(gp, "profile", 1300, 0.0, t_a, best.stick_episodes);
   std::ostringstream title;
-  title << "best " << optimize::FamilyKindName(problem_.family.kind) << " profile, mu = "
-        << FormatNumber(problem_.scenario.model.mu) << ": stick time "
+  title << "best " << optimize::FamilyKindName(problem_.family.kind) << " profile, "
+        << DescribeFriction(problem_.scenario.model) << ": stick time "
         << FormatNumber(std::round(r.best.stick_time * 1e6) / 1e6) << " s (shaded; baseline "
         << FormatNumber(std::round(r.baseline.stick_time * 1e6) / 1e6) << " s), peak "
         << FormatNumber(std::round(r.best.constraints.peak * 1e4) / 1e4) << " V, rms "

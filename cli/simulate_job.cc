@@ -50,8 +50,8 @@ class SimulateJob : public Job {
 
   std::string Describe() const override {
     std::ostringstream os;
-    os << "simulate, t_a = " << FormatNumber(scenario_.t_a) << " s, mu = "
-       << FormatNumber(scenario_.model.mu) << ", "
+    os << "simulate, t_a = " << FormatNumber(scenario_.t_a) << " s, "
+       << DescribeFriction(scenario_.model) << ", "
        << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
        << " rtol " << FormatNumber(options_.rtol)
        << (sensitivity_ ? ", with sensitivity estimate" : "");
@@ -154,7 +154,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   j["job"] = kind();
   j["ok"] = result.ok;
   j["message"] = result.message;
-  WriteSimulationResult(result, &j);
+  WriteSimulationResult(result, scenario_.model, &j);
   if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
   j["wall_seconds"] = wall;
   j["scenario"] = Resolved(ctx);
@@ -192,23 +192,52 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   return report;
 }
 
+// The last panel of a run with a friction field: the cart position x = d
+// cos(alpha) [mm] against t, each breakpoint a dashed line, each segment
+// labelled with its mu and mu_s at the left edge.
+void WriteFieldPanel(std::ostream& gp, const ModelParameters& m) {
+  const FrictionField& f = m.friction_field;
+  const double mm = 1000.0 * m.d;
+  gp << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
+     << "set ylabel \"x = d cos(α) [mm]\"\n"
+     << "set yrange [" << FormatNumber(-mm) << ":" << FormatNumber(mm) << "]\n";
+  for (double x : f.x) {
+    gp << "set arrow from graph 0, first " << FormatNumber(1000.0 * x) << " to graph 1, first "
+       << FormatNumber(1000.0 * x) << " nohead dt 2 lw 1.5 lc rgb \"#b2182b\" front\n";
+  }
+  for (int k = 0; k < f.segments(); ++k) {
+    const double lo = k == 0 ? -mm : 1000.0 * f.x[static_cast<size_t>(k - 1)];
+    const double hi = k + 1 == f.segments() ? mm : 1000.0 * f.x[static_cast<size_t>(k)];
+    std::ostringstream label;
+    label << "mu " << FormatNumber(f.Kinetic(k), 4) << ", mu_s " << FormatNumber(f.Static(k), 4);
+    gp << "set label " << GnuplotQuote(label.str()) << " at graph 0.005, first "
+       << FormatNumber(0.5 * (lo + hi)) << " left front textcolor rgb \"#b2182b\"\n";
+  }
+  gp << "plot \"trajectory.csv\" skip 1 using 1:(" << FormatNumber(mm)
+     << "*cos($2)) with lines lw 1 lc rgb \"#404040\" title \"cart position\", \\\n"
+     << "     keyentry with lines dt 2 lw 1.5 lc rgb \"#b2182b\" title \"breakpoints\"\n";
+}
+
 void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& result,
                             const RunContext& ctx) const {
   if (result.trajectory.empty()) return;
   const bool windowed = !output_.plot_window.empty();
   const double t0 = windowed ? output_.plot_window[0] : 0.0;
   const double t1 = windowed ? output_.plot_window[1] : scenario_.t_a;
-  // Stick episodes are shaded behind all three panels.
+  // Stick episodes are shaded behind all panels; a friction field adds a
+  // fourth, the cart position with the breakpoints.
+  const bool field = scenario_.model.friction_field.active();
   std::ostringstream gp;
-  WriteShadedTimePlotHeader(gp, "simulate", 1200, t0, t1, result.stick_episodes);
+  WriteShadedTimePlotHeader(gp, "simulate", field ? 1550 : 1200, t0, t1, result.stick_episodes);
   std::ostringstream title;
-  title << "mu = " << FormatNumber(scenario_.model.mu) << ", "
+  title << DescribeFriction(scenario_.model) << ", "
         << DescribeVoltage(scenario_.voltage) << ": stick time "
         << FormatNumber(std::round(result.stick_time * 1e6) / 1e6) << " s in "
         << result.stick_episodes.size() << " episodes (shaded), "
         << result.reversal_times.size() << " reversals";
   if (windowed) title << "; shown: t in [" << FormatNumber(t0) << ", " << FormatNumber(t1) << "] s";
-  gp << "set multiplot layout 3,1 title " << GnuplotQuote(title.str()) << "\n"
+  gp << "set multiplot layout " << (field ? 4 : 3) << ",1 title " << GnuplotQuote(title.str())
+     << "\n"
      << "set key top right opaque\n"
      << "set format x \"\"\n"
      << "set ylabel \"dα/dt [rad/s]\"\n"
@@ -219,11 +248,12 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
      << "set ylabel \"c [A]\"\n"
      << "plot \"trajectory.csv\" skip 1 using 1:4 with lines lw 1 lc rgb "
         "\"#1b7837\" title \"c\"\n"
-     << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
+     << (field ? "" : "set format x \"%g\"\nset xlabel \"t [s]\"\n")
      << "set ylabel \"v [V]\"\n"
      << "plot \"trajectory.csv\" skip 1 using 1:5 with lines lw 1 lc rgb "
-        "\"#762a83\" title \"v\"\n"
-     << "unset multiplot\n";
+        "\"#762a83\" title \"v\"\n";
+  if (field) WriteFieldPanel(gp, scenario_.model);
+  gp << "unset multiplot\n";
   WriteTextFile(staging / "simulate.gp", gp.str());
   RunGnuplot(staging, "simulate.gp", *ctx.err);
 }

@@ -34,8 +34,8 @@ class SynthesizeJob : public Job {
   std::string Describe() const override {
     std::ostringstream os;
     os << "synthesize, t_a = " << FormatNumber(scenario_.t_a) << " s at "
-       << FormatNumber(synthesis_.sample_rate) << " Hz, mu = "
-       << FormatNumber(scenario_.model.mu) << ", " << DescribeVoltage(scenario_.voltage)
+       << FormatNumber(synthesis_.sample_rate) << " Hz, "
+       << DescribeFriction(scenario_.model) << ", " << DescribeVoltage(scenario_.voltage)
        << ", noise " << FormatNumber(synthesis_.sigma_current) << " A / "
        << FormatNumber(synthesis_.sigma_angle) << " rad, "
        << synthesis_.counts_per_rev << " counts/rev, seed " << synthesis_.seed;

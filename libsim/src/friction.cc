@@ -27,7 +27,7 @@ bool ValidCoefficients(const char* member, const std::vector<double>& v, size_t 
                        std::string* error) {
   if (v.size() != count) {
     *error = std::string("friction_field.") + member + " has " + std::to_string(v.size()) +
-             " values: must have " + std::to_string(count) +
+             (v.size() == 1 ? " value" : " values") + ": must have " + std::to_string(count) +
              " (one per segment: the breakpoints + 1)";
     return false;
   }

@@ -155,6 +155,55 @@ TEST(BadInput, SineShorthandAndVoltageObjectTogetherAreRejected) {
                  {"\"v1\"", "\"voltage\"", "not both"});
 }
 
+// ---- friction models -----------------------------------------------------------
+
+TEST(BadInput, FrictionFieldBreakpointsNotIncreasing) {
+  ExpectBadInput(R"({"job": "simulate", "friction_field": {"x": [0.002, 0.001], "mu": [1, 1, 1]}})",
+                 {"friction_field.x[1] = 0.001", "strictly increasing", "previous 0.002"});
+}
+
+TEST(BadInput, FrictionFieldBreakpointOutsideTheStroke) {
+  ExpectBadInput(R"({"job": "simulate", "d": 0.01, "friction_field": {"x": [0.02], "mu": [1, 1]}})",
+                 {"friction_field.x[0] = 0.02", "inside (-d, d) = (-0.01, 0.01)"});
+}
+
+TEST(BadInput, FrictionFieldWithTooFewValues) {
+  ExpectBadInput(R"({"job": "simulate", "friction_field": {"x": [0.002], "mu": [1]}})",
+                 {"friction_field.mu has 1 value", "must have 2"});
+  ExpectBadInput(R"({"job": "simulate",
+      "friction_field": {"x": [0.002], "mu": [1, 1], "mu_static": [1, 1, 1]}})",
+                 {"friction_field.mu_static has 3 values", "must have 2"});
+}
+
+TEST(BadInput, FrictionFieldWithANegativeValue) {
+  ExpectBadInput(R"({"job": "simulate", "friction_field": {"x": [0.002], "mu": [1, -0.5]}})",
+                 {"friction_field.mu[1] = -0.5", ">= 0"});
+}
+
+TEST(BadInput, FrictionFieldWithoutMuOrWithAMisspeltKey) {
+  ExpectBadInput(R"({"job": "simulate", "friction_field": {"x": [0.001]}})",
+                 {"\"friction_field.mu\" is required"});
+  ExpectBadInput(R"({"job": "simulate", "friction_field": {"muu": [1]}})",
+                 {"unknown key \"muu\" in \"friction_field\"", "did you mean \"mu\"?"});
+}
+
+TEST(BadInput, FrictionFieldTogetherWithTopLevelMu) {
+  ExpectBadInput(R"({"job": "simulate", "mu_static": 1.2, "friction_field": {"mu": [1]}})",
+                 {"\"mu_static\"", "\"friction_field\"", "not both"});
+}
+
+TEST(BadInput, SweepOverMuOfAFrictionFieldNamesItsSegments) {
+  ExpectBadInput(R"({"job": "sweep", "friction_field": {"x": [0], "mu": [1, 2]},
+      "sweep": {"parameter": "mu", "values": [1, 2]}})",
+                 {"sweep.parameter = \"mu\"", "\"mu_1\" ... \"mu_2\""});
+}
+
+TEST(BadInput, NegativeViscousCartFrictionAndZeroStribeckExponent) {
+  ExpectBadInput(R"({"job": "simulate", "c_v": -1})", {"c_v = -1", ">= 0 [N s/m]"});
+  ExpectBadInput(R"({"job": "simulate", "v_stribeck": 0.01, "stribeck_exponent": 0})",
+                 {"stribeck_exponent = 0", "> 0"});
+}
+
 TEST(BadInput, CsvWithMissingColumnNamesFileLineAndColumn) {
   ExpectBadInput(kCsvJob, {"data/v.csv:1:", "no column \"voltage\"", "did you mean \"volts\"?"},
                  {{"data/v.csv", "t,volts\n0,1\n1,2\n"}});

@@ -243,8 +243,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   // Enough data for the parameters: per-experiment names count once each.
   size_t p = 0;
   for (const FitParameter& fp : options.parameters) {
-    bool model = false;
-    for (const ParameterInfo& info : ModelParameterTable()) model = model || fp.name == info.name;
+    const bool model = FindParameterInfo(fp.name) != nullptr;  // also a field's mu_K
     p += model ? 1 : experiments.size();
   }
   size_t residuals = 0;

@@ -34,6 +34,7 @@ const std::vector<std::string>& ModelNames() {
     std::vector<std::string> n;
     for (const ParameterInfo& info : ModelParameterTable()) n.push_back(info.name);
     n.push_back("centripetal");
+    n.push_back("friction_field");
     return n;
   }();
   return names;

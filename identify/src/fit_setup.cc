@@ -13,13 +13,6 @@ namespace {
 
 const double kInf = std::numeric_limits<double>::infinity();
 
-const ParameterInfo* TableEntry(const std::string& name) {
-  for (const ParameterInfo& info : ModelParameterTable()) {
-    if (name == info.name) return &info;
-  }
-  return nullptr;
-}
-
 // The noise level of one channel: given (> 0), or a first estimate from the
 // data floored at sigma_floor_fraction of the channel's range.
 double ChannelSigma(const std::vector<double>& y, double given, const FitOptions& options) {
@@ -95,11 +88,12 @@ std::string NotAScalar(const std::string& name, const Scenario& sc) {
 bool ChooseSpace(const FitParameter& fp, Slot* s, std::string* error) {
   s->lower = fp.lower;
   s->upper = fp.upper;
-  const ParameterInfo* entry = TableEntry(fp.name);
+  const ParameterInfo* entry = FindParameterInfo(fp.name);  // mu_2 of a field: mu's row
   if (entry != nullptr) s->lower = std::max(s->lower, entry->lower);
   // Auto: log space for the parameters that cannot be zero (l, r, k_e,
-  // j_m); linear (scaled) space for those whose zero is physical (b_m,
-  // mu, m, d, g, mu_static): in log space b_m -> 0 is a spurious
+  // j_m, stribeck_exponent); linear (scaled) space for those whose zero is
+  // physical (b_m, mu, m, d, g, mu_static, c_v, v_stribeck, a field's
+  // mu_K): in log space b_m -> 0 is a spurious
   // stationary point at ln b_m = -inf, where the gradient b_m dC/db_m
   // vanishes and a fit that wanders there never returns.
   s->log_space = fp.space == Space::kLog ||
@@ -151,7 +145,7 @@ bool ResolveSlots(const FitOptions& options, const std::vector<ExperimentData>& 
                   std::vector<Slot>* slots, std::string* error) {
   const int ne = static_cast<int>(data.size());
   for (const FitParameter& fp : options.parameters) {
-    const bool model = TableEntry(fp.name) != nullptr;
+    const bool model = FindParameterInfo(fp.name) != nullptr;  // shared by the experiments
     const int copies = model ? 1 : ne;
     for (int c = 0; c < copies; ++c) {
       Slot s;

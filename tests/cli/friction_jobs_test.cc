@@ -4,6 +4,7 @@
 // leave the results of jobs without them as they were.
 #include <cmath>
 #include <memory>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -91,6 +92,28 @@ TEST(FrictionJobs, SweepsTakeAFieldSegmentAndTheStribeckVelocityByName) {
   const Json b = ReadJson(dir / "b/result.json");
   ASSERT_EQ(b["points"].size(), 2u);
   EXPECT_NE(b["points"][0]["stick_time"], b["points"][1]["stick_time"]);
+}
+
+TEST(FrictionJobs, IdentifyFitsTheStribeckVelocityOfASynthesizedTrace) {
+  // synthesize at v_stribeck = 0.02 m/s, then identify it with mu from
+  // guesses 40% and 10% off (tests/identify/friction_fit_test.cc holds the
+  // library to 3 SE; here the jobs pass the names through).
+  ScratchDir dir("identify");
+  WriteFile(dir / "syn.json", R"({"job": "synthesize", "t_a": 1, "mu": 1.5, "mu_static": 2.0,
+      "v_stribeck": 0.02, "synthesize": {"sample_rate": 1000, "sigma_current": 0.05,
+      "sigma_angle": 0.002, "seed": 5}})");
+  ASSERT_EQ(RunCli(dir.path(), "run syn.json --out syn -q").exit_code, 0);
+  WriteFile(dir / "fit.json", R"({"job": "identify", "mu_static": 2.0, "trace": "syn/trace.csv",
+      "sigma_current": 0.05, "sigma_angle": 0.002,
+      "fit": {"parameters": {"v_stribeck": {"initial": 0.012}, "mu": {"initial": 1.35}}}})");
+  const CliResult r = RunCli(dir.path(), "run fit.json --out fit -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json p = ReadJson(dir / "fit/result.json")["parameters"];
+  for (const auto& [name, truth] : {std::pair<const char*, double>{"v_stribeck", 0.02},
+                                    {"mu", 1.5}}) {
+    const double estimate = p[name]["estimate"].get<double>();
+    EXPECT_LE(std::fabs(estimate - truth), 3.0 * p[name]["std_error"].get<double>()) << name;
+  }
 }
 
 }  // namespace

@@ -5,4 +5,5 @@ stickslip_add_test(identify_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/trace_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/synthesize_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/fit_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/friction_fit_test.cc
   LIBS stickslip::identify)

@@ -89,8 +89,10 @@ struct FitParameter {
   double lower{-std::numeric_limits<double>::infinity()};
   double upper{std::numeric_limits<double>::infinity()};
   // kAuto: log space for the model parameters that must be > 0 (l, r, k_e,
-  // j_m); scaled linear space z = x / |initial| for everything else (b_m,
-  // mu, m, d, g, mu_static may be 0; voltage and initial-state names).
+  // j_m, stribeck_exponent); scaled linear space z = x / |initial| for
+  // everything else (b_m, mu, m, d, g, mu_static, c_v, v_stribeck and a
+  // friction field's mu_K, mu_static_K may be 0; voltage and initial-state
+  // names).
   Space space{Space::kAuto};
 };
 

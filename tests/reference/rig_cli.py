@@ -7,8 +7,9 @@ k_e, j_m, b_m, m, d, g, mu, mu_static, the voltage (v0/v1/omega_v or a
 `voltage` object), alpha0, omega0, c0, t_a and output.sample_interval are read
 with stickslip's defaults; `solver`, `sensitivity`, `output.plot`,
 `output.every_step` and `description` are accepted and ignored (this simulator
-has its own tolerances, the options above). Extensions for effects stickslip
-does not model:
+has its own tolerances, the options above). Extensions in this simulator's own
+form (stickslip reads the same models as c_v, v_stribeck, stribeck_exponent and
+friction_field):
 
     "c_v": 2.0                                  viscous cart friction [N s/m]
     "friction": {"breakpoints": [0.0], "mu": [1.2, 1.8], "mu_static": [...],

@@ -1,7 +1,9 @@
 """Cross-check of the reference simulator with the project's `stickslip` binary.
 
 The two implementations share only the model statement; where the flow is not
-chaotic they must agree on every mode decision to ~1e-6 s.
+chaotic they must agree on every mode decision to ~1e-6 s, for the paper's
+Coulomb friction and for viscous cart friction, Stribeck friction and a
+friction field.
 
 Run: STICKSLIP_CLI=build/cli/stickslip /usr/bin/python3 -m unittest -v test_crosscheck
 (CTest passes the binary's path in STICKSLIP_CLI.)
@@ -20,6 +22,7 @@ import rig_model as rm
 
 CLI = os.environ.get("STICKSLIP_CLI", "")
 T_A = 5.0
+T_FRICTION = 2.0  # the friction-model cases: ~20 mode decisions, ~3 s of reference each
 SAMPLE = 0.005
 
 
@@ -109,6 +112,37 @@ class CrossCheck(unittest.TestCase):
         # own accuracy (~1e-10).
         self.assertLess(dt, 1e-6)
         print("\nmid-motion start: max |dt_event| =", dt)
+
+    def compare_friction(self, extra, params, friction):
+        # The friction models beyond one Coulomb coefficient: stickslip's
+        # c_v, v_stribeck and friction_field against the reference's own
+        # implementation of the same laws (rig_model.Friction, Params.c_v).
+        # Same mode decisions, each within 1e-6 s, as for the paper's model.
+        job = dict({"job": "simulate", "t_a": T_FRICTION,
+                    "output": {"sample_interval": SAMPLE, "plot": False}}, **extra)
+        with tempfile.TemporaryDirectory() as tmp:
+            cpp, _ = run_stickslip(job, tmp)
+        ref = rig.simulate(params, friction, rm.Sine(), T_FRICTION)
+        self.assertGreater(len(ref.events), 8)
+        self.assertEqual([e["kind"] for e in ref.events], [e["kind"] for e in cpp["events"]])
+        dt = max(abs(a["t"] - b["t"]) for a, b in zip(ref.events, cpp["events"]))
+        self.assertLess(dt, 1e-6)
+        self.assertAlmostEqual(ref.stick_time, cpp["stick_time"], delta=1e-6)
+        return {"events": len(ref.events), "max |dt_event| [s]": dt}
+
+    def test_viscous_cart_friction(self):
+        print("\nc_v = 30:", self.compare_friction({"mu": 2.0, "c_v": 30.0},
+                                                   rm.Params(c_v=30.0), rm.Friction(2.0)))
+
+    def test_stribeck_friction(self):
+        print("\nStribeck:", self.compare_friction(
+            {"mu": 1.5, "mu_static": 2.0, "v_stribeck": 0.01}, rm.Params(),
+            rm.Friction(1.5, 2.0, stribeck_velocity=0.01)))
+
+    def test_friction_field(self):
+        print("\nfield:", self.compare_friction(
+            {"friction_field": {"x": [0.003], "mu": [0.3, 2.0], "mu_static": [0.3, 2.4]}},
+            rm.Params(), rm.Friction([0.3, 2.0], [0.3, 2.4], [0.003])))
 
     def test_mu_1_5(self):
         print("\nmu 1.5:", self.compare(1.5))

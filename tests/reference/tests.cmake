@@ -61,7 +61,8 @@ foreach(_class EnergyBalance UpperThreshold StickCurrent DecoupledLinearLimit
   stickslip_add_reference_test(reference_rig.${_class} -m unittest -v test_rig.${_class})
 endforeach()
 
-# The simulator against the built stickslip (paper set-up, mu = 1.5 and 2.0).
+# The simulator against the built stickslip (paper set-up, mu = 1.5 and 2.0;
+# viscous cart friction, Stribeck friction, a friction field).
 stickslip_add_reference_test(reference_crosscheck -m unittest -v test_crosscheck)
 set_property(TEST reference_crosscheck APPEND PROPERTY ENVIRONMENT
              "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")

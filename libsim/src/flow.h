@@ -49,6 +49,7 @@ struct Flow {
   // cvd2 = c_v d^2 [N m s], stribeck_scale = d / v_stribeck [s].
   double l{}, r{}, k_e{}, j_m{}, b_m{}, md2{}, mgd{}, cvd2{};
   double stribeck_scale{0.0}, stribeck_exponent{2.0};
+  double stribeck_cutoff{0.0};  // |u| beyond which the factor is 0: kStribeckCutoff^(1/delta)
   bool quadratic{true};          // centripetal term m d^2 s co omega^2 (else * omega)
   bool split_half_turns{false};  // |s| = s_sign s inside a half turn
   bool stribeck{false};          // v_stribeck > 0
@@ -76,6 +77,7 @@ struct Flow {
     stribeck = p.stribeck();
     stribeck_scale = stribeck ? p.d / p.v_stribeck : 0.0;
     stribeck_exponent = p.stribeck_exponent;
+    stribeck_cutoff = stribeck ? std::pow(kStribeckCutoff, 1.0 / p.stribeck_exponent) : 0.0;
     extra_terms = stribeck || cvd2 > 0.0;
     mu_k = p.mu;
     mu_s = p.EffectiveMuStatic();
@@ -109,8 +111,10 @@ struct Flow {
   // |s| exp(-(|xdot| / v_s)^delta), given |s| (0 without Stribeck) [N m].
   double StribeckTorque(double abs_s, double w) const {
     if (!stribeck) return 0.0;
-    return stribeck_torque * abs_s *
-           StribeckFactor(stribeck_scale * abs_s * (sigma * w), stribeck_exponent);
+    const double u = stribeck_scale * abs_s * (sigma * w);
+    // Past the cutoff the factor is 0 (friction.h); no pow for it either.
+    if (!(std::fabs(u) <= stribeck_cutoff)) return 0.0;
+    return stribeck_torque * abs_s * StribeckFactor(u, stribeck_exponent);
   }
   // The viscous cart friction's torque c_v d^2 s^2 omega [N m].
   double ViscousCartTorque(double s, double w) const { return cvd2 * (s * s) * w; }

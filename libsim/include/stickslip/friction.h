@@ -61,11 +61,15 @@ struct FrictionField {
 // for an exponent delta > 0 (u may be passed signed: |u| is taken). The
 // kinetic coefficient is mu + (mu_s - mu) StribeckFactor(u, delta): mu_s at
 // rest, mu at speeds well above v_stribeck. delta = 2 and 1 are computed
-// without pow (the smooth default, and the exponential law).
+// without pow (the smooth default, and the exponential law). Beyond
+// |u|^delta = kStribeckCutoff the factor is 0: the term dropped,
+// (mu_s - mu) exp(-40) = 4.2e-18 (mu_s - mu), is below half an ulp of mu_k
+// whenever mu_s < 27 mu, and most slip is there, so no exp is taken.
+constexpr double kStribeckCutoff = 40.0;
 inline double StribeckFactor(double u, double delta) {
-  if (delta == 2.0) return std::exp(-(u * u));
-  if (delta == 1.0) return std::exp(-std::fabs(u));
-  return std::exp(-std::pow(std::fabs(u), delta));
+  const double a = std::fabs(u);
+  const double p = delta == 2.0 ? a * a : (delta == 1.0 ? a : std::pow(a, delta));
+  return p > kStribeckCutoff ? 0.0 : std::exp(-p);
 }
 
 }  // namespace stickslip

@@ -83,7 +83,10 @@ class GuardLocator {
         found = i;
       }
     }
-    std::copy(g_new, g_new + kMaxWitnesses, g_);
+    // Element by element, unrolled: std::copy of the 4 slots is a memcpy
+    // call, 5% of a run that sticks throughout.
+#pragma GCC unroll 4
+    for (int i = 0; i < kMaxWitnesses; ++i) g_[i] = g_new[i];
     if (found >= 0) *t_root = t_found;
     return found;
   }

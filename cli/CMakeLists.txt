@@ -2,19 +2,24 @@
 # the executable is only the command-line front end. Dependencies point one
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
+  bifurcation_output.cc
   csv.cc
+  ensemble_job.cc
+  ensemble_output.cc
   identify_job.cc
   job.cc
   job_common.cc
   journal.cc
-  json_identify.cc
+  json_identify.cc json_compare.cc
   json_libsim.cc
   json_optimize.cc
   json_reader.cc
   json_sweep.cc
+  json_uq.cc
   optimize_job.cc
   output_dir.cc
   plot.cc
+  progress.cc
   simulate_job.cc
   suggest.cc
   sweep_job.cc
@@ -29,6 +34,7 @@ target_compile_options(stickslip_jobs PRIVATE -Wall -Wextra)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohmann_json)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::identify)
+target_link_libraries(stickslip_jobs PUBLIC stickslip::uq)
 
 add_executable(stickslip main.cc)
 target_compile_options(stickslip PRIVATE -Wall -Wextra)

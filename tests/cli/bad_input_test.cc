@@ -229,6 +229,36 @@ TEST(BadInput, CsvThatDoesNotExistIsNamed) {
   ExpectBadInput(kCsvJob, {"voltage.csv = \"data/v.csv\"", "file not found"});
 }
 
+// The identify job's sensor and candidate keys, on a small valid trace.
+const char* const kTrace = "t,current,angle\n0,13,1.57\n0.001,13.1,1.57\n0.002,13.2,1.57\n"
+                           "0.003,13.2,1.58\n0.004,13.3,1.59\n";
+
+std::string IdentifyJob(const std::string& keys) {
+  return R"({"job": "identify", "trace": "t.csv", )" + keys + "}";
+}
+
+TEST(BadInput, UnknownQuantizerSuggests) {
+  ExpectBadInput(IdentifyJob(R"("counts_per_rev": 1000, "quantizer": "flor")"),
+                 {"quantizer", "flor", "floor"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, NegativeEncoderCountsAreRejected) {
+  ExpectBadInput(IdentifyJob(R"("counts_per_rev": -1000)"), {"counts_per_rev", "-1000"},
+                 {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, DelayLongerThanTheRecordIsRejected) {
+  ExpectBadInput(IdentifyJob(R"("delay": 0.5)"),
+                 {"t.csv", "delay = 0.5", "shorter than the record"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, CandidateNamingAnUnknownTermIsRejected) {
+  ExpectBadInput(
+      IdentifyJob(R"("fit": {"candidates": [{"name": "coulomb", "add": []},
+                                            {"name": "viscous", "add": ["c_vv"]}]})"),
+      {"fit.candidates[1].add[0]", "c_vv", "not a fittable parameter"}, {{"t.csv", kTrace}});
+}
+
 TEST(BadInput, MissingJobFileIsBadInput) {
   ScratchDir dir("missing");
   const CliResult r = RunCli(dir.path(), "run nothing.json");
@@ -246,6 +276,71 @@ TEST(BadInput, OutDirThatIsNotAResultIsNeverReplaced) {
   EXPECT_NE(r.err.find("not a stickslip result directory"), std::string::npos) << r.err;
   EXPECT_EQ(ReadFile(dir / "precious/notes.txt"), "keep me");
   EXPECT_FALSE(fs::exists(dir / "precious.partial"));
+}
+
+// An ensemble job around one "parameters" object.
+std::string EnsembleJob(const std::string& parameters, const std::string& extra = "") {
+  return R"({"job": "ensemble", "t_a": 1, "ensemble": {"samples": 16)" + extra +
+         R"(, "parameters": )" + parameters + "}}";
+}
+
+TEST(BadInput, EnsembleUnknownDistribution) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normall", "mean": 1, "sd": 0.1}})"),
+                 {"ensemble.parameters.mu.distribution = \"normall\"", "did you mean \"normal\""});
+}
+
+TEST(BadInput, EnsembleLowerAboveUpper) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 2, "upper": 1}})"),
+                 {"ensemble.parameters.mu.lower = 2 >= upper = 1"});
+  ExpectBadInput(
+      EnsembleJob(R"({"mu": {"distribution": "truncated_normal", "mean": 1, "sd": 0.1, "lower": 1.5, "upper": 1.2}})"),
+      {"ensemble.parameters.mu.lower = 1.5 >= upper = 1.2"});
+}
+
+TEST(BadInput, EnsembleNonPositiveSd) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normal", "mean": 1, "sd": 0}})"),
+                 {"ensemble.parameters.mu.sd = 0: must be > 0"});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1, "sigma_log": -0.2}})"),
+                 {"ensemble.parameters.mu.sigma_log = -0.2: must be > 0"});
+}
+
+TEST(BadInput, EnsembleUnknownParameterName) {
+  ExpectBadInput(EnsembleJob(R"({"muu": {"distribution": "uniform", "lower": 0, "upper": 1}})"),
+                 {"ensemble.parameters.muu", "not a scalar parameter", "did you mean \"mu\""});
+}
+
+TEST(BadInput, EnsembleDrawsOutsideTheParametersRange) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "normal", "mean": 0.4, "sd": 0.1}})"),
+                 {"ensemble.parameters.mu: normal(mean 0.4, sd 0.1) draws values down to",
+                  "must be >= 0"});
+}
+
+TEST(BadInput, EnsembleKeysOfAnotherDistributionAndMissingKeys) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1, "sd": 1}})"),
+                 {"unknown key \"sd\""});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "gamma", "mean": 1}})"),
+                 {"ensemble.parameters.mu.cv", "is required for a gamma distribution"});
+  ExpectBadInput(R"({"job": "ensemble", "ensemble": {"parameters": {}}})",
+                 {"ensemble.samples", "is required"});
+}
+
+TEST(BadInput, EnsembleReplicatesThatDoNotDivideTheSamples) {
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})",
+                             R"(, "method": "qmc", "replicates": 5)"),
+                 {"ensemble.samples = 16: must be a multiple of replicates = 5"});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})",
+                             R"(, "replicates": 4)"),
+                 {"ensemble.replicates = 4: only for \"method\": \"qmc\""});
+}
+
+TEST(BadInput, PoincareSweepNeedsAPeriodAndSamples) {
+  ExpectBadInput(R"({"job": "sweep", "voltage": {"type": "constant", "v0": 4},
+    "sweep": {"parameter": "mu", "values": [1], "poincare": true}})",
+                 {"sweep.poincare: the constant voltage has no period",
+                  "sweep.poincare.period"});
+  ExpectBadInput(R"({"job": "sweep", "t_a": 2,
+    "sweep": {"parameter": "mu", "values": [1], "poincare": {"t_skip": 5}}})",
+                 {"sweep.poincare.t_skip = 5 >= t_a = 2"});
 }
 
 TEST(BadInput, BadCommandLineIsExitCode2) {

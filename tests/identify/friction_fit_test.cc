@@ -54,6 +54,9 @@ void ExpectRecovered(const Scenario& truth, const std::vector<FitParameter>& gue
     o.function_tolerance = 1e-8;
     o.parameter_tolerance = 1e-8;
     o.parameters = guesses;
+    // The traces carry no sensor effect: the nuisance parameters a fit adds
+    // by default are tested in sensors_test.cc, not here.
+    o.sensor_parameters = false;
     const FitReport r = Fit({Noisy(truth, seed)}, o);
     ASSERT_TRUE(r.ok) << "seed " << seed << ": " << r.message;
     for (const ParameterEstimate& p : r.parameters) {

@@ -1,7 +1,8 @@
 // stickslip/identify/trace.h — a measured (or synthesised) trace in memory.
 //
-// Samples at times t_i [s] (t_0 >= 0, strictly increasing; the simulation
-// starts at t = 0) of up to three channels:
+// Samples at times t_i [s] (strictly increasing, starting anywhere: a fit
+// takes the first sample's time as the simulation's t = 0 unless the
+// experiment says otherwise, Experiment::time_origin) of up to three channels:
 //   current  c(t_i) [A]          armature current
 //   angle    alpha(t_i) [rad]    unwrapped encoder angle, same origin as the
 //                                model's alpha (alpha0 at t = 0)
@@ -18,8 +19,10 @@
 
 namespace stickslip::identify {
 
-enum class Channel { kCurrent, kAngle };
-const char* ChannelName(Channel c);  // "current", "angle"
+// The voltage is a channel of a fit only when a noisy recorded voltage is
+// smoothed (fit.h, VoltageInput): its column is then fitted too.
+enum class Channel { kCurrent, kAngle, kVoltage };
+const char* ChannelName(Channel c);  // "current", "angle", "voltage"
 
 struct Trace {
   std::vector<double> t;        // [s]
@@ -31,12 +34,12 @@ struct Trace {
   bool has_angle() const { return !angle.empty(); }
   bool has_voltage() const { return !voltage.empty(); }
   size_t size() const { return t.size(); }
-  bool Has(Channel c) const { return c == Channel::kCurrent ? has_current() : has_angle(); }
+  bool Has(Channel c) const { return !Of(c).empty(); }
   const std::vector<double>& Of(Channel c) const {
-    return c == Channel::kCurrent ? current : angle;
+    return c == Channel::kCurrent ? current : c == Channel::kAngle ? angle : voltage;
   }
 
-  // Finite values, t[0] >= 0, t strictly increasing, channel sizes equal to
+  // Finite values, t strictly increasing, channel sizes equal to
   // t.size(), at least one of current/angle. Else "what: value" in *error.
   bool IsValid(std::string* error) const;
 };

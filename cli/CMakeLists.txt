@@ -3,6 +3,7 @@
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
   csv.cc
+  fault.cc
   identify_job.cc
   job.cc
   job_common.cc
@@ -12,6 +13,7 @@ add_library(stickslip_jobs
   json_optimize.cc
   json_reader.cc
   json_sweep.cc
+  message.cc
   optimize_job.cc
   output_dir.cc
   plot.cc

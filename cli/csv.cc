@@ -1,55 +1,120 @@
 #include "csv.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <cstring>
+#include <string_view>
+#include <system_error>
 
 #include "errors.h"
+#include "limits.h"
+#include "message.h"
 #include "suggest.h"
 
 namespace stickslip::cli {
 
+namespace fs = std::filesystem;
+
 namespace {
 
-std::string Trim(const std::string& s) {
+std::string_view Trim(std::string_view s) {
   const size_t begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return "";
+  if (begin == std::string_view::npos) return {};
   const size_t end = s.find_last_not_of(" \t\r");
   return s.substr(begin, end - begin + 1);
 }
 
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> fields;
+std::vector<std::string_view> SplitFields(std::string_view line) {
+  std::vector<std::string_view> fields;
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
+    fields.push_back(Trim(line.substr(start, comma == std::string_view::npos
+                                                 ? std::string_view::npos
+                                                 : comma - start)));
+    if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   return fields;
 }
 
-std::string Unquote(const std::string& s) {
+std::string Unquote(std::string_view s) {
   if (s.size() >= 2 && s.front() == '"' && s.back() == '"') {
-    return s.substr(1, s.size() - 2);
+    return std::string(s.substr(1, s.size() - 2));
   }
-  return s;
+  return std::string(s);
 }
 
-// Strict decimal parse: the whole field must be a finite number.
-bool ParseFiniteDouble(const std::string& field, double* out) {
+bool IsDigit(char ch) { return ch >= '0' && ch <= '9'; }
+
+// True if `s` is a decimal number: [+-] digits [. digits] [(e|E) [+-] digits],
+// with digits on at least one side of the point ("1", "-0.5", ".5", "5.",
+// "+2e-3"); no "inf", "nan", hexadecimal or a second sign.
+bool IsDecimalNumber(std::string_view s) {
+  size_t i = 0;
+  if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+  size_t digits = 0;
+  while (i < s.size() && IsDigit(s[i])) ++i, ++digits;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    while (i < s.size() && IsDigit(s[i])) ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    size_t exponent_digits = 0;
+    while (i < s.size() && IsDigit(s[i])) ++i, ++exponent_digits;
+    if (exponent_digits == 0) return false;
+  }
+  return i == s.size();
+}
+
+// Strict decimal parse of a whole field. Returns "" and sets *out, or the
+// reason the field is not a usable number.
+std::string ParseNumberField(std::string_view field, double* out) {
+  if (!IsDecimalNumber(field)) return "is not a finite number";
   const char* begin = field.data();
   const char* end = field.data() + field.size();
-  if (begin != end && *begin == '+') ++begin;  // from_chars rejects '+'
-  if (begin == end) return false;
+  if (*begin == '+') ++begin;  // from_chars takes no '+'
   double x = 0.0;
   const auto [ptr, ec] = std::from_chars(begin, end, x);
-  if (ec != std::errc() || ptr != end || !std::isfinite(x)) return false;
+  if (ec == std::errc::result_out_of_range) {
+    // Overflow to infinity, or underflow below the smallest double.
+    bool nonzero_mantissa = false;
+    for (const char* p = begin; p != end && *p != 'e' && *p != 'E'; ++p) {
+      nonzero_mantissa = nonzero_mantissa || (*p >= '1' && *p <= '9');
+    }
+    const size_t e = field.find_first_of("eE");
+    const bool negative_exponent = e != std::string_view::npos && e + 1 < field.size() &&
+                                   field[e + 1] == '-';
+    return nonzero_mantissa && negative_exponent ? "is too small for a double (it underflows)"
+                                                 : "is not a finite number";
+  }
+  if (ec != std::errc() || ptr != end || !std::isfinite(x)) return "is not a finite number";
+  if (!InSupportedMagnitude(x)) {
+    return std::string("is outside the supported range of numbers (") + kMagnitudeRule + ")";
+  }
   *out = x;
+  return "";
+}
+
+// The next line of `text` from *pos (without its '\n'); false at the end.
+bool NextLine(std::string_view text, size_t* pos, std::string_view* line) {
+  if (*pos >= text.size()) return false;
+  const size_t newline = text.find('\n', *pos);
+  const size_t end = newline == std::string_view::npos ? text.size() : newline;
+  *line = text.substr(*pos, end - *pos);
+  *pos = end + 1;
   return true;
 }
+
+std::string DescribeError(const std::error_code& ec) { return ec.message(); }
 
 }  // namespace
 
@@ -59,25 +124,29 @@ CsvColumns ParseCsvColumns(const std::string& text,
   CsvColumns out;
   out.data.resize(names.size());
   std::vector<size_t> index(names.size());
-  std::istringstream in(text);
-  std::string line;
+  std::string_view rest(text);
+  // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of
+  // the first column's name.
+  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
+  size_t pos = 0;
+  std::string_view line;
   int line_number = 0;
   bool have_header = false;
-  while (std::getline(in, line)) {
+  long rows = 0;
+  while (NextLine(rest, &pos, &line)) {
     ++line_number;
-    const std::string trimmed = Trim(line);
+    const std::string_view trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     const std::string where = display_name + ":" + std::to_string(line_number);
-    std::vector<std::string> fields = SplitFields(line);
+    const std::vector<std::string_view> fields = SplitFields(line);
     if (!have_header) {
-      for (std::string& f : fields) f = Unquote(f);
-      out.header = fields;
+      for (std::string_view f : fields) out.header.push_back(Unquote(f));
       for (size_t k = 0; k < names.size(); ++k) {
         size_t i = 0;
-        while (i < fields.size() && fields[i] != names[k]) ++i;
-        if (i == fields.size()) {
-          throw InputError("no column \"" + names[k] + "\" in the header" +
-                               SuggestionSuffix(names[k], fields),
+        while (i < out.header.size() && out.header[i] != names[k]) ++i;
+        if (i == out.header.size()) {
+          throw InputError("no column " + Quoted(names[k]) + " in the header" +
+                               SuggestionSuffix(names[k], out.header),
                            where);
         }
         index[k] = i;
@@ -91,12 +160,15 @@ CsvColumns ParseCsvColumns(const std::string& text,
                            std::to_string(fields.size()),
                        where);
     }
+    if (++rows > kMaxCsvRows) {
+      throw InputError("more than " + std::to_string(kMaxCsvRows) + " data rows", where);
+    }
     for (size_t k = 0; k < names.size(); ++k) {
-      const std::string& field = fields[index[k]];
+      const std::string_view field = fields[index[k]];
       double x = 0.0;
-      if (!ParseFiniteDouble(field, &x)) {
-        throw InputError("column \"" + names[k] + "\": \"" + field +
-                             "\" is not a finite number",
+      const std::string problem = ParseNumberField(field, &x);
+      if (!problem.empty()) {
+        throw InputError("column " + Quoted(names[k]) + ": " + Quoted(field) + " " + problem,
                          where);
       }
       out.data[k].push_back(x);
@@ -110,36 +182,86 @@ CsvColumns ParseCsvColumns(const std::string& text,
   return out;
 }
 
-CsvColumns ReadCsvColumns(const std::filesystem::path& path,
-                          const std::vector<std::string>& names,
+std::string ReadInputFile(const fs::path& path, size_t max_bytes,
                           const std::string& display_name) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read file", display_name);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError("error while reading file", display_name);
-  return ParseCsvColumns(text.str(), names, display_name);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    throw InputError("cannot read file: " + std::string(std::strerror(errno)), display_name);
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw InputError("is a directory, not a file", display_name);
+  }
+  std::string text;
+  char buffer[1 << 16];
+  while (true) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw InputError("error while reading file: " + std::string(std::strerror(error)),
+                       display_name);
+    }
+    if (n == 0) break;
+    if (text.size() + static_cast<size_t>(n) > max_bytes) {
+      ::close(fd);
+      throw InputError("larger than " + std::to_string(max_bytes >> 20) +
+                           " MiB, the limit for this kind of file",
+                       display_name);
+    }
+    text.append(buffer, static_cast<size_t>(n));
+  }
+  ::close(fd);
+  return text;
 }
 
-std::filesystem::path ResolveDataFile(const std::string& field, const std::string& given,
-                                      const std::filesystem::path& job_dir) {
-  namespace fs = std::filesystem;
+CsvColumns ReadCsvColumns(const fs::path& path,
+                          const std::vector<std::string>& names,
+                          const std::string& display_name) {
+  return ParseCsvColumns(ReadInputFile(path, kMaxDataFileBytes, display_name), names,
+                         display_name);
+}
+
+fs::path ResolveDataFile(const std::string& field, const std::string& given,
+                         const fs::path& job_dir) {
   const fs::path p(given);
+  std::vector<fs::path> candidates;
   if (p.is_absolute()) {
-    if (fs::is_regular_file(p)) return p;
+    candidates.push_back(p);
   } else {
-    const fs::path beside_job = (job_dir / p).lexically_normal();
-    if (fs::is_regular_file(beside_job)) return beside_job;
-    if (fs::is_regular_file(p)) return p.lexically_normal();
+    candidates.push_back((job_dir / p).lexically_normal());
+    candidates.push_back(p.lexically_normal());
+  }
+  // The first place where something exists decides; a path that cannot
+  // even be looked up (too long, a loop of symbolic links, no permission)
+  // is reported as such, not as "not found".
+  const std::string prefix = field + " = " + Quoted(given, 2 * kQuotedChars) + ": ";
+  for (const fs::path& candidate : candidates) {
+    std::error_code ec;
+    const fs::file_status status = fs::status(candidate, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory &&
+        ec != std::errc::not_a_directory) {
+      throw InputError(prefix + "cannot look it up: " + DescribeError(ec));
+    }
+    if (!fs::exists(status)) continue;
+    if (fs::is_directory(status)) throw InputError(prefix + "is a directory, not a file");
+    if (!fs::is_regular_file(status)) {
+      throw InputError(prefix + "is not a regular file (a device, pipe or socket)");
+    }
+    return candidate;
   }
   const std::string looked =
       p.is_absolute() ? ""
-                      : " (looked in \"" + (job_dir.empty() ? fs::path(".") : job_dir).string() +
-                            "\" and in the working directory)";
-  throw InputError(field + " = \"" + given + "\": file not found" + looked);
+                      : " (looked in " +
+                            Quoted((job_dir.empty() ? fs::path(".") : job_dir).string(),
+                                   2 * kQuotedChars) +
+                            " and in the working directory)";
+  throw InputError(prefix + "file not found" + looked);
 }
 
-void ReadTimeSeriesCsv(const std::filesystem::path& path,
+void ReadTimeSeriesCsv(const fs::path& path,
                        const std::string& display_name,
                        const std::string& time_column,
                        const std::string& value_column,
@@ -154,7 +276,7 @@ void ReadTimeSeriesCsv(const std::filesystem::path& path,
   }
   for (size_t i = 1; i < t.size(); ++i) {
     if (!(t[i] > t[i - 1])) {
-      throw InputError("column \"" + time_column + "\": time " +
+      throw InputError("column " + Quoted(time_column) + ": time " +
                            FormatNumber(t[i]) +
                            " is not greater than the previous time " +
                            FormatNumber(t[i - 1]) +

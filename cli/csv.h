@@ -3,9 +3,12 @@
 // Format: an optional run of comment lines starting with '#', then a header
 // row of column names, then data rows; fields separated by commas, spaces
 // around a field ignored, a name may be enclosed in double quotes; blank
-// lines are skipped, CRLF line ends accepted. Every data row must have as
-// many fields as the header. Requested columns must hold finite decimal
-// numbers. Errors name the file, the line and the column.
+// lines are skipped, CRLF line ends accepted, a leading UTF-8 byte-order
+// mark ignored. Every data row must have as many fields as the header.
+// Requested columns must hold decimal numbers ([+-]digits[.digits][e[+-]digits],
+// no nan or inf) of a supported magnitude (limits.h). At most kMaxCsvRows
+// data rows. Errors name the file, the line and the column, with quoted
+// text shortened and escaped (message.h).
 #ifndef STICKSLIP_CLI_CSV_H_
 #define STICKSLIP_CLI_CSV_H_
 
@@ -29,7 +32,14 @@ CsvColumns ParseCsvColumns(const std::string& text,
                            const std::vector<std::string>& names,
                            const std::string& display_name);
 
-// Reads `path` and parses it as above.
+// The contents of `path`, read to the end but not beyond `max_bytes`.
+// Throws InputError located at `display_name`: the file cannot be opened
+// (with the system's reason), is a directory, cannot be read, or is longer
+// than max_bytes (so /dev/zero is an error, not an endless read).
+std::string ReadInputFile(const std::filesystem::path& path, size_t max_bytes,
+                          const std::string& display_name);
+
+// Reads `path` (at most kMaxDataFileBytes) and parses it as above.
 CsvColumns ReadCsvColumns(const std::filesystem::path& path,
                           const std::vector<std::string>& names,
                           const std::string& display_name);
@@ -38,9 +48,12 @@ CsvColumns ReadCsvColumns(const std::filesystem::path& path,
 // (field `field`, e.g. "voltage.csv" or "experiments[1].trace"), an absolute
 // path, or a path relative to `job_dir` (the job file's directory) or, failing
 // that, to the working directory. Returns the path found (lexically
-// normalised when relative). Throws InputError
+// normalised when relative). The first of these places where anything
+// exists decides. Throws InputError
 //   <field> = "<given>": file not found (looked in "<job_dir>" and in the working directory)
-// when there is no regular file at any of these places.
+// when nothing is at any of them, and "... is a directory, not a file",
+// "... is not a regular file ...", "cannot look up ...: File name too
+// long" (or a loop of symbolic links, no permission) otherwise.
 std::filesystem::path ResolveDataFile(const std::string& field, const std::string& given,
                                       const std::filesystem::path& job_dir);
 

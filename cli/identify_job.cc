@@ -28,13 +28,14 @@ using identify::FitReport;
 class IdentifyJob : public Job {
  public:
   IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
-              FitOptions options, bool plot, bool top_level_trace)
+              FitOptions options, bool plot, bool top_level_trace, JobLimits limits)
       : context_(std::move(context)),
         base_(std::move(base)),
         experiments_(std::move(experiments)),
         options_(std::move(options)),
         plot_(plot),
-        top_level_trace_(top_level_trace) {}
+        top_level_trace_(top_level_trace),
+        limits_(limits) {}
 
   std::string kind() const override { return "identify"; }
 
@@ -65,6 +66,7 @@ class IdentifyJob : public Job {
     if (ctx.threads) o.threads = *ctx.threads;
     j["fit"] = FitOptionsToJson(o);
     j["output"] = Json{{"plot", plot_}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -80,6 +82,7 @@ class IdentifyJob : public Job {
   FitOptions options_;
   bool plot_;
   bool top_level_trace_;
+  JobLimits limits_;
 };
 
 std::string FitCsvName(size_t k, size_t n) {
@@ -161,7 +164,12 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (ctx.threads) options.threads = *ctx.threads;
   std::vector<Experiment> experiments;
   for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+  BudgetWatch watch(limits_);
+  options.simulator.budget = watch.budget();
   const FitReport r = identify::Fit(experiments, options);
+  if (watch.exhausted()) {
+    throw RuntimeError("stopped: " + watch.Reason() + " during the fit; nothing written");
+  }
 
   Json j = Json::object();
   j["job"] = kind();
@@ -237,6 +245,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
     o->ReadBool("plot", &plot);
     o->CheckNoUnknownKeys();
   }
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
@@ -260,7 +269,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                      e.resolved_path.string());
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
-                                       std::move(options), plot, has_trace);
+                                       std::move(options), plot, has_trace, limits);
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "limits.h"
+#include "message.h"
 #include "optimize_job.h"
 #include "output_dir.h"
 #include "simulate_job.h"
@@ -67,7 +69,7 @@ std::unique_ptr<Job> ParseJob(const std::string& text, const ParseContext& ctx,
   }
   const JobKind* kind = registry.Find(kind_name);
   if (kind == nullptr) {
-    throw InputError("job = \"" + kind_name + "\": unknown job kind" +
+    throw InputError("job = " + Quoted(kind_name) + ": unknown job kind" +
                      SuggestionSuffix(kind_name, names));
   }
   ParseContext with_description = ctx;
@@ -77,16 +79,11 @@ std::unique_ptr<Job> ParseJob(const std::string& text, const ParseContext& ctx,
 
 std::unique_ptr<Job> LoadJob(const fs::path& job_file,
                              const JobRegistry& registry) {
-  std::ifstream in(job_file, std::ios::binary);
-  if (!in || fs::is_directory(job_file)) {
-    throw InputError("cannot read job file");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadInputFile(job_file, kMaxJobFileBytes, job_file.string());
   ParseContext ctx;
   ctx.job_file = job_file;
   ctx.job_dir = job_file.parent_path();
-  return ParseJob(text.str(), ctx, registry);
+  return ParseJob(text, ctx, registry);
 }
 
 std::string FormatInputError(const std::string& job_file,
@@ -94,14 +91,39 @@ std::string FormatInputError(const std::string& job_file,
   const auto* input = dynamic_cast<const InputError*>(&e);
   const std::string where =
       input != nullptr && !input->location().empty() ? input->location() : job_file;
-  // One line, always: messages never contain newlines, but a value quoted
-  // from a file might.
-  std::string message = "error: " + where + ": " + e.what();
-  for (char& ch : message) {
-    if (ch == '\n' || ch == '\r') ch = ' ';
-  }
-  return message;
+  // One short printable line, always: a value quoted from a file might hold
+  // anything.
+  return MessageLine("error: " + Printable(where, 3 * kQuotedChars) + ": " + e.what());
 }
+
+namespace {
+
+// The one line for the exception in flight (call only inside a catch).
+// Nothing escapes: allocation failures, filesystem errors, JSON library
+// errors and unknown exceptions are all described.
+std::string DescribeCurrentException(const std::string& job_file) {
+  try {
+    throw;
+  } catch (const std::bad_alloc&) {
+    return FormatInputError(job_file, std::runtime_error("out of memory"));
+  } catch (const std::exception& e) {
+    return FormatInputError(job_file, e);
+  } catch (...) {
+    return FormatInputError(job_file, std::runtime_error("unknown failure"));
+  }
+}
+
+bool CurrentExceptionIsInputError() {
+  try {
+    throw;
+  } catch (const InputError&) {
+    return true;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
 
 fs::path DefaultOutputDir(const fs::path& job_file) {
   return fs::path("out") / job_file.stem();
@@ -112,12 +134,14 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
   const std::string job_name = request.job_file.string();
   std::unique_ptr<Job> job;
   std::optional<OutputDirectory> dir;
+  // Everything before the run is the input's fault: the job file, its data
+  // files and the --out path.
   try {
     job = LoadJob(request.job_file);
     dir.emplace(request.out_dir ? *request.out_dir
                                 : DefaultOutputDir(request.job_file));
-  } catch (const InputError& e) {
-    err << FormatInputError(job_name, e) << "\n";
+  } catch (...) {
+    err << DescribeCurrentException(job_name) << "\n";
     return kExitBadInput;
   }
   RunContext ctx;
@@ -127,6 +151,7 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
   ctx.err = &err;
   RunReport result;
   try {
+    dir->Recover(&err);
     if (job->ResumesFromStaging()) {
       dir->CreateOrKeep();
     } else {
@@ -134,25 +159,25 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
     }
     result = job->Run(dir->staging_dir(), ctx);
     dir->Commit();
-  } catch (const InputError& e) {
-    dir->Discard();
-    err << FormatInputError(job_name, e) << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    err << "error: " << job_name << ": " << e.what();
-    if (job->ResumesFromStaging() && fs::exists(dir->staging_dir())) {
-      err << " (finished work kept in " << dir->staging_dir().string()
-          << "; run the same command again to resume)";
+  } catch (...) {
+    const bool input = CurrentExceptionIsInputError();
+    std::string line = DescribeCurrentException(job_name);
+    std::error_code ec;
+    if (!input && job->ResumesFromStaging() && fs::exists(dir->staging_dir(), ec)) {
+      line = MessageLine(line + " (finished work kept in " +
+                         Quoted(dir->staging_dir().string(), 2 * kQuotedChars) +
+                         "; run the same command again to resume)");
     } else {
       dir->Discard();
     }
-    err << "\n";
-    return kExitRuntimeFailure;
+    err << line << "\n";
+    return input ? kExitBadInput : kExitRuntimeFailure;
   }
   if (report != nullptr) *report = result;
   if (!result.ok) {
-    err << "error: " << job_name << ": " << result.message << " (results in "
-        << dir->final_dir().string() << ")\n";
+    err << MessageLine("error: " + Printable(job_name, 3 * kQuotedChars) + ": " +
+                       result.message + " (results in " + dir->final_dir().string() + ")")
+        << "\n";
     return kExitRuntimeFailure;
   }
   if (!request.quiet) {
@@ -167,16 +192,12 @@ int ValidateCommand(const fs::path& job_file, std::ostream& out,
     std::unique_ptr<Job> job = LoadJob(job_file);
     out << "ok: " << job_file.string() << ": " << job->Describe() << "\n";
     return kExitOk;
-  } catch (const InputError& e) {
-    err << FormatInputError(job_file.string(), e) << "\n";
+  } catch (...) {
+    err << DescribeCurrentException(job_file.string()) << "\n";
     return kExitBadInput;
   }
 }
 
-namespace {
-
-
-}  // namespace
 
 void PrintParameterTable(std::ostream& out) {
   struct Row {

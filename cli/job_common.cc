@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "csv.h"
+#include "errors.h"
 #include "json_libsim.h"
 
 namespace stickslip::cli {
@@ -56,6 +57,68 @@ Json ResolvedBase(const std::string& kind, const std::string& description,
   WriteScenario(scenario, resolve_defaults, &j);
   j["solver"] = SolverOptionsToJson(options);
   return j;
+}
+
+JobLimits ReadLimits(JsonObject& top) {
+  JobLimits limits;
+  std::optional<JsonObject> o = top.ReadObject("limits");
+  if (!o) return limits;
+  if (o->ReadNumber("wall_seconds", &limits.wall_seconds) && !(limits.wall_seconds > 0.0)) {
+    throw InputError(o->FieldName("wall_seconds") + " = " + FormatNumber(limits.wall_seconds) +
+                     ": must be > 0 [s]");
+  }
+  o->ReadInteger("max_steps", &limits.max_steps, 1, 1000000000000000L);
+  o->CheckNoUnknownKeys();
+  return limits;
+}
+
+Json LimitsToJson(const JobLimits& limits) {
+  Json j = Json::object();
+  if (limits.wall_seconds > 0.0) j["wall_seconds"] = limits.wall_seconds;
+  if (limits.max_steps > 0) j["max_steps"] = limits.max_steps;
+  return j;
+}
+
+BudgetWatch::BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop)
+    : limits_(limits), also_stop_(also_stop), start_(std::chrono::steady_clock::now()) {
+  if (limits_.any()) thread_ = std::thread([this] { Watch(); });
+}
+
+BudgetWatch::~BudgetWatch() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+void BudgetWatch::Watch() {
+  // Polled every 20 ms: a run charges its steps every 1024 steps, so the
+  // steps limit is overshot by at most about 1024 steps per thread plus
+  // what the threads take in 20 ms.
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!done_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(20));
+    if (done_) break;
+    const bool wall = limits_.wall_seconds > 0.0 && SecondsSince(start_) >= limits_.wall_seconds;
+    const bool steps = limits_.max_steps > 0 && budget_.steps.load() >= limits_.max_steps;
+    if (wall || steps) {
+      wall_reached_ = wall;
+      exhausted_ = true;
+      budget_.stop = true;
+      if (also_stop_ != nullptr) *also_stop_ = true;
+      break;
+    }
+  }
+}
+
+std::string BudgetWatch::Reason() const {
+  if (wall_reached_) {
+    return "limits.wall_seconds = " + FormatNumber(limits_.wall_seconds) + " s reached";
+  }
+  return "limits.max_steps = " + std::to_string(limits_.max_steps) + " reached";
 }
 
 std::string DumpJson(const Json& j) {

@@ -2,8 +2,12 @@
 #ifndef STICKSLIP_CLI_JOB_COMMON_H_
 #define STICKSLIP_CLI_JOB_COMMON_H_
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "json_reader.h"
 #include "stickslip/hybrid_simulator.h"
@@ -25,6 +29,52 @@ Json ResolvedBase(const std::string& kind, const std::string& description,
 
 // Pretty JSON text for result files (invalid UTF-8 replaced, never thrown).
 std::string DumpJson(const Json& j);
+
+// The "limits" object of simulate, sweep, identify and optimize jobs: a
+// budget for the job as a whole, besides the per-run solver.max_steps.
+struct JobLimits {
+  double wall_seconds{0.0};  // wall-clock time of the run [s]; 0 = unlimited
+  long max_steps{0};         // integrator steps of all its simulations; 0 = unlimited
+  bool any() const { return wall_seconds > 0.0 || max_steps > 0; }
+};
+// Reads "limits" ({"wall_seconds": > 0, "max_steps": integer >= 1}) if
+// present; throws InputError.
+JobLimits ReadLimits(JsonObject& top);
+// The resolved "limits" object (only the keys that are set).
+Json LimitsToJson(const JobLimits& limits);
+
+// Enforces JobLimits on the simulations that use budget() (set it as
+// SimulatorOptions::budget of every run of the job): a watcher thread sets
+// the budget's stop flag, and `*also_stop` if given (a sweep's cancel flag),
+// once the wall-clock time since construction or the steps exceed the
+// limits. No thread and no effect when no limit is set.
+class BudgetWatch {
+ public:
+  BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop = nullptr);
+  ~BudgetWatch();
+  BudgetWatch(const BudgetWatch&) = delete;
+  BudgetWatch& operator=(const BudgetWatch&) = delete;
+
+  RunBudget* budget() { return limits_.any() ? &budget_ : nullptr; }
+  // True once a limit was reached (the runs since then failed "stopped").
+  bool exhausted() const { return exhausted_.load(); }
+  // "limits.wall_seconds = 5 s reached" or "limits.max_steps = 1000 reached".
+  std::string Reason() const;
+
+ private:
+  void Watch();
+
+  JobLimits limits_;
+  std::atomic<bool>* also_stop_;
+  RunBudget budget_;
+  std::atomic<bool> exhausted_{false};
+  std::atomic<bool> wall_reached_{false};
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_{false};
+  std::thread thread_;
+};
 
 inline double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)

@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "errors.h"
+#include "fault.h"
 
 namespace stickslip::cli {
 
@@ -155,6 +156,7 @@ bool Journal::Append(long index, const Json& payload) {
   if (!WriteAll(fd_, line) || (identity_.sync_each_record && ::fdatasync(fd_) != 0)) {
     failed_ = true;
   }
+  if (!failed_) CrashPoint("journal-record");
   return !failed_;
 }
 

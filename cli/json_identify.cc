@@ -5,6 +5,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "message.h"
 #include "json_libsim.h"
 #include "suggest.h"
 #include "trace_csv.h"
@@ -195,8 +196,8 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
     if (const Json* v = obj.Get(key)) {
       if (v->is_string() && *v == "estimate") {
         *target = 0.0;
-      } else if (v->is_number() && v->get<double>() > 0.0 && std::isfinite(v->get<double>())) {
-        *target = v->get<double>();
+      } else if (v->is_number() && v->get<double>() > 0.0) {
+        obj.ReadNumber(key, target);  // and its magnitude checked
       } else {
         obj.TypeError(key, "a number > 0 or \"estimate\"");
       }
@@ -239,7 +240,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
   valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
   auto check_name = [&](const std::string& name, const std::string& field) {
     if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
-      throw InputError(field + ": \"" + name + "\" is not a fittable parameter" +
+      throw InputError(field + ": " + Quoted(name) + " is not a fittable parameter" +
                        SuggestionSuffix(name, valid) + " (fittable: " + QuotedList(valid) + ")");
     }
   };

@@ -175,10 +175,9 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
   solver->ReadNumber("atol", &o.atol);
   solver->ReadNumber("max_step", &o.max_step);
   solver->ReadNumber("current_tol_scale", &o.current_tol_scale);
-  solver->ReadInteger("max_steps", &o.max_steps, 1,
-                      std::numeric_limits<long>::max() / 2);
-  solver->ReadInteger("max_events", &o.max_events, 1,
-                      std::numeric_limits<long>::max() / 2);
+  // Bounds far beyond any run (10^15 steps take decades) but readable.
+  solver->ReadInteger("max_steps", &o.max_steps, 1, 1000000000000000L);
+  solver->ReadInteger("max_events", &o.max_events, 1, 1000000000000000L);
   solver->CheckNoUnknownKeys();
   std::string error;
   ThrowIfInvalid(o.IsValid(&error), error);

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "errors.h"
+#include "limits.h"
 #include "json_libsim.h"
 #include "stickslip/format.h"
 #include "suggest.h"
@@ -182,11 +183,13 @@ SearchOptions ReadSearchOptions(JsonObject& top) {
   SearchOptions search;
   if (std::optional<JsonObject> s = top.ReadObject("search")) {
     long v = 0;
-    if (s->ReadInteger("seed", &v, 0, std::numeric_limits<long>::max())) search.seed = static_cast<std::uint64_t>(v);
+    if (s->ReadInteger("seed", &v, 0, 9007199254740992L)) search.seed = static_cast<std::uint64_t>(v);
     if (s->ReadInteger("global_samples", &v, 1, 100000)) search.global_samples = static_cast<int>(v);
     if (s->ReadInteger("local_starts", &v, 0, 1000)) search.local_starts = static_cast<int>(v);
     if (s->ReadInteger("max_iterations", &v, 1, 100000)) search.max_iterations = static_cast<int>(v);
-    s->ReadInteger("max_evaluations", &search.max_evaluations, 1, 100000000);
+    // Each evaluation is a row of history.csv and of result.json's history.
+    s->ReadInteger("max_evaluations", &search.max_evaluations, 1,
+                   static_cast<long>(kMaxOutputRows));
     s->ReadNumber("fd_relative_step", &search.fd_relative_step);
     if (s->ReadInteger("threads", &v, 0, 1024)) search.threads = static_cast<int>(v);
     s->ReadNumber("robust_tight_factor", &search.robust_tight_factor);

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <set>
 
 #include "errors.h"
+#include "limits.h"
+#include "message.h"
+#include "stickslip/format.h"
 #include "suggest.h"
 
 namespace stickslip::cli {
@@ -15,15 +19,174 @@ namespace {
 // nlohmann's messages read "[json.exception.parse_error.101] parse error at
 // line 3, column 15: syntax error while parsing ..."; keep the part after
 // the position, since the position is reported in our own "file:line:col".
+// The part quotes the last token read, which may be the rest of the file.
 std::string ParseErrorReason(const std::string& what) {
   const size_t column = what.find("column ");
   size_t colon = column == std::string::npos ? std::string::npos
                                              : what.find(": ", column);
+  std::string reason;
   if (colon == std::string::npos) {
     const size_t bracket = what.find("] ");
-    return bracket == std::string::npos ? what : what.substr(bracket + 2);
+    reason = bracket == std::string::npos ? what : what.substr(bracket + 2);
+  } else {
+    reason = what.substr(colon + 2);
   }
-  return what.substr(colon + 2);
+  return Printable(reason, 2 * kQuotedChars);
+}
+
+// "<name>:<line>:<column>" of the 1-based byte offset `byte` of `text`.
+std::string Position(const std::string& text, size_t byte, const std::string& name) {
+  byte = std::min<size_t>(byte == 0 ? 1 : byte, text.size() + 1);
+  size_t line = 1, line_start = 0;
+  for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return name + ":" + std::to_string(line) + ":" + std::to_string(byte - line_start);
+}
+
+// Structural checks of a job file before it is built into a document, by
+// nlohmann's SAX interface (whose parser is iterative: no input can exhaust
+// the stack here): nesting depth, keys per object, duplicate keys, numbers
+// that underflow to zero. Records the first problem and stops the parse.
+class StructureCheck {
+ public:
+  using number_integer_t = Json::number_integer_t;
+  using number_unsigned_t = Json::number_unsigned_t;
+  using number_float_t = Json::number_float_t;
+  using string_t = Json::string_t;
+  using binary_t = Json::binary_t;
+
+  bool null() { return true; }
+  bool boolean(bool) { return true; }
+  bool number_integer(number_integer_t) { return true; }
+  bool number_unsigned(number_unsigned_t) { return true; }
+  bool number_float(number_float_t value, const string_t& literal) {
+    // strtod turns 1e-400 into 0 (or a denormal): a value that is not the
+    // one written. A literal is zero only if every mantissa digit is.
+    if (value == 0.0) {
+      for (char ch : literal) {
+        if (ch == 'e' || ch == 'E') break;
+        if (ch >= '1' && ch <= '9') {
+          return Fail("the number " + Printable(literal) +
+                      " is too small for a double (it underflows to 0)");
+        }
+      }
+    }
+    return true;
+  }
+  bool string(string_t&) { return true; }
+  bool binary(binary_t&) { return true; }
+  bool start_object(std::size_t) {
+    open_.emplace_back();
+    return Enter();
+  }
+  bool key(string_t& key) {
+    std::set<std::string>& keys = open_.back();
+    if (!keys.insert(key).second) return Fail("duplicate key " + Quoted(key));
+    if (keys.size() > kMaxObjectKeys) {
+      return Fail("an object with more than " + std::to_string(kMaxObjectKeys) + " keys");
+    }
+    return true;
+  }
+  bool end_object() {
+    open_.pop_back();
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) { return Enter(); }
+  bool end_array() {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& e) {
+    syntax_error_ = true;
+    error_ = std::string("invalid JSON: ") + ParseErrorReason(e.what());
+    error_byte_ = position;
+    return false;
+  }
+
+  const std::string& error() const { return error_; }
+  bool syntax_error() const { return syntax_error_; }
+  size_t error_byte() const { return error_byte_; }
+
+ private:
+  bool Enter() {
+    if (++depth_ > kMaxJsonDepth) {
+      return Fail("arrays and objects nested deeper than " + std::to_string(kMaxJsonDepth) +
+                  " levels");
+    }
+    return true;
+  }
+  bool Fail(std::string message) {
+    error_ = std::move(message);
+    return false;
+  }
+
+  int depth_{0};
+  std::vector<std::set<std::string>> open_;
+  std::string error_;
+  bool syntax_error_{false};
+  size_t error_byte_{0};
+};
+
+// Appends a compact, bounded rendering of `value` to *out (JSON syntax,
+// numbers as FormatNumber writes them); stops once *out is longer than
+// `limit`. Recursion is bounded by kMaxJsonDepth (checked at parse).
+void AppendAbbreviated(const Json& value, size_t limit, std::string* out) {
+  if (out->size() > limit) return;
+  switch (value.type()) {
+    case Json::value_t::object: {
+      *out += "{";
+      bool first = true;
+      for (auto it = value.begin(); it != value.end() && out->size() <= limit; ++it) {
+        if (!first) *out += ",";
+        first = false;
+        *out += Quoted(it.key(), limit) + ":";
+        AppendAbbreviated(it.value(), limit, out);
+      }
+      *out += "}";
+      break;
+    }
+    case Json::value_t::array: {
+      *out += "[";
+      for (size_t i = 0; i < value.size() && out->size() <= limit; ++i) {
+        if (i > 0) *out += ",";
+        AppendAbbreviated(value[i], limit, out);
+      }
+      *out += "]";
+      break;
+    }
+    case Json::value_t::string:
+      *out += Quoted(value.get_ref<const std::string&>(), limit);
+      break;
+    case Json::value_t::number_integer:
+      *out += std::to_string(value.get<std::int64_t>());
+      break;
+    case Json::value_t::number_unsigned:
+      *out += std::to_string(value.get<std::uint64_t>());
+      break;
+    case Json::value_t::number_float:
+      *out += FormatNumber(value.get<double>());
+      break;
+    case Json::value_t::boolean:
+      *out += value.get<bool>() ? "true" : "false";
+      break;
+    default:
+      *out += "null";
+      break;
+  }
+}
+
+// Throws unless x is finite and of a supported magnitude (limits.h).
+void CheckSupportedNumber(const std::string& field, double x) {
+  if (!InSupportedMagnitude(x)) {
+    throw InputError(field + " = " + FormatNumber(x) + ": outside the supported range of numbers (" +
+                     kMagnitudeRule + ")");
+  }
 }
 
 }  // namespace
@@ -35,53 +198,35 @@ double NumberOrNaN(const Json& value) {
 }
 
 Json ParseJsonText(const std::string& text, const std::string& display_name) {
-  // Duplicate keys would silently keep the last value; reject them. The
-  // callback sees object starts and ends and every key in between.
-  std::vector<std::set<std::string>> open_objects;
-  auto check_duplicates = [&](int /*depth*/, Json::parse_event_t event,
-                              Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start:
-        open_objects.emplace_back();
-        break;
-      case Json::parse_event_t::object_end:
-        if (!open_objects.empty()) open_objects.pop_back();
-        break;
-      case Json::parse_event_t::key: {
-        const std::string key = parsed.get<std::string>();
-        if (!open_objects.empty() && !open_objects.back().insert(key).second) {
-          throw InputError("duplicate key \"" + key + "\"", display_name);
-        }
-        break;
-      }
-      default:
-        break;
-    }
-    return true;
-  };
+  if (text.size() > kMaxJobFileBytes) {
+    throw InputError("larger than " + std::to_string(kMaxJobFileBytes >> 20) +
+                         " MiB: not a job file",
+                     display_name);
+  }
+  // nlohmann's lexer takes a NUL byte for the end of the input, so that
+  // anything after one would be ignored.
+  if (const size_t nul = text.find('\0'); nul != std::string::npos) {
+    throw InputError("invalid JSON: a NUL byte (\\x00) in the text",
+                     Position(text, nul + 1, display_name));
+  }
+  StructureCheck check;
+  if (!Json::sax_parse(text, &check)) {
+    throw InputError(check.error(), check.syntax_error()
+                                        ? Position(text, check.error_byte(), display_name)
+                                        : display_name);
+  }
   try {
-    return Json::parse(text, check_duplicates);
-  } catch (const Json::parse_error& e) {
-    // e.byte is the 1-based offset of the character that broke the parse.
-    const size_t byte = std::min<size_t>(e.byte == 0 ? 1 : e.byte, text.size() + 1);
-    size_t line = 1, line_start = 0;
-    for (size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        line_start = i + 1;
-      }
-    }
-    const size_t column = byte - line_start;
-    throw InputError("invalid JSON: " + ParseErrorReason(e.what()),
-                     display_name + ":" + std::to_string(line) + ":" +
-                         std::to_string(column));
+    return Json::parse(text);
+  } catch (const Json::exception& e) {  // not reached: the check parsed it
+    throw InputError(std::string("invalid JSON: ") + ParseErrorReason(e.what()), display_name);
   }
 }
 
 std::string Abbreviate(const Json& value) {
-  std::string s = value.dump(-1, ' ', false, Json::error_handler_t::replace);
-  if (s.size() > 40) s = s.substr(0, 37) + "...";
-  return s;
+  constexpr size_t kShown = 40;
+  std::string s;
+  AppendAbbreviated(value, kShown, &s);
+  return Printable(s, kShown);
 }
 
 JsonObject::JsonObject(const Json& value, std::string path)
@@ -125,8 +270,7 @@ bool JsonObject::ReadNumber(const std::string& key, double* out) {
   if (v == nullptr) return false;
   if (!v->is_number()) TypeError(key, "a number");
   const double x = v->get<double>();
-  // JSON has no NaN or infinity, but 1e999 parses to infinity.
-  if (!std::isfinite(x)) TypeError(key, "a finite number");
+  CheckSupportedNumber(FieldName(key), x);
   *out = x;
   return true;
 }
@@ -136,14 +280,34 @@ bool JsonObject::ReadInteger(const std::string& key, long* out, long min_value,
   const Json* v = Get(key);
   if (v == nullptr) return false;
   if (!v->is_number()) TypeError(key, "an integer");
-  const double x = v->get<double>();
-  if (!(std::floor(x) == x)) TypeError(key, "an integer");
-  if (x < static_cast<double>(min_value) || x > static_cast<double>(max_value)) {
-    throw InputError(FieldName(key) + " = " + Abbreviate(*v) + ": must be in [" +
-                     std::to_string(min_value) + ", " +
-                     std::to_string(max_value) + "]");
+  // Each JSON number kind compared in its own type: a double at or beyond
+  // 2^63 has no long value, and an unsigned 2^63 must not wrap.
+  bool in_range = false;
+  long value = 0;
+  if (v->is_number_unsigned()) {
+    const std::uint64_t u = v->get<std::uint64_t>();
+    in_range = max_value >= 0 && u <= static_cast<std::uint64_t>(max_value) &&
+               (min_value <= 0 || u >= static_cast<std::uint64_t>(min_value));
+    if (in_range) value = static_cast<long>(u);
+  } else if (v->is_number_integer()) {
+    const std::int64_t i = v->get<std::int64_t>();
+    in_range = i >= min_value && i <= max_value;
+    if (in_range) value = static_cast<long>(i);
+  } else {
+    const double x = v->get<double>();
+    if (!(std::floor(x) == x)) TypeError(key, "an integer");
+    constexpr double kTwo63 = 9223372036854775808.0;  // 2^63: no long
+    if (x >= -kTwo63 && x < kTwo63) {
+      const long i = static_cast<long>(x);
+      in_range = i >= min_value && i <= max_value;
+      if (in_range) value = i;
+    }
   }
-  *out = v->is_number_float() ? static_cast<long>(x) : v->get<long>();
+  if (!in_range) {
+    throw InputError(FieldName(key) + " = " + Abbreviate(*v) + ": must be an integer in [" +
+                     std::to_string(min_value) + ", " + std::to_string(max_value) + "]");
+  }
+  *out = value;
   return true;
 }
 
@@ -178,10 +342,7 @@ bool JsonObject::ReadNumberArray(const std::string& key,
                        Abbreviate(item));
     }
     const double x = item.get<double>();
-    if (!std::isfinite(x)) {
-      throw InputError("field \"" + name + "\" must be a finite number, got " +
-                       Abbreviate(item));
-    }
+    CheckSupportedNumber(name, x);
     values.push_back(x);
   }
   *out = std::move(values);
@@ -196,7 +357,7 @@ bool JsonObject::ReadChoice(const std::string& key,
   if (!value_->at(key).is_string()) TypeError(key, "one of " + QuotedList(choices));
   s = value_->at(key).get<std::string>();
   if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
-    throw InputError(FieldName(key) + " = \"" + s + "\": unknown value" +
+    throw InputError(FieldName(key) + " = " + Quoted(s) + ": unknown value" +
                      SuggestionSuffix(s, choices));
   }
   *out = s;
@@ -219,7 +380,7 @@ void JsonObject::CheckNoUnknownKeys() const {
   for (auto it = value_->begin(); it != value_->end(); ++it) {
     const std::string& key = it.key();
     if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-    std::string message = "unknown key \"" + key + "\"";
+    std::string message = "unknown key " + Quoted(key);
     if (!path_.empty()) message += " in \"" + path_ + "\"";
     const std::string match = ClosestMatch(key, known_);
     if (!match.empty()) {

@@ -7,6 +7,8 @@
 
 #include "errors.h"
 #include "json_reader.h"
+#include "limits.h"
+#include "message.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 
@@ -14,9 +16,6 @@ namespace stickslip::cli {
 
 namespace {
 
-// Bound on the number of sweep points, so that a typo in a step cannot ask
-// for billions of simulations.
-constexpr double kMaxPoints = 1e7;
 
 // RangeValues gives start + i step, so 57 * 0.01 arrives as
 // 0.5700000000000001. Each value is replaced by the shortest decimal within
@@ -56,8 +55,8 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   }
   const std::vector<std::string> names = base.ScalarNames();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw InputError(o.FieldName("parameter") + " = \"" + name +
-                     "\": not a scalar parameter of this scenario" +
+    throw InputError(o.FieldName("parameter") + " = " + Quoted(name) +
+                     ": not a scalar parameter of this scenario" +
                      SuggestionSuffix(name, names));
   }
   a.axis.name = name;
@@ -73,6 +72,10 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     if (a.axis.values.empty()) {
       throw InputError("field \"" + o.FieldName("values") +
                        "\" is empty: nothing to sweep");
+    }
+    if (static_cast<double>(a.axis.values.size()) > kMaxSweepPoints) {
+      throw InputError("field \"" + o.FieldName("values") + "\" lists more than " +
+                       FormatNumber(kMaxSweepPoints) + " values");
     }
     for (size_t i = 0; i < a.axis.values.size(); ++i) {
       CheckValue(base, name, a.axis.values[i],
@@ -100,9 +103,9 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                        " > " + o.FieldName("stop") + " = " + FormatNumber(stop) +
                        ": empty sweep range");
     }
-    if ((stop - start) / step + 1.0 > kMaxPoints) {
-      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
-                       ": more than 1e7 points from " + FormatNumber(start) +
+    if (!((stop - start) / step + 1.0 <= kMaxSweepPoints)) {
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) + ": more than " +
+                       FormatNumber(kMaxSweepPoints) + " points from " + FormatNumber(start) +
                        " to " + FormatNumber(stop));
     }
     a.axis.values = RangeValues(start, stop, step);
@@ -161,6 +164,14 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
     if (axes[0].axis.name == axes[1].axis.name) {
       throw InputError("sweep.grid[1].parameter = \"" + axes[1].axis.name +
                        "\": the same parameter as sweep.grid[0]");
+    }
+    // The bound is on the grid's points, not on each axis.
+    const double n0 = static_cast<double>(axes[0].axis.values.size());
+    const double n1 = static_cast<double>(axes[1].axis.values.size());
+    if (n0 * n1 > kMaxSweepPoints) {
+      throw InputError("sweep.grid: " + FormatNumber(n0) + " x " + FormatNumber(n1) + " = " +
+                       FormatNumber(n0 * n1) + " points, more than " +
+                       FormatNumber(kMaxSweepPoints));
     }
   } else {
     axes.push_back(ReadAxis(s, base));

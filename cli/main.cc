@@ -13,6 +13,7 @@
 
 #include "errors.h"
 #include "job.h"
+#include "message.h"
 
 namespace {
 
@@ -30,6 +31,7 @@ Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
 
 int main(int argc, char** argv) {
   using stickslip::cli::kExitBadInput;
+  using stickslip::cli::MessageLine;
   CLI::App app{
       "stickslip: simulate a DC motor driving a cart through a scotch yoke with "
       "Coulomb (stick/slip) friction, from JSON job files."};
@@ -38,14 +40,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(STICKSLIP_VERSION));
 
   std::string job_file;
-  std::string out_dir;
+  std::string out_dir;  // given (even as "") when --out was on the line
   int threads = -1;
   bool quiet = false;
   CLI::App* run = app.add_subcommand(
       "run", "Run a job; results go to DIR/ (written atomically via DIR.partial/).");
   run->add_option("job", job_file, "Job file (JSON)")->required();
-  run->add_option("--out,-o", out_dir,
-                  "Result directory (default: out/<job file stem>)");
+  CLI::Option* out_option = run->add_option(
+      "--out,-o", out_dir, "Result directory (default: out/<job file stem>)");
   run->add_option("--threads,-j", threads,
                   "Worker threads for sweeps, 0 = all cores "
                   "(overrides \"sweep.threads\")")
@@ -72,24 +74,38 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "error: " << e.what() << " (see stickslip --help)\n";
+    std::cerr << MessageLine(std::string("error: ") + e.what() + " (see stickslip --help)")
+              << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
     return kExitBadInput;
   }
 
-  if (*run) {
-    stickslip::cli::RunRequest request;
-    request.job_file = job_file;
-    if (!out_dir.empty()) request.out_dir = out_dir;
-    if (threads >= 0) request.threads = threads;
-    request.quiet = quiet;
-    return stickslip::cli::RunCommand(request, std::cout, std::cerr);
-  }
-  if (*validate) {
-    return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
-  }
-  if (*params) {
-    stickslip::cli::PrintParameterTable(std::cout);
-    return 0;
+  // The commands catch everything about a job themselves; this is the last
+  // net, so that no exception ever ends the program with abort().
+  try {
+    if (*run) {
+      stickslip::cli::RunRequest request;
+      request.job_file = job_file;
+      if (out_option->count() > 0) request.out_dir = out_dir;  // "" is an error
+      if (threads >= 0) request.threads = threads;
+      request.quiet = quiet;
+      return stickslip::cli::RunCommand(request, std::cout, std::cerr);
+    }
+    if (*validate) {
+      return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
+    }
+    if (*params) {
+      stickslip::cli::PrintParameterTable(std::cout);
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
+    return stickslip::cli::kExitRuntimeFailure;
+  } catch (...) {
+    std::cerr << "error: unknown failure\n";
+    return stickslip::cli::kExitRuntimeFailure;
   }
   return kExitBadInput;
 }

@@ -9,6 +9,7 @@
 #include "job_common.h"
 #include "json_libsim.h"
 #include "json_optimize.h"
+#include "limits.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/format.h"
@@ -32,11 +33,12 @@ struct OptimizeOutput {
 class OptimizeJob : public Job {
  public:
   OptimizeJob(ParseContext context, DesignProblem problem, SearchOptions search,
-              OptimizeOutput output)
+              OptimizeOutput output, JobLimits limits)
       : context_(std::move(context)),
         problem_(std::move(problem)),
         search_(search),
-        output_(output) {}
+        output_(output),
+        limits_(limits) {}
 
   std::string kind() const override { return "optimize"; }
 
@@ -62,6 +64,7 @@ class OptimizeJob : public Job {
     j["objective"] = ObjectiveToJson(problem_);
     j["search"] = SearchToJson(search_, Threads(ctx));
     j["output"] = Json{{"plot", output_.plot}, {"sample_interval", output_.sample_interval}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -77,13 +80,20 @@ class OptimizeJob : public Job {
   DesignProblem problem_;
   SearchOptions search_;
   OptimizeOutput output_;
+  JobLimits limits_;
 };
 
 RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   SearchOptions search = search_;
   search.threads = Threads(ctx);
   if (!ctx.quiet) *ctx.err << "optimize: " << Describe() << "\n";
-  const DesignResult r = optimize::Optimize(problem_, search);
+  BudgetWatch watch(limits_);
+  DesignProblem problem = problem_;
+  problem.simulator.budget = watch.budget();
+  const DesignResult r = optimize::Optimize(problem, search);
+  if (watch.exhausted()) {
+    throw RuntimeError("stopped: " + watch.Reason() + " during the search; nothing written");
+  }
 
   Json j = Json::object();
   j["job"] = kind();
@@ -198,16 +208,19 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
     o->ReadBool("plot", &output.plot);
     o->ReadNumber("sample_interval", &output.sample_interval);
     o->CheckNoUnknownKeys();
-    if (!(output.sample_interval > 0.0) || problem.scenario.t_a / output.sample_interval > 2e7) {
+    if (!(output.sample_interval > 0.0) ||
+        problem.scenario.t_a / output.sample_interval > kMaxOutputRows) {
       throw InputError(o->FieldName("sample_interval") + " = " + FormatNumber(output.sample_interval) +
-                       ": must be > 0 [s] and give at most 2e7 rows");
+                       ": must be > 0 [s] and give at most " + FormatNumber(kMaxOutputRows) +
+                       " rows");
     }
   }
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!problem.IsValid(&error)) throw InputError(error);
   if (!optimize::CheckBudgetReachable(problem, &error)) throw InputError("budget." + error);
-  return std::make_unique<OptimizeJob>(ctx, std::move(problem), search, output);
+  return std::make_unique<OptimizeJob>(ctx, std::move(problem), search, output, limits);
 }
 
 }  // namespace

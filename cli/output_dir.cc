@@ -4,73 +4,186 @@
 #include <system_error>
 
 #include "errors.h"
+#include "fault.h"
+#include "message.h"
 
 namespace stickslip::cli {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr const char* kStaging = "state: staging";
+constexpr const char* kComplete = "state: complete";
+
 [[noreturn]] void Fail(const std::string& what, const fs::path& path,
                        const std::error_code& ec) {
-  throw RuntimeError("cannot " + what + " \"" + path.string() + "\": " +
+  throw RuntimeError("cannot " + what + " " + Quoted(path.string(), 2 * kQuotedChars) + ": " +
                      ec.message());
 }
+
+std::string Shown(const fs::path& p) { return Quoted(p.string(), 2 * kQuotedChars); }
+
+// What is at `p`, for the checks of the constructor. Throws InputError for a
+// path that cannot be looked up at all.
+fs::file_status StatusOf(const fs::path& p, const std::string& option) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {
+    throw InputError(option + ": cannot use " + Shown(p) + ": " + ec.message());
+  }
+  return st;
+}
+
+// The stamp's second line, or "" if `dir` holds no stamp of ours.
+std::string StampState(const fs::path& dir) {
+  std::ifstream in(dir / OutputDirectory::kStampFile, std::ios::binary);
+  std::string first, second;
+  if (!in || !std::getline(in, first) || first != OutputDirectory::kStampText) return "";
+  std::getline(in, second);
+  return second.empty() ? kStaging : second;
+}
+
+bool IsEmptyDirectory(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_directory(dir, ec) && fs::is_empty(dir, ec) && !ec;
+}
+
+// True if `dir` may be removed or reused: it is ours (stamped) or empty.
+bool IsOurs(const fs::path& dir) { return !StampState(dir).empty() || IsEmptyDirectory(dir); }
+
+// Writes the stamp with `state` into `dir`, replacing any (atomically: a
+// crash leaves the old stamp or the new one).
+void WriteStamp(const fs::path& dir, const char* state) {
+  const fs::path tmp = dir / (std::string(OutputDirectory::kStampFile) + ".tmp");
+  WriteTextFile(tmp, std::string(OutputDirectory::kStampText) + "\n" + state + "\n");
+  std::error_code ec;
+  fs::rename(tmp, dir / OutputDirectory::kStampFile, ec);
+  if (ec) Fail("stamp", dir, ec);
+}
+
+// Removes `dir` (and everything in it) if it is ours; true if it is gone.
+bool RemoveIfOurs(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(dir, ec))) return true;
+  if (!IsOurs(dir)) return false;
+  fs::remove_all(dir, ec);
+  if (ec) Fail("remove", dir, ec);
+  return true;
+}
+
 }  // namespace
 
+bool OutputDirectory::IsBookkeeping(const fs::path& name) {
+  const std::string n = name.filename().string();
+  return n == kStampFile || n == std::string(kStampFile) + ".tmp";
+}
+
 OutputDirectory::OutputDirectory(const fs::path& final_dir) {
+  const std::string option = "--out " + Shown(final_dir);
   fs::path p = final_dir.lexically_normal();
   // "out/x/" normalises to "out/x/" with an empty filename; drop it.
   if (!p.empty() && p.filename().empty()) p = p.parent_path();
   const std::string name = p.filename().string();
   if (p.empty() || name.empty() || name == "." || name == "..") {
-    throw InputError("--out \"" + final_dir.string() +
-                     "\": must name a directory to create (e.g. out/run1)");
-  }
-  std::error_code ec;
-  if (fs::exists(p, ec) && !fs::is_directory(p, ec)) {
-    throw InputError("--out \"" + final_dir.string() +
-                     "\": exists and is not a directory");
-  }
-  // Replacing DIR deletes what was in it: only ever replace an earlier
-  // result (or an empty directory), never, say, "--out configs".
-  if (fs::is_directory(p, ec) && !fs::is_empty(p, ec) &&
-      !fs::exists(p / "result.json", ec)) {
-    throw InputError("--out \"" + final_dir.string() +
-                     "\": exists and is not a stickslip result directory (no "
-                     "result.json in it); refusing to replace it");
+    throw InputError(option + ": must name a directory to create (e.g. out/run1)");
   }
   final_ = p;
   staging_ = p;
   staging_ += ".partial";
   old_ = p;
   old_ += ".old";
+  // The nearest existing ancestor must be a directory ("--out FILE/sub").
+  for (fs::path a = p.parent_path(); !a.empty(); a = a.parent_path()) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(a, ec);
+    if (ec == std::errc::not_a_directory || ec == std::errc::no_such_file_or_directory) {
+      if (a == a.parent_path()) break;
+      continue;
+    }
+    if (ec) throw InputError(option + ": cannot use " + Shown(a) + ": " + ec.message());
+    if (!fs::is_directory(st)) {
+      throw InputError(option + ": " + Shown(a) + " is not a directory");
+    }
+    break;
+  }
+  const fs::file_status st = StatusOf(p, option);
+  StatusOf(staging_, option);  // a name too long once ".partial" is added
+  if (fs::exists(st) && !fs::is_directory(st)) {
+    throw InputError(option + ": exists and is not a directory");
+  }
+  // Replacing DIR deletes what was in it: only ever replace an earlier
+  // result (or an empty directory), never, say, "--out configs".
+  std::error_code ec;
+  if (fs::is_directory(st) && !IsOurs(p) && !fs::exists(p / "result.json", ec)) {
+    throw InputError(option +
+                     ": exists and is not a stickslip result directory (no "
+                     "result.json in it); refusing to replace it");
+  }
+  for (const fs::path& side : {staging_, old_}) {
+    const fs::file_status s = StatusOf(side, option);
+    if (fs::exists(s) && (!fs::is_directory(s) || !IsOurs(side))) {
+      throw InputError(option + ": " + Shown(side) +
+                       " exists and was not made by stickslip (no " + kStampFile +
+                       " in it); refusing to remove it (move it away)");
+    }
+  }
+}
+
+void OutputDirectory::Recover(std::ostream* notes) const {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(old_, ec))) return;
+  if (fs::exists(fs::symlink_status(final_, ec))) {
+    // Killed after the second rename: DIR is the new result.
+    RemoveIfOurs(old_);
+    if (notes) *notes << "note: removed " << Shown(old_) << " left by an interrupted commit\n";
+    return;
+  }
+  if (StampState(staging_) == kComplete) {
+    // Killed between the renames: finish the commit.
+    fs::rename(staging_, final_, ec);
+    if (ec) Fail("move results into", final_, ec);
+    RemoveIfOurs(old_);
+    if (notes) {
+      *notes << "note: finished the interrupted commit of " << Shown(final_) << "\n";
+    }
+    return;
+  }
+  // No complete new result: the earlier one goes back.
+  fs::rename(old_, final_, ec);
+  if (ec) Fail("restore", final_, ec);
+  if (notes) *notes << "note: restored " << Shown(final_) << " from " << Shown(old_) << "\n";
 }
 
 void OutputDirectory::CreateFresh() const {
-  std::error_code ec;
-  fs::remove_all(staging_, ec);
-  if (ec) Fail("remove", staging_, ec);
+  if (!RemoveIfOurs(staging_)) {
+    throw RuntimeError("cannot remove " + Shown(staging_) + ": not made by stickslip");
+  }
   CreateOrKeep();
 }
 
 void OutputDirectory::CreateOrKeep() const {
   std::error_code ec;
-  if (fs::exists(staging_, ec) && !fs::is_directory(staging_, ec)) {
-    fs::remove(staging_, ec);
-    if (ec) Fail("remove", staging_, ec);
-  }
   fs::create_directories(staging_, ec);
   if (ec) Fail("create directory", staging_, ec);
+  WriteStamp(staging_, kStaging);
 }
 
 void OutputDirectory::Commit() const {
+  WriteStamp(staging_, kComplete);
+  CrashPoint("commit-marked");
   std::error_code ec;
-  const bool replacing = fs::exists(final_, ec);
+  const bool replacing = fs::exists(fs::symlink_status(final_, ec));
   if (replacing) {
-    fs::remove_all(old_, ec);
-    if (ec) Fail("remove", old_, ec);
+    // DIR was vetted as replaceable; stamp it so that, as DIR.old, a crash
+    // recovery knows it for ours.
+    if (StampState(final_).empty()) WriteStamp(final_, kComplete);
+    if (!RemoveIfOurs(old_)) {
+      throw RuntimeError("cannot remove " + Shown(old_) + ": not made by stickslip");
+    }
     fs::rename(final_, old_, ec);
     if (ec) Fail("move aside", final_, ec);
+    CrashPoint("commit-moved-old");
   }
   fs::rename(staging_, final_, ec);
   if (ec) {
@@ -78,22 +191,28 @@ void OutputDirectory::Commit() const {
     if (replacing) fs::rename(old_, final_, restore);
     Fail("move results into", final_, ec);
   }
+  CrashPoint("commit-moved-new");
   if (replacing) {
-    fs::remove_all(old_, ec);  // the new results are in place; a leftover
-                               // DIR.old is only clutter
+    std::error_code ignored;
+    fs::remove_all(old_, ignored);  // the new results are in place; a leftover
+                                    // DIR.old is removed by the next Recover
   }
 }
 
 void OutputDirectory::Discard() const {
-  std::error_code ec;
-  fs::remove_all(staging_, ec);
+  try {
+    RemoveIfOurs(staging_);
+  } catch (const RuntimeError&) {
+    // Best effort: a staging directory that cannot be removed is stamped,
+    // so the next run removes it.
+  }
 }
 
 void WriteTextFile(const fs::path& path, const std::string& content) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << content;
   out.close();
-  if (!out) throw RuntimeError("cannot write \"" + path.string() + "\"");
+  if (!out) throw RuntimeError("cannot write " + Shown(path));
 }
 
 }  // namespace stickslip::cli

@@ -1,37 +1,75 @@
-// cli/output_dir.h — result directories that appear complete or not at all.
+// cli/output_dir.h — result directories that appear complete or not at all,
+// and never remove what stickslip did not make.
 //
 // A job writes into a staging directory beside the target, "DIR.partial",
-// and Commit() renames it into place: an existing DIR is first renamed to
-// "DIR.old", the staging directory renamed to DIR, and DIR.old removed. A run
-// that fails or is killed never leaves a half-written DIR; a killed sweep
-// leaves DIR.partial, from which the next run of the same job resumes.
+// and Commit() moves it into place: an existing DIR is renamed to "DIR.old",
+// DIR.partial renamed to DIR, and DIR.old removed. A run that fails or is
+// killed never leaves a half-written DIR; a killed sweep leaves DIR.partial,
+// from which the next run of the same job resumes.
+//
+// Ownership: every directory this class makes holds a stamp file, kStampFile,
+// whose first line is kStampText and whose second line is "state: staging"
+// or "state: complete" (written just before the commit renames). A
+// DIR.partial or DIR.old is only ever removed or reused if it holds the stamp
+// or is empty; anything else there is the user's, and the constructor
+// refuses it (InputError, exit code 2) before anything is written.
+//
+// Crash recovery (Recover(), at the start of every run): a kill between the
+// renames of a commit leaves DIR.old and, possibly, DIR.partial:
+//   DIR.old and DIR               the commit had finished: DIR.old is removed
+//   DIR.old and a complete DIR.partial, no DIR
+//                                 the commit is finished (DIR.partial -> DIR)
+//                                 and DIR.old removed
+//   DIR.old, no complete DIR.partial, no DIR
+//                                 DIR.old goes back to DIR
+// so that no result is lost and no stray directory stays behind.
 #ifndef STICKSLIP_CLI_OUTPUT_DIR_H_
 #define STICKSLIP_CLI_OUTPUT_DIR_H_
 
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 namespace stickslip::cli {
 
 class OutputDirectory {
  public:
+  // Name of the stamp file in every directory made here.
+  static constexpr const char* kStampFile = ".stickslip-dir";
+  // Its first line.
+  static constexpr const char* kStampText =
+      "stickslip result directory (the stickslip command may replace or remove it)";
+
   // Throws InputError if `final_dir` cannot name a result directory ("",
-  // ".", "/", an existing non-directory, or a non-empty directory without a
-  // result.json, which a run would otherwise replace). Touches nothing.
+  // ".", "/", a path below a file, a path the system cannot look up (too
+  // long, a loop of symbolic links), an existing non-directory, a non-empty
+  // directory with neither a result.json nor the stamp, which a run would
+  // otherwise replace), or if DIR.partial or DIR.old exists and is neither
+  // empty nor stamped. Touches nothing.
   explicit OutputDirectory(const std::filesystem::path& final_dir);
 
   const std::filesystem::path& final_dir() const { return final_; }
   const std::filesystem::path& staging_dir() const { return staging_; }
 
-  // Creates an empty staging directory (and the parents of DIR), removing a
-  // stale one. Throws RuntimeError.
+  // Completes or undoes a commit that a crash interrupted (see above); a
+  // note for each action goes to `notes` (may be nullptr). Throws
+  // RuntimeError if a rename fails.
+  void Recover(std::ostream* notes) const;
+  // Creates an empty, stamped staging directory (and the parents of DIR),
+  // removing an earlier one. Throws RuntimeError.
   void CreateFresh() const;
-  // Creates the staging directory if missing, keeping what is in it.
+  // Creates the staging directory if missing, keeping what is in it, and
+  // stamps it "state: staging".
   void CreateOrKeep() const;
-  // Moves the staging directory into place as described above.
+  // Marks the staging directory complete and moves it into place as
+  // described above. Throws RuntimeError.
   void Commit() const;
   // Removes the staging directory, ignoring errors.
   void Discard() const;
+
+  // True for the names of the bookkeeping files this class keeps in a
+  // staging directory (which a job clearing it must leave alone).
+  static bool IsBookkeeping(const std::filesystem::path& name);
 
  private:
   std::filesystem::path final_;

@@ -9,6 +9,7 @@
 #include "errors.h"
 #include "job_common.h"
 #include "json_libsim.h"
+#include "limits.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/hybrid_simulator.h"
@@ -31,20 +32,27 @@ struct SimulateOutput {
   std::vector<double> plot_window;
 };
 
-// Bound on trajectory rows, so a typo in sample_interval cannot fill memory.
-constexpr double kMaxSamples = 2e7;
+// With every_step each step and each event adds a trajectory row, so a run
+// is bounded to this many of each (and the grid to half of kMaxOutputRows):
+// the rows stay below kMaxOutputRows.
+constexpr long kEveryStepMaxSteps = static_cast<long>(kMaxOutputRows / 4);
+// An energy ledger that misses more than this fraction of the input energy
+// means the numbers are not to be trusted (an accurate run misses ~1e-10,
+// one at the paper's rtol 1e-4 about 1e-5): a warning.
+constexpr double kMeaninglessResidual = 1e-2;
 
 class SimulateJob : public Job {
  public:
   SimulateJob(ParseContext context, Scenario scenario, SimulatorOptions options,
               SimulateOutput output, bool sensitivity,
-              SensitivityOptions sensitivity_options)
+              SensitivityOptions sensitivity_options, JobLimits limits)
       : context_(std::move(context)),
         scenario_(std::move(scenario)),
         options_(std::move(options)),
         output_(output),
         sensitivity_(sensitivity),
-        sensitivity_options_(sensitivity_options) {}
+        sensitivity_options_(sensitivity_options),
+        limits_(limits) {}
 
   std::string kind() const override { return "simulate"; }
 
@@ -68,6 +76,7 @@ class SimulateJob : public Job {
     if (sensitivity_) {
       j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
     }
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -84,6 +93,7 @@ class SimulateJob : public Job {
   SimulateOutput output_;
   bool sensitivity_;
   SensitivityOptions sensitivity_options_;
+  JobLimits limits_;
 };
 
 std::vector<double> SimulateJob::SampleTimes() const {
@@ -141,14 +151,26 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   record.energy = true;
   record.events = true;
 
+  SimulatorOptions options = options_;
+  if (output_.every_step) {
+    options.max_steps = std::min(options.max_steps, kEveryStepMaxSteps);
+    options.max_events = std::min(options.max_events, kEveryStepMaxSteps);
+  }
+  BudgetWatch watch(limits_);
+  options.budget = watch.budget();
+
   const auto start = std::chrono::steady_clock::now();
   HybridSimulator simulator;
-  const SimulationResult result = simulator.Run(scenario_, options_, record);
+  const SimulationResult result = simulator.Run(scenario_, options, record);
   SensitivityEstimate estimate;
   if (sensitivity_) {
-    estimate = EstimateSensitivity(scenario_, options_, sensitivity_options_, &result);
+    estimate = EstimateSensitivity(scenario_, options, sensitivity_options_, &result);
   }
   const double wall = SecondsSince(start);
+  if (watch.exhausted()) {
+    throw RuntimeError("stopped: " + watch.Reason() + " at t = " + FormatNumber(result.t_end) +
+                       " s of t_a = " + FormatNumber(scenario_.t_a) + " s; nothing written");
+  }
 
   Json j = Json::object();
   j["job"] = kind();
@@ -157,6 +179,13 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteSimulationResult(result, &j);
   if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
   j["wall_seconds"] = wall;
+  if (result.ok && result.energy_tracked &&
+      !(result.energy.relative_residual <= kMeaninglessResidual)) {
+    j["warnings"] = Json::array({"energy ledger relative residual " +
+                                 FormatNumber(result.energy.relative_residual, 3) + " > " +
+                                 FormatNumber(kMeaninglessResidual) +
+                                 ": the numbers are not to be trusted"});
+  }
   j["scenario"] = Resolved(ctx);
 
   WriteTextFile(staging / "trajectory.csv", TrajectoryCsv(result));
@@ -165,6 +194,16 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (output_.plot) WritePlot(staging, result, ctx);
 
+  const bool meaningless = result.ok && result.energy_tracked &&
+                           !(result.energy.relative_residual <= kMeaninglessResidual);
+  if (meaningless) {
+    *ctx.err << "warning: " << context_.job_file.string()
+             << ": the energy ledger misses "
+             << FormatNumber(result.energy.relative_residual, 3)
+             << " of the input energy (relative residual > " << FormatNumber(kMeaninglessResidual)
+             << "): the numbers are not to be trusted (parameters out of scale, or too loose "
+                "tolerances)\n";
+  }
   if (sensitivity_ && !estimate.ok) {
     *ctx.err << "warning: " << context_.job_file.string()
              << ": sensitivity estimate failed: " << estimate.message << "\n";
@@ -258,19 +297,20 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
       throw InputError(field + " = 0: must be > 0 [s] unless " +
                        o->FieldName("every_step") + " is true");
     }
-    if (output.sample_interval > 0.0 &&
-        scenario.t_a / output.sample_interval > kMaxSamples) {
+    const double max_rows = output.every_step ? kMaxOutputRows / 2 : kMaxOutputRows;
+    if (output.sample_interval > 0.0 && scenario.t_a / output.sample_interval > max_rows) {
       throw InputError(field + " = " + FormatNumber(output.sample_interval) +
-                       ": gives more than 2e7 trajectory rows for t_a = " +
-                       FormatNumber(scenario.t_a) + " s");
+                       ": gives more than " + FormatNumber(max_rows) +
+                       " trajectory rows for t_a = " + FormatNumber(scenario.t_a) + " s");
     }
   }
   SensitivityOptions sensitivity_options;
   const bool sensitivity = ReadSensitivityOptions(top, &sensitivity_options);
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return std::make_unique<SimulateJob>(ctx, std::move(scenario),
                                        std::move(options), output, sensitivity,
-                                       sensitivity_options);
+                                       sensitivity_options, limits);
 }
 
 }  // namespace

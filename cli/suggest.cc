@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "message.h"
+
 namespace stickslip::cli {
 
 int EditDistance(const std::string& a, const std::string& b) {
@@ -36,6 +38,9 @@ std::string ClosestMatch(const std::string& word,
   std::string best;
   int best_distance = limit + 1;
   for (const std::string& candidate : candidates) {
+    // Within `limit` edits only if |word| <= 1.5 |candidate| + 1 (or a
+    // prefix of it): skip the quadratic distance of a hopeless pair.
+    if (w.size() > candidate.size() + candidate.size() / 2 + 3) continue;
     const std::string c = Lower(candidate);
     int distance = EditDistance(w, c);
     // A key typed as a prefix ("sample" for "sample_interval") is a
@@ -54,18 +59,20 @@ std::string ClosestMatch(const std::string& word,
 }
 
 std::string QuotedList(const std::vector<std::string>& items) {
+  constexpr size_t kShown = 24;
   std::string out;
-  for (size_t i = 0; i < items.size(); ++i) {
+  for (size_t i = 0; i < items.size() && i < kShown; ++i) {
     if (i > 0) out += ", ";
-    out += "\"" + items[i] + "\"";
+    out += Quoted(items[i], 30);
   }
+  if (items.size() > kShown) out += ", … (" + std::to_string(items.size() - kShown) + " more)";
   return out;
 }
 
 std::string SuggestionSuffix(const std::string& word,
                              const std::vector<std::string>& candidates) {
   const std::string match = ClosestMatch(word, candidates);
-  if (!match.empty()) return " (did you mean \"" + match + "\"?)";
+  if (!match.empty()) return " (did you mean " + Quoted(match) + "?)";
   if (candidates.empty()) return "";
   return " (expected one of " + QuotedList(candidates) + ")";
 }

@@ -18,11 +18,13 @@ std::string ClosestMatch(const std::string& word,
                          const std::vector<std::string>& candidates);
 
 // " (did you mean \"x\"?)" or " (expected one of \"a\", \"b\", ...)"; the
-// list is used when no candidate is close.
+// list is used when no candidate is close. Names are quoted by Quoted()
+// (message.h): candidates may come from a file (a CSV header).
 std::string SuggestionSuffix(const std::string& word,
                              const std::vector<std::string>& candidates);
 
-// "\"a\", \"b\", \"c\"".
+// "\"a\", \"b\", \"c\"": each item as Quoted(item, 30), at most 24 of
+// them, then ", … (N more)".
 std::string QuotedList(const std::vector<std::string>& items);
 
 }  // namespace stickslip::cli

@@ -32,13 +32,14 @@ constexpr const char* kPointsFormat = "stickslip-sweep-points-1";
 class SweepJob : public Job {
  public:
   SweepJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-           SweepSpec spec, bool plot)
+           SweepSpec spec, bool plot, JobLimits limits)
       : context_(std::move(context)),
         scenario_(std::move(scenario)),
         options_(std::move(options)),
         spec_(std::move(spec)),
         sweep_axes_(spec_.Axes()),
-        plot_(plot) {}
+        plot_(plot),
+        limits_(limits) {}
 
   std::string kind() const override { return "sweep"; }
   bool ResumesFromStaging() const override { return true; }
@@ -64,6 +65,7 @@ class SweepJob : public Job {
                           /*resolve_defaults=*/false, options_);
     j["sweep"] = SweepToJson(spec_, Threads(ctx));
     j["output"] = Json{{"plot", plot_}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -80,6 +82,7 @@ class SweepJob : public Job {
     Json j = Resolved(none);
     j.erase("description");
     j.erase("output");
+    j.erase("limits");
     j["sweep"].erase("threads");
     j["format"] = kPointsFormat;
     return Fingerprint(j.dump());
@@ -96,6 +99,7 @@ class SweepJob : public Job {
   SweepSpec spec_;
   std::vector<SweepAxis> sweep_axes_;
   bool plot_;
+  JobLimits limits_;
 };
 
 // points.jsonl: one record per finished point, keyed by its grid index.
@@ -167,7 +171,10 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   // Only the journal of an interrupted run of this very job may be reused;
   // everything else in the staging directory is stale.
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kPointsFile) fs::remove_all(entry.path());
+    if (entry.path().filename() != kPointsFile &&
+        !OutputDirectory::IsBookkeeping(entry.path())) {
+      fs::remove_all(entry.path());
+    }
   }
   std::vector<SweepPoint> points(static_cast<size_t>(total));
   std::vector<char> have(static_cast<size_t>(total), 0);
@@ -194,12 +201,19 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   Progress progress(ctx.err, !ctx.quiet, total, resumed_count);
   long computed = 0;
   // A failed append stops the sweep: points computed after it would be lost.
+  // So does the job's budget (limits): the points finished until then stay
+  // in the journal, and the next run resumes from them.
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
+  BudgetWatch watch(limits_, &cancel);
+  SimulatorOptions options = options_;
+  options.budget = watch.budget();
   // Serialised by RunSweep. Nothing may throw out of it (it may run inside a
   // parallel region), so failures are recorded and raised afterwards.
   auto on_point = [&](const SweepPoint& p) {
     if (p.index < 0 || p.index >= total) return;
+    // A point that may have been stopped by the budget is not a result.
+    if (watch.exhausted() && !p.ok) return;
     if (!journal.Append(p.index, SweepPointToJson(p))) cancel = true;
     points[static_cast<size_t>(p.index)] = p;
     have[static_cast<size_t>(p.index)] = 1;
@@ -207,7 +221,15 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     progress.Update(computed, false);
   };
   std::string error;
-  const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
+  const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
+  if (watch.exhausted() && !journal.failed() &&
+      std::count(have.begin(), have.end(), 0) > 0) {
+    journal.Close();
+    progress.Update(computed, true);
+    throw RuntimeError("stopped: " + watch.Reason() + " after " +
+                       std::to_string(resumed_count + computed) + " of " +
+                       std::to_string(total) + " points");
+  }
   if (!swept && !journal.failed()) throw InputError(error);
   journal.Close();  // throws if a point could not be recorded
   progress.Update(computed, true);
@@ -425,9 +447,10 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
                      "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
   SweepSpec spec = ReadSweep(*s, scenario);
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return std::make_unique<SweepJob>(ctx, std::move(scenario), std::move(options),
-                                    std::move(spec), plot);
+                                    std::move(spec), plot, limits);
 }
 
 }  // namespace

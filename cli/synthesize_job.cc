@@ -7,6 +7,7 @@
 #include "job_common.h"
 #include "json_identify.h"
 #include "json_libsim.h"
+#include "limits.h"
 #include "output_dir.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/synthesize.h"
@@ -109,9 +110,10 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
   top.CheckNoUnknownKeys();
   std::string error;
   if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);
-  if (scenario.t_a * synthesis.sample_rate > 2e7) {
+  if (!(scenario.t_a * synthesis.sample_rate <= kMaxOutputRows)) {
     throw InputError("synthesize.sample_rate = " + FormatNumber(synthesis.sample_rate) +
-                     ": more than 2e7 samples for t_a = " + FormatNumber(scenario.t_a) + " s");
+                     ": more than " + FormatNumber(kMaxOutputRows) + " samples for t_a = " +
+                     FormatNumber(scenario.t_a) + " s");
   }
   return std::make_unique<SynthesizeJob>(ctx, std::move(scenario), std::move(options),
                                          synthesis);

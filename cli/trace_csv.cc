@@ -6,6 +6,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "limits.h"
 
 namespace stickslip::cli {
 
@@ -70,11 +71,8 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
 identify::Trace ReadTraceCsv(const std::filesystem::path& path,
                              const std::string& display_name,
                              const TraceColumns& columns) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read file", display_name);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseTraceCsv(text.str(), display_name, columns);
+  return ParseTraceCsv(ReadInputFile(path, kMaxDataFileBytes, display_name), display_name,
+                       columns);
 }
 
 std::string TraceToCsv(const identify::Trace& trace) {

@@ -21,6 +21,19 @@ HybridLoop::HybridLoop(HybridSystem* system, IntegratorSet* integrators, const S
       res_(result),
       recorder_(record, result) {}
 
+HybridLoop::~HybridLoop() {
+  if (opt_.budget != nullptr) opt_.budget->steps += steps_ - charged_steps_;
+}
+
+bool HybridLoop::ChargeBudget() {
+  opt_.budget->steps += steps_ - charged_steps_;
+  charged_steps_ = steps_;
+  if (opt_.budget->stop.load(std::memory_order_relaxed)) {
+    return Fail("stopped: the job's budget is exhausted");
+  }
+  return true;
+}
+
 void HybridLoop::Execute(double t0, const double* y0) {
   system_.Configure(sc_, integrators_.capabilities().splits_half_turns);
   integrators_.BeginRun(sc_, opt_);
@@ -49,6 +62,7 @@ void HybridLoop::Execute(double t0, const double* y0) {
            " steps by t = " + FormatNumber(t_new) + " s (raise max_steps)");
       break;
     }
+    if (opt_.budget != nullptr && (steps_ & 1023) == 0 && !ChargeBudget()) break;
     if (st == StepStatus::kError) {
       Fail("integrator failed at t = " + FormatNumber(t) + " s: " + integ_->error());
       break;

@@ -30,6 +30,8 @@ class HybridLoop {
   // Runs the automaton from state y0 at time t0 to scenario.t_a (t0 <
   // t_a): the mode at t0 is the sign of omega, or Decide at omega = 0.
   void Execute(double t0, const double* y0);
+  // Charges the run's last steps to the budget (SimulatorOptions::budget).
+  ~HybridLoop();
 
  private:
   // Enters location q at (t, y_): the system's field and witnesses, the
@@ -49,6 +51,9 @@ class HybridLoop {
   void Sample(double t, const double* y);
   void Finish(double t);
   bool Fail(const std::string& message);
+  // Adds the steps taken since the last call to the options' budget; false
+  // (the run failed) if the budget's owner has stopped it.
+  bool ChargeBudget();
 
   HybridSystem& system_;
   IntegratorSet& integrators_;
@@ -61,6 +66,7 @@ class HybridLoop {
   double y_[kStateSize]{}, y_start_[kStateSize]{}, tmp_[kStateSize]{}, dy_[kStateSize]{};
   size_t next_sample_{0};
   long steps_{0};
+  long charged_steps_{0};  // steps_ already added to opt_.budget
 };
 
 }  // namespace internal

@@ -276,9 +276,11 @@ void SimulateKill(const fs::path& finished, const fs::path& final_dir, size_t ke
   text += lines[keep + 1].substr(0, lines[keep + 1].size() / 2);  // cut mid-write
   fs::path partial = final_dir;
   partial += ".partial";
+  const std::string stamp = ReadFile(finished / ".stickslip-dir");  // what a run stamps
   fs::remove_all(final_dir);
   fs::remove_all(partial);
   WriteFile(partial / "points.jsonl", text);
+  WriteFile(partial / ".stickslip-dir", stamp);
 }
 
 TEST(SweepJob, KilledSweepResumesWithoutRedoingOrLosingPoints) {

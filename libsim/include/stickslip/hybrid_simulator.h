@@ -47,6 +47,7 @@
 #ifndef STICKSLIP_HYBRID_SIMULATOR_H_
 #define STICKSLIP_HYBRID_SIMULATOR_H_
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -79,6 +80,19 @@ enum class Method {
 const char* MethodName(Method m);  // "adams", "bdf", "verner65", "dopri54", "fehlberg78", "dop853"
 bool ParseMethod(const std::string& name, Method* m);
 
+// A budget shared by many runs: the runs of one job (the points of a sweep,
+// the residual evaluations of a fit, the candidates of a design), so that the
+// job as a whole can be bounded in time or in work. Each run adds the
+// integrator steps it takes to `steps` (every 1024 steps and at its end);
+// once the owner sets `stop`, every run using the budget fails within 1024
+// steps with the message "stopped: the job's budget is exhausted". A run
+// that is not stopped takes the same steps, and gives the same numbers, as
+// without a budget.
+struct RunBudget {
+  std::atomic<bool> stop{false};
+  std::atomic<long> steps{0};
+};
+
 struct SimulatorOptions {
   Method method{Method::kDop853};
   // Relative tolerance. With the default method it makes 30 s stick times
@@ -106,6 +120,9 @@ struct SimulatorOptions {
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum
   long max_steps{20000000};  // bound on integrator steps over the run, >= 1
   long max_events{1000000};  // bound on mode switches over the run, >= 1
+  // Shared budget of the job this run belongs to (not owned; must outlive
+  // the run); nullptr = none.
+  RunBudget* budget{nullptr};
 
   bool IsValid(std::string* error) const;
 };

@@ -37,8 +37,9 @@ struct SimulateOutput {
 // the rows stay below kMaxOutputRows.
 constexpr long kEveryStepMaxSteps = static_cast<long>(kMaxOutputRows / 4);
 // An energy ledger that misses more than this fraction of the input energy
-// means the numbers are not to be trusted (an accurate run misses ~1e-10,
-// one at the paper's rtol 1e-4 about 1e-5): a warning.
+// means the numbers are not to be trusted: a warning. Measured on the
+// paper's 2 s run: 3e-11 at the default tolerances, 3e-8 with the paper's
+// ode45 settings; 4.9 at rtol = atol = 1e-2, 10 with l = 1e50 H.
 constexpr double kMeaninglessResidual = 1e-2;
 
 class SimulateJob : public Job {

@@ -1,0 +1,234 @@
+// Hostile input through the real command line. Each case is a job file (and
+// data files, and a command line) made to break the program: numbers that
+// overflow, nesting that would exhaust the stack, paths the system cannot
+// look up, requests for more memory than exists, megabytes of text to echo.
+// Every one must be refused as bad input (cli/SCHEMA.md): exit code 2, at
+// most two short printable lines on stderr, nothing on stdout, no file left
+// behind, within 10 s and 1 GB of address space. Crashes found by the fuzz
+// targets (fuzz/) are kept here as cases too.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace stickslip::cli::testing {
+namespace {
+
+// A case: the job text, extra files, the command line (default: validate
+// and run), and anything to prepare in the directory.
+struct Hostile {
+  std::string job;
+  std::map<std::string, std::string> files;
+  std::vector<std::string> commands = {"validate job.json", "run job.json",
+                                       "run job.json --out res"};
+  std::function<void(const fs::path&)> prepare;
+};
+
+// Longest stderr line accepted as "short": the CLI cuts messages at 600
+// bytes (cli/message.h) plus the "…" it appends.
+constexpr size_t kShortLine = 610;
+
+#if defined(__SANITIZE_ADDRESS__)
+#define STICKSLIP_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define STICKSLIP_UNDER_ASAN 1
+#endif
+#endif
+
+// The resource limits of the judged corpus: 10 s of wall time and 1 GB of
+// address space (an ASan build reserves terabytes of shadow memory, so its
+// runs get no address-space limit).
+std::string Limits() {
+#ifdef STICKSLIP_UNDER_ASAN
+  return "timeout 20";
+#else
+  return "ulimit -v 1048576 && timeout 10";
+#endif
+}
+
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(
+           dir, fs::directory_options::skip_permission_denied)) {
+    const std::string name = e.path().lexically_relative(dir).string();
+    if (name == ".cli_stdout" || name == ".cli_stderr") continue;
+    std::error_code ec;
+    files[name] = e.is_regular_file(ec) && !e.is_symlink(ec) ? ReadFile(e.path()) : "";
+  }
+  return files;
+}
+
+void ExpectRefused(const Hostile& h) {
+  ScratchDir dir("hostile");
+  WriteFile(dir / "job.json", h.job);
+  for (const auto& [name, text] : h.files) WriteFile(dir / name, text);
+  if (h.prepare) h.prepare(dir.path());
+  const std::map<std::string, std::string> before = Snapshot(dir.path());
+  for (const std::string& args : h.commands) {
+    SCOPED_TRACE(args);
+    const CliResult r = RunCli(dir.path(), args, Limits() + " ");
+    EXPECT_EQ(r.exit_code, 2) << r.err.substr(0, 2000);
+    EXPECT_EQ(r.out, "");
+    const std::vector<std::string> lines = Lines(r.err);
+    EXPECT_GE(lines.size(), 1u);
+    EXPECT_LE(lines.size(), 2u) << r.err.substr(0, 2000);
+    for (const std::string& line : lines) {
+      EXPECT_LE(line.size(), kShortLine) << line.substr(0, 300);
+      EXPECT_EQ(line.rfind("error: ", 0), 0u) << line.substr(0, 300);
+      for (unsigned char ch : line) EXPECT_GE(ch, 0x20) << "control byte in: " << line;
+    }
+    EXPECT_TRUE(Snapshot(dir.path()) == before) << "the run changed the directory";
+  }
+}
+
+std::string Repeat(const std::string& s, size_t n) {
+  std::string out;
+  out.reserve(s.size() * n);
+  for (size_t i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+const char* const kCsvJob = R"({"job": "simulate", "t_a": 1,
+  "voltage": {"type": "piecewise_linear", "csv": "v.csv"}})";
+
+TEST(HostileInput, NumbersThatOverflowADouble) {
+  for (const std::string& n : std::vector<std::string>{"1e999", "2.1e308", "-1e999",
+                                                       "1" + std::string(400, '0')}) {
+    SCOPED_TRACE(n);
+    ExpectRefused({R"({"job": "simulate", "mu": )" + n + "}"});
+  }
+}
+
+TEST(HostileInput, NumbersThatUnderflowOrAreOutOfScale) {
+  for (const std::string v : {R"("mu": 1e-400)", R"("l": 1e308)", R"("t_a": 1e200)",
+                              R"("j_m": 1e-310)", R"("solver": {"rtol": 1e-200})"}) {
+    SCOPED_TRACE(v);
+    ExpectRefused({R"({"job": "simulate", )" + v + "}"});
+  }
+}
+
+TEST(HostileInput, DeepNesting) {
+  const size_t n = 60000;
+  ExpectRefused({Repeat("[", n) + Repeat("]", n)});
+  ExpectRefused({R"({"job": "simulate", "mu": )" + Repeat("[", n) + Repeat("]", n) + "}"});
+  ExpectRefused({Repeat(R"({"a":)", n) + "1" + Repeat("}", n)});
+  ExpectRefused({R"({"job": "sweep", "sweep": {"grid": )" + Repeat("[", n) + "}}"});
+}
+
+TEST(HostileInput, DataPathsTheSystemCannotLookUp) {
+  const std::string long_name(5000, 'a');
+  ExpectRefused({R"({"job": "simulate", "voltage": {"type": "piecewise_linear", "csv": ")" +
+                 long_name + R"("}})"});
+  ExpectRefused({R"({"job": "identify", "trace": ")" + long_name + R"("})"});
+  const auto loop = [](const fs::path& d) {
+    fs::create_symlink("loop_b", d / "loop_a");
+    fs::create_symlink("loop_a", d / "loop_b");
+  };
+  ExpectRefused({R"({"job": "simulate", "voltage": {"type": "piecewise_linear", "csv": "loop_a"}})",
+                 {}, {"validate job.json", "run job.json"}, loop});
+  ExpectRefused({R"({"job": "identify", "trace": "loop_a"})", {}, {"validate job.json"}, loop});
+  // A directory and a device are not data files.
+  ExpectRefused({R"({"job": "identify", "trace": "sub"})", {{"sub/x", ""}}});
+  ExpectRefused({R"({"job": "identify", "trace": "/dev/zero"})"});
+  ExpectRefused({R"({"job": "simulate", "voltage": {"type": "piecewise_linear", "csv": "/dev/null"}})"});
+}
+
+TEST(HostileInput, JobFilesThatAreNotFiles) {
+  ExpectRefused({"{}", {}, {"validate /dev/zero", "run /dev/zero", "validate .", "run ."}});
+  ExpectRefused({"{}", {}, {"validate missing.json", "run " + std::string(5000, 'j')}});
+  ExpectRefused({"", {}, {"validate job.json", "run job.json"}});
+  ExpectRefused({"[1, 2]"});
+  ExpectRefused({"\"simulate\""});
+}
+
+TEST(HostileInput, RequestsForMorePointsOrRowsThanTheLimits) {
+  // 10^8 grid points; 10^7 points of one axis; 10^6 x 2 grid.
+  ExpectRefused({R"({"job": "sweep", "sweep": {"grid": [
+      {"parameter": "mu", "start": 0, "stop": 1, "step": 1e-4},
+      {"parameter": "v1", "start": 0, "stop": 1, "step": 1e-4}]}})"});
+  ExpectRefused({R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 0, "stop": 1, "step": 1e-7}})"});
+  ExpectRefused({R"({"job": "sweep", "sweep": {"grid": [
+      {"parameter": "mu", "start": 0, "stop": 1, "step": 1e-6},
+      {"parameter": "v1", "values": [1, 2]}]}})"});
+  ExpectRefused({R"({"job": "simulate", "output": {"sample_interval": 1e-6}})"});
+  ExpectRefused({R"({"job": "synthesize", "synthesize": {"sample_rate": 1e6}})"});
+  ExpectRefused({R"({"job": "optimize", "family": {"type": "sine"}, "budget": {"v_peak": 8},
+      "search": {"max_evaluations": 1e9}})"});
+}
+
+TEST(HostileInput, IntegersBeyondALong) {
+  for (const std::string seed : {"9.223372036854775807e18", "9223372036854775808",
+                                 "18446744073709551616", "-1", "1.5", "1e300"}) {
+    SCOPED_TRACE(seed);
+    ExpectRefused({R"({"job": "optimize", "family": {"type": "sine"}, "budget": {"v_peak": 8},
+        "search": {"seed": )" + seed + "}}"});
+    ExpectRefused({R"({"job": "synthesize", "synthesize": {"seed": )" + seed + "}}"});
+    ExpectRefused({R"({"job": "simulate", "solver": {"max_steps": )" + seed + "}}"});
+  }
+}
+
+TEST(HostileInput, HugeAndBinaryTextIsNotEchoed) {
+  const std::string big(4 << 20, 'x');  // 4 MB, under the file limit
+  ExpectRefused({R"({"job": ")" + big + R"("})"});
+  ExpectRefused({R"({"job": "simulate", ")" + big + R"(": 1})"});
+  ExpectRefused({R"({"job": "sweep", "sweep": {"parameter": ")" + big + R"(", "values": [1]}})"});
+  ExpectRefused({R"({"job": "simulate", "solver": {"method": ")" + big + R"("}})"});
+  ExpectRefused({std::string(20 << 20, ' ')});  // over the 16 MiB limit
+  ExpectRefused({R"({"job": "a\u0000b\n\u001b[31m"})"});
+  ExpectRefused({"{\"job\": \"simulate\", \"\xff\xfe\x01\": 1}"});
+  ExpectRefused({kCsvJob, {{"v.csv", "t,\x01\x02\xff\xc0\n0,1\n1,2\n"}}});
+  ExpectRefused({kCsvJob, {{"v.csv", "t,v\n0,1\n1," + big + "\n"}}});
+  ExpectRefused({kCsvJob, {{"v.csv", "t," + big + "\n0,1\n"}}});
+}
+
+TEST(HostileInput, ByteOrderMarkAndStrictCsvNumbers) {
+  // A mark before a header without the column: the message shows no raw bytes.
+  ExpectRefused({kCsvJob, {{"v.csv", "\xEF\xBB\xBFtime,v\n0,1\n1,2\n"}}});
+  for (const std::string bad : {"+-1", "-+1", "--1", "++1", "1e", "e5", ".", "0x10", "1,5",
+                                "1e-400", "1e200", "infinity", "1 2"}) {
+    SCOPED_TRACE(bad);
+    ExpectRefused({kCsvJob, {{"v.csv", "t,v\n0,1\n1,\"" + bad + "\"\n"}}});
+    ExpectRefused({kCsvJob, {{"v.csv", "t,v\n0,1\n1," + bad + "\n"}}});
+  }
+}
+
+TEST(HostileInput, AnythingAfterANulByte) {
+  ExpectRefused({std::string("{\"job\": \"simulate\"}\0{\"mu\": -1, garbage", 38)});
+  ExpectRefused({std::string("{\"job\": \"simu\0late\"}", 20)});
+}
+
+TEST(HostileInput, ObjectsWithTooManyOrDuplicateKeys) {
+  std::string many = R"({"job": "simulate")";
+  for (int i = 0; i < 200000; ++i) many += ",\"k" + std::to_string(i) + "\":0";
+  ExpectRefused({many + "}"});
+  ExpectRefused({R"({"job": "simulate", "mu": 1, "mu": -1})"});
+}
+
+TEST(HostileInput, UserDirectoriesBesideTheResultAreNeverRemoved) {
+  const std::string job = R"({"job": "simulate", "t_a": 0.1, "output": {"plot": false}})";
+  for (const std::string side : {"res.partial", "res.old"}) {
+    SCOPED_TRACE(side);
+    ExpectRefused({job, {{side + "/mine.txt", "user data"}}, {"run job.json --out res"}});
+    ExpectRefused({job, {{side, "a user file"}}, {"run job.json --out res"}});
+  }
+  ExpectRefused({job, {{"res/mine.txt", "user data"}}, {"run job.json --out res"}});
+}
+
+TEST(HostileInput, OutputPathsThatCannotBeResultDirectories) {
+  const std::string job = R"({"job": "simulate", "t_a": 0.1, "output": {"plot": false}})";
+  ExpectRefused({job, {{"afile", "x"}},
+                 {"run job.json --out ''", "run job.json --out afile/sub", "run job.json --out afile",
+                  "run job.json --out " + std::string(300, 'd'), "run job.json --out .",
+                  "run job.json --out /"}});
+}
+
+}  // namespace
+}  // namespace stickslip::cli::testing

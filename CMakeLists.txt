@@ -9,6 +9,28 @@ endif()
 
 option(STICKSLIP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STICKSLIP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Sanitizers for every target of this build directory: a comma-separated
+# -fsanitize list, e.g. "address,undefined" (scripts/setup.sh sanitize) or
+# "thread" (scripts/setup.sh tsan). Empty: none.
+set(STICKSLIP_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize=...)")
+# libFuzzer targets in fuzz/ (clang only; scripts/setup.sh fuzz): every
+# target is built with fuzzer instrumentation and ASan + UBSan.
+option(STICKSLIP_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(STICKSLIP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "STICKSLIP_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(STICKSLIP_SANITIZE STREQUAL "")
+    set(STICKSLIP_SANITIZE "address,undefined")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(NOT STICKSLIP_SANITIZE STREQUAL "")
+  # Reports stop the program (no recovery), and stacks are readable.
+  add_compile_options(-fsanitize=${STICKSLIP_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${STICKSLIP_SANITIZE})
+endif()
 
 find_package(SUNDIALS CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -68,4 +90,7 @@ endif()
 if(STICKSLIP_BUILD_BENCH)
   find_package(benchmark CONFIG REQUIRED)
   add_subdirectory(bench)
+endif()
+if(STICKSLIP_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -12,7 +12,7 @@
 #include <system_error>
 
 #include "errors.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "message.h"
 #include "suggest.h"
 

@@ -6,7 +6,7 @@
 // lines are skipped, CRLF line ends accepted, a leading UTF-8 byte-order
 // mark ignored. Every data row must have as many fields as the header.
 // Requested columns must hold decimal numbers ([+-]digits[.digits][e[+-]digits],
-// no nan or inf) of a supported magnitude (limits.h). At most kMaxCsvRows
+// no nan or inf) of a supported magnitude (input_limits.h). At most kMaxCsvRows
 // data rows. Errors name the file, the line and the column, with quoted
 // text shortened and escaped (message.h).
 #ifndef STICKSLIP_CLI_CSV_H_

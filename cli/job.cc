@@ -8,7 +8,7 @@
 
 #include "csv.h"
 #include "errors.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "message.h"
 #include "optimize_job.h"
 #include "output_dir.h"

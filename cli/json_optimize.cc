@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "errors.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "json_libsim.h"
 #include "stickslip/format.h"
 #include "suggest.h"

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "errors.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "message.h"
 #include "stickslip/format.h"
 #include "suggest.h"
@@ -181,7 +181,7 @@ void AppendAbbreviated(const Json& value, size_t limit, std::string* out) {
   }
 }
 
-// Throws unless x is finite and of a supported magnitude (limits.h).
+// Throws unless x is finite and of a supported magnitude (input_limits.h).
 void CheckSupportedNumber(const std::string& field, double x) {
   if (!InSupportedMagnitude(x)) {
     throw InputError(field + " = " + FormatNumber(x) + ": outside the supported range of numbers (" +

@@ -7,7 +7,7 @@
 
 #include "errors.h"
 #include "json_reader.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "message.h"
 #include "stickslip/format.h"
 #include "suggest.h"

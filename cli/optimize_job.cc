@@ -9,7 +9,7 @@
 #include "job_common.h"
 #include "json_libsim.h"
 #include "json_optimize.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/format.h"

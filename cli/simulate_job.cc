@@ -9,7 +9,7 @@
 #include "errors.h"
 #include "job_common.h"
 #include "json_libsim.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/hybrid_simulator.h"

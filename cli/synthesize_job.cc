@@ -7,7 +7,7 @@
 #include "job_common.h"
 #include "json_identify.h"
 #include "json_libsim.h"
-#include "limits.h"
+#include "input_limits.h"
 #include "output_dir.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/synthesize.h"

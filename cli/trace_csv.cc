@@ -6,7 +6,7 @@
 
 #include "csv.h"
 #include "errors.h"
-#include "limits.h"
+#include "input_limits.h"
 
 namespace stickslip::cli {
 

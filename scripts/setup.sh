@@ -6,6 +6,16 @@
 #                                          into out/<job name>/
 #   bash scripts/setup.sh test             install what is missing, build
 #                                          everything, run the test suite (ctest)
+#   bash scripts/setup.sh sanitize         build the CLI, its tests and the fuzz
+#                                          targets with clang, ASan and UBSan in
+#                                          build-sanitize/, run the CLI and libsim
+#                                          tests there
+#   bash scripts/setup.sh fuzz [SECONDS]   run each fuzz target (fuzz/) for
+#                                          SECONDS (default 30) from the seed
+#                                          corpora; crashes go to build-sanitize/fuzz/
+#   bash scripts/setup.sh tsan             the threaded tests under ThreadSanitizer
+#                                          (clang, LLVM's OpenMP with Archer) in
+#                                          build-tsan/
 #
 # Works from a clean clone on a fresh Debian 12: the compiler, CMake and every
 # library come from Debian packages, installed with apt-get only when missing
@@ -21,6 +31,15 @@ readonly PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy
 )
+# Only for the sanitize, fuzz and tsan modes: clang with libFuzzer and the
+# sanitizer runtimes, and LLVM's OpenMP runtime (whose Archer tool tells
+# ThreadSanitizer about OpenMP's synchronisation; GCC's libgomp cannot).
+readonly SANITIZER_PACKAGES=(clang libclang-rt-14-dev libomp-14-dev)
+# The fast part of the suite that runs under the sanitizers: the job runner
+# (parsing, hostile input, crash recovery, jobs end to end) and libsim.
+readonly SANITIZED_TESTS=(stickslip cli_tests cli_hostile_tests cli_crash_tests
+                          cli_identify_tests libsim_tests)
+readonly FUZZ_TARGETS=(job_parser_fuzzer csv_reader_fuzzer result_writer_fuzzer)
 readonly DEFAULT_JOB=configs/paper_fig3.json
 
 say() { printf '[setup] %s\n' "$*"; }
@@ -41,6 +60,9 @@ usage() {
   cat <<'TXT'
 usage: bash scripts/setup.sh run [JOB.json]   build, then run JOB (default configs/paper_fig3.json)
        bash scripts/setup.sh test             build everything, then run the test suite
+       bash scripts/setup.sh sanitize         the CLI and libsim tests under ASan + UBSan (clang)
+       bash scripts/setup.sh fuzz [SECONDS]   each fuzz target for SECONDS (default 30)
+       bash scripts/setup.sh tsan             the threaded tests under ThreadSanitizer
 TXT
 }
 
@@ -53,20 +75,21 @@ cd "$REPO_ROOT"
 
 jobs_count() { nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 2; }
 
-install_missing_packages() {
+install_missing_packages() {  # install_missing_packages [EXTRA_PACKAGE...]
+  local wanted=("${PACKAGES[@]}" "$@")
   if ! command -v dpkg-query >/dev/null 2>&1; then
     say "dpkg-query not found: not a Debian system, so nothing is installed."
-    say "Install the equivalents of these yourself if the build fails: ${PACKAGES[*]}"
+    say "Install the equivalents of these yourself if the build fails: ${wanted[*]}"
     return 0
   fi
   STEP="checking the Debian packages"
   local missing=() pkg status
-  for pkg in "${PACKAGES[@]}"; do
+  for pkg in "${wanted[@]}"; do
     status=$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)
     [ "$status" = "install ok installed" ] || missing+=("$pkg")
   done
   if [ ${#missing[@]} -eq 0 ]; then
-    say "all ${#PACKAGES[@]} required Debian packages are installed"
+    say "all ${#wanted[@]} required Debian packages are installed"
     return 0
   fi
   say "missing Debian packages: ${missing[*]}"
@@ -153,6 +176,126 @@ mode_test() {
   return "$status"
 }
 
+# The clang build with ASan + UBSan and fuzzer instrumentation: the fuzz
+# targets and, linked the same way, the sanitized tests (one build for both).
+configure_sanitize() {
+  STEP="configuring the sanitizer build (clang, ASan + UBSan)"
+  say "configuring (clang, ASan + UBSan, fuzz targets) in build-sanitize/"
+  CC=clang CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSTICKSLIP_FUZZ=ON -DSTICKSLIP_BUILD_BENCH=OFF
+}
+
+build_in() {  # build_in DIR TARGET...
+  local dir=$1 j
+  shift
+  j=$(jobs_count)
+  STEP="building $* in $dir"
+  say "building in $dir with $j jobs: $*"
+  cmake --build "$dir" -j"$j" --target "$@"
+}
+
+# Sanitizer reports end the test (halt_on_error), with stacks.
+export_sanitizer_options() {
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+}
+
+mode_sanitize() {
+  [ $# -eq 0 ] || die "'sanitize' takes no argument (got: $*)"
+  install_missing_packages "${SANITIZER_PACKAGES[@]}"
+  configure_sanitize
+  build_in build-sanitize "${SANITIZED_TESTS[@]}" "${FUZZ_TARGETS[@]}"
+  export_sanitizer_options
+  STEP="running the tests under ASan + UBSan"
+  local regex
+  regex=$(ctest_regex_for "${SANITIZED_TESTS[@]}")
+  say "running: ctest --test-dir build-sanitize -L '$regex' (ASan + UBSan)"
+  ctest --test-dir build-sanitize --output-on-failure -j2 -L "$regex"
+  say "the sanitized tests passed"
+}
+
+# ctest labels are the test executables' names (tests/CMakeLists.txt).
+ctest_regex_for() {
+  local names=() t
+  for t in "$@"; do [ "$t" = stickslip ] || names+=("$t"); done
+  local IFS='|'
+  printf '^(%s)$' "${names[*]}"
+}
+
+mode_fuzz() {
+  [ $# -le 1 ] || die "'fuzz' takes at most one argument, the seconds per target (got: $*)"
+  local seconds=${1:-30}
+  [[ $seconds =~ ^[0-9]+$ ]] && [ "$seconds" -ge 1 ] || die "fuzz: SECONDS must be a positive integer (got: $seconds)"
+  install_missing_packages "${SANITIZER_PACKAGES[@]}"
+  configure_sanitize
+  build_in build-sanitize "${FUZZ_TARGETS[@]}"
+  export_sanitizer_options
+  local work=build-sanitize/fuzz target corpus
+  for target in "${FUZZ_TARGETS[@]}"; do
+    corpus=$work/corpus/$target
+    mkdir -p "$corpus" "$work/crashes/$target"
+    seed_corpus "$target" "$corpus"
+    STEP="fuzzing $target for $seconds s"
+    say "fuzzing $target for $seconds s (corpus $corpus)"
+    local status=0
+    build-sanitize/fuzz/"$target" "$corpus" -max_total_time="$seconds" -timeout=10 \
+      -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+      -artifact_prefix="$work/crashes/$target/" $(fuzz_dict "$target") \
+      > "$work/$target.log" 2>&1 || status=$?
+    grep -E '^(#[0-9]+ +DONE|stat::number_of_executed_units|stat::peak_rss_mb|SUMMARY|Test unit written)' \
+      "$work/$target.log" || true
+    # libFuzzer exits non-zero on a crash, leak, timeout or out-of-memory,
+    # and leaves the input in crashes/.
+    if [ "$status" -ne 0 ]; then
+      tail -n 40 "$work/$target.log" >&2
+      die "$target found a failure (exit $status); input in $work/crashes/$target/, log $work/$target.log"
+    fi
+  done
+  say "no fuzz target found a failure"
+}
+
+fuzz_dict() {
+  case $1 in
+    job_parser_fuzzer) printf -- '-dict=fuzz/job.dict' ;;
+    csv_reader_fuzzer) printf -- '-dict=fuzz/csv.dict' ;;
+  esac
+}
+
+# Seeds: the shipped jobs (configs/) and data (data/), in the form each
+# target reads (the CSV target's first byte chooses the columns).
+seed_corpus() {  # seed_corpus TARGET DIR
+  local target=$1 dir=$2 f
+  case $target in
+    job_parser_fuzzer) cp configs/*.json "$dir"/ ;;
+    csv_reader_fuzzer)
+      for f in data/*.csv; do
+        { printf '\x3f'; head -c 4000 "$f"; } > "$dir/seed_$(basename "$f")"
+      done ;;
+    result_writer_fuzzer)
+      for f in configs/*.json; do head -c 512 "$f" > "$dir/seed_$(basename "$f")"; done ;;
+  esac
+}
+
+mode_tsan() {
+  [ $# -eq 0 ] || die "'tsan' takes no argument (got: $*)"
+  install_missing_packages "${SANITIZER_PACKAGES[@]}"
+  STEP="configuring the ThreadSanitizer build"
+  say "configuring (clang, TSan, LLVM OpenMP) in build-tsan/"
+  CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSTICKSLIP_SANITIZE=thread -DSTICKSLIP_BUILD_BENCH=OFF
+  build_in build-tsan stickslip cli_tests cli_crash_tests libsim_tests
+  # Archer (LLVM's OpenMP tool) tells TSan about OpenMP barriers and locks.
+  local archer
+  archer=$(find /usr/lib/llvm-*/lib -name 'libarcher.so' 2>/dev/null | head -n 1)
+  [ -n "$archer" ] || die "libarcher.so not found (package libomp-14-dev)"
+  export OMP_TOOL_LIBRARIES=$archer
+  export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
+  STEP="running the threaded tests under TSan"
+  ctest --test-dir build-tsan --output-on-failure -j1 \
+    -R 'Thread|Sweep|Journal|CrashRecovery|JobLimits|Parallel|Threads'
+  say "the threaded tests passed under TSan"
+}
+
 main() {
   [ $# -ge 1 ] || { usage >&2; exit 2; }
   local mode=$1
@@ -162,6 +305,9 @@ main() {
       [ $# -le 1 ] || { usage >&2; exit 2; }
       mode_run "$@" ;;
     test) mode_test "$@" ;;
+    sanitize) mode_sanitize "$@" ;;
+    fuzz) mode_fuzz "$@" ;;
+    tsan) mode_tsan "$@" ;;
     -h | --help | help) usage ;;
     *) usage >&2; exit 2 ;;
   esac

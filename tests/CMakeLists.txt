@@ -10,7 +10,7 @@ function(stickslip_add_test name)
     STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>")
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
 # The independent reference simulator and its corpus of lab recordings

@@ -1,11 +1,11 @@
-// cli/limits.h — the bounds on what a job may ask for, in one place.
+// cli/input_limits.h — the bounds on what a job may ask for, in one place.
 //
 // A job file is untrusted input: each bound below turns a request that would
 // exhaust memory, time or the stack into an input error (exit code 2) before
 // anything runs. cli/SCHEMA.md ("Limits") states them for users; a change
 // here is a change of the schema.
-#ifndef STICKSLIP_CLI_LIMITS_H_
-#define STICKSLIP_CLI_LIMITS_H_
+#ifndef STICKSLIP_CLI_INPUT_LIMITS_H_
+#define STICKSLIP_CLI_INPUT_LIMITS_H_
 
 #include <cmath>
 #include <cstddef>
@@ -49,4 +49,4 @@ inline bool InSupportedMagnitude(double x) {
 
 }  // namespace stickslip::cli
 
-#endif  // STICKSLIP_CLI_LIMITS_H_
+#endif  // STICKSLIP_CLI_INPUT_LIMITS_H_

@@ -92,8 +92,9 @@ class JobRegistry {
 // The built-in kinds: simulate, sweep, synthesize, identify, optimize.
 const JobRegistry& BuiltinJobs();
 
-// Reads, parses and validates a job file. Throws InputError, whose
-// location() names the job file when the error has no other location.
+// Reads (at most kMaxJobFileBytes), parses and validates a job file. Throws
+// InputError, whose location() names the job file when the error has no
+// other location.
 std::unique_ptr<Job> LoadJob(const std::filesystem::path& job_file,
                              const JobRegistry& registry = BuiltinJobs());
 // The same from text already read (display_name stands for the file).
@@ -101,14 +102,19 @@ std::unique_ptr<Job> ParseJob(const std::string& text,
                               const ParseContext& ctx,
                               const JobRegistry& registry = BuiltinJobs());
 
-// "error: <location>: <message>" for an InputError from LoadJob.
+// "error: <location>: <message>" for an InputError from LoadJob (for any
+// other exception, "error: <job_file>: <what>"), as one printable line of at
+// most kMessageBytes (message.h).
 std::string FormatInputError(const std::string& job_file, const std::exception& e);
 
 // Default result directory for a job file: out/<stem>.
 std::filesystem::path DefaultOutputDir(const std::filesystem::path& job_file);
 
 // The commands, as main() runs them. Each returns an exit code (errors.h)
-// and writes messages to the given streams.
+// and writes messages to the given streams. Nothing escapes them: any
+// exception while loading the job or checking --out (parsing, file access,
+// allocation) is one line and exit code 2; while running, an InputError is
+// exit code 2 and any other exception exit code 1.
 struct RunRequest {
   std::filesystem::path job_file;
   std::optional<std::filesystem::path> out_dir;  // default: DefaultOutputDir

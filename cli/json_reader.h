@@ -23,11 +23,20 @@ namespace stickslip::cli {
 // and errors about a file are reported in the order of its keys.
 using Json = nlohmann::ordered_json;
 
-// Parses `text` (the contents of a file). Malformed JSON and duplicate keys
-// throw InputError located at "<display_name>:<line>:<column>".
+// Parses `text` (the contents of a file). Throws InputError, located at
+// "<display_name>:<line>:<column>" for malformed JSON (a number that
+// overflows a double included) and a NUL byte, at "<display_name>" for text
+// longer than kMaxJobFileBytes, nesting deeper than kMaxJsonDepth, an object
+// with more than kMaxObjectKeys keys, a duplicate key and a number that
+// underflows to 0 (input_limits.h). These are checked by a first pass of
+// nlohmann's iterative SAX parser, so no input reaches the recursive parts
+// of the library (copy, print, destroy) with a depth that could exhaust the
+// stack.
 Json ParseJsonText(const std::string& text, const std::string& display_name);
 
-// A JSON value shown in a message: compact, cut at about 40 characters.
+// A JSON value shown in a message: compact JSON (numbers as FormatNumber
+// writes them), printable (message.h), cut at 40 characters with "…". Reads
+// no more of the value than it shows.
 std::string Abbreviate(const Json& value);
 
 // JSON has no NaN or infinity: a non-finite double is written as null
@@ -54,12 +63,17 @@ class JsonObject {
 
   // Typed optional reads: leave *out unchanged and return false when absent;
   // throw InputError for a wrong type.
+  // A number of supported magnitude (0 or 1e-100 <= |x| <= 1e100,
+  // input_limits.h); "l = 1e+308: outside the supported range ..." otherwise.
   bool ReadNumber(const std::string& key, double* out);
-  // An integral number in [min_value, max_value] (1e6 counts as integral).
+  // An integral number in [min_value, max_value] (1e6 counts as integral),
+  // compared in its own JSON type: an unsigned 2^63 or a double >= 2^63 is
+  // out of range, never wrapped or converted with undefined behaviour.
   bool ReadInteger(const std::string& key, long* out, long min_value,
                    long max_value);
   bool ReadBool(const std::string& key, bool* out);
   bool ReadString(const std::string& key, std::string* out);
+  // Every element a number of supported magnitude, as ReadNumber.
   bool ReadNumberArray(const std::string& key, std::vector<double>* out);
   // One of `choices`; anything else is an error with a suggestion.
   bool ReadChoice(const std::string& key, const std::vector<std::string>& choices,

@@ -34,8 +34,9 @@ struct SweepSpec {
 // parameters), and threads, check_convergence, convergence_threshold,
 // tight_factor. Every value of an axis is checked against `base`
 // (Scenario::Set and IsValid); a range's values are start + i step rounded
-// to the shortest decimal within 1e-10 step (0.57, not 0.5700000000000001),
-// at most 1e7 of them. Checks for unknown keys. Throws InputError.
+// to the shortest decimal within 1e-10 step (0.57, not 0.5700000000000001);
+// at most kMaxSweepPoints (input_limits.h) points in all, a grid's axes
+// multiplied. Checks for unknown keys. Throws InputError.
 SweepSpec ReadSweep(JsonObject& s, const Scenario& base);
 
 // The resolved "sweep" object: the axis (or "grid"), then threads (as

@@ -37,8 +37,8 @@ readonly PACKAGES=(
 readonly SANITIZER_PACKAGES=(clang libclang-rt-14-dev libomp-14-dev)
 # The fast part of the suite that runs under the sanitizers: the job runner
 # (parsing, hostile input, crash recovery, jobs end to end) and libsim.
-readonly SANITIZED_TESTS=(stickslip cli_tests cli_hostile_tests cli_crash_tests
-                          cli_identify_tests libsim_tests)
+readonly SANITIZED_TESTS=(stickslip cli_tests cli_hardening_tests cli_identify_tests
+                          libsim_tests)
 readonly FUZZ_TARGETS=(job_parser_fuzzer csv_reader_fuzzer result_writer_fuzzer)
 readonly DEFAULT_JOB=configs/paper_fig3.json
 
@@ -283,17 +283,21 @@ mode_tsan() {
   say "configuring (clang, TSan, LLVM OpenMP) in build-tsan/"
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSTICKSLIP_SANITIZE=thread -DSTICKSLIP_BUILD_BENCH=OFF
-  build_in build-tsan stickslip cli_tests cli_crash_tests libsim_tests
-  # Archer (LLVM's OpenMP tool) tells TSan about OpenMP barriers and locks.
+  local tests=(stickslip cli_tests cli_hardening_tests libsim_tests)
+  build_in build-tsan "${tests[@]}"
+  # Our code is built with clang's -fopenmp, i.e. LLVM's libomp, whose
+  # Archer tool tells TSan about OpenMP's barriers, locks and tasks. Neither
+  # libomp itself nor Debian's libceres (which brings GCC's libgomp) is
+  # instrumented: their own accesses are not checked
+  # (ignore_noninstrumented_modules), ours all are.
   local archer
   archer=$(find /usr/lib/llvm-*/lib -name 'libarcher.so' 2>/dev/null | head -n 1)
   [ -n "$archer" ] || die "libarcher.so not found (package libomp-14-dev)"
   export OMP_TOOL_LIBRARIES=$archer
-  export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
+  export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:ignore_noninstrumented_modules=1:second_deadlock_stack=1}
   STEP="running the threaded tests under TSan"
-  ctest --test-dir build-tsan --output-on-failure -j1 \
-    -R 'Thread|Sweep|Journal|CrashRecovery|JobLimits|Parallel|Threads'
-  say "the threaded tests passed under TSan"
+  ctest --test-dir build-tsan --output-on-failure -j2 -L "$(ctest_regex_for "${tests[@]}")"
+  say "the tests passed under TSan"
 }
 
 main() {

@@ -21,11 +21,8 @@ add_dependencies(cli_identify_tests stickslip)
 # nothing left behind, within 10 s and 1 GB), including the cases the fuzz
 # targets (fuzz/) found; kill -9 at every commit rename and at random
 # moments, then a rerun; the job budget ("limits").
-stickslip_add_test(cli_hostile_tests
+stickslip_add_test(cli_hardening_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/hostile_inputs_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/crash_recovery_test.cc
   LIBS stickslip::jobs)
-add_dependencies(cli_hostile_tests stickslip)
-stickslip_add_test(cli_crash_tests
-  SOURCES ${CMAKE_CURRENT_LIST_DIR}/crash_recovery_test.cc
-  LIBS stickslip::jobs)
-add_dependencies(cli_crash_tests stickslip)
+add_dependencies(cli_hardening_tests stickslip)

@@ -1,12 +1,18 @@
+// Over 500 lines on purpose: each key of the synthesize and identify jobs is
+// read and written here side by side, so that a resolved job reads back as
+// the same job; the model comparison's JSON is in json_compare.cc.
 #include "json_identify.h"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <tuple>
 
 #include "csv.h"
 #include "errors.h"
 #include "message.h"
 #include "json_libsim.h"
+#include "stickslip/format.h"
 #include "suggest.h"
 #include "trace_csv.h"
 
@@ -104,6 +110,53 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
               {"stages", stages}};
 }
 
+// The sensor and start keys of an experiment (cli/SCHEMA.md).
+void ReadSensors(JsonObject& obj, Experiment* x) {
+  identify::SensorModel& m = x->sensors;
+  obj.ReadInteger("counts_per_rev", &m.counts_per_rev, 0, 1000000000L);
+  ReadEnum(obj, "quantizer", {identify::Quantizer::kFloor, identify::Quantizer::kRound},
+           identify::QuantizerName, &m.quantizer);
+  for (const std::string& name : identify::SensorParameterNames()) {
+    double v = 0.0;
+    if (obj.ReadNumber(name, &v)) m.Set(name, v);
+  }
+  obj.ReadNumber("time_origin", &x->time_origin);
+  ReadEnum(obj, "start",
+           {identify::StartState::kAuto, identify::StartState::kGiven,
+            identify::StartState::kEstimate},
+           identify::StartStateName, &x->start);
+}
+
+// Range checks of the sensor keys once the trace is read (the delay must
+// be shorter than the record, the origin not after its first sample).
+void CheckSensors(JsonObject& obj, const Experiment& x, const std::string& file) {
+  const double duration = x.trace.t.back() - x.trace.t.front();
+  std::string why;
+  if (!x.sensors.IsValid(x.trace.size() > 1 ? duration : 1e300, &why)) {
+    throw InputError(obj.FieldName(why.substr(0, why.find(' '))) + why.substr(why.find(' ')),
+                     file);
+  }
+  if (!std::isnan(x.time_origin) && x.time_origin > x.trace.t.front()) {
+    throw InputError(obj.FieldName("time_origin") + " = " + FormatNumber(x.time_origin) +
+                         ": after the first sample (" + FormatNumber(x.trace.t.front()) + " s)",
+                     file);
+  }
+}
+
+void SensorsToJson(const Experiment& x, Json* out) {
+  Json& j = *out;
+  j["counts_per_rev"] = x.sensors.counts_per_rev;
+  j["quantizer"] = identify::QuantizerName(x.sensors.quantizer);
+  for (const std::string& name : identify::SensorParameterNames()) {
+    double v = 0.0;
+    x.sensors.Get(name, &v);
+    j[name] = v;
+  }
+  if (!std::isnan(x.time_origin)) j["time_origin"] = x.time_origin;
+  j["start"] = identify::StartStateName(x.start);
+  j["voltage_input"] = identify::VoltageInputName(x.voltage_input);
+}
+
 }  // namespace
 
 bool ReadChannels(JsonObject& o, const std::string& key, bool* current, bool* angle) {
@@ -146,19 +199,50 @@ identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
     }
     ReadChannels(*s, "channels", &synthesis.current, &synthesis.angle);
     s->ReadBool("voltage", &synthesis.voltage);
+    ReadEnum(*s, "quantizer", {identify::Quantizer::kRound, identify::Quantizer::kFloor},
+             identify::QuantizerName, &synthesis.quantizer);
+    for (auto [key, target] : std::initializer_list<std::pair<const char*, double*>>{
+             {"current_gain", &synthesis.current_gain},
+             {"current_offset", &synthesis.current_offset},
+             {"angle_offset", &synthesis.angle_offset},
+             {"delay", &synthesis.delay},
+             {"record_start", &synthesis.record_start},
+             {"time_origin", &synthesis.time_origin},
+             {"sigma_voltage", &synthesis.sigma_voltage},
+             {"spike_rate", &synthesis.spike_rate},
+             {"spike_min", &synthesis.spike_min},
+             {"spike_max", &synthesis.spike_max}}) {
+      s->ReadNumber(key, target);
+    }
     s->CheckNoUnknownKeys();
   }
   return synthesis;
 }
 
 Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
-  return Json{{"sample_rate", o.sample_rate},
+  // The lab effects only when used: a recipe without them reads as before.
+  Json j = Json{{"sample_rate", o.sample_rate},
               {"sigma_current", o.sigma_current},
               {"sigma_angle", o.sigma_angle},
               {"counts_per_rev", o.counts_per_rev},
               {"seed", o.seed},
               {"channels", ChannelNames(o.current, o.angle)},
               {"voltage", o.voltage}};
+  const identify::SynthesisOptions d;
+  if (o.quantizer != d.quantizer) j["quantizer"] = identify::QuantizerName(o.quantizer);
+  for (auto [key, v, dv] : std::initializer_list<std::tuple<const char*, double, double>>{
+           {"current_gain", o.current_gain, d.current_gain},
+           {"current_offset", o.current_offset, d.current_offset},
+           {"angle_offset", o.angle_offset, d.angle_offset},
+           {"delay", o.delay, d.delay},
+           {"record_start", o.record_start, d.record_start},
+           {"time_origin", o.time_origin, d.time_origin},
+           {"sigma_voltage", o.sigma_voltage, d.sigma_voltage},
+           {"spike_rate", o.spike_rate, d.spike_rate}}) {
+    if (v != dv) j[key] = v;
+  }
+  if (o.spike_rate > 0.0) j["spike_min"] = o.spike_min, j["spike_max"] = o.spike_max;
+  return j;
 }
 
 ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
@@ -188,6 +272,11 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
                      "\" is required: the CSV file of the measured trace");
   }
   obj.ReadBool("use_recorded_voltage", &x.use_recorded_voltage);
+  ReadEnum(obj, "voltage_input",
+           {identify::VoltageInput::kAuto, identify::VoltageInput::kRaw,
+            identify::VoltageInput::kSmooth},
+           identify::VoltageInputName, &x.voltage_input);
+  ReadSensors(obj, &x);
   if (ReadChannels(obj, "channels", &x.use_current, &x.use_angle)) {
     spec.channels = ChannelNames(x.use_current, x.use_angle);
   }
@@ -208,6 +297,7 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
   columns.channels = spec.channels;
   columns.voltage = x.use_recorded_voltage;
   x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
+  CheckSensors(obj, x, spec.resolved_path.string());
   if (!x.trace.has_current()) x.use_current = false;
   if (!x.trace.has_angle()) x.use_angle = false;
   if (spec.channels.empty()) spec.channels = ChannelNames(x.use_current, x.use_angle);
@@ -224,6 +314,7 @@ Json ExperimentToJson(const ExperimentSpec& e) {
                                                       : Json("estimate");
   x["sigma_angle"] = e.experiment.sigma_angle > 0 ? Json(e.experiment.sigma_angle)
                                                   : Json("estimate");
+  SensorsToJson(e.experiment, &x);
   x["alpha0"] = e.experiment.scenario.initial.alpha0;
   x["omega0"] = e.experiment.scenario.initial.omega0;
   if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;
@@ -231,13 +322,35 @@ Json ExperimentToJson(const ExperimentSpec& e) {
   return x;
 }
 
-FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
+namespace {
+
+std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
+                                   const std::function<void(const std::string&,
+                                                            const std::string&)>& check) {
+  std::vector<std::string> terms;
+  const Json* a = c.Get(key);
+  if (a == nullptr) return terms;
+  if (!a->is_array()) c.TypeError(key, "an array of parameter names");
+  for (size_t i = 0; i < a->size(); ++i) {
+    if (!(*a)[i].is_string()) c.TypeError(key, "an array of parameter names");
+    const std::string t = (*a)[i].get<std::string>();
+    check(t, c.FieldName(key) + "[" + std::to_string(i) + "]");
+    terms.push_back(t);
+  }
+  return terms;
+}
+
+}  // namespace
+
+FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
+                          std::vector<identify::Candidate>* candidates) {
   FitOptions o;
   o.parameters = identify::DefaultFitParameters();
   std::optional<JsonObject> f = top.ReadObject("fit");
   if (!f) return o;
   std::vector<std::string> valid = scenario.ScalarNames();
   valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
+  for (const std::string& name : identify::SensorParameterNames()) valid.push_back(name);
   auto check_name = [&](const std::string& name, const std::string& field) {
     if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
       throw InputError(field + ": " + Quoted(name) + " is not a fittable parameter" +
@@ -290,6 +403,43 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
   f->ReadNumber("rank_tolerance", &o.rank_tolerance);
   f->ReadNumber("poor_relative_se", &o.poor_relative_se);
   if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
+  f->ReadBool("sensor_parameters", &o.sensor_parameters);
+  if (const Json* fx = f->Get("fixed")) {
+    if (!fx->is_array()) f->TypeError("fixed", "an array of parameter names");
+    for (size_t i = 0; i < fx->size(); ++i) {
+      if (!(*fx)[i].is_string()) f->TypeError("fixed", "an array of parameter names");
+      const std::string name = (*fx)[i].get<std::string>();
+      check_name(name, f->FieldName("fixed") + "[" + std::to_string(i) + "]");
+      o.fixed.push_back(name);
+    }
+  }
+  f->ReadNumber("outlier_false_alarms", &o.outlier_false_alarms);
+  if (candidates != nullptr) {
+    if (const Json* cs = f->Get("candidates")) {
+      if (!cs->is_array() || cs->empty()) {
+        f->TypeError("candidates", "a non-empty array of {\"name\", \"add\", \"remove\"}");
+      }
+      for (size_t i = 0; i < cs->size(); ++i) {
+        JsonObject c((*cs)[i], f->FieldName("candidates") + "[" + std::to_string(i) + "]");
+        identify::Candidate cand;
+        if (!c.ReadString("name", &cand.name) || cand.name.empty()) {
+          throw InputError("field \"" + c.FieldName("name") + "\" is required: the candidate's name");
+        }
+        for (const identify::Candidate& other : *candidates) {
+          if (other.name == cand.name) {
+            throw InputError(c.FieldName("name") + " = \"" + cand.name + "\": listed twice");
+          }
+        }
+        cand.add = ReadTerms(c, "add", check_name);
+        cand.remove = ReadTerms(c, "remove", check_name);
+        c.CheckNoUnknownKeys();
+        candidates->push_back(cand);
+      }
+    }
+  }
+  f->ReadNumber("adequacy_alpha", &o.adequacy_alpha);
+  if (f->ReadInteger("ljung_box_lags", &n, 1, 1000)) o.ljung_box_lags = static_cast<int>(n);
+  f->ReadNumber("stick_window", &o.stick_window);
   f->CheckNoUnknownKeys();
   return o;
 }
@@ -324,6 +474,12 @@ Json FitOptionsToJson(const FitOptions& o) {
               {"parameter_tolerance", o.parameter_tolerance},
               {"rank_tolerance", o.rank_tolerance},
               {"poor_relative_se", o.poor_relative_se},
+              {"sensor_parameters", o.sensor_parameters},
+              {"fixed", o.fixed},
+              {"outlier_false_alarms", o.outlier_false_alarms},
+              {"adequacy_alpha", o.adequacy_alpha},
+              {"ljung_box_lags", o.ljung_box_lags},
+              {"stick_window", o.stick_window},
               {"threads", o.threads}};
 }
 
@@ -337,7 +493,9 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
   }
   j["parameters"] = params;
   j["identifiable"] = r.identifiable;
+  j["adequate"] = r.adequate;
   j["warnings"] = r.warnings;
+  j["notes"] = r.notes;
   j["correlation"] = Json{{"names", names}, {"matrix", MatrixToJson(r.correlation)}};
   j["covariance"] = Json{{"names", names}, {"matrix", MatrixToJson(r.covariance)}};
   j["cost"] = r.cost;
@@ -354,7 +512,19 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
                             {"samples", c.samples},
                             {"sigma", c.sigma},
                             {"sigma_estimated", c.sigma_estimated},
-                            {"rmse", c.rmse}});
+                            {"rmse", c.rmse},
+                            {"outliers", c.outliers},
+                            {"adequate", c.adequate},
+                            {"effective_samples", c.effective_samples},
+                            {"chi2", c.chi2},
+                            {"chi2_dof", c.chi2_dof},
+                            {"chi2_p", NumberOrNull(c.chi2_p)},
+                            {"ljung_box", c.ljung_box},
+                            {"ljung_box_lags", c.ljung_box_lags},
+                            {"ljung_box_p", c.ljung_box_p},
+                            {"runs_z", c.runs_z},
+                            {"stick_ratio", c.stick_ratio},
+                            {"stick_p", c.stick_p}});
   }
   j["rmse"] = rmse;
   j["channels"] = channels;

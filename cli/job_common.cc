@@ -81,6 +81,7 @@ Json LimitsToJson(const JobLimits& limits) {
 
 BudgetWatch::BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop)
     : limits_(limits), also_stop_(also_stop), start_(std::chrono::steady_clock::now()) {
+  budget_.max_steps = limits_.max_steps;
   if (limits_.any()) thread_ = std::thread([this] { Watch(); });
 }
 
@@ -95,15 +96,16 @@ BudgetWatch::~BudgetWatch() {
 }
 
 void BudgetWatch::Watch() {
-  // Polled every 20 ms: a run charges its steps every 1024 steps, so the
-  // steps limit is overshot by at most about 1024 steps per thread plus
-  // what the threads take in 20 ms.
+  // Polled every 20 ms. The steps limit is enforced by the runs themselves
+  // (RunBudget::max_steps: the run that passes it sets `stop`, overshooting
+  // by at most 1024 steps per thread); the watcher passes that on to
+  // `also_stop` and enforces the wall clock.
   std::unique_lock<std::mutex> lock(mutex_);
   while (!done_) {
     wake_.wait_for(lock, std::chrono::milliseconds(20));
     if (done_) break;
     const bool wall = limits_.wall_seconds > 0.0 && SecondsSince(start_) >= limits_.wall_seconds;
-    const bool steps = limits_.max_steps > 0 && budget_.steps.load() >= limits_.max_steps;
+    const bool steps = budget_.stop.load();
     if (wall || steps) {
       wall_reached_ = wall;
       exhausted_ = true;

@@ -44,10 +44,11 @@ JobLimits ReadLimits(JsonObject& top);
 Json LimitsToJson(const JobLimits& limits);
 
 // Enforces JobLimits on the simulations that use budget() (set it as
-// SimulatorOptions::budget of every run of the job): a watcher thread sets
-// the budget's stop flag, and `*also_stop` if given (a sweep's cancel flag),
-// once the wall-clock time since construction or the steps exceed the
-// limits. No thread and no effect when no limit is set.
+// SimulatorOptions::budget of every run of the job): the run whose steps
+// bring the job's total to limits.max_steps sets the budget's stop flag; a
+// watcher thread sets it once the wall-clock time since construction exceeds
+// limits.wall_seconds, and sets `*also_stop` if given (a sweep's cancel flag)
+// within 20 ms of either. No thread and no effect when no limit is set.
 class BudgetWatch {
  public:
   BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop = nullptr);
@@ -57,7 +58,7 @@ class BudgetWatch {
 
   RunBudget* budget() { return limits_.any() ? &budget_ : nullptr; }
   // True once a limit was reached (the runs since then failed "stopped").
-  bool exhausted() const { return exhausted_.load(); }
+  bool exhausted() const { return exhausted_.load() || budget_.stop.load(); }
   // "limits.wall_seconds = 5 s reached" or "limits.max_steps = 1000 reached".
   std::string Reason() const;
 

@@ -230,7 +230,8 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
                        std::to_string(resumed_count + computed) + " of " +
                        std::to_string(total) + " points");
   }
-  if (!swept && !journal.failed()) throw InputError(error);
+  // Cancelled by the budget after the last point finished: a whole result.
+  if (!swept && !journal.failed() && !watch.exhausted()) throw InputError(error);
   journal.Close();  // throws if a point could not be recorded
   progress.Update(computed, true);
   const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));

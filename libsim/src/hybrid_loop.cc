@@ -26,8 +26,11 @@ HybridLoop::~HybridLoop() {
 }
 
 bool HybridLoop::ChargeBudget() {
-  opt_.budget->steps += steps_ - charged_steps_;
+  const long total = opt_.budget->steps += steps_ - charged_steps_;
   charged_steps_ = steps_;
+  if (opt_.budget->max_steps > 0 && total >= opt_.budget->max_steps) {
+    opt_.budget->stop = true;
+  }
   if (opt_.budget->stop.load(std::memory_order_relaxed)) {
     return Fail("stopped: the job's budget is exhausted");
   }

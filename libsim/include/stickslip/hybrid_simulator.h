@@ -84,13 +84,16 @@ bool ParseMethod(const std::string& name, Method* m);
 // the residual evaluations of a fit, the candidates of a design), so that the
 // job as a whole can be bounded in time or in work. Each run adds the
 // integrator steps it takes to `steps` (every 1024 steps and at its end);
-// once the owner sets `stop`, every run using the budget fails within 1024
-// steps with the message "stopped: the job's budget is exhausted". A run
-// that is not stopped takes the same steps, and gives the same numbers, as
-// without a budget.
+// the run whose addition brings `steps` to `max_steps` or beyond sets `stop`
+// itself. Once `stop` is set (by that run or by the owner, e.g. on a wall
+// clock), every run using the budget fails within 1024 steps with the
+// message "stopped: the job's budget is exhausted". A run that is not
+// stopped takes the same steps, and gives the same numbers, as without a
+// budget.
 struct RunBudget {
   std::atomic<bool> stop{false};
   std::atomic<long> steps{0};
+  long max_steps{0};  // total steps of all runs that set `stop`; 0 = no limit
 };
 
 struct SimulatorOptions {

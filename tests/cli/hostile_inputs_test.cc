@@ -35,20 +35,21 @@ struct Hostile {
 // bytes (cli/message.h) plus the "…" it appends.
 constexpr size_t kShortLine = 610;
 
-#if defined(__SANITIZE_ADDRESS__)
-#define STICKSLIP_UNDER_ASAN 1
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define STICKSLIP_UNDER_SANITIZER 1
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define STICKSLIP_UNDER_ASAN 1
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define STICKSLIP_UNDER_SANITIZER 1
 #endif
 #endif
 
 // The resource limits of the judged corpus: 10 s of wall time and 1 GB of
-// address space (an ASan build reserves terabytes of shadow memory, so its
-// runs get no address-space limit).
+// address space. An ASan or TSan build reserves terabytes of shadow memory
+// and runs several times slower, so its runs get no address-space limit and
+// 60 s.
 std::string Limits() {
-#ifdef STICKSLIP_UNDER_ASAN
-  return "timeout 20";
+#ifdef STICKSLIP_UNDER_SANITIZER
+  return "timeout 60";
 #else
   return "ulimit -v 1048576 && timeout 10";
 #endif

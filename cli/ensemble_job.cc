@@ -31,11 +31,12 @@ const std::vector<double> kDefaultQuantiles = {0.01, 0.05, 0.1, 0.25, 0.5,
 class EnsembleJob : public Job {
  public:
   EnsembleJob(ParseContext context, uq::EnsembleProblem problem, int threads,
-              EnsembleOutputOptions output)
+              EnsembleOutputOptions output, JobLimits limits)
       : context_(std::move(context)),
         problem_(std::move(problem)),
         threads_(threads),
-        output_(std::move(output)) {}
+        output_(std::move(output)),
+        limits_(limits) {}
 
   std::string kind() const override { return "ensemble"; }
   bool ResumesFromStaging() const override { return true; }
@@ -65,6 +66,7 @@ class EnsembleJob : public Job {
     j["output"] = Json{{"plot", output_.plot},
                        {"episodes", output_.episodes_csv},
                        {"quantiles", output_.quantiles}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -78,6 +80,7 @@ class EnsembleJob : public Job {
     Json j = Resolved(RunContext{});
     j.erase("description");
     j.erase("output");
+    j.erase("limits");  // a budget does not change a sample
     j["ensemble"].erase("threads");
     j["format"] = kSamplesFormat;
     Journal::Identity id;
@@ -99,6 +102,7 @@ class EnsembleJob : public Job {
   uq::EnsembleProblem problem_;
   int threads_;
   EnsembleOutputOptions output_;
+  JobLimits limits_;
 };
 
 long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long resumed,
@@ -106,18 +110,32 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
   Progress progress(ctx.err, !ctx.quiet, "ensemble", "samples", problem_.design.samples,
                     resumed);
   long computed = 0;
-  // A failed append stops the ensemble: samples computed after it would be lost.
+  // A failed append stops the ensemble: samples computed after it would be
+  // lost. So does the job's budget (limits): the samples finished until then
+  // stay in the journal, and the next run resumes from them.
   std::atomic<bool> cancel{false};
+  BudgetWatch watch(limits_, &cancel);
+  uq::EnsembleProblem problem = problem_;
+  problem.solver.budget = watch.budget();
   SimulatorPool pool(Threads(ctx));
   uq::RunSamples(
-      problem_, 0, problem_.design.samples,
+      problem, 0, problem.design.samples,
       [&](long i) { return done[static_cast<size_t>(i)] != 0; }, pool,
       [&](const uq::SampleRecord& r) {
+        // A sample that may have been stopped by the budget is not a result.
+        if (watch.exhausted() && !r.ok) return;
         if (!journal->Append(r.index, SampleRecordToJson(r))) cancel = true;
         ++computed;
         progress.Update(computed, false);
       },
       &cancel);
+  if (watch.exhausted() && !journal->failed() && resumed + computed < problem.design.samples) {
+    journal->Close();
+    progress.Update(computed, true);
+    throw RuntimeError("stopped: " + watch.Reason() + " after " +
+                       std::to_string(resumed + computed) + " of " +
+                       std::to_string(problem.design.samples) + " samples");
+  }
   journal->Close();  // throws if a sample could not be recorded
   progress.Update(computed, true);
   return computed;
@@ -125,9 +143,13 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
 
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
-  // Only the journal of an interrupted run of this very job may be reused.
+  // Only the journal of an interrupted run of this very job may be reused
+  // (and the staging directory's own bookkeeping, its ownership stamp).
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kSamplesFile) fs::remove_all(entry.path());
+    if (entry.path().filename() != kSamplesFile &&
+        !OutputDirectory::IsBookkeeping(entry.path())) {
+      fs::remove_all(entry.path());
+    }
   }
   const long n = problem_.design.samples;
   std::vector<char> done(static_cast<size_t>(n), 0);
@@ -217,6 +239,7 @@ std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
   Scenario scenario = ReadScenario(top, ctx.job_dir);
   SimulatorOptions options = ReadSolverOptions(top);
   EnsembleOutputOptions output = ReadOutput(top);
+  const JobLimits limits = ReadLimits(top);
   std::optional<JsonObject> e = top.ReadObject("ensemble");
   if (!e) {
     top.CheckNoUnknownKeys();  // "ensemle" is a typo, not a missing key
@@ -227,7 +250,8 @@ std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
   int threads = 0;
   uq::EnsembleProblem problem = ReadEnsemble(*e, scenario, options, &threads);
   top.CheckNoUnknownKeys();
-  return std::make_unique<EnsembleJob>(ctx, std::move(problem), threads, std::move(output));
+  return std::make_unique<EnsembleJob>(ctx, std::move(problem), threads, std::move(output),
+                                       limits);
 }
 
 }  // namespace

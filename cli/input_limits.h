@@ -34,6 +34,10 @@ inline constexpr double kMaxOutputRows = 2e6;
 // paper's 30 s runs take about a day on two cores; a result.json of 10^6
 // points is about 300 MB.
 inline constexpr double kMaxSweepPoints = 1e6;
+// Samples of an ensemble. The run holds 9 bytes per sample (the journal's
+// index and the done flags: 90 MB here); 10^7 samples of the paper's 30 s
+// run take about 44 hours on two cores.
+inline constexpr long kMaxEnsembleSamples = 10000000;
 
 // Numbers read from a job or a data file must be 0 or of magnitude in
 // [kMinMagnitude, kMaxMagnitude]: products and quotients of a few such

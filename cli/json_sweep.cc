@@ -154,6 +154,32 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
   }
 }
 
+// poincare.csv has a row per stroboscopic sample of every point, and the
+// samples are held in memory until the outputs are written: their total is
+// bounded like any output table's rows. Counted point by point (the period
+// and t_a may be swept), stopping once past the bound.
+void CheckPoincareRows(const SweepSpec& spec, const Scenario& base) {
+  const PoincareOptions& p = spec.options.poincare;
+  if (!p.enabled) return;
+  const std::vector<SweepAxis> axes = spec.Axes();
+  const long points = SweepSize(axes);
+  Scenario sc = base;
+  double rows = 0.0;
+  for (long i = 0; i < points && rows <= kMaxOutputRows; ++i) {
+    const std::vector<double> v = SweepValues(axes, i);
+    for (size_t a = 0; a < axes.size(); ++a) sc.Set(axes[a].name, v[a]);
+    const double period = StrobePeriod(sc, p);
+    if (sc.t_a >= p.t_skip && period > 0.0) rows += std::floor((sc.t_a - p.t_skip) / period) + 1.0;
+  }
+  if (rows > kMaxOutputRows) {
+    throw InputError("sweep.poincare: more than " + FormatNumber(kMaxOutputRows) +
+                     " stroboscopic samples (rows of poincare.csv) over the sweep's " +
+                     std::to_string(points) + " points, t_skip = " + FormatNumber(p.t_skip) +
+                     " s, period = " + FormatNumber(StrobePeriod(base, p)) +
+                     " s: strobe less often, later or at fewer points");
+  }
+}
+
 }  // namespace
 
 std::vector<SweepAxis> SweepSpec::Axes() const {
@@ -219,6 +245,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   sweep.sensitivity.estimate_lyapunov = false;
   std::string error;
   if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
+  CheckPoincareRows(spec, base);
   return spec;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "errors.h"
+#include "input_limits.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 
@@ -81,7 +82,7 @@ uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
   for (const char* key : {"seed", "method", "sequence", "replicates", "threads", "parameters"}) {
     e.Has(key);
   }
-  if (!e.ReadInteger("samples", &d.samples, 1, 100000000)) {
+  if (!e.ReadInteger("samples", &d.samples, 1, kMaxEnsembleSamples)) {
     e.CheckNoUnknownKeys();
     throw InputError("field \"" + e.FieldName("samples") +
                      "\" is required (the number of simulations, e.g. 10000)");

@@ -35,6 +35,14 @@ const char* const kSweepJob = R"({
   "output": {"plot": false}
 })";
 
+// Twelve 1 s samples, mu uniform across the onset of stick, on two threads.
+const char* const kEnsembleJob = R"({
+  "job": "ensemble", "t_a": 1,
+  "ensemble": {"samples": 12, "seed": 7, "threads": 2,
+               "parameters": {"mu": {"distribution": "uniform", "lower": 0.4, "upper": 1.2}}},
+  "output": {"plot": false}
+})";
+
 const char* const kSimulateJob = R"({"job": "simulate", "mu": 1.0, "t_a": 1,
   "output": {"sample_interval": 0.01, "plot": false}})";
 
@@ -48,9 +56,13 @@ std::set<std::string> Companions(const fs::path& dir) {
   return names;
 }
 
-// What a run computed, without wall times.
+// What a run computed, without wall times (an ensemble: its statistics and
+// every sample's row).
 std::string Numbers(const fs::path& result_dir) {
   Json j = ReadJson(result_dir / "result.json");
+  if (j["job"] == "ensemble") {
+    return j["statistics"].dump() + ReadFile(result_dir / "samples.csv");
+  }
   if (j.contains("points")) {
     for (Json& p : j["points"]) p.erase("wall_seconds");
     return j["points"].dump();
@@ -60,7 +72,7 @@ std::string Numbers(const fs::path& result_dir) {
   return j.dump();
 }
 
-// Each index of a finished points.jsonl appears exactly once.
+// Each index of a finished points.jsonl (samples.jsonl) appears exactly once.
 void ExpectEachPointOnce(const fs::path& journal, size_t points) {
   const std::vector<std::string> lines = Lines(ReadFile(journal));
   ASSERT_EQ(lines.size(), points + 1) << "header + one line per point";
@@ -98,17 +110,19 @@ TEST(CrashRecovery, SimulateKilledAtEachCommitRenameLosesNothing) {
   }
 }
 
-TEST(CrashRecovery, SweepKilledAfterAnyPointResumesToTheSameNumbers) {
-  ScratchDir dir("crash_sweep");
-  WriteFile(dir / "job.json", kSweepJob);
+// Kills `job` at each of `crashes` (STICKSLIP_CRASH_AT), then once more
+// during the resumed run, then runs it to the end: the numbers of an
+// uninterrupted run, each of its `items` once in res/`journal`, no stray
+// directory.
+void ExpectKilledRunsResume(const std::string& tag, const std::string& job,
+                            const std::vector<std::string>& crashes,
+                            const std::string& journal, size_t items) {
+  ScratchDir dir(tag);
+  WriteFile(dir / "job.json", job);
   ASSERT_EQ(RunCli(dir.path(), "run job.json --out fresh -q").exit_code, 0);
-  for (const char* crash : {"journal-record:1", "journal-record:5", "journal-record:9",
-                            "commit-marked", "commit-moved-old", "commit-moved-new"}) {
+  for (const std::string& crash : crashes) {
     SCOPED_TRACE(crash);
-    // A first kill, then a second one during the resumed run, then a run
-    // to the end.
-    ASSERT_EQ(RunCli(dir.path(), "run job.json --out res -q",
-                     std::string("STICKSLIP_CRASH_AT=") + crash)
+    ASSERT_EQ(RunCli(dir.path(), "run job.json --out res -q", "STICKSLIP_CRASH_AT=" + crash)
                   .exit_code,
               kKilled);
     RunCli(dir.path(), "run job.json --out res -q", "STICKSLIP_CRASH_AT=journal-record:2");
@@ -116,8 +130,24 @@ TEST(CrashRecovery, SweepKilledAfterAnyPointResumesToTheSameNumbers) {
     ASSERT_EQ(done.exit_code, 0) << done.err;
     EXPECT_EQ(Companions(dir.path()), std::set<std::string>{"res"});
     EXPECT_EQ(Numbers(dir / "res"), Numbers(dir / "fresh"));
-    ExpectEachPointOnce(dir / "res/points.jsonl", 9);
+    ExpectEachPointOnce(dir / "res" / journal, items);
   }
+}
+
+TEST(CrashRecovery, SweepKilledAfterAnyPointResumesToTheSameNumbers) {
+  ExpectKilledRunsResume("crash_sweep", kSweepJob,
+                         {"journal-record:1", "journal-record:5", "journal-record:9",
+                          "commit-marked", "commit-moved-old", "commit-moved-new"},
+                         "points.jsonl", 9);
+}
+
+TEST(CrashRecovery, EnsembleKilledAfterAnySampleResumesToTheSameNumbers) {
+  // Each sample is a pure function of (job, index): the same numbers for
+  // any split into runs.
+  ExpectKilledRunsResume("crash_ensemble", kEnsembleJob,
+                         {"journal-record:1", "journal-record:6", "journal-record:12",
+                          "commit-marked", "commit-moved-old", "commit-moved-new"},
+                         "samples.jsonl", 12);
 }
 
 // Starts the CLI with `args` in `cwd` and SIGKILLs it after `delay`; true if
@@ -146,7 +176,7 @@ bool RunAndKill(const fs::path& cwd, const std::vector<std::string>& args,
   return WIFSIGNALED(status);
 }
 
-TEST(CrashRecovery, TimedKillsOfSweepIdentifyAndDesign) {
+TEST(CrashRecovery, TimedKillsOfSweepEnsembleIdentifyAndDesign) {
   ScratchDir dir("crash_timed");
   // A small trace to fit, made by the synthesize job.
   WriteFile(dir / "synth.json", R"({"job": "synthesize", "mu": 1.0, "t_a": 0.3,
@@ -154,6 +184,7 @@ TEST(CrashRecovery, TimedKillsOfSweepIdentifyAndDesign) {
   ASSERT_EQ(RunCli(dir.path(), "run synth.json --out trace -q").exit_code, 0);
   const std::map<std::string, std::string> jobs = {
       {"sweep", kSweepJob},
+      {"ensemble", kEnsembleJob},
       {"identify", R"({"job": "identify", "trace": "trace/trace.csv",
           "fit": {"parameters": {"mu": {"initial": 1.3, "lower": 0.5, "upper": 2}},
                   "starts": 3, "horizon_start": 0}, "output": {"plot": false}})"},
@@ -179,6 +210,9 @@ TEST(CrashRecovery, TimedKillsOfSweepIdentifyAndDesign) {
     if (name == "sweep") {
       EXPECT_EQ(Numbers(dir / "res"), Numbers(dir / ("fresh_" + name)));
       ExpectEachPointOnce(dir / "res/points.jsonl", 9);
+    } else if (name == "ensemble") {
+      EXPECT_EQ(Numbers(dir / "res"), Numbers(dir / ("fresh_" + name)));
+      ExpectEachPointOnce(dir / "res/samples.jsonl", 12);
     } else {
       // A fit or design is one computation: same job, same numbers.
       EXPECT_EQ(ReadJson(dir / "res/result.json")["ok"], true);
@@ -191,33 +225,54 @@ TEST(CrashRecovery, TimedKillsOfSweepIdentifyAndDesign) {
   }
 }
 
-TEST(JobLimits, StepBudgetStopsASweepThatThenResumes) {
-  ScratchDir dir("limits_sweep");
-  WriteFile(dir / "job.json", kSweepJob);
+// Runs `job` with a steps budget of `max_steps`, which must stop it after
+// fewer than all of its `items` (sweep points or ensemble samples) with exit
+// code 1, keeping them in res.partial/`journal`; then the job without limits
+// (which are not part of the journal's identity) resumes from them to the
+// numbers and journal of an uninterrupted run.
+void ExpectStepBudgetStopsAndResumes(const std::string& tag, const std::string& job,
+                                     long max_steps, const std::string& journal, size_t items) {
+  ScratchDir dir(tag);
+  WriteFile(dir / "job.json", job);
   ASSERT_EQ(RunCli(dir.path(), "run job.json --out fresh -q").exit_code, 0);
-  // A 2 s point takes about 10^4 steps: a budget of 2 x 10^4 steps ends the
-  // run after a few of the nine points.
-  std::string limited = kSweepJob;
-  limited.insert(limited.rfind('}'), R"(, "limits": {"max_steps": 20000})");
+  std::string limited = job;
+  limited.insert(limited.rfind('}'),
+                 R"(, "limits": {"max_steps": )" + std::to_string(max_steps) + "}");
   WriteFile(dir / "limited.json", limited);
   const CliResult stopped = RunCli(dir.path(), "run limited.json --out res -q");
   EXPECT_EQ(stopped.exit_code, 1);
-  EXPECT_NE(stopped.err.find("stopped: limits.max_steps = 20000 reached"), std::string::npos)
+  EXPECT_NE(stopped.err.find("stopped: limits.max_steps = " + std::to_string(max_steps) +
+                             " reached"),
+            std::string::npos)
       << stopped.err;
   EXPECT_NE(stopped.err.find("run the same command again to resume"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "res"));
-  ASSERT_TRUE(fs::exists(dir / "res.partial/points.jsonl"));
-  const size_t kept = Lines(ReadFile(dir / "res.partial/points.jsonl")).size() - 1;
-  EXPECT_LT(kept, 9u);
-  // The limits are not part of the points' identity: the unlimited job
-  // resumes from them.
+  ASSERT_TRUE(fs::exists(dir / "res.partial" / journal));
+  const size_t kept = Lines(ReadFile(dir / "res.partial" / journal)).size() - 1;
+  EXPECT_LT(kept, items);
   const CliResult resumed = RunCli(dir.path(), "run job.json --out res");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   if (kept > 0) {
-    EXPECT_NE(resumed.err.find("resuming: " + std::to_string(kept) + " of 9"), std::string::npos)
+    EXPECT_NE(resumed.err.find("resuming: " + std::to_string(kept) + " of " +
+                               std::to_string(items)),
+              std::string::npos)
         << resumed.err;
   }
   EXPECT_EQ(Numbers(dir / "res"), Numbers(dir / "fresh"));
+  ExpectEachPointOnce(dir / "res" / journal, items);
+}
+
+TEST(JobLimits, StepBudgetStopsASweepThatThenResumes) {
+  // A 2 s point takes about 10^4 steps: a budget of 2 x 10^4 steps ends the
+  // run after a few of the nine points (the run passing the limit stops
+  // within 1024 steps).
+  ExpectStepBudgetStopsAndResumes("limits_sweep", kSweepJob, 20000, "points.jsonl", 9);
+}
+
+TEST(JobLimits, StepBudgetStopsAnEnsembleThatThenResumes) {
+  // A 1 s sample takes several thousand steps: 10^4 steps end the run after
+  // a few of the twelve.
+  ExpectStepBudgetStopsAndResumes("limits_ensemble", kEnsembleJob, 10000, "samples.jsonl", 12);
 }
 
 TEST(JobLimits, WallClockBudgetStopsASimulationAndWritesNothing) {

@@ -163,6 +163,44 @@ TEST(HostileInput, RequestsForMorePointsOrRowsThanTheLimits) {
   ExpectRefused({R"({"job": "synthesize", "synthesize": {"sample_rate": 1e6}})"});
   ExpectRefused({R"({"job": "optimize", "family": {"type": "sine"}, "budget": {"v_peak": 8},
       "search": {"max_evaluations": 1e9}})"});
+  // An ensemble beyond 10^7 samples (the 10^8 the parser once took would
+  // hold 900 MB of bookkeeping).
+  ExpectRefused({R"({"job": "ensemble", "ensemble": {"samples": 100000000,
+      "parameters": {"mu": {"distribution": "uniform", "lower": 0.5, "upper": 1.5}}}})"});
+  // Stroboscopic samples: a 1 us period over 20 s of 30 s is 2 x 10^7 rows
+  // of poincare.csv for one point; 10^4 points of 401 samples each (20 s
+  // of the default 30 s after t_skip = t_a / 3, every 0.05 s).
+  ExpectRefused({R"({"job": "sweep", "sweep": {"parameter": "mu", "values": [1],
+      "poincare": {"period": 1e-6}}})"});
+  ExpectRefused({R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 0, "stop": 1,
+      "step": 1e-4, "poincare": {"period": 0.05}}})"});
+}
+
+TEST(HostileInput, EnsembleAndBifurcationOptions) {
+  const std::string head = R"({"job": "ensemble", "ensemble": {"samples": 10, )";
+  for (const std::string e : {
+           R"("parameters": {"mu": {"distribution": "uniform", "lower": 1e999, "upper": 2}})",
+           R"("parameters": {"mu": {"distribution": "normal", "mean": 1, "sd": 1e-320}})",
+           R"("parameters": {"mu": {"distribution": "uniform", "lower": [[[[1]]]], "upper": 2}})",
+           R"("seed": 9.223372036854775807e18, "parameters": {})",
+           R"("seed": 18446744073709551616, "parameters": {})",
+           R"("threads": 1e300, "parameters": {})",
+           R"("method": "qmc", "replicates": 9223372036854775808, "parameters": {})"}) {
+    SCOPED_TRACE(e);
+    ExpectRefused({head + e + "}}"});
+  }
+  ExpectRefused({head + R"("parameters": {"mu": {"distribution": "uniform", "lower": 0, "upper": 1}}},
+      "output": {"quantiles": [0.5, 1e999]}})"});
+  ExpectRefused({head + R"("parameters": {}}, "limits": {"max_steps": 1e19}})"});
+  ExpectRefused({head + R"("parameters": {}}, "limits": {"wall_seconds": -1}})"});
+  const std::string sweep = R"({"job": "sweep", "sweep": {"parameter": "mu", "values": [1], )";
+  for (const std::string p : {R"("poincare": {"t_skip": 1e999})", R"("poincare": {"period": -1})",
+                              R"("poincare": {"period": 1e-310})", R"("poincare": 1)",
+                              R"("poincare": {"t_skip": 40})", R"("lyapunov": 1)",
+                              R"("poincare": [[[[[[]]]]]])"}) {
+    SCOPED_TRACE(p);
+    ExpectRefused({sweep + p + "}}"});
+  }
 }
 
 TEST(HostileInput, IntegersBeyondALong) {

@@ -8,6 +8,7 @@ add_library(stickslip_jobs
   distributed_run.cc
   ensemble_job.cc
   ensemble_output.cc
+  fault.cc
   identify_job.cc
   job.cc
   job_common.cc
@@ -18,6 +19,7 @@ add_library(stickslip_jobs
   json_reader.cc
   json_sweep.cc
   json_uq.cc
+  message.cc
   optimize_job.cc
   output_dir.cc
   plot.cc

@@ -29,14 +29,15 @@ class IdentifyJob : public Job {
  public:
   IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
               FitOptions options, std::vector<identify::Candidate> candidates, bool plot,
-              bool top_level_trace)
+              bool top_level_trace, JobLimits limits)
       : context_(std::move(context)),
         base_(std::move(base)),
         experiments_(std::move(experiments)),
         options_(std::move(options)),
         candidates_(std::move(candidates)),
         plot_(plot),
-        top_level_trace_(top_level_trace) {}
+        top_level_trace_(top_level_trace),
+        limits_(limits) {}
 
   std::string kind() const override { return "identify"; }
 
@@ -68,6 +69,7 @@ class IdentifyJob : public Job {
     j["fit"] = FitOptionsToJson(o);
     if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
     j["output"] = Json{{"plot", plot_}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -84,6 +86,7 @@ class IdentifyJob : public Job {
   std::vector<identify::Candidate> candidates_;  // empty: one fit
   bool plot_;
   bool top_level_trace_;
+  JobLimits limits_;
 };
 
 std::string FitCsvName(size_t k, size_t n) {
@@ -184,6 +187,8 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (ctx.threads) options.threads = *ctx.threads;
   std::vector<Experiment> experiments;
   for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+  BudgetWatch watch(limits_);
+  options.simulator.budget = watch.budget();
   // One fit, or the comparison's chosen candidate (the rest of the result
   // is that candidate's).
   identify::Comparison comparison;
@@ -197,6 +202,9 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
     } else {
       r.message = comparison.message;
     }
+  }
+  if (watch.exhausted()) {
+    throw RuntimeError("stopped: " + watch.Reason() + " during the fit; nothing written");
   }
 
   Json j = Json::object();
@@ -277,6 +285,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
     o->ReadBool("plot", &plot);
     o->CheckNoUnknownKeys();
   }
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
@@ -300,7 +309,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
                                        std::move(options), std::move(candidates), plot,
-                                       has_trace);
+                                       has_trace, limits);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 
 #include "errors.h"
 #include "json_reader.h"
+#include "input_limits.h"
+#include "message.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 
@@ -14,9 +16,6 @@ namespace stickslip::cli {
 
 namespace {
 
-// Bound on the number of sweep points, so that a typo in a step cannot ask
-// for billions of simulations.
-constexpr double kMaxPoints = 1e7;
 
 // RangeValues gives start + i step, so 57 * 0.01 arrives as
 // 0.5700000000000001. Each value is replaced by the shortest decimal within
@@ -58,8 +57,8 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     const bool replaced =
         base.model.friction_field.active() && (name == "mu" || name == "mu_static");
-    throw InputError(o.FieldName("parameter") + " = \"" + name +
-                     "\": not a scalar parameter of this scenario" +
+    throw InputError(o.FieldName("parameter") + " = " + Quoted(name) +
+                     ": not a scalar parameter of this scenario" +
                      (replaced ? " (its friction_field replaces it by \"" + name + "_1\" ... \"" +
                                      name + "_" +
                                      std::to_string(base.model.friction_field.segments()) + "\")"
@@ -78,6 +77,10 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     if (a.axis.values.empty()) {
       throw InputError("field \"" + o.FieldName("values") +
                        "\" is empty: nothing to sweep");
+    }
+    if (static_cast<double>(a.axis.values.size()) > kMaxSweepPoints) {
+      throw InputError("field \"" + o.FieldName("values") + "\" lists more than " +
+                       FormatNumber(kMaxSweepPoints) + " values");
     }
     for (size_t i = 0; i < a.axis.values.size(); ++i) {
       CheckValue(base, name, a.axis.values[i],
@@ -105,9 +108,9 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                        " > " + o.FieldName("stop") + " = " + FormatNumber(stop) +
                        ": empty sweep range");
     }
-    if ((stop - start) / step + 1.0 > kMaxPoints) {
-      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
-                       ": more than 1e7 points from " + FormatNumber(start) +
+    if (!((stop - start) / step + 1.0 <= kMaxSweepPoints)) {
+      throw InputError(o.FieldName("step") + " = " + FormatNumber(step) + ": more than " +
+                       FormatNumber(kMaxSweepPoints) + " points from " + FormatNumber(start) +
                        " to " + FormatNumber(stop));
     }
     a.axis.values = RangeValues(start, stop, step);
@@ -156,6 +159,32 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
   }
 }
 
+// poincare.csv has a row per stroboscopic sample of every point, and the
+// samples are held in memory until the outputs are written: their total is
+// bounded like any output table's rows. Counted point by point (the period
+// and t_a may be swept), stopping once past the bound.
+void CheckPoincareRows(const SweepSpec& spec, const Scenario& base) {
+  const PoincareOptions& p = spec.options.poincare;
+  if (!p.enabled) return;
+  const std::vector<SweepAxis> axes = spec.Axes();
+  const long points = SweepSize(axes);
+  Scenario sc = base;
+  double rows = 0.0;
+  for (long i = 0; i < points && rows <= kMaxOutputRows; ++i) {
+    const std::vector<double> v = SweepValues(axes, i);
+    for (size_t a = 0; a < axes.size(); ++a) sc.Set(axes[a].name, v[a]);
+    const double period = StrobePeriod(sc, p);
+    if (sc.t_a >= p.t_skip && period > 0.0) rows += std::floor((sc.t_a - p.t_skip) / period) + 1.0;
+  }
+  if (rows > kMaxOutputRows) {
+    throw InputError("sweep.poincare: more than " + FormatNumber(kMaxOutputRows) +
+                     " stroboscopic samples (rows of poincare.csv) over the sweep's " +
+                     std::to_string(points) + " points, t_skip = " + FormatNumber(p.t_skip) +
+                     " s, period = " + FormatNumber(StrobePeriod(base, p)) +
+                     " s: strobe less often, later or at fewer points");
+  }
+}
+
 }  // namespace
 
 std::vector<SweepAxis> SweepSpec::Axes() const {
@@ -195,6 +224,14 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
       throw InputError("sweep.grid[1].parameter = \"" + axes[1].axis.name +
                        "\": the same parameter as sweep.grid[0]");
     }
+    // The bound is on the grid's points, not on each axis.
+    const double n0 = static_cast<double>(axes[0].axis.values.size());
+    const double n1 = static_cast<double>(axes[1].axis.values.size());
+    if (n0 * n1 > kMaxSweepPoints) {
+      throw InputError("sweep.grid: " + FormatNumber(n0) + " x " + FormatNumber(n1) + " = " +
+                       FormatNumber(n0 * n1) + " points, more than " +
+                       FormatNumber(kMaxSweepPoints));
+    }
   } else {
     axes.push_back(ReadAxis(s, base));
   }
@@ -213,6 +250,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   sweep.sensitivity.estimate_lyapunov = false;
   std::string error;
   if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
+  CheckPoincareRows(spec, base);
   return spec;
 }
 

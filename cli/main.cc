@@ -15,6 +15,7 @@
 #include "distributed.h"
 #include "errors.h"
 #include "job.h"
+#include "message.h"
 
 namespace {
 
@@ -34,6 +35,7 @@ Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
 
 int main(int argc, char** argv) {
   using stickslip::cli::kExitBadInput;
+  using stickslip::cli::MessageLine;
   // Under mpirun: the processes of the run (MPI initialised); else one.
   stickslip::cli::Processes processes(&argc, &argv);
   const bool speak = processes.root();  // one rank prints help and usage errors
@@ -45,14 +47,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(STICKSLIP_VERSION));
 
   std::string job_file;
-  std::string out_dir;
+  std::string out_dir;  // given (even as "") when --out was on the line
   int threads = -1;
   bool quiet = false;
   CLI::App* run = app.add_subcommand(
       "run", "Run a job; results go to DIR/ (written atomically via DIR.partial/).");
   run->add_option("job", job_file, "Job file (JSON)")->required();
-  run->add_option("--out,-o", out_dir,
-                  "Result directory (default: out/<job file stem>)");
+  CLI::Option* out_option = run->add_option(
+      "--out,-o", out_dir, "Result directory (default: out/<job file stem>)");
   run->add_option("--threads,-j", threads,
                   "Worker threads for sweeps and ensembles, 0 = all cores "
                   "(overrides \"sweep.threads\", \"ensemble.threads\")")
@@ -79,26 +81,42 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return speak ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    if (speak) std::cerr << "error: " << e.what() << " (see stickslip --help)\n";
+    if (speak) {
+      std::cerr << MessageLine(std::string("error: ") + e.what() + " (see stickslip --help)")
+                << "\n";
+    }
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    if (speak) std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
     return kExitBadInput;
   }
 
-  if (*run) {
-    stickslip::cli::RunRequest request;
-    request.job_file = job_file;
-    if (!out_dir.empty()) request.out_dir = out_dir;
-    if (threads >= 0) request.threads = threads;
-    request.quiet = quiet;
-    request.processes = &processes;
-    return stickslip::cli::RunCommand(request, std::cout, std::cerr);
-  }
-  if (!speak) return 0;  // validate and params: rank 0 answers for all
-  if (*validate) {
-    return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
-  }
-  if (*params) {
-    stickslip::cli::PrintParameterTable(std::cout);
-    return 0;
+  // The commands catch everything about a job themselves; this is the last
+  // net, so that no exception ever ends the program with abort().
+  try {
+    if (*run) {
+      stickslip::cli::RunRequest request;
+      request.job_file = job_file;
+      if (out_option->count() > 0) request.out_dir = out_dir;  // "" is an error
+      if (threads >= 0) request.threads = threads;
+      request.quiet = quiet;
+      request.processes = &processes;
+      return stickslip::cli::RunCommand(request, std::cout, std::cerr);
+    }
+    if (!speak) return 0;  // validate and params: rank 0 answers for all
+    if (*validate) {
+      return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
+    }
+    if (*params) {
+      stickslip::cli::PrintParameterTable(std::cout);
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
+    return stickslip::cli::kExitRuntimeFailure;
+  } catch (...) {
+    std::cerr << "error: unknown failure\n";
+    return stickslip::cli::kExitRuntimeFailure;
   }
   return kExitBadInput;
 }

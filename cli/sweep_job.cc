@@ -33,13 +33,14 @@ constexpr const char* kPointsFormat = "stickslip-sweep-points-2";
 class SweepJob : public Job {
  public:
   SweepJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-           SweepSpec spec, bool plot)
+           SweepSpec spec, bool plot, JobLimits limits)
       : context_(std::move(context)),
         scenario_(std::move(scenario)),
         options_(std::move(options)),
         spec_(std::move(spec)),
         sweep_axes_(spec_.Axes()),
-        plot_(plot) {}
+        plot_(plot),
+        limits_(limits) {}
 
   std::string kind() const override { return "sweep"; }
   bool ResumesFromStaging() const override { return true; }
@@ -65,6 +66,7 @@ class SweepJob : public Job {
                           /*resolve_defaults=*/false, options_);
     j["sweep"] = SweepToJson(spec_, Threads(ctx));
     j["output"] = Json{{"plot", plot_}};
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
 
@@ -82,6 +84,7 @@ class SweepJob : public Job {
     Json j = Resolved(none);
     j.erase("description");
     j.erase("output");
+    j.erase("limits");
     j["sweep"].erase("threads");
     j["format"] = kPointsFormat;
     return Fingerprint(j.dump());
@@ -101,6 +104,7 @@ class SweepJob : public Job {
   SweepSpec spec_;
   std::vector<SweepAxis> sweep_axes_;
   bool plot_;
+  JobLimits limits_;
 };
 
 // points.jsonl: one record per finished point, keyed by its grid index.
@@ -135,7 +139,10 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   // Only the journal of an interrupted run of this very job may be reused;
   // everything else in the staging directory is stale.
   for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kPointsFile) fs::remove_all(entry.path());
+    if (entry.path().filename() != kPointsFile &&
+        !OutputDirectory::IsBookkeeping(entry.path())) {
+      fs::remove_all(entry.path());
+    }
   }
   std::vector<SweepPoint> points(static_cast<size_t>(total));
   std::vector<char> have(static_cast<size_t>(total), 0);
@@ -162,8 +169,11 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   Progress progress(ctx.err, !ctx.quiet, "sweep", "points", total, resumed_count);
   long computed = 0;
   // A failed append stops the sweep: points computed after it would be lost.
+  // So does the job's budget (limits): the points finished until then stay
+  // in the journal, and the next run resumes from them.
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
+  BudgetWatch watch(limits_, &cancel);
   // Stores and journals a finished point; false once the journal failed.
   auto record = [&](const SweepPoint& p, const Json& payload) {
     const bool appended = journal.Append(p.index, payload);
@@ -174,6 +184,8 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     return appended;
   };
   if (IsDistributed(ctx)) {
+    // The budget (limits) is not applied across processes: each worker's
+    // runs keep the job's solver limits, and a killed job resumes.
     std::string error;
     if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
     WorkItems work = Work(ctx);
@@ -190,15 +202,28 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     work.journal = journal.path();
     RunWorkItems(*ctx.processes, work);
   } else {
+    SimulatorOptions options = options_;
+    options.budget = watch.budget();
     // Serialised by RunSweep. Nothing may throw out of it (it may run inside
     // a parallel region), so failures are recorded and raised afterwards.
     auto on_point = [&](const SweepPoint& p) {
       if (p.index < 0 || p.index >= total) return;
+      // A point that may have been stopped by the budget is not a result.
+      if (watch.exhausted() && !p.ok) return;
       if (!record(p, SweepPointToJson(p))) cancel = true;
     };
     std::string error;
-    const bool swept = RunSweep(scenario_, options_, sweep_axes_, sweep, skip, on_point, &error);
-    if (!swept && !journal.failed()) throw InputError(error);
+    const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
+    if (watch.exhausted() && !journal.failed() &&
+        std::count(have.begin(), have.end(), 0) > 0) {
+      journal.Close();
+      progress.Update(computed, true);
+      throw RuntimeError("stopped: " + watch.Reason() + " after " +
+                         std::to_string(resumed_count + computed) + " of " +
+                         std::to_string(total) + " points");
+    }
+    // Cancelled by the budget after the last point finished: a whole result.
+    if (!swept && !journal.failed() && !watch.exhausted()) throw InputError(error);
   }
   journal.Close();  // throws if a point could not be recorded
   progress.Update(computed, true);
@@ -424,9 +449,10 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
                      "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
   SweepSpec spec = ReadSweep(*s, scenario);
+  const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return std::make_unique<SweepJob>(ctx, std::move(scenario), std::move(options),
-                                    std::move(spec), plot);
+                                    std::move(spec), plot, limits);
 }
 
 }  // namespace

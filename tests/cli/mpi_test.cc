@@ -181,6 +181,9 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
   std::string kept;
   for (size_t i = 0; i < 8; ++i) kept += lines[i] + "\n";
   WriteFile(dir / "res.partial/points.jsonl", kept);
+  // The stamp a killed run leaves in its staging directory (a directory
+  // without one is not stickslip's and is never resumed or removed).
+  WriteFile(dir / "res.partial/.stickslip-dir", ReadFile(dir / "full/.stickslip-dir"));
   const CliResult r = RunMpi(dir.path(), 2, "run job.json --out res --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("resuming: 7 of 21 points"), std::string::npos) << r.err;

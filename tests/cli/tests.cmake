@@ -19,6 +19,16 @@ stickslip_add_test(cli_identify_tests
   LIBS stickslip::jobs)
 add_dependencies(cli_identify_tests stickslip)
 
+# Hostile input through the real binary (exit 2, at most two short lines,
+# nothing left behind, within 10 s and 1 GB), including the cases the fuzz
+# targets (fuzz/) found; kill -9 at every commit rename and at random
+# moments, then a rerun; the job budget ("limits").
+stickslip_add_test(cli_hardening_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/hostile_inputs_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/crash_recovery_test.cc
+  LIBS stickslip::jobs)
+add_dependencies(cli_hardening_tests stickslip)
+
 # identify on the independent reference corpus (tests/reference), through
 # the binary: needs the corpus fixture.
 add_executable(cli_lab_corpus_tests ${CMAKE_CURRENT_LIST_DIR}/lab_corpus_test.cc)

@@ -5,9 +5,14 @@
 #include "distributed.h"
 
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <iomanip>
+#include <list>
+#include <sstream>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -33,9 +38,48 @@ constexpr int kTagRequest = 1;  // worker -> 0: results, and maybe a request for
 constexpr int kTagWork = 2;     // 0 -> worker: a batch; empty: the stage is over
 constexpr int kTagFinish = 3;   // 0 -> worker: the job is over, with its exit code
 constexpr int kTagAck = 4;      // worker -> 0: kTagFinish received
-// How long a process waiting for messages sleeps between polls: short
-// against a run (1.6 to 16 ms), long enough that idle ranks cost nothing.
-constexpr std::chrono::microseconds kPoll(500);
+
+// Where one process's time went in a stage [ns, summed over its threads]:
+// for the statistics line of rank 0.
+struct Times {
+  std::atomic<std::int64_t> compute{0};  // the items' own work
+  std::atomic<std::int64_t> encode{0};   // payloads to JSON text
+  std::atomic<std::int64_t> idle{0};     // compute threads waiting for the next index
+  std::atomic<long> items{0};            // items computed
+};
+
+// Polling for messages. Open MPI's blocking calls spin, and waking a
+// sleeping thread costs tens of microseconds of CPU on a loaded machine, so
+// a process that waits for a message sleeps between polls: 50 us after a
+// message and twice as long after each empty poll, up to a limit of half
+// the mean time of an item so far (a process asks for more with two items
+// per thread still queued, so an answer within half an item is in time),
+// within [200 us, a cap]. A worker polls only while it waits for an answer;
+// else it wakes when its queue runs low, and every 50 ms in case rank 0
+// ended the job.
+class Backoff {
+ public:
+  explicit Backoff(std::chrono::microseconds cap) : cap_(cap), limit_(cap) {}
+  void Reset() { next_ = kFirst; }
+  void Adapt(const Times& times) {
+    const long n = times.items.load();
+    if (n == 0) return;
+    const std::int64_t half = times.compute.load() / n / 2000;  // [us]
+    limit_ = std::chrono::microseconds(std::clamp<std::int64_t>(half, 200, cap_.count()));
+  }
+  std::chrono::microseconds Next() {
+    const std::chrono::microseconds d = std::min(next_, limit_);
+    next_ = std::min(limit_, 2 * next_);
+    return d;
+  }
+
+ private:
+  static constexpr std::chrono::microseconds kFirst{50};
+  std::chrono::microseconds cap_, limit_;
+  std::chrono::microseconds next_{kFirst};
+};
+constexpr std::chrono::microseconds kPollCap(10000);    // waiting for a message in a stage
+constexpr std::chrono::microseconds kQuietPoll(50000);  // a worker with work queued
 
 // Byte strings of 64-bit integers and length-prefixed bytes.
 class Writer {
@@ -83,9 +127,28 @@ struct Done {
   std::string text;
 };
 
+std::int64_t Nanoseconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
+}
+
+// CPU time of the calling thread [ns].
+std::int64_t ThreadCpuNanoseconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
 // The indices queued for this process's compute threads and their results.
+// The main thread is woken only when the queue falls to its low water mark
+// (time to ask for more), not for every finished item: results wait for its
+// next poll or request.
 class LocalWork {
  public:
+  // Queued at most two items per compute thread: time to ask for more.
+  void SetSlots(int slots) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    low_water_ = 2 * static_cast<size_t>(slots);
+  }
   void Add(const std::vector<long>& batch) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -93,9 +156,9 @@ class LocalWork {
     }
     work_cv_.notify_all();
   }
-  size_t Queued() const {
+  bool Low() const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return queue_.size();
+    return queue_.size() <= low_water_;
   }
   // No more batches: compute threads return once the queue is empty.
   void Close() {
@@ -112,15 +175,12 @@ class LocalWork {
     if (queue_.empty()) return false;
     *index = queue_.front();
     queue_.pop_front();
-    done_cv_.notify_all();  // the queue shrank: the main thread may ask for more
+    if (queue_.size() <= low_water_) main_cv_.notify_all();
     return true;
   }
   void Finished(Done d) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_.push_back(std::move(d));
-    }
-    done_cv_.notify_all();
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_.push_back(std::move(d));
   }
   std::vector<Done> Take() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -128,15 +188,17 @@ class LocalWork {
     d.swap(done_);
     return d;
   }
-  // Main thread: returns when an item finished or was taken, or after `timeout`.
-  void Wait(std::chrono::microseconds timeout) {
+  // Main thread: sleeps for `timeout`, or, if `until_low`, until the queue
+  // is at the low water mark if that comes first.
+  void Wait(std::chrono::microseconds timeout, bool until_low) {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_cv_.wait_for(lock, timeout);
+    main_cv_.wait_for(lock, timeout, [&] { return until_low && queue_.size() <= low_water_; });
   }
 
  private:
+  size_t low_water_{0};
   mutable std::mutex mutex_;
-  std::condition_variable work_cv_, done_cv_;
+  std::condition_variable work_cv_, main_cv_;
   std::deque<long> queue_;
   std::vector<Done> done_;
   bool closed_{false};
@@ -146,20 +208,30 @@ class LocalWork {
 // whose threads each take indices from `local` until it is closed.
 class ComputeThreads {
  public:
-  ComputeThreads(const WorkItems& work, LocalWork* local)
+  ComputeThreads(const WorkItems& work, LocalWork* local, Times* times)
       : local_(local), pool_(work.items_in_parallel ? work.threads : 1) {
-    thread_ = std::thread([this, &work] {
-      pool_.ForEach(pool_.size(), [this, &work](long, HybridSimulator& simulator) {
+    local_->SetSlots(pool_.size());
+    thread_ = std::thread([this, &work, times] {
+      pool_.ForEach(pool_.size(), [this, &work, times](long, HybridSimulator& simulator) {
+        using Clock = std::chrono::steady_clock;
         long index = 0;
-        while (local_->Next(&index)) {
+        for (Clock::time_point t0 = Clock::now(); local_->Next(&index); t0 = Clock::now()) {
+          const Clock::time_point t1 = Clock::now();
           Done d;
           d.index = index;
           try {
-            d.text = work.compute(index, simulator).dump();
+            const Json payload = work.compute(index, simulator);
+            const Clock::time_point t2 = Clock::now();
+            d.text = payload.dump();
+            times->compute += Nanoseconds(t2 - t1);
+            times->encode += Nanoseconds(Clock::now() - t2);
             d.ok = true;
           } catch (const std::exception& e) {
             d.text = e.what();
           }
+          // The wait for the first index is the start of the stage, not a
+          // shortage of work.
+          if (times->items.fetch_add(1) > 0) times->idle += Nanoseconds(t1 - t0);
           local_->Finished(std::move(d));
         }
       });
@@ -252,9 +324,50 @@ class StopSignals {
 };
 
 #ifdef STICKSLIP_HAVE_MPI
-void Send(int dest, int tag, const std::string& bytes) {
-  MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD);
+// Messages on their way. MPI_Send does not return before the receiver
+// takes the message (Open MPI spins meanwhile, a millisecond and more when
+// the receiver sleeps between polls), so every message is sent with
+// MPI_Isend and its buffer kept here until MPI reports it delivered.
+class Outbox {
+ public:
+  void Send(int dest, int tag, std::string bytes) {
+    Reap();
+    sends_.emplace_back();
+    Pending& p = sends_.back();
+    p.bytes = std::move(bytes);
+    MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag,
+              MPI_COMM_WORLD, &p.request);
+  }
+  // Forgets the messages delivered so far.
+  void Reap() {
+    for (auto it = sends_.begin(); it != sends_.end();) {
+      int done = 0;
+      MPI_Test(&it->request, &done, MPI_STATUS_IGNORE);
+      it = done ? sends_.erase(it) : std::next(it);
+    }
+  }
+  // Waits until every message is delivered (before MPI_Finalize).
+  void Flush() {
+    while (!sends_.empty()) {
+      Reap();
+      if (!sends_.empty()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+
+ private:
+  struct Pending {
+    std::string bytes;
+    MPI_Request request{};
+  };
+  std::list<Pending> sends_;
+};
+
+Outbox& Messages() {
+  static Outbox outbox;
+  return outbox;
 }
+
+void Send(int dest, int tag, std::string bytes) { Messages().Send(dest, tag, std::move(bytes)); }
 
 // Receives the message `status` describes (from MPI_Iprobe).
 std::string Receive(const MPI_Status& status) {
@@ -279,20 +392,25 @@ class Coordinator {
  public:
   Coordinator(Processes& processes, const WorkItems& work, long stage)
       : processes_(processes), work_(work), stage_(stage),
-        slots_of_(static_cast<size_t>(processes.size()), 0) {}
+        slots_of_(static_cast<size_t>(processes.size()), 0),
+        times_of_(static_cast<size_t>(processes.size()), std::array<std::int64_t, 4>{}) {}
 
   bool Run() {
+    const auto start = std::chrono::steady_clock::now();
+    const std::int64_t cpu0 = ThreadCpuNanoseconds();
     LocalWork local;
+    Times times;
     bool more = true;
     {
-      ComputeThreads compute(work_, &local);
+      ComputeThreads compute(work_, &local, &times);
       slots_of_[0] = compute.slots();
       StopSignals signals(work_, work_.items - static_cast<long>(work_.todo.size()));
       for (auto& [source, bytes] : processes_.early_requests()) ReadRequest(source, bytes);
       processes_.early_requests().clear();
+      Backoff backoff(kPollCap);
       while (!Over() || stopped_ < processes_.size() - 1) {
         bool event = false;
-        if (!Exhausted() && local.Queued() <= static_cast<size_t>(slots_of_[0])) {
+        if (!Exhausted() && local.Low()) {
           local.Add(Hand(slots_of_[0]));
           event = true;
         }
@@ -300,11 +418,19 @@ class Coordinator {
           Deliver(0, std::move(d));
           event = true;
         }
-        event = Poll() || event;
+        if (Poll()) {
+          backoff.Reset();
+          event = true;
+        }
         event = Answer() || event;
-        if (!event) local.Wait(kPoll);
+        backoff.Adapt(times);
+        if (!event) local.Wait(backoff.Next(), !Exhausted());
       }
       more = !stop_;
+    }
+    times_of_[0] = {times.compute, times.encode, times.idle, ThreadCpuNanoseconds() - cpu0};
+    if (work_.stats != nullptr && !work_.todo.empty()) {
+      *work_.stats << Statistics(std::chrono::steady_clock::now() - start) << "\n";
     }
     if (callback_error_) std::rethrow_exception(callback_error_);
     if (!error_.empty()) throw RuntimeError(error_);
@@ -315,14 +441,35 @@ class Coordinator {
   bool Exhausted() const { return stop_ || next_ == work_.todo.size(); }
   bool Over() const { return Exhausted() && out_ == 0; }
 
-  // The next batch for a process running `slots` items at once: at most two
+  // "distributed: 351 points on 2 processes, 2 threads in all, 3.1 s: ..."
+  std::string Statistics(std::chrono::steady_clock::duration wall) const {
+    std::array<double, 4> sum{};  // compute, encode, idle, messaging [s]
+    long slots = 0;
+    for (size_t r = 0; r < times_of_.size(); ++r) {
+      for (size_t k = 0; k < 4; ++k) sum[k] += 1e-9 * static_cast<double>(times_of_[r][k]);
+      slots += slots_of_[r];
+    }
+    const double items = static_cast<double>(work_.todo.size());
+    const double overhead = sum[1] + sum[3];  // encoding + the main threads' CPU
+    std::ostringstream os;
+    os << std::setprecision(3) << "distributed: " << work_.todo.size() << " " << work_.noun
+       << " on " << processes_.size() << " processes, " << slots << " threads in all, "
+       << 1e-9 * static_cast<double>(Nanoseconds(wall)) << " s: the items took " << sum[0]
+       << " s, messaging " << overhead << " s of CPU (" << 1e6 * overhead / items
+       << " us per item, " << 100.0 * overhead / std::max(sum[0], 1e-12)
+       << "% of the items' time), threads waited "
+       << 100.0 * sum[2] / std::max(sum[0] + sum[2], 1e-12) << "% of their time for work";
+    return os.str();
+  }
+
+  // The next batch for a process running `slots` items at once: at most four
   // per slot, fewer towards the end so that the last items spread over all
   // processes.
   std::vector<long> Hand(int slots) {
     long known = 0;
     for (int s : slots_of_) known += s > 0 ? s : slots_of_[0];
     const long remaining = static_cast<long>(work_.todo.size() - next_);
-    const long size = std::max(1L, std::min(2L * slots, (remaining + 2 * known - 1) / (2 * known)));
+    const long size = std::max(1L, std::min(4L * slots, (remaining + 2 * known - 1) / (2 * known)));
     const size_t end = next_ + static_cast<size_t>(std::min(size, remaining));
     std::vector<long> batch(work_.todo.begin() + static_cast<long>(next_),
                             work_.todo.begin() + static_cast<long>(end));
@@ -358,6 +505,7 @@ class Coordinator {
       return;
     }
     slots_of_[static_cast<size_t>(source)] = static_cast<int>(r.Int());
+    for (std::int64_t& t : times_of_[static_cast<size_t>(source)]) t = r.Int();
     const bool want_more = r.Int() != 0;
     const long n = static_cast<long>(r.Int());
     for (long k = 0; k < n; ++k) {
@@ -412,6 +560,8 @@ class Coordinator {
   const WorkItems& work_;
   long stage_;
   std::vector<int> slots_of_;  // items each rank runs at once (0: not yet known)
+  // Per rank, cumulative [ns]: compute, encode, idle, main-thread CPU.
+  std::vector<std::array<std::int64_t, 4>> times_of_;
   size_t next_{0};             // todo[next_] is the next index to hand out
   long out_{0};                // handed out, not yet back
   bool stop_{false};
@@ -424,17 +574,24 @@ class Coordinator {
 #ifdef STICKSLIP_HAVE_MPI
 // A worker's side of a stage. False if the job ended instead.
 bool Serve(Processes& processes, const WorkItems& work, long stage) {
+  const std::int64_t cpu0 = ThreadCpuNanoseconds();
   LocalWork local;
-  ComputeThreads compute(work, &local);
+  Times times;
+  ComputeThreads compute(work, &local, &times);
   const size_t slots = static_cast<size_t>(compute.slots());
   bool asked = false;  // a request with want_more is unanswered
+  Backoff backoff(kPollCap);
   for (;;) {
     const std::vector<Done> done = local.Take();
-    const bool want = !asked && local.Queued() <= slots;
+    const bool want = !asked && local.Low();
     if (!done.empty() || want) {
       Writer m;
       m.Int(stage);
       m.Int(static_cast<std::int64_t>(slots));
+      for (std::int64_t t : {times.compute.load(), times.encode.load(), times.idle.load(),
+                             ThreadCpuNanoseconds() - cpu0}) {
+        m.Int(t);
+      }
       m.Int(want ? 1 : 0);
       m.Int(static_cast<std::int64_t>(done.size()));
       for (const Done& d : done) {
@@ -447,9 +604,11 @@ bool Serve(Processes& processes, const WorkItems& work, long stage) {
     }
     MPI_Status status;
     if (!Probe(0, MPI_ANY_TAG, &status)) {
-      local.Wait(kPoll);
+      backoff.Adapt(times);
+      local.Wait(asked ? backoff.Next() : kQuietPoll, !asked);
       continue;
     }
+    backoff.Reset();
     const std::string bytes = Receive(status);
     Reader r(bytes);
     if (status.MPI_TAG == kTagFinish) {
@@ -564,19 +723,22 @@ int Processes::Finish(int code) {
     for (int w = 1; w < size_; ++w) Send(w, kTagFinish, m.bytes());
     // Everything a worker sent before its acknowledgement arrives first
     // (MPI keeps the order between two ranks): read and drop it.
+    Backoff backoff(kPollCap);
     for (int acks = 0; acks < size_ - 1;) {
       if (!Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, &status)) {
-        std::this_thread::sleep_for(kPoll);
+        std::this_thread::sleep_for(backoff.Next());
         continue;
       }
       Receive(status);
       acks += status.MPI_TAG == kTagAck ? 1 : 0;
     }
+    Messages().Flush();
     return code;
   }
+  Backoff backoff(kPollCap);
   while (!finished_) {
     if (!Probe(0, MPI_ANY_TAG, &status)) {
-      std::this_thread::sleep_for(kPoll);
+      std::this_thread::sleep_for(backoff.Next());
       continue;
     }
     const std::string bytes = Receive(status);
@@ -585,6 +747,7 @@ int Processes::Finish(int code) {
     SetFinished(static_cast<int>(r.Int()));
     Send(0, kTagAck, std::string());
   }
+  Messages().Flush();
   return finish_code_;
 #else
   return code;

@@ -25,11 +25,11 @@
 //
 // Messages are point-to-point byte strings on MPI_COMM_WORLD, sent and
 // polled only by each process's main thread (MPI_THREAD_FUNNELED); compute
-// threads never call MPI. A waiting process sleeps between polls (0.5 ms) so
-// that idle ranks do not take cores from busy ones on an oversubscribed
-// machine. Protocol of one stage, s = the stage's number (every rank counts
+// threads never call MPI. A waiting process sleeps between polls (50 us
+// after a message, doubling up to 1-2 ms; distributed.cc, Backoff) so that
+// idle ranks do not take cores from busy ones on an oversubscribed machine. Protocol of one stage, s = the stage's number (every rank counts
 // its stages; jobs call RunWorkItems in the same order on every rank):
-//   worker -> 0  kTagRequest  {s, slots, want_more, n, n x (index, ok, bytes)}
+//   worker -> 0  kTagRequest  {s, slots, 4 times, want_more, n, n x (index, ok, bytes)}
 //   0 -> worker  kTagWork     {s, n, n x index}; n = 0: the stage is over
 // Rank 0 answers every request with want_more exactly once: with a batch, or
 // (when none is left) with the end of the stage once every item handed out
@@ -51,6 +51,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,13 @@ struct WorkItems {
   // Empty: no such line.
   std::filesystem::path journal;
   std::string label{"stickslip"};  // the job file, for that line
+  // If set, rank 0 writes one line here at the end of a stage that computed
+  // something: the items, processes and threads, the wall time, the time
+  // the items took (summed over threads), the CPU time of messaging (the
+  // main threads of all processes, which send, receive, parse and journal,
+  // plus turning payloads into JSON) per item and as a share of the items'
+  // time, and the share of time the compute threads waited for work.
+  std::ostream* stats{nullptr};
 };
 
 // Runs one stage over the processes (collective: every rank calls it, in the

@@ -135,6 +135,7 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
     }
     work.on_result = record;
     work.journal = journal->path();
+    if (!ctx.quiet) work.stats = ctx.err;
     RunWorkItems(*ctx.processes, work);
   } else {
     // A failed append stops the ensemble: samples computed after it would be lost.

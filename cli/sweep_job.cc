@@ -188,6 +188,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
       return record(p, payload);
     };
     work.journal = journal.path();
+    if (!ctx.quiet) work.stats = ctx.err;
     RunWorkItems(*ctx.processes, work);
   } else {
     // Serialised by RunSweep. Nothing may throw out of it (it may run inside

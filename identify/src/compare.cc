@@ -12,9 +12,7 @@
 namespace stickslip::identify {
 
 bool IsCandidateTerm(const std::string& term) {
-  for (const ParameterInfo& info : ModelParameterTable()) {
-    if (term == info.name) return true;
-  }
+  if (FindParameterInfo(term) != nullptr) return true;  // also a friction field's mu_K
   const std::vector<std::string>& s = SensorParameterNames();
   return std::find(s.begin(), s.end(), term) != s.end() || term == "alpha0" ||
          term == "omega0" || term == "c0";

@@ -159,8 +159,31 @@ TEST(LabCorpus, StaticFrictionIsFoundMissingAndChosen) {
   }
 }
 
-// c_v = 2 N s/m in the data, which the model lacks: not adequate, and the
-// warning names unmodelled friction among the causes.
+// c_v = 2 N s/m in the data: the Coulomb model is not adequate; the
+// comparison picks the candidate that fits c_v, which recovers c_v, mu, b_m
+// and k_e within 3 SE (the recording is the independent rig's, whose viscous
+// term is the force -c_v xdot that libsim models).
+TEST(LabCorpus, ViscousCartFrictionIsFoundMissingAndChosen) {
+  const json r = Recordings("f_viscous_cart").front();
+  const json cands = json::array({{{"name", "coulomb"}, {"add", json::array()}},
+                                  {{"name", "viscous"}, {"add", {"c_v"}}}});
+  const json res = RunFit(r, json{{"c_v", 1.0}, {"fit", {{"candidates", cands}}}});
+  ASSERT_TRUE(res.value("ok", false));
+  const json& c = res["comparison"];
+  EXPECT_EQ(c["chosen"], "viscous") << c["reason"];
+  EXPECT_FALSE(c["candidates"][0]["adequate"].get<bool>());
+  EXPECT_TRUE(c["candidates"][1]["adequate"].get<bool>()) << c["candidates"][1]["warnings"];
+  ASSERT_EQ(c["likelihood_ratio_tests"].size(), 1u);
+  EXPECT_LT(c["likelihood_ratio_tests"][0]["p_value"].get<double>(), 1e-6);
+  for (const std::string name : {"c_v", "mu", "b_m", "k_e"}) {
+    const json& p = res["parameters"][name];
+    EXPECT_LE(std::fabs(p["estimate"].get<double>() - Truth(r, name)),
+              3.0 * p["std_error"].get<double>()) << name << " = " << p["estimate"];
+  }
+}
+
+// The same recording fitted without c_v: not adequate, and the warning
+// names unmodelled friction among the causes.
 TEST(LabCorpus, ViscousCartFrictionIsReportedAsAMisfit) {
   const json r = Recordings("f_viscous_cart").front();
   const json res = RunFit(r, json::object());

@@ -33,7 +33,8 @@ struct Candidate {
 };
 
 // Whether `term` may be added or removed: a model parameter name
-// (ModelParameterTable), a sensor name (SensorParameterNames) or an
+// (ModelParameterTable, e.g. mu_static, c_v, v_stribeck; a friction field's
+// mu_K and mu_static_K, FindParameterInfo), a sensor name (SensorParameterNames) or an
 // initial-state name (alpha0, omega0, c0).
 bool IsCandidateTerm(const std::string& term);
 

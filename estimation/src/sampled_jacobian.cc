@@ -18,6 +18,18 @@ double SampledFunction::SignalNorm2(const double* base) const {
   return s;
 }
 
+double SampledFunction::BlockSignalNorm2(int block, const double* base_block) const {
+  double s = 0.0;
+  const int rows = BlockRows(*this, block);
+  for (int i = 0; i < rows; ++i) s += base_block[i] * base_block[i];
+  return s;
+}
+
+int BlockRows(const SampledFunction& f, int block) {
+  const int end = block + 1 < f.num_blocks() ? f.block_offset(block + 1) : f.num_rows();
+  return end - f.block_offset(block);
+}
+
 // One simulation: block `block` at z + dz e_coordinate (coordinate -1: at z).
 struct SampledJacobian::Task {
   int block{0};
@@ -155,7 +167,7 @@ bool SampledJacobian::NeedsCalibration() const {
 bool SampledJacobian::Calibrate(const SampledFunction& f, const double* z,
                                 const double* base, std::string* error) {
   const int p = f.num_coordinates();
-  const double y2 = f.SignalNorm2(base);
+  const double y2 = f.LocalStepCalibration() ? 0.0 : f.SignalNorm2(base);
   std::vector<Task> tasks;
   for (int k = 0; k < p; ++k) {
     for (int b = 0; b < f.num_blocks(); ++b) {
@@ -168,17 +180,23 @@ bool SampledJacobian::Calibrate(const SampledFunction& f, const double* z,
   }
   if (!RunTasks(f, z, &tasks, error)) return false;
   std::vector<double> d2(static_cast<size_t>(p), 0.0);
+  // With local calibration: the signal of the blocks each coordinate moves.
+  std::vector<double> local_y2(static_cast<size_t>(p), 0.0);
   for (const Task& t : tasks) {
     const double* r = base + f.block_offset(t.block);
     for (size_t i = 0; i < t.out.size(); ++i) {
       const double d = t.out[i] - r[i];
       d2[static_cast<size_t>(t.coordinate)] += d * d;
     }
+    if (f.LocalStepCalibration()) {
+      local_y2[static_cast<size_t>(t.coordinate)] += f.BlockSignalNorm2(t.block, r);
+    }
   }
   std::vector<double> steps(static_cast<size_t>(p));
   for (int k = 0; k < p; ++k) {
     const double h = std::fabs(Step(f, k, z));
-    const double change = std::sqrt(d2[static_cast<size_t>(k)] / std::max(y2, 1e-300));
+    const double signal = f.LocalStepCalibration() ? local_y2[static_cast<size_t>(k)] : y2;
+    const double change = std::sqrt(d2[static_cast<size_t>(k)] / std::max(signal, 1e-300));
     const double unit = f.StepUnit(k, z);
     double next = change > 0.0 ? h * options_.step_target / change : h;
     next = std::min(std::max(next, options_.min_relative_step * unit),
@@ -191,6 +209,54 @@ bool SampledJacobian::Calibrate(const SampledFunction& f, const double* z,
 
 bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const double* base,
                               double* base_out, double* jacobian, std::string* error) {
+  const int p = f.num_coordinates();
+  std::fill(jacobian, jacobian + static_cast<size_t>(f.num_rows()) * p, 0.0);
+  return ComputeColumns(
+      f, z, base, base_out,
+      [&](int coordinate, int block, const Vector& d) {
+        const size_t off = static_cast<size_t>(f.block_offset(block));
+        for (size_t i = 0; i < d.size(); ++i) {
+          jacobian[(off + i) * p + static_cast<size_t>(coordinate)] = d[i];
+        }
+      },
+      error);
+}
+
+bool SampledJacobian::ComputeBlocks(const SampledFunction& f, const double* z,
+                                    const double* base, double* base_out,
+                                    std::vector<BlockJacobian>* blocks, std::string* error) {
+  const int p = f.num_coordinates();
+  const int nb = f.num_blocks();
+  blocks->assign(static_cast<size_t>(nb), BlockJacobian{});
+  // Column index of coordinate k in block b's matrix.
+  std::vector<std::vector<int>> where(static_cast<size_t>(nb));
+  for (int b = 0; b < nb; ++b) {
+    BlockJacobian& bj = (*blocks)[static_cast<size_t>(b)];
+    bj.rows = BlockRows(f, b);
+    where[static_cast<size_t>(b)].assign(static_cast<size_t>(p), -1);
+    for (int k = 0; k < p; ++k) {
+      if (!f.DependsOn(b, k)) continue;
+      where[static_cast<size_t>(b)][static_cast<size_t>(k)] =
+          static_cast<int>(bj.coordinates.size());
+      bj.coordinates.push_back(k);
+    }
+    bj.values.assign(static_cast<size_t>(bj.rows) * bj.coordinates.size(), 0.0);
+  }
+  return ComputeColumns(
+      f, z, base, base_out,
+      [&](int coordinate, int block, const Vector& d) {
+        BlockJacobian& bj = (*blocks)[static_cast<size_t>(block)];
+        const size_t m = bj.coordinates.size();
+        const size_t c = static_cast<size_t>(
+            where[static_cast<size_t>(block)][static_cast<size_t>(coordinate)]);
+        for (size_t i = 0; i < d.size(); ++i) bj.values[i * m + c] = d[i];
+      },
+      error);
+}
+
+bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
+                                     const double* base, double* base_out,
+                                     const ColumnSink& sink, std::string* error) {
   const int p = f.num_coordinates();
   const int nb = f.num_blocks();
   std::vector<double> computed_base;
@@ -251,13 +317,8 @@ bool SampledJacobian::Compute(const SampledFunction& f, const double* z, const d
   }
   std::vector<Vector> outs(tasks.size());
   for (size_t i = 0; i < tasks.size(); ++i) outs[i] = std::move(tasks[i].out);
-  std::fill(jacobian, jacobian + static_cast<size_t>(f.num_rows()) * p, 0.0);
   for (const Column& c : columns) {
-    const int off = f.block_offset(c.block);
-    const Vector d = ColumnEntries(c, outs, base + off);
-    for (size_t i = 0; i < d.size(); ++i) {
-      jacobian[(static_cast<size_t>(off) + i) * p + static_cast<size_t>(c.coordinate)] = d[i];
-    }
+    sink(c.coordinate, c.block, ColumnEntries(c, outs, base + f.block_offset(c.block)));
   }
   return true;
 }

@@ -9,6 +9,9 @@
 #include <set>
 
 #include "fit_stages.h"
+#include "multiple_shooting.h"
+#include "profile_path.h"
+#include "start_scan.h"
 #include "stickslip/format.h"
 #include "trace_problem.h"
 #include "uncertainty.h"
@@ -36,6 +39,70 @@ const char* LossName(Loss l) {
     case Loss::kCauchy: return "cauchy";
   }
   return "?";
+}
+
+const char* FitMethodName(FitMethod m) {
+  return m == FitMethod::kMultipleShooting ? "multiple_shooting" : "single_shooting";
+}
+
+bool MultipleShootingOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!(window >= 0.0) || !std::isfinite(window)) {
+    why = "window = " + FormatNumber(window) + ": must be >= 0 [s] (0 = automatic)";
+  } else if (!(window_growth > 1.0) || !std::isfinite(window_growth)) {
+    why = "window_growth = " + FormatNumber(window_growth) + ": must be > 1";
+  } else if (!(min_window > 0.0) || !(max_window >= min_window) || !std::isfinite(max_window)) {
+    why = "min_window = " + FormatNumber(min_window) + ", max_window = " +
+          FormatNumber(max_window) + ": must satisfy 0 < min_window <= max_window";
+  } else if (continuity.empty()) {
+    why = "continuity: at least one weight";
+  } else if (!(stick_min_duration > 0.0) || !std::isfinite(stick_min_duration)) {
+    why = "stick_min_duration = " + FormatNumber(stick_min_duration) + ": must be > 0 [s]";
+  }
+  for (size_t i = 0; why.empty() && i < continuity.size(); ++i) {
+    if (!(continuity[i] > 0.0) || !std::isfinite(continuity[i])) {
+      why = "continuity[" + std::to_string(i) + "] = " + FormatNumber(continuity[i]) +
+            ": must be > 0";
+    }
+  }
+  if (why.empty()) return true;
+  if (error) *error = why;
+  return false;
+}
+
+bool ProfileOptions::IsValid(std::string* error) const {
+  std::string why;
+  std::set<std::string> seen;
+  for (const std::string& p : parameters) {
+    if (!seen.insert(p).second) why = "parameters: " + p + " is listed twice";
+  }
+  if (!why.empty()) {
+  } else if (!(step > 0.0 && step <= 10.0)) {
+    why = "step = " + FormatNumber(step) + ": must be in (0, 10] (covariance SEs)";
+  } else if (max_steps < 1 || max_steps > 1000) {
+    why = "max_steps = " + std::to_string(max_steps) + ": must be in 1..1000";
+  } else if (!(disagreement > 0.0) || !std::isfinite(disagreement)) {
+    why = "disagreement = " + FormatNumber(disagreement) + ": must be > 0";
+  }
+  if (why.empty()) return true;
+  if (error) *error = why;
+  return false;
+}
+
+bool StartSearchOptions::IsValid(std::string* error) const {
+  std::string why;
+  if (!(mismatch > 0.0 && mismatch <= 1.0)) {
+    why = "mismatch = " + FormatNumber(mismatch) + ": must be in (0, 1]";
+  } else if (scan_points < 2 || scan_points > 1000) {
+    why = "scan_points = " + std::to_string(scan_points) + ": must be in 2..1000";
+  } else if (!(scan_factor > 1.0) || !std::isfinite(scan_factor)) {
+    why = "scan_factor = " + FormatNumber(scan_factor) + ": must be > 1";
+  } else if (!(window > 0.0) || !std::isfinite(window)) {
+    why = "window = " + FormatNumber(window) + ": must be > 0 [s]";
+  }
+  if (why.empty()) return true;
+  if (error) *error = why;
+  return false;
 }
 
 std::vector<FitParameter> DefaultFitParameters() {
@@ -108,6 +175,12 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("poor_relative_se", poor_relative_se, "must be > 0");
   } else if (threads < 0) {
     why = Bad("threads", threads, "must be >= 0 (0 = all)");
+  } else if (!shooting.IsValid(&why)) {
+    why = "shooting." + why;
+  } else if (!profile.IsValid(&why)) {
+    why = "profile." + why;
+  } else if (!start_search.IsValid(&why)) {
+    why = "start_search." + why;
   }
   if (why.empty()) return true;
   if (error) *error = why;
@@ -167,7 +240,11 @@ std::string Summary(const FitReport& report, int p, int ne) {
 // Every start; the best one's estimate in *z. False if every start failed.
 bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
                FitReport* report) {
-  const std::vector<std::vector<double>> z_starts = StartPoints(problem->slots(), options);
+  std::vector<std::vector<double>> z_starts = StartPoints(problem->slots(), options);
+  if (options.include_initial_guess && options.start_search.enabled) {
+    internal::SearchStart(problem->experiments(), problem->slots(), options, &z_starts[0],
+                          &report->start_search, &report->notes);
+  }
   double best_cost = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < z_starts.size(); ++i) {
     std::vector<double> zi = z_starts[i];
@@ -226,6 +303,25 @@ bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem
   return true;
 }
 
+// Profiles of options.profile at the full horizon (profile.h).
+void Profiles(TraceProblem* problem, const std::vector<double>& z, const FitOptions& options,
+              FitReport* report) {
+  if (options.profile.parameters.empty()) return;
+  std::string error;
+  double objective = 0.0;
+  if (!internal::TraceObjective(problem, z, options, &objective, &error)) {
+    report->warnings.push_back("profiles not computed: " + error);
+    return;
+  }
+  internal::ProfileRefit refit;
+  refit.refit = [&](int k, std::vector<double>* zz, double* cost, int* iterations,
+                    std::string* why) {
+    return internal::SolveHeld(problem, zz, options, k, cost, iterations, why);
+  };
+  refit.simulations = [&] { return problem->simulations(); };
+  internal::ProfileParameters(refit, problem->slots(), z, objective, options, report);
+}
+
 }  // namespace
 
 FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& options_in) {
@@ -251,6 +347,17 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   std::vector<Slot> slots;
   if (!ResolveSlots(options, data, &slots, &error)) return fail(error);
   const int p = static_cast<int>(slots.size());
+  report.method = options.method;
+  if (options.method == FitMethod::kMultipleShooting) {
+    if (!internal::FitWithMultipleShooting(experiments, std::move(data), std::move(slots),
+                                           options, &report, &error)) {
+      return fail(error);
+    }
+    report.ok = true;
+    report.message = Summary(report, p, ne);
+    report.wall_seconds = SecondsSince(start_time);
+    return report;
+  }
   TraceProblem problem(std::move(data), std::move(slots), options);
   const double total = problem.horizon();
   if (problem.num_residuals() <= p) {
@@ -269,8 +376,9 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   problem.SetHorizon(total);
   if (!Reweight(&problem, options, &z, &report, &error)) return fail(error);
   if (!Uncertainty(&problem, z, options, &report, &error)) return fail(error);
+  Profiles(&problem, z, options, &report);
   if (!FittedTraces(experiments, problem, z, options, &report, &error)) return fail(error);
-  report.simulations = problem.simulations() + ne;
+  report.simulations = problem.simulations() + ne + report.start_search.simulations;
   report.ok = true;
   report.message = Summary(report, p, ne);
   report.wall_seconds = SecondsSince(start_time);

@@ -92,54 +92,29 @@ struct StageResult {
 // 142 to 46 runs.)
 void SetBounds(const TraceProblem& problem, bool all_bounds, std::vector<double>* z,
                ceres::Problem* cp) {
-  for (int k = 0; k < problem.num_parameters(); ++k) {
-    const Slot& s = problem.slots()[static_cast<size_t>(k)];
-    const double zk = (*z)[static_cast<size_t>(k)];
-    const double near = 0.25;
-    if (std::isfinite(s.z_lower) && (all_bounds || zk - s.z_lower < near)) {
-      cp->SetParameterLowerBound(z->data(), k, s.z_lower);
-    }
-    if (std::isfinite(s.z_upper) && (all_bounds || s.z_upper - zk < near)) {
-      cp->SetParameterUpperBound(z->data(), k, s.z_upper);
-    }
-  }
+  SetSlotBounds(problem.slots(), all_bounds, z->data(), cp);
 }
 
+// `fixed`: a slot held at its value in *z (profile likelihood), -1 none.
 StageResult SolveStage(TraceProblem* problem, std::vector<double>* z,
                        const FitOptions& options, bool final_stage, bool all_bounds,
-                       const FitProgress& where) {
+                       const FitProgress& where, int fixed = -1) {
   StageResult out;
   ceres::Problem::Options problem_options;
   ceres::Problem cp(problem_options);
   cp.AddResidualBlock(new TraceCostFunction(problem, options.loss, options.loss_scale),
                       nullptr, z->data());
   SetBounds(*problem, all_bounds, z, &cp);
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.num_threads = 1;  // the parallelism is inside the cost function
-  // The trust region lives in z itself, not in Jacobi-scaled coordinates:
-  // z is already of order 1 for every parameter (ln x, or x / |initial|),
-  // and a radius in z limits each step to a relative change of the
-  // parameters. Jacobi scaling would instead let a weakly determined
-  // parameter (b_m over a short horizon, whose column is small) take huge
-  // steps along the valley of the cost.
-  so.jacobi_scaling = false;
-  so.max_num_iterations = options.max_iterations;
-  // Earlier stages only have to land in the basin of the next one.
-  so.function_tolerance = final_stage ? options.function_tolerance : 1e-5;
-  so.gradient_tolerance = final_stage ? options.gradient_tolerance : 1e-10;
-  so.parameter_tolerance = final_stage ? options.parameter_tolerance : 1e-7;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  ProgressCallback progress(options, where);
-  if (options.progress) so.callbacks.push_back(&progress);
-  ceres::Solver::Summary summary;
-  {
-    QuietCeresLog quiet;
-    ceres::Solve(so, &cp, &summary);
+  if (fixed >= 0 && problem->num_parameters() == 1) {
+    cp.SetParameterBlockConstant(z->data());
+  } else if (fixed >= 0) {
+    cp.SetManifold(z->data(), new ceres::SubsetManifold(problem->num_parameters(), {fixed}));
   }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  ConfigureSolver(options, final_stage, &so);
+  ceres::Solver::Summary summary;
+  RunCeresSolve(options, where, &so, &cp, &summary);
   out.iterations = static_cast<int>(summary.iterations.size()) - 1;
   out.cost = summary.final_cost;
   out.termination = summary.message;
@@ -152,6 +127,54 @@ StageResult SolveStage(TraceProblem* problem, std::vector<double>* z,
 }
 
 }  // namespace
+
+void SetSlotBounds(const std::vector<Slot>& slots, bool all_bounds, double* z,
+                   ceres::Problem* cp) {
+  for (size_t k = 0; k < slots.size(); ++k) {
+    const Slot& s = slots[k];
+    const double zk = z[k];
+    const double near = 0.25;
+    const int i = static_cast<int>(k);
+    if (std::isfinite(s.z_lower) && (all_bounds || zk - s.z_lower < near)) {
+      cp->SetParameterLowerBound(z, i, s.z_lower);
+    }
+    if (std::isfinite(s.z_upper) && (all_bounds || s.z_upper - zk < near)) {
+      cp->SetParameterUpperBound(z, i, s.z_upper);
+    }
+  }
+}
+
+void ConfigureSolver(const FitOptions& options, bool final_stage, ceres::Solver::Options* so) {
+  so->minimizer_type = ceres::TRUST_REGION;
+  so->trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so->num_threads = 1;  // the parallelism is inside the cost function
+  // The trust region lives in z itself, not in Jacobi-scaled coordinates:
+  // z is already of order 1 for every parameter (ln x, or x / |initial|),
+  // and a radius in z limits each step to a relative change of the
+  // parameters. Jacobi scaling would instead let a weakly determined
+  // parameter (b_m over a short horizon, whose column is small) take huge
+  // steps along the valley of the cost.
+  so->jacobi_scaling = false;
+  so->max_num_iterations = options.max_iterations;
+  // Earlier stages only have to land in the basin of the next one.
+  so->function_tolerance = final_stage ? options.function_tolerance : 1e-5;
+  so->gradient_tolerance = final_stage ? options.gradient_tolerance : 1e-10;
+  so->parameter_tolerance = final_stage ? options.parameter_tolerance : 1e-7;
+  so->logging_type = ceres::SILENT;
+  so->minimizer_progress_to_stdout = false;
+}
+
+void RunCeresSolve(const FitOptions& options, const FitProgress& where,
+                   ceres::Solver::Options* so, ceres::Problem* problem,
+                   ceres::Solver::Summary* summary) {
+  ProgressCallback progress(options, where);
+  if (options.progress) so->callbacks.push_back(&progress);
+  {
+    QuietCeresLog quiet;
+    ceres::Solve(*so, problem, summary);
+  }
+  so->callbacks.clear();
+}
 
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
                      const FitOptions& options, std::vector<double>* z) {
@@ -194,6 +217,33 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
   sr.simulations = problem->simulations() - sims0;
   sr.wall_seconds = SecondsSince(t0);
   return sr;
+}
+
+bool SolveHeld(TraceProblem* problem, std::vector<double>* z, const FitOptions& options,
+               int fixed, double* objective, int* iterations, std::string* error) {
+  FitProgress where;
+  where.stage = -2;
+  where.horizon = problem->horizon();
+  const StageResult r = SolveStage(problem, z, options, true, false, where, fixed);
+  *iterations = std::max(r.iterations, 0);
+  if (!r.ok) {
+    *error = r.message;
+    return false;
+  }
+  *objective = r.cost;
+  return true;
+}
+
+bool TraceObjective(TraceProblem* problem, const std::vector<double>& z,
+                    const FitOptions& options, double* objective, std::string* error) {
+  std::vector<double> r(static_cast<size_t>(problem->num_residuals()));
+  if (!problem->Residuals(z.data(), r.data(), error)) return false;
+  const std::unique_ptr<ceres::LossFunction> loss = MakeLoss(options.loss, options.loss_scale);
+  RobustifyResiduals(loss.get(), static_cast<int>(r.size()), r.data(), nullptr);
+  double ss = 0.0;
+  for (double v : r) ss += v * v;
+  *objective = 0.5 * ss;
+  return true;
 }
 
 double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c) {

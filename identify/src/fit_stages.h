@@ -58,6 +58,29 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
 bool Reweight(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
               FitReport* report, std::string* error);
 
+// Profile likelihood (profile_path.h), at the full horizon: re-solves from
+// *z (updated) with slot `fixed` held; *objective is Ceres' final cost.
+bool SolveHeld(TraceProblem* problem, std::vector<double>* z, const FitOptions& options,
+               int fixed, double* objective, int* iterations, std::string* error);
+// Ceres' objective at z: 1/2 sum of the robustified squared residuals.
+bool TraceObjective(TraceProblem* problem, const std::vector<double>& z,
+                    const FitOptions& options, double* objective, std::string* error);
+
+// Ceres helpers shared by the single- and multiple-shooting solves.
+// Box bounds of the slots on the parameter block z (the first slots.size()
+// entries): all finite ones, or (later stages) only those within 0.25 of z.
+void SetSlotBounds(const std::vector<Slot>& slots, bool all_bounds, double* z,
+                   ceres::Problem* cp);
+// Levenberg-Marquardt in z without Jacobi scaling, options' iteration limit,
+// the final or (earlier stages) the looser tolerances; the linear solver is
+// the caller's.
+void ConfigureSolver(const FitOptions& options, bool final_stage, ceres::Solver::Options* so);
+// ceres::Solve with Ceres' log quiet and options.progress called after every
+// iteration (as `where`).
+void RunCeresSolve(const FitOptions& options, const FitProgress& where,
+                   ceres::Solver::Options* so, ceres::Problem* problem,
+                   ceres::Solver::Summary* summary);
+
 // Unweighted RMS [A] or [rad] of channel c (0 current, 1 angle) of
 // experiment e, from the weighted residuals r at the problem's horizon.
 double ChannelRms(const TraceProblem& problem, const std::vector<double>& r, int e, int c);

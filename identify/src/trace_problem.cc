@@ -59,12 +59,17 @@ void TraceProblem::SetHorizon(double horizon) {
   jacobian_.ResetSteps();
 }
 
-Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
-  Scenario s = experiments_[static_cast<size_t>(e)].scenario;
-  for (size_t k = 0; k < slots_.size(); ++k) {
-    if (slots_[k].Affects(e)) s.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
+                      const double* z) {
+  Scenario s = base;
+  for (size_t k = 0; k < slots.size(); ++k) {
+    if (slots[k].Affects(e)) s.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
   }
   return s;
+}
+
+Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
+  return SlotScenario(experiments_[static_cast<size_t>(e)].scenario, e, slots_, z);
 }
 
 double TraceProblem::StepUnit(int k, const double* z) const {
@@ -170,30 +175,42 @@ bool TraceProblem::ResidualsAndJacobian(const double* z, double* r, double* jaco
   return true;
 }
 
+void RobustifyResiduals(const ceres::LossFunction* loss, int n, double* residuals,
+                        double* factors) {
+  if (loss == nullptr) return;
+  for (int i = 0; i < n; ++i) {
+    const double ri = residuals[i];
+    const double s = ri * ri;
+    double rho[3];
+    loss->Evaluate(s, rho);
+    // sqrt(rho(s)) keeps the sign of r; for tiny r, r~ = r and the factor is 1.
+    const double rt = s > 0.0 ? std::copysign(std::sqrt(rho[0]), ri) : ri;
+    residuals[i] = rt;
+    if (factors != nullptr) factors[i] = s > 0.0 ? rho[1] * ri / rt : 1.0;
+  }
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(Loss loss, double loss_scale) {
+  if (loss == Loss::kHuber) return std::make_unique<ceres::HuberLoss>(loss_scale);
+  if (loss == Loss::kCauchy) return std::make_unique<ceres::CauchyLoss>(loss_scale);
+  return nullptr;
+}
+
 TraceCostFunction::TraceCostFunction(TraceProblem* problem, Loss loss, double loss_scale)
-    : problem_(problem) {
+    : problem_(problem), loss_(MakeLoss(loss, loss_scale)) {
   set_num_residuals(problem->num_residuals());
   mutable_parameter_block_sizes()->push_back(problem->num_parameters());
-  if (loss == Loss::kHuber) loss_ = std::make_unique<ceres::HuberLoss>(loss_scale);
-  if (loss == Loss::kCauchy) loss_ = std::make_unique<ceres::CauchyLoss>(loss_scale);
 }
 
 void TraceCostFunction::ApplyLoss(double* residuals, double* jacobian) const {
   if (!loss_) return;
   const int n = num_residuals();
   const int p = problem_->num_parameters();
+  std::vector<double> factors(static_cast<size_t>(n));
+  RobustifyResiduals(loss_.get(), n, residuals, factors.data());
+  if (jacobian == nullptr) return;
   for (int i = 0; i < n; ++i) {
-    const double ri = residuals[i];
-    const double s = ri * ri;
-    double rho[3];
-    loss_->Evaluate(s, rho);
-    // sqrt(rho(s)) keeps the sign of r; for tiny r, r~ = r and the factor is 1.
-    const double rt = s > 0.0 ? std::copysign(std::sqrt(rho[0]), ri) : ri;
-    const double factor = s > 0.0 ? rho[1] * ri / rt : 1.0;
-    residuals[i] = rt;
-    if (jacobian != nullptr) {
-      for (int k = 0; k < p; ++k) jacobian[static_cast<size_t>(i) * p + k] *= factor;
-    }
+    for (int k = 0; k < p; ++k) jacobian[static_cast<size_t>(i) * p + k] *= factors[static_cast<size_t>(i)];
   }
 }
 

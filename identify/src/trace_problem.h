@@ -38,6 +38,10 @@ struct Slot {
   double ToInternal(double x) const;
 };
 
+// `base` (experiment e's scenario) with the slots that affect e set from z.
+Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
+                      const double* z);
+
 // One experiment as the problem sees it.
 struct ExperimentData {
   Scenario scenario;     // voltage already replaced by a recorded one
@@ -121,6 +125,15 @@ class TraceProblem : public estimation::SampledFunction {
   bool jacobian_valid_{false};  // last_j_ belongs to last_z_
   std::vector<double> last_z_, last_r_, last_j_;
 };
+
+// The robust loss per residual: r~ = sgn(r) sqrt(rho(r^2)) in place, and
+// factors[i] = dr~/dr (rho'(r^2) r / r~; 1 for r = 0), by which row i of a
+// Jacobian is scaled. factors may be nullptr. Nothing when loss is nullptr.
+void RobustifyResiduals(const ceres::LossFunction* loss, int n, double* residuals,
+                        double* factors);
+
+// The loss function of a FitOptions::loss (nullptr for kNone).
+std::unique_ptr<ceres::LossFunction> MakeLoss(Loss loss, double loss_scale);
 
 // The Ceres view of a TraceProblem: one residual block over all samples,
 // one parameter block z. The robust loss is applied per residual here (a

@@ -191,9 +191,16 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
                         FitReport* report) {
   const int p = static_cast<int>(slots.size());
   const int n = static_cast<int>(residuals.size());
-  const Eigen::Map<const RowMajor> j(jacobian.data(), n, p);
   const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), n);
   const double s2 = n > p ? r.squaredNorm() / (n - p) : kNaN;
+  ComputeUncertaintyWith(slots, z, jacobian, n, s2, options, report);
+}
+
+void ComputeUncertaintyWith(const std::vector<Slot>& slots, const std::vector<double>& z,
+                            const std::vector<double>& jacobian, int n, double s2,
+                            const FitOptions& options, FitReport* report) {
+  const int p = static_cast<int>(slots.size());
+  const Eigen::Map<const RowMajor> j(jacobian.data(), n, p);
   report->residual_variance = s2;
 
   std::vector<std::string> status(static_cast<size_t>(p), "ok");

@@ -19,6 +19,13 @@ void ComputeUncertainty(const std::vector<Slot>& slots, const std::vector<double
                         const std::vector<double>& jacobian, const FitOptions& options,
                         FitReport* report);
 
+// The same from any n x p matrix J whose J^T J is the information about z
+// (the Jacobian, or a square root of a reduced normal matrix) and a given
+// residual variance s2.
+void ComputeUncertaintyWith(const std::vector<Slot>& slots, const std::vector<double>& z,
+                            const std::vector<double>& jacobian, int n, double s2,
+                            const FitOptions& options, FitReport* report);
+
 // Marks "poor" the parameters whose SE from the samples of an earlier
 // horizon stage exceeds their final SE by more than
 // options.stage_consistency sqrt(N / N_stage) (see

@@ -35,9 +35,17 @@
 // where noise is the integration error of a run (~rtol). A step that would
 // leave the coordinate's bounds is taken on the other side only (one-sided
 // difference against g(z)).
+//
+// Sparsity. Compute fills the dense num_rows x P matrix. ComputeBlocks gives
+// the same numbers block by block, each block only over the coordinates it
+// depends on: for a function with many blocks that each see a few
+// coordinates of their own (the windows of a multiple-shooting fit, each
+// with its initial state) that is what a sparse solver takes, and the dense
+// matrix would be mostly zeros.
 #ifndef STICKSLIP_ESTIMATION_SAMPLED_JACOBIAN_H_
 #define STICKSLIP_ESTIMATION_SAMPLED_JACOBIAN_H_
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -102,12 +110,32 @@ class SampledFunction {
   // measures, given base = g(z) (default: ||g(z)||^2, for a g that is the
   // signal itself).
   virtual double SignalNorm2(const double* base) const;
+  // Whether step calibration measures the change caused by a coordinate
+  // against the signal of the blocks that depend on it (true), or against
+  // the whole signal (false, the default). With many blocks each depending
+  // on coordinates of its own, the whole signal would make every local
+  // perturbation look negligible and push its step to the largest allowed.
+  virtual bool LocalStepCalibration() const { return false; }
+  // ||s_b||^2 of block b's signal given its rows `base_block` of g(z), for
+  // LocalStepCalibration (default: the squared norm of those rows).
+  virtual double BlockSignalNorm2(int block, const double* base_block) const;
   // Block b of g at z + dz e_k (coordinate -1: at z), run on `simulator`,
   // into *out (resized to the block's rows). False with *error on failure.
   virtual bool EvaluateBlock(HybridSimulator& simulator, int block, const double* z,
                              int coordinate, double dz, std::vector<double>* out,
                              std::string* error) const = 0;
 };
+
+// One block's part of the Jacobian: its rows, and the columns of the
+// coordinates the block depends on.
+struct BlockJacobian {
+  int rows{0};
+  std::vector<int> coordinates;  // increasing
+  std::vector<double> values;    // row-major rows x coordinates.size()
+};
+
+// Rows of block b of f (from the block offsets).
+int BlockRows(const SampledFunction& f, int block);
 
 class SampledJacobian {
  public:
@@ -129,6 +157,11 @@ class SampledJacobian {
   // failing run in task order) if a run failed.
   bool Compute(const SampledFunction& f, const double* z, const double* base,
                double* base_out, double* jacobian, std::string* error);
+  // The same Jacobian (same runs, same numbers) by blocks: (*blocks)[b] for
+  // block b, resized to num_blocks.
+  bool ComputeBlocks(const SampledFunction& f, const double* z, const double* base,
+                     double* base_out, std::vector<BlockJacobian>* blocks,
+                     std::string* error);
 
   // Step of coordinate k at z (calibrated, if done; signed positive).
   double Step(const SampledFunction& f, int k, const double* z) const;
@@ -146,6 +179,11 @@ class SampledJacobian {
 
  private:
   struct Task;
+  // Entries of one column of one block, in the order Compute forms them.
+  using ColumnSink =
+      std::function<void(int coordinate, int block, const std::vector<double>& entries)>;
+  bool ComputeColumns(const SampledFunction& f, const double* z, const double* base,
+                      double* base_out, const ColumnSink& sink, std::string* error);
   bool NeedsCalibration() const;
   bool Calibrate(const SampledFunction& f, const double* z, const double* base,
                  std::string* error);

@@ -33,6 +33,12 @@
 // depends smoothly and almost linearly on theta, and each longer stage starts
 // inside the basin of the right minimum.
 //
+// Long and chaotic records: multiple shooting (method kMultipleShooting,
+// stickslip/identify/shooting.h) fits windows with their own start states,
+// joined by continuity residuals. Profile-likelihood intervals on request
+// (stickslip/identify/profile.h); a start search when the guess puts the
+// model in another regime than the data (stickslip/identify/start_search.h).
+//
 // Uncertainty. At the estimate, J = d(weighted residuals)/dz; the covariance
 // of z is s^2 (J^T J)^+, s^2 = 2 cost / (N - P) (the residual variance), by
 // SVD of J. Standard errors of theta by the delta method (SE_theta = theta
@@ -53,6 +59,9 @@
 #include "stickslip/estimation/sampled_jacobian.h"
 #include "stickslip/estimation/start_design.h"
 #include "stickslip/hybrid_simulator.h"
+#include "stickslip/identify/profile.h"
+#include "stickslip/identify/shooting.h"
+#include "stickslip/identify/start_search.h"
 #include "stickslip/identify/trace.h"
 
 namespace stickslip::identify {
@@ -116,6 +125,14 @@ struct FitProgress {
 struct FitOptions {
   // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
   std::vector<FitParameter> parameters;
+
+  // Single shooting (the growing horizon below) or multiple shooting
+  // (`shooting`; initial-state names alpha0, omega0, c0 cannot be fitted
+  // parameters there: every window's start state is fitted).
+  FitMethod method{FitMethod::kSingleShooting};
+  MultipleShootingOptions shooting;
+  ProfileOptions profile;           // profile-likelihood intervals
+  StartSearchOptions start_search;  // guesses in another regime than the data
 
   // How every residual evaluation is integrated (what is recorded is the
   // fit's business: the trace times only).
@@ -278,6 +295,11 @@ struct FitReport {
   std::vector<double> horizons;   // stages [s]
   int best_start{-1};
   std::vector<StartReport> starts;
+  FitMethod method{FitMethod::kSingleShooting};
+  ShootingReport shooting;                // multiple shooting only
+  std::vector<ParameterProfile> profiles;  // FitOptions::profile, in its order
+  StartSearchReport start_search;
+  std::vector<std::string> notes;         // what the fit did on its own (start search)
   // Identifiability of the Jacobian at the estimate (unit-norm columns).
   std::vector<double> singular_values;
   double collinearity_index{0.0};  // 1 / smallest singular value

@@ -1,0 +1,67 @@
+// stickslip/identify/start_search.h — finding the basin when the initial
+// guess puts the model in another regime than the data (part of FitOptions
+// and FitReport, fit.h).
+//
+// A guess of mu above the breakaway threshold leaves the rig at rest for
+// the whole record: every trace is the stick current, the Jacobian column
+// of mu is zero, and a local fit returns the guess as "not identifiable". A
+// guess that sticks where the data slip (or the reverse) over most of the
+// record is hardly better. So before the first start the fit simulates the
+// guess once (single shooting from the scenario's initial state) and
+// compares its motion with the data's: a sample "moves" when it is not in a
+// stuck run of the angle (shooting.h: constant within the noise for 10 ms),
+// for the simulation when its mode is slip. If the guess never moves while
+// the data do, or the two disagree on more than `mismatch` of the samples,
+// the search runs:
+//
+//   candidates: for each fitted model parameter in turn, `scan_points`
+//   values log-spaced over [guess / scan_factor, guess x scan_factor]
+//   (within its bounds; linear-space parameters with guess 0 over their
+//   bounds), the others at the best so far;
+//   score: the short-window cost, 1/2 sum of squared weighted residuals of
+//   windows of `window` s started from the data's states (shooting.h), no
+//   continuity: where the model's local dynamics match the data it is
+//   small whatever the regime at t = 0 or the chaos over the record;
+//   result: the best candidate replaces the initial guess (the first
+//   start), recorded in FitReport::start_search with a note.
+//
+// The angle channel is needed (the motion pattern and the window states);
+// without it the search is not run.
+#ifndef STICKSLIP_IDENTIFY_START_SEARCH_H_
+#define STICKSLIP_IDENTIFY_START_SEARCH_H_
+
+#include <string>
+#include <vector>
+
+namespace stickslip::identify {
+
+struct StartSearchOptions {
+  bool enabled{true};
+  double mismatch{0.4};     // fraction of samples, in (0, 1]
+  int scan_points{16};      // per parameter, >= 2
+  double scan_factor{4.0};  // > 1
+  double window{0.25};      // [s], > 0
+
+  bool IsValid(std::string* error) const;
+};
+
+struct StartSearchReport {
+  bool checked{false};    // the guess was simulated and compared
+  bool triggered{false};  // the search ran
+  std::string reason;     // why it ran (or why it was not checked)
+  double data_moving{0.0};     // fraction of samples moving in the data
+  double guess_moving{0.0};    // ... in the simulation at the guess
+  double mismatch{0.0};        // fraction of samples where they differ
+  int candidates{0};
+  long simulations{0};
+  std::vector<std::string> names;  // fitted parameters, in order
+  std::vector<double> guess;       // the initial guess (physical)
+  std::vector<double> chosen;      // the start it chose
+  double cost_at_guess{0.0};       // short-window cost
+  double cost_at_chosen{0.0};
+  double wall_seconds{0.0};
+};
+
+}  // namespace stickslip::identify
+
+#endif  // STICKSLIP_IDENTIFY_START_SEARCH_H_

@@ -1,0 +1,275 @@
+// The multiple-shooting fit (stickslip/identify/shooting.h): setup, starts,
+// the continuity solves, re-weighting, uncertainty and the report.
+#include "multiple_shooting.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "fit_stages.h"
+#include "profile_path.h"
+#include "start_scan.h"
+#include "stickslip/format.h"
+#include "stickslip/sensitivity.h"
+
+namespace stickslip::identify::internal {
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+bool IsInitialState(const std::string& name) {
+  return name == "alpha0" || name == "omega0" || name == "c0";
+}
+
+// The window length for a start at z: given, or ln(growth) / lambda at z
+// (the longest experiment), clamped.
+double WindowLength(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                    const std::vector<double>& z, const FitOptions& options,
+                    ShootingReport* setup) {
+  const MultipleShootingOptions& o = options.shooting;
+  size_t longest = 0;
+  for (size_t e = 0; e < data.size(); ++e) {
+    if (data[e].trace->t.back() > data[longest].trace->t.back()) longest = e;
+  }
+  const double record = data[longest].trace->t.back() - data[longest].trace->t.front();
+  setup->window_automatic = !(o.window > 0.0);
+  if (!setup->window_automatic) return std::min(o.window, std::max(record, 1e-9));
+  Scenario s = SlotScenario(data[longest].scenario, static_cast<int>(longest), slots, z.data());
+  s.t_a = std::max(data[longest].trace->t.back(), 1e-9);
+  SensitivityOptions so;
+  so.tight_factor = 10.0;  // only the Lyapunov estimate is used
+  const SensitivityEstimate est = EstimateSensitivity(s, options.simulator, so);
+  setup->lyapunov_estimated = est.ok && est.lyapunov_estimated;
+  setup->lyapunov_exponent = setup->lyapunov_estimated ? est.lyapunov_exponent : 0.0;
+  double window = o.max_window;
+  if (setup->lyapunov_estimated && setup->lyapunov_exponent > 0.0) {
+    window = std::log(o.window_growth) / setup->lyapunov_exponent;
+  }
+  window = std::min(std::max(window, o.min_window), o.max_window);
+  return std::min(window, std::max(record, 1e-9));
+}
+
+// One start through every continuity weight.
+struct StartRun {
+  StartReport report;
+  ShootingReport setup;
+  std::unique_ptr<ShootingProblem> problem;
+  std::vector<double> x;
+};
+
+StartRun RunShootingStart(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                          const std::vector<double>& z, int index, const FitOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StartRun run;
+  StartReport& sr = run.report;
+  sr.index = index;
+  sr.from_initial_guess = options.include_initial_guess && index == 0;
+  for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical(z[k]));
+  const double window = WindowLength(data, slots, z, options, &run.setup);
+  run.setup.window = window;
+  std::vector<std::vector<WindowPlan>> plans;
+  std::vector<std::array<double, 3>> scales;
+  for (const ExperimentData& x : data) scales.push_back(StateScales(x));
+  std::string error;
+  if (!PlanAllWindows(data, slots, z, window, options, &plans, &error)) {
+    sr.message = error;
+    return run;
+  }
+  run.problem = std::make_unique<ShootingProblem>(data, slots, plans, scales, options);
+  ShootingProblem& problem = *run.problem;
+  run.x.assign(static_cast<size_t>(problem.num_coordinates()), 0.0);
+  std::copy(z.begin(), z.end(), run.x.begin());
+  sr.ok = true;
+  const std::vector<double>& kappas = options.shooting.continuity;
+  for (size_t st = 0; st < kappas.size(); ++st) {
+    const auto stage_start = std::chrono::steady_clock::now();
+    const long sims = problem.simulations();
+    FitProgress where;
+    where.start = index;
+    where.stage = static_cast<int>(st);
+    where.horizon = kappas[st];
+    problem.ResetSteps();
+    const bool last = st + 1 == kappas.size();
+    const ShootingSolve s =
+        SolveShooting(&problem, &run.x, kappas[st], options, last, st == 0, -1, where);
+    ShootingStage stage;
+    stage.continuity = kappas[st];
+    stage.iterations = s.iterations;
+    stage.simulations = problem.simulations() - sims;
+    stage.cost = s.cost;
+    stage.wall_seconds = SecondsSince(stage_start);
+    double objective = 0.0;
+    if (s.ok) {
+      ShootingObjective(&problem, run.x, kappas[st], options, &objective, nullptr,
+                        &stage.continuity_cost, &error);
+    }
+    run.setup.stages.push_back(stage);
+    StageReport rep;
+    rep.horizon = data.front().trace->t.back();
+    rep.iterations = s.iterations;
+    rep.simulations = stage.simulations;
+    rep.cost = s.cost;
+    rep.wall_seconds = stage.wall_seconds;
+    sr.stages.push_back(rep);
+    sr.iterations += s.iterations;
+    if (!s.ok) {
+      sr.ok = false;
+      sr.message = "continuity solve " + std::to_string(st + 1) + " (kappa " +
+                   FormatNumber(kappas[st], 3) + ") failed: " + s.message;
+      break;
+    }
+    sr.cost = s.cost;
+    sr.message = s.termination;
+  }
+  for (size_t k = 0; k < slots.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical(run.x[k]));
+  sr.simulations = problem.simulations();
+  sr.wall_seconds = SecondsSince(t0);
+  return run;
+}
+
+// Windows, defects and fitted start states at the estimate.
+void ReportWindows(const ShootingProblem& problem, const std::vector<double>& x,
+                   ShootingReport* rep) {
+  rep->windows = problem.num_windows();
+  const std::array<double, 3>& s0 = problem.scales(0);
+  std::copy(s0.begin(), s0.end(), rep->state_scale);
+  rep->window_list.clear();
+  rep->max_defect = 0.0;
+  const std::vector<double>& g = problem.g();
+  for (int w = 0; w < problem.num_windows(); ++w) {
+    const Window& win = problem.windows()[static_cast<size_t>(w)];
+    WindowReport wr;
+    wr.experiment = win.experiment;
+    wr.t_start = win.t0;
+    wr.t_end = win.t1;
+    wr.samples = win.samples;
+    wr.stick_start = win.plan.stick;
+    double state[3];
+    problem.StateAt(w, x.data(), state);
+    wr.alpha = state[0], wr.omega = state[1], wr.c = state[2];
+    wr.alpha_data = win.plan.alpha, wr.omega_data = win.plan.omega, wr.c_data = win.plan.c;
+    double ss = 0.0;
+    for (int i = 0; i < win.data_rows; ++i) {
+      ss += g[static_cast<size_t>(win.block_offset + i)] * g[static_cast<size_t>(win.block_offset + i)];
+    }
+    wr.cost = 0.5 * ss;
+    if (win.has_next) {
+      const Window& next = problem.windows()[static_cast<size_t>(w + 1)];
+      for (int j = 0; j < 3; ++j) {
+        const int c = next.Component(j);
+        const double sn = c < 0 ? 0.0 : x[static_cast<size_t>(next.state_offset + c)];
+        wr.defect[j] = g[static_cast<size_t>(win.block_offset + win.data_rows + j)] - sn;
+        rep->max_defect = std::max(rep->max_defect, std::fabs(wr.defect[j]));
+      }
+    }
+    rep->window_list.push_back(wr);
+  }
+}
+
+// The shadowing trajectory: the windows' simulations joined, per experiment.
+bool ShootingTraces(const ShootingProblem& problem, const std::vector<double>& x,
+                    FitReport* report, std::string* error) {
+  HybridSimulator sim;
+  report->fitted.assign(problem.experiments().size(), Trace{});
+  for (int w = 0; w < problem.num_windows(); ++w) {
+    const Window& win = problem.windows()[static_cast<size_t>(w)];
+    if (!problem.AppendWindowTrace(sim, w, x.data(),
+                                   &report->fitted[static_cast<size_t>(win.experiment)], error)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Profiles of the parameters named in options.profile, re-optimised at the
+// last continuity weight.
+void ShootingProfiles(ShootingProblem* problem, const std::vector<double>& x, double kappa,
+                      const FitOptions& options, FitReport* report) {
+  if (options.profile.parameters.empty()) return;
+  std::string error;
+  double objective = 0.0;
+  if (!ShootingObjective(problem, x, kappa, options, &objective, nullptr, nullptr, &error)) {
+    report->warnings.push_back("profiles not computed: " + error);
+    return;
+  }
+  ProfileRefit refit;
+  refit.refit = [&](int k, std::vector<double>* xx, double* cost, int* iterations,
+                    std::string* why) {
+    FitProgress where;
+    where.start = report->best_start;
+    where.stage = -2;
+    const ShootingSolve s = SolveShooting(problem, xx, kappa, options, true, false, k, where);
+    *iterations = s.iterations;
+    if (!s.ok) {
+      *why = s.message;
+      return false;
+    }
+    double data_cost = 0.0;
+    return ShootingObjective(problem, *xx, kappa, options, cost, &data_cost, nullptr, why);
+  };
+  refit.simulations = [&] { return problem->simulations(); };
+  ProfileParameters(refit, problem->slots(), x, objective, options, report);
+}
+
+}  // namespace
+
+bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
+                             std::vector<ExperimentData> data, std::vector<Slot> slots,
+                             const FitOptions& options, FitReport* report, std::string* error) {
+  (void)experiments;
+  for (const Slot& s : slots) {
+    if (IsInitialState(s.scenario_name)) {
+      *error = "parameters: " + s.name +
+               " cannot be fitted by multiple shooting: every window's start state "
+               "(alpha, omega, c) is fitted already";
+      return false;
+    }
+  }
+  std::vector<std::vector<double>> z_starts = StartPoints(slots, options);
+  if (options.include_initial_guess && options.start_search.enabled) {
+    SearchStart(data, slots, options, &z_starts[0], &report->start_search, &report->notes);
+  }
+  StartRun best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < z_starts.size(); ++i) {
+    StartRun run = RunShootingStart(data, slots, z_starts[i], static_cast<int>(i), options);
+    report->starts.push_back(run.report);
+    report->simulations += run.problem ? run.problem->simulations() : 0;
+    if (run.report.ok && run.report.cost < best_cost) {
+      best_cost = run.report.cost;
+      report->best_start = static_cast<int>(i);
+      report->termination = run.report.message;
+      best = std::move(run);
+    }
+  }
+  if (report->best_start < 0) {
+    *error = "every start failed; first: " + report->starts.front().message;
+    return false;
+  }
+  report->iterations = best.report.iterations;
+  ShootingProblem& problem = *best.problem;
+  const double kappa = options.shooting.continuity.back();
+  const long sims_before = problem.simulations();
+  if (!ReweightShooting(&problem, options, kappa, &best.x, report, error)) return false;
+  if (!ShootingUncertainty(&problem, best.x, kappa, options, report, error)) return false;
+  report->residuals = problem.num_data_rows();
+  for (ChannelFit& ch : report->channels) {
+    ch.rmse = ShootingChannelRms(problem, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
+  }
+  for (size_t k = 0; k < report->parameters.size(); ++k) {
+    report->parameters[k].initial = best.report.initial[k];
+  }
+  report->shooting = best.setup;
+  ReportWindows(problem, best.x, &report->shooting);
+  ShootingProfiles(&problem, best.x, kappa, options, report);
+  if (!ShootingTraces(problem, best.x, report, error)) return false;
+  report->simulations += problem.simulations() - sims_before + problem.num_windows() +
+                         report->start_search.simulations;
+  return true;
+}
+
+}  // namespace stickslip::identify::internal

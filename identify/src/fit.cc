@@ -58,6 +58,8 @@ bool MultipleShootingOptions::IsValid(std::string* error) const {
     why = "continuity: at least one weight";
   } else if (!(stick_min_duration > 0.0) || !std::isfinite(stick_min_duration)) {
     why = "stick_min_duration = " + FormatNumber(stick_min_duration) + ": must be > 0 [s]";
+  } else if (!(step_target > 0.0 && step_target < 0.1)) {
+    why = "step_target = " + FormatNumber(step_target) + ": must be in (0, 0.1)";
   }
   for (size_t i = 0; why.empty() && i < continuity.size(); ++i) {
     if (!(continuity[i] > 0.0) || !std::isfinite(continuity[i])) {

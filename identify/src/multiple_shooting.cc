@@ -27,9 +27,11 @@ bool IsInitialState(const std::string& name) {
 
 // The window length for a start at z: given, or ln(growth) / lambda at z
 // (the longest experiment), clamped.
+// *simulations counts the runs of the estimate (3: the base run, the
+// tight-tolerance run, the perturbed run).
 double WindowLength(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                     const std::vector<double>& z, const FitOptions& options,
-                    ShootingReport* setup) {
+                    ShootingReport* setup, long* simulations) {
   const MultipleShootingOptions& o = options.shooting;
   size_t longest = 0;
   for (size_t e = 0; e < data.size(); ++e) {
@@ -43,6 +45,7 @@ double WindowLength(const std::vector<ExperimentData>& data, const std::vector<S
   SensitivityOptions so;
   so.tight_factor = 10.0;  // only the Lyapunov estimate is used
   const SensitivityEstimate est = EstimateSensitivity(s, options.simulator, so);
+  *simulations += 3;
   setup->lyapunov_estimated = est.ok && est.lyapunov_estimated;
   setup->lyapunov_exponent = setup->lyapunov_estimated ? est.lyapunov_exponent : 0.0;
   double window = o.max_window;
@@ -61,6 +64,121 @@ struct StartRun {
   std::vector<double> x;
 };
 
+// A new problem for `run` with windows of nominal length `window` (or at
+// the given nominal boundaries), states from the data, parameters z.
+// With a problem in *run already, the new windows start from its joined
+// trajectory (closer to the fit than the data's states) rather than the
+// data's.
+bool BuildProblem(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                  const std::vector<double>& z, double window,
+                  const std::vector<std::vector<double>>* boundaries, const FitOptions& options,
+                  StartRun* run, std::string* error) {
+  std::vector<std::vector<WindowPlan>> plans;
+  if (!PlanAllWindows(data, slots, z, window, options, &plans, error, boundaries)) return false;
+  for (size_t e = 0; run->problem && e < plans.size(); ++e) {
+    std::vector<double> times;
+    for (const WindowPlan& w : plans[e]) times.push_back(data[e].trace->t[static_cast<size_t>(w.first)]);
+    std::vector<std::array<double, 3>> states;
+    if (!run->problem->TrajectoryStates(static_cast<int>(e), times, run->x.data(), &states,
+                                        error)) {
+      return false;
+    }
+    for (size_t k = 0; k < plans[e].size(); ++k) {
+      WindowPlan& w = plans[e][k];
+      w.alpha = states[k][0];
+      w.omega = w.stick ? 0.0 : states[k][1];
+      w.c = states[k][2];
+    }
+  }
+  std::vector<std::array<double, 3>> scales;
+  for (const ExperimentData& x : data) scales.push_back(StateScales(x));
+  const long before = run->problem ? run->problem->simulations() : 0;
+  run->problem = std::make_unique<ShootingProblem>(data, slots, plans, scales, options);
+  run->report.simulations += before;
+  run->x.assign(static_cast<size_t>(run->problem->num_coordinates()), 0.0);
+  std::copy(z.begin(), z.end(), run->x.begin());
+  return true;
+}
+
+// One continuity solve of the run's problem, recorded in its reports.
+bool SolveRecorded(StartRun* run, size_t stage, const FitOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ShootingProblem& problem = *run->problem;
+  const std::vector<double>& kappas = options.shooting.continuity;
+  const long sims = problem.simulations();
+  FitProgress where;
+  where.start = run->report.index;
+  where.stage = static_cast<int>(run->setup.stages.size());
+  where.horizon = kappas[stage];
+  problem.ResetSteps();
+  const bool last = stage + 1 == kappas.size();
+  const ShootingSolve s =
+      SolveShooting(&problem, &run->x, kappas[stage], options, last, stage == 0, -1, where);
+  ShootingStage st;
+  st.continuity = kappas[stage];
+  st.windows = problem.num_windows();
+  st.iterations = s.iterations;
+  st.simulations = problem.simulations() - sims;
+  st.cost = s.cost;
+  std::string error;
+  double objective = 0.0;
+  if (s.ok) {
+    ShootingObjective(&problem, run->x, kappas[stage], options, &objective, nullptr,
+                      &st.continuity_cost, &error);
+  }
+  st.wall_seconds = SecondsSince(t0);
+  run->setup.stages.push_back(st);
+  StageReport rep;
+  rep.horizon = problem.windows().back().t1;
+  rep.iterations = st.iterations;
+  rep.simulations = st.simulations;
+  rep.cost = st.cost;
+  rep.wall_seconds = st.wall_seconds;
+  run->report.stages.push_back(rep);
+  run->report.iterations += s.iterations;
+  if (!s.ok) {
+    run->report.message = "continuity solve " + std::to_string(run->setup.stages.size()) +
+                          " (kappa " + FormatNumber(kappas[stage], 3) + ") failed: " + s.message;
+    return false;
+  }
+  run->report.cost = s.cost;
+  run->report.message = s.termination;
+  return true;
+}
+
+// Windows that did not follow the data (the mean squared weighted residual
+// above 10 and above 10 times the median window's), split at their middle:
+// the nominal boundaries of every experiment, with those added. False if no
+// window failed.
+bool SplitFailedWindows(const ShootingProblem& problem,
+                        std::vector<std::vector<double>>* boundaries) {
+  const std::vector<double>& g = problem.g();
+  std::vector<double> mean(static_cast<size_t>(problem.num_windows()), 0.0);
+  for (int w = 0; w < problem.num_windows(); ++w) {
+    const Window& win = problem.windows()[static_cast<size_t>(w)];
+    double ss = 0.0;
+    for (int i = 0; i < win.data_rows; ++i) {
+      ss += g[static_cast<size_t>(win.block_offset + i)] * g[static_cast<size_t>(win.block_offset + i)];
+    }
+    mean[static_cast<size_t>(w)] = ss / std::max(win.data_rows, 1);
+  }
+  std::vector<double> sorted = mean;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double limit = std::max(10.0, 10.0 * sorted[sorted.size() / 2]);
+  boundaries->assign(problem.experiments().size(), {});
+  bool any = false;
+  for (int w = 0; w < problem.num_windows(); ++w) {
+    const Window& win = problem.windows()[static_cast<size_t>(w)];
+    std::vector<double>& b = (*boundaries)[static_cast<size_t>(win.experiment)];
+    if (win.plan.first > 0) b.push_back(win.t0);
+    if (mean[static_cast<size_t>(w)] > limit && win.samples >= 80) {
+      b.push_back(0.5 * (win.t0 + win.t1));
+      any = true;
+    }
+  }
+  return any;
+}
+
 StartRun RunShootingStart(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                           const std::vector<double>& z, int index, const FitOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -69,66 +187,55 @@ StartRun RunShootingStart(const std::vector<ExperimentData>& data, const std::ve
   sr.index = index;
   sr.from_initial_guess = options.include_initial_guess && index == 0;
   for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical(z[k]));
-  const double window = WindowLength(data, slots, z, options, &run.setup);
-  run.setup.window = window;
-  std::vector<std::vector<WindowPlan>> plans;
-  std::vector<std::array<double, 3>> scales;
-  for (const ExperimentData& x : data) scales.push_back(StateScales(x));
+  // The first solve on short windows (min_window): from a start far from
+  // the estimate they stay in the basin where long ones would not (as the
+  // growing horizon of single shooting does); then the windows of the
+  // fit's own length, automatic at that first estimate.
+  const double first = std::min(options.shooting.min_window, options.shooting.window > 0.0
+                                                                 ? options.shooting.window
+                                                                 : options.shooting.min_window);
+  double window = first;
   std::string error;
-  if (!PlanAllWindows(data, slots, z, window, options, &plans, &error)) {
+  const auto finish = [&](bool ok) {
+    sr.ok = ok;
+    const size_t p = slots.size();
+    for (size_t k = 0; k < p && k < run.x.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical(run.x[k]));
+    sr.simulations += run.problem ? run.problem->simulations() : 0;
+    sr.wall_seconds = SecondsSince(t0);
+    run.setup.window = window;
+    return std::move(run);
+  };
+  if (!BuildProblem(data, slots, z, window, nullptr, options, &run, &error)) {
     sr.message = error;
-    return run;
+    return finish(false);
   }
-  run.problem = std::make_unique<ShootingProblem>(data, slots, plans, scales, options);
-  ShootingProblem& problem = *run.problem;
-  run.x.assign(static_cast<size_t>(problem.num_coordinates()), 0.0);
-  std::copy(z.begin(), z.end(), run.x.begin());
-  sr.ok = true;
-  const std::vector<double>& kappas = options.shooting.continuity;
-  for (size_t st = 0; st < kappas.size(); ++st) {
-    const auto stage_start = std::chrono::steady_clock::now();
-    const long sims = problem.simulations();
-    FitProgress where;
-    where.start = index;
-    where.stage = static_cast<int>(st);
-    where.horizon = kappas[st];
-    problem.ResetSteps();
-    const bool last = st + 1 == kappas.size();
-    const ShootingSolve s =
-        SolveShooting(&problem, &run.x, kappas[st], options, last, st == 0, -1, where);
-    ShootingStage stage;
-    stage.continuity = kappas[st];
-    stage.iterations = s.iterations;
-    stage.simulations = problem.simulations() - sims;
-    stage.cost = s.cost;
-    stage.wall_seconds = SecondsSince(stage_start);
-    double objective = 0.0;
-    if (s.ok) {
-      ShootingObjective(&problem, run.x, kappas[st], options, &objective, nullptr,
-                        &stage.continuity_cost, &error);
+  if (!SolveRecorded(&run, 0, options)) return finish(false);
+  const std::vector<double> z1(run.x.begin(), run.x.begin() + static_cast<long>(slots.size()));
+  const double own = WindowLength(data, slots, z1, options, &run.setup, &sr.simulations);
+  if (own > 1.2 * first) {
+    window = own;
+    if (!BuildProblem(data, slots, z1, window, nullptr, options, &run, &error)) {
+      sr.message = error;
+      return finish(false);
     }
-    run.setup.stages.push_back(stage);
-    StageReport rep;
-    rep.horizon = data.front().trace->t.back();
-    rep.iterations = s.iterations;
-    rep.simulations = stage.simulations;
-    rep.cost = s.cost;
-    rep.wall_seconds = stage.wall_seconds;
-    sr.stages.push_back(rep);
-    sr.iterations += s.iterations;
-    if (!s.ok) {
-      sr.ok = false;
-      sr.message = "continuity solve " + std::to_string(st + 1) + " (kappa " +
-                   FormatNumber(kappas[st], 3) + ") failed: " + s.message;
+    if (!SolveRecorded(&run, 0, options)) return finish(false);
+  }
+  // Windows that lost the data: split and solve again (twice at most).
+  std::vector<std::vector<double>> boundaries;
+  for (int round = 0; round < 2; ++round) {
+    std::string why;
+    if (!run.problem->Evaluate(run.x.data(), false, &why) ||
+        !SplitFailedWindows(*run.problem, &boundaries)) {
       break;
     }
-    sr.cost = s.cost;
-    sr.message = s.termination;
+    const std::vector<double> z1(run.x.begin(), run.x.begin() + static_cast<long>(slots.size()));
+    if (!BuildProblem(data, slots, z1, window, &boundaries, options, &run, &error)) break;
+    if (!SolveRecorded(&run, 0, options)) return finish(false);
   }
-  for (size_t k = 0; k < slots.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical(run.x[k]));
-  sr.simulations = problem.simulations();
-  sr.wall_seconds = SecondsSince(t0);
-  return run;
+  for (size_t st = 1; st < options.shooting.continuity.size(); ++st) {
+    if (!SolveRecorded(&run, st, options)) return finish(false);
+  }
+  return finish(true);
 }
 
 // Windows, defects and fitted start states at the estimate.
@@ -212,6 +319,16 @@ void ShootingProfiles(ShootingProblem* problem, const std::vector<double>& x, do
     return ShootingObjective(problem, *xx, kappa, options, cost, &data_cost, nullptr, why);
   };
   refit.simulations = [&] { return problem->simulations(); };
+  std::string why;
+  if (problem->Evaluate(x.data(), true, &why)) {
+    // The normal matrix at the estimate, once (the Jacobian is cached there).
+    const ShootingProblem& at = *problem;
+    std::vector<std::vector<double>> directions;
+    for (int k = 0; k < at.num_parameters(); ++k) {
+      directions.push_back(ShootingProfileDirection(at, x, kappa, k));
+    }
+    refit.direction = [directions](int k) { return directions[static_cast<size_t>(k)]; };
+  }
   ProfileParameters(refit, problem->slots(), x, objective, options, report);
 }
 
@@ -238,7 +355,7 @@ bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
   for (size_t i = 0; i < z_starts.size(); ++i) {
     StartRun run = RunShootingStart(data, slots, z_starts[i], static_cast<int>(i), options);
     report->starts.push_back(run.report);
-    report->simulations += run.problem ? run.problem->simulations() : 0;
+    report->simulations += run.report.simulations;
     if (run.report.ok && run.report.cost < best_cost) {
       best_cost = run.report.cost;
       report->best_start = static_cast<int>(i);

@@ -56,6 +56,12 @@ bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, doubl
 bool ShootingUncertainty(ShootingProblem* problem, const std::vector<double>& x, double kappa,
                          const FitOptions& options, FitReport* report, std::string* error);
 
+// dx/dz_k of the linearised fit at x with z_k moved (every other
+// coordinate re-optimised): column k of the inverse normal matrix over its
+// k-th entry. Uses the Jacobian of the last evaluation at x.
+std::vector<double> ShootingProfileDirection(const ShootingProblem& problem,
+                                             const std::vector<double>& x, double kappa, int k);
+
 // The multiple-shooting fit of prepared experiments and slots (Fit() after
 // ResolveSlots). False with *error if it cannot run or every start fails.
 bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,

@@ -20,6 +20,10 @@ struct ProfileRefit {
                      std::string* error)>
       refit;
   std::function<long()> simulations;  // simulations so far
+  // Optional: dx/dz_k along the profile as the linearisation predicts it
+  // (the column k of the inverse normal matrix over its k-th entry), for
+  // the first warm start of each side; empty = start from the estimate.
+  std::function<std::vector<double>(int k)> direction;
 };
 
 // Profiles options.profile.parameters (names of report->parameters, which

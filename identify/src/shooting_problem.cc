@@ -10,16 +10,6 @@ namespace {
 
 const double kInf = std::numeric_limits<double>::infinity();
 
-estimation::DifferenceOptions Differences(const FitOptions& o) {
-  estimation::DifferenceOptions d;
-  d.method = o.derivative;
-  d.relative_step = o.relative_step;
-  d.step_target = o.step_target;
-  d.ridders_initial_step = o.ridders_initial_step;
-  d.ridders_levels = o.ridders_levels;
-  return d;
-}
-
 int FittedChannels(const ExperimentData& x) {
   return static_cast<int>(x.fit_channel[0]) + static_cast<int>(x.fit_channel[1]);
 }
@@ -60,13 +50,16 @@ StuckOptions StuckOptionsFor(const ExperimentData& x, const MultipleShootingOpti
   o.min_samples = std::max(2, static_cast<int>(std::lround(options.stick_min_duration / dt)));
   double scale = 0.0;
   for (double a : x.trace->angle) scale = std::max(scale, std::fabs(a));
-  o.range = StuckRange(x.fit_channel[1] ? x.sigma[1] : 0.0, scale);
+  // The data's own noise (not the weight, which may be a scale for exact
+  // data): exact data stick exactly, an encoder to the count.
+  o.range = StuckRange(EstimateNoiseSigma(x.trace->angle), scale);
   return o;
 }
 
 bool PlanAllWindows(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                     const std::vector<double>& z, double window, const FitOptions& options,
-                    std::vector<std::vector<WindowPlan>>* plans, std::string* error) {
+                    std::vector<std::vector<WindowPlan>>* plans, std::string* error,
+                    const std::vector<std::vector<double>>* boundaries) {
   plans->clear();
   for (size_t e = 0; e < data.size(); ++e) {
     const ExperimentData& x = data[e];
@@ -81,6 +74,7 @@ bool PlanAllWindows(const std::vector<ExperimentData>& data, const std::vector<S
     }
     WindowPlanOptions wo;
     wo.window = window;
+    if (boundaries != nullptr) wo.boundaries = (*boundaries)[e];
     wo.stuck = StuckOptionsFor(x, options.shooting);
     wo.margin = wo.stuck.min_samples;
     plans->push_back(PlanWindows(seen, wo, fallback));
@@ -98,7 +92,7 @@ ShootingProblem::ShootingProblem(std::vector<ExperimentData> experiments,
       scales_(scales),
       sim_options_(options.simulator),
       pool_(options.threads),
-      jacobian_(Differences(options), &pool_) {
+      jacobian_(Differences(options, options.shooting.step_target), &pool_) {
   int offset = static_cast<int>(slots_.size());
   for (size_t e = 0; e < experiments_.size(); ++e) {
     const ExperimentData& x = experiments_[e];
@@ -204,7 +198,7 @@ double ShootingProblem::SignalNorm2(const double* g) const {
 
 bool ShootingProblem::RunWindow(HybridSimulator& sim, int w, const double* x, int k,
                                 double dx, bool with_end, SimulationResult* result,
-                                std::string* error) const {
+                                std::string* error, const std::vector<double>* times) const {
   const Window& win = windows_[static_cast<size_t>(w)];
   // Only the coordinates this window reads: z, then its state.
   std::vector<double> xx(x, x + num_coordinates());
@@ -213,9 +207,10 @@ bool ShootingProblem::RunWindow(HybridSimulator& sim, int w, const double* x, in
   const std::vector<double>& t = experiments_[static_cast<size_t>(win.experiment)].trace->t;
   RecordOptions record = RecordOptions::None();
   record.sample_times.reserve(static_cast<size_t>(win.samples) + 1);
-  for (int i = win.plan.first; i < win.plan.end; ++i) {
+  for (int i = win.plan.first; times == nullptr && i < win.plan.end; ++i) {
     record.sample_times.push_back(t[static_cast<size_t>(i)] - win.t0);
   }
+  if (times != nullptr) record.sample_times = *times;
   if (with_end) record.sample_times.push_back(s.t_a);
   ++simulations_;
   *result = sim.Run(s, sim_options_, record);
@@ -288,6 +283,29 @@ bool ShootingProblem::Evaluate(const double* x, bool jacobian, std::string* erro
   last_valid_ = true;
   blocks_valid_ = true;
   return true;
+}
+
+bool ShootingProblem::TrajectoryStates(int e, const std::vector<double>& times,
+                                       const double* x,
+                                       std::vector<std::array<double, 3>>* states,
+                                       std::string* error) const {
+  HybridSimulator sim;
+  states->clear();
+  size_t i = 0;
+  for (int w = 0; w < num_windows() && i < times.size(); ++w) {
+    const Window& win = windows_[static_cast<size_t>(w)];
+    if (win.experiment != e) continue;
+    std::vector<double> local;
+    while (i < times.size() && (times[i] < win.t1 || !win.has_next)) {
+      local.push_back(std::max(times[i] - win.t0, 0.0));
+      ++i;
+    }
+    if (local.empty()) continue;
+    SimulationResult r;
+    if (!RunWindow(sim, w, x, -1, 0.0, false, &r, error, &local)) return false;
+    for (const Sample& q : r.trajectory) states->push_back({q.alpha, q.omega, q.c});
+  }
+  return states->size() == times.size();
 }
 
 bool ShootingProblem::AppendWindowTrace(HybridSimulator& sim, int w, const double* x,

@@ -57,13 +57,15 @@ std::array<double, 3> StateScales(const ExperimentData& x);
 // stick_min_duration, the range of 6 noise sd.
 StuckOptions StuckOptionsFor(const ExperimentData& x, const MultipleShootingOptions& options);
 
-// The windows of every experiment at nominal length `window` [s], initial
-// states from the data; a channel that is not recorded (or not fitted) is
-// taken from a simulation of the experiment at z. False with *error if that
-// simulation fails.
+// The windows of every experiment at nominal length `window` [s] (or at
+// the nominal boundaries (*boundaries)[e] if given), initial states from
+// the data; a channel that is not recorded (or not fitted) is taken from a
+// simulation of the experiment at z. False with *error if that simulation
+// fails.
 bool PlanAllWindows(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                     const std::vector<double>& z, double window, const FitOptions& options,
-                    std::vector<std::vector<WindowPlan>>* plans, std::string* error);
+                    std::vector<std::vector<WindowPlan>>* plans, std::string* error,
+                    const std::vector<std::vector<double>>* boundaries = nullptr);
 
 class ShootingProblem : public estimation::SampledFunction {
  public:
@@ -117,14 +119,24 @@ class ShootingProblem : public estimation::SampledFunction {
   bool EvaluateBlock(HybridSimulator& sim, int w, const double* x, int k, double dx,
                      std::vector<double>* out, std::string* error) const override;
 
+  // The states (alpha, omega, c) of the joined window trajectories at x of
+  // experiment e at `times` (increasing, inside the trace): each from the
+  // window that holds it. False with *error on failure.
+  bool TrajectoryStates(int e, const std::vector<double>& times, const double* x,
+                        std::vector<std::array<double, 3>>* states, std::string* error) const;
+
   // The simulation of window w at x at its sample times (t, alpha, c, v
   // filled), appended to *trace. False with *error on failure.
   bool AppendWindowTrace(HybridSimulator& sim, int w, const double* x, Trace* trace,
                          std::string* error) const;
 
  private:
+  // Window w at x (with x[k] += dx), sampled at its sample times (or at
+  // `times`, relative to the window's start, if given) and, if with_end, at
+  // its end.
   bool RunWindow(HybridSimulator& sim, int w, const double* x, int k, double dx,
-                 bool with_end, SimulationResult* result, std::string* error) const;
+                 bool with_end, SimulationResult* result, std::string* error,
+                 const std::vector<double>* times = nullptr) const;
 
   std::vector<ExperimentData> experiments_;
   std::vector<Slot> slots_;

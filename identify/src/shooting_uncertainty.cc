@@ -157,6 +157,22 @@ void CheckWindowConsistency(const ShootingProblem& problem, const std::vector<do
 
 }  // namespace
 
+std::vector<double> ShootingProfileDirection(const ShootingProblem& problem,
+                                             const std::vector<double>& x, double kappa, int k) {
+  const std::vector<char> every(static_cast<size_t>(problem.num_windows()), 1);
+  const Normal n = BuildNormal(problem, x, kappa, every);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n.h.rows());
+  e(n.index[static_cast<size_t>(k)]) = 1.0;
+  const Eigen::VectorXd y = n.h.ldlt().solve(e);
+  std::vector<double> d(x.size(), 0.0);
+  const double yk = y(n.index[static_cast<size_t>(k)]);
+  if (!(std::fabs(yk) > 0.0) || !y.allFinite()) return {};
+  for (size_t i = 0; i < d.size(); ++i) {
+    if (n.index[i] >= 0) d[i] = y(n.index[i]) / yk;
+  }
+  return d;
+}
+
 bool ShootingUncertainty(ShootingProblem* problem, const std::vector<double>& x, double kappa,
                          const FitOptions& options, FitReport* report, std::string* error) {
   if (!problem->Evaluate(x.data(), true, error)) {

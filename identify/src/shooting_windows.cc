@@ -83,9 +83,13 @@ std::vector<std::pair<int, int>> StuckRuns(const std::vector<char>& stuck) {
 // The interior of a run: `margin` samples, and a quarter of the run, in
 // from each end (the detected run overlaps the slow motion just before a
 // stick onset and just after an exit by a few samples). Empty (lo > hi) if
-// the run is too short.
+// the run is shorter than 4 margins: a run that short may be a slip that
+// only nearly stops (at mu = 0.6 the speed dips to ~0.05 rad/s for ~20 ms
+// without sticking), not a stick.
 std::pair<int, int> Interior(const std::pair<int, int>& run, int margin) {
-  const int m = std::max(margin, (run.second - run.first) / 4);
+  const int length = run.second - run.first;
+  if (length < 4 * margin) return {run.first + length, run.first};
+  const int m = std::max(margin, length / 4);
   return {run.first + m, run.second - 1 - m};
 }
 
@@ -166,7 +170,14 @@ void DataState(const Trace& trace, const std::vector<char>& stuck, int i,
     w->alpha = sum / (in.second - in.first + 1);
     w->omega = 0.0;
   } else if (trace.has_angle()) {
-    LocalQuadratic(trace.t, trace.angle, i, std::min(10, n - 1), &w->alpha, &w->omega);
+    // Half-width: 10 samples, fewer where the angle turns by more than
+    // 0.1 rad over them (a quadratic cannot follow the friction's |sin|
+    // over a fast half turn), at least 3.
+    LocalQuadratic(trace.t, trace.angle, i, std::min(3, n - 1), &w->alpha, &w->omega);
+    const double dt = n > 1 ? (trace.t.back() - trace.t.front()) / (n - 1) : 1.0;
+    const double reach = 0.1 / std::max(std::fabs(w->omega) * dt, 1e-300);
+    const int h = static_cast<int>(std::min(10.0, std::max(3.0, std::floor(reach))));
+    if (h > 3) LocalQuadratic(trace.t, trace.angle, i, std::min(h, n - 1), &w->alpha, &w->omega);
   } else {
     w->alpha = At(fallback.alpha, i);
     w->omega = w->stick ? 0.0 : At(fallback.omega, i);
@@ -179,18 +190,29 @@ void DataState(const Trace& trace, const std::vector<char>& stuck, int i,
   }
 }
 
+std::vector<double> NominalBoundaries(const Trace& trace, double window) {
+  const double t0 = trace.t.front(), duration = trace.t.back() - t0;
+  const int count = std::max(1, static_cast<int>(std::lround(duration / window)));
+  std::vector<double> b;
+  for (int k = 1; k < count; ++k) b.push_back(t0 + duration * k / count);
+  return b;
+}
+
 std::vector<WindowPlan> PlanWindows(const Trace& trace, const WindowPlanOptions& options,
                                     const FallbackStates& fallback) {
   const std::vector<double>& t = trace.t;
   const int n = static_cast<int>(t.size());
   const std::vector<char> stuck = StuckSamples(trace, options.stuck);
-  const double duration = t.back() - t.front();
-  const int count = std::max(1, static_cast<int>(std::lround(duration / options.window)));
   const std::vector<std::pair<int, int>> runs = StuckRuns(stuck);
+  const std::vector<double> nominal =
+      options.boundaries.empty() ? NominalBoundaries(trace, options.window) : options.boundaries;
   std::vector<int> starts = {0};
-  for (int k = 1; k < count; ++k) {
-    const double at = t.front() + duration * k / count;
-    const double reach = options.boundary_search * options.window;
+  for (size_t k = 0; k < nominal.size(); ++k) {
+    const double at = nominal[k];
+    // Reach: a fraction of the gap to the nearer nominal neighbour.
+    const double before = at - (k > 0 ? nominal[k - 1] : t.front());
+    const double after = (k + 1 < nominal.size() ? nominal[k + 1] : t.back()) - at;
+    const double reach = options.boundary_search * std::min(before, after);
     const int lo = std::max(NearestSample(t, at - reach), starts.back() + options.min_samples);
     const int hi = std::min(NearestSample(t, at + reach), n - options.min_samples);
     if (lo > hi) continue;
@@ -202,8 +224,6 @@ std::vector<WindowPlan> PlanWindows(const Trace& trace, const WindowPlanOptions&
     WindowPlan w;
     w.first = starts[k];
     w.end = k + 1 < starts.size() ? starts[k + 1] : n;
-    // The first window starts in stick if the trace does (a run from sample
-    // 0); later ones were placed inside a run or in slip.
     w.stick = false;
     for (const auto& run : runs) {
       const auto [a, e] = Interior(run, options.margin);

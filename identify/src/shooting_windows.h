@@ -53,14 +53,21 @@ struct FallbackStates {
 
 struct WindowPlanOptions {
   double window{0.5};        // nominal length [s], > 0
-  // A boundary moves by up to this fraction of `window` to the inside of a
-  // stuck run of the data (preferred: the state there is the frozen angle
-  // and the relaxed current), else to the fastest slip nearby.
-  double boundary_search{1.0 / 3.0};
+  // Nominal boundary times [s] (increasing, inside the trace); empty =
+  // every `window` (the trace cut into round(duration / window) equal parts).
+  std::vector<double> boundaries;
+  // A boundary moves by up to this fraction of the gap to its nearer
+  // nominal neighbour to the inside of a stuck run of the data (preferred:
+  // the state there is the frozen angle and the relaxed current), else to
+  // the fastest slip nearby.
+  double boundary_search{0.25};
   int margin{5};             // samples between a boundary and a run's end
   int min_samples{20};       // fewest samples of a window
   StuckOptions stuck;
 };
+
+// The nominal boundaries of windows of length `window` over the trace.
+std::vector<double> NominalBoundaries(const Trace& trace, double window);
 
 // Windows covering the whole trace, in order; the first starts at sample 0.
 std::vector<WindowPlan> PlanWindows(const Trace& trace, const WindowPlanOptions& options,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "multiple_shooting.h"
 #include "shooting_problem.h"
 #include "stickslip/format.h"
 
@@ -165,6 +166,20 @@ void Scan(const std::vector<ExperimentData>& data, const std::vector<Slot>& slot
       ratio[k] = std::pow(ratio[k] * ratio[k], 1.0 / (kRefinePoints - 1.0));
     }
   }
+  // The short-window pre-fit from the scan's best: the parameters and the
+  // windows' states by Levenberg-Marquardt at continuity weight 1 (loose
+  // tolerances), which brings the start within the basin of the fit's own
+  // windows and its window length (the Lyapunov exponent at the start).
+  std::vector<double> x(static_cast<size_t>(problem.num_coordinates()), 0.0);
+  std::copy(best.begin(), best.end(), x.begin());
+  FitProgress where;
+  where.stage = -3;
+  const ShootingSolve fit = SolveShooting(&problem, &x, 1.0, options, false, true, -1, where);
+  report->prefit_iterations = fit.iterations;
+  if (fit.ok) {
+    std::copy(x.begin(), x.begin() + static_cast<long>(best.size()), best.begin());
+    best_score = Score(&problem, best);
+  }
   report->simulations += problem.simulations();
   report->cost_at_chosen = best_score;
   *z0 = best;
@@ -216,7 +231,8 @@ void SearchStart(const std::vector<ExperimentData>& data, const std::vector<Slot
     notes->push_back("start search: " + report->reason + "; a scan of " +
                      std::to_string(report->candidates) + " candidates over " +
                      FormatNumber(options.start_search.window, 3) +
-                     " s windows started from the data chose " +
+                     " s windows started from the data and a pre-fit on them (" +
+                     std::to_string(report->prefit_iterations) + " iterations) chose " +
                      Assignments(report->names, report->chosen) + " instead of " +
                      Assignments(report->names, report->guess) + " (short-window cost " +
                      FormatNumber(report->cost_at_chosen, 4) + " instead of " +

@@ -12,19 +12,15 @@ double Slot::ToInternal(double x) const {
   return x > 0.0 ? std::log(x) : -std::numeric_limits<double>::infinity();
 }
 
-namespace {
-
-estimation::DifferenceOptions Differences(const FitOptions& o) {
+estimation::DifferenceOptions Differences(const FitOptions& o, double step_target) {
   estimation::DifferenceOptions d;
   d.method = o.derivative;
   d.relative_step = o.relative_step;
-  d.step_target = o.step_target;
+  d.step_target = step_target;
   d.ridders_initial_step = o.ridders_initial_step;
   d.ridders_levels = o.ridders_levels;
   return d;
 }
-
-}  // namespace
 
 TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
                            std::vector<Slot> slots, const FitOptions& options)
@@ -32,7 +28,7 @@ TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
       slots_(std::move(slots)),
       sim_options_(options.simulator),
       pool_(options.threads),
-      jacobian_(Differences(options), &pool_) {
+      jacobian_(Differences(options, options.step_target), &pool_) {
   double longest = 0.0;
   for (const ExperimentData& x : experiments_) longest = std::max(longest, x.trace->t.back());
   SetHorizon(longest);

@@ -38,6 +38,9 @@ struct Slot {
   double ToInternal(double x) const;
 };
 
+// The finite differences of a fit's options, with the given step target.
+estimation::DifferenceOptions Differences(const FitOptions& o, double step_target);
+
 // `base` (experiment e's scenario) with the slots that affect e set from z.
 Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
                       const double* z);

@@ -49,7 +49,7 @@ struct ProfileOptions {
 
 struct ProfilePoint {
   double value{0.0};       // psi, physical units
-  double delta_cost{0.0};  // (C_p(psi) - C_min) / s^2
+  double delta_cost{0.0};  // (C_p(psi) - lowest cost on the path) / s^2
   bool ok{false};          // the re-optimisation succeeded
   int iterations{0};
 };
@@ -64,6 +64,9 @@ struct ParameterProfile {
   // max over sides |profile bound - covariance bound| / covariance half-width
   double disagreement{0.0};
   bool agrees{true};             // disagreement <= ProfileOptions::disagreement
+  // (lowest cost on the path - C_min) / s^2: 0, or < 0 when the path found a
+  // lower cost than the fit's (the interval is then about that minimum).
+  double lowest{0.0};
   std::vector<ProfilePoint> points;  // by value, the estimate included (delta 0)
   long simulations{0};
   double wall_seconds{0.0};

@@ -87,6 +87,16 @@ struct MultipleShootingOptions {
   // Shortest stick run [s] of the data a window may start in (stick
   // detection, see above), > 0.
   double stick_min_duration{0.01};
+  // Step calibration of the finite differences (as FitOptions::step_target,
+  // which single shooting uses), in (0, 0.1). Smaller than single
+  // shooting's: at the last continuity weight the cost is a narrow valley
+  // (continuity stiff, the parameters and states moving together along it),
+  // and the gradient along the valley is a difference of large Jacobian
+  // entries. Measured on the 10 s mu = 2.5 record: with 1e-4 the fit stopped
+  // 0.4 SE from the minimum the profile then found (profile and covariance
+  // intervals 29% apart); with 1e-5 and 3e-6 the two intervals agree to
+  // 1.2% and 0.1%, and the estimate to 0.03 SE.
+  double step_target{1e-5};
 
   bool IsValid(std::string* error) const;
 };
@@ -109,6 +119,7 @@ struct WindowReport {
 // One continuity solve of the best start.
 struct ShootingStage {
   double continuity{0.0};   // kappa
+  int windows{0};           // windows of the solve
   int iterations{0};
   long simulations{0};
   double cost{0.0};         // final cost, data + continuity

@@ -22,8 +22,13 @@
 //   windows of `window` s started from the data's states (shooting.h), no
 //   continuity: where the model's local dynamics match the data it is
 //   small whatever the regime at t = 0 or the chaos over the record;
-//   result: the best candidate replaces the initial guess (the first
-//   start), recorded in FitReport::start_search with a note.
+//   pre-fit: from the best candidate, the parameters and the windows'
+//   states are fitted on those short windows (Levenberg-Marquardt,
+//   continuity weight 1, loose tolerances): the scan lands within a few
+//   percent, the pre-fit within the basin of the fit's own windows;
+//   result: the pre-fit's parameters replace the initial guess (the first
+//   start), recorded in FitReport::start_search with a note. The scan and
+//   the pre-fit see the first 4 s of each record.
 //
 // The angle channel is needed (the motion pattern and the window states);
 // without it the search is not run.
@@ -57,8 +62,9 @@ struct StartSearchReport {
   std::vector<std::string> names;  // fitted parameters, in order
   std::vector<double> guess;       // the initial guess (physical)
   std::vector<double> chosen;      // the start it chose
-  double cost_at_guess{0.0};       // short-window cost
-  double cost_at_chosen{0.0};
+  int prefit_iterations{0};        // of the short-window pre-fit
+  double cost_at_guess{0.0};       // short-window cost, states from the data
+  double cost_at_chosen{0.0};      // the same at the chosen start
   double wall_seconds{0.0};
 };
 

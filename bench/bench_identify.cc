@@ -22,12 +22,30 @@
 //   agreement with the truth among mu, b_m, k_e), worst_z (largest
 //   |estimate - truth| / SE; noisy data only).
 //
+// FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile]
+//   Long records of the independent reference corpus (tests/reference;
+//   made by the CTest fixture reference_corpus into build/reference_corpus,
+//   or by `python3 tests/reference/make_corpus.py build --out DIR` with
+//   STICKSLIP_REFERENCE_CORPUS=DIR): mu = 2.5 chaotic records (10 s and
+//   20 s, Gaussian angle noise 2e-3 rad or a 1000-count floor encoder,
+//   0.05 A), noise-free mu = 2.5 and mu = 0.6. The fit starts from mu x f
+//   (b_m, k_e at the truth; f = 1.3 leaves the rig at rest: mu = 3.25 is
+//   above the breakaway threshold 2.83), by single or multiple shooting
+//   (automatic windows), profiles of mu, b_m, k_e if /profile. Target:
+//   <= 30 s wall per fit on 2 cores. Counters: windows, simulations,
+//   worst_z (noisy records), digits_worst (noise-free), covered (profiles
+//   covering the truth, of 3), start_search (1 if it ran).
+//
 // Exits 1 if a fit fails, so the smoke test catches a broken fit.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -90,6 +108,105 @@ void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double g
   if (noise) state.counters["worst_z"] = worst_z;
 }
 
+// A corpus recording (t,current,angle,voltage), or an empty trace.
+Trace ReadCorpus(const std::string& name) {
+  const char* dir = std::getenv("STICKSLIP_REFERENCE_CORPUS");
+  std::ifstream in(std::string(dir != nullptr ? dir : "build/reference_corpus") + "/" + name +
+                   ".csv");
+  Trace t;
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string field;
+    std::vector<double> v;
+    while (std::getline(ss, field, ',')) v.push_back(std::stod(field));
+    if (v.size() < 3) continue;
+    t.t.push_back(v[0]);
+    t.current.push_back(v[1]);
+    t.angle.push_back(v[2]);
+  }
+  return t;
+}
+
+void BM_FitCorpus(benchmark::State& state, const std::string& name, bool multiple,
+                  double mu_guess, bool profile) {
+  // The corpus' truth (tests/reference/README.md, manifest.json): the
+  // paper's set-up, sine 4 + 4 sin 30t, from rest at pi/2.
+  const bool exact = name.rfind("exact", 0) == 0;
+  const double mu = name.find("mu06") != std::string::npos ? 0.6 : 2.5;
+  Experiment x;
+  x.scenario.model.mu = mu;
+  x.trace = ReadCorpus(name);
+  if (x.trace.t.empty()) {
+    state.SkipWithError("no corpus: run `ctest -R reference_corpus_build` or set "
+                        "STICKSLIP_REFERENCE_CORPUS");
+    ++g_failures;
+    return;
+  }
+  const bool encoder = name.find("encoder") != std::string::npos;
+  x.sigma_current = exact ? 1e-2 : 0.05;
+  x.sigma_angle = exact ? 1e-3 : (encoder ? 2.0 * M_PI / 1000.0 / std::sqrt(12.0) : 2e-3);
+  FitOptions o;
+  o.threads = 2;
+  o.method = multiple ? FitMethod::kMultipleShooting : FitMethod::kSingleShooting;
+  o.parameters = DefaultFitParameters();
+  const double truth[3] = {mu, x.scenario.model.b_m, x.scenario.model.k_e};
+  o.parameters[0].initial = mu * mu_guess;
+  if (profile) o.profile.parameters = {"mu", "b_m", "k_e"};
+  FitReport r;
+  for (auto _ : state) {
+    r = Fit({x}, o);
+    if (!r.ok) {
+      state.SkipWithError(r.message.c_str());
+      ++g_failures;
+      return;
+    }
+  }
+  double digits = 17.0, worst_z = 0.0;
+  int covered = 0;
+  for (int k = 0; k < 3; ++k) {
+    const ParameterEstimate& p = r.parameters[static_cast<size_t>(k)];
+    const double rel = std::fabs(p.estimate / truth[k] - 1.0);
+    digits = std::min(digits, rel > 0 ? -std::log10(rel) : 17.0);
+    worst_z = std::max(worst_z, std::fabs(p.estimate - truth[k]) / p.std_error);
+    if (profile) {
+      const ParameterProfile& q = r.profiles[static_cast<size_t>(k)];
+      covered += !q.low_open && !q.high_open && q.ci95_low <= truth[k] && truth[k] <= q.ci95_high;
+    }
+  }
+  state.counters["windows"] = r.shooting.windows;
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters[exact ? "digits_worst" : "worst_z"] = exact ? digits : worst_z;
+  state.counters["identifiable"] = r.identifiable;
+  state.counters["start_search"] = r.start_search.triggered;
+  if (profile) state.counters["covered"] = covered;
+}
+
+void RegisterCorpus() {
+  struct Case {
+    const char* name;
+    bool multiple;
+    double guess;
+    bool profile;
+  };
+  const Case cases[] = {
+      {"chaos_mu25_10s_gauss_s1", true, 1.0, true},  {"chaos_mu25_10s_gauss_s1", true, 1.3, true},
+      {"chaos_mu25_20s_gauss_s1", true, 1.0, true},  {"chaos_mu25_20s_gauss_s1", true, 1.3, true},
+      {"chaos_mu25_10s_encoder_s1", true, 1.0, true}, {"chaos_mu25_20s_encoder_s1", true, 1.3, true},
+      {"chaos_mu25_10s_gauss_s1", false, 1.0, false}, {"exact_mu25_10s", true, 1.05, false},
+      {"exact_mu25_10s", false, 1.05, false},         {"exact_mu06_10s", true, 1.2, false},
+  };
+  for (const Case& c : cases) {
+    char name[160];
+    std::snprintf(name, sizeof name, "FitCorpus/%s/method:%s/mu_guess:%g%s", c.name,
+                  c.multiple ? "ms" : "ss", c.guess, c.profile ? "/profile" : "");
+    benchmark::RegisterBenchmark(name, [c](benchmark::State& st) {
+      BM_FitCorpus(st, c.name, c.multiple, c.guess, c.profile);
+    })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+  }
+}
+
 void Register() {
   struct Case {
     double mu, t_a;
@@ -118,6 +235,7 @@ void Register() {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   stickslip::identify::Register();
+  stickslip::identify::RegisterCorpus();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return stickslip::identify::g_failures.load() == 0 ? 0 : 1;

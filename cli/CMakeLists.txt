@@ -11,10 +11,12 @@ add_library(stickslip_jobs
   json_libsim.cc
   json_optimize.cc
   json_reader.cc
+  json_shooting.cc
   json_sweep.cc
   optimize_job.cc
   output_dir.cc
   plot.cc
+  profile_plot.cc
   simulate_job.cc
   suggest.cc
   sweep_job.cc

@@ -11,6 +11,7 @@
 #include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "profile_plot.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/fit.h"
 
@@ -175,12 +176,16 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
       WriteFitCsv(staging / name, experiments_[k].experiment, r.fitted[k]);
       files.push_back(name);
     }
+    for (const std::string& f : WriteProfilePlots(staging, r, plot_, *ctx.err)) files.push_back(f);
   }
   j["files"] = files;
   j["scenario"] = Resolved(ctx);
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (r.ok && plot_) WritePlot(staging, r, ctx);
 
+  for (const std::string& n : r.notes) {
+    *ctx.err << "note: " << context_.job_file.string() << ": " << n << "\n";
+  }
   for (const std::string& w : r.warnings) {
     *ctx.err << "warning: " << context_.job_file.string() << ": " << w << "\n";
   }

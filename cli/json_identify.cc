@@ -6,6 +6,7 @@
 #include "csv.h"
 #include "errors.h"
 #include "json_libsim.h"
+#include "json_shooting.h"
 #include "suggest.h"
 #include "trace_csv.h"
 
@@ -289,6 +290,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario) {
   f->ReadNumber("rank_tolerance", &o.rank_tolerance);
   f->ReadNumber("poor_relative_se", &o.poor_relative_se);
   if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
+  ReadShootingOptions(*f, &o);
   f->CheckNoUnknownKeys();
   return o;
 }
@@ -303,7 +305,7 @@ Json FitOptionsToJson(const FitOptions& o) {
     q["space"] = SpaceName(p.space);
     params[p.name] = q;
   }
-  return Json{{"parameters", params},
+  Json fit{{"parameters", params},
               {"derivative", identify::DerivativeName(o.derivative)},
               {"relative_step", o.relative_step},
               {"step_target", o.step_target},
@@ -324,6 +326,8 @@ Json FitOptionsToJson(const FitOptions& o) {
               {"rank_tolerance", o.rank_tolerance},
               {"poor_relative_se", o.poor_relative_se},
               {"threads", o.threads}};
+  ShootingOptionsToJson(o, &fit);
+  return fit;
 }
 
 void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
@@ -368,6 +372,7 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
   Json starts = Json::array();
   for (const identify::StartReport& s : r.starts) starts.push_back(StartReportToJson(s, names));
   j["starts"] = starts;
+  WriteShootingReport(r, out);
 }
 
 }  // namespace stickslip::cli

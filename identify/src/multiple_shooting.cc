@@ -258,7 +258,8 @@ void ReportWindows(const ShootingProblem& problem, const std::vector<double>& x,
     double state[3];
     problem.StateAt(w, x.data(), state);
     wr.alpha = state[0], wr.omega = state[1], wr.c = state[2];
-    wr.alpha_data = win.plan.alpha, wr.omega_data = win.plan.omega, wr.c_data = win.plan.c;
+    wr.alpha_data = win.plan.alpha_data, wr.omega_data = win.plan.omega_data;
+    wr.c_data = win.plan.c_data;
     double ss = 0.0;
     for (int i = 0; i < win.data_rows; ++i) {
       ss += g[static_cast<size_t>(win.block_offset + i)] * g[static_cast<size_t>(win.block_offset + i)];

@@ -232,6 +232,7 @@ std::vector<WindowPlan> PlanWindows(const Trace& trace, const WindowPlanOptions&
       w.stick = w.stick || (w.first == 0 ? run.first == 0 : (w.first >= a && w.first <= e));
     }
     DataState(trace, stuck, w.first, fallback, &w);
+    w.alpha_data = w.alpha, w.omega_data = w.omega, w.c_data = w.c;
     windows.push_back(w);
   }
   return windows;

@@ -41,8 +41,11 @@ struct WindowPlan {
   int end{0};
   bool stick{false};  // starts in stick: omega0 = 0, not a fitted coordinate
   // Initial state from the data (or from `fallback` where a channel is not
-  // recorded): angle [rad], speed [rad/s], current [A].
+  // recorded): angle [rad], speed [rad/s], current [A]; the fit's
+  // coordinates are offsets from it. A fit that re-plans its windows may
+  // replace it by its trajectory's state; data_* keep the data's.
   double alpha{0.0}, omega{0.0}, c{0.0};
+  double alpha_data{0.0}, omega_data{0.0}, c_data{0.0};
 };
 
 // The fallback state where a channel is missing: the simulation at the

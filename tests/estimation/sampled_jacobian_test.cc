@@ -180,6 +180,88 @@ TEST(SampledJacobian, UnperturbedRunOnlyWhenNeeded) {
   EXPECT_EQ(forward.simulations(), 3 + 2);  // g(z) given
 }
 
+TEST(SampledJacobian, BlocksHoldTheSameNumbersAsTheDenseMatrix) {
+  // ComputeBlocks runs the same perturbations and forms the same column
+  // entries, so every entry must equal the dense Jacobian's bit for bit;
+  // block 1 does not depend on z1, so its matrix has only z0's column.
+  SimulatorPool pool(2);
+  Analytic f;
+  const double z[2] = {0.5, -0.3};
+  for (Difference method : {Difference::kForward, Difference::kCentral, Difference::kRidders}) {
+    DifferenceOptions o;
+    o.method = method;
+    o.step_target = method == Difference::kRidders ? 0.0 : 1e-4;
+    const std::vector<double> dense = Jacobian(f, o, &pool, z);
+    SampledJacobian jac(o, &pool);
+    std::vector<BlockJacobian> blocks;
+    std::string error;
+    ASSERT_TRUE(jac.ComputeBlocks(f, z, nullptr, nullptr, &blocks, &error)) << error;
+    ASSERT_EQ(blocks.size(), 2u);
+    EXPECT_EQ(blocks[0].coordinates, (std::vector<int>{0, 1}));
+    EXPECT_EQ(blocks[1].coordinates, (std::vector<int>{0}));
+    for (int b = 0; b < 2; ++b) {
+      ASSERT_EQ(blocks[static_cast<size_t>(b)].rows, kRows);
+      const size_t m = blocks[static_cast<size_t>(b)].coordinates.size();
+      for (int i = 0; i < kRows; ++i) {
+        for (size_t c = 0; c < m; ++c) {
+          const int k = blocks[static_cast<size_t>(b)].coordinates[c];
+          EXPECT_EQ(blocks[static_cast<size_t>(b)].values[static_cast<size_t>(i) * m + c],
+                    dense[static_cast<size_t>(b * kRows + i) * 2 + static_cast<size_t>(k)])
+              << DifferenceName(method) << " block " << b << " row " << i;
+        }
+      }
+    }
+  }
+}
+
+// Two blocks of the Linear map, coordinate k moving block k only, with
+// local step calibration: the step of coordinate 1 is measured against
+// block 1's signal alone.
+class LocalLinear : public SampledFunction {
+ public:
+  int num_coordinates() const override { return 2; }
+  int num_blocks() const override { return 2; }
+  int num_rows() const override { return 4; }
+  int block_offset(int b) const override { return 2 * b; }
+  bool DependsOn(int b, int k) const override { return b == k; }
+  bool LocalStepCalibration() const override { return local; }
+  bool EvaluateBlock(HybridSimulator&, int b, const double* z, int k, double dz,
+                     std::vector<double>* out, std::string*) const override {
+    const double zb = z[b] + (k == b ? dz : 0.0);
+    // Block 0: a large signal; block 1: a small one.
+    *out = b == 0 ? std::vector<double>{100.0 + zb, 200.0} : std::vector<double>{1.0 + zb, 2.0};
+    return true;
+  }
+  bool local{true};
+};
+
+TEST(SampledJacobian, LocalCalibrationMeasuresABlockAgainstItsOwnSignal) {
+  // Linear in each coordinate with slope 1 in one row: the change of a step
+  // h is exactly h, so the calibrated step is step_target ||s|| with s the
+  // signal it is measured against: block 1's own (|(1.2, 2)|) when local;
+  // the whole (|(100.3, 200, 1.2, 2)|) when not, which asks for a step of
+  // 0.022 and gets the largest allowed, 1e-2: the local perturbation looks
+  // negligible against the other block's signal.
+  SimulatorPool pool(1);
+  LocalLinear f;
+  const double z[2] = {0.3, 0.2};
+  DifferenceOptions o;
+  o.step_target = 1e-4;
+  for (bool local : {true, false}) {
+    f.local = local;
+    SampledJacobian jac(o, &pool);
+    std::vector<BlockJacobian> blocks;
+    std::string error;
+    ASSERT_TRUE(jac.ComputeBlocks(f, z, nullptr, nullptr, &blocks, &error)) << error;
+    const double own1 = std::sqrt(1.2 * 1.2 + 4.0);
+    const double all = std::sqrt(100.3 * 100.3 + 200.0 * 200.0 + 1.2 * 1.2 + 4.0);
+    // Rounding of differences of O(100) values at steps ~1e-4..1e-2.
+    EXPECT_NEAR(jac.calibrated_steps()[1], local ? 1e-4 * own1 : std::min(1e-4 * all, 1e-2), 1e-9)
+        << local;
+    EXPECT_NEAR(blocks[1].values[0], 1.0, 1e-9);
+  }
+}
+
 // The paper's set-up over 0.3 s, sampled at 200 Hz: current and angle as
 // functions of z = (ln mu, ln k_e).
 class Simulated : public SampledFunction {

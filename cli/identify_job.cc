@@ -29,11 +29,13 @@ using identify::FitReport;
 class IdentifyJob : public Job {
  public:
   IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
-              FitOptions options, bool plot, bool top_level_trace)
+              FitOptions options, std::vector<identify::Candidate> candidates, bool plot,
+              bool top_level_trace)
       : context_(std::move(context)),
         base_(std::move(base)),
         experiments_(std::move(experiments)),
         options_(std::move(options)),
+        candidates_(std::move(candidates)),
         plot_(plot),
         top_level_trace_(top_level_trace) {}
 
@@ -65,6 +67,7 @@ class IdentifyJob : public Job {
     FitOptions o = options_;
     if (ctx.threads) o.threads = *ctx.threads;
     j["fit"] = FitOptionsToJson(o);
+    if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
     j["output"] = Json{{"plot", plot_}};
     return j;
   }
@@ -79,6 +82,7 @@ class IdentifyJob : public Job {
   Scenario base_;
   std::vector<ExperimentSpec> experiments_;
   FitOptions options_;
+  std::vector<identify::Candidate> candidates_;  // empty: one fit
   bool plot_;
   bool top_level_trace_;
 };
@@ -127,6 +131,24 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
     v << std::setprecision(6) << p.estimate << " +- " << std::setprecision(2) << p.std_error;
     title << (i ? ", " : "") << p.name << " = " << v.str();
   }
+  title << (r.adequate ? "  [adequate]" : "  [NOT ADEQUATE: the model does not explain the data]");
+  // The residual panel's key: the channel's adequacy verdict and tests.
+  auto verdict = [&](const std::string& name) {
+    for (const identify::ChannelFit& ch : r.channels) {
+      if (ch.experiment != 0 || identify::ChannelName(ch.channel) != name) continue;
+      std::ostringstream v;
+      v << (ch.adequate ? "adequate" : "NOT ADEQUATE") << ": ";
+      if (ch.sigma_estimated) {
+        v << "sigma estimated";
+      } else {
+        v << "chi2/dof " << std::setprecision(3) << ch.chi2 / std::max(ch.chi2_dof, 1.0);
+      }
+      v << ", Ljung-Box p " << std::setprecision(2) << ch.ljung_box_p << ", runs z "
+        << std::setprecision(2) << ch.runs_z << ", stick-exit ratio " << ch.stick_ratio;
+      return v.str();
+    }
+    return std::string("measured - fitted");
+  };
   std::ostringstream gp;
   gp << "# gnuplot script written by stickslip; redraw with: gnuplot identify.gp\n"
      << "set terminal pngcairo size 1800," << 450 * channels.size()
@@ -150,7 +172,8 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
        << "set ylabel \"residual [" << unit << "]\"\n"
        << (k + 1 == channels.size() ? "set xlabel \"t [s]\"\n" : "")
        << "plot \"" << csv << "\" skip 1 using 1:" << c + 2
-       << " with points pt 7 ps 0.3 lc rgb \"#b2182b\" title \"measured - fitted\"\n";
+       << " with points pt 7 ps 0.3 lc rgb \"" << (verdict(name).rfind("adequate", 0) == 0 ? "#4d4d4d" : "#b2182b")
+       << "\" title " << GnuplotQuote("measured - fitted; " + verdict(name)) << "\n";
   }
   gp << "unset multiplot\n";
   WriteTextFile(staging / "identify.gp", gp.str());
@@ -162,13 +185,27 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (ctx.threads) options.threads = *ctx.threads;
   std::vector<Experiment> experiments;
   for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
-  const FitReport r = identify::Fit(experiments, options);
+  // One fit, or the comparison's chosen candidate (the rest of the result
+  // is that candidate's).
+  identify::Comparison comparison;
+  FitReport r;
+  if (candidates_.empty()) {
+    r = identify::Fit(experiments, options);
+  } else {
+    comparison = identify::CompareModels(experiments, options, candidates_);
+    if (comparison.chosen >= 0) {
+      r = comparison.candidates[static_cast<size_t>(comparison.chosen)].report;
+    } else {
+      r.message = comparison.message;
+    }
+  }
 
   Json j = Json::object();
   j["job"] = kind();
   j["ok"] = r.ok;
   j["message"] = r.message;
   WriteFitReport(r, experiments_.size(), &j);
+  if (!candidates_.empty()) j["comparison"] = ComparisonToJson(comparison);
   Json files = Json::array();
   if (r.ok) {
     for (size_t k = 0; k < experiments_.size(); ++k) {
@@ -202,11 +239,28 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
     }
     msg << " " << r.simulations << " simulations, " << std::fixed << std::setprecision(2)
         << r.wall_seconds << " s";
+    if (!candidates_.empty()) msg << "; chose " << comparison.reason;
+    if (!r.adequate) msg << "; NOT ADEQUATE: the model does not explain the data";
   } else {
     msg << "fit failed: " << r.message;
   }
   report.message = msg.str();
   return report;
+}
+
+// What multiple shooting cannot fit, stated by the job itself (the fit
+// says the same when only the data choose it: an automatic smoothing): a
+// smoothed recorded voltage.
+void CheckMultipleShooting(const std::vector<ExperimentSpec>& experiments, bool has_trace) {
+  for (size_t k = 0; k < experiments.size(); ++k) {
+    const identify::Experiment& x = experiments[k].experiment;
+    if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
+      throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
+                           "voltage_input = \"smooth\": multiple shooting does not fit a "
+                           "smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
+                       experiments[k].resolved_path.string());
+    }
+  }
 }
 
 std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
@@ -235,7 +289,8 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   } else {
     throw InputError("missing key \"trace\" (the measured CSV file) or \"experiments\"");
   }
-  FitOptions options = ReadFitOptions(top, base);
+  std::vector<identify::Candidate> candidates;
+  FitOptions options = ReadFitOptions(top, base, &candidates);
   options.simulator = solver;
   bool plot = true;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
@@ -245,6 +300,9 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   top.CheckNoUnknownKeys();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
+  if (options.method == identify::FitMethod::kMultipleShooting) {
+    CheckMultipleShooting(experiments, has_trace);
+  }
   // Enough data for the parameters: per-experiment names count once each.
   size_t p = 0;
   for (const FitParameter& fp : options.parameters) {
@@ -265,7 +323,8 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                      e.resolved_path.string());
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
-                                       std::move(options), plot, has_trace);
+                                       std::move(options), std::move(candidates), plot,
+                                       has_trace);
 }
 
 }  // namespace

@@ -255,7 +255,6 @@ void WriteShootingReport(const FitReport& r, Json* out) {
   j["profiles"] = profiles;
   if (r.method == FitMethod::kMultipleShooting) j["shooting"] = ShootingJson(r.shooting);
   j["start_search"] = StartSearchJson(r.start_search);
-  j["notes"] = r.notes;
 }
 
 }  // namespace stickslip::cli

@@ -18,7 +18,7 @@ void ReadShootingOptions(JsonObject& f, identify::FitOptions* o);
 // Adds the same keys, resolved, to `fit` (an object).
 void ShootingOptionsToJson(const identify::FitOptions& o, Json* fit);
 
-// Adds "method", "shooting", "profiles", "start_search" and "notes" of a
+// Adds "method", "shooting", "profiles" and "start_search" of a
 // fit's report to `out`, and "profile_ci95" to each profiled entry of
 // out["parameters"] (written already).
 void WriteShootingReport(const identify::FitReport& r, Json* out);

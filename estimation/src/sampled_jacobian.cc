@@ -171,7 +171,7 @@ bool SampledJacobian::Calibrate(const SampledFunction& f, const double* z,
   std::vector<Task> tasks;
   for (int k = 0; k < p; ++k) {
     for (int b = 0; b < f.num_blocks(); ++b) {
-      if (!f.DependsOn(b, k)) continue;
+      if (!f.DependsOn(b, k) || f.ColumnFromBase(b, k)) continue;
       Task t;
       t.block = b, t.coordinate = k, t.dz = Step(f, k, z);
       if (z[k] + t.dz > f.upper(k)) t.dz = -t.dz;
@@ -271,6 +271,7 @@ bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
   const int levels =
       options_.method == Difference::kRidders ? std::max(options_.ridders_levels, 1) : 1;
   std::vector<Column> columns;
+  std::vector<std::pair<int, int>> from_base;  // (coordinate, block)
   std::vector<Task> tasks;
   for (int k = 0; k < p; ++k) {
     const double h = Step(f, k, z);
@@ -279,6 +280,10 @@ bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
     if (z[k] - h < f.lower(k)) minus = false, plus = true;
     for (int b = 0; b < nb; ++b) {
       if (!f.DependsOn(b, k)) continue;
+      if (f.ColumnFromBase(b, k)) {
+        from_base.emplace_back(k, b);
+        continue;
+      }
       const int lv = plus && minus ? levels : 1;
       columns.push_back(Column{k, b, plus, minus, h, lv, static_cast<int>(tasks.size())});
       for (int l = 0; l < lv; ++l) {
@@ -294,7 +299,8 @@ bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
   }
   // g(z) is run (first, in the same batch) when it is unknown and either
   // asked for or needed by a one-sided column.
-  const bool one_sided = std::any_of(columns.begin(), columns.end(),
+  const bool one_sided = !from_base.empty() ||
+                         std::any_of(columns.begin(), columns.end(),
                                      [](const Column& c) { return !(c.plus && c.minus); });
   const int base_runs = base == nullptr && (base_out != nullptr || one_sided) ? nb : 0;
   if (base_runs > 0) {
@@ -319,6 +325,12 @@ bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
   for (size_t i = 0; i < tasks.size(); ++i) outs[i] = std::move(tasks[i].out);
   for (const Column& c : columns) {
     sink(c.coordinate, c.block, ColumnEntries(c, outs, base + f.block_offset(c.block)));
+  }
+  for (const auto& [k, b] : from_base) {
+    const int off = f.block_offset(b);
+    Vector d(static_cast<size_t>(BlockRows(f, b)));
+    f.BaseColumn(b, k, z, base + off, d.data());
+    sink(k, b, d);
   }
   return true;
 }

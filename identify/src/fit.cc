@@ -8,6 +8,7 @@
 #include <limits>
 #include <set>
 
+#include "adequacy.h"
 #include "fit_stages.h"
 #include "multiple_shooting.h"
 #include "profile_path.h"
@@ -21,6 +22,7 @@ namespace stickslip::identify {
 using internal::ChannelRms;
 using internal::CheckStageConsistency;
 using internal::ComputeUncertainty;
+using internal::DropOutliers;
 using internal::ExperimentData;
 using internal::PlanHorizons;
 using internal::PrepareExperiments;
@@ -30,6 +32,7 @@ using internal::RunStart;
 using internal::Slot;
 using internal::StartPoints;
 using internal::TraceProblem;
+using internal::WithNuisance;
 
 const char* DerivativeName(Derivative d) { return estimation::DifferenceName(d); }
 const char* LossName(Loss l) {
@@ -124,10 +127,12 @@ std::string Bad(const char* name, double value, const char* rule) {
 
 // The first problem with the list of fitted parameters, or "".
 std::string ParameterListProblem(const std::vector<FitParameter>& parameters) {
-  std::set<std::string> seen;
+  std::set<std::pair<std::string, int>> seen;
   for (const FitParameter& p : parameters) {
     if (p.name.empty()) return "parameters: a fitted parameter has no name";
-    if (!seen.insert(p.name).second) return "parameters: " + p.name + " is listed twice";
+    if (!seen.insert({p.name, p.experiment}).second) {
+      return "parameters: " + p.name + " is listed twice";
+    }
     if (p.name == "t_a") return "parameters: t_a cannot be fitted (the horizon is the trace's)";
     if (std::isnan(p.lower) || std::isnan(p.upper) || !(p.lower < p.upper)) {
       return p.name + ": bounds [" + FormatNumber(p.lower) + ", " + FormatNumber(p.upper) +
@@ -175,6 +180,14 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("stage_consistency", stage_consistency, "must be > 0");
   } else if (!(poor_relative_se > 0.0)) {
     why = Bad("poor_relative_se", poor_relative_se, "must be > 0");
+  } else if (!(outlier_false_alarms >= 0.0 && outlier_false_alarms < 1.0)) {
+    why = Bad("outlier_false_alarms", outlier_false_alarms, "must be in [0, 1) (0 = keep every sample)");
+  } else if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0)) {
+    why = Bad("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
+  } else if (ljung_box_lags < 1) {
+    why = Bad("ljung_box_lags", ljung_box_lags, "must be >= 1");
+  } else if (!(stick_window > 0.0) || !std::isfinite(stick_window)) {
+    why = Bad("stick_window", stick_window, "must be > 0 [s]");
   } else if (threads < 0) {
     why = Bad("threads", threads, "must be >= 0 (0 = all)");
   } else if (!shooting.IsValid(&why)) {
@@ -197,24 +210,25 @@ bool SimulateExperiment(const Experiment& experiment, const SimulatorOptions& op
     *error = "empty trace";
     return false;
   }
+  const double origin = std::isnan(experiment.time_origin) ? tr.t.front()
+                                                            : experiment.time_origin;
+  std::vector<double> times(tr.t);
+  for (double& t : times) t -= origin;
   if (experiment.use_recorded_voltage) {
-    s.voltage = VoltageProfile::PiecewiseLinear(tr.t, tr.voltage);
+    s.voltage = VoltageProfile::PiecewiseLinear(times, tr.voltage);
   }
-  s.t_a = std::max(tr.t.back(), 1e-9);
-  RecordOptions record = RecordOptions::None();
-  record.sample_times = tr.t;
-  const SimulationResult result = Simulate(s, options, record);
-  if (!result.ok || result.trajectory.size() != tr.t.size()) {
-    *error = "simulation failed: " + result.message;
+  HybridSimulator sim;
+  internal::Sensed sensed;
+  if (!internal::SimulateSensed(sim, s, experiment.sensors, times,
+                                static_cast<int>(times.size()), options,
+                                experiment.start == StartState::kEstimate, &sensed, error)) {
     return false;
   }
   *fitted = Trace{};
-  for (const Sample& x : result.trajectory) {
-    fitted->t.push_back(x.t);
-    fitted->current.push_back(x.c);
-    fitted->angle.push_back(x.alpha);
-    fitted->voltage.push_back(x.v);
-  }
+  fitted->t = tr.t;
+  fitted->current = sensed.current;
+  fitted->angle = sensed.angle;
+  for (const Sample& x : sensed.samples) fitted->voltage.push_back(x.v);
   return true;
 }
 
@@ -234,8 +248,13 @@ std::string Summary(const FitReport& report, int p, int ne) {
                     std::to_string(report.starts.size()) +
                     (report.starts.size() == 1 ? " start" : " starts");
   if (failed > 0) msg += " (" + std::to_string(failed) + " failed)";
-  msg += "; " + (report.identifiable ? std::string("all parameters identified")
-                                     : std::to_string(report.warnings.size()) + " warnings");
+  if (!report.adequate) {
+    msg += "; the model does not explain the data (" + std::to_string(report.warnings.size()) +
+           " warnings)";
+  } else {
+    msg += "; " + (report.identifiable ? std::string("all parameters identified")
+                                       : std::to_string(report.warnings.size()) + " warnings");
+  }
   return msg;
 }
 
@@ -264,10 +283,41 @@ bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<dou
   return true;
 }
 
-// Residuals, Jacobian, cost, standard errors and identifiability at the
-// estimate z (full horizon).
+// The simulation at the estimate, per experiment: the predicted channels
+// in report->fitted (at the trace's own times) and the states in *sensed.
+bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem& problem,
+                  const std::vector<double>& z, const FitOptions& options, FitReport* report,
+                  std::vector<internal::Sensed>* sensed, std::string* error) {
+  HybridSimulator sim;
+  for (size_t e = 0; e < experiments.size(); ++e) {
+    const ExperimentData& x = problem.experiments()[e];
+    const int ei = static_cast<int>(e);
+    internal::Sensed out;
+    if (!internal::SimulateSensed(sim, problem.ScenarioAt(ei, z.data()),
+                                  problem.SensorsAt(ei, z.data()), x.trace->t,
+                                  static_cast<int>(x.trace->size()), options.simulator,
+                                  x.start == StartState::kEstimate, &out, error)) {
+      return false;
+    }
+    Trace fitted;
+    fitted.t = experiments[e].trace.t;
+    fitted.current = out.current;
+    fitted.angle = out.angle;
+    for (const Sample& q : out.samples) fitted.voltage.push_back(q.v);
+    report->fitted.push_back(std::move(fitted));
+    sensed->push_back(std::move(out));
+  }
+  return true;
+}
+
+// Residuals, Jacobian, cost, standard errors, adequacy and identifiability
+// at the estimate z (full horizon). The stage-consistency (chaos) check
+// runs only on an adequate fit: there the residuals are noise, and a
+// standard error that shrinks too fast is the flow's sensitivity, not a
+// misfit.
 bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
-                 const FitOptions& options, FitReport* report, std::string* error) {
+                 const std::vector<internal::Sensed>& sensed, const FitOptions& options,
+                 FitReport* report, std::string* error) {
   const int p = problem->num_parameters();
   std::vector<double> r(static_cast<size_t>(problem->num_residuals()));
   std::vector<double> jac(static_cast<size_t>(problem->num_residuals()) * p);
@@ -279,10 +329,11 @@ bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
   for (double x : r) ss += x * x;
   report->cost = 0.5 * ss;  // without the robust loss
   ComputeUncertainty(problem->slots(), z, r, jac, options, report);
-  CheckStageConsistency(*problem, jac, options, report);
   for (ChannelFit& ch : report->channels) {
-    ch.rmse = ChannelRms(*problem, r, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
+    ch.rmse = ChannelRms(*problem, r, ch.experiment, static_cast<int>(ch.channel));
   }
+  internal::AssessAdequacy(*problem, r, sensed, options, report);
+  if (report->adequate) CheckStageConsistency(*problem, jac, options, report);
   const StartReport& best = report->starts[static_cast<size_t>(report->best_start)];
   for (size_t k = 0; k < report->parameters.size(); ++k) {
     report->parameters[k].initial = best.initial[k];
@@ -290,19 +341,32 @@ bool Uncertainty(TraceProblem* problem, const std::vector<double>& z,
   return true;
 }
 
-// The simulation at the estimate, per experiment.
-bool FittedTraces(const std::vector<Experiment>& experiments, const TraceProblem& problem,
-                  const std::vector<double>& z, const FitOptions& options, FitReport* report,
-                  std::string* error) {
-  for (size_t e = 0; e < experiments.size(); ++e) {
-    Experiment x = experiments[e];
-    x.scenario = problem.ScenarioAt(static_cast<int>(e), z.data());
-    x.use_recorded_voltage = false;  // already in the scenario
-    Trace fitted;
-    if (!SimulateExperiment(x, options.simulator, &fitted, error)) return false;
-    report->fitted.push_back(std::move(fitted));
+// Notes of the preparation (estimated starts, smoothed voltages).
+// Multiple shooting estimates every window's start, the first one's too.
+void PreparationNotes(const std::vector<ExperimentData>& data, FitMethod method,
+                      FitReport* report) {
+  const size_t ne = data.size();
+  for (size_t e = 0; e < ne; ++e) {
+    const ExperimentData& x = data[e];
+    const std::string who = ne > 1 ? "experiment " + std::to_string(e) + ": " : "";
+    if (x.start == StartState::kEstimate && method == FitMethod::kSingleShooting) {
+      report->notes.push_back(
+          who + "initial state estimated (" +
+          (x.guess.moving ? "the record starts moving"
+                          : x.guess.displaced ? "the record starts at rest away from alpha0"
+                                              : "asked") +
+          "): first guess alpha0 = " + FormatNumber(x.guess.alpha0, 6) + " rad, omega0 = " +
+          FormatNumber(x.guess.omega0, 4) + " rad/s, c0 = " + FormatNumber(x.guess.c0, 4) +
+          " A");
+    }
+    if (x.origin != 0.0) {
+      report->notes.push_back(who + "time origin " + FormatNumber(x.origin) +
+                              " s (the simulation's t = 0)");
+    }
+    if (!x.voltage_fit.note.empty()) {
+      (x.voltage_fit.warn ? report->warnings : report->notes).push_back(who + x.voltage_fit.note);
+    }
   }
-  return true;
 }
 
 // Profiles of options.profile at the full horizon (profile.h).
@@ -346,10 +410,12 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   if (!PrepareExperiments(experiments, options, &data, &report.channels, &error)) {
     return fail(error);
   }
+  options.parameters = WithNuisance(options, data);
   std::vector<Slot> slots;
   if (!ResolveSlots(options, data, &slots, &error)) return fail(error);
   const int p = static_cast<int>(slots.size());
   report.method = options.method;
+  PreparationNotes(data, options.method, &report);
   if (options.method == FitMethod::kMultipleShooting) {
     if (!internal::FitWithMultipleShooting(experiments, std::move(data), std::move(slots),
                                            options, &report, &error)) {
@@ -376,10 +442,14 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     return fail("every start failed; first: " + report.starts.front().message);
   }
   problem.SetHorizon(total);
+  if (!DropOutliers(&problem, options, &z, &report, &error)) return fail(error);
   if (!Reweight(&problem, options, &z, &report, &error)) return fail(error);
-  if (!Uncertainty(&problem, z, options, &report, &error)) return fail(error);
+  std::vector<internal::Sensed> sensed;
+  if (!FittedTraces(experiments, problem, z, options, &report, &sensed, &error)) {
+    return fail(error);
+  }
+  if (!Uncertainty(&problem, z, sensed, options, &report, &error)) return fail(error);
   Profiles(&problem, z, options, &report);
-  if (!FittedTraces(experiments, problem, z, options, &report, &error)) return fail(error);
   report.simulations = problem.simulations() + ne + report.start_search.simulations;
   report.ok = true;
   report.message = Summary(report, p, ne);

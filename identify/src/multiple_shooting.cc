@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "adequacy.h"
 #include "fit_stages.h"
 #include "profile_path.h"
 #include "start_scan.h"
@@ -278,19 +279,67 @@ void ReportWindows(const ShootingProblem& problem, const std::vector<double>& x,
   }
 }
 
-// The shadowing trajectory: the windows' simulations joined, per experiment.
+// The shadowing trajectory: the windows' simulations joined, per
+// experiment, in report->fitted (the readings) and *sensed (the states).
 bool ShootingTraces(const ShootingProblem& problem, const std::vector<double>& x,
-                    FitReport* report, std::string* error) {
+                    FitReport* report, std::vector<Sensed>* sensed, std::string* error) {
   HybridSimulator sim;
-  report->fitted.assign(problem.experiments().size(), Trace{});
+  const size_t ne = problem.experiments().size();
+  report->fitted.assign(ne, Trace{});
+  sensed->assign(ne, Sensed{});
   for (int w = 0; w < problem.num_windows(); ++w) {
-    const Window& win = problem.windows()[static_cast<size_t>(w)];
-    if (!problem.AppendWindowTrace(sim, w, x.data(),
-                                   &report->fitted[static_cast<size_t>(win.experiment)], error)) {
+    const size_t e = static_cast<size_t>(problem.windows()[static_cast<size_t>(w)].experiment);
+    if (!problem.AppendWindowTrace(sim, w, x.data(), &report->fitted[e], &(*sensed)[e].samples,
+                                   error)) {
       return false;
     }
   }
+  for (size_t e = 0; e < ne; ++e) {
+    (*sensed)[e].current = report->fitted[e].current;
+    (*sensed)[e].angle = report->fitted[e].angle;
+    report->fitted[e].t = problem.experiments()[e].trace->t;
+    for (double& t : report->fitted[e].t) t += problem.experiments()[e].origin;
+  }
   return true;
+}
+
+// The data residuals of every window at the last evaluation, laid out as
+// a single-shooting problem's at the full horizon (AssessAdequacy).
+std::vector<double> FullLayoutResiduals(const ShootingProblem& problem) {
+  std::vector<int> offset;
+  int total = 0;
+  for (const ExperimentData& x : problem.experiments()) {
+    offset.push_back(total);
+    total += static_cast<int>(x.trace->size()) * x.num_channels();
+  }
+  std::vector<double> r(static_cast<size_t>(total), 0.0);
+  for (const Window& win : problem.windows()) {
+    const ExperimentData& x = problem.experiments()[static_cast<size_t>(win.experiment)];
+    const int n = static_cast<int>(x.trace->size());
+    int row = win.block_offset;
+    for (int c = 0; c < 2; ++c) {
+      if (!x.fit_channel[c]) continue;
+      const int to = offset[static_cast<size_t>(win.experiment)] + n * x.rank(c) + win.plan.first;
+      for (int i = 0; i < win.samples; ++i) {
+        r[static_cast<size_t>(to + i)] = problem.g()[static_cast<size_t>(row++)];
+      }
+    }
+  }
+  return r;
+}
+
+// What multiple shooting cannot fit: a smoothed recorded voltage (its
+// coefficients would need the voltage residuals in every window). "" when
+// none.
+std::string UnsupportedByWindows(const std::vector<ExperimentData>& data) {
+  for (size_t e = 0; e < data.size(); ++e) {
+    const std::string who = data.size() > 1 ? "experiment " + std::to_string(e) + ": " : "";
+    if (data[e].fit_channel[2]) {
+      return who + "multiple shooting does not fit a smoothed recorded voltage (voltage_input "
+                   "resolved to \"smooth\"): set voltage_input to \"raw\"";
+    }
+  }
+  return "";
 }
 
 // Profiles of the parameters named in options.profile, re-optimised at the
@@ -339,6 +388,8 @@ bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
                              std::vector<ExperimentData> data, std::vector<Slot> slots,
                              const FitOptions& options, FitReport* report, std::string* error) {
   (void)experiments;
+  *error = UnsupportedByWindows(data);
+  if (!error->empty()) return false;
   for (const Slot& s : slots) {
     if (IsInitialState(s.scenario_name)) {
       *error = "parameters: " + s.name +
@@ -376,15 +427,26 @@ bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
   if (!ShootingUncertainty(&problem, best.x, kappa, options, report, error)) return false;
   report->residuals = problem.num_data_rows();
   for (ChannelFit& ch : report->channels) {
-    ch.rmse = ShootingChannelRms(problem, ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1);
+    ch.rmse = ShootingChannelRms(problem, ch.experiment, static_cast<int>(ch.channel));
   }
   for (size_t k = 0; k < report->parameters.size(); ++k) {
     report->parameters[k].initial = best.report.initial[k];
   }
   report->shooting = best.setup;
   ReportWindows(problem, best.x, &report->shooting);
+  std::vector<Sensed> sensed;
+  if (!ShootingTraces(problem, best.x, report, &sensed, error)) return false;
+  // The adequacy tests on the windows' residuals at the estimate; the
+  // fitted coordinates they spend: the parameters and the window states
+  // less the continuity conditions that tie those (the first window's).
+  if (!problem.Evaluate(best.x.data(), false, error)) return false;
+  const bool identifiable = report->identifiable;
+  AssessAdequacy(problem.experiments(),
+                 std::max(problem.num_parameters(),
+                          problem.num_coordinates() - problem.num_continuity_rows()),
+                 FullLayoutResiduals(problem), sensed, options, report);
+  report->identifiable = identifiable && report->adequate;
   ShootingProfiles(&problem, best.x, kappa, options, report);
-  if (!ShootingTraces(problem, best.x, report, error)) return false;
   report->simulations += problem.simulations() - sims_before + problem.num_windows() +
                          report->start_search.simulations;
   return true;

@@ -63,10 +63,18 @@ bool PlanAllWindows(const std::vector<ExperimentData>& data, const std::vector<S
   plans->clear();
   for (size_t e = 0; e < data.size(); ++e) {
     const ExperimentData& x = data[e];
-    Trace seen;  // the channels the fit uses
+    // The channels the fit uses, read back into states through the
+    // sensors at z: c = (reading - offset) / gain, alpha = reading - offset
+    // - bias.
+    const SensorModel m = SlotSensors(x.sensors, static_cast<int>(e), slots, z.data());
+    Trace seen;
     seen.t = x.trace->t;
-    if (x.fit_channel[0]) seen.current = x.trace->current;
-    if (x.fit_channel[1]) seen.angle = x.trace->angle;
+    if (x.fit_channel[0]) {
+      for (double y : x.trace->current) seen.current.push_back((y - m.current_offset) / m.current_gain);
+    }
+    if (x.fit_channel[1]) {
+      for (double y : x.trace->angle) seen.angle.push_back(y - SensedAngle(m, 0.0));
+    }
     FallbackStates fallback;
     if (!(x.fit_channel[0] && x.fit_channel[1]) &&
         !FallbackFor(x, static_cast<int>(e), slots, z, options.simulator, &fallback, error)) {
@@ -143,7 +151,10 @@ Scenario ShootingProblem::WindowScenario(int w, const double* x) const {
   const Window& win = windows_[static_cast<size_t>(w)];
   Scenario s = SlotScenario(experiments_[static_cast<size_t>(win.experiment)].scenario,
                             win.experiment, slots_, x);
-  s.voltage = ShiftedVoltage(s.voltage, win.t0, win.t1);
+  // The sensors' delay: the state the samples show is driven by the
+  // voltage `delay` earlier (as for an estimated start, SimulateSensed).
+  s.voltage = ShiftedVoltage(DelayedVoltage(s.voltage, SensorsAt(win.experiment, x).delay),
+                             win.t0, win.t1);
   double state[3];
   StateAt(w, x, state);
   s.initial.alpha0 = state[0];
@@ -151,6 +162,27 @@ Scenario ShootingProblem::WindowScenario(int w, const double* x) const {
   s.initial.c0 = state[2];
   s.t_a = std::max(win.t1 - win.t0, 1e-9);
   return s;
+}
+
+SensorModel ShootingProblem::SensorsAt(int e, const double* x) const {
+  return SlotSensors(experiments_[static_cast<size_t>(e)].sensors, e, slots_, x);
+}
+
+bool ShootingProblem::ColumnFromBase(int w, int k) const {
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  return k < num_parameters() && s.sensor &&
+         s.Affects(windows_[static_cast<size_t>(w)].experiment) && s.scenario_name != "delay";
+}
+
+void ShootingProblem::BaseColumn(int w, int k, const double* x, const double* base,
+                                 double* column) const {
+  const Window& win = windows_[static_cast<size_t>(w)];
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  SensorColumn(s, SensorsAt(win.experiment, x), s.log_space ? s.ToPhysical(x[k]) : s.scale,
+               experiments_[static_cast<size_t>(win.experiment)], win.plan.first, win.samples,
+               base, column);
+  // The end state is the simulation's, which the sensors do not touch.
+  for (int j = 0; win.has_next && j < 3; ++j) column[win.data_rows + j] = 0.0;
 }
 
 bool ShootingProblem::DependsOn(int w, int k) const {
@@ -183,7 +215,7 @@ double ShootingProblem::BlockSignalNorm2(int w, const double* g_block) const {
     if (!x.fit_channel[c]) continue;
     const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
     for (int k = win.plan.first; k < win.plan.end; ++k, ++i) {
-      const double sim = y[static_cast<size_t>(k)] / x.sigma[c] - g_block[i];
+      const double sim = y[static_cast<size_t>(k)] * x.Weight(c, k) / x.sigma[c] - g_block[i];
       y2 += sim * sim;
     }
   }
@@ -236,15 +268,20 @@ bool ShootingProblem::EvaluateBlock(HybridSimulator& sim, int w, const double* x
   SimulationResult result;
   if (!RunWindow(sim, w, x, k, dx, win.has_next, &result, error)) return false;
   const ExperimentData& data = experiments_[static_cast<size_t>(win.experiment)];
+  std::vector<double> xx(x, x + num_parameters());
+  if (k >= 0 && k < num_parameters()) xx[static_cast<size_t>(k)] += dx;
+  const SensorModel m = SensorsAt(win.experiment, xx.data());
   out->resize(static_cast<size_t>(win.data_rows + (win.has_next ? 3 : 0)));
   size_t i = 0;
   for (int c = 0; c < 2; ++c) {
     if (!data.fit_channel[c]) continue;
     const double inv = 1.0 / data.sigma[c];
     const std::vector<double>& y = c == 0 ? data.trace->current : data.trace->angle;
-    for (int m = 0; m < win.samples; ++m) {
-      const Sample& q = result.trajectory[static_cast<size_t>(m)];
-      (*out)[i++] = (y[static_cast<size_t>(win.plan.first + m)] - (c == 0 ? q.c : q.alpha)) * inv;
+    for (int j = 0; j < win.samples; ++j) {
+      const Sample& q = result.trajectory[static_cast<size_t>(j)];
+      const int at = win.plan.first + j;
+      const double reading = c == 0 ? SensedCurrent(m, q.c) : SensedAngle(m, q.alpha);
+      (*out)[i++] = (y[static_cast<size_t>(at)] - reading) * inv * data.Weight(c, at);
     }
   }
   if (win.has_next) {
@@ -309,15 +346,19 @@ bool ShootingProblem::TrajectoryStates(int e, const std::vector<double>& times,
 }
 
 bool ShootingProblem::AppendWindowTrace(HybridSimulator& sim, int w, const double* x,
-                                        Trace* trace, std::string* error) const {
+                                        Trace* trace, std::vector<Sample>* samples,
+                                        std::string* error) const {
   const Window& win = windows_[static_cast<size_t>(w)];
   SimulationResult result;
   if (!RunWindow(sim, w, x, -1, 0.0, false, &result, error)) return false;
-  for (const Sample& q : result.trajectory) {
+  const SensorModel m = SensorsAt(win.experiment, x);
+  for (Sample q : result.trajectory) {
     trace->t.push_back(q.t + win.t0);
-    trace->current.push_back(q.c);
-    trace->angle.push_back(q.alpha);
+    trace->current.push_back(SensedCurrent(m, q.c));
+    trace->angle.push_back(SensedAngle(m, q.alpha));
     trace->voltage.push_back(q.v);
+    q.t += win.t0;
+    samples->push_back(q);
   }
   return true;
 }

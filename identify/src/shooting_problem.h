@@ -9,7 +9,9 @@
 // (slip starts only), c = c_data + s_c u_c.
 //
 // Rows of g (the SampledFunction): window by window, the weighted data
-// residuals of its samples (current, then angle, as in TraceProblem), then,
+// residuals of its samples (current, then angle, as in TraceProblem: the
+// sensor model applied to the window's simulation, the encoder's run
+// weights; the delay as a delayed voltage, WindowScenario), then,
 // if the window has a successor, its end state as e = (x(t_end) - data
 // state of the next window) / scales (3 values). The continuity residual of
 // window w is (e_w - s_{w+1}) / kappa, formed by ContinuityCost (with
@@ -88,8 +90,11 @@ class ShootingProblem : public estimation::SampledFunction {
 
   // The state of window w at x: alpha, omega, c.
   void StateAt(int w, const double* x, double state[3]) const;
+  // The sensor model of experiment e at x.
+  SensorModel SensorsAt(int e, const double* x) const;
   // The scenario of window w at x: its experiment's at z, the voltage
-  // shifted to the window's start, the window's start state, t_a its span.
+  // delayed by the sensors' delay and shifted to the window's start, the
+  // window's start state, t_a its span.
   Scenario WindowScenario(int w, const double* x) const;
 
   // g(x) (num_rows) and, if asked, its Jacobian by window, cached for the
@@ -116,6 +121,11 @@ class ShootingProblem : public estimation::SampledFunction {
   double SignalNorm2(const double* g) const override;
   bool LocalStepCalibration() const override { return true; }
   double BlockSignalNorm2(int w, const double* g_block) const override;
+  // The offsets and the current gain act on the readings only (as in
+  // TraceProblem): their columns follow from the residuals.
+  bool ColumnFromBase(int w, int k) const override;
+  void BaseColumn(int w, int k, const double* x, const double* base,
+                  double* column) const override;
   bool EvaluateBlock(HybridSimulator& sim, int w, const double* x, int k, double dx,
                      std::vector<double>* out, std::string* error) const override;
 
@@ -125,10 +135,12 @@ class ShootingProblem : public estimation::SampledFunction {
   bool TrajectoryStates(int e, const std::vector<double>& times, const double* x,
                         std::vector<std::array<double, 3>>* states, std::string* error) const;
 
-  // The simulation of window w at x at its sample times (t, alpha, c, v
-  // filled), appended to *trace. False with *error on failure.
+  // The simulation of window w at x at its sample times, appended: the
+  // sensed readings (current, angle; the voltage that drives it) to *trace,
+  // the states (time from the trace's origin) to *samples. False with
+  // *error on failure.
   bool AppendWindowTrace(HybridSimulator& sim, int w, const double* x, Trace* trace,
-                         std::string* error) const;
+                         std::vector<Sample>* samples, std::string* error) const;
 
  private:
   // Window w at x (with x[k] += dx), sampled at its sample times (or at

@@ -79,18 +79,19 @@ bool ShootingObjective(ShootingProblem* problem, const std::vector<double>& x, d
 
 double ShootingChannelRms(const ShootingProblem& problem, int e, int c) {
   const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
-  double ss = 0.0;
-  long n = 0;
+  double ss = 0.0, ww = 0.0;
   for (const Window& win : problem.windows()) {
     if (win.experiment != e) continue;
     const int first = win.block_offset + (c == 1 && x.fit_channel[0] ? win.samples : 0);
     for (int i = 0; i < win.samples; ++i) {
       const double r = problem.g()[static_cast<size_t>(first + i)];
+      const double w = x.Weight(c, win.plan.first + i);
       ss += r * r;
+      ww += w * w;
     }
-    n += win.samples;
   }
-  return std::sqrt(ss / static_cast<double>(std::max(n, 1L))) * x.sigma[c];
+  // Weighted: a run of identical encoder readings counts once (ChannelRms).
+  return std::sqrt(ss / std::max(ww, 1.0)) * x.sigma[c];
 }
 
 bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, double kappa,
@@ -107,7 +108,7 @@ bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, doubl
   std::vector<double> sigma(report->channels.size());
   for (size_t i = 0; i < report->channels.size(); ++i) {
     const ChannelFit& ch = report->channels[i];
-    const int c = ch.channel == Channel::kCurrent ? 0 : 1;
+    const int c = static_cast<int>(ch.channel);
     sigma[i] = ch.sigma;
     if (ch.sigma_estimated) {
       sigma[i] = ShootingChannelRms(*problem, ch.experiment, c) / std::sqrt(std::max(dof, 1e-12));
@@ -118,7 +119,7 @@ bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, doubl
   }
   for (size_t i = 0; i < report->channels.size(); ++i) {
     ChannelFit& ch = report->channels[i];
-    problem->set_sigma(ch.experiment, ch.channel == Channel::kCurrent ? 0 : 1, sigma[i]);
+    problem->set_sigma(ch.experiment, static_cast<int>(ch.channel), sigma[i]);
     ch.sigma = sigma[i];
   }
   if (!(highest > 1.5 * lowest)) return true;

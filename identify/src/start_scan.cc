@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "multiple_shooting.h"
 #include "shooting_problem.h"
@@ -79,10 +80,13 @@ double Score(ShootingProblem* problem, const std::vector<double>& z) {
 
 std::string Percent(double f) { return FormatNumber(100.0 * f, 3) + "%"; }
 
-std::string Assignments(const std::vector<std::string>& names, const std::vector<double>& v) {
+// "name = value, ..." of the entries of v where v and `other` differ.
+std::string Assignments(const std::vector<std::string>& names, const std::vector<double>& v,
+                        const std::vector<double>& other) {
   std::string s;
   for (size_t k = 0; k < names.size(); ++k) {
-    s += (k ? ", " : "") + names[k] + " = " + FormatNumber(v[k], 6);
+    if (v[k] == other[k]) continue;
+    s += (s.empty() ? "" : ", ") + names[k] + " = " + FormatNumber(v[k], 6);
   }
   return s;
 }
@@ -133,7 +137,9 @@ void Scan(const std::vector<ExperimentData>& data, const std::vector<Slot>& slot
           const FitOptions& options, std::vector<double>* z0, StartSearchReport* report) {
   const std::vector<Trace> prefixes = Prefixes(data, kScanSeconds);
   std::vector<ExperimentData> short_data = data;
-  for (size_t e = 0; e < data.size(); ++e) short_data[e].trace = &prefixes[e];
+  for (size_t e = 0; e < data.size(); ++e) {
+    short_data[e].trace = std::make_shared<const Trace>(prefixes[e]);
+  }
   std::vector<std::vector<WindowPlan>> plans;
   std::string error;
   if (!PlanAllWindows(short_data, slots, *z0, options.start_search.window, options, &plans,
@@ -225,16 +231,28 @@ void SearchStart(const std::vector<ExperimentData>& data, const std::vector<Slot
     report->reason = "the initial guess moves like the data (they disagree on " +
                      Percent(report->mismatch) + " of the samples)";
   }
+  const std::vector<double> guess = *z0;
   if (report->triggered) {
     Scan(data, slots, options, z0, report);
     for (size_t k = 0; k < slots.size(); ++k) report->chosen[k] = slots[k].ToPhysical((*z0)[k]);
+  }
+  if (report->triggered && !(report->cost_at_chosen < report->cost_at_guess)) {
+    // Nothing better on the short windows (every candidate failed, or none
+    // is lower): the guess stays, and there is nothing to note.
+    report->reason += "; the scan of " + std::to_string(report->candidates) +
+                      " candidates found no start with a lower short-window cost";
+    *z0 = guess;
+    report->chosen = report->guess;
+  } else if (report->triggered) {
     notes->push_back("start search: " + report->reason + "; a scan of " +
                      std::to_string(report->candidates) + " candidates over " +
                      FormatNumber(options.start_search.window, 3) +
                      " s windows started from the data and a pre-fit on them (" +
                      std::to_string(report->prefit_iterations) + " iterations) chose " +
-                     Assignments(report->names, report->chosen) + " instead of " +
-                     Assignments(report->names, report->guess) + " (short-window cost " +
+                     Assignments(report->names, report->chosen, report->guess) +
+                     " instead of " +
+                     Assignments(report->names, report->guess, report->chosen) +
+                     " (short-window cost " +
                      FormatNumber(report->cost_at_chosen, 4) + " instead of " +
                      FormatNumber(report->cost_at_guess, 4) + ")");
   }

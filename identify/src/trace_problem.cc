@@ -48,7 +48,7 @@ void TraceProblem::SetHorizon(double horizon) {
     const int n = static_cast<int>(std::upper_bound(t.begin(), t.end(), limit) - t.begin());
     samples_.push_back(n);
     offset_.push_back(total_);
-    total_ += n * (static_cast<int>(x.fit_channel[0]) + static_cast<int>(x.fit_channel[1]));
+    total_ += n * x.num_channels();
   }
   last_valid_ = false;
   jacobian_valid_ = false;
@@ -59,13 +59,30 @@ Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slot
                       const double* z) {
   Scenario s = base;
   for (size_t k = 0; k < slots.size(); ++k) {
-    if (slots[k].Affects(e)) s.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
+    if (slots[k].Affects(e) && !slots[k].sensor) {
+      s.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
+    }
   }
   return s;
 }
 
+SensorModel SlotSensors(const SensorModel& base, int e, const std::vector<Slot>& slots,
+                        const double* z) {
+  SensorModel m = base;
+  for (size_t k = 0; k < slots.size(); ++k) {
+    if (slots[k].Affects(e) && slots[k].sensor) {
+      m.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
+    }
+  }
+  return m;
+}
+
 Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
   return SlotScenario(experiments_[static_cast<size_t>(e)].scenario, e, slots_, z);
+}
+
+SensorModel TraceProblem::SensorsAt(int e, const double* z) const {
+  return SlotSensors(experiments_[static_cast<size_t>(e)].sensors, e, slots_, z);
 }
 
 double TraceProblem::StepUnit(int k, const double* z) const {
@@ -77,11 +94,12 @@ double TraceProblem::SignalNorm2(const double* r) const {
   for (size_t e = 0; e < experiments_.size(); ++e) {
     const ExperimentData& x = experiments_[e];
     int i = offset_[e];
-    for (int c = 0; c < 2; ++c) {
+    for (int c = 0; c < 3; ++c) {
       if (!x.fit_channel[c]) continue;
-      const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+      const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
       for (int k = 0; k < samples_[e]; ++k, ++i) {
-        const double sim = y[static_cast<size_t>(k)] / x.sigma[c] - r[i];
+        const double sim =
+            y[static_cast<size_t>(k)] * x.Weight(c, k) / x.sigma[c] - r[i];
         y2 += sim * sim;
       }
     }
@@ -89,41 +107,168 @@ double TraceProblem::SignalNorm2(const double* r) const {
   return y2;
 }
 
+bool TraceProblem::ColumnFromBase(int e, int k) const {
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  return s.sensor && s.Affects(e) && s.scenario_name != "delay";
+}
+
+void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
+                              double* column) const {
+  const Slot& s = slots_[static_cast<size_t>(k)];
+  SensorColumn(s, SensorsAt(e, z), s.log_space ? s.ToPhysical(z[k]) : s.scale,
+               experiments_[static_cast<size_t>(e)], 0, samples_[static_cast<size_t>(e)], base,
+               column);
+}
+
+void SensorColumn(const Slot& s, const SensorModel& m, double dx_dz, const ExperimentData& x,
+                  int first, int count, const double* base, double* column) {
+  size_t i = 0;
+  for (int c = 0; c < 3; ++c) {
+    if (!x.fit_channel[c]) continue;
+    const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
+    const bool acts = c < 2 && (c == 0) == (s.scenario_name != "angle_offset");
+    for (int j = first; j < first + count; ++j, ++i) {
+      const double w = x.Weight(c, j) / x.sigma[c];
+      double d = 0.0;
+      if (acts && w > 0.0) {
+        if (s.scenario_name == "current_gain") {
+          // The simulated current c_j from the prediction gain c + offset.
+          const double predicted = y[static_cast<size_t>(j)] - base[i] / w;
+          d = -w * (predicted - m.current_offset) / m.current_gain;
+        } else {
+          d = -w;
+        }
+      }
+      column[i] = d * dx_dz;
+    }
+  }
+}
+
+double SensedCurrent(const SensorModel& m, double c) {
+  return m.current_gain * c + m.current_offset;
+}
+
+double SensedAngle(const SensorModel& m, double alpha) {
+  const double q = m.quantum();
+  const double bias = q > 0.0 && m.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
+  return alpha + m.angle_offset + bias;
+}
+
+VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau) {
+  if (tau == 0.0) return v;
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      return v;
+    case VoltageKind::kSine:
+      // v0 + v1 sin(w (t - tau)) = v0 - v1 sin(w tau) cos(w t) + v1 cos(w tau) sin(w t).
+      return VoltageProfile::Fourier(v.v0, v.omega_v, {-v.v1 * std::sin(v.omega_v * tau)},
+                                     {v.v1 * std::cos(v.omega_v * tau)});
+    case VoltageKind::kFourier: {
+      std::vector<double> a(v.a.size(), 0.0), b(v.b.size(), 0.0);
+      const size_t k_max = std::max(v.a.size(), v.b.size());
+      a.resize(k_max, 0.0), b.resize(k_max, 0.0);
+      for (size_t k = 0; k < k_max; ++k) {
+        const double ak = k < v.a.size() ? v.a[k] : 0.0, bk = k < v.b.size() ? v.b[k] : 0.0;
+        const double c = std::cos((k + 1.0) * v.omega_v * tau);
+        const double s = std::sin((k + 1.0) * v.omega_v * tau);
+        a[k] = ak * c - bk * s;
+        b[k] = ak * s + bk * c;
+      }
+      return VoltageProfile::Fourier(v.v0, v.omega_v, a, b);
+    }
+    case VoltageKind::kPiecewiseLinear: {
+      VoltageProfile d = v;
+      for (double& t : d.times) t += tau;
+      return d;
+    }
+  }
+  return v;
+}
+
+bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
+                    const std::vector<double>& times, int n, const SimulatorOptions& options,
+                    bool delay_voltage, Sensed* out, std::string* error) {
+  // The sensors show the rig at times[i] - delay; those before the start
+  // see the initial state. With delay_voltage the clock starts at the
+  // first sensed instant instead, and the voltage is the delayed one.
+  const double shift = delay_voltage ? 0.0 : sensors.delay;
+  int before = 0;
+  while (before < n && times[static_cast<size_t>(before)] - shift < 0.0) ++before;
+  Scenario s = scenario;
+  if (delay_voltage) s.voltage = DelayedVoltage(scenario.voltage, sensors.delay);
+  RecordOptions record = RecordOptions::None();
+  record.sample_times.reserve(static_cast<size_t>(n - before));
+  for (int i = before; i < n; ++i) {
+    record.sample_times.push_back(times[static_cast<size_t>(i)] - shift);
+  }
+  // The run ends at the last sample used (a tiny horizon if that is t = 0).
+  s.t_a = record.sample_times.empty() ? 1e-9 : std::max(record.sample_times.back(), 1e-9);
+  SimulationResult result;
+  if (!record.sample_times.empty()) {
+    result = sim.Run(s, options, record);
+    if (!result.ok) {
+      *error = "simulation failed at t = " + std::to_string(result.t_end) + " s: " +
+               result.message;
+      return false;
+    }
+    if (static_cast<int>(result.trajectory.size()) != n - before) {
+      *error = "simulation returned " + std::to_string(result.trajectory.size()) +
+               " samples, expected " + std::to_string(n - before);
+      return false;
+    }
+  }
+  Sample initial;
+  initial.alpha = s.initial.alpha0;
+  initial.omega = s.initial.omega0;
+  initial.c = InitialCurrent(s);
+  initial.v = s.voltage(0.0);
+  initial.mode = s.initial.omega0 > 0.0 ? Mode::kSlipPositive
+                 : s.initial.omega0 < 0.0 ? Mode::kSlipNegative
+                                          : Mode::kStick;
+  out->samples.resize(static_cast<size_t>(n));
+  out->current.resize(static_cast<size_t>(n));
+  out->angle.resize(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    Sample x = initial;
+    x.t = times[static_cast<size_t>(i)] - shift;
+    if (i >= before) x = result.trajectory[static_cast<size_t>(i - before)];
+    out->samples[static_cast<size_t>(i)] = x;
+    out->current[static_cast<size_t>(i)] = SensedCurrent(sensors, x.c);
+    out->angle[static_cast<size_t>(i)] = SensedAngle(sensors, x.alpha);
+  }
+  return true;
+}
+
 bool TraceProblem::EvaluateBlock(HybridSimulator& sim, int e, const double* z, int slot,
                                  double dz, std::vector<double>* out,
                                  std::string* error) const {
   std::vector<double> zz(z, z + slots_.size());
   if (slot >= 0) zz[static_cast<size_t>(slot)] += dz;
-  Scenario s = ScenarioAt(e, zz.data());
   const ExperimentData& x = experiments_[static_cast<size_t>(e)];
   const int n = samples_[static_cast<size_t>(e)];
-  const std::vector<double>& t = x.trace->t;
-  // The run ends at the last sample used (a tiny horizon if that is t = 0).
-  s.t_a = n > 0 ? std::max(t[static_cast<size_t>(n - 1)], 1e-9) : 1e-9;
-  RecordOptions record = RecordOptions::None();
-  record.sample_times.assign(t.begin(), t.begin() + n);
   ++simulations_;
-  const SimulationResult result = sim.Run(s, sim_options_, record);
-  if (!result.ok) {
-    *error = "simulation failed at t = " + std::to_string(result.t_end) + " s: " +
-             result.message;
+  Sensed sensed;
+  const Scenario scenario = ScenarioAt(e, zz.data());
+  if (!SimulateSensed(sim, scenario, SensorsAt(e, zz.data()), x.trace->t, n, sim_options_,
+                      x.start == StartState::kEstimate, &sensed, error)) {
     return false;
   }
-  if (static_cast<int>(result.trajectory.size()) != n) {
-    *error = "simulation returned " + std::to_string(result.trajectory.size()) +
-             " samples, expected " + std::to_string(n);
-    return false;
+  if (x.fit_channel[2]) {
+    // The voltage channel: the profile at the logger's times (no delay).
+    sensed.voltage.resize(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      sensed.voltage[static_cast<size_t>(k)] = scenario.voltage(x.trace->t[static_cast<size_t>(k)]);
+    }
   }
-  out->resize(static_cast<size_t>(n) *
-              (static_cast<size_t>(x.fit_channel[0]) + static_cast<size_t>(x.fit_channel[1])));
+  out->resize(static_cast<size_t>(n) * static_cast<size_t>(x.num_channels()));
   size_t i = 0;
-  for (int c = 0; c < 2; ++c) {
+  for (int c = 0; c < 3; ++c) {
     if (!x.fit_channel[c]) continue;
     const double w = 1.0 / x.sigma[c];
-    const std::vector<double>& y = c == 0 ? x.trace->current : x.trace->angle;
+    const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
+    const std::vector<double>& p = c == 0 ? sensed.current : c == 1 ? sensed.angle : sensed.voltage;
     for (int k = 0; k < n; ++k) {
-      const Sample& q = result.trajectory[static_cast<size_t>(k)];
-      (*out)[i++] = (y[static_cast<size_t>(k)] - (c == 0 ? q.c : q.alpha)) * w;
+      (*out)[i++] = (y[static_cast<size_t>(k)] - p[static_cast<size_t>(k)]) * w * x.Weight(c, k);
     }
   }
   return true;

@@ -2,9 +2,16 @@
 // fitted coordinates z -> scenarios -> simulations -> weighted residuals,
 // and their finite-difference Jacobian, run in parallel.
 //
-// Residual layout: experiment by experiment; inside one, the current samples
-// then the angle samples, each restricted to t_i <= horizon:
-//   r = (y_measured - y_simulated) / sigma_channel.
+// Residual layout: experiment by experiment; inside one, the current samples,
+// the angle samples, then the voltage samples (only when a smoothed
+// recorded voltage is fitted: r = (v_i - V(t_i)) / sigma_v), each restricted to t_i <= horizon (t relative to
+// the experiment's time origin):
+//   r_i = w_i (y_measured - y_predicted) / sigma_channel,
+// y_predicted the sensor model (fit.h, SensorModel) applied to the
+// simulation: gain c + offset for the current, alpha + offset - q/2 (the
+// mean floor reading; 0 for round) for the angle, both at t_i - delay; w_i
+// = 1, or 1/sqrt(n) on each reading of a run of n identical encoder
+// readings (see ExperimentData::weight).
 #ifndef STICKSLIP_IDENTIFY_SRC_TRACE_PROBLEM_H_
 #define STICKSLIP_IDENTIFY_SRC_TRACE_PROBLEM_H_
 
@@ -24,12 +31,18 @@ namespace stickslip::identify::internal {
 // One fitted coordinate.
 struct Slot {
   std::string name;           // as reported: "mu", "c0[1]"
-  std::string scenario_name;  // as Scenario::Set takes it
+  std::string scenario_name;  // as Scenario::Set (or SensorModel::Set) takes it
   int experiment{-1};         // -1: shared by all experiments
+  bool sensor{false};         // a SensorModel name, not a Scenario one
   bool log_space{false};
   // Linear space: z = x / scale, scale = |initial| (1 if the guess is 0), so
   // that every z is of order 1 whatever the unit (b_m ~ 1e-4, mu ~ 1).
   double scale{1.0};
+  // The scale is the parameter's natural unit (FitParameter::scale given),
+  // not its initial value: a parameter whose value may be 0 (an offset, a
+  // delay) is "poor" when its SE exceeds max(|estimate|, scale) x
+  // poor_relative_se.
+  bool unit_scale{false};
   double lower{0.0}, upper{0.0};      // physical bounds (may be infinite)
   double z_lower{0.0}, z_upper{0.0};  // the same in z
   double initial{0.0};                // physical
@@ -41,17 +54,104 @@ struct Slot {
 // The finite differences of a fit's options, with the given step target.
 estimation::DifferenceOptions Differences(const FitOptions& o, double step_target);
 
-// `base` (experiment e's scenario) with the slots that affect e set from z.
+// `base` (experiment e's scenario) with the slots that affect e set from z
+// (the model, voltage and initial-state slots; sensor slots are
+// SlotSensors').
 Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
                       const double* z);
+// `base` (experiment e's sensors) with the sensor slots that affect e set.
+SensorModel SlotSensors(const SensorModel& base, int e, const std::vector<Slot>& slots,
+                        const double* z);
+
+// What a record's first samples say about its initial state (GuessStart).
+struct StartGuess {
+  bool moving{false};     // the initial speed is significant
+  bool displaced{false};  // at rest, but not at the stated alpha0
+  double alpha0{0.0}, omega0{0.0}, c0{0.0};  // [rad], [rad/s], [A]
+};
+
+// How a recorded voltage column was turned into the simulation's input.
+struct VoltageFitInfo {
+  double sigma{0.0};      // the column's noise (second differences) [V]
+  bool smoothed{false};   // replaced by a Fourier series
+  int harmonics{0};
+  double omega{0.0};      // its base frequency [rad/s]
+  double rms{0.0};        // its RMS residual against the column [V]
+  bool warn{false};       // `note` is a warning
+  std::string note;       // "" = nothing to report
+};
 
 // One experiment as the problem sees it.
 struct ExperimentData {
   Scenario scenario;     // voltage already replaced by a recorded one
-  const Trace* trace{nullptr};
-  bool fit_channel[2]{false, false};  // current, angle
-  double sigma[2]{1.0, 1.0};          // current [A], angle [rad]
+  // The trace with times relative to the time origin (t = 0 is the
+  // simulation's start).
+  std::shared_ptr<const Trace> trace;
+  double origin{0.0};    // trace time of t = 0 [s]
+  SensorModel sensors;   // fixed values (fitted ones replaced per z)
+  StartState start{StartState::kGiven};  // as resolved (never kAuto)
+  StartGuess guess;      // from the first samples (the initial state if estimated)
+  bool estimate_omega0{false};  // omega0 is fitted (moving start, or asked)
+  VoltageFitInfo voltage_fit;
+  // Channels by index: 0 current, 1 angle, 2 voltage (Channel's order).
+  bool fit_channel[3]{false, false, false};
+  double sigma[3]{1.0, 1.0, 1.0};  // [A], [rad], [V]
+  int num_channels() const { return fit_channel[0] + fit_channel[1] + fit_channel[2]; }
+  // Channels fitted before channel c (its block of rows in the residuals).
+  int rank(int c) const {
+    int k = 0;
+    for (int i = 0; i < c; ++i) k += fit_channel[i];
+    return k;
+  }
+  // Residual weights per sample of the channel; empty = 1 everywhere. The
+  // angle of an encoder: 1/sqrt(n) on each of a run of n identical
+  // readings. While the angle moves less than a count between samples (a
+  // stick episode, slow slip) the quantisation error is one number for
+  // the whole run, not n independent ones; so the run carries the weight
+  // of one observation of variance sigma^2 + q^2/12.
+  std::vector<double> weight[3];
+  double Weight(int channel, int i) const {
+    return weight[channel].empty() ? 1.0 : weight[channel][static_cast<size_t>(i)];
+  }
 };
+
+// The sensed channels of one run: the state at times[i] - delay (times
+// relative to the origin; before 0 the initial state), through the sensor
+// model: current = gain c + offset, angle = alpha + offset + bias (bias
+// -q/2 for a floor encoder, else 0). samples[i] is the state used (mode
+// included; t = times[i] - delay). False with *error if the run failed.
+struct Sensed {
+  std::vector<double> current, angle;
+  std::vector<double> voltage;  // filled by the caller when fitted
+  std::vector<Sample> samples;
+};
+//
+// delay_voltage: the initial state is the one the first sample shows (an
+// estimated start, mid-motion): the simulation starts at the first sensed
+// instant, samples at times[i] and is driven by the voltage delayed by
+// `delay` (DelayedVoltage), so that no sample falls before the start.
+bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
+                    const std::vector<double>& times, int n, const SimulatorOptions& options,
+                    bool delay_voltage, Sensed* out, std::string* error);
+
+// The readings the sensors show of a state (SensorModel): gain c + offset,
+// alpha + offset + bias (bias -q/2 for a floor encoder, else 0).
+double SensedCurrent(const SensorModel& m, double c);
+double SensedAngle(const SensorModel& m, double alpha);
+
+// The columns of the residuals' Jacobian in the offsets and the current
+// gain (slot s, a sensor slot other than the delay), from the residuals
+// alone: r = w (y - gain c - offset) / sigma. Fills the rows of samples
+// [first, first + count) of experiment x, channel by channel (its fitted
+// ones, each `count` rows) from `base` (the residuals, same layout) into
+// `column`. `m` the sensors at the point, dx_dz the slot's d(physical)/dz.
+void SensorColumn(const Slot& s, const SensorModel& m, double dx_dz, const ExperimentData& x,
+                  int first, int count, const double* base, double* column);
+
+// v(t - tau) as a profile of the same kind (sine becomes Fourier): the
+// Fourier coefficients rotated by k omega tau, piecewise-linear knots
+// shifted (held before the first), a constant unchanged.
+VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau);
 
 // The residual vector as a SampledFunction: one block per experiment, the
 // finite-difference Jacobian from estimation::SampledJacobian (perturbed runs
@@ -69,9 +169,21 @@ class TraceProblem : public estimation::SampledFunction {
   int num_residuals() const { return total_; }
   // Offset and count of experiment e's residuals; samples of a channel.
   int offset(int e) const { return offset_[static_cast<size_t>(e)]; }
+  // First residual of channel c (0 current, 1 angle, 2 voltage) of experiment e.
+  int channel_offset(int e, int c) const {
+    return offset(e) + samples(e) * experiments_[static_cast<size_t>(e)].rank(c);
+  }
   int samples(int e) const { return samples_[static_cast<size_t>(e)]; }
   const std::vector<ExperimentData>& experiments() const { return experiments_; }
   const std::vector<Slot>& slots() const { return slots_; }
+  // Sets the weight of sample i of a channel (0 drops it: an outlier).
+  void set_weight(int e, int channel, int i, double w) {
+    std::vector<double>& v = experiments_[static_cast<size_t>(e)].weight[channel];
+    if (v.empty()) v.assign(experiments_[static_cast<size_t>(e)].trace->size(), 1.0);
+    v[static_cast<size_t>(i)] = w;
+    last_valid_ = false;
+    jacobian_valid_ = false;
+  }
   void set_sigma(int e, int channel, double sigma) {
     experiments_[static_cast<size_t>(e)].sigma[channel] = sigma;
     last_valid_ = false;
@@ -80,6 +192,8 @@ class TraceProblem : public estimation::SampledFunction {
 
   // The scenario of experiment e at z (t_a not set).
   Scenario ScenarioAt(int e, const double* z) const;
+  // The sensor model of experiment e at z.
+  SensorModel SensorsAt(int e, const double* z) const;
 
   // Weighted residuals at z (size num_residuals()). False with *error if a
   // simulation failed.
@@ -106,6 +220,12 @@ class TraceProblem : public estimation::SampledFunction {
   double StepUnit(int k, const double* z) const override;
   // The simulated traces in weighted units: y / sigma - r.
   double SignalNorm2(const double* r) const override;
+  // The offsets and the current gain act on the simulated channels only:
+  // their columns follow from the residuals (r = w (y - gain c - offset) /
+  // sigma), exactly, without perturbed runs.
+  bool ColumnFromBase(int e, int k) const override;
+  void BaseColumn(int e, int k, const double* z, const double* base,
+                  double* column) const override;
   // Simulates experiment e at z (with z[k] += dz) into out: its residuals.
   bool EvaluateBlock(HybridSimulator& sim, int e, const double* z, int k, double dz,
                      std::vector<double>* out, std::string* error) const override;

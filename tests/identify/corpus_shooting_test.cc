@@ -115,10 +115,13 @@ TEST(CorpusExact, MultipleShootingRecoversSixDigitsWhereSingleShootingCannotFoll
 // passed: the fit calls its SEs trustworthy); the residual variance that of
 // a model that explains the data: with the noise sd given it is 1 up to its
 // sampling error (sqrt(2 / N) ~ 0.01 for 2e4 residuals), and 1.1 would be
-// 10 sampling sd.
+// 10 sampling sd. And the adequacy tests pass (chi^2, Ljung-Box, runs,
+// stick exits at alpha 1e-4 each: an adequate model fails one of the ~8
+// tests of a record about once in a thousand records).
 void ExpectTrustworthy(const Recording& r, const FitReport& f) {
   ASSERT_TRUE(f.ok) << f.message;
   EXPECT_TRUE(f.identifiable) << f.BriefReport();
+  EXPECT_TRUE(f.adequate) << f.BriefReport();
   const double truth[3] = {r.mu, r.b_m, r.k_e};
   for (size_t k = 0; k < 3; ++k) {
     const ParameterEstimate& p = f.parameters[k];

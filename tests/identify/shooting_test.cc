@@ -48,9 +48,12 @@ std::vector<FitParameter> Guesses(double mu, double factor) {
   return p;
 }
 
+// The synthesised records' truth: the paper's parameters and ideal sensors
+// (SynthesisOptions' defaults: gain 1, no offsets, no delay).
 double Truth(const std::string& name, double mu) {
   if (name == "mu") return mu;
   double v = 0.0;
+  if (SensorModel{}.Get(name, &v)) return v;
   GetModelParameter(kTruth, name, &v);
   return v;
 }

@@ -1,7 +1,5 @@
 #include "sweep_job.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "bifurcation_output.h"
 #include "errors.h"
 #include "job_common.h"
 #include "journal.h"
@@ -16,6 +15,7 @@
 #include "json_sweep.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "progress.h"
 #include "stickslip/format.h"
 #include "stickslip/sweep.h"
 
@@ -27,7 +27,7 @@ namespace {
 
 constexpr const char* kPointsFile = "points.jsonl";
 // Changes whenever the meaning of a points.jsonl line changes.
-constexpr const char* kPointsFormat = "stickslip-sweep-points-1";
+constexpr const char* kPointsFormat = "stickslip-sweep-points-2";
 
 class SweepJob : public Job {
  public:
@@ -111,56 +111,6 @@ Journal::Identity SweepJob::PointsIdentity() const {
   return id;
 }
 
-// Progress lines on stderr: at most two a second (a terminal line is
-// rewritten in place up to five times a second).
-class Progress {
- public:
-  Progress(std::ostream* err, bool enabled, long total, long resumed)
-      : err_(err),
-        enabled_(enabled),
-        tty_(isatty(STDERR_FILENO) != 0),
-        total_(total),
-        resumed_(resumed),
-        start_(std::chrono::steady_clock::now()) {}
-
-  void Update(long computed, bool final) {
-    if (!enabled_) return;
-    const double elapsed = SecondsSince(start_);
-    const double interval = tty_ ? 0.2 : 0.5;
-    if (!final && elapsed - last_ < interval) return;
-    if (!final && !printed_ && elapsed < 1.0) return;  // quick sweeps stay quiet
-    last_ = elapsed;
-    printed_ = true;
-    const long done = resumed_ + computed;
-    const long remaining = total_ - done;
-    std::ostringstream os;
-    os << "sweep: " << done << "/" << total_ << " points ("
-       << std::fixed << std::setprecision(0)
-       << 100.0 * static_cast<double>(done) / static_cast<double>(total_) << "%)";
-    if (resumed_ > 0) os << ", " << resumed_ << " resumed";
-    os << std::setprecision(1) << ", elapsed " << elapsed << " s";
-    if (!final && computed > 0) {
-      os << ", ETA " << elapsed / static_cast<double>(computed) *
-                            static_cast<double>(remaining)
-         << " s";
-    }
-    if (tty_) {
-      *err_ << "\r" << os.str() << "\033[K" << (final ? "\n" : "") << std::flush;
-    } else {
-      *err_ << os.str() << "\n" << std::flush;
-    }
-  }
-
- private:
-  std::ostream* err_;
-  bool enabled_;
-  bool tty_;
-  long total_, resumed_;
-  std::chrono::steady_clock::time_point start_;
-  double last_{-1.0};
-  bool printed_{false};
-};
-
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
@@ -191,7 +141,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
 
-  Progress progress(ctx.err, !ctx.quiet, total, resumed_count);
+  Progress progress(ctx.err, !ctx.quiet, "sweep", "points", total, resumed_count);
   long computed = 0;
   // A failed append stops the sweep: points computed after it would be lost.
   std::atomic<bool> cancel{false};
@@ -280,6 +230,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   for (const SweepAxis& a : sweep_axes_) csv += "," + a.name;
   csv += ",stick_time,ok,stick_episodes,reversals,steps";
   if (spec_.options.check_convergence) csv += ",stick_time_tight,converged";
+  if (spec_.options.lyapunov) csv += ",lyapunov_exponent";
   csv += "\n";
   for (const SweepPoint& p : points) {
     csv += std::to_string(p.index);
@@ -290,10 +241,17 @@ void SweepJob::WriteOutputs(const fs::path& staging,
     if (spec_.options.check_convergence) {
       csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
     }
+    if (spec_.options.lyapunov) {
+      csv += "," + (p.lyapunov_estimated ? FormatNumber(p.lyapunov_exponent) : std::string("nan"));
+    }
     csv += "\n";
   }
   WriteTextFile(staging / "sweep.csv", csv);
   if (plot_) WritePlot(staging, points, ctx);
+  if (spec_.options.poincare.enabled || spec_.options.lyapunov) {
+    WriteBifurcationOutputs(staging, points, sweep_axes_, spec_.options, scenario_, plot_,
+                            *ctx.err);
+  }
 }
 
 // Half the distance to the neighbouring distinct values: the width of a

@@ -17,12 +17,14 @@ add_library(stickslip_jobs
   json_libsim.cc
   json_optimize.cc
   json_reader.cc
+  json_shooting.cc
   json_sweep.cc
   json_uq.cc
   message.cc
   optimize_job.cc
   output_dir.cc
   plot.cc
+  profile_plot.cc
   progress.cc
   simulate_job.cc
   suggest.cc

@@ -160,26 +160,37 @@ std::string Causes(const FitReport& report, const ExperimentData& x, int e, bool
 void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
                     const std::vector<Sensed>& sensed, const FitOptions& options,
                     FitReport* report) {
-  const int p = problem.num_parameters();
+  AssessAdequacy(problem.experiments(), problem.num_parameters(), r, sensed, options, report);
+}
+
+void AssessAdequacy(const std::vector<ExperimentData>& experiments, int p,
+                    const std::vector<double>& r, const std::vector<Sensed>& sensed,
+                    const FitOptions& options, FitReport* report) {
+  std::vector<int> offset;
+  int total = 0;
+  for (const ExperimentData& x : experiments) {
+    offset.push_back(total);
+    total += static_cast<int>(x.trace->size()) * x.num_channels();
+  }
   const double alpha = options.adequacy_alpha;
   double total_eff = 0.0;
   for (ChannelFit& ch : report->channels) {
-    const ExperimentData& x = problem.experiments()[static_cast<size_t>(ch.experiment)];
+    const ExperimentData& x = experiments[static_cast<size_t>(ch.experiment)];
     const int c = static_cast<int>(ch.channel);
     ch.effective_samples = 0.0;
-    for (int i = 0; i < problem.samples(ch.experiment); ++i) {
+    for (int i = 0; i < static_cast<int>(x.trace->size()); ++i) {
       ch.effective_samples += x.Weight(c, i) * x.Weight(c, i);
     }
     total_eff += ch.effective_samples;
   }
   report->adequate = true;
-  const size_t ne = problem.experiments().size();
+  const size_t ne = experiments.size();
   for (ChannelFit& ch : report->channels) {
     const int e = ch.experiment;
-    const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];
+    const ExperimentData& x = experiments[static_cast<size_t>(e)];
     const int c = static_cast<int>(ch.channel);
-    const int n = problem.samples(e);
-    const double* rc = r.data() + problem.channel_offset(e, c);
+    const int n = static_cast<int>(x.trace->size());
+    const double* rc = r.data() + offset[static_cast<size_t>(e)] + n * x.rank(c);
     // r is weighted with the final sigma; the chi^2 test is against the
     // stated one, which the final sigma is when not estimated.
     ch.chi2 = 0.0;

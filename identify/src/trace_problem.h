@@ -51,6 +51,18 @@ struct Slot {
   double ToInternal(double x) const;
 };
 
+// The finite differences of a fit's options, with the given step target.
+estimation::DifferenceOptions Differences(const FitOptions& o, double step_target);
+
+// `base` (experiment e's scenario) with the slots that affect e set from z
+// (the model, voltage and initial-state slots; sensor slots are
+// SlotSensors').
+Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
+                      const double* z);
+// `base` (experiment e's sensors) with the sensor slots that affect e set.
+SensorModel SlotSensors(const SensorModel& base, int e, const std::vector<Slot>& slots,
+                        const double* z);
+
 // What a record's first samples say about its initial state (GuessStart).
 struct StartGuess {
   bool moving{false};     // the initial speed is significant
@@ -121,6 +133,20 @@ struct Sensed {
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
                     bool delay_voltage, Sensed* out, std::string* error);
+
+// The readings the sensors show of a state (SensorModel): gain c + offset,
+// alpha + offset + bias (bias -q/2 for a floor encoder, else 0).
+double SensedCurrent(const SensorModel& m, double c);
+double SensedAngle(const SensorModel& m, double alpha);
+
+// The columns of the residuals' Jacobian in the offsets and the current
+// gain (slot s, a sensor slot other than the delay), from the residuals
+// alone: r = w (y - gain c - offset) / sigma. Fills the rows of samples
+// [first, first + count) of experiment x, channel by channel (its fitted
+// ones, each `count` rows) from `base` (the residuals, same layout) into
+// `column`. `m` the sensors at the point, dx_dz the slot's d(physical)/dz.
+void SensorColumn(const Slot& s, const SensorModel& m, double dx_dz, const ExperimentData& x,
+                  int first, int count, const double* base, double* column);
 
 // v(t - tau) as a profile of the same kind (sine becomes Fourier): the
 // Fourier coefficients rotated by k omega tau, piecewise-linear knots
@@ -222,6 +248,15 @@ class TraceProblem : public estimation::SampledFunction {
   bool jacobian_valid_{false};  // last_j_ belongs to last_z_
   std::vector<double> last_z_, last_r_, last_j_;
 };
+
+// The robust loss per residual: r~ = sgn(r) sqrt(rho(r^2)) in place, and
+// factors[i] = dr~/dr (rho'(r^2) r / r~; 1 for r = 0), by which row i of a
+// Jacobian is scaled. factors may be nullptr. Nothing when loss is nullptr.
+void RobustifyResiduals(const ceres::LossFunction* loss, int n, double* residuals,
+                        double* factors);
+
+// The loss function of a FitOptions::loss (nullptr for kNone).
+std::unique_ptr<ceres::LossFunction> MakeLoss(Loss loss, double loss_scale);
 
 // The Ceres view of a TraceProblem: one residual block over all samples,
 // one parameter block z. The robust loss is applied per residual here (a

@@ -252,6 +252,14 @@ TEST(BadInput, DelayLongerThanTheRecordIsRejected) {
                  {"t.csv", "delay = 0.5", "shorter than the record"}, {{"t.csv", kTrace}});
 }
 
+TEST(BadInput, MultipleShootingWithASmoothedVoltageIsRejected) {
+  ExpectBadInput(IdentifyJob(R"("use_recorded_voltage": true, "voltage_input": "smooth",
+                                "fit": {"method": "multiple_shooting"})"),
+                 {"t.csv", "voltage_input = \"smooth\"", "multiple shooting"},
+                 {{"t.csv", "t,current,angle,voltage\n0,13,1.57,4\n0.001,13.1,1.57,4.1\n"
+                            "0.002,13.2,1.57,4.2\n0.003,13.2,1.58,4.3\n0.004,13.3,1.59,4.4\n"}});
+}
+
 TEST(BadInput, CandidateNamingAnUnknownTermIsRejected) {
   ExpectBadInput(
       IdentifyJob(R"("fit": {"candidates": [{"name": "coulomb", "add": []},

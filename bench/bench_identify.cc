@@ -28,9 +28,11 @@
 //     the encoder declared, everything else left to the default job (mu,
 //     b_m, k_e plus current_offset, current_gain, delay, angle_offset).
 //     Target: T = 10 s in <= 3 s wall.
-//   Compare/trace_s:<T>
+//   Compare/trace_s:<T>/warm:<w>
 //     the same recording, four candidates: the default; + mu_static; the
-//     delay fixed at 0; no sensor parameters. Target: <= 15 s wall.
+//     delay fixed at 0; no sensor parameters. warm:1 (the default of
+//     CompareModels) starts the last three from the first's estimates,
+//     warm:0 every candidate from the guesses. Target: <= 15 s wall.
 //
 // Exits 1 if a fit fails, so the smoke test catches a broken fit.
 #include <algorithm>
@@ -155,7 +157,7 @@ void BM_Lab(benchmark::State& state, double t_a, double guess) {
   state.counters["adequate"] = r.adequate ? 1 : 0;
 }
 
-void BM_Compare(benchmark::State& state, double t_a) {
+void BM_Compare(benchmark::State& state, double t_a, bool warm) {
   const Experiment x = LabRecording(t_a);
   const FitOptions o = LabOptions(2.0);
   const std::vector<Candidate> candidates = {
@@ -164,7 +166,7 @@ void BM_Compare(benchmark::State& state, double t_a) {
       {"no_delay", {}, {"delay"}},
       {"no_sensors", {}, {"current_offset", "current_gain", "delay", "angle_offset"}}};
   Comparison c;
-  for (auto _ : state) c = CompareModels({x}, o, candidates);
+  for (auto _ : state) c = CompareModels({x}, o, candidates, warm);
   if (!c.ok) {
     state.SkipWithError(c.message.c_str());
     ++g_failures;
@@ -172,7 +174,10 @@ void BM_Compare(benchmark::State& state, double t_a) {
   }
   state.counters["chosen"] = c.chosen;
   long sims = 0;
-  for (const CandidateResult& r : c.candidates) sims += r.report.simulations;
+  for (const CandidateResult& r : c.candidates) {
+    sims += r.report.simulations;
+    state.counters["sims_" + r.candidate.name] = static_cast<double>(r.report.simulations);
+  }
   state.counters["simulations"] = static_cast<double>(sims);
 }
 
@@ -187,10 +192,13 @@ void Register() {
     }
   }
   for (double t : {10.0, 1.0}) {
-    char name[64];
-    std::snprintf(name, sizeof name, "Compare/trace_s:%g", t);
-    benchmark::RegisterBenchmark(name, [t](benchmark::State& st) { BM_Compare(st, t); })
-        ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+    for (int warm : {1, 0}) {
+      char name[64];
+      std::snprintf(name, sizeof name, "Compare/trace_s:%g/warm:%d", t, warm);
+      benchmark::RegisterBenchmark(name, [t, warm](benchmark::State& st) {
+        BM_Compare(st, t, warm != 0);
+      })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+    }
   }
   struct Case {
     double mu, t_a;

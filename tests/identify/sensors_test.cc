@@ -141,6 +141,31 @@ TEST(Sensors, MissingStaticFrictionIsInadequateAndTheComparisonAddsIt) {
   EXPECT_LT(c.tests[0].p_value, 1e-6);
   // An unknown term is refused.
   EXPECT_FALSE(CompareModels({x}, Guesses(), {{"bad", {"c_vv"}, {}}}).ok);
+
+  // The same comparison on one thread: the candidates are fitted side by
+  // side on the threads, each fit's numbers independent of its thread count,
+  // so every number is the same bit for bit.
+  FitOptions one = Guesses();
+  one.threads = 1;
+  const Comparison c1 =
+      CompareModels({x}, one, {{"coulomb", {}, {}}, {"static", {"mu_static"}, {}}});
+  ASSERT_TRUE(c1.ok) << c1.message;
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(c1.candidates[i].bic, c.candidates[i].bic);
+    EXPECT_EQ(c1.candidates[i].report.simulations, c.candidates[i].report.simulations);
+  }
+  // The adequate candidate first: it is fitted from the guesses as above
+  // (the same bits), and the Coulomb model starts from its estimates. The
+  // decision is the same: static chosen, the Coulomb model inadequate and
+  // rejected by the likelihood ratio.
+  const Comparison rev =
+      CompareModels({x}, Guesses(), {{"static", {"mu_static"}, {}}, {"coulomb", {}, {}}});
+  ASSERT_TRUE(rev.ok) << rev.message;
+  EXPECT_EQ(rev.candidates[0].bic, c.candidates[1].bic);
+  EXPECT_EQ(rev.chosen, 0) << rev.reason;
+  EXPECT_FALSE(rev.candidates[1].report.adequate);
+  ASSERT_EQ(rev.tests.size(), 1u);
+  EXPECT_LT(rev.tests[0].p_value, 1e-6);
 }
 
 }  // namespace

@@ -66,8 +66,18 @@ struct Comparison {
 // Fits every candidate (at least one; names unique; terms IsCandidateTerm)
 // with `base` plus its terms. Bad candidates give ok == false and a
 // message naming the candidate and the term.
+//
+// warm_start (default true): the first candidate is fitted from the guesses
+// of `base` and the experiments; if that fit is adequate (explains the
+// data), every later one starts from its estimates (the terms a candidate
+// removes keep the experiment's value), fitting the whole trace at once
+// (horizon_start 0): it starts in the basin the growing horizon of the
+// first fit found. Put the candidate expected to explain the data first.
+// An inadequate first fit, or false: every candidate from the guesses, with
+// base's horizon. The candidates are fitted side by side on base.threads
+// threads (0 = one per processor); the numbers do not depend on it.
 Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOptions& base,
-                         const std::vector<Candidate>& candidates);
+                         const std::vector<Candidate>& candidates, bool warm_start = true);
 
 }  // namespace stickslip::identify
 

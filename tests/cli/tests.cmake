@@ -30,3 +30,15 @@ add_dependencies(cli_lab_corpus_tests stickslip)
 gtest_discover_tests(cli_lab_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus)
+
+# Distributed runs under mpirun (tests/cli/mpi_test.cc): only when CMake
+# found MPI. The test runs mpirun itself, with the variables that let Open
+# MPI start as root (CI runs as root) and --oversubscribe for 3 processes
+# on 2 cores.
+if(STICKSLIP_HAVE_MPI)
+  stickslip_add_test(cli_mpi_tests
+    SOURCES ${CMAKE_CURRENT_LIST_DIR}/mpi_test.cc
+    LIBS stickslip::jobs)
+  target_compile_definitions(cli_mpi_tests PRIVATE STICKSLIP_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(cli_mpi_tests stickslip)
+endif()

@@ -66,6 +66,12 @@ stickslip_add_reference_test(reference_crosscheck -m unittest -v test_crosscheck
 set_property(TEST reference_crosscheck APPEND PROPERTY ENVIRONMENT
              "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
 
+# The ensemble job against an independent Monte Carlo (numpy's generator, the
+# reference simulator; committed in data/independent/ensemble_mc.json).
+stickslip_add_reference_test(reference_ensemble -m unittest -v test_ensemble)
+set_property(TEST reference_ensemble APPEND PROPERTY ENVIRONMENT
+             "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
+
 # The corpus: lab effects applied to the committed clean trajectories of
 # data/independent/ (seconds), then its checks.
 stickslip_add_reference_test(reference_corpus_build

@@ -53,7 +53,13 @@ class EnsembleJob : public Job {
       os << (i ? ", " : "") << problem_.parameters[i].name << " ~ "
          << problem_.parameters[i].distribution.Describe();
     }
-    if (problem_.parameters.empty()) os << "no random parameter";
+    if (problem_.friction_field.active) {
+      os << (problem_.parameters.empty() ? "" : ", ") << "a random friction field ("
+         << FormatNumber(problem_.friction_field.rate) << " breakpoints/m, mu ~ "
+         << problem_.friction_field.mu.Describe() << ")";
+    } else if (problem_.parameters.empty()) {
+      os << "no random parameter";
+    }
     os << "; t_a = " << FormatNumber(problem_.base.t_a) << " s";
     return os.str();
   }
@@ -83,9 +89,7 @@ class EnsembleJob : public Job {
     Journal::Identity id;
     id.format = kSamplesFormat;
     id.fingerprint = Fingerprint(j.dump());
-    Json names = Json::array();
-    for (const uq::RandomParameter& p : problem_.parameters) names.push_back(p.name);
-    id.header = Json{{"samples", problem_.design.samples}, {"parameters", names}};
+    id.header = Json{{"samples", problem_.design.samples}, {"parameters", InputNames(problem_)}};
     id.items = problem_.design.samples;
     id.noun = "samples";
     return id;
@@ -136,7 +140,7 @@ RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
     uq::SampleRecord rec;
     if (!SampleRecordFromJson(r.index, r.payload, &rec) ||
         rec.replicate != problem_.Replicate(r.index) ||
-        rec.inputs.size() != problem_.parameters.size()) {
+        rec.inputs.size() != InputNames(problem_).size()) {
       return false;
     }
     done[static_cast<size_t>(r.index)] = 1;
@@ -183,9 +187,7 @@ Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
   if (problem_.design.method == uq::SamplingMethod::kQuasiMonteCarlo) {
     r["replicates"] = problem_.design.replicates;
   }
-  Json names = Json::array();
-  for (const uq::RandomParameter& p : problem_.parameters) names.push_back(p.name);
-  r["parameters"] = names;
+  r["parameters"] = InputNames(problem_);
   r["statistics"] = s.statistics;
   r["files"] = s.files;
   r["wall_seconds"] = wall;

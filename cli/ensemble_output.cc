@@ -167,7 +167,7 @@ uq::SampleRecord ReadRecordAt(std::ifstream& in, std::uint64_t offset, long inde
 std::string SamplesHeader(const uq::EnsembleProblem& p) {
   std::string h = "index";
   if (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo) h += ",replicate";
-  for (const uq::RandomParameter& r : p.parameters) h += "," + r.name;
+  for (const std::string& name : InputNames(p)) h += "," + name;
   return h + ",stick_time,episodes,reversals,ok\n";
 }
 

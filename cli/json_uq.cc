@@ -1,6 +1,7 @@
 #include "json_uq.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "errors.h"
 #include "stickslip/format.h"
@@ -38,6 +39,46 @@ const std::vector<uq::DistributionKind>& AllKinds() {
       uq::DistributionKind::kLognormal, uq::DistributionKind::kGamma,
       uq::DistributionKind::kTruncatedNormal};
   return kinds;
+}
+
+// "friction_field": {"rate": .., "mu": {..}, "mu_static": {..}, "x_range": [lo, hi]}.
+uq::RandomFrictionField ReadRandomField(JsonObject& o) {
+  uq::RandomFrictionField f;
+  f.active = true;
+  for (const char* key : {"mu", "mu_static", "x_range"}) o.Has(key);
+  if (!o.ReadNumber("rate", &f.rate)) {
+    o.CheckNoUnknownKeys();
+    throw InputError("field \"" + o.FieldName("rate") +
+                     "\" is required (breakpoints per metre of rail, e.g. 100)");
+  }
+  std::optional<JsonObject> mu = o.ReadObject("mu");
+  if (!mu) {
+    throw InputError("field \"" + o.FieldName("mu") +
+                     "\" is required (the distribution of each segment's mu)");
+  }
+  f.mu = ReadDistribution(*mu);
+  if (std::optional<JsonObject> ms = o.ReadObject("mu_static")) {
+    f.has_mu_static = true;
+    f.mu_static = ReadDistribution(*ms);
+  }
+  std::vector<double> range;
+  if (o.ReadNumberArray("x_range", &range)) {
+    if (range.size() != 2) {
+      throw InputError(o.FieldName("x_range") + " has " + std::to_string(range.size()) +
+                       " values: must be [from, to] [m]");
+    }
+    f.from = range[0];
+    f.to = range[1];
+  }
+  o.CheckNoUnknownKeys();
+  return f;
+}
+
+Json RandomFieldToJson(const uq::RandomFrictionField& f) {
+  Json j = Json{{"rate", f.rate}, {"mu", DistributionToJson(f.mu)}};
+  if (f.has_mu_static) j["mu_static"] = DistributionToJson(f.mu_static);
+  if (!std::isnan(f.from)) j["x_range"] = Json::array({f.from, f.to});
+  return j;
 }
 
 }  // namespace
@@ -78,7 +119,8 @@ uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
   p.base = base;
   p.solver = solver;
   uq::EnsembleDesign& d = p.design;
-  for (const char* key : {"seed", "method", "sequence", "replicates", "threads", "parameters"}) {
+  for (const char* key :
+       {"seed", "method", "sequence", "replicates", "threads", "parameters", "friction_field"}) {
     e.Has(key);
   }
   if (!e.ReadInteger("samples", &d.samples, 1, 100000000)) {
@@ -119,6 +161,9 @@ uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
       p.parameters.push_back({name, ReadDistribution(*o)});
     }
   }
+  if (std::optional<JsonObject> f = e.ReadObject("friction_field")) {
+    p.friction_field = ReadRandomField(*f);
+  }
   e.CheckNoUnknownKeys();
   std::string error;
   if (!p.IsValid(&error)) throw InputError(e.path() + "." + error);
@@ -139,6 +184,7 @@ Json EnsembleToJson(const uq::EnsembleProblem& p, int threads) {
   Json params = Json::object();
   for (const uq::RandomParameter& r : p.parameters) params[r.name] = DistributionToJson(r.distribution);
   j["parameters"] = std::move(params);
+  if (p.friction_field.active) j["friction_field"] = RandomFieldToJson(p.friction_field);
   return j;
 }
 

@@ -10,7 +10,7 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED
 find_package(Boost 1.70 CONFIG REQUIRED)
 stickslip_library(stickslip_uq ALIAS uq
   SOURCES src/distribution.cc src/random_stream.cc src/qmc.cc src/statistics.cc
-          src/ensemble.cc
+          src/ensemble.cc src/random_field.cc
   PUBLIC stickslip::estimation)
 target_include_directories(stickslip_uq SYSTEM PRIVATE ${RANDOM123_INCLUDE_DIR}
                            ${Boost_INCLUDE_DIRS})

@@ -315,6 +315,24 @@ TEST(BadInput, EnsembleDrawsOutsideTheParametersRange) {
                   "must be >= 0"});
 }
 
+TEST(BadInput, EnsembleRandomFrictionField) {
+  const std::string mu = R"("mu": {"distribution": "uniform", "lower": 0.5, "upper": 1.5})";
+  ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": -2, )" + mu + "}"),
+                 {"ensemble.friction_field.rate = -2: must be a finite number >= 0"});
+  ExpectBadInput(
+      EnsembleJob("{}", R"(, "friction_field": {"rate": 10, "x_range": [-0.02, 0.005], )" + mu + "}"),
+      {"ensemble.friction_field.x_range = [-0.02, 0.005]: must be an interval inside the rail "
+       "[-d, d] = [-0.01, 0.01] [m]"});
+  ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": 10, "mu": {"distribution": "normal", "mean": 1, "sd": 0.3}})"),
+                 {"ensemble.friction_field.mu: normal(mean 1, sd 0.3) draws values down to",
+                  "must be finite and >= 0"});
+  ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})"),
+                 {"ensemble.friction_field.rate", "is required"});
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0.5, "upper": 1}})",
+                             R"(, "friction_field": {"rate": 10, )" + mu + "}"),
+                 {"ensemble.parameters.mu: the random friction_field draws the friction coefficients"});
+}
+
 TEST(BadInput, EnsembleKeysOfAnotherDistributionAndMissingKeys) {
   ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1, "sd": 1}})"),
                  {"unknown key \"sd\""});

@@ -19,6 +19,7 @@
 
 #include "job.h"
 #include "json_reader.h"
+#include "stickslip/uq/ensemble.h"
 #include "test_util.h"
 
 namespace stickslip::cli::testing {
@@ -90,6 +91,50 @@ TEST(EnsembleJob, ResultFollowsTheContract) {
   EXPECT_EQ(Lines(ReadFile(dir / "res/episodes.csv"))[0], "sample,start,end,length,position");
   EXPECT_TRUE(fs::exists(dir / "res/convergence.csv"));
   EXPECT_TRUE(fs::exists(dir / "res/samples.jsonl"));
+}
+
+// A random friction field: its summary columns in samples.csv, the field
+// echoed in the result, and the breakpoint counts those of the fields
+// uq::SampleScenario draws for the same seed (the job adds nothing of its own).
+TEST(EnsembleJob, RandomFrictionFieldColumnsAndEcho) {
+  ScratchDir dir("ens_field");
+  WriteFile(dir / "job.json", R"({"job": "ensemble", "t_a": 1,
+    "ensemble": {"samples": 20, "seed": 5,
+      "friction_field": {"rate": 150, "mu": {"distribution": "uniform", "lower": 0.8, "upper": 1.6},
+                         "x_range": [-0.008, 0.008]}},
+    "output": {"plot": false}})");
+  ASSERT_EQ(RunEnsemble(dir / "job.json", dir / "res", 2), 0);
+  const Json r = ReadJson(dir / "res/result.json");
+  EXPECT_EQ(r["ok"], true);
+  EXPECT_EQ(r["parameters"],
+            Json::array({"friction_field.breakpoints", "friction_field.mu_mean"}));
+  const Json& f = r["scenario"]["ensemble"]["friction_field"];
+  EXPECT_EQ(f["rate"], 150);
+  EXPECT_EQ(f["x_range"], Json::array({-0.008, 0.008}));
+  EXPECT_EQ(f["mu"]["distribution"], "uniform");
+  EXPECT_EQ(Lines(ReadFile(dir / "res/samples.csv"))[0],
+            "index,friction_field.breakpoints,friction_field.mu_mean,stick_time,episodes,"
+            "reversals,ok");
+  const std::vector<double> counts = Column(dir / "res/samples.csv", "friction_field.breakpoints");
+  const std::vector<double> means = Column(dir / "res/samples.csv", "friction_field.mu_mean");
+  ASSERT_EQ(counts.size(), 20u);
+  uq::EnsembleProblem p;
+  p.design.samples = 20;
+  p.design.seed = 5;
+  p.friction_field.active = true;
+  p.friction_field.rate = 150;
+  p.friction_field.from = -0.008;
+  p.friction_field.to = 0.008;
+  p.friction_field.mu = uq::Distribution::Uniform(0.8, 1.6);
+  for (long k = 0; k < 20; ++k) {
+    std::vector<double> values;
+    uq::SampleScenario(p, k, &values);
+    EXPECT_EQ(counts[static_cast<size_t>(k)], values[0]) << k;
+    // mu_mean is written with 17 significant digits: it reads back exactly.
+    EXPECT_EQ(means[static_cast<size_t>(k)], values[1]) << k;
+    EXPECT_GE(values[1], 0.8);
+    EXPECT_LE(values[1], 1.6);
+  }
 }
 
 TEST(EnsembleJob, StatisticsAgreeWithAnIndependentComputationFromTheCsv) {

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "run_all.h"
 #include "stickslip/uq/ensemble.h"
 #include "stickslip/uq/random_stream.h"
 #include "stickslip/uq/statistics.h"
@@ -25,13 +26,7 @@ EnsembleProblem MuProblem(const Distribution& mu, double t_a, long n) {
   return p;
 }
 
-std::map<long, SampleRecord> RunAll(const EnsembleProblem& p, int threads) {
-  SimulatorPool pool(threads);
-  std::map<long, SampleRecord> out;
-  RunSamples(p, 0, p.design.samples, {}, pool,
-             [&](const SampleRecord& r) { out.emplace(r.index, r); });
-  return out;
-}
+using testing::RunAll;
 
 TEST(Ensemble, MonteCarloInputsAreTheQuantilesOfTheSamplesOwnStream) {
   EnsembleProblem p = MuProblem(Distribution::Lognormal(1.0, 0.2), 1.0, 10);

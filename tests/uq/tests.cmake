@@ -9,4 +9,5 @@ stickslip_add_test(uq_tests
           ${CMAKE_CURRENT_LIST_DIR}/qmc_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/statistics_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/ensemble_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/random_field_test.cc
   LIBS stickslip::uq)

@@ -17,6 +17,20 @@ bool Fail(std::string* error, const std::string& message) {
   return false;
 }
 
+// Whether scalar `name` is a friction coefficient a field replaces: mu,
+// mu_static, or a base field's mu_K, mu_static_K.
+bool ReplacedByField(const std::string& name) {
+  for (const char* prefix : {"mu_static", "mu"}) {
+    const std::string p = prefix;
+    if (name == p) return true;
+    if (name.rfind(p + "_", 0) == 0 && name.size() > p.size() + 1 &&
+        name.find_first_not_of("0123456789", p.size() + 1) == std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // A draw of `p` at its extremes must be a valid scenario.
 bool CheckRange(const Scenario& base, const RandomParameter& p, std::string* error) {
   for (double u : {kSmallestU, kLargestU}) {
@@ -80,10 +94,16 @@ bool EnsembleProblem::IsValid(std::string* error) const {
   }
   const std::vector<std::string> names = base.ScalarNames();
   std::set<std::string> seen;
+  double d_min = base.model.d;
   for (const RandomParameter& p : parameters) {
     if (std::find(names.begin(), names.end(), p.name) == names.end()) {
       return Fail(error, "parameters." + p.name + ": not a scalar parameter of this scenario");
     }
+    if (friction_field.active && ReplacedByField(p.name)) {
+      return Fail(error, "parameters." + p.name +
+                             ": the random friction_field draws the friction coefficients");
+    }
+    if (p.name == "d") d_min = std::min(d_min, p.distribution.Quantile(kSmallestU));
     if (!seen.insert(p.name).second) {
       return Fail(error, "parameters." + p.name + ": listed twice");
     }
@@ -91,7 +111,21 @@ bool EnsembleProblem::IsValid(std::string* error) const {
     if (!p.distribution.IsValid(&why)) return Fail(error, "parameters." + p.name + "." + why);
     if (!CheckRange(base, p, error)) return false;
   }
+  std::string why;
+  if (friction_field.active && !friction_field.IsValid(d_min, &why)) {
+    return Fail(error, "friction_field." + why);
+  }
   return true;
+}
+
+std::vector<std::string> InputNames(const EnsembleProblem& problem) {
+  std::vector<std::string> names;
+  for (const RandomParameter& p : problem.parameters) names.push_back(p.name);
+  if (problem.friction_field.active) {
+    names.push_back("friction_field.breakpoints");
+    names.push_back("friction_field.mu_mean");
+  }
+  return names;
 }
 
 int EnsembleProblem::Replicate(long index) const {
@@ -118,6 +152,12 @@ Scenario SampleScenario(const EnsembleProblem& problem, long index,
   for (size_t j = 0; j < u.size(); ++j) {
     (*values)[j] = problem.parameters[j].distribution.Quantile(u[j]);
     s.Set(problem.parameters[j].name, (*values)[j]);
+  }
+  if (problem.friction_field.active) {
+    s.model.friction_field =
+        problem.friction_field.Draw(d.seed, static_cast<std::uint64_t>(index), s.model.d);
+    values->push_back(static_cast<double>(s.model.friction_field.x.size()));
+    values->push_back(MeanKinetic(s.model.friction_field, s.model.d));
   }
   return s;
 }

@@ -16,6 +16,8 @@
 //               Quantile of coordinate j of point i. Interleaving the
 //               replicates makes every prefix of complete rounds of R
 //               samples an estimate with an error bar.
+// A random friction field (random_field.h), if active, replaces the base
+// scenario's friction coefficients in every sample.
 // Everything not listed as random is the base scenario's.
 #ifndef STICKSLIP_UQ_ENSEMBLE_H_
 #define STICKSLIP_UQ_ENSEMBLE_H_
@@ -31,6 +33,7 @@
 #include "stickslip/simulator_pool.h"
 #include "stickslip/uq/distribution.h"
 #include "stickslip/uq/qmc.h"
+#include "stickslip/uq/random_field.h"
 
 namespace stickslip::uq {
 
@@ -62,21 +65,30 @@ struct EnsembleProblem {
   Scenario base;
   SimulatorOptions solver;
   std::vector<RandomParameter> parameters;  // distinct names, in this order
+  RandomFrictionField friction_field;       // inactive by default
   EnsembleDesign design;
 
   // The base scenario and solver valid; every name known and listed once;
   // every distribution valid; every draw a valid scenario (checked at the
   // extreme draws, Quantile(kSmallestU) and Quantile(kLargestU), which bound
   // all draws because validity bounds are intervals); the design's numbers
-  // in range. Else writes a "where = value: reason" message to *error,
-  // where = "samples", "replicates", "parameters.<name>[.<key>]".
+  // in range; an active friction_field valid (random_field.h) for the
+  // smallest d of any sample, and no random parameter naming a friction
+  // coefficient it replaces (mu, mu_static, mu_K, mu_static_K). Else writes
+  // a "where = value: reason" message to *error, where = "samples",
+  // "replicates", "parameters.<name>[.<key>]", "friction_field.<key>".
   bool IsValid(std::string* error) const;
   // The replicate of sample `index`: index mod R under qmc, 0 under mc.
   int Replicate(long index) const;
 };
 
-// The scenario of sample `index` and its drawn values (one per parameter, in
-// order).
+// The names of a sample's inputs, in the order of SampleRecord::inputs: the
+// random parameters', then with an active friction_field
+// "friction_field.breakpoints" (their number) and "friction_field.mu_mean"
+// (the length-weighted mean of mu over the rail, MeanKinetic).
+std::vector<std::string> InputNames(const EnsembleProblem& problem);
+
+// The scenario of sample `index` and its drawn values (InputNames, in order).
 Scenario SampleScenario(const EnsembleProblem& problem, long index,
                         std::vector<double>* values);
 
@@ -89,7 +101,7 @@ struct EpisodeRecord {
 struct SampleRecord {
   long index{0};
   int replicate{0};
-  std::vector<double> inputs;  // the drawn values, one per parameter
+  std::vector<double> inputs;  // the drawn values, one per InputNames entry
   bool ok{false};              // the simulation ran to t_a
   std::string message;         // the simulator's message
   double stick_time{0.0};      // total stick time in [0, t_a] [s]

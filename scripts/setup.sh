@@ -31,6 +31,7 @@ readonly PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy
+  libopenmpi-dev openmpi-bin
 )
 # Only for the sanitize, fuzz and tsan modes: clang with libFuzzer and the
 # sanitizer runtimes, and LLVM's OpenMP runtime (whose Archer tool tells

@@ -133,12 +133,15 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
     return appended;
   };
   if (IsDistributed(ctx)) {
+    // The budget (limits) is not applied across processes: each worker's
+    // runs keep the job's solver limits, and a killed job resumes.
     WorkItems work = Work(ctx);
     for (long i = 0; i < problem_.design.samples; ++i) {
       if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
     }
     work.on_result = record;
     work.journal = journal->path();
+    if (!ctx.quiet) work.stats = ctx.err;
     RunWorkItems(*ctx.processes, work);
   } else {
     // A failed append stops the ensemble: samples computed after it would be

@@ -11,6 +11,7 @@
 #include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
+#include "profile_plot.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/fit.h"
 
@@ -220,12 +221,16 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
       WriteFitCsv(staging / name, experiments_[k].experiment, r.fitted[k]);
       files.push_back(name);
     }
+    for (const std::string& f : WriteProfilePlots(staging, r, plot_, *ctx.err)) files.push_back(f);
   }
   j["files"] = files;
   j["scenario"] = Resolved(ctx);
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (r.ok && plot_) WritePlot(staging, r, ctx);
 
+  for (const std::string& n : r.notes) {
+    *ctx.err << "note: " << context_.job_file.string() << ": " << n << "\n";
+  }
   for (const std::string& w : r.warnings) {
     *ctx.err << "warning: " << context_.job_file.string() << ": " << w << "\n";
   }
@@ -249,6 +254,21 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   }
   report.message = msg.str();
   return report;
+}
+
+// What multiple shooting cannot fit, stated by the job itself (the fit
+// says the same when only the data choose it: an automatic smoothing): a
+// smoothed recorded voltage.
+void CheckMultipleShooting(const std::vector<ExperimentSpec>& experiments, bool has_trace) {
+  for (size_t k = 0; k < experiments.size(); ++k) {
+    const identify::Experiment& x = experiments[k].experiment;
+    if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
+      throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
+                           "voltage_input = \"smooth\": multiple shooting does not fit a "
+                           "smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
+                       experiments[k].resolved_path.string());
+    }
+  }
 }
 
 std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
@@ -289,11 +309,13 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   top.CheckNoUnknownKeys();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
+  if (options.method == identify::FitMethod::kMultipleShooting) {
+    CheckMultipleShooting(experiments, has_trace);
+  }
   // Enough data for the parameters: per-experiment names count once each.
   size_t p = 0;
   for (const FitParameter& fp : options.parameters) {
-    bool model = false;
-    for (const ParameterInfo& info : ModelParameterTable()) model = model || fp.name == info.name;
+    const bool model = FindParameterInfo(fp.name) != nullptr;  // also a field's mu_K
     p += model ? 1 : experiments.size();
   }
   size_t residuals = 0;

@@ -12,6 +12,7 @@
 #include "errors.h"
 #include "message.h"
 #include "json_libsim.h"
+#include "json_shooting.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 #include "trace_csv.h"
@@ -41,6 +42,7 @@ const std::vector<std::string>& ModelNames() {
     std::vector<std::string> n;
     for (const ParameterInfo& info : ModelParameterTable()) n.push_back(info.name);
     n.push_back("centripetal");
+    n.push_back("friction_field");
     return n;
   }();
   return names;
@@ -403,6 +405,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
   f->ReadNumber("rank_tolerance", &o.rank_tolerance);
   f->ReadNumber("poor_relative_se", &o.poor_relative_se);
   if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
+  ReadShootingOptions(*f, &o);
   f->ReadBool("sensor_parameters", &o.sensor_parameters);
   if (const Json* fx = f->Get("fixed")) {
     if (!fx->is_array()) f->TypeError("fixed", "an array of parameter names");
@@ -454,7 +457,7 @@ Json FitOptionsToJson(const FitOptions& o) {
     q["space"] = SpaceName(p.space);
     params[p.name] = q;
   }
-  return Json{{"parameters", params},
+  Json fit{{"parameters", params},
               {"derivative", identify::DerivativeName(o.derivative)},
               {"relative_step", o.relative_step},
               {"step_target", o.step_target},
@@ -481,6 +484,8 @@ Json FitOptionsToJson(const FitOptions& o) {
               {"ljung_box_lags", o.ljung_box_lags},
               {"stick_window", o.stick_window},
               {"threads", o.threads}};
+  ShootingOptionsToJson(o, &fit);
+  return fit;
 }
 
 void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
@@ -539,6 +544,7 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
   Json starts = Json::array();
   for (const identify::StartReport& s : r.starts) starts.push_back(StartReportToJson(s, names));
   j["starts"] = starts;
+  WriteShootingReport(r, out);
 }
 
 }  // namespace stickslip::cli

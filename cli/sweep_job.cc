@@ -174,8 +174,6 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
   BudgetWatch watch(limits_, &cancel);
-  SimulatorOptions options = options_;
-  options.budget = watch.budget();
   // Stores and journals a finished point; false once the journal failed.
   auto record = [&](const SweepPoint& p, const Json& payload) {
     const bool appended = journal.Append(p.index, payload);
@@ -186,6 +184,8 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     return appended;
   };
   if (IsDistributed(ctx)) {
+    // The budget (limits) is not applied across processes: each worker's
+    // runs keep the job's solver limits, and a killed job resumes.
     std::string error;
     if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
     WorkItems work = Work(ctx);
@@ -200,8 +200,11 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
       return record(p, payload);
     };
     work.journal = journal.path();
+    if (!ctx.quiet) work.stats = ctx.err;
     RunWorkItems(*ctx.processes, work);
   } else {
+    SimulatorOptions options = options_;
+    options.budget = watch.budget();
     // Serialised by RunSweep. Nothing may throw out of it (it may run inside
     // a parallel region), so failures are recorded and raised afterwards.
     auto on_point = [&](const SweepPoint& p) {

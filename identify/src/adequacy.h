@@ -15,10 +15,18 @@ namespace stickslip::identify::internal {
 // each channel that fails, a warning naming the symptoms and their likely
 // causes. `r` are the weighted residuals at the estimate (full horizon),
 // `sensed` the simulation at the estimate per experiment (for its stick
-// exits); report->parameters filled.
+// exits); report->parameters filled. At the problem's full horizon.
 void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
                     const std::vector<Sensed>& sensed, const FitOptions& options,
                     FitReport* report);
+
+// The same from the experiments and the number of fitted coordinates P,
+// with r laid out as TraceProblem's at the full horizon (experiment by
+// experiment, channel by channel, every sample): what multiple shooting
+// assembles from its windows.
+void AssessAdequacy(const std::vector<ExperimentData>& experiments, int p,
+                    const std::vector<double>& r, const std::vector<Sensed>& sensed,
+                    const FitOptions& options, FitReport* report);
 
 // Upper tail probability of a chi^2 variable with nu degrees of freedom at
 // x (Wilson–Hilferty's normal approximation; relative error of the tail

@@ -180,11 +180,16 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
     out.push_back(p);
   };
   const double inf = std::numeric_limits<double>::infinity();
+  // Multiple shooting fits every window's start state, the first one's
+  // included: no initial state to add, and an angle offset would only
+  // shift every window's angle (told apart by the sin(alpha) of the
+  // dynamics alone).
+  const bool windows = options.method == FitMethod::kMultipleShooting;
   for (size_t k = 0; k < data.size(); ++k) {
     const ExperimentData& x = data[k];
     const int e = static_cast<int>(k);
     const Trace& tr = *x.trace;
-    if (x.start == StartState::kEstimate) {
+    if (x.start == StartState::kEstimate && !windows) {
       // Scales: what the first samples leave open, so that z is of order 1.
       add("alpha0", e, x.guess.alpha0, 0.1, -inf, inf, false);
       if (x.estimate_omega0) add("omega0", e, x.guess.omega0, 1.0, -inf, inf, false);
@@ -220,7 +225,7 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
     if (span > 0.0 && std::fabs(x.sensors.delay) < bound) {
       add("delay", e, x.sensors.delay, 1e-3, -bound, bound, true);
     }
-    if (x.fit_channel[1] && x.start != StartState::kEstimate) {
+    if (x.fit_channel[1] && x.start != StartState::kEstimate && !windows) {
       add("angle_offset", e, x.sensors.angle_offset, 0.01, -inf, inf, true);
     }
   }

@@ -12,19 +12,15 @@ double Slot::ToInternal(double x) const {
   return x > 0.0 ? std::log(x) : -std::numeric_limits<double>::infinity();
 }
 
-namespace {
-
-estimation::DifferenceOptions Differences(const FitOptions& o) {
+estimation::DifferenceOptions Differences(const FitOptions& o, double step_target) {
   estimation::DifferenceOptions d;
   d.method = o.derivative;
   d.relative_step = o.relative_step;
-  d.step_target = o.step_target;
+  d.step_target = step_target;
   d.ridders_initial_step = o.ridders_initial_step;
   d.ridders_levels = o.ridders_levels;
   return d;
 }
-
-}  // namespace
 
 TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
                            std::vector<Slot> slots, const FitOptions& options)
@@ -32,7 +28,7 @@ TraceProblem::TraceProblem(std::vector<ExperimentData> experiments,
       slots_(std::move(slots)),
       sim_options_(options.simulator),
       pool_(options.threads),
-      jacobian_(Differences(options), &pool_) {
+      jacobian_(Differences(options, options.step_target), &pool_) {
   double longest = 0.0;
   for (const ExperimentData& x : experiments_) longest = std::max(longest, x.trace->t.back());
   SetHorizon(longest);
@@ -59,24 +55,34 @@ void TraceProblem::SetHorizon(double horizon) {
   jacobian_.ResetSteps();
 }
 
-Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
-  Scenario s = experiments_[static_cast<size_t>(e)].scenario;
-  for (size_t k = 0; k < slots_.size(); ++k) {
-    if (slots_[k].Affects(e) && !slots_[k].sensor) {
-      s.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slots,
+                      const double* z) {
+  Scenario s = base;
+  for (size_t k = 0; k < slots.size(); ++k) {
+    if (slots[k].Affects(e) && !slots[k].sensor) {
+      s.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
     }
   }
   return s;
 }
 
-SensorModel TraceProblem::SensorsAt(int e, const double* z) const {
-  SensorModel m = experiments_[static_cast<size_t>(e)].sensors;
-  for (size_t k = 0; k < slots_.size(); ++k) {
-    if (slots_[k].Affects(e) && slots_[k].sensor) {
-      m.Set(slots_[k].scenario_name, slots_[k].ToPhysical(z[k]));
+SensorModel SlotSensors(const SensorModel& base, int e, const std::vector<Slot>& slots,
+                        const double* z) {
+  SensorModel m = base;
+  for (size_t k = 0; k < slots.size(); ++k) {
+    if (slots[k].Affects(e) && slots[k].sensor) {
+      m.Set(slots[k].scenario_name, slots[k].ToPhysical(z[k]));
     }
   }
   return m;
+}
+
+Scenario TraceProblem::ScenarioAt(int e, const double* z) const {
+  return SlotScenario(experiments_[static_cast<size_t>(e)].scenario, e, slots_, z);
+}
+
+SensorModel TraceProblem::SensorsAt(int e, const double* z) const {
+  return SlotSensors(experiments_[static_cast<size_t>(e)].sensors, e, slots_, z);
 }
 
 double TraceProblem::StepUnit(int k, const double* z) const {
@@ -109,16 +115,19 @@ bool TraceProblem::ColumnFromBase(int e, int k) const {
 void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
                               double* column) const {
   const Slot& s = slots_[static_cast<size_t>(k)];
-  const ExperimentData& x = experiments_[static_cast<size_t>(e)];
-  const SensorModel m = SensorsAt(e, z);
-  const double dx_dz = s.log_space ? s.ToPhysical(z[k]) : s.scale;
-  const int n = samples_[static_cast<size_t>(e)];
+  SensorColumn(s, SensorsAt(e, z), s.log_space ? s.ToPhysical(z[k]) : s.scale,
+               experiments_[static_cast<size_t>(e)], 0, samples_[static_cast<size_t>(e)], base,
+               column);
+}
+
+void SensorColumn(const Slot& s, const SensorModel& m, double dx_dz, const ExperimentData& x,
+                  int first, int count, const double* base, double* column) {
   size_t i = 0;
   for (int c = 0; c < 3; ++c) {
     if (!x.fit_channel[c]) continue;
     const std::vector<double>& y = x.trace->Of(static_cast<Channel>(c));
     const bool acts = c < 2 && (c == 0) == (s.scenario_name != "angle_offset");
-    for (int j = 0; j < n; ++j, ++i) {
+    for (int j = first; j < first + count; ++j, ++i) {
       const double w = x.Weight(c, j) / x.sigma[c];
       double d = 0.0;
       if (acts && w > 0.0) {
@@ -133,6 +142,16 @@ void TraceProblem::BaseColumn(int e, int k, const double* z, const double* base,
       column[i] = d * dx_dz;
     }
   }
+}
+
+double SensedCurrent(const SensorModel& m, double c) {
+  return m.current_gain * c + m.current_offset;
+}
+
+double SensedAngle(const SensorModel& m, double alpha) {
+  const double q = m.quantum();
+  const double bias = q > 0.0 && m.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
+  return alpha + m.angle_offset + bias;
 }
 
 VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau) {
@@ -206,8 +225,6 @@ bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const Sensor
   initial.mode = s.initial.omega0 > 0.0 ? Mode::kSlipPositive
                  : s.initial.omega0 < 0.0 ? Mode::kSlipNegative
                                           : Mode::kStick;
-  const double q = sensors.quantum();
-  const double bias = q > 0.0 && sensors.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
   out->samples.resize(static_cast<size_t>(n));
   out->current.resize(static_cast<size_t>(n));
   out->angle.resize(static_cast<size_t>(n));
@@ -216,8 +233,8 @@ bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const Sensor
     x.t = times[static_cast<size_t>(i)] - shift;
     if (i >= before) x = result.trajectory[static_cast<size_t>(i - before)];
     out->samples[static_cast<size_t>(i)] = x;
-    out->current[static_cast<size_t>(i)] = sensors.current_gain * x.c + sensors.current_offset;
-    out->angle[static_cast<size_t>(i)] = x.alpha + sensors.angle_offset + bias;
+    out->current[static_cast<size_t>(i)] = SensedCurrent(sensors, x.c);
+    out->angle[static_cast<size_t>(i)] = SensedAngle(sensors, x.alpha);
   }
   return true;
 }
@@ -299,30 +316,42 @@ bool TraceProblem::ResidualsAndJacobian(const double* z, double* r, double* jaco
   return true;
 }
 
+void RobustifyResiduals(const ceres::LossFunction* loss, int n, double* residuals,
+                        double* factors) {
+  if (loss == nullptr) return;
+  for (int i = 0; i < n; ++i) {
+    const double ri = residuals[i];
+    const double s = ri * ri;
+    double rho[3];
+    loss->Evaluate(s, rho);
+    // sqrt(rho(s)) keeps the sign of r; for tiny r, r~ = r and the factor is 1.
+    const double rt = s > 0.0 ? std::copysign(std::sqrt(rho[0]), ri) : ri;
+    residuals[i] = rt;
+    if (factors != nullptr) factors[i] = s > 0.0 ? rho[1] * ri / rt : 1.0;
+  }
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(Loss loss, double loss_scale) {
+  if (loss == Loss::kHuber) return std::make_unique<ceres::HuberLoss>(loss_scale);
+  if (loss == Loss::kCauchy) return std::make_unique<ceres::CauchyLoss>(loss_scale);
+  return nullptr;
+}
+
 TraceCostFunction::TraceCostFunction(TraceProblem* problem, Loss loss, double loss_scale)
-    : problem_(problem) {
+    : problem_(problem), loss_(MakeLoss(loss, loss_scale)) {
   set_num_residuals(problem->num_residuals());
   mutable_parameter_block_sizes()->push_back(problem->num_parameters());
-  if (loss == Loss::kHuber) loss_ = std::make_unique<ceres::HuberLoss>(loss_scale);
-  if (loss == Loss::kCauchy) loss_ = std::make_unique<ceres::CauchyLoss>(loss_scale);
 }
 
 void TraceCostFunction::ApplyLoss(double* residuals, double* jacobian) const {
   if (!loss_) return;
   const int n = num_residuals();
   const int p = problem_->num_parameters();
+  std::vector<double> factors(static_cast<size_t>(n));
+  RobustifyResiduals(loss_.get(), n, residuals, factors.data());
+  if (jacobian == nullptr) return;
   for (int i = 0; i < n; ++i) {
-    const double ri = residuals[i];
-    const double s = ri * ri;
-    double rho[3];
-    loss_->Evaluate(s, rho);
-    // sqrt(rho(s)) keeps the sign of r; for tiny r, r~ = r and the factor is 1.
-    const double rt = s > 0.0 ? std::copysign(std::sqrt(rho[0]), ri) : ri;
-    const double factor = s > 0.0 ? rho[1] * ri / rt : 1.0;
-    residuals[i] = rt;
-    if (jacobian != nullptr) {
-      for (int k = 0; k < p; ++k) jacobian[static_cast<size_t>(i) * p + k] *= factor;
-    }
+    for (int k = 0; k < p; ++k) jacobian[static_cast<size_t>(i) * p + k] *= factors[static_cast<size_t>(i)];
   }
 }
 

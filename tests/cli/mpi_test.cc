@@ -181,8 +181,8 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
   std::string kept;
   for (size_t i = 0; i < 8; ++i) kept += lines[i] + "\n";
   WriteFile(dir / "res.partial/points.jsonl", kept);
-  // A killed run leaves its staging directory stamped as stickslip's: the
-  // same stamp as a finished run's (its state line aside).
+  // The stamp a killed run leaves in its staging directory (a directory
+  // without one is not stickslip's and is never resumed or removed).
   WriteFile(dir / "res.partial/.stickslip-dir", ReadFile(dir / "full/.stickslip-dir"));
   const CliResult r = RunMpi(dir.path(), 2, "run job.json --out res --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;

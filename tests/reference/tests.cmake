@@ -61,9 +61,16 @@ foreach(_class EnergyBalance UpperThreshold StickCurrent DecoupledLinearLimit
   stickslip_add_reference_test(reference_rig.${_class} -m unittest -v test_rig.${_class})
 endforeach()
 
-# The simulator against the built stickslip (paper set-up, mu = 1.5 and 2.0).
+# The simulator against the built stickslip (paper set-up, mu = 1.5 and 2.0;
+# viscous cart friction, Stribeck friction, a friction field).
 stickslip_add_reference_test(reference_crosscheck -m unittest -v test_crosscheck)
 set_property(TEST reference_crosscheck APPEND PROPERTY ENVIRONMENT
+             "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
+
+# The ensemble job against an independent Monte Carlo (numpy's generator, the
+# reference simulator; committed in data/independent/ensemble_mc.json).
+stickslip_add_reference_test(reference_ensemble -m unittest -v test_ensemble)
+set_property(TEST reference_ensemble APPEND PROPERTY ENVIRONMENT
              "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
 
 # The corpus: lab effects applied to the committed clean trajectories of

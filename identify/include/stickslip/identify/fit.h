@@ -33,6 +33,12 @@
 // depends smoothly and almost linearly on theta, and each longer stage starts
 // inside the basin of the right minimum.
 //
+// Long and chaotic records: multiple shooting (method kMultipleShooting,
+// stickslip/identify/shooting.h) fits windows with their own start states,
+// joined by continuity residuals. Profile-likelihood intervals on request
+// (stickslip/identify/profile.h); a start search when the guess puts the
+// model in another regime than the data (stickslip/identify/start_search.h).
+//
 // Uncertainty. At the estimate, J = d(weighted residuals)/dz; the covariance
 // of z is s^2 (J^T J)^+, s^2 = 2 cost / (N - P) (the residual variance), by
 // SVD of J. Standard errors of theta by the delta method (SE_theta = theta
@@ -53,6 +59,9 @@
 #include "stickslip/estimation/sampled_jacobian.h"
 #include "stickslip/estimation/start_design.h"
 #include "stickslip/hybrid_simulator.h"
+#include "stickslip/identify/profile.h"
+#include "stickslip/identify/shooting.h"
+#include "stickslip/identify/start_search.h"
 #include "stickslip/identify/trace.h"
 
 namespace stickslip::identify {
@@ -165,8 +174,10 @@ struct FitParameter {
   double lower{-std::numeric_limits<double>::infinity()};
   double upper{std::numeric_limits<double>::infinity()};
   // kAuto: log space for the model parameters that must be > 0 (l, r, k_e,
-  // j_m); scaled linear space z = x / |initial| for everything else (b_m,
-  // mu, m, d, g, mu_static may be 0; voltage and initial-state names).
+  // j_m, stribeck_exponent); scaled linear space z = x / |initial| for
+  // everything else (b_m, mu, m, d, g, mu_static, c_v, v_stribeck and a
+  // friction field's mu_K, mu_static_K may be 0; voltage and initial-state
+  // names).
   Space space{Space::kAuto};
 };
 
@@ -204,6 +215,14 @@ struct FitOptions {
   bool sensor_parameters{true};
   // Names never added automatically (their value stays the experiment's).
   std::vector<std::string> fixed;
+
+  // Single shooting (the growing horizon below) or multiple shooting
+  // (`shooting`; initial-state names alpha0, omega0, c0 cannot be fitted
+  // parameters there: every window's start state is fitted).
+  FitMethod method{FitMethod::kSingleShooting};
+  MultipleShootingOptions shooting;
+  ProfileOptions profile;           // profile-likelihood intervals
+  StartSearchOptions start_search;  // guesses in another regime than the data
 
   // How every residual evaluation is integrated (what is recorded is the
   // fit's business: the trace times only).
@@ -411,6 +430,10 @@ struct FitReport {
   std::vector<double> horizons;   // stages [s]
   int best_start{-1};
   std::vector<StartReport> starts;
+  FitMethod method{FitMethod::kSingleShooting};
+  ShootingReport shooting;                // multiple shooting only
+  std::vector<ParameterProfile> profiles;  // FitOptions::profile, in its order
+  StartSearchReport start_search;
   // Identifiability of the Jacobian at the estimate (unit-norm columns).
   std::vector<double> singular_values;
   double collinearity_index{0.0};  // 1 / smallest singular value
@@ -422,7 +445,7 @@ struct FitReport {
   bool adequate{false};
   std::vector<std::string> warnings;
   // What the fit decided by itself (an estimated initial state, a smoothed
-  // voltage, a time origin), one line each.
+  // voltage, a time origin, a start search), one line each.
   std::vector<std::string> notes;
   // The simulation at the estimate, at the trace times, per experiment
   // (current and angle filled for every sample; voltage too).

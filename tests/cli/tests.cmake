@@ -8,6 +8,7 @@ stickslip_add_test(cli_tests
           ${CMAKE_CURRENT_LIST_DIR}/journal_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/friction_jobs_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/ensemble_job_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/distributed_test.cc
   LIBS stickslip::jobs)
 # The binary must be built before the tests that run it.
 add_dependencies(cli_tests stickslip)

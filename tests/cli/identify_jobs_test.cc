@@ -201,6 +201,43 @@ TEST(IdentifyJob, AFitWhoseEveryStartFailsWritesAResultAndExitsWith1) {
   }
 }
 
+TEST(IdentifyJob, MultipleShootingWithAProfileWritesItsKeysAndPlot) {
+  // The example's record (2 s at mu = 1, regular) fitted by multiple
+  // shooting with mu profiled: the result names the method, its windows
+  // and the profile interval, and the plot is written.
+  ScratchDir dir("idms");
+  auto job = nlohmann::json::parse(ReadFile(kSource / "configs/identify_example.json"));
+  job["trace"] = (kSource / "data/trace_mu10_noisy.csv").string();
+  job["fit"]["method"] = "multiple_shooting";
+  job["fit"]["window"] = 0.5;
+  job["fit"]["profile"] = {"mu"};
+  WriteFile(dir / "job.json", job.dump());
+  const CliResult r = RunCli(dir.path(), "run -q job.json --out out");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(ReadFile(dir / "out/result.json"));
+  const auto recipe = nlohmann::json::parse(ReadFile(kSource / "data/trace_mu10_noisy.json"));
+  EXPECT_EQ(j["method"], "multiple_shooting");
+  // 0.5 s windows over 2 s: four, give or take a boundary moved into a
+  // stick run or a window split.
+  EXPECT_GE(j["shooting"]["windows"].get<int>(), 3);
+  EXPECT_EQ(j["shooting"]["window"].get<double>(), 0.5);
+  const auto& mu = j["parameters"]["mu"];
+  const double truth = recipe["job"]["mu"].get<double>();
+  // 3 SE, as the single-shooting example above: real noise.
+  EXPECT_LE(std::fabs(mu["estimate"].get<double>() - truth), 3.0 * mu["std_error"].get<double>());
+  ASSERT_EQ(mu["profile_ci95"].size(), 2u) << j["profiles"].dump();
+  EXPECT_LT(mu["profile_ci95"][0].get<double>(), mu["estimate"].get<double>());
+  EXPECT_GT(mu["profile_ci95"][1].get<double>(), mu["estimate"].get<double>());
+  EXPECT_EQ(j["profiles"]["mu"]["plot"], "profile_mu.png");
+  // The path's points and the gnuplot script always; the PNG where gnuplot
+  // runs (listed in "files" exactly when written).
+  EXPECT_TRUE(fs::exists(dir / "out/profile_mu.dat"));
+  EXPECT_TRUE(fs::exists(dir / "out/profile_mu.gp"));
+  const auto& files = j["files"];
+  EXPECT_EQ(std::find(files.begin(), files.end(), "profile_mu.png") != files.end(),
+            fs::exists(dir / "out/profile_mu.png"));
+}
+
 TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
   // configs/identify_example.json fits mu, b_m, k_e to data/trace_mu10_noisy.csv
   // from guesses a factor 2 off; the truth is in the recipe.

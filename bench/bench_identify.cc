@@ -238,8 +238,14 @@ void BM_FitCorpus(benchmark::State& state, const std::string& name, bool multipl
     return;
   }
   const bool encoder = name.find("encoder") != std::string::npos;
+  if (encoder) {
+    // What the lab knows of its encoder (manifest "known"): 1000 counts,
+    // floor; the fit then weighs each run of identical readings as one.
+    x.sensors.counts_per_rev = 1000;
+    x.sensors.quantizer = Quantizer::kFloor;
+  }
   x.sigma_current = exact ? 1e-2 : 0.05;
-  x.sigma_angle = exact ? 1e-3 : (encoder ? 2.0 * M_PI / 1000.0 / std::sqrt(12.0) : 2e-3);
+  x.sigma_angle = exact ? 1e-3 : (encoder ? 0.0 : 2e-3);  // encoder: its quantisation alone
   FitOptions o;
   o.threads = 2;
   o.method = multiple ? FitMethod::kMultipleShooting : FitMethod::kSingleShooting;

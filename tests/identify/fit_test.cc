@@ -9,42 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "stickslip/identify/fit.h"
+#include "made_experiment.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {
 namespace {
 
 const ModelParameters kTruth;  // the paper's values: b_m 1.545e-4, k_e 5.33e-2
-
-struct Made {
-  Experiment experiment;
-  SimulationResult simulation;
-};
-
-Made MakeExperiment(double mu, double t_a, double rate, double sigma_current,
-                    double sigma_angle, std::uint64_t seed,
-                    VoltageProfile voltage = VoltageProfile::Sine(4, 4, 30)) {
-  Scenario s;
-  s.model.mu = mu;
-  s.voltage = voltage;
-  s.t_a = t_a;
-  SynthesisOptions o;
-  o.sample_rate = rate;
-  o.sigma_current = sigma_current;
-  o.sigma_angle = sigma_angle;
-  o.seed = seed;
-  const SynthesisResult r = Synthesize(s, {}, o);
-  EXPECT_TRUE(r.ok) << r.message;
-  Made m;
-  m.experiment.scenario = s;
-  m.experiment.trace = r.trace;
-  // The weights: the true noise levels, or (noise-free data) a fixed scale
-  // that makes both channels count.
-  m.experiment.sigma_current = sigma_current > 0 ? sigma_current : 1e-2;
-  m.experiment.sigma_angle = sigma_angle > 0 ? sigma_angle : 1e-3;
-  m.simulation = r.simulation;
-  return m;
-}
 
 FitParameter Param(const std::string& name, double initial) {
   FitParameter p;

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "made_experiment.h"
 #include "shooting_windows.h"
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/synthesize.h"
@@ -20,24 +21,10 @@ namespace {
 
 const ModelParameters kTruth;  // the paper's values
 
+// A record of the paper's set-up at mu, weighted with its true noise levels.
 Experiment Synthesized(double mu, double t_a, double rate, double sigma_current,
                        double sigma_angle, std::uint64_t seed) {
-  Scenario s;
-  s.model.mu = mu;
-  s.t_a = t_a;
-  SynthesisOptions o;
-  o.sample_rate = rate;
-  o.sigma_current = sigma_current;
-  o.sigma_angle = sigma_angle;
-  o.seed = seed;
-  const SynthesisResult r = Synthesize(s, {}, o);
-  EXPECT_TRUE(r.ok) << r.message;
-  Experiment x;
-  x.scenario = s;
-  x.trace = r.trace;
-  x.sigma_current = sigma_current;
-  x.sigma_angle = sigma_angle;
-  return x;
+  return MakeExperiment(mu, t_a, rate, sigma_current, sigma_angle, seed).experiment;
 }
 
 std::vector<FitParameter> Guesses(double mu, double factor) {

@@ -30,9 +30,9 @@
 //     Target: T = 10 s in <= 3 s wall.
 //   Compare/trace_s:<T>/warm:<w>
 //     the same recording, four candidates: the default; + mu_static; the
-//     delay fixed at 0; no sensor parameters. warm:1 (the default of
-//     CompareModels) starts the last three from the first's estimates,
-//     warm:0 every candidate from the guesses. Target: <= 15 s wall.
+//     delay fixed at 0; no sensor parameters. warm:0 (the default of
+//     CompareModels) fits every candidate from the guesses, warm:1 the last
+//     three from the first's estimates. Target: <= 15 s wall.
 //
 // FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile]
 //   Long records of the independent reference corpus (tests/reference;

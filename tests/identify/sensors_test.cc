@@ -154,12 +154,12 @@ TEST(Sensors, MissingStaticFrictionIsInadequateAndTheComparisonAddsIt) {
     EXPECT_EQ(c1.candidates[i].bic, c.candidates[i].bic);
     EXPECT_EQ(c1.candidates[i].report.simulations, c.candidates[i].report.simulations);
   }
-  // The adequate candidate first: it is fitted from the guesses as above
-  // (the same bits), and the Coulomb model starts from its estimates. The
-  // decision is the same: static chosen, the Coulomb model inadequate and
-  // rejected by the likelihood ratio.
-  const Comparison rev =
-      CompareModels({x}, Guesses(), {{"static", {"mu_static"}, {}}, {"coulomb", {}, {}}});
+  // Warm start with the adequate candidate first: it is fitted from the
+  // guesses as above (the same bits), and the Coulomb model starts from its
+  // estimates. The decision is the same: static chosen, the Coulomb model
+  // inadequate and rejected by the likelihood ratio.
+  const Comparison rev = CompareModels(
+      {x}, Guesses(), {{"static", {"mu_static"}, {}}, {"coulomb", {}, {}}}, true);
   ASSERT_TRUE(rev.ok) << rev.message;
   EXPECT_EQ(rev.candidates[0].bic, c.candidates[1].bic);
   EXPECT_EQ(rev.chosen, 0) << rev.reason;

@@ -68,17 +68,23 @@ struct Comparison {
 // with `base` plus its terms. Bad candidates give ok == false and a
 // message naming the candidate and the term.
 //
-// warm_start (default true): the first candidate is fitted from the guesses
-// of `base` and the experiments; if that fit is adequate (explains the
-// data), every later one starts from its estimates (the terms a candidate
-// removes keep the experiment's value), fitting the whole trace at once
-// (horizon_start 0): it starts in the basin the growing horizon of the
-// first fit found. Put the candidate expected to explain the data first.
+// The candidates are fitted side by side on base.threads threads (0 = one
+// per processor), each fit on its share of them; the numbers do not depend
+// on the thread count.
+//
+// warm_start (default false): the first candidate is fitted first, from the
+// guesses of `base` and the experiments; if that fit is adequate (explains
+// the data), every later one starts from its estimates (the terms a
+// candidate removes keep the experiment's value), fitting the whole trace at
+// once (horizon_start 0), in the basin the first fit's growing horizon
+// found. Measured on a 10 s lab recording with four candidates
+// (bench_identify Compare/): 43% fewer simulations but the same CPU time
+// (whole-trace simulations cost more than the growing horizon's short ones)
+// and more wall time (the first fit runs alone), so it is off by default.
 // An inadequate first fit, or false: every candidate from the guesses, with
-// base's horizon. The candidates are fitted side by side on base.threads
-// threads (0 = one per processor); the numbers do not depend on it.
+// base's horizon.
 Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOptions& base,
-                         const std::vector<Candidate>& candidates, bool warm_start = true);
+                         const std::vector<Candidate>& candidates, bool warm_start = false);
 
 }  // namespace stickslip::identify
 

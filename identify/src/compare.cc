@@ -5,9 +5,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <set>
+#include <string>
 #include <thread>
 
 #include "adequacy.h"
@@ -202,9 +204,16 @@ void FitConcurrently(const std::vector<Experiment>& experiments, const FitOption
   const int fits = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), n - begin));
   const int per_fit = std::max(1, threads / std::max(fits, 1));
   std::atomic<size_t> next{begin};
+  // An exception must not leave a thread: it becomes the candidate's failure.
   auto worker = [&] {
     for (size_t i = next++; i < n; i = next++) {
-      (*out)[i] = FitCandidate(experiments, base, candidates[i], warm, per_fit);
+      try {
+        (*out)[i] = FitCandidate(experiments, base, candidates[i], warm, per_fit);
+      } catch (const std::exception& e) {
+        (*out)[i].candidate = candidates[i];
+        (*out)[i].report.ok = false;
+        (*out)[i].report.message = std::string("the fit failed: ") + e.what();
+      }
     }
   };
   std::vector<std::thread> pool;

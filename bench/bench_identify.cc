@@ -28,11 +28,9 @@
 //     the encoder declared, everything else left to the default job (mu,
 //     b_m, k_e plus current_offset, current_gain, delay, angle_offset).
 //     Target: T = 10 s in <= 3 s wall.
-//   Compare/trace_s:<T>/warm:<w>
+//   Compare/trace_s:<T>
 //     the same recording, four candidates: the default; + mu_static; the
-//     delay fixed at 0; no sensor parameters. warm:0 (the default of
-//     CompareModels) fits every candidate from the guesses, warm:1 the last
-//     three from the first's estimates. Target: <= 15 s wall.
+//     delay fixed at 0; no sensor parameters. Target: <= 15 s wall.
 //
 // FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile]
 //   Long records of the independent reference corpus (tests/reference;
@@ -182,7 +180,7 @@ void BM_Lab(benchmark::State& state, double t_a, double guess) {
   state.counters["adequate"] = r.adequate ? 1 : 0;
 }
 
-void BM_Compare(benchmark::State& state, double t_a, bool warm) {
+void BM_Compare(benchmark::State& state, double t_a) {
   const Experiment x = LabRecording(t_a);
   const FitOptions o = LabOptions(2.0);
   const std::vector<Candidate> candidates = {
@@ -191,7 +189,7 @@ void BM_Compare(benchmark::State& state, double t_a, bool warm) {
       {"no_delay", {}, {"delay"}},
       {"no_sensors", {}, {"current_offset", "current_gain", "delay", "angle_offset"}}};
   Comparison c;
-  for (auto _ : state) c = CompareModels({x}, o, candidates, warm);
+  for (auto _ : state) c = CompareModels({x}, o, candidates);
   if (!c.ok) {
     state.SkipWithError(c.message.c_str());
     ++g_failures;
@@ -316,13 +314,10 @@ void Register() {
     }
   }
   for (double t : {10.0, 1.0}) {
-    for (int warm : {1, 0}) {
-      char name[64];
-      std::snprintf(name, sizeof name, "Compare/trace_s:%g/warm:%d", t, warm);
-      benchmark::RegisterBenchmark(name, [t, warm](benchmark::State& st) {
-        BM_Compare(st, t, warm != 0);
-      })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
-    }
+    char name[64];
+    std::snprintf(name, sizeof name, "Compare/trace_s:%g", t);
+    benchmark::RegisterBenchmark(name, [t](benchmark::State& st) { BM_Compare(st, t); })
+        ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   }
   struct Case {
     double mu, t_a;

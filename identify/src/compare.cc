@@ -110,53 +110,12 @@ std::string Reason(const Comparison& c) {
   return s;
 }
 
-bool Contains(const std::vector<std::string>& v, const std::string& x) {
-  return std::find(v.begin(), v.end(), x) != v.end();
-}
-
-// The estimates of `from` (the fit of candidate `first`) as the guesses of
-// candidate c: in the experiments (model, initial-state and sensor values,
-// which the automatic nuisance parameters and guesses left NaN take) and in
-// the listed parameters. Only for terms c fits too: a term c removes, or one
-// only `first` added, keeps the experiment's value (it is fixed there; at
-// the other candidate's estimate it would change c's model). The growing
-// horizon exists to reach the basin of a long trace from far guesses; from
-// a fitted neighbour the whole trace is fitted at once.
-void WarmStart(const FitReport& from, const Candidate& first, const Candidate& c,
-               std::vector<Experiment>* xs, FitOptions* o) {
-  for (const ParameterEstimate& e : from.parameters) {
-    const std::string& name = e.scenario_name;
-    if (Contains(c.remove, name) || (Contains(first.add, name) && !Contains(c.add, name))) {
-      continue;
-    }
-    for (size_t k = 0; k < xs->size(); ++k) {
-      if (e.experiment >= 0 && e.experiment != static_cast<int>(k)) continue;
-      Experiment& x = (*xs)[k];
-      if (!x.sensors.Set(name, e.estimate)) x.scenario.Set(name, e.estimate);
-    }
-    for (FitParameter& p : o->parameters) {
-      if (p.name != name) continue;
-      if (p.experiment == e.experiment) {
-        p.initial = e.estimate;
-      } else if (p.experiment < 0) {
-        // One entry for every experiment's copy: each takes its own
-        // experiment's (warm) value.
-        p.initial = std::numeric_limits<double>::quiet_NaN();
-      }
-    }
-  }
-  o->horizon_start = 0.0;
-}
-
-// The fit of candidate c: base plus c's terms, from the estimates of the
-// fitted candidate `warm` when given (WarmStart), else from the guesses.
+// The fit of candidate c: base plus c's terms, on `threads` threads.
 CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const FitOptions& base,
-                             const Candidate& c, const CandidateResult* warm, int threads) {
+                             const Candidate& c, int threads) {
   FitOptions o = base;
   o.threads = threads;
   if (o.parameters.empty()) o.parameters = DefaultFitParameters();
-  std::vector<Experiment> xs = experiments;
-  if (warm != nullptr) WarmStart(warm->report, warm->candidate, c, &xs, &o);
   for (const std::string& t : c.add) {
     const bool listed = std::any_of(o.parameters.begin(), o.parameters.end(),
                                     [&](const FitParameter& p) { return p.name == t; });
@@ -166,7 +125,7 @@ CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const F
     if (t == "mu_static") {
       // Just above mu's guess: where mu_s <= mu the holding capacity is
       // mu's and mu_static's column is zero, a flat start.
-      double mu = xs.empty() ? 1.0 : xs[0].scenario.model.mu;
+      double mu = experiments.empty() ? 1.0 : experiments[0].scenario.model.mu;
       for (const FitParameter& q : o.parameters) {
         if (q.name == "mu" && !std::isnan(q.initial)) mu = q.initial;
       }
@@ -182,7 +141,7 @@ CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const F
   }
   CandidateResult r;
   r.candidate = c;
-  r.report = Fit(xs, o);
+  r.report = Fit(experiments, o);
   if (r.report.ok) {
     double n = 0.0;
     r.parameters = static_cast<int>(r.report.parameters.size());
@@ -193,22 +152,21 @@ CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const F
   return r;
 }
 
-// Fits candidates [begin, n) into out[begin..]: `threads` in all, shared by
-// up to `threads` fits at once (each fit's own threads the rest). A fit's
-// numbers do not depend on its thread count, so neither do these.
+// Fits every candidate into out: `threads` in all, shared by up to
+// `threads` fits at once (each fit's own threads the rest). A fit's numbers
+// do not depend on its thread count, so neither do these.
 void FitConcurrently(const std::vector<Experiment>& experiments, const FitOptions& base,
-                     const std::vector<Candidate>& candidates, const CandidateResult* warm,
-                     size_t begin, int threads, std::vector<CandidateResult>* out) {
+                     const std::vector<Candidate>& candidates, int threads,
+                     std::vector<CandidateResult>* out) {
   const size_t n = candidates.size();
-  if (begin >= n) return;
-  const int fits = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), n - begin));
+  const int fits = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), n));
   const int per_fit = std::max(1, threads / std::max(fits, 1));
-  std::atomic<size_t> next{begin};
+  std::atomic<size_t> next{0};
   // An exception must not leave a thread: it becomes the candidate's failure.
   auto worker = [&] {
     for (size_t i = next++; i < n; i = next++) {
       try {
-        (*out)[i] = FitCandidate(experiments, base, candidates[i], warm, per_fit);
+        (*out)[i] = FitCandidate(experiments, base, candidates[i], per_fit);
       } catch (const std::exception& e) {
         (*out)[i].candidate = candidates[i];
         (*out)[i].report.ok = false;
@@ -225,7 +183,7 @@ void FitConcurrently(const std::vector<Experiment>& experiments, const FitOption
 }  // namespace
 
 Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOptions& base,
-                         const std::vector<Candidate>& candidates, bool warm_start) {
+                         const std::vector<Candidate>& candidates) {
   const auto t0 = std::chrono::steady_clock::now();
   Comparison out;
   out.message = Problem(candidates);
@@ -243,18 +201,7 @@ Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOp
     };
   }
   out.candidates.resize(candidates.size());
-  size_t begin = 0;
-  const CandidateResult* warm = nullptr;
-  if (warm_start) {
-    out.candidates[0] = FitCandidate(experiments, o, candidates[0], nullptr, threads);
-    // A fit that explains the data is a start near its neighbours' minima;
-    // one that does not is biased (e.g. b_m driven to 0 to absorb a missing
-    // friction term) and can hold a richer candidate in a poor minimum.
-    const FitReport& first = out.candidates[0].report;
-    if (first.ok && first.adequate) warm = &out.candidates[0];
-    begin = 1;
-  }
-  FitConcurrently(experiments, o, candidates, warm, begin, threads, &out.candidates);
+  FitConcurrently(experiments, o, candidates, threads, &out.candidates);
   for (size_t i = 0; i < out.candidates.size(); ++i) {
     const CandidateResult& r = out.candidates[i];
     if (r.report.ok &&

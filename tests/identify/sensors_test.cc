@@ -154,14 +154,13 @@ TEST(Sensors, MissingStaticFrictionIsInadequateAndTheComparisonAddsIt) {
     EXPECT_EQ(c1.candidates[i].bic, c.candidates[i].bic);
     EXPECT_EQ(c1.candidates[i].report.simulations, c.candidates[i].report.simulations);
   }
-  // Warm start with the adequate candidate first: it is fitted from the
-  // guesses as above (the same bits), and the Coulomb model starts from its
-  // estimates. The decision is the same: static chosen, the Coulomb model
-  // inadequate and rejected by the likelihood ratio.
-  const Comparison rev = CompareModels(
-      {x}, Guesses(), {{"static", {"mu_static"}, {}}, {"coulomb", {}, {}}}, true);
+  // The candidates in the other order: each is fitted on its own from the
+  // guesses, so every number is the same bit for bit, and so is the decision.
+  const Comparison rev =
+      CompareModels({x}, Guesses(), {{"static", {"mu_static"}, {}}, {"coulomb", {}, {}}});
   ASSERT_TRUE(rev.ok) << rev.message;
   EXPECT_EQ(rev.candidates[0].bic, c.candidates[1].bic);
+  EXPECT_EQ(rev.candidates[1].bic, c.candidates[0].bic);
   EXPECT_EQ(rev.chosen, 0) << rev.reason;
   EXPECT_FALSE(rev.candidates[1].report.adequate);
   ASSERT_EQ(rev.tests.size(), 1u);

@@ -75,7 +75,9 @@ class AgainstIndependentMonteCarlo(unittest.TestCase):
         # bounded stick time on [0, t_a] is not heavier-tailed than normal);
         # 25% is 5 combined SE.
         self.assertLess(abs(got["std"] - ref["std"]), 0.25 * ref["std"])
-        # P(never sticks): binomial proportions, combined 99% bound.
+        # P(never sticks): binomial proportions, combined 99% bound, plus one
+        # sample of the reference's 200 (1/n1: a proportion of 200 moves in
+        # steps of 0.005, and near p = 0 the normal bound is too narrow).
         p1, n1 = ref["p_zero"], case["samples"]
         p2, n2 = got["p_zero"], SAMPLES
         p = (p1 * n1 + p2 * n2) / (n1 + n2)

@@ -69,22 +69,11 @@ struct Comparison {
 // message naming the candidate and the term.
 //
 // The candidates are fitted side by side on base.threads threads (0 = one
-// per processor), each fit on its share of them; the numbers do not depend
-// on the thread count.
-//
-// warm_start (default false): the first candidate is fitted first, from the
-// guesses of `base` and the experiments; if that fit is adequate (explains
-// the data), every later one starts from its estimates (the terms a
-// candidate removes keep the experiment's value), fitting the whole trace at
-// once (horizon_start 0), in the basin the first fit's growing horizon
-// found. Measured on a 10 s lab recording with four candidates
-// (bench_identify Compare/): 43% fewer simulations but the same CPU time
-// (whole-trace simulations cost more than the growing horizon's short ones)
-// and more wall time (the first fit runs alone), so it is off by default.
-// An inadequate first fit, or false: every candidate from the guesses, with
-// base's horizon.
+// per processor), each fit on its share of them and from the guesses of
+// `base` and the experiments; the numbers do not depend on the thread count
+// or on the candidates' order.
 Comparison CompareModels(const std::vector<Experiment>& experiments, const FitOptions& base,
-                         const std::vector<Candidate>& candidates, bool warm_start = false);
+                         const std::vector<Candidate>& candidates);
 
 }  // namespace stickslip::identify
 

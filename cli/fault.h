@@ -6,6 +6,8 @@
 //   commit-marked     the staging directory is marked complete
 //   commit-moved-old  an earlier DIR has been renamed to DIR.old
 //   commit-moved-new  DIR.partial has been renamed to DIR (DIR.old not yet removed)
+//   remove-entry      one entry of a directory being removed (DIR.old, a stale
+//                     DIR.partial) is gone; its stamp is removed last
 //   journal-record    a journal record (a sweep point, ...) has been written
 // Unset, as for every user, a crash point costs one branch on a cached
 // flag. The tests in tests/cli/crash_recovery_test.cc use it.

@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <system_error>
+#include <vector>
 
 #include "errors.h"
 #include "fault.h"
@@ -62,12 +63,32 @@ void WriteStamp(const fs::path& dir, const char* state) {
   if (ec) Fail("stamp", dir, ec);
 }
 
+// Removes our directory `dir` so that a kill at any moment leaves it ours:
+// everything but the stamp first, the stamp last (an empty directory is
+// ours too), then the directory. Errors in *ec.
+void RemoveOwned(const fs::path& dir, std::error_code* ec) {
+  std::vector<fs::path> entries;
+  for (fs::directory_iterator it(dir, *ec), end; !*ec && it != end; it.increment(*ec)) {
+    entries.push_back(it->path());
+  }
+  if (*ec) return;
+  const fs::path stamp = dir / OutputDirectory::kStampFile;
+  for (const fs::path& e : entries) {
+    if (e == stamp) continue;
+    fs::remove_all(e, *ec);
+    if (*ec) return;
+    CrashPoint("remove-entry");
+  }
+  fs::remove(stamp, *ec);
+  if (!*ec) fs::remove(dir, *ec);
+}
+
 // Removes `dir` (and everything in it) if it is ours; true if it is gone.
 bool RemoveIfOurs(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(dir, ec))) return true;
   if (!IsOurs(dir)) return false;
-  fs::remove_all(dir, ec);
+  RemoveOwned(dir, &ec);
   if (ec) Fail("remove", dir, ec);
   return true;
 }
@@ -194,8 +215,8 @@ void OutputDirectory::Commit() const {
   CrashPoint("commit-moved-new");
   if (replacing) {
     std::error_code ignored;
-    fs::remove_all(old_, ignored);  // the new results are in place; a leftover
-                                    // DIR.old is removed by the next Recover
+    RemoveOwned(old_, &ignored);  // the new results are in place; a leftover
+                                  // DIR.old is removed by the next Recover
   }
 }
 

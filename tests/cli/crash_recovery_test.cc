@@ -91,7 +91,10 @@ TEST(CrashRecovery, SimulateKilledAtEachCommitRenameLosesNothing) {
   };
   for (const Point& point : {Point{"commit-marked", {"res", "res.partial"}},
                              Point{"commit-moved-old", {"res.old", "res.partial"}},
-                             Point{"commit-moved-new", {"res", "res.old"}}}) {
+                             Point{"commit-moved-new", {"res", "res.old"}},
+                             // Removing res.old: one file gone, its stamp kept
+                             // (removed last), so the rerun knows it for ours.
+                             Point{"remove-entry", {"res", "res.old"}}}) {
     SCOPED_TRACE(point.name);
     ScratchDir dir("crash_commit");
     WriteFile(dir / "job.json", kSimulateJob);

@@ -85,6 +85,20 @@ stickslip::Scenario AnyScenario(FuzzedDataProvider& in) {
   s.initial.omega0 = AnyDouble(in);
   if (in.ConsumeBool()) s.initial.c0 = AnyDouble(in);
   s.t_a = std::fabs(AnyDouble(in));
+  // The friction laws beyond Coulomb (each written only when in use).
+  if (in.ConsumeBool()) s.model.c_v = std::fabs(AnyDouble(in));
+  if (in.ConsumeBool()) {
+    s.model.v_stribeck = std::fabs(AnyDouble(in));
+    s.model.stribeck_exponent = std::fabs(AnyDouble(in));
+  }
+  if (in.ConsumeBool()) {
+    const size_t breaks = in.ConsumeIntegralInRange<size_t>(0, 3);
+    for (size_t i = 0; i < breaks; ++i) s.model.friction_field.x.push_back(AnyDouble(in));
+    for (size_t i = 0; i <= breaks; ++i) {
+      s.model.friction_field.mu.push_back(std::fabs(AnyDouble(in)));
+      if (in.ConsumeBool()) s.model.friction_field.mu_static.push_back(std::fabs(AnyDouble(in)));
+    }
+  }
   return s;
 }
 
@@ -201,7 +215,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         stickslip::cli::ResolvedBase("simulate", description, scenario, resolve, options));
   }
   Json result = Json::object();
-  stickslip::cli::WriteSimulationResult(AnyResult(in), &result);
+  stickslip::cli::WriteSimulationResult(AnyResult(in), scenario.model, &result);
   CheckRoundTrip(result);
   stickslip::SensitivityEstimate estimate;
   estimate.ok = in.ConsumeBool();

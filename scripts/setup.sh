@@ -37,10 +37,17 @@ readonly PACKAGES=(
 # sanitizer runtimes, and LLVM's OpenMP runtime (whose Archer tool tells
 # ThreadSanitizer about OpenMP's synchronisation; GCC's libgomp cannot).
 readonly SANITIZER_PACKAGES=(clang libclang-rt-14-dev libomp-14-dev)
-# The fast part of the suite that runs under the sanitizers: the job runner
-# (parsing, hostile input, crash recovery, jobs end to end) and libsim.
-readonly SANITIZED_TESTS=(stickslip cli_tests cli_hardening_tests cli_identify_tests
-                          libsim_tests)
+# The part of the suite that runs under the sanitizers (in CI too): every
+# test executable but the long identification ones (identify_tests and the
+# reference corpora: ~14 min of test time under ASan on 2 cores; run them
+# with `ctest --test-dir build-sanitize` after this mode, fuzz/README.md).
+readonly SANITIZED_TESTS=(stickslip libsim_tests estimation_tests uq_tests optimize_tests
+                          optimize_job_tests optimize_identify_tests cli_tests
+                          cli_hardening_tests cli_identify_tests)
+# Under mpirun (when the build has MPI): ASan and UBSan, without the leak
+# check, since Open MPI keeps allocations of the plugins it unloads at
+# MPI_Finalize, which LeakSanitizer reports as leaks of unknown modules.
+readonly SANITIZED_MPI_TESTS=(cli_mpi_tests)
 readonly FUZZ_TARGETS=(job_parser_fuzzer csv_reader_fuzzer result_writer_fuzzer)
 readonly DEFAULT_JOB=configs/paper_fig3.json
 
@@ -206,13 +213,27 @@ mode_sanitize() {
   [ $# -eq 0 ] || die "'sanitize' takes no argument (got: $*)"
   install_missing_packages "${SANITIZER_PACKAGES[@]}"
   configure_sanitize
-  build_in build-sanitize "${SANITIZED_TESTS[@]}" "${FUZZ_TARGETS[@]}"
+  local mpi_tests=()
+  # cli_mpi_tests exists when CMake found MPI.
+  local targets
+  targets=$(cmake --build build-sanitize --target help)
+  if grep -q '\bcli_mpi_tests\b' <<<"$targets"; then
+    mpi_tests=("${SANITIZED_MPI_TESTS[@]}")
+  fi
+  build_in build-sanitize "${SANITIZED_TESTS[@]}" "${mpi_tests[@]}" "${FUZZ_TARGETS[@]}"
   export_sanitizer_options
   STEP="running the tests under ASan + UBSan"
   local regex
   regex=$(ctest_regex_for "${SANITIZED_TESTS[@]}")
   say "running: ctest --test-dir build-sanitize -L '$regex' (ASan + UBSan)"
   ctest --test-dir build-sanitize --output-on-failure -j2 -L "$regex"
+  if [ ${#mpi_tests[@]} -gt 0 ]; then
+    STEP="running the MPI tests under ASan + UBSan"
+    regex=$(ctest_regex_for "${mpi_tests[@]}")
+    say "running: ctest --test-dir build-sanitize -L '$regex' (ASan + UBSan, no leak check)"
+    ASAN_OPTIONS=${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0} \
+      ctest --test-dir build-sanitize --output-on-failure -j2 -L "$regex"
+  fi
   say "the sanitized tests passed"
 }
 
@@ -285,7 +306,8 @@ mode_tsan() {
   say "configuring (clang, TSan, LLVM OpenMP) in build-tsan/"
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSTICKSLIP_SANITIZE=thread -DSTICKSLIP_BUILD_BENCH=OFF
-  local tests=(stickslip cli_tests cli_hardening_tests libsim_tests)
+  local tests=(stickslip libsim_tests estimation_tests uq_tests optimize_tests cli_tests
+               cli_hardening_tests)
   build_in build-tsan "${tests[@]}"
   # Our code is built with clang's -fopenmp, i.e. LLVM's libomp, whose
   # Archer tool tells TSan about OpenMP's barriers, locks and tasks. Neither

@@ -324,7 +324,10 @@ bool SampledJacobian::ComputeColumns(const SampledFunction& f, const double* z,
   std::vector<Vector> outs(tasks.size());
   for (size_t i = 0; i < tasks.size(); ++i) outs[i] = std::move(tasks[i].out);
   for (const Column& c : columns) {
-    sink(c.coordinate, c.block, ColumnEntries(c, outs, base + f.block_offset(c.block)));
+    // base is null when no column is one-sided and g(z) was not asked for:
+    // central columns never read it.
+    const double* block_base = base == nullptr ? nullptr : base + f.block_offset(c.block);
+    sink(c.coordinate, c.block, ColumnEntries(c, outs, block_base));
   }
   for (const auto& [k, b] : from_base) {
     const int off = f.block_offset(b);

@@ -6,6 +6,7 @@ add_library(stickslip_jobs
   csv.cc
   distributed.cc
   distributed_run.cc
+  distributed_search.cc
   ensemble_job.cc
   ensemble_output.cc
   fault.cc

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "distributed_search.h"
 #include "errors.h"
 #include "job_common.h"
 #include "json_identify.h"
@@ -75,8 +76,36 @@ class IdentifyJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  // A worker's part: the same fit, whose starts stage it serves.
+  void Serve(const RunContext& ctx) override {
+    if (DistributesStarts()) identify::Fit(Experiments(), Options(ctx));
+  }
 
  private:
+  // Under mpirun the starts of a single-shooting fit are spread over the
+  // processes (one start per work item); a model comparison and multiple
+  // shooting run on rank 0 alone.
+  bool DistributesStarts() const {
+    return candidates_.empty() && options_.method == identify::FitMethod::kSingleShooting;
+  }
+  std::vector<Experiment> Experiments() const {
+    std::vector<Experiment> experiments;
+    for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+    return experiments;
+  }
+  // The fit's options in this run: --threads, and the distributed starts.
+  FitOptions Options(const RunContext& ctx) const {
+    FitOptions options = options_;
+    if (ctx.threads) options.threads = *ctx.threads;
+    if (IsDistributed(ctx) && DistributesStarts()) {
+      SearchStage stage;
+      stage.label = context_.job_file.string();
+      stage.threads = options.threads;
+      if (!ctx.quiet) stage.stats = ctx.err;
+      options.run_starts = DistributedStarts(*ctx.processes, stage);
+    }
+    return options;
+  }
   void WriteFitCsv(const fs::path& path, const Experiment& x, const identify::Trace& fit) const;
   void WritePlot(const fs::path& staging, const FitReport& r, const RunContext& ctx) const;
 
@@ -184,12 +213,11 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
 }
 
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
-  FitOptions options = options_;
-  if (ctx.threads) options.threads = *ctx.threads;
-  std::vector<Experiment> experiments;
-  for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+  FitOptions options = Options(ctx);
+  const std::vector<Experiment> experiments = Experiments();
+  // The budget (limits) bounds a run on one process (SCHEMA.md).
   BudgetWatch watch(limits_);
-  options.simulator.budget = watch.budget();
+  if (!IsDistributed(ctx)) options.simulator.budget = watch.budget();
   // One fit, or the comparison's chosen candidate (the rest of the result
   // is that candidate's).
   identify::Comparison comparison;

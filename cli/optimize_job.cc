@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "distributed_search.h"
 #include "errors.h"
 #include "job_common.h"
 #include "json_libsim.h"
@@ -69,9 +70,25 @@ class OptimizeJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  // A worker's part: the same design, whose global stage it serves.
+  void Serve(const RunContext& ctx) override { optimize::Optimize(problem_, Search(ctx)); }
 
  private:
   int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : search_.threads; }
+  // The search in this run: --threads, and under mpirun the global stage
+  // spread over the processes (one point per work item).
+  SearchOptions Search(const RunContext& ctx) const {
+    SearchOptions search = search_;
+    search.threads = Threads(ctx);
+    if (IsDistributed(ctx)) {
+      SearchStage stage;
+      stage.label = context_.job_file.string();
+      stage.threads = search.threads;
+      if (!ctx.quiet) stage.stats = ctx.err;
+      search.run_global = DistributedPoints(*ctx.processes, stage);
+    }
+    return search;
+  }
   SimulationResult SimulateBest(const DesignResult& r) const;
   void WritePlots(const fs::path& staging, const DesignResult& r,
                   const SimulationResult& best, const RunContext& ctx) const;
@@ -84,12 +101,12 @@ class OptimizeJob : public Job {
 };
 
 RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
-  SearchOptions search = search_;
-  search.threads = Threads(ctx);
+  const SearchOptions search = Search(ctx);
   if (!ctx.quiet) *ctx.err << "optimize: " << Describe() << "\n";
+  // The budget (limits) bounds a run on one process (SCHEMA.md).
   BudgetWatch watch(limits_);
   DesignProblem problem = problem_;
-  problem.simulator.budget = watch.budget();
+  if (!IsDistributed(ctx)) problem.simulator.budget = watch.budget();
   const DesignResult r = optimize::Optimize(problem, search);
   if (watch.exhausted()) {
     throw RuntimeError("stopped: " + watch.Reason() + " during the search; nothing written");

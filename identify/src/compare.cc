@@ -115,6 +115,7 @@ CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const F
                              const Candidate& c, int threads) {
   FitOptions o = base;
   o.threads = threads;
+  o.run_starts = nullptr;  // candidates fit side by side on threads (fit.h)
   if (o.parameters.empty()) o.parameters = DefaultFitParameters();
   for (const std::string& t : c.add) {
     const bool listed = std::any_of(o.parameters.begin(), o.parameters.end(),

@@ -30,6 +30,7 @@ using internal::ResolveSlots;
 using internal::Reweight;
 using internal::RunStart;
 using internal::Slot;
+using internal::StartOutcomes;
 using internal::StartPoints;
 using internal::TraceProblem;
 using internal::WithNuisance;
@@ -258,26 +259,35 @@ std::string Summary(const FitReport& report, int p, int ne) {
   return msg;
 }
 
-// Every start; the best one's estimate in *z. False if every start failed.
+// Every start; the best one's estimate in *z. False if every start failed
+// (*error empty) or the starts were not run (*error says why). Starts run
+// elsewhere (run_starts) add their simulations to *moved_simulations.
 bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
-               FitReport* report) {
+               FitReport* report, long* moved_simulations, std::string* error) {
   std::vector<std::vector<double>> z_starts = StartPoints(problem->slots(), options);
   if (options.include_initial_guess && options.start_search.enabled) {
     internal::SearchStart(problem->experiments(), problem->slots(), options, &z_starts[0],
                           &report->start_search, &report->notes);
   }
+  const long sims_before = problem->simulations();
+  std::vector<StartOutcome> outcomes;
+  if (!StartOutcomes(problem, options, z_starts, report->horizons, &outcomes, error)) {
+    return false;
+  }
+  long start_sims = 0;
   double best_cost = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < z_starts.size(); ++i) {
-    std::vector<double> zi = z_starts[i];
-    StartReport sr = RunStart(problem, static_cast<int>(i), report->horizons, options, &zi);
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    StartReport& sr = outcomes[i].report;
+    start_sims += sr.simulations;
     if (sr.ok && sr.cost < best_cost) {
       best_cost = sr.cost;
       report->best_start = static_cast<int>(i);
       report->termination = sr.message;
-      *z = zi;
+      *z = outcomes[i].z;
     }
     report->starts.push_back(std::move(sr));
   }
+  *moved_simulations = start_sims - (problem->simulations() - sims_before);
   if (report->best_start < 0) return false;
   report->iterations = report->starts[static_cast<size_t>(report->best_start)].iterations;
   return true;
@@ -437,8 +447,10 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   report.horizons = PlanHorizons(&problem, options);
 
   std::vector<double> z;
-  if (!RunStarts(&problem, options, &z, &report)) {
-    report.simulations = problem.simulations();
+  long moved = 0;  // simulations of starts fitted through options.run_starts
+  if (!RunStarts(&problem, options, &z, &report, &moved, &error)) {
+    report.simulations = problem.simulations() + moved;
+    if (!error.empty()) return fail(error);
     return fail("every start failed; first: " + report.starts.front().message);
   }
   problem.SetHorizon(total);
@@ -450,7 +462,7 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   }
   if (!Uncertainty(&problem, z, sensed, options, &report, &error)) return fail(error);
   Profiles(&problem, z, options, &report);
-  report.simulations = problem.simulations() + ne + report.start_search.simulations;
+  report.simulations = problem.simulations() + moved + ne + report.start_search.simulations;
   report.ok = true;
   report.message = Summary(report, p, ne);
   report.wall_seconds = SecondsSince(start_time);

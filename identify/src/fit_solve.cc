@@ -219,6 +219,37 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
   return sr;
 }
 
+bool StartOutcomes(TraceProblem* problem, const FitOptions& options,
+                   const std::vector<std::vector<double>>& z_starts,
+                   const std::vector<double>& horizons, std::vector<StartOutcome>* outcomes,
+                   std::string* error) {
+  const StartFitter fit_one = [&](int i) {
+    StartOutcome o;
+    o.z = z_starts[static_cast<size_t>(i)];
+    o.report = RunStart(problem, i, horizons, options, &o.z);
+    return o;
+  };
+  const int n = static_cast<int>(z_starts.size());
+  if (!options.run_starts) {
+    for (int i = 0; i < n; ++i) outcomes->push_back(fit_one(i));
+    return true;
+  }
+  outcomes->assign(static_cast<size_t>(n), StartOutcome{});
+  if (!options.run_starts(n, fit_one, outcomes)) {
+    *error = "stopped: the starts' outcomes were not returned";
+    return false;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (outcomes->size() != static_cast<size_t>(n) ||
+        (*outcomes)[static_cast<size_t>(i)].report.index != i ||
+        (*outcomes)[static_cast<size_t>(i)].z.size() != z_starts[0].size()) {
+      *error = "run_starts returned no outcome of start " + std::to_string(i);
+      return false;
+    }
+  }
+  return true;
+}
+
 bool SolveHeld(TraceProblem* problem, std::vector<double>* z, const FitOptions& options,
                int fixed, double* objective, int* iterations, std::string* error) {
   FitProgress where;

@@ -75,6 +75,15 @@ std::vector<std::vector<double>> StartPoints(const std::vector<Slot>& slots,
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
                      const FitOptions& options, std::vector<double>* z);
 
+// Stage 5 over every start: the outcome of start i (from z_starts[i]) at
+// (*outcomes)[i], computed one after another here or by
+// options.run_starts (fit.h). False with *error if the runner stopped or
+// returned an outcome out of place.
+bool StartOutcomes(TraceProblem* problem, const FitOptions& options,
+                   const std::vector<std::vector<double>>& z_starts,
+                   const std::vector<double>& horizons, std::vector<StartOutcome>* outcomes,
+                   std::string* error);
+
 // Stage 6, at the full horizon and the best start's *z (updated): if some
 // channel's sigma was estimated, the estimates are replaced by the RMS
 // residuals (corrected for the fitted degrees of freedom) and, if the

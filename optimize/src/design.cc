@@ -60,7 +60,7 @@ void GlobalStage(const DesignProblem& problem, const SearchOptions& search, Desi
     points.push_back(x);
   }
   if (n == 0) points.resize(1);  // everything fixed: one evaluation
-  d->Batch(points, "global");
+  d->Batch(points, "global", search.run_global);
 }
 
 // The feasible evaluations in order of objective, at most
@@ -314,6 +314,11 @@ DesignResult Optimize(const DesignProblem& problem, const SearchOptions& search)
     Designer d(problem, search);
     out.threads = d.threads();
     GlobalStage(problem, search, &d);
+    if (d.stopped()) {
+      out.message = "stopped: the global stage's evaluations were not returned";
+      out.wall_seconds = SecondsSince(start);
+      return out;
+    }
     internal::LocalStage(&d, search, &out.local_runs);
     const std::vector<size_t> candidates = RobustCandidates(d, search);
     out.evaluations = static_cast<long>(d.evaluations().size());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "format.h"
 #include "stickslip/optimize/fisher.h"
@@ -82,7 +83,7 @@ Designer::Designer(const DesignProblem& problem, const SearchOptions& search)
 }
 
 std::vector<size_t> Designer::Batch(const std::vector<std::vector<double>>& xs,
-                                    const std::string& stage) {
+                                    const std::string& stage, const PointRunner& runner) {
   std::vector<size_t> index(xs.size());
   std::vector<std::vector<double>> todo;
   std::vector<size_t> slot(xs.size());
@@ -104,9 +105,24 @@ std::vector<size_t> Designer::Batch(const std::vector<std::vector<double>>& xs,
     }
   }
   std::vector<Evaluation> done(todo.size());
-  pool_.ForEach(static_cast<long>(todo.size()), [&](long k, HybridSimulator& sim) {
-    done[static_cast<size_t>(k)] = Evaluate(sim, todo[static_cast<size_t>(k)]);
-  });
+  const PointEvaluator evaluate = [&](long k, HybridSimulator& sim) {
+    return Evaluate(sim, todo[static_cast<size_t>(k)]);
+  };
+  if (!runner) {
+    pool_.ForEach(static_cast<long>(todo.size()), [&](long k, HybridSimulator& sim) {
+      done[static_cast<size_t>(k)] = evaluate(k, sim);
+    });
+  } else if (!runner(static_cast<long>(todo.size()), evaluate, &done)) {
+    stopped_ = true;
+    return {};
+  } else {
+    for (size_t k = 0; k < todo.size(); ++k) {
+      if (done.size() != todo.size() || done[k].x != todo[k]) {
+        throw std::runtime_error("run_global returned no evaluation of point " +
+                                 std::to_string(k));
+      }
+    }
+  }
   std::vector<size_t> base(todo.size());
   for (size_t k = 0; k < todo.size(); ++k) {
     base[k] = evals_.size();

@@ -20,15 +20,8 @@ namespace stickslip::optimize::internal {
 Score ScoreWith(estimation::SimulatorPool& pool, const DesignProblem& problem,
                 const SimulatorOptions& options, const VoltageProfile& v, long* simulations);
 
-// One evaluated search point.
-struct Evaluation {
-  std::vector<double> x;       // free coordinates, as searched
-  std::vector<double> params;  // all parameters, after budget projection
-  Score score;
-  bool feasible{false};
-  double value{0.0};           // penalised objective, what the search sees
-  long simulations{0};
-};
+// One evaluated search point (design.h).
+using Evaluation = PointEvaluation;
 
 class Designer {
  public:
@@ -45,11 +38,15 @@ class Designer {
   double Lower(size_t k) const { return problem_.family.lower[free_[k]]; }
   double Upper(size_t k) const { return problem_.family.upper[free_[k]]; }
 
-  // Evaluates the points not seen before, in parallel; returns the index in
+  // Evaluates the points not seen before, in parallel (or by `runner`, if
+  // not empty: SearchOptions::run_global); returns the index in
   // evaluations() of every point, in order. Each evaluation is appended to
-  // the history under `stage`.
+  // the history under `stage`. If the runner returns false: nothing is
+  // added, stopped() is true and the result is empty. Throws
+  // std::runtime_error if it returns an evaluation of another point.
   std::vector<size_t> Batch(const std::vector<std::vector<double>>& xs,
-                            const std::string& stage);
+                            const std::string& stage, const PointRunner& runner = nullptr);
+  bool stopped() const { return stopped_; }
 
   // Scores the parameters at the given options (no projection), for
   // `problem` (the design's, or a variant of it), on one simulator.
@@ -78,6 +75,7 @@ class Designer {
   std::vector<HistoryEntry> history_;
   long simulations_{0};
   double best_{std::numeric_limits<double>::infinity()};
+  bool stopped_{false};
 };
 
 // Stage 2 of Optimize() (local_search.cc): from the best distinct feasible

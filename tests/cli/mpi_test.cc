@@ -45,7 +45,7 @@ Json Numbers(const fs::path& result) {
     }
   };
   strip(j);
-  for (const char* kind : {"sweep", "ensemble"}) {
+  for (const char* kind : {"sweep", "ensemble", "fit", "search"}) {
     if (j["scenario"].contains(kind)) j["scenario"][kind].erase("threads");
   }
   j.erase("points_resumed");
@@ -133,6 +133,59 @@ TEST(Mpi, EnsembleOnTwoAndThreeProcessesEqualsTheThreadedRun) {
       for (const char* file : {"samples.csv", "episodes.csv", "convergence.csv"}) {
         EXPECT_EQ(ReadFile(dir / out / file), ReadFile(dir / (job + "_threaded") / file)) << file;
       }
+    }
+  }
+}
+
+// The example fit (configs/identify_example.json: 7 parameters from
+// guesses a factor 2 off) with 4 starts: one start per work item, so up to
+// 4 processes share it.
+TEST(Mpi, MultiStartFitOnTwoAndThreeProcessesEqualsTheThreadedRun) {
+  ScratchDir dir("mpi_fit");
+  Json job = Json::parse(ReadFile(fs::path(STICKSLIP_SOURCE_DIR) / "configs/identify_example.json"));
+  job["trace"] = (fs::path(STICKSLIP_SOURCE_DIR) / "data/trace_mu10_noisy.csv").string();
+  job["fit"]["starts"] = 4;
+  job["output"] = Json{{"plot", false}};
+  WriteFile(dir / "job.json", job.dump());
+  const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
+  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+  for (int np : {2, 3}) {
+    const std::string out = "np" + std::to_string(np);
+    const CliResult r = RunMpi(dir.path(), np, "run job.json --out " + out + " --threads 1");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Rank 0's line on the stage: the starts were spread, not run by rank 0.
+    EXPECT_NE(r.err.find("distributed: 4 starts on " + std::to_string(np) + " processes"),
+              std::string::npos) << r.err;
+    EXPECT_EQ(Numbers(dir / (out + "/result.json")), Numbers(dir / "threaded/result.json"))
+        << np << " processes";
+    EXPECT_EQ(ReadFile(dir / out / "fit.csv"), ReadFile(dir / "threaded/fit.csv"));
+  }
+}
+
+// configs/design_paper_mu2.json shortened to t_a = 3 s and 24 global
+// points, one point per work item. The same threads per process as the
+// threaded run: the robustness stage (rank 0 alone) re-simulates its
+// candidates a block of `threads` at a time.
+TEST(Mpi, DesignGlobalStageOnTwoAndThreeProcessesEqualsTheThreadedRun) {
+  ScratchDir dir("mpi_design");
+  Json job = Json::parse(ReadFile(fs::path(STICKSLIP_SOURCE_DIR) / "configs/design_paper_mu2.json"));
+  job["t_a"] = 3.0;
+  job["search"] = Json{{"seed", 1}, {"global_samples", 24}, {"local_starts", 1},
+                       {"max_iterations", 2}, {"max_evaluations", 60}};
+  job["output"] = Json{{"plot", false}};
+  WriteFile(dir / "job.json", job.dump());
+  const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
+  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+  for (int np : {2, 3}) {
+    const std::string out = "np" + std::to_string(np);
+    const CliResult r = RunMpi(dir.path(), np, "run job.json --out " + out + " --threads 2");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("distributed: 24 global points on " + std::to_string(np) + " processes"),
+              std::string::npos) << r.err;
+    EXPECT_EQ(Numbers(dir / (out + "/result.json")), Numbers(dir / "threaded/result.json"))
+        << np << " processes";
+    for (const char* file : {"history.csv", "best_trajectory.csv"}) {
+      EXPECT_EQ(ReadFile(dir / out / file), ReadFile(dir / "threaded" / file)) << file;
     }
   }
 }

@@ -338,6 +338,87 @@ TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
   for (size_t i = 0; i < r.starts.size(); ++i) EXPECT_EQ(again.starts[i].initial, r.starts[i].initial);
 }
 
+// The report of a fit without what a run may change: wall times.
+void ExpectSameFit(const FitReport& a, const FitReport& b) {
+  ASSERT_EQ(a.ok, b.ok) << a.message << " / " << b.message;
+  EXPECT_EQ(a.message, b.message);
+  EXPECT_EQ(a.best_start, b.best_start);
+  EXPECT_EQ(a.cost, b.cost);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.simulations, b.simulations);
+  EXPECT_EQ(a.termination, b.termination);
+  EXPECT_EQ(a.covariance, b.covariance);
+  ASSERT_EQ(a.parameters.size(), b.parameters.size());
+  for (size_t k = 0; k < a.parameters.size(); ++k) {
+    EXPECT_EQ(a.parameters[k].estimate, b.parameters[k].estimate) << a.parameters[k].name;
+    EXPECT_EQ(a.parameters[k].std_error, b.parameters[k].std_error) << a.parameters[k].name;
+    EXPECT_EQ(a.parameters[k].initial, b.parameters[k].initial) << a.parameters[k].name;
+  }
+  ASSERT_EQ(a.starts.size(), b.starts.size());
+  for (size_t i = 0; i < a.starts.size(); ++i) {
+    const StartReport &x = a.starts[i], &y = b.starts[i];
+    EXPECT_EQ(x.index, y.index);
+    EXPECT_EQ(x.initial, y.initial) << i;
+    EXPECT_EQ(x.estimate, y.estimate) << i;
+    EXPECT_EQ(x.cost, y.cost) << i;
+    EXPECT_EQ(x.ok, y.ok) << i;
+    EXPECT_EQ(x.message, y.message) << i;
+    EXPECT_EQ(x.iterations, y.iterations) << i;
+    EXPECT_EQ(x.simulations, y.simulations) << i;
+    ASSERT_EQ(x.stages.size(), y.stages.size()) << i;
+    for (size_t st = 0; st < x.stages.size(); ++st) {
+      EXPECT_EQ(x.stages[st].cost, y.stages[st].cost) << i << " " << st;
+      EXPECT_EQ(x.stages[st].simulations, y.stages[st].simulations) << i << " " << st;
+    }
+  }
+  ASSERT_EQ(a.fitted.size(), b.fitted.size());
+  for (size_t e = 0; e < a.fitted.size(); ++e) EXPECT_EQ(a.fitted[e].current, b.fitted[e].current);
+}
+
+// FitOptions::run_starts, the seam a distributed run uses: a runner that
+// fits the starts last to first gives bit for bit the report of the
+// default loop (first to last). Each start is a pure function of its index
+// (its own start point; every horizon stage resets the problem's caches
+// and finite-difference steps), so neither the order nor the starts run
+// before it on the shared problem may change it.
+TEST(MultiStart, StartsRunInReverseThroughTheRunnerGiveTheDefaultReport) {
+  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+  FitOptions o = PhysicsOnly();
+  o.parameters = {Param("mu", 1.0), Param("k_e", kTruth.k_e)};
+  o.parameters[0].lower = 0.5, o.parameters[0].upper = 2.0;
+  o.parameters[1].lower = 0.03, o.parameters[1].upper = 0.1;
+  o.starts = 4;
+  o.seed = 3;
+  const FitReport serial = Fit({m.experiment}, o);
+  ASSERT_TRUE(serial.ok) << serial.message;
+  int calls = 0;
+  FitOptions reversed = o;
+  reversed.run_starts = [&](int n, const StartFitter& fit_one, std::vector<StartOutcome>* out) {
+    EXPECT_EQ(n, 4);
+    EXPECT_EQ(out->size(), 4u);
+    for (int i = n - 1; i >= 0; --i, ++calls) (*out)[static_cast<size_t>(i)] = fit_one(i);
+    return true;
+  };
+  ExpectSameFit(Fit({m.experiment}, reversed), serial);
+  EXPECT_EQ(calls, 4);
+
+  // A runner that does not return the outcomes stops the fit.
+  FitOptions stopping = o;
+  stopping.run_starts = [](int, const StartFitter&, std::vector<StartOutcome>*) { return false; };
+  const FitReport stopped = Fit({m.experiment}, stopping);
+  EXPECT_FALSE(stopped.ok);
+  EXPECT_EQ(stopped.message, "stopped: the starts' outcomes were not returned");
+  // One that puts start 2's outcome in start 1's place fails it.
+  FitOptions misplacing = o;
+  misplacing.run_starts = [](int n, const StartFitter& fit_one, std::vector<StartOutcome>* out) {
+    for (int i = 0; i < n; ++i) (*out)[static_cast<size_t>(i)] = fit_one(i == 1 ? 2 : i);
+    return true;
+  };
+  const FitReport misplaced = Fit({m.experiment}, misplacing);
+  EXPECT_FALSE(misplaced.ok);
+  EXPECT_EQ(misplaced.message, "run_starts returned no outcome of start 1");
+}
+
 TEST(MultiStart, FailedStartsAreRecordedNotFatal) {
   // A step budget no run can meet: every start fails, each with the
   // simulator's message, and the report says so instead of crashing.

@@ -135,6 +135,63 @@ TEST(Design, SameSeedSameAnswerForAnyThreadCount) {
   EXPECT_NE(seven.history[1].objective, one.history[1].objective);
 }
 
+// SearchOptions::run_global, the seam a distributed run uses: a runner that
+// evaluates the global points last to first, on one simulator of its own,
+// gives the result of the default threaded loop bit for bit (each
+// evaluation is a pure function of its point). Both on one thread: the
+// robustness stage re-simulates its candidates a block of `threads` at a
+// time, so its simulation count depends on the thread count.
+TEST(Design, GlobalPointsInReverseThroughTheRunnerGiveTheDefaultResult) {
+  const DesignProblem p = ShortMu2Problem(FamilyKind::kSine);
+  const DesignResult threaded = Optimize(p, SmallSearch(1));
+  ASSERT_TRUE(threaded.ok) << threaded.message;
+  SearchOptions s = SmallSearch(1);
+  long asked = 0;
+  s.run_global = [&](long n, const PointEvaluator& evaluate, std::vector<PointEvaluation>* out) {
+    EXPECT_EQ(static_cast<long>(out->size()), n);
+    HybridSimulator simulator;
+    for (long i = n - 1; i >= 0; --i) (*out)[static_cast<size_t>(i)] = evaluate(i, simulator);
+    asked = n;
+    return true;
+  };
+  const DesignResult r = Optimize(p, s);
+  ASSERT_TRUE(r.ok) << r.message;
+  // The baseline (inside the sine family's bounds) and 7 Halton points.
+  EXPECT_EQ(asked, 8);
+  EXPECT_EQ(r.best_parameters, threaded.best_parameters);
+  EXPECT_EQ(r.best.objective, threaded.best.objective);
+  EXPECT_EQ(r.baseline.objective, threaded.baseline.objective);
+  EXPECT_EQ(r.evaluations, threaded.evaluations);
+  EXPECT_EQ(r.simulations, threaded.simulations);
+  EXPECT_EQ(r.robustness.objective_tight, threaded.robustness.objective_tight);
+  ASSERT_EQ(r.history.size(), threaded.history.size());
+  for (size_t i = 0; i < r.history.size(); ++i) {
+    EXPECT_EQ(r.history[i].stage, threaded.history[i].stage) << i;
+    EXPECT_EQ(r.history[i].objective, threaded.history[i].objective) << i;
+    EXPECT_EQ(r.history[i].best, threaded.history[i].best) << i;
+  }
+  ASSERT_EQ(r.local_runs.size(), threaded.local_runs.size());
+  for (size_t i = 0; i < r.local_runs.size(); ++i) {
+    EXPECT_EQ(r.local_runs[i].start, threaded.local_runs[i].start);
+    EXPECT_EQ(r.local_runs[i].end_objective, threaded.local_runs[i].end_objective);
+  }
+
+  // A runner that does not return the evaluations stops the design; one
+  // that returns another point's evaluation fails it.
+  s.run_global = [](long, const PointEvaluator&, std::vector<PointEvaluation>*) { return false; };
+  const DesignResult stopped = Optimize(p, s);
+  EXPECT_FALSE(stopped.ok);
+  EXPECT_EQ(stopped.message, "stopped: the global stage's evaluations were not returned");
+  s.run_global = [](long n, const PointEvaluator& evaluate, std::vector<PointEvaluation>* out) {
+    HybridSimulator simulator;
+    for (long i = 0; i < n; ++i) (*out)[static_cast<size_t>(i)] = evaluate(n - 1 - i, simulator);
+    return true;
+  };
+  const DesignResult swapped = Optimize(p, s);
+  EXPECT_FALSE(swapped.ok);
+  EXPECT_EQ(swapped.message, "design failed: run_global returned no evaluation of point 0");
+}
+
 // Re-measures the returned profile from scratch: peak and RMS of v(t) over
 // the horizon, the mean power from a fresh simulation's energy ledger, and
 // the bounds. Nothing may exceed its limit by more than rounding (1e-12

@@ -200,6 +200,54 @@ struct FitProgress {
                         // weighted residuals of the stage's samples
 };
 
+// One growing-horizon stage of one start.
+struct StageReport {
+  double horizon{0.0};   // [s]
+  int iterations{0};
+  long simulations{0};
+  double cost{0.0};      // final cost of the stage
+  double wall_seconds{0.0};
+};
+
+struct StartReport {
+  int index{0};
+  bool from_initial_guess{false};
+  std::vector<double> initial;  // per parameter, physical units
+  bool ok{false};
+  std::string message;          // why it failed, or Ceres' termination
+  std::vector<double> estimate; // per parameter
+  double cost{0.0};             // final cost at the full horizon
+  int iterations{0};
+  long simulations{0};
+  double wall_seconds{0.0};
+  std::vector<StageReport> stages;
+};
+
+// One start of a multi-start fit as FitOptions::run_starts hands it back:
+// the start's report and its estimate in the fitted coordinates z (ln theta
+// in log space, theta / |theta_0| in linear space; fit.h above), the exact
+// doubles the fit continues from when this start is the best. Plain data:
+// a runner may carry it between processes if every double arrives bit for
+// bit (NaN and infinities included).
+struct StartOutcome {
+  StartReport report;        // report.index: the start's index
+  std::vector<double> z;     // per fitted parameter, in FitReport::parameters' order
+};
+
+// Fits start `index` (0 <= index < n) through every horizon stage and
+// returns its outcome. Within one Fit() call it is a pure function of the
+// index: the same outcome whichever starts ran before it, on whichever
+// process runs the same Fit() (same experiments and options).
+using StartFitter = std::function<StartOutcome(int index)>;
+// Runs the n starts of a fit: calls fit_one(i) for every i in [0, n), in
+// any order (never two calls at once), and stores outcome i at
+// (*outcomes)[i] (*outcomes holds n default outcomes on entry). Returns
+// true when all n are stored. False: the outcomes are not here (a process
+// that only computes starts for another one); Fit() then stops and returns
+// ok == false, message "stopped: the starts' outcomes were not returned".
+using StartRunner = std::function<bool(int n, const StartFitter& fit_one,
+                                       std::vector<StartOutcome>* outcomes)>;
+
 struct FitOptions {
   // Fitted parameters; empty = mu, b_m, k_e with the scenario values as guesses.
   std::vector<FitParameter> parameters;
@@ -330,8 +378,21 @@ struct FitOptions {
   int threads{0};  // OpenMP threads for the perturbations; 0 = all
 
   // Called after every Ceres iteration of every solve, in the thread that
-  // called Fit(); empty = no progress reports. Does not change the fit.
+  // called Fit() (with run_starts: the thread that calls fit_one); empty =
+  // no progress reports. Does not change the fit.
   std::function<void(const FitProgress&)> progress;
+
+  // How a single-shooting fit runs its starts (multiple shooting and
+  // CompareModels() ignore it). Empty (default): one after another on the
+  // calling thread, each on `threads` threads. Else Fit() calls it once,
+  // after preparing the experiments, the start points and the start search,
+  // and combines the outcomes exactly as the default does (the best is the
+  // ok start of lowest cost, the lowest index among equal costs; the
+  // simulations of every start are counted), so the report does not depend
+  // on the order in which, or the process on which, each start was fitted.
+  // A runner that returns an outcome whose report.index is not its place
+  // fails the fit (ok == false, message naming the start).
+  StartRunner run_starts;
 
   bool IsValid(std::string* error) const;
 };
@@ -386,29 +447,6 @@ struct ChannelFit {
   double stick_ratio{1.0};
   double stick_p{1.0};
   bool adequate{true};
-};
-
-// One growing-horizon stage of one start.
-struct StageReport {
-  double horizon{0.0};   // [s]
-  int iterations{0};
-  long simulations{0};
-  double cost{0.0};      // final cost of the stage
-  double wall_seconds{0.0};
-};
-
-struct StartReport {
-  int index{0};
-  bool from_initial_guess{false};
-  std::vector<double> initial;  // per parameter, physical units
-  bool ok{false};
-  std::string message;          // why it failed, or Ceres' termination
-  std::vector<double> estimate; // per parameter
-  double cost{0.0};             // final cost at the full horizon
-  int iterations{0};
-  long simulations{0};
-  double wall_seconds{0.0};
-  std::vector<StageReport> stages;
 };
 
 struct FitReport {

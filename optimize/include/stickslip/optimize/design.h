@@ -28,7 +28,8 @@
 //      of the free parameters, shifted by a Cranley-Patterson rotation drawn
 //      from std::mt19937_64(seed) (bits, not a distribution: the same on every
 //      platform); point 0 is the baseline profile when the family can
-//      represent it inside the bounds. Evaluated in parallel.
+//      represent it inside the bounds. Evaluated in parallel, or by
+//      SearchOptions::run_global (e.g. over processes).
 //   2. local: from the local_starts best distinct feasible global points,
 //      Ceres line-search L-BFGS (Wolfe) in unconstrained coordinates y with
 //      x = lower + (upper - lower) (1 + sin y) / 2; gradients by central
@@ -55,6 +56,7 @@
 #define STICKSLIP_OPTIMIZE_DESIGN_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,6 +94,46 @@ struct DesignProblem {
 // One simulation when P_mean is set. False with an explanation otherwise.
 bool CheckBudgetReachable(const DesignProblem& problem, std::string* error);
 
+// One profile scored on the problem's objective and constraints.
+struct Score {
+  bool ok{false};
+  std::string message{"not run"};
+  double objective{0.0};         // stick time [s] or -ln det F
+  double stick_time{0.0};        // in [t_skip, t_a] [s]
+  double stick_time_total{0.0};  // in [0, t_a] [s]
+  int stick_episodes{0};
+  double log_det{0.0};           // d_optimal only
+  std::vector<double> relative_std_errors;  // d_optimal only, per parameter
+  ConstraintValues constraints;
+};
+
+// One evaluated point of the global stage, as SearchOptions::run_global
+// hands it back. Plain data: a runner may carry it between processes if
+// every double arrives bit for bit (NaN and infinities included).
+struct PointEvaluation {
+  std::vector<double> x;       // free coordinates, as searched
+  std::vector<double> params;  // all family parameters, after the budget projection
+  Score score;
+  bool feasible{false};        // budget met and parameters inside the bounds
+  double value{0.0};           // penalised objective: what the search sees
+  long simulations{0};         // simulator runs of this evaluation
+};
+
+// Evaluates global point `index` (0 <= index < n) on `simulator`: a pure
+// function of the index within one Optimize() call (same problem and
+// options), on whichever thread, simulator or process runs it. Safe to call
+// from several threads at once, each with its own simulator.
+using PointEvaluator = std::function<PointEvaluation(long index, HybridSimulator& simulator)>;
+// Evaluates the n points of the global stage: calls evaluate(i, simulator)
+// for every i in [0, n), in any order and on any threads, and stores
+// evaluation i at (*out)[i] (*out holds n default evaluations on entry).
+// Returns true when all n are stored. False: the evaluations are not here
+// (a process that only evaluates points for another one); Optimize() then
+// stops and returns ok == false, message "stopped: the global stage's
+// evaluations were not returned".
+using PointRunner = std::function<bool(long n, const PointEvaluator& evaluate,
+                                       std::vector<PointEvaluation>* out)>;
+
 struct SearchOptions {
   std::uint64_t seed{1};
   int global_samples{48};      // >= 1
@@ -112,21 +154,15 @@ struct SearchOptions {
   // Objective added to infeasible points: penalty_scale (1 + 10 violation);
   // 0 = automatic (t_a for stick_time, 10 for d_optimal).
   double penalty_scale{0.0};
+  // How the global stage's points are evaluated (the distinct points not
+  // seen before, in the stage's order). Empty (default): in parallel on
+  // `threads` threads. Else Optimize() calls it once and keeps evaluation i
+  // as the threaded run keeps point i, so the result does not depend on
+  // where or in which order the points were evaluated. An evaluation
+  // returned for another point than asked fails the design (ok == false).
+  PointRunner run_global;
 
   bool IsValid(std::string* error) const;
-};
-
-// One profile scored on the problem's objective and constraints.
-struct Score {
-  bool ok{false};
-  std::string message{"not run"};
-  double objective{0.0};         // stick time [s] or -ln det F
-  double stick_time{0.0};        // in [t_skip, t_a] [s]
-  double stick_time_total{0.0};  // in [0, t_a] [s]
-  int stick_episodes{0};
-  double log_det{0.0};           // d_optimal only
-  std::vector<double> relative_std_errors;  // d_optimal only, per parameter
-  ConstraintValues constraints;
 };
 
 struct Robustness {

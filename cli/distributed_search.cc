@@ -173,6 +173,14 @@ bool RunStage(Processes& processes, const SearchStage& stage, const char* noun, 
 
 }  // namespace
 
+SearchStage StageOfRun(const std::string& job_file, const RunContext& ctx, int threads) {
+  SearchStage stage;
+  stage.label = job_file;
+  stage.threads = threads;
+  if (!ctx.quiet) stage.stats = ctx.err;
+  return stage;
+}
+
 identify::StartRunner DistributedStarts(Processes& processes, const SearchStage& stage) {
   return [&processes, stage](int n, const identify::StartFitter& fit_one,
                              std::vector<identify::StartOutcome>* outcomes) {

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "distributed.h"
+#include "job.h"
 #include "json_reader.h"
 #include "stickslip/identify/fit.h"
 #include "stickslip/optimize/design.h"
@@ -32,6 +33,10 @@ struct SearchStage {
   int threads{1};                // each process's threads (0 = all processors)
   std::ostream* stats{nullptr};  // WorkItems::stats (rank 0), or nullptr
 };
+
+// The stage of a job file run with `ctx`, on `threads` threads per process
+// (statistics on ctx.err unless quiet).
+SearchStage StageOfRun(const std::string& job_file, const RunContext& ctx, int threads);
 
 // The starts of a fit as work items, one start each, run one at a time per
 // process on `threads` threads (the fit's Jacobian columns in parallel).

@@ -98,10 +98,7 @@ class IdentifyJob : public Job {
     FitOptions options = options_;
     if (ctx.threads) options.threads = *ctx.threads;
     if (IsDistributed(ctx) && DistributesStarts()) {
-      SearchStage stage;
-      stage.label = context_.job_file.string();
-      stage.threads = options.threads;
-      if (!ctx.quiet) stage.stats = ctx.err;
+      const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, options.threads);
       options.run_starts = DistributedStarts(*ctx.processes, stage);
     }
     return options;

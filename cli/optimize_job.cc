@@ -81,10 +81,7 @@ class OptimizeJob : public Job {
     SearchOptions search = search_;
     search.threads = Threads(ctx);
     if (IsDistributed(ctx)) {
-      SearchStage stage;
-      stage.label = context_.job_file.string();
-      stage.threads = search.threads;
-      if (!ctx.quiet) stage.stats = ctx.err;
+      const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, search.threads);
       search.run_global = DistributedPoints(*ctx.processes, stage);
     }
     return search;

@@ -137,57 +137,60 @@ TEST(Mpi, EnsembleOnTwoAndThreeProcessesEqualsTheThreadedRun) {
   }
 }
 
-// The example fit (configs/identify_example.json: 7 parameters from
-// guesses a factor 2 off) with 4 starts: one start per work item, so up to
-// 4 processes share it.
-TEST(Mpi, MultiStartFitOnTwoAndThreeProcessesEqualsTheThreadedRun) {
-  ScratchDir dir("mpi_fit");
-  Json job = Json::parse(ReadFile(fs::path(STICKSLIP_SOURCE_DIR) / "configs/identify_example.json"));
-  job["trace"] = (fs::path(STICKSLIP_SOURCE_DIR) / "data/trace_mu10_noisy.csv").string();
-  job["fit"]["starts"] = 4;
+// A configs/ job with `changes` merged in (objects key by key) and no plot, in dir/job.json.
+void WriteConfig(const ScratchDir& dir, const std::string& config, const Json& changes) {
+  Json job = Json::parse(ReadFile(fs::path(STICKSLIP_SOURCE_DIR) / "configs" / config));
+  job.update(changes, /*merge_objects=*/true);
   job["output"] = Json{{"plot", false}};
   WriteFile(dir / "job.json", job.dump());
-  const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
-  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
-  for (int np : {2, 3}) {
-    const std::string out = "np" + std::to_string(np);
-    const CliResult r = RunMpi(dir.path(), np, "run job.json --out " + out + " --threads 1");
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    // Rank 0's line on the stage: the starts were spread, not run by rank 0.
-    EXPECT_NE(r.err.find("distributed: 4 starts on " + std::to_string(np) + " processes"),
-              std::string::npos) << r.err;
-    EXPECT_EQ(Numbers(dir / (out + "/result.json")), Numbers(dir / "threaded/result.json"))
-        << np << " processes";
-    EXPECT_EQ(ReadFile(dir / out / "fit.csv"), ReadFile(dir / "threaded/fit.csv"));
-  }
 }
 
-// configs/design_paper_mu2.json shortened to t_a = 3 s and 24 global
-// points, one point per work item. The same threads per process as the
-// threaded run: the robustness stage (rank 0 alone) re-simulates its
-// candidates a block of `threads` at a time.
-TEST(Mpi, DesignGlobalStageOnTwoAndThreeProcessesEqualsTheThreadedRun) {
-  ScratchDir dir("mpi_design");
-  Json job = Json::parse(ReadFile(fs::path(STICKSLIP_SOURCE_DIR) / "configs/design_paper_mu2.json"));
-  job["t_a"] = 3.0;
-  job["search"] = Json{{"seed", 1}, {"global_samples", 24}, {"local_starts", 1},
-                       {"max_iterations", 2}, {"max_evaluations", 60}};
-  job["output"] = Json{{"plot", false}};
-  WriteFile(dir / "job.json", job.dump());
+// dir/job.json on 2 and 3 processes with `threads` each against one
+// process on 2 threads: rank 0's statistics line names `items` spread over
+// the processes (not run by rank 0 alone), result.json and `files` equal.
+void ExpectProcessesGiveTheThreadedRun(const ScratchDir& dir, int threads, const std::string& items,
+                                      const std::vector<std::string>& files) {
   const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
   for (int np : {2, 3}) {
     const std::string out = "np" + std::to_string(np);
-    const CliResult r = RunMpi(dir.path(), np, "run job.json --out " + out + " --threads 2");
+    const CliResult r = RunMpi(dir.path(), np,
+                               "run job.json --out " + out + " --threads " + std::to_string(threads));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.err.find("distributed: 24 global points on " + std::to_string(np) + " processes"),
+    EXPECT_NE(r.err.find("distributed: " + items + " on " + std::to_string(np) + " processes"),
               std::string::npos) << r.err;
     EXPECT_EQ(Numbers(dir / (out + "/result.json")), Numbers(dir / "threaded/result.json"))
         << np << " processes";
-    for (const char* file : {"history.csv", "best_trajectory.csv"}) {
+    for (const std::string& file : files) {
       EXPECT_EQ(ReadFile(dir / out / file), ReadFile(dir / "threaded" / file)) << file;
     }
   }
+}
+
+// The example fit (configs/identify_example.json: 7 parameters from
+// guesses a factor 2 off) with 4 starts: one start per work item, so up to
+// 4 processes share it. One thread per process: a fit's numbers do not
+// depend on its thread count.
+TEST(Mpi, MultiStartFitOnTwoAndThreeProcessesEqualsTheThreadedRun) {
+  ScratchDir dir("mpi_fit");
+  WriteConfig(dir, "identify_example.json",
+              Json{{"trace", (fs::path(STICKSLIP_SOURCE_DIR) / "data/trace_mu10_noisy.csv").string()},
+                   {"fit", Json{{"starts", 4}}}});
+  ExpectProcessesGiveTheThreadedRun(dir, 1, "4 starts", {"fit.csv"});
+}
+
+// configs/design_paper_mu2.json shortened to t_a = 3 s and 24 global
+// points, one point per work item. Two threads per process, as the threaded
+// run: the robustness stage (rank 0 alone) re-simulates its candidates a
+// block of `threads` at a time, which its simulation count shows.
+TEST(Mpi, DesignGlobalStageOnTwoAndThreeProcessesEqualsTheThreadedRun) {
+  ScratchDir dir("mpi_design");
+  WriteConfig(dir, "design_paper_mu2.json",
+              Json{{"t_a", 3.0},
+                   {"search", Json{{"seed", 1}, {"global_samples", 24}, {"local_starts", 1},
+                                   {"max_iterations", 2}, {"max_evaluations", 60}}}});
+  ExpectProcessesGiveTheThreadedRun(dir, 2, "24 global points",
+                                    {"history.csv", "best_trajectory.csv"});
 }
 
 TEST(Mpi, RanksThatReadDifferentJobFilesAreRefused) {

@@ -312,15 +312,21 @@ TEST(Progress, OneCallPerCeresIterationAndTheFitUnchanged) {
   }
 }
 
-TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
-  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+// Four starts over a box of mu and k_e.
+FitOptions FourStarts() {
   FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.0), Param("k_e", kTruth.k_e)};
   o.parameters[0].lower = 0.5, o.parameters[0].upper = 2.0;
   o.parameters[1].lower = 0.03, o.parameters[1].upper = 0.1;
   o.starts = 4;
-  o.include_initial_guess = false;
   o.seed = 3;
+  return o;
+}
+
+TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
+  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+  FitOptions o = FourStarts();
+  o.include_initial_guess = false;
   const FitReport r = Fit({m.experiment}, o);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_EQ(r.starts.size(), 4u);
@@ -383,12 +389,7 @@ void ExpectSameFit(const FitReport& a, const FitReport& b) {
 // before it on the shared problem may change it.
 TEST(MultiStart, StartsRunInReverseThroughTheRunnerGiveTheDefaultReport) {
   const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
-  FitOptions o = PhysicsOnly();
-  o.parameters = {Param("mu", 1.0), Param("k_e", kTruth.k_e)};
-  o.parameters[0].lower = 0.5, o.parameters[0].upper = 2.0;
-  o.parameters[1].lower = 0.03, o.parameters[1].upper = 0.1;
-  o.starts = 4;
-  o.seed = 3;
+  const FitOptions o = FourStarts();
   const FitReport serial = Fit({m.experiment}, o);
   ASSERT_TRUE(serial.ok) << serial.message;
   int calls = 0;

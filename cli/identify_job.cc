@@ -82,12 +82,9 @@ class IdentifyJob : public Job {
   }
 
  private:
-  // Under mpirun the starts of a single-shooting fit are spread over the
-  // processes (one start per work item); a model comparison and multiple
-  // shooting run on rank 0 alone.
-  bool DistributesStarts() const {
-    return candidates_.empty() && options_.method == identify::FitMethod::kSingleShooting;
-  }
+  // Under mpirun the starts of a fit are spread over the processes (one
+  // start per work item); a model comparison runs on rank 0 alone.
+  bool DistributesStarts() const { return candidates_.empty(); }
   std::vector<Experiment> Experiments() const {
     std::vector<Experiment> experiments;
     for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);

@@ -269,9 +269,16 @@ bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<dou
     internal::SearchStart(problem->experiments(), problem->slots(), options, &z_starts[0],
                           &report->start_search, &report->notes);
   }
+  const StartFitter fit_one = [&](int i) {
+    StartOutcome o;
+    o.z = z_starts[static_cast<size_t>(i)];
+    o.report = RunStart(problem, i, report->horizons, options, &o.z);
+    return o;
+  };
   const long sims_before = problem->simulations();
   std::vector<StartOutcome> outcomes;
-  if (!StartOutcomes(problem, options, z_starts, report->horizons, &outcomes, error)) {
+  if (!StartOutcomes(options, static_cast<int>(z_starts.size()), z_starts[0].size(), fit_one,
+                     &outcomes, error)) {
     return false;
   }
   long start_sims = 0;

@@ -219,17 +219,8 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
   return sr;
 }
 
-bool StartOutcomes(TraceProblem* problem, const FitOptions& options,
-                   const std::vector<std::vector<double>>& z_starts,
-                   const std::vector<double>& horizons, std::vector<StartOutcome>* outcomes,
-                   std::string* error) {
-  const StartFitter fit_one = [&](int i) {
-    StartOutcome o;
-    o.z = z_starts[static_cast<size_t>(i)];
-    o.report = RunStart(problem, i, horizons, options, &o.z);
-    return o;
-  };
-  const int n = static_cast<int>(z_starts.size());
+bool StartOutcomes(const FitOptions& options, int n, size_t z_size, const StartFitter& fit_one,
+                   std::vector<StartOutcome>* outcomes, std::string* error) {
   if (!options.run_starts) {
     for (int i = 0; i < n; ++i) outcomes->push_back(fit_one(i));
     return true;
@@ -242,7 +233,7 @@ bool StartOutcomes(TraceProblem* problem, const FitOptions& options,
   for (int i = 0; i < n; ++i) {
     if (outcomes->size() != static_cast<size_t>(n) ||
         (*outcomes)[static_cast<size_t>(i)].report.index != i ||
-        (*outcomes)[static_cast<size_t>(i)].z.size() != z_starts[0].size()) {
+        (*outcomes)[static_cast<size_t>(i)].z.size() != z_size) {
       *error = "run_starts returned no outcome of start " + std::to_string(i);
       return false;
     }

@@ -75,14 +75,12 @@ std::vector<std::vector<double>> StartPoints(const std::vector<Slot>& slots,
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
                      const FitOptions& options, std::vector<double>* z);
 
-// Stage 5 over every start: the outcome of start i (from z_starts[i]) at
-// (*outcomes)[i], computed one after another here or by
-// options.run_starts (fit.h). False with *error if the runner stopped or
-// returned an outcome out of place.
-bool StartOutcomes(TraceProblem* problem, const FitOptions& options,
-                   const std::vector<std::vector<double>>& z_starts,
-                   const std::vector<double>& horizons, std::vector<StartOutcome>* outcomes,
-                   std::string* error);
+// Stage 5 over every start (single and multiple shooting): outcome i =
+// fit_one(i) at (*outcomes)[i], computed one after another here or by
+// options.run_starts (fit.h); every outcome's z has z_size entries. False
+// with *error if the runner stopped or returned an outcome out of place.
+bool StartOutcomes(const FitOptions& options, int n, size_t z_size, const StartFitter& fit_one,
+                   std::vector<StartOutcome>* outcomes, std::string* error);
 
 // Stage 6, at the full horizon and the best start's *z (updated): if some
 // channel's sigma was estimated, the estimates are replaced by the RMS

@@ -382,6 +382,63 @@ void ShootingProfiles(ShootingProblem* problem, const std::vector<double>& x, do
   ProfileParameters(refit, problem->slots(), x, objective, options, report);
 }
 
+// Every start (one after another, or by options.run_starts), each
+// recorded in report->starts; the best one's run in *best: kept from this
+// process's own starts, or run again here if another process fitted it
+// (RunShootingStart is a pure function of the start). False with *error if
+// every start failed or the starts were not run.
+bool BestShootingStart(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                       const FitOptions& options, FitReport* report, StartRun* best,
+                       std::string* error) {
+  std::vector<std::vector<double>> z_starts = StartPoints(slots, options);
+  if (options.include_initial_guess && options.start_search.enabled) {
+    SearchStart(data, slots, options, &z_starts[0], &report->start_search, &report->notes);
+  }
+  const size_t p = slots.size();
+  // The best run fitted here: lowest cost, then lowest index.
+  const StartFitter fit_one = [&](int i) {
+    StartRun run = RunShootingStart(data, slots, z_starts[static_cast<size_t>(i)], i, options);
+    StartOutcome o;
+    o.report = run.report;
+    o.z = z_starts[static_cast<size_t>(i)];
+    if (run.x.size() >= p) std::copy(run.x.begin(), run.x.begin() + static_cast<long>(p), o.z.begin());
+    const StartReport& b = best->report;
+    if (run.report.ok && (!best->problem || run.report.cost < b.cost ||
+                          (run.report.cost == b.cost && run.report.index < b.index))) {
+      *best = std::move(run);
+    }
+    return o;
+  };
+  std::vector<StartOutcome> outcomes;
+  if (!StartOutcomes(options, static_cast<int>(z_starts.size()), p, fit_one, &outcomes, error)) {
+    return false;
+  }
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    const StartReport& sr = outcomes[i].report;
+    report->starts.push_back(sr);
+    report->simulations += sr.simulations;
+    if (sr.ok && sr.cost < best_cost) {
+      best_cost = sr.cost;
+      report->best_start = static_cast<int>(i);
+      report->termination = sr.message;
+    }
+  }
+  if (report->best_start < 0) {
+    *error = "every start failed; first: " + report->starts.front().message;
+    return false;
+  }
+  const int b = report->best_start;
+  if (!best->problem || best->report.index != b) {
+    *best = RunShootingStart(data, slots, z_starts[static_cast<size_t>(b)], b, options);
+    if (!best->problem || !(best->report.cost == best_cost)) {
+      *error = "start " + std::to_string(b) + " did not repeat its cost when run again";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
@@ -398,27 +455,8 @@ bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
       return false;
     }
   }
-  std::vector<std::vector<double>> z_starts = StartPoints(slots, options);
-  if (options.include_initial_guess && options.start_search.enabled) {
-    SearchStart(data, slots, options, &z_starts[0], &report->start_search, &report->notes);
-  }
   StartRun best;
-  double best_cost = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < z_starts.size(); ++i) {
-    StartRun run = RunShootingStart(data, slots, z_starts[i], static_cast<int>(i), options);
-    report->starts.push_back(run.report);
-    report->simulations += run.report.simulations;
-    if (run.report.ok && run.report.cost < best_cost) {
-      best_cost = run.report.cost;
-      report->best_start = static_cast<int>(i);
-      report->termination = run.report.message;
-      best = std::move(run);
-    }
-  }
-  if (report->best_start < 0) {
-    *error = "every start failed; first: " + report->starts.front().message;
-    return false;
-  }
+  if (!BestShootingStart(data, slots, options, report, &best, error)) return false;
   report->iterations = best.report.iterations;
   ShootingProblem& problem = *best.problem;
   const double kappa = options.shooting.continuity.back();

@@ -179,6 +179,17 @@ TEST(Mpi, MultiStartFitOnTwoAndThreeProcessesEqualsTheThreadedRun) {
   ExpectProcessesGiveTheThreadedRun(dir, 1, "4 starts", {"fit.csv"});
 }
 
+// The same fit by multiple shooting (0.5 s windows) with 2 starts: rank 0
+// continues from the best start's windows, fitting that start once more
+// if another process fitted it.
+TEST(Mpi, MultipleShootingStartsOnTwoAndThreeProcessesEqualTheThreadedRun) {
+  ScratchDir dir("mpi_shooting");
+  WriteConfig(dir, "identify_example.json",
+              Json{{"trace", (fs::path(STICKSLIP_SOURCE_DIR) / "data/trace_mu10_noisy.csv").string()},
+                   {"fit", Json{{"starts", 2}, {"method", "multiple_shooting"}, {"window", 0.5}}}});
+  ExpectProcessesGiveTheThreadedRun(dir, 1, "2 starts", {"fit.csv"});
+}
+
 // configs/design_paper_mu2.json shortened to t_a = 3 s and 24 global
 // points, one point per work item. Two threads per process, as the threaded
 // run: the robustness stage (rank 0 alone) re-simulates its candidates a

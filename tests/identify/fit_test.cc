@@ -344,43 +344,6 @@ TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
   for (size_t i = 0; i < r.starts.size(); ++i) EXPECT_EQ(again.starts[i].initial, r.starts[i].initial);
 }
 
-// The report of a fit without what a run may change: wall times.
-void ExpectSameFit(const FitReport& a, const FitReport& b) {
-  ASSERT_EQ(a.ok, b.ok) << a.message << " / " << b.message;
-  EXPECT_EQ(a.message, b.message);
-  EXPECT_EQ(a.best_start, b.best_start);
-  EXPECT_EQ(a.cost, b.cost);
-  EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_EQ(a.simulations, b.simulations);
-  EXPECT_EQ(a.termination, b.termination);
-  EXPECT_EQ(a.covariance, b.covariance);
-  ASSERT_EQ(a.parameters.size(), b.parameters.size());
-  for (size_t k = 0; k < a.parameters.size(); ++k) {
-    EXPECT_EQ(a.parameters[k].estimate, b.parameters[k].estimate) << a.parameters[k].name;
-    EXPECT_EQ(a.parameters[k].std_error, b.parameters[k].std_error) << a.parameters[k].name;
-    EXPECT_EQ(a.parameters[k].initial, b.parameters[k].initial) << a.parameters[k].name;
-  }
-  ASSERT_EQ(a.starts.size(), b.starts.size());
-  for (size_t i = 0; i < a.starts.size(); ++i) {
-    const StartReport &x = a.starts[i], &y = b.starts[i];
-    EXPECT_EQ(x.index, y.index);
-    EXPECT_EQ(x.initial, y.initial) << i;
-    EXPECT_EQ(x.estimate, y.estimate) << i;
-    EXPECT_EQ(x.cost, y.cost) << i;
-    EXPECT_EQ(x.ok, y.ok) << i;
-    EXPECT_EQ(x.message, y.message) << i;
-    EXPECT_EQ(x.iterations, y.iterations) << i;
-    EXPECT_EQ(x.simulations, y.simulations) << i;
-    ASSERT_EQ(x.stages.size(), y.stages.size()) << i;
-    for (size_t st = 0; st < x.stages.size(); ++st) {
-      EXPECT_EQ(x.stages[st].cost, y.stages[st].cost) << i << " " << st;
-      EXPECT_EQ(x.stages[st].simulations, y.stages[st].simulations) << i << " " << st;
-    }
-  }
-  ASSERT_EQ(a.fitted.size(), b.fitted.size());
-  for (size_t e = 0; e < a.fitted.size(); ++e) EXPECT_EQ(a.fitted[e].current, b.fitted[e].current);
-}
-
 // FitOptions::run_starts, the seam a distributed run uses: a runner that
 // fits the starts last to first gives bit for bit the report of the
 // default loop (first to last). Each start is a pure function of its index

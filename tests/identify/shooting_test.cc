@@ -104,14 +104,20 @@ TEST(WindowPlan, StartsInsideStickRunsWithTheirMeanAngle) {
 
 // ---- Multiple shooting on a synthesised record --------------------------------
 
-TEST(MultipleShooting, OneAndTwoThreadsGiveBitIdenticalFits) {
-  // Each window's runs write their own outputs and Ceres runs in one
-  // thread, so the thread count must not change a single bit.
-  const Experiment x = Synthesized(1.5, 1.5, 500, 0.05, 2e-3, 3);
+// Multiple shooting with 0.5 s windows from guesses 10% off at mu = 1.5.
+FitOptions HalfSecondWindows() {
   FitOptions o;
   o.method = FitMethod::kMultipleShooting;
   o.shooting.window = 0.5;
   o.parameters = Guesses(1.5, 1.1);
+  return o;
+}
+
+TEST(MultipleShooting, OneAndTwoThreadsGiveBitIdenticalFits) {
+  // Each window's runs write their own outputs and Ceres runs in one
+  // thread, so the thread count must not change a single bit.
+  const Experiment x = Synthesized(1.5, 1.5, 500, 0.05, 2e-3, 3);
+  FitOptions o = HalfSecondWindows();
   o.threads = 1;
   const FitReport a = Fit({x}, o);
   o.threads = 2;
@@ -124,6 +130,38 @@ TEST(MultipleShooting, OneAndTwoThreadsGiveBitIdenticalFits) {
   EXPECT_EQ(a.cost, b.cost);
   EXPECT_EQ(a.simulations, b.simulations);
   EXPECT_GT(a.shooting.windows, 1);
+}
+
+// FitOptions::run_starts with multiple shooting, as on rank 0 of an MPI
+// run: the outcomes come from another Fit() call (another process; here
+// with the starts in reverse), none fitted by this call's fit_one. The fit
+// then fits the best start once more to continue from its windows, and the
+// report must be the default loop's, bit for bit: each start is a pure
+// function of its index.
+TEST(MultipleShooting, StartsFittedElsewhereGiveTheDefaultReport) {
+  const Experiment x = Synthesized(1.5, 1.5, 500, 0.05, 2e-3, 3);
+  FitOptions o = HalfSecondWindows();
+  o.starts = 3;
+  const FitReport serial = Fit({x}, o);
+  ASSERT_TRUE(serial.ok) << serial.message;
+  std::vector<StartOutcome> elsewhere;
+  FitOptions worker = o;
+  worker.run_starts = [&](int n, const StartFitter& fit_one, std::vector<StartOutcome>* out) {
+    elsewhere = *out;
+    for (int i = n - 1; i >= 0; --i) elsewhere[static_cast<size_t>(i)] = fit_one(i);
+    return false;  // a worker keeps nothing
+  };
+  EXPECT_FALSE(Fit({x}, worker).ok);
+  ASSERT_EQ(elsewhere.size(), 3u);
+  FitOptions root = o;
+  root.run_starts = [&](int, const StartFitter&, std::vector<StartOutcome>* out) {
+    *out = elsewhere;
+    return true;
+  };
+  const FitReport r = Fit({x}, root);
+  ExpectSameFit(r, serial);
+  EXPECT_EQ(r.shooting.windows, serial.shooting.windows);
+  EXPECT_EQ(r.shooting.max_defect, serial.shooting.max_defect);
 }
 
 TEST(MultipleShooting, RecoversARegularRecordLikeSingleShooting) {

@@ -382,16 +382,19 @@ struct FitOptions {
   // no progress reports. Does not change the fit.
   std::function<void(const FitProgress&)> progress;
 
-  // How a single-shooting fit runs its starts (multiple shooting and
-  // CompareModels() ignore it). Empty (default): one after another on the
-  // calling thread, each on `threads` threads. Else Fit() calls it once,
-  // after preparing the experiments, the start points and the start search,
-  // and combines the outcomes exactly as the default does (the best is the
-  // ok start of lowest cost, the lowest index among equal costs; the
+  // How a fit runs its starts (CompareModels() ignores it: its candidates
+  // fit side by side). Empty (default): one after another on the calling
+  // thread, each on `threads` threads. Else Fit() calls it once, after
+  // preparing the experiments, the start points and the start search, and
+  // combines the outcomes exactly as the default does (the best is the ok
+  // start of lowest cost, the lowest index among equal costs; the
   // simulations of every start are counted), so the report does not depend
   // on the order in which, or the process on which, each start was fitted.
-  // A runner that returns an outcome whose report.index is not its place
-  // fails the fit (ok == false, message naming the start).
+  // Multiple shooting continues from the best start's windows: if fit_one
+  // did not fit that start in this Fit() call, Fit() fits it once more
+  // (the same start, so the same windows and numbers; its runs are not
+  // counted again). A runner that returns an outcome whose report.index is
+  // not its place fails the fit (ok == false, message naming the start).
   StartRunner run_starts;
 
   bool IsValid(std::string* error) const;

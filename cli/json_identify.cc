@@ -528,6 +528,13 @@ void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
                             {"ljung_box_lags", c.ljung_box_lags},
                             {"ljung_box_p", c.ljung_box_p},
                             {"runs_z", c.runs_z},
+                            {"runs_p", c.runs_p},
+                            {"null_replicates", c.null_replicates},
+                            {"chi2_null_sd", c.chi2_null_sd},
+                            {"ljung_box_null_mean", c.ljung_box_null_mean},
+                            {"ljung_box_null_sd", c.ljung_box_null_sd},
+                            {"runs_z_null_mean", c.runs_z_null_mean},
+                            {"runs_z_null_sd", c.runs_z_null_sd},
                             {"stick_ratio", c.stick_ratio},
                             {"stick_p", c.stick_p}});
   }

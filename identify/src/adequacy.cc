@@ -18,10 +18,14 @@
 // Each test fails below FitOptions::adequacy_alpha.
 #include "adequacy.h"
 
+#include "fit_stages.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "stickslip/format.h"
+#include "stickslip/identify/random.h"
 
 namespace stickslip::identify::internal {
 
@@ -38,14 +42,13 @@ double NormalTail(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
 
 // One value per observation, in time order: residuals, a run of identical
 // encoder readings collapsed into one (sum / sqrt(n) = the run's error /
-// sigma).
-std::vector<double> Observations(const double* r, const ExperimentData& x, int c, int n) {
+// sigma). w: the residuals' weights.
+std::vector<double> Observations(const double* r, const double* w, int n) {
   std::vector<double> out;
   out.reserve(static_cast<size_t>(n));
   int i = 0;
   while (i < n) {
-    const double w = x.Weight(c, i);
-    const int len = static_cast<int>(std::lround(1.0 / (w * w)));
+    const int len = static_cast<int>(std::lround(1.0 / (w[i] * w[i])));
     double sum = 0.0;
     int k = 0;
     for (; k < std::max(len, 1) && i + k < n; ++k) sum += r[i + k];
@@ -55,28 +58,27 @@ std::vector<double> Observations(const double* r, const ExperimentData& x, int c
   return out;
 }
 
-void LjungBox(const std::vector<double>& y, int lags, ChannelFit* ch) {
+// Ljung–Box Q over lags 1..lags of y; 0 for constant y.
+double LjungBoxQ(const std::vector<double>& y, int lags) {
   const size_t n = y.size();
-  ch->ljung_box_lags = std::min<int>(lags, static_cast<int>(n / 4));
-  if (ch->ljung_box_lags < 1) return;
   double mean = 0.0;
   for (double v : y) mean += v;
   mean /= static_cast<double>(n);
   double c0 = 0.0;
   for (double v : y) c0 += (v - mean) * (v - mean);
-  if (!(c0 > 0.0)) return;
+  if (!(c0 > 0.0)) return 0.0;
   double q = 0.0;
-  for (int k = 1; k <= ch->ljung_box_lags; ++k) {
+  for (int k = 1; k <= lags; ++k) {
     double ck = 0.0;
     for (size_t i = static_cast<size_t>(k); i < n; ++i) ck += (y[i] - mean) * (y[i - k] - mean);
     const double rho = ck / c0;
     q += rho * rho / static_cast<double>(n - static_cast<size_t>(k));
   }
-  ch->ljung_box = static_cast<double>(n) * (static_cast<double>(n) + 2.0) * q;
-  ch->ljung_box_p = ChiSquareTail(ch->ljung_box, ch->ljung_box_lags);
+  return static_cast<double>(n) * (static_cast<double>(n) + 2.0) * q;
 }
 
-void RunsTest(const std::vector<double>& y, ChannelFit* ch) {
+// Wald–Wolfowitz z of the signs of y; 0 with fewer than 2 of either sign.
+double RunsZ(const std::vector<double>& y) {
   double np = 0, nm = 0, runs = 0;
   int last = 0;
   for (double v : y) {
@@ -87,10 +89,70 @@ void RunsTest(const std::vector<double>& y, ChannelFit* ch) {
     last = s;
   }
   const double n = np + nm;
-  if (np < 2 || nm < 2) return;
+  if (np < 2 || nm < 2) return 0.0;
   const double mean = 2.0 * np * nm / n + 1.0;
   const double var = 2.0 * np * nm * (2.0 * np * nm - n) / (n * n * (n - 1.0));
-  ch->runs_z = var > 0.0 ? (runs - mean) / std::sqrt(var) : 0.0;
+  return var > 0.0 ? (runs - mean) / std::sqrt(var) : 0.0;
+}
+
+// The quantiser's null (ChannelFit::null_replicates, adequacy.h): the
+// statistics of kReplicates synthetic encoder records of the fitted angle.
+// `model` the fitted angle before the encoder (the sensed angle less the
+// floor bias), `data_w` the data's weights (0 = a dropped outlier, kept
+// dropped), `lags` the data's Ljung–Box lags.
+constexpr int kReplicates = 200;
+constexpr std::uint64_t kNullSeed = 20261215;
+struct NullMoments {
+  double chi2_sd{0.0}, q_mean{0.0}, q_sd{0.0}, z_mean{0.0}, z_sd{0.0};
+};
+
+NullMoments QuantiserNull(const ExperimentData& x, int c, const std::vector<double>& model,
+                          const std::vector<double>& data_w, int lags, std::uint64_t seed) {
+  const int n = static_cast<int>(model.size());
+  const double q = x.sensors.quantum();
+  const bool floor = x.sensors.quantizer == Quantizer::kFloor;
+  const double bias = floor ? -0.5 * q : 0.0;
+  const double sigma = x.sigma[c];
+  const double gauss = std::sqrt(std::max(sigma * sigma - q * q / 12.0, 0.0));
+  NormalGenerator rng(seed);
+  std::vector<double> reading(static_cast<size_t>(n)), r(static_cast<size_t>(n));
+  double s[3][2] = {};  // sums and sums of squares: chi^2, Q, z
+  for (int b = 0; b < kReplicates; ++b) {
+    // Stratified shifts: one in each 1/kReplicates of a count.
+    const double u = q * (b + rng.Uniform()) / kReplicates;
+    for (int i = 0; i < n; ++i) {
+      const double a = model[static_cast<size_t>(i)] + u +
+                       (gauss > 0.0 ? gauss * rng.Normal() : 0.0);
+      reading[static_cast<size_t>(i)] = (floor ? std::floor(a / q) : std::round(a / q)) * q - u;
+    }
+    std::vector<double> w = EncoderRunWeights(reading);
+    double chi2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const size_t k = static_cast<size_t>(i);
+      if (data_w[k] == 0.0) w[k] = 0.0;
+      r[k] = w[k] * (reading[k] - model[k] - bias) / sigma;
+      chi2 += r[k] * r[k];
+    }
+    const std::vector<double> obs = Observations(r.data(), w.data(), n);
+    const double stat[3] = {chi2, LjungBoxQ(obs, lags), RunsZ(obs)};
+    for (int k = 0; k < 3; ++k) s[k][0] += stat[k], s[k][1] += stat[k] * stat[k];
+  }
+  auto moments = [&](int k, double* mean, double* sd) {
+    *mean = s[k][0] / kReplicates;
+    *sd = std::sqrt(std::max(s[k][1] - kReplicates * *mean * *mean, 0.0) / (kReplicates - 1));
+  };
+  NullMoments m;
+  double chi2_mean = 0.0;
+  moments(0, &chi2_mean, &m.chi2_sd);
+  moments(1, &m.q_mean, &m.q_sd);
+  moments(2, &m.z_mean, &m.z_sd);
+  return m;
+}
+
+// Upper tail of x under a scaled chi^2 g chi^2_h of the given mean and sd.
+double ScaledChiSquareTail(double x, double mean, double sd) {
+  const double g = sd * sd / (2.0 * mean);
+  return ChiSquareTail(x / g, mean / g);
 }
 
 // Mean square within the window of stick exits vs elsewhere.
@@ -155,6 +217,80 @@ std::string Causes(const FitReport& report, const ExperimentData& x, int e, bool
   return s;
 }
 
+// The chi^2, Ljung–Box and runs tests of channel c (rc its n weighted
+// residuals) against their null (ChannelFit::null_replicates); fills *ch
+// and appends the failures to *symptoms. True when the residuals are at
+// the integrator's error level (no structure tests).
+bool ResidualTests(const ExperimentData& x, int c, int n, const double* rc, const Sensed& sensed,
+                   const FitOptions& options, ChannelFit* ch,
+                   std::vector<std::string>* symptoms) {
+  const double alpha = options.adequacy_alpha;
+  // Residuals at the integrator's error level (noise-free data, a model
+  // that is the data's own) are structured by nature: the structure
+  // tests need residuals above 1e-7 of the channel's range.
+  const std::vector<double>& y = x.trace->Of(ch->channel);
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.begin() + n);
+  const bool numerical = ch->rmse < 1e-7 * std::max(*hi - *lo, std::fabs(*hi));
+  std::vector<double> w(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) w[static_cast<size_t>(i)] = x.Weight(c, i);
+  const std::vector<double> obs = Observations(rc, w.data(), n);
+  ch->ljung_box_lags = std::min<int>(options.ljung_box_lags, static_cast<int>(obs.size() / 4));
+  if (ch->ljung_box_lags >= 1) ch->ljung_box = LjungBoxQ(obs, ch->ljung_box_lags);
+  ch->runs_z = RunsZ(obs);
+  const int lags = std::max(ch->ljung_box_lags, 1);
+  // The i.i.d. null's moments, or the quantiser's (each sd at least the
+  // i.i.d. one).
+  double chi2_sd = std::sqrt(2.0 * ch->chi2_dof), q_mean = lags, q_sd = std::sqrt(2.0 * lags);
+  double z_mean = 0.0, z_sd = 1.0;
+  const bool encoder = ch->channel == Channel::kAngle && x.sensors.quantum() > 0.0 &&
+                       static_cast<int>(sensed.angle.size()) >= n && !numerical;
+  if (encoder) {
+    const double bias = x.sensors.quantizer == Quantizer::kFloor ? -0.5 * x.sensors.quantum() : 0;
+    std::vector<double> model(sensed.angle.begin(), sensed.angle.begin() + n);
+    for (double& a : model) a -= bias;
+    const NullMoments m = QuantiserNull(x, c, model, w, lags, kNullSeed + ch->experiment);
+    ch->null_replicates = kReplicates;
+    chi2_sd = std::max(chi2_sd, m.chi2_sd);
+    q_mean = std::max(q_mean, m.q_mean);
+    q_sd = std::max(q_sd, m.q_sd);
+    z_mean = m.z_mean;
+    z_sd = std::max(z_sd, m.z_sd);
+  }
+  ch->chi2_null_sd = chi2_sd;
+  ch->ljung_box_null_mean = q_mean;
+  ch->ljung_box_null_sd = q_sd;
+  ch->runs_z_null_mean = z_mean;
+  ch->runs_z_null_sd = z_sd;
+  if (!ch->sigma_estimated) {
+    ch->chi2_p = encoder ? ScaledChiSquareTail(ch->chi2, ch->chi2_dof, chi2_sd)
+                         : ChiSquareTail(ch->chi2, ch->chi2_dof);
+    if (ch->chi2_p < alpha) {
+      symptoms->push_back("residuals " + FormatNumber(std::sqrt(ch->chi2 / ch->chi2_dof), 3) +
+                          " times the stated noise (chi^2/dof = " +
+                          FormatNumber(ch->chi2 / ch->chi2_dof, 4) + ", p = " +
+                          FormatNumber(ch->chi2_p, 2) + ")");
+    }
+  }
+  if (ch->ljung_box_lags >= 1 && ch->ljung_box > 0.0) {
+    ch->ljung_box_p = encoder ? ScaledChiSquareTail(ch->ljung_box, q_mean, q_sd)
+                              : ChiSquareTail(ch->ljung_box, ch->ljung_box_lags);
+  }
+  ch->runs_p = NormalTail(-(ch->runs_z - z_mean) / z_sd);
+  if (numerical) ch->ljung_box_p = 1.0, ch->runs_z = 0.0, ch->runs_p = 0.5;
+  if (ch->ljung_box_p < alpha || ch->runs_p < alpha) {
+    std::string null = encoder ? " (null of the quantised fitted angle: Q " +
+                                     FormatNumber(q_mean, 3) + " +- " + FormatNumber(q_sd, 3) +
+                                     ", z " + FormatNumber(z_mean, 3) + " +- " +
+                                     FormatNumber(z_sd, 3) + ")"
+                               : "";
+    symptoms->push_back("structured residuals (Ljung-Box Q = " + FormatNumber(ch->ljung_box, 4) +
+                        " over " + std::to_string(ch->ljung_box_lags) + " lags, p = " +
+                        FormatNumber(ch->ljung_box_p, 2) + "; runs test z = " +
+                        FormatNumber(ch->runs_z, 3) + null + ")");
+  }
+  return numerical;
+}
+
 }  // namespace
 
 void AssessAdequacy(const TraceProblem& problem, const std::vector<double>& r,
@@ -197,31 +333,8 @@ void AssessAdequacy(const std::vector<ExperimentData>& experiments, int p,
     for (int i = 0; i < n; ++i) ch.chi2 += rc[i] * rc[i];
     ch.chi2_dof = ch.effective_samples * (1.0 - p / std::max(total_eff, 1.0));
     std::vector<std::string> symptoms;
-    if (!ch.sigma_estimated) {
-      ch.chi2_p = ChiSquareTail(ch.chi2, ch.chi2_dof);
-      if (ch.chi2_p < alpha) {
-        symptoms.push_back("residuals " + FormatNumber(std::sqrt(ch.chi2 / ch.chi2_dof), 3) +
-                           " times the stated noise (chi^2/dof = " +
-                           FormatNumber(ch.chi2 / ch.chi2_dof, 4) + ", p = " +
-                           FormatNumber(ch.chi2_p, 2) + ")");
-      }
-    }
-    // Residuals at the integrator's error level (noise-free data, a model
-    // that is the data's own) are structured by nature: the structure
-    // tests need residuals above 1e-7 of the channel's range.
-    const std::vector<double>& y = x.trace->Of(ch.channel);
-    const auto [lo, hi] = std::minmax_element(y.begin(), y.begin() + n);
-    const bool numerical = ch.rmse < 1e-7 * std::max(*hi - *lo, std::fabs(*hi));
-    const std::vector<double> obs = Observations(rc, x, c, n);
-    LjungBox(obs, options.ljung_box_lags, &ch);
-    RunsTest(obs, &ch);
-    if (numerical) ch.ljung_box_p = 1.0, ch.runs_z = 0.0;
-    if (ch.ljung_box_p < alpha || NormalTail(-ch.runs_z) < alpha) {
-      symptoms.push_back("structured residuals (Ljung-Box Q = " + FormatNumber(ch.ljung_box, 4) +
-                         " over " + std::to_string(ch.ljung_box_lags) + " lags, p = " +
-                         FormatNumber(ch.ljung_box_p, 2) + "; runs test z = " +
-                         FormatNumber(ch.runs_z, 3) + ")");
-    }
+    const bool numerical = ResidualTests(x, c, n, rc, sensed[static_cast<size_t>(e)],
+                                         options, &ch, &symptoms);
     if (!numerical) {
       StickExits(rc, x, c, n, sensed[static_cast<size_t>(e)], options.stick_window, &ch);
     }

@@ -59,6 +59,14 @@ Recording Load(const std::string& name) {
     // count (as tests/identify/fit_test.cc does for noise-free data).
     r.experiment.sigma_current = sc > 0.0 ? sc : 1e-2;
     r.experiment.sigma_angle = angle["sensor"] == "gaussian" ? angle["sigma"].get<double>() : 1e-3;
+    if (angle["sensor"] == "encoder") {
+      // What the lab knows of its encoder: counts and quantizer; its
+      // quantisation is the angle's only error (no Gaussian noise before it).
+      r.experiment.sensors.counts_per_rev = angle["counts_per_rev"].get<long>();
+      r.experiment.sensors.quantizer =
+          angle["quantizer"] == "round" ? Quantizer::kRound : Quantizer::kFloor;
+      r.experiment.sigma_angle = 0.0;
+    }
     return r;
   }
   ADD_FAILURE() << "no recording " << name << " in the manifest";
@@ -176,6 +184,49 @@ TEST(CorpusChaotic, TwentySecondsFromAGuessThatNeverMoves) {
     // disagreement below 1%): profile and covariance intervals agree.
     EXPECT_TRUE(f.profiles[k].agrees) << f.profiles[k].name;
   }
+}
+
+// The encoder records: the same orbit read by a 1000-count floor encoder.
+// On this chaotic record the angle advances by nearly whole counts per
+// sample often enough that the quantisation error is serially correlated
+// (runs z about -4.5 of a correctly modelled encoder); the adequacy tests
+// judge the residuals against the quantiser's own null (adequacy.h), so a
+// correct fit is adequate. Within 3 SE, SEs trustworthy, profiles covering
+// the truth: ExpectTrustworthy and Covers.
+void ExpectEncoderFit(const Recording& r, double mu_factor, bool searched) {
+  FitOptions o = Options(r, mu_factor, FitMethod::kMultipleShooting);
+  o.profile.parameters = {"mu", "b_m", "k_e"};
+  const FitReport f = Fit({r.experiment}, o);
+  ExpectTrustworthy(r, f);
+  EXPECT_EQ(f.start_search.triggered, searched) << f.start_search.reason;
+  const double truth[3] = {r.mu, r.b_m, r.k_e};
+  ASSERT_EQ(f.profiles.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(Covers(f.profiles[k], truth[k])) << f.profiles[k].name;
+  // The angle channel's null is the quantiser's: far from the i.i.d.
+  // one's runs z of 0 (measured -4.6 to -4.7 on these records: a quarter
+  // of the samples in runs of more than a count per sample near whole
+  // counts), and its replicates counted.
+  for (const ChannelFit& c : f.channels) {
+    if (c.channel != Channel::kAngle) continue;
+    EXPECT_EQ(c.null_replicates, 200);
+    EXPECT_LT(c.runs_z_null_mean, -2.0);
+  }
+}
+
+TEST(CorpusChaotic, EncoderTenSecondsFromTheTruthAndFromAGuessThatNeverMoves) {
+  const Recording r = Load("chaos_mu25_10s_encoder_s1");
+  {
+    SCOPED_TRACE("from the truth");
+    ExpectEncoderFit(r, 1.0, false);
+  }
+  {
+    SCOPED_TRACE("mu x 1.3");
+    ExpectEncoderFit(r, 1.3, true);
+  }
+}
+
+TEST(CorpusChaotic, EncoderTwentySecondsFromAGuessThatNeverMoves) {
+  ExpectEncoderFit(Load("chaos_mu25_20s_encoder_s1"), 1.3, true);
 }
 
 }  // namespace

@@ -378,8 +378,24 @@ struct ChannelFit {
   int ljung_box_lags{0};
   double ljung_box_p{1.0};
   // Wald–Wolfowitz runs test on the residuals' signs: z < 0 = too few sign
-  // changes (slowly varying, structured residuals).
+  // changes (slowly varying, structured residuals); runs_p the lower tail
+  // probability of z under the null (standard normal, or the quantiser's).
   double runs_z{0.0};
+  double runs_p{0.5};
+  // The null distribution of chi^2, Ljung–Box Q and runs z. 0 replicates:
+  // i.i.d. residuals (chi^2_dof, chi^2_L, N(0, 1)). An encoder angle
+  // (counts_per_rev > 0): the exact quantiser applied to the fitted angle,
+  // shifted by null_replicates stratified sub-count offsets (and the stated
+  // Gaussian noise before it), whose residuals are serially correlated
+  // where the angle advances by nearly whole counts per sample
+  // (docs/identification.md, "Encoder records"). The replicates' mean and
+  // sd of each statistic, each sd at least its i.i.d. value; chi2_p,
+  // ljung_box_p and runs_p are against a chi^2 (Q: scaled chi^2) or normal
+  // of those moments (adequacy.h). Defaults: the i.i.d. moments.
+  int null_replicates{0};
+  double chi2_null_sd{0.0};
+  double ljung_box_null_mean{0.0}, ljung_box_null_sd{0.0};
+  double runs_z_null_mean{0.0}, runs_z_null_sd{1.0};
   // Mean square of the weighted residuals within stick_window of the
   // simulated stick exits, over the mean square elsewhere, and the tail
   // probability of that ratio (F test); 1 and 1 without stick exits.

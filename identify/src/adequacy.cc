@@ -15,7 +15,9 @@
 //               with variance 2/n_in + 2/n_out for Gaussian residuals):
 //               a misfit of the stick threshold (mu_s != mu) or of the
 //               friction law shows there first.
-// Each test fails below FitOptions::adequacy_alpha.
+// Each test fails below FitOptions::adequacy_alpha. On an encoder's angle
+// the first three are judged against the exact quantiser's null
+// (adequacy.h, QuantiserNull).
 #include "adequacy.h"
 
 #include "fit_stages.h"

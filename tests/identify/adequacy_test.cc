@@ -7,6 +7,7 @@
 // 0.05 A current noise, a 1000-count floor encoder; fitted by multiple
 // shooting from the truth with the default nuisances.
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -27,22 +28,28 @@ Scenario Rig() {
   return s;
 }
 
-// The rig's record with the angle read from alpha + eccentricity sin(alpha)
-// (an encoder disc mounted off-centre; 0 = none). The job states the
-// paper's model (no c_v) and the encoder.
-Experiment Record(const Scenario& rig, double eccentricity) {
+// The rig's record (current noise seed `seed`) with the angle read from
+// alpha + phase + eccentricity sin(alpha): the encoder's zero `phase` [rad]
+// from the rig's, stated to the fit as angle_offset, and a disc mounted
+// off-centre (eccentricity [rad], 0 = none). The job states the paper's
+// model (no c_v) and the encoder.
+Experiment Record(const Scenario& rig, double eccentricity, double phase = 0.0,
+                  std::uint64_t seed = 3) {
   SynthesisOptions o;
   o.sigma_current = 0.05;
-  o.seed = 3;
+  o.seed = seed;
   const SynthesisResult syn = Synthesize(rig, {}, o);
   EXPECT_TRUE(syn.ok) << syn.message;
   Experiment x;
   x.scenario = rig;
   x.scenario.model.c_v = 0.0;
   x.trace = syn.trace;
-  for (double& a : x.trace.angle) a = kQ * std::floor((a + eccentricity * std::sin(a)) / kQ);
+  for (double& a : x.trace.angle) {
+    a = kQ * std::floor((a + phase + eccentricity * std::sin(a)) / kQ);
+  }
   x.sensors.counts_per_rev = kCounts;
   x.sensors.quantizer = Quantizer::kFloor;
+  x.sensors.angle_offset = phase;
   x.sigma_current = 0.05;
   return x;
 }
@@ -66,18 +73,32 @@ const ChannelFit& Of(const FitReport& r, Channel c) {
   return none;
 }
 
-TEST(EncoderAdequacy, ACorrectlyModelledChaoticEncoderRecordIsAdequate) {
-  // The control of the two misfits below: the same record without the
-  // effect. Its quantisation error is correlated where the angle advances
-  // by nearly whole counts per sample: the replicates' runs z sits well
-  // below the i.i.d. null's 0 (measured -3.4; 2 is 2 i.i.d. sd), and the
-  // data's z is judged against it.
-  const FitReport r = FitFromTruth(Record(Rig(), 0.0));
-  EXPECT_TRUE(r.adequate) << r.BriefReport();
-  const ChannelFit& angle = Of(r, Channel::kAngle);
-  EXPECT_EQ(angle.null_replicates, 200);
-  EXPECT_LT(angle.runs_z_null_mean, -2.0);
-  EXPECT_EQ(Of(r, Channel::kCurrent).null_replicates, 0);  // Gaussian: the i.i.d. null
+TEST(EncoderAdequacy, CorrectlyModelledChaoticEncoderRecordsAreAdequateAtAnyPhase) {
+  // The control of the two misfits below, and the null's calibration: the
+  // record without an effect, at six encoder phases (golden-ratio fractions
+  // of a count) and current-noise seeds. The quantisation error is
+  // correlated where the angle advances by nearly whole counts per sample:
+  // the replicates' runs z sits well below the i.i.d. null's 0 (measured
+  // -3.42 to -3.46; -2 is 2 i.i.d. sd from 0). If that null is right, the
+  // data's z - null mean has mean 0 over the phases: measured over 20
+  // phases mean -0.04, sd 0.60, so the mean of six is within
+  // 3 x 0.60 / sqrt(6) = 0.73 of 0 (3 sd), where the i.i.d. null's offset
+  // would be 3.4. Each record adequate: 6 x 3 structure tests at alpha
+  // 1e-4 fail by chance with probability 2e-3.
+  double sum = 0.0;
+  for (int k = 1; k <= 6; ++k) {
+    SCOPED_TRACE("phase " + std::to_string(k));
+    const double golden = 0.6180339887498949 * k;
+    const FitReport r =
+        FitFromTruth(Record(Rig(), 0.0, kQ * (golden - std::floor(golden)), 100 + k));
+    EXPECT_TRUE(r.adequate) << r.BriefReport();
+    const ChannelFit& angle = Of(r, Channel::kAngle);
+    EXPECT_EQ(angle.null_replicates, 200);
+    EXPECT_LT(angle.runs_z_null_mean, -2.0);
+    sum += angle.runs_z - angle.runs_z_null_mean;
+    EXPECT_EQ(Of(r, Channel::kCurrent).null_replicates, 0);  // Gaussian: the i.i.d. null
+  }
+  EXPECT_LT(std::fabs(sum / 6.0), 0.73);
 }
 
 TEST(EncoderAdequacy, AnOffCentreEncoderDiscIsInadequateOnTheAngle) {

@@ -20,12 +20,11 @@
 // (adequacy.h, QuantiserNull).
 #include "adequacy.h"
 
-#include "fit_stages.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 
+#include "fit_stages.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/random.h"
 

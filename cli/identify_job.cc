@@ -147,7 +147,10 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
         v << "chi2/dof " << std::setprecision(3) << ch.chi2 / std::max(ch.chi2_dof, 1.0);
       }
       v << ", Ljung-Box p " << std::setprecision(2) << ch.ljung_box_p << ", runs z "
-        << std::setprecision(2) << ch.runs_z << ", stick-exit ratio " << ch.stick_ratio;
+        << std::setprecision(2) << ch.runs_z;
+      // An encoder's angle: its null is the quantiser's (SCHEMA.md, channels).
+      if (ch.null_replicates > 0) v << " (quantiser's null " << ch.runs_z_null_mean << ")";
+      v << ", stick-exit ratio " << ch.stick_ratio;
       return v.str();
     }
     return std::string("measured - fitted");

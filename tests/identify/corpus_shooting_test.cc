@@ -202,10 +202,9 @@ void ExpectEncoderFit(const Recording& r, double mu_factor, bool searched) {
   const double truth[3] = {r.mu, r.b_m, r.k_e};
   ASSERT_EQ(f.profiles.size(), 3u);
   for (size_t k = 0; k < 3; ++k) EXPECT_TRUE(Covers(f.profiles[k], truth[k])) << f.profiles[k].name;
-  // The angle channel's null is the quantiser's: far from the i.i.d.
-  // one's runs z of 0 (measured -4.6 to -4.7 on these records: a quarter
-  // of the samples in runs of more than a count per sample near whole
-  // counts), and its replicates counted.
+  // The angle channel's null is the quantiser's, with its replicates
+  // counted: its runs z far below the i.i.d. null's 0 (measured -4.70 on
+  // the 10 s record, -4.62 on the 20 s; -2 is 2 i.i.d. sd from 0).
   for (const ChannelFit& c : f.channels) {
     if (c.channel != Channel::kAngle) continue;
     EXPECT_EQ(c.null_replicates, 200);

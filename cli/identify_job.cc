@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "distributed_search.h"
 #include "errors.h"
 #include "job_common.h"
 #include "json_identify.h"
@@ -75,8 +76,30 @@ class IdentifyJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  // A worker's part: the same fit, whose starts stage it serves.
+  void Serve(const RunContext& ctx) override {
+    if (DistributesStarts()) identify::Fit(Experiments(), Options(ctx));
+  }
 
  private:
+  // Under mpirun the starts of a fit are spread over the processes (one
+  // start per work item); a model comparison runs on rank 0 alone.
+  bool DistributesStarts() const { return candidates_.empty(); }
+  std::vector<Experiment> Experiments() const {
+    std::vector<Experiment> experiments;
+    for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+    return experiments;
+  }
+  // The fit's options in this run: --threads, and the distributed starts.
+  FitOptions Options(const RunContext& ctx) const {
+    FitOptions options = options_;
+    if (ctx.threads) options.threads = *ctx.threads;
+    if (IsDistributed(ctx) && DistributesStarts()) {
+      const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, options.threads);
+      options.run_starts = DistributedStarts(*ctx.processes, stage);
+    }
+    return options;
+  }
   void WriteFitCsv(const fs::path& path, const Experiment& x, const identify::Trace& fit) const;
   void WritePlot(const fs::path& staging, const FitReport& r, const RunContext& ctx) const;
 
@@ -147,7 +170,10 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
         v << "chi2/dof " << std::setprecision(3) << ch.chi2 / std::max(ch.chi2_dof, 1.0);
       }
       v << ", Ljung-Box p " << std::setprecision(2) << ch.ljung_box_p << ", runs z "
-        << std::setprecision(2) << ch.runs_z << ", stick-exit ratio " << ch.stick_ratio;
+        << std::setprecision(2) << ch.runs_z;
+      // An encoder's angle: its null is the quantiser's (SCHEMA.md, channels).
+      if (ch.null_replicates > 0) v << " (quantiser's null " << ch.runs_z_null_mean << ")";
+      v << ", stick-exit ratio " << ch.stick_ratio;
       return v.str();
     }
     return std::string("measured - fitted");
@@ -184,12 +210,11 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
 }
 
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
-  FitOptions options = options_;
-  if (ctx.threads) options.threads = *ctx.threads;
-  std::vector<Experiment> experiments;
-  for (const ExperimentSpec& e : experiments_) experiments.push_back(e.experiment);
+  FitOptions options = Options(ctx);
+  const std::vector<Experiment> experiments = Experiments();
+  // The budget (limits) bounds a run on one process (SCHEMA.md).
   BudgetWatch watch(limits_);
-  options.simulator.budget = watch.budget();
+  if (!IsDistributed(ctx)) options.simulator.budget = watch.budget();
   // One fit, or the comparison's chosen candidate (the rest of the result
   // is that candidate's).
   identify::Comparison comparison;

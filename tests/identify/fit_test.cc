@@ -312,15 +312,21 @@ TEST(Progress, OneCallPerCeresIterationAndTheFitUnchanged) {
   }
 }
 
-TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
-  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+// Four starts over a box of mu and k_e.
+FitOptions FourStarts() {
   FitOptions o = PhysicsOnly();
   o.parameters = {Param("mu", 1.0), Param("k_e", kTruth.k_e)};
   o.parameters[0].lower = 0.5, o.parameters[0].upper = 2.0;
   o.parameters[1].lower = 0.03, o.parameters[1].upper = 0.1;
   o.starts = 4;
-  o.include_initial_guess = false;
   o.seed = 3;
+  return o;
+}
+
+TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
+  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+  FitOptions o = FourStarts();
+  o.include_initial_guess = false;
   const FitReport r = Fit({m.experiment}, o);
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_EQ(r.starts.size(), 4u);
@@ -336,6 +342,45 @@ TEST(MultiStart, ReportsEveryStartAndKeepsTheBest) {
   // The same seed gives the same starts.
   const FitReport again = Fit({m.experiment}, o);
   for (size_t i = 0; i < r.starts.size(); ++i) EXPECT_EQ(again.starts[i].initial, r.starts[i].initial);
+}
+
+// FitOptions::run_starts, the seam a distributed run uses: a runner that
+// fits the starts last to first gives bit for bit the report of the
+// default loop (first to last). Each start is a pure function of its index
+// (its own start point; every horizon stage resets the problem's caches
+// and finite-difference steps), so neither the order nor the starts run
+// before it on the shared problem may change it.
+TEST(MultiStart, StartsRunInReverseThroughTheRunnerGiveTheDefaultReport) {
+  const Made m = MakeExperiment(1.0, 0.5, 500, 0.0, 0.0, 1);
+  const FitOptions o = FourStarts();
+  const FitReport serial = Fit({m.experiment}, o);
+  ASSERT_TRUE(serial.ok) << serial.message;
+  int calls = 0;
+  FitOptions reversed = o;
+  reversed.run_starts = [&](int n, const StartFitter& fit_one, std::vector<StartOutcome>* out) {
+    EXPECT_EQ(n, 4);
+    EXPECT_EQ(out->size(), 4u);
+    for (int i = n - 1; i >= 0; --i, ++calls) (*out)[static_cast<size_t>(i)] = fit_one(i);
+    return true;
+  };
+  ExpectSameFit(Fit({m.experiment}, reversed), serial);
+  EXPECT_EQ(calls, 4);
+
+  // A runner that does not return the outcomes stops the fit.
+  FitOptions stopping = o;
+  stopping.run_starts = [](int, const StartFitter&, std::vector<StartOutcome>*) { return false; };
+  const FitReport stopped = Fit({m.experiment}, stopping);
+  EXPECT_FALSE(stopped.ok);
+  EXPECT_EQ(stopped.message, "stopped: the starts' outcomes were not returned");
+  // One that puts start 2's outcome in start 1's place fails it.
+  FitOptions misplacing = o;
+  misplacing.run_starts = [](int n, const StartFitter& fit_one, std::vector<StartOutcome>* out) {
+    for (int i = 0; i < n; ++i) (*out)[static_cast<size_t>(i)] = fit_one(i == 1 ? 2 : i);
+    return true;
+  };
+  const FitReport misplaced = Fit({m.experiment}, misplacing);
+  EXPECT_FALSE(misplaced.ok);
+  EXPECT_EQ(misplaced.message, "run_starts returned no outcome of start 1");
 }
 
 TEST(MultiStart, FailedStartsAreRecordedNotFatal) {

@@ -160,6 +160,35 @@ std::string Summary(const DesignProblem& problem, const SearchOptions& search,
   return msg.str();
 }
 
+// The samples of v(t) one budget measurement takes at the family's fastest
+// profile (see DesignProblem::IsValid), against kMaxVoltageSamples.
+bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::string* error) {
+  double samples = 0.0;
+  std::string what;
+  const int omega = family.IndexOf("omega_v");
+  const int period = family.IndexOf("period");
+  if (omega >= 0) {
+    const double k = family.kind == FamilyKind::kFourier ? family.harmonics : 1.0;
+    const double fastest = family.upper[static_cast<size_t>(omega)];
+    samples = 64.0 * t_a * k * fastest / internal::kTwoPi;
+    what = "omega_v up to " + FormatNumber(fastest) + " rad/s" +
+           (k > 1.0 ? " with " + FormatNumber(k) + " harmonics" : "");
+  } else if (period >= 0) {
+    const double shortest = family.lower[static_cast<size_t>(period)];
+    samples = t_a * family.knots / shortest;  // one per knot
+    what = "a period down to " + FormatNumber(shortest) + " s with " +
+           FormatNumber(family.knots) + " knots";
+  }
+  if (samples <= kMaxVoltageSamples) return true;
+  if (error) {
+    *error = "t_a = " + FormatNumber(t_a) + " s and " + what +
+             ": a budget check samples the voltage " + FormatNumber(samples, 2) +
+             " times, at most " + FormatNumber(kMaxVoltageSamples, 2) +
+             " (shorten t_a or narrow the bounds)";
+  }
+  return false;
+}
+
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -194,6 +223,7 @@ bool DesignProblem::IsValid(std::string* error) const {
   if (!scenario.IsValid(error) || !simulator.IsValid(error) || !family.IsValid(error) ||
       !budget.IsValid(error))
     return false;
+  if (!BudgetSamplesWithinLimit(family, scenario.t_a, error)) return false;
   if (!(t_skip >= 0.0) || !(t_skip < scenario.t_a))
     return fail("t_skip = " + FormatNumber(t_skip) + ": must be in [0, t_a = " +
                 FormatNumber(scenario.t_a) + ") [s]");

@@ -163,6 +163,11 @@ TEST(HostileInput, RequestsForMorePointsOrRowsThanTheLimits) {
   ExpectRefused({R"({"job": "synthesize", "synthesize": {"sample_rate": 1e6}})"});
   ExpectRefused({R"({"job": "optimize", "family": {"type": "sine"}, "budget": {"v_peak": 8},
       "search": {"max_evaluations": 1e9}})"});
+  // 3.7e8 samples of the voltage per budget check (t_a 3000 s, 4 harmonics
+  // up to 3000 rad/s): found by the job parser's fuzzer as a 60 s, 1.4 GB
+  // validation.
+  ExpectRefused({R"({"job": "optimize", "t_a": 3000, "budget": {"v_peak": 6},
+      "family": {"type": "fourier", "harmonics": 4, "bounds": {"omega_v": [1, 3000]}}})"});
   // An ensemble beyond 10^7 samples (the 10^8 the parser once took would
   // hold 900 MB of bookkeeping).
   ExpectRefused({R"({"job": "ensemble", "ensemble": {"samples": 100000000,

@@ -25,6 +25,33 @@ TEST(DesignProblem, WithoutABudgetIsRefusedWithAnExplanation) {
   EXPECT_FALSE(r.ok);
 }
 
+TEST(DesignProblem, BudgetMeasurementsBeyondTheSampleLimitAreRefused) {
+  // The paper's design: 64 t_a K max(omega_v) / 2 pi = 64 * 30 * 4 * 100 /
+  // 2 pi = 1.2e5 samples per budget check, far inside the 1e7 limit.
+  DesignProblem p;
+  p.family = ProfileFamily::Default(FamilyKind::kFourier, 8.0, 4);
+  p.budget.v_peak = 6.0;
+  p.scenario.t_a = 30.0;
+  std::string error;
+  ASSERT_TRUE(p.IsValid(&error)) << error;
+  // t_a = 3000 s with omega_v up to 3000 rad/s: 64 * 3000 * 4 * 3000 / 2 pi
+  // = 3.7e8 samples, 37 times the limit (a validation that took > 60 s and
+  // 1.4 GB without it).
+  p.scenario.t_a = 3000.0;
+  p.family.upper[static_cast<size_t>(p.family.IndexOf("omega_v"))] = 3000.0;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("t_a = 3000 s and omega_v up to 3000 rad/s with 4 harmonics"),
+            std::string::npos) << error;
+  // The piecewise-linear family: one sample per knot, t_a N / min(period) =
+  // 3000 * 8 / 1e-3 = 2.4e7 > 1e7; a period down to 1e-2 s gives 2.4e6.
+  p.family = ProfileFamily::Default(FamilyKind::kPiecewiseLinear, 8.0, 8);
+  p.family.lower[0] = 1e-3;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("a period down to 0.001 s with 8 knots"), std::string::npos) << error;
+  p.family.lower[0] = 1e-2;
+  EXPECT_TRUE(p.IsValid(&error)) << error;
+}
+
 TEST(DesignProblem, BudgetBelowTheFamilysReachIsDetected) {
   DesignProblem p;
   p.family = ProfileFamily::Default(FamilyKind::kSine, 8.0);

@@ -3,9 +3,11 @@
 // Format (as csv.h): a header row naming the columns, then rows of numbers.
 // Columns: t [s] (required), current [A], angle [rad, unwrapped encoder
 // angle], voltage [V] (optional); other columns are ignored; either of
-// current and angle may be absent, not both. Errors name the file, the line
+// current and angle may be absent, not both. Times are the recorder's clock
+// and may start anywhere, before 0 included (the identify job's time_origin
+// says which time is the simulation's t = 0). Errors name the file, the line
 // and the column: a missing required column, text in a number field, NaN or
-// infinity, time not strictly increasing, a negative first time.
+// infinity, time not strictly increasing.
 #ifndef STICKSLIP_CLI_TRACE_CSV_H_
 #define STICKSLIP_CLI_TRACE_CSV_H_
 

@@ -6,7 +6,7 @@
 // Contract checked: only InputError leaves the readers; what they return
 // holds only numbers of the supported magnitude (input_limits.h), a table's
 // columns are as long as its row list, and a trace's times increase
-// strictly from t >= 0.
+// strictly (from any first time: the recorder's clock, trace_csv.h).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -56,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     columns.voltage = (mode & 32) != 0;
     const stickslip::identify::Trace trace =
         stickslip::cli::ParseTraceCsv(text, "t.csv", columns);
-    Check(!trace.t.empty() && trace.t[0] >= 0.0);
+    Check(!trace.t.empty());
     for (size_t i = 1; i < trace.t.size(); ++i) Check(trace.t[i] > trace.t[i - 1]);
     Check(trace.has_current() || trace.has_angle());
     for (const std::vector<double>* xs : {&trace.t, &trace.current, &trace.angle, &trace.voltage}) {

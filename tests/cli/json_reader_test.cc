@@ -5,6 +5,7 @@
 #include "errors.h"
 #include "json_reader.h"
 #include "suggest.h"
+#include "trace_csv.h"
 
 namespace stickslip::cli {
 namespace {
@@ -120,6 +121,20 @@ TEST(Csv, RejectsRowsWithTheWrongNumberOfFields) {
   const std::string e =
       InputErrorOf([] { ParseCsvColumns("t,v\n0,1\n1,2,3\n", {"t", "v"}, "v.csv"); });
   EXPECT_NE(e.find("v.csv:3: expected 2 comma-separated fields"), std::string::npos) << e;
+}
+
+TEST(TraceCsv, TimesMayStartBeforeZeroAndRoundTrip) {
+  // The time column is the recorder's clock: the simulation's t = 0 is the
+  // job's time_origin (by default the first sample), so a record may start
+  // at any time, negative included. The text is the input the CSV reader's
+  // fuzzer reduced this to (an ignored column "an" with a non-number).
+  const identify::Trace trace = ParseTraceCsv("t,current,an\n-3200,1,.086n", "t.csv", {});
+  EXPECT_EQ(trace.t, (std::vector<double>{-3200.0}));
+  EXPECT_EQ(trace.current, (std::vector<double>{1.0}));
+  EXPECT_FALSE(trace.has_angle());
+  const identify::Trace again = ParseTraceCsv(TraceToCsv(trace), "again.csv", {});
+  EXPECT_EQ(again.t, trace.t);
+  EXPECT_EQ(again.current, trace.current);
 }
 
 TEST(FormatNumber, RoundTripsExactly) {

@@ -231,7 +231,7 @@ mode_sanitize() {
     STEP="running the MPI tests under ASan + UBSan"
     regex=$(ctest_regex_for "${mpi_tests[@]}")
     say "running: ctest --test-dir build-sanitize -L '$regex' (ASan + UBSan, no leak check)"
-    ASAN_OPTIONS=${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0} \
+    ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" \
       ctest --test-dir build-sanitize --output-on-failure -j2 -L "$regex"
   fi
   say "the sanitized tests passed"

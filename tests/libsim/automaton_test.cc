@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "flow.h"
+#include "rig.h"
 #include "state.h"
 #include "stickslip/scenario.h"
 
@@ -16,7 +17,6 @@ namespace {
 
 using internal::Automaton;
 using internal::Crossing;
-using internal::Flow;
 using internal::kAlpha;
 using internal::kCurrent;
 using internal::kMaxWitnesses;
@@ -28,26 +28,7 @@ using internal::WitnessKind;
 
 constexpr double kHalfPi = 1.5707963267948966;
 
-// The paper's rig (defaults of ModelParameters, v = 4 + 4 sin(30 t) V) with
-// its flow and automaton, as a run configures them.
-struct Rig {
-  explicit Rig(bool split = true) { Configure(split); }
-  void Configure(bool split) {
-    flow.Configure(scenario.model, &scenario.voltage, split);
-    automaton.Configure(scenario.model, &flow, split);
-  }
-  // f(t, y) in location q.
-  void Rhs(const Location& q, double t, const double* y, double* dy) {
-    flow.SetMode(q.mode, q.sigma, q.s_sign);
-    flow.Rhs(t, y, dy);
-  }
-  Rig(const Rig&) = delete;
-  Rig& operator=(const Rig&) = delete;
-
-  Scenario scenario;
-  Flow flow;
-  Automaton automaton;
-};
+using test::Rig;
 
 // k_e = 0.0533 N m/A; mu m g d = 1 * 5 * 9.81 * 0.01 = 0.4905 N m.
 constexpr double kKe = 0.0533;
@@ -156,16 +137,10 @@ TEST(Automaton, EnteringSlipAtADeadCentreTakesTheHalfTurnAhead) {
   EXPECT_EQ(rig.automaton.Enter(Mode::kSlipNegative, y).s_sign, -1.0);
 }
 
-// Location of `mode` entered at y (copied: Enter may zero omega).
-Location At(const Rig& rig, Mode mode, const double* y) {
-  double copy[kStateSize] = {y[0], y[1], y[2]};
-  return rig.automaton.Enter(mode, copy);
-}
-
 TEST(Reset, SlipReachingRestWithTorqueBelowCapacitySticks) {
   Rig rig;
   double y[kStateSize] = {kHalfPi, -1e-13, 5.0};  // just past omega = 0; T = 0.2665 < F
-  const Location q = At(rig, Mode::kSlipPositive, y);
+  const Location q = rig.At(Mode::kSlipPositive, y);
   const Transition tr = rig.automaton.Reset(q, 0, 0.0, y);
   EXPECT_TRUE(tr.event);
   EXPECT_EQ(tr.kind, EventKind::kStickOnset);
@@ -180,7 +155,7 @@ TEST(Reset, SlipReachingRestWithTorqueBelowCapacitySticks) {
 TEST(Reset, SlipReachingRestWithTorqueBeyondCapacityAgainstItReverses) {
   Rig rig;
   double y[kStateSize] = {kHalfPi, -1e-13, -10.0};  // T = -0.533, |T| > F
-  const Transition tr = rig.automaton.Reset(At(rig, Mode::kSlipPositive, y), 0, 0.0, y);
+  const Transition tr = rig.automaton.Reset(rig.At(Mode::kSlipPositive, y), 0, 0.0, y);
   EXPECT_TRUE(tr.event);
   EXPECT_EQ(tr.kind, EventKind::kReversal);
   EXPECT_EQ(tr.next.mode, Mode::kSlipNegative);
@@ -192,7 +167,7 @@ TEST(Reset, SlipReachingRestWithTorqueBeyondCapacityAgainstItReverses) {
 TEST(Reset, SlipReachingRestWithTorqueBeyondCapacityAlongItRestarts) {
   Rig rig;
   double y[kStateSize] = {kHalfPi, 1e-13, -10.0};
-  const Transition tr = rig.automaton.Reset(At(rig, Mode::kSlipNegative, y), 0, 0.0, y);
+  const Transition tr = rig.automaton.Reset(rig.At(Mode::kSlipNegative, y), 0, 0.0, y);
   EXPECT_TRUE(tr.event);
   EXPECT_EQ(tr.kind, EventKind::kSameDirectionRestart);
   EXPECT_EQ(tr.next.mode, Mode::kSlipNegative);
@@ -203,7 +178,7 @@ TEST(Reset, BreakawayStartsSlipInTheDrivesDirection) {
   Rig rig;
   for (int slot : {0, 1}) {
     double y[kStateSize] = {2.0, 0.0, slot == 0 ? 9.0 : -9.0};
-    const Transition tr = rig.automaton.Reset(At(rig, Mode::kStick, y), slot, 0.0, y);
+    const Transition tr = rig.automaton.Reset(rig.At(Mode::kStick, y), slot, 0.0, y);
     EXPECT_TRUE(tr.event);
     EXPECT_EQ(tr.kind, EventKind::kStickExit);
     EXPECT_EQ(tr.next.mode, slot == 0 ? Mode::kSlipPositive : Mode::kSlipNegative);
@@ -220,7 +195,7 @@ TEST(Reset, DeadCentreFlipsTheHalfTurnWithoutAnEvent) {
   Rig rig;
   // Slip+ just past alpha = pi: sin < 0, so s_sign sin(alpha) fell through 0.
   double y[kStateSize] = {3.1415926535897936, 20.0, 5.0};
-  Location q = At(rig, Mode::kSlipPositive, y);
+  Location q = rig.At(Mode::kSlipPositive, y);
   q.s_sign = 1.0;  // the half turn (0, pi) that has just ended
   double g[kMaxWitnesses];
   rig.automaton.Values(q, 0.0, y, g);
@@ -240,7 +215,7 @@ TEST(Reset, DeadCentreFlipsTheHalfTurnWithoutAnEvent) {
   Rig plain(false);
   double dy_new[kStateSize], dy_plain[kStateSize], dy_old[kStateSize];
   rig.Rhs(tr.next, 0.0, y, dy_new);
-  plain.Rhs(At(plain, Mode::kSlipPositive, y), 0.0, y, dy_plain);
+  plain.Rhs(plain.At(Mode::kSlipPositive, y), 0.0, y, dy_plain);
   rig.Rhs(q, 0.0, y, dy_old);
   for (int i = 0; i < kStateSize; ++i) EXPECT_EQ(dy_new[i], dy_plain[i]) << i;
   EXPECT_NE(dy_old[kOmega], dy_plain[kOmega]);
@@ -252,18 +227,18 @@ TEST(Witnesses, ValuesAreTheHandComputedOnes) {
   double g[kMaxWitnesses];
   // Stick at pi/2 (sin = 1 exactly), c = 10 A: k_e c -+ F = 0.533 -+ 0.4905.
   // Each value is two roundings of numbers < 1: 1e-15 is a few ulp.
-  rig.automaton.Values(At(rig, Mode::kStick, y), 0.0, y, g);
+  rig.automaton.Values(rig.At(Mode::kStick, y), 0.0, y, g);
   EXPECT_NEAR(g[0], 0.533 - kMgdMu, 1e-15);
   EXPECT_NEAR(g[1], 0.533 + kMgdMu, 1e-15);
   // Slip- at alpha = 4 rad (sin 4 = -0.7568024953079282), omega = -2.5.
   double z[kStateSize] = {4.0, -2.5, 1.0};
-  rig.automaton.Values(At(rig, Mode::kSlipNegative, z), 0.0, z, g);
+  rig.automaton.Values(rig.At(Mode::kSlipNegative, z), 0.0, z, g);
   EXPECT_EQ(g[0], -2.5);
   // s_sign = -1 on this half turn: -sin 4 > 0. The fast kernel is < 1 ulp.
   EXPECT_NEAR(g[1], 0.7568024953079282, 2e-16);
   // A location with fewer witnesses than slots reads 1 in the rest.
   Rig plain(false);
-  plain.automaton.Values(At(plain, Mode::kSlipNegative, z), 0.0, z, g);
+  plain.automaton.Values(plain.At(Mode::kSlipNegative, z), 0.0, z, g);
   EXPECT_EQ(g[1], 1.0);
 }
 
@@ -272,7 +247,7 @@ TEST(Witnesses, RatesAreTheHandComputedOnes) {
   // Stick at t = 0 (v = 4 V), c = 10 A: dc/dt = (4 - 0.307 * 10) / 1.88e-4
   // = 4946.808510638299 A/s, times k_e = 263.66489361702133 N m/s.
   double y[kStateSize] = {kHalfPi, 0.0, 10.0}, dy[kStateSize];
-  const Location stick = At(rig, Mode::kStick, y);
+  const Location stick = rig.At(Mode::kStick, y);
   rig.Rhs(stick, 0.0, y, dy);
   double g, rate;
   rig.automaton.ValueAndRate(stick, 0, y, dy, &g, &rate);
@@ -281,7 +256,7 @@ TEST(Witnesses, RatesAreTheHandComputedOnes) {
   EXPECT_NEAR(g, 0.533 - kMgdMu, 1e-15);
   // Slip+ at rest at pi/2: J omega' = k_e c - mu m g d = 0.533 - 0.4905 =
   // 0.0425 N m, J = j_m + m d^2 = 6.21e-4 kg m^2: omega' = 68.43800322061198.
-  const Location slip = At(rig, Mode::kSlipPositive, y);
+  const Location slip = rig.At(Mode::kSlipPositive, y);
   rig.Rhs(slip, 0.0, y, dy);
   rig.automaton.ValueAndRate(slip, 0, y, dy, &g, &rate);
   EXPECT_EQ(g, 0.0);
@@ -291,7 +266,7 @@ TEST(Witnesses, RatesAreTheHandComputedOnes) {
   // Dead centre: d/dt (s_sign sin alpha) = s_sign cos(alpha) omega; at
   // alpha = 3, omega = 7: cos 3 = -0.9899924966004454.
   double z[kStateSize] = {3.0, 7.0, 1.0};
-  const Location turn = At(rig, Mode::kSlipPositive, z);
+  const Location turn = rig.At(Mode::kSlipPositive, z);
   rig.Rhs(turn, 0.0, z, dy);
   rig.automaton.ValueAndRate(turn, 1, z, dy, &g, &rate);
   EXPECT_NEAR(g, 0.1411200080598672, 1e-16);  // sin 3, libm
@@ -306,7 +281,7 @@ TEST(Witnesses, RatesAreTheDerivativeAlongTheFlow) {
   for (Mode m : {Mode::kStick, Mode::kSlipPositive, Mode::kSlipNegative}) {
     double y[kStateSize] = {2.0, m == Mode::kStick ? 0.0 : (m == Mode::kSlipPositive ? 5.0 : -5.0),
                             8.0};
-    const Location q = At(rig, m, y);
+    const Location q = rig.At(m, y);
     double dy[kStateSize];
     rig.Rhs(q, 0.3, y, dy);
     for (int slot = 0; slot < q.witnesses.size; ++slot) {

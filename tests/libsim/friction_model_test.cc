@@ -12,15 +12,14 @@
 #include "automaton.h"
 #include "energy_ledger.h"
 #include "flow.h"
+#include "rig.h"
 #include "state.h"
 #include "stickslip/scenario.h"
 
 namespace stickslip {
 namespace {
 
-using internal::Automaton;
 using internal::Crossing;
-using internal::Flow;
 using internal::kAlpha;
 using internal::kCurrent;
 using internal::kMaxWitnesses;
@@ -31,26 +30,7 @@ using internal::ResetKind;
 using internal::Transition;
 using internal::WitnessKind;
 
-// A scenario's flow and automaton, as a run configures them.
-struct Rig {
-  Rig(const Scenario& s, bool split) : scenario(s) {
-    flow.Configure(scenario.model, &scenario.voltage, split);
-    automaton.Configure(scenario.model, &flow, split);
-  }
-  Rig(const Rig&) = delete;
-  Rig& operator=(const Rig&) = delete;
-  void Rhs(const Location& q, double t, const double* y, double* dy) {
-    flow.SetMode(q.mode, q.sigma, q.s_sign, q.mu_kinetic, q.mu_static);
-    flow.Rhs(t, y, dy);
-  }
-  Location At(Mode mode, const double* y) const {
-    double copy[kStateSize] = {y[0], y[1], y[2]};
-    return automaton.Enter(mode, copy);
-  }
-  Scenario scenario;
-  Flow flow;
-  Automaton automaton;
-};
+using test::Rig;
 
 // J omega' of the paper's slip field at y (sigma = sign of omega), by hand
 // (docs/model.md section 3), for a kinetic coefficient mu_k and c_v.

@@ -9,6 +9,8 @@
 //   remove-entry      one entry of a directory being removed (DIR.old, a stale
 //                     DIR.partial) is gone; its stamp is removed last
 //   journal-record    a journal record (a sweep point, ...) has been written
+//   stamp-written     a directory's stamp is written to its ".tmp" file, not
+//                     yet renamed into place (first pass: a fresh DIR.partial)
 // Unset, as for every user, a crash point costs one branch on a cached
 // flag. The tests in tests/cli/crash_recovery_test.cc use it.
 #ifndef STICKSLIP_CLI_FAULT_H_

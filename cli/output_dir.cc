@@ -45,19 +45,30 @@ std::string StampState(const fs::path& dir) {
   return second.empty() ? kStaging : second;
 }
 
-bool IsEmptyDirectory(const fs::path& dir) {
+// True if `dir` is a directory holding nothing, or nothing but a stamp
+// being written (".stickslip-dir.tmp": a kill after a fresh directory was
+// made and before its first stamp was renamed into place leaves just that).
+bool IsEmptyButForAStampInTheMaking(const fs::path& dir) {
   std::error_code ec;
-  return fs::is_directory(dir, ec) && fs::is_empty(dir, ec) && !ec;
+  if (!fs::is_directory(dir, ec) || ec) return false;
+  const std::string tmp = std::string(OutputDirectory::kStampFile) + ".tmp";
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().filename() != tmp) return false;
+  }
+  return !ec;
 }
 
 // True if `dir` may be removed or reused: it is ours (stamped) or empty.
-bool IsOurs(const fs::path& dir) { return !StampState(dir).empty() || IsEmptyDirectory(dir); }
+bool IsOurs(const fs::path& dir) {
+  return !StampState(dir).empty() || IsEmptyButForAStampInTheMaking(dir);
+}
 
 // Writes the stamp with `state` into `dir`, replacing any (atomically: a
 // crash leaves the old stamp or the new one).
 void WriteStamp(const fs::path& dir, const char* state) {
   const fs::path tmp = dir / (std::string(OutputDirectory::kStampFile) + ".tmp");
   WriteTextFile(tmp, std::string(OutputDirectory::kStampText) + "\n" + state + "\n");
+  CrashPoint("stamp-written");
   std::error_code ec;
   fs::rename(tmp, dir / OutputDirectory::kStampFile, ec);
   if (ec) Fail("stamp", dir, ec);

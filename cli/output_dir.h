@@ -11,7 +11,9 @@
 // whose first line is kStampText and whose second line is "state: staging"
 // or "state: complete" (written just before the commit renames). A
 // DIR.partial or DIR.old is only ever removed or reused if it holds the stamp
-// or is empty; anything else there is the user's, and the constructor
+// or is empty (or holds nothing but the stamp's ".tmp" file, which a kill
+// leaves while a new directory's first stamp is written); anything else
+// there is the user's, and the constructor
 // refuses it (InputError, exit code 2) before anything is written.
 //
 // Crash recovery (Recover(), at the start of every run): a kill between the

@@ -89,7 +89,10 @@ TEST(CrashRecovery, SimulateKilledAtEachCommitRenameLosesNothing) {
     const char* name;
     std::set<std::string> left;  // what the kill leaves beside the result
   };
-  for (const Point& point : {Point{"commit-marked", {"res", "res.partial"}},
+  // First stamp of a fresh res.partial written but not renamed into place:
+  // res.partial holds only ".stickslip-dir.tmp", still known for ours.
+  for (const Point& point : {Point{"stamp-written", {"res", "res.partial"}},
+                             Point{"commit-marked", {"res", "res.partial"}},
                              Point{"commit-moved-old", {"res.old", "res.partial"}},
                              Point{"commit-moved-new", {"res", "res.old"}},
                              // Removing res.old: one file gone, its stamp kept

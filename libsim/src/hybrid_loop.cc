@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "energy_ledger.h"
@@ -119,6 +120,14 @@ bool HybridLoop::Locate(double* t_event, int slot) {
 bool HybridLoop::ReStep(double t_event) {
   const double t_prev = integ_->LastStepStart();
   if (!(t_event > t_prev)) return true;
+  // A root a sliver after the step's start, closer than any step can be
+  // taken (a run that starts on a witness's surface, as a shooting window
+  // may): the continuous output there is the start point to rounding.
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  if (!(t_event - t_prev > 64.0 * kEps * std::max(1.0, std::fabs(t_prev)))) {
+    integ_->Interpolate(t_event, y_);
+    return true;
+  }
   // The continuous output reproduces the step's start point exactly.
   integ_->Interpolate(t_prev, tmp_);
   system_.SuspendWitnesses(true);

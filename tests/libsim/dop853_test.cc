@@ -308,6 +308,37 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
 }
 
 
+TEST(Dop853, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
+  // Regression: a start in slip with |omega0| = 1e-14 rad/s against the
+  // drive (as a multiple-shooting window may start, its state fitted) puts
+  // the omega = 0 crossing ~5e-16 s after t0, inside DOP853's first step;
+  // re-stepping to a root closer than any step could be taken failed
+  // ("step size 4.8e-16 too small"). The reference: CVODE Adams from the same
+  // start. mu = 1.5 with a static coefficient 1.2 mu (the case found), 3 s,
+  // not chaotic, so a start 1e-14 rad/s off changes nothing measurable.
+  for (double omega0 : {1e-14, -1e-14}) {
+    SCOPED_TRACE(omega0);
+    Scenario s = PaperAt(1.5);
+    s.model.mu_static = 1.8;
+    s.t_a = 3.0;
+    s.initial.omega0 = omega0;
+    const SimulationResult ref = Simulate(s, AdamsReference());
+    const SimulationResult r = Simulate(s, SimulatorOptions{});
+    ASSERT_TRUE(ref.ok) << ref.message;
+    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_EQ(r.events.size(), ref.events.size());
+    ASSERT_FALSE(r.events.empty());
+    EXPECT_LT(r.events.front().t, 1e-12);  // the crossing right after the start
+    for (size_t k = 0; k < r.events.size(); ++k) {
+      EXPECT_EQ(r.events[k].kind, ref.events[k].kind) << k;
+      // As in AgreesWithCvodeAdamsOnTracesAndEvents: 1e-8 s leaves a factor
+      // ~100 over the methods' measured agreement.
+      EXPECT_NEAR(r.events[k].t, ref.events[k].t, 1e-8) << k;
+    }
+    EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-8);
+  }
+}
+
 TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
   // 3 s at mu = 1.0: slip arcs (DOP853) and stick arcs (closed form, whose
   // scan steps are 1/256 of the voltage period = 8.2e-4 s by themselves).

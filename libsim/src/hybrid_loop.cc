@@ -10,6 +10,19 @@
 
 namespace stickslip {
 namespace internal {
+namespace {
+
+// True if `later` is no more than a few rounding units after t: closer than
+// any integrator step can reach (DOP853 refuses steps below 16 eps |t|), and
+// so the same instant for the flow. Runs meet such slivers when an event
+// lands on a voltage kink or the horizon, or a run starts just short of a
+// witness's surface (as a shooting window may).
+bool WithinASliverAfter(double t, double later) {
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  return !(later - t > 64.0 * kEps * std::max(1.0, std::fabs(t)));
+}
+
+}  // namespace
 
 HybridLoop::HybridLoop(HybridSystem* system, IntegratorSet* integrators, const Scenario& scenario,
                        const SimulatorOptions& options, const RecordOptions& record,
@@ -57,6 +70,14 @@ void HybridLoop::Execute(double t0, const double* y0) {
   res_->ok = true;
   res_->message = "ok";
   while (t < t_a) {
+    // Kinks at t or a sliver after it (an event on a kink) are passed: the
+    // voltage is continuous there, and a restarting integrator was restarted
+    // by the event.
+    while (next_kink < kinks.size() && WithinASliverAfter(t, kinks[next_kink])) ++next_kink;
+    if (WithinASliverAfter(t, t_a)) {  // an event a sliver before the horizon ends the run
+      t = t_a;
+      break;
+    }
     const double t_stop = next_kink < kinks.size() ? std::min(kinks[next_kink], t_a) : t_a;
     integ_->SetStopTime(t_stop);
     double t_new = t;
@@ -120,11 +141,9 @@ bool HybridLoop::Locate(double* t_event, int slot) {
 bool HybridLoop::ReStep(double t_event) {
   const double t_prev = integ_->LastStepStart();
   if (!(t_event > t_prev)) return true;
-  // A root a sliver after the step's start, closer than any step can be
-  // taken (a run that starts on a witness's surface, as a shooting window
-  // may): the continuous output there is the start point to rounding.
-  constexpr double kEps = std::numeric_limits<double>::epsilon();
-  if (!(t_event - t_prev > 64.0 * kEps * std::max(1.0, std::fabs(t_prev)))) {
+  // A root a sliver after the step's start: the continuous output there is
+  // the start point to rounding.
+  if (WithinASliverAfter(t_prev, t_event)) {
     integ_->Interpolate(t_event, y_);
     return true;
   }

@@ -2,6 +2,7 @@
 // the DOP853 table against the Runge-Kutta order conditions, the fast sincos
 // against libm, the closed-form stick current against its differential
 // equation, and whole runs against the SUNDIALS methods.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -336,6 +337,65 @@ TEST(Dop853, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
       EXPECT_NEAR(r.events[k].t, ref.events[k].t, 1e-8) << k;
     }
     EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-8);
+  }
+}
+
+// A table of the paper's 10 V, 1 Hz sine sampled every 10 ms over 3 s (300
+// kinks), and the same table with one more, collinear knot at `t_knot`:
+// the same voltage to rounding, one more kink.
+VoltageProfile SineTable(double t_knot = -1.0) {
+  VoltageProfile v;
+  v.kind = VoltageKind::kPiecewiseLinear;
+  for (int j = 0; j <= 300; ++j) {
+    v.times.push_back(0.01 * j);
+    v.values.push_back(10.0 * std::sin(2.0 * M_PI * 0.01 * j));
+  }
+  if (t_knot > 0.0) {
+    const size_t i = std::upper_bound(v.times.begin(), v.times.end(), t_knot) - v.times.begin();
+    const double w = (t_knot - v.times[i - 1]) / (v.times[i] - v.times[i - 1]);
+    v.times.insert(v.times.begin() + i, t_knot);
+    v.values.insert(v.values.begin() + i, v.values[i - 1] + w * (v.values[i] - v.values[i - 1]));
+  }
+  return v;
+}
+
+TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
+  // Regression: an event within a few ulps of a voltage kink (before, on or
+  // after it) or of t_a left a step of 0 - 7e-16 s to the kink or horizon,
+  // which DOP853 refused ("step size 1.4e-17 too small"). Each event of a
+  // 3 s run at mu = 1.5 (not chaotic) gets a kink at its time shifted by
+  // -3 .. 3 ulps, then the horizon there: every run ends ok, the kink run
+  // with the events and stick time of the run without it (1e-8 s: the
+  // bound of AgreesWithCvodeAdamsOnTracesAndEvents; the voltage is the same
+  // to rounding, only the step sequence differs), the short run at its
+  // horizon with the events up to it.
+  Scenario s = PaperAt(1.5);
+  s.t_a = 3.0;
+  s.voltage = SineTable();
+  const SimulationResult base = Simulate(s, SimulatorOptions{});
+  ASSERT_TRUE(base.ok) << base.message;
+  ASSERT_GE(base.events.size(), 8u);  // stick entries and exits to land on
+  for (size_t k = 1; k < base.events.size(); ++k) {
+    for (int shift = -3; shift <= 3; ++shift) {
+      SCOPED_TRACE("event " + std::to_string(k) + ", " + std::to_string(shift) + " ulps");
+      double t_e = base.events[k].t;
+      for (int i = 0; i < std::abs(shift); ++i) t_e = std::nextafter(t_e, shift > 0 ? 1e9 : -1e9);
+      Scenario on_kink = s;
+      on_kink.voltage = SineTable(t_e);
+      const SimulationResult r = Simulate(on_kink, SimulatorOptions{});
+      ASSERT_TRUE(r.ok) << r.message;
+      EXPECT_EQ(r.events.size(), base.events.size());
+      EXPECT_NEAR(r.stick_time, base.stick_time, 1e-8);
+      Scenario short_run = s;
+      short_run.t_a = t_e;
+      const SimulationResult h = Simulate(short_run, SimulatorOptions{});
+      ASSERT_TRUE(h.ok) << h.message;
+      EXPECT_EQ(h.t_end, t_e);
+      // Events 0 .. k-1 for sure; event k itself when it falls on or before
+      // the horizon.
+      EXPECT_GE(h.events.size(), k);
+      EXPECT_LE(h.events.size(), k + 1);
+    }
   }
 }
 

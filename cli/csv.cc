@@ -1,9 +1,11 @@
 #include "csv.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -138,6 +140,14 @@ CsvColumns ParseCsvColumns(const std::string& text,
     const std::string_view trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     const std::string where = display_name + ":" + std::to_string(line_number);
+    // Counted before the split: a line of 10^7 empty fields would hold
+    // gigabytes as views and names.
+    const size_t commas = static_cast<size_t>(std::count(line.begin(), line.end(), ','));
+    if (commas >= kMaxCsvColumns) {
+      throw InputError(std::to_string(commas + 1) + " comma-separated fields; at most " +
+                           std::to_string(kMaxCsvColumns) + " columns",
+                       where);
+    }
     const std::vector<std::string_view> fields = SplitFields(line);
     if (!have_header) {
       for (std::string_view f : fields) out.header.push_back(Unquote(f));
@@ -184,7 +194,8 @@ CsvColumns ParseCsvColumns(const std::string& text,
 
 std::string ReadInputFile(const fs::path& path, size_t max_bytes,
                           const std::string& display_name) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Non-blocking: opening a pipe that no process writes to returns at once.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     throw InputError("cannot read file: " + std::string(std::strerror(errno)), display_name);
   }
@@ -193,11 +204,25 @@ std::string ReadInputFile(const fs::path& path, size_t max_bytes,
     ::close(fd);
     throw InputError("is a directory, not a file", display_name);
   }
+  const bool regular = S_ISREG(st.st_mode);
   std::string text;
   char buffer[1 << 16];
   while (true) {
+    // A pipe or device (a job from `<(generate)`, a named pipe) must
+    // deliver within kMaxInputWaitMs of each read.
+    if (!regular) {
+      struct pollfd p {fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, kMaxInputWaitMs);
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready == 0) {
+        ::close(fd);
+        throw InputError("no data for " + std::to_string(kMaxInputWaitMs / 1000) +
+                             " s (a pipe or device nothing writes to)",
+                         display_name);
+      }
+    }
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n < 0) {
       const int error = errno;
       ::close(fd);

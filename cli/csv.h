@@ -34,8 +34,9 @@ CsvColumns ParseCsvColumns(const std::string& text,
 
 // The contents of `path`, read to the end but not beyond `max_bytes`.
 // Throws InputError located at `display_name`: the file cannot be opened
-// (with the system's reason), is a directory, cannot be read, or is longer
-// than max_bytes (so /dev/zero is an error, not an endless read).
+// (with the system's reason), is a directory, cannot be read, is longer
+// than max_bytes (so /dev/zero is an error, not an endless read), or is a
+// pipe or device that delivers nothing for kMaxInputWaitMs.
 std::string ReadInputFile(const std::filesystem::path& path, size_t max_bytes,
                           const std::string& display_name);
 

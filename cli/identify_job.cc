@@ -7,6 +7,7 @@
 
 #include "distributed_search.h"
 #include "errors.h"
+#include "input_limits.h"
 #include "job_common.h"
 #include "json_identify.h"
 #include "json_libsim.h"
@@ -312,6 +313,10 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
     if (!list->is_array() || list->empty()) {
       top.TypeError("experiments", "a non-empty array of experiment objects");
     }
+    if (list->size() > kMaxExperiments) {
+      throw InputError("experiments: " + std::to_string(list->size()) + " experiments; at most " +
+                       std::to_string(kMaxExperiments));
+    }
     for (size_t i = 0; i < list->size(); ++i) {
       JsonObject e((*list)[i], "experiments[" + std::to_string(i) + "]");
       experiments.push_back(ReadExperiment(e, base, false, ctx.job_dir));
@@ -336,6 +341,21 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   if (!options.IsValid(&error)) throw InputError("fit." + error);
   if (options.method == identify::FitMethod::kMultipleShooting) {
     CheckMultipleShooting(experiments, has_trace);
+  } else if (options.horizon_start > 0.0) {
+    // Horizons h0, h0 g, h0 g^2, ... up to the longest record.
+    double span = 0.0;
+    for (const ExperimentSpec& e : experiments) {
+      const std::vector<double>& t = e.experiment.trace.t;
+      if (!t.empty()) span = std::max(span, t.back() - t.front());
+    }
+    const double stages =
+        std::log(std::max(1.0, span / options.horizon_start)) / std::log(options.horizon_growth);
+    if (stages > kMaxHorizonStages) {
+      throw InputError("fit.horizon_start = " + FormatNumber(options.horizon_start) +
+                       ", horizon_growth = " + FormatNumber(options.horizon_growth) + ": " +
+                       FormatNumber(std::ceil(stages)) + " horizon stages to the record's " +
+                       FormatNumber(span) + " s; at most " + std::to_string(kMaxHorizonStages));
+    }
   }
   // Enough data for the parameters: per-experiment names count once each.
   size_t p = 0;

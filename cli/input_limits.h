@@ -16,6 +16,9 @@ namespace stickslip::cli {
 // an error after this many bytes. 16 MiB holds a piecewise-linear table of
 // about 10^6 knots inline.
 inline constexpr size_t kMaxJobFileBytes = 16u << 20;
+// A job file that is a pipe or a device must deliver its next bytes within
+// this time [ms] (a named pipe with no writer would otherwise block for ever).
+inline constexpr int kMaxInputWaitMs = 5000;
 // Data files (voltage tables, traces) are read whole, up to this many bytes.
 inline constexpr size_t kMaxDataFileBytes = 128u << 20;
 // Nesting of arrays and objects in a job file. The schema needs 5 levels
@@ -38,6 +41,20 @@ inline constexpr double kMaxSweepPoints = 1e6;
 // index and the done flags: 90 MB here); 10^7 samples of the paper's 30 s
 // run take about 44 hours on two cores.
 inline constexpr long kMaxEnsembleSamples = 10000000;
+
+// Harmonics of a Fourier voltage (each costs a sine and a cosine per
+// evaluation of v(t), at every integrator stage).
+inline constexpr size_t kMaxFourierHarmonics = 1000;
+// Kinks of a periodic piecewise-linear voltage over a run's horizon (each is
+// a stop time of the integrator: a 1 ns period over 1 s would be 10^9).
+inline constexpr double kMaxVoltageKinks = 1e7;
+// Columns of a CSV file's header (a trace has at most 4 that are read).
+inline constexpr size_t kMaxCsvColumns = 1000;
+// Experiments of one identify job (each adds its own sensor and start
+// parameters and a simulation per residual evaluation).
+inline constexpr size_t kMaxExperiments = 100;
+// Stages of an identify job's growing horizon (horizon_start, horizon_growth).
+inline constexpr int kMaxHorizonStages = 60;
 
 // Numbers read from a job or a data file must be 0 or of magnitude in
 // [kMinMagnitude, kMaxMagnitude]: products and quotients of a few such

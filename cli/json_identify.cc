@@ -10,6 +10,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "input_limits.h"
 #include "message.h"
 #include "json_libsim.h"
 #include "json_shooting.h"

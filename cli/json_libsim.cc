@@ -6,7 +6,9 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "input_limits.h"
 #include "suggest.h"
+#include "stickslip/format.h"
 
 namespace stickslip::cli {
 
@@ -49,6 +51,14 @@ VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
     v.ReadNumber("omega_v", &p.omega_v);
     v.ReadNumberArray("a", &p.a);
     v.ReadNumberArray("b", &p.b);
+    for (const auto& [key, coeffs] : {std::pair<const char*, const std::vector<double>*>{"a", &p.a},
+                                      {"b", &p.b}}) {
+      if (coeffs->size() > kMaxFourierHarmonics) {
+        throw InputError(v.FieldName(key) + ": " + std::to_string(coeffs->size()) +
+                         " coefficients; at most " + std::to_string(kMaxFourierHarmonics) +
+                         " harmonics");
+      }
+    }
   } else {
     p.kind = VoltageKind::kPiecewiseLinear;
     v.ReadBool("periodic", &p.periodic);
@@ -187,6 +197,17 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   if (top.ReadNumber("c0", &c0)) s.initial.c0 = c0;
   top.ReadNumber("t_a", &s.t_a);
   ThrowIfInvalid(s.IsValid(&error), error);
+  const VoltageProfile& v = s.voltage;
+  if (v.kind == VoltageKind::kPiecewiseLinear && v.periodic) {
+    const double period = v.times.back() - v.times.front();
+    const double kinks = (s.t_a / period + 1.0) * static_cast<double>(v.times.size() - 1);
+    if (kinks > kMaxVoltageKinks) {
+      throw InputError("voltage: a periodic table of period " + FormatNumber(period) + " s with " +
+                       std::to_string(v.times.size()) + " knots has more than " +
+                       FormatNumber(kMaxVoltageKinks) + " kinks over t_a = " +
+                       FormatNumber(s.t_a) + " s");
+    }
+  }
   return s;
 }
 

@@ -176,6 +176,14 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   problem.family = ReadFamily(top, v_max);
 
   ReadObjective(top, &problem);
+  // A D-optimal design samples each candidate's sensitivities at
+  // sample_rate over the horizon: a table like a trace's, bounded the same.
+  if (problem.objective == ObjectiveKind::kDOptimal &&
+      !(problem.scenario.t_a * problem.fisher.sample_rate <= kMaxOutputRows)) {
+    throw InputError("objective.sample_rate = " + FormatNumber(problem.fisher.sample_rate) +
+                     ": more than " + FormatNumber(kMaxOutputRows) + " samples for t_a = " +
+                     FormatNumber(problem.scenario.t_a) + " s");
+  }
   return problem;
 }
 

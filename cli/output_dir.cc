@@ -206,21 +206,36 @@ void OutputDirectory::Commit() const {
   CrashPoint("commit-marked");
   std::error_code ec;
   const bool replacing = fs::exists(fs::symlink_status(final_, ec));
+  // A stamp this commit adds to DIR, taken back if DIR stays where it is
+  // (a mount point cannot be renamed).
+  bool stamped_here = false;
+  const auto unstamp = [&] {
+    std::error_code ignored;
+    if (stamped_here) fs::remove(final_ / kStampFile, ignored);
+  };
   if (replacing) {
     // DIR was vetted as replaceable; stamp it so that, as DIR.old, a crash
     // recovery knows it for ours.
-    if (StampState(final_).empty()) WriteStamp(final_, kComplete);
+    if (StampState(final_).empty()) {
+      WriteStamp(final_, kComplete);
+      stamped_here = true;
+    }
     if (!RemoveIfOurs(old_)) {
+      unstamp();
       throw RuntimeError("cannot remove " + Shown(old_) + ": not made by stickslip");
     }
     fs::rename(final_, old_, ec);
-    if (ec) Fail("move aside", final_, ec);
+    if (ec) {
+      unstamp();
+      Fail("move aside", final_, ec);
+    }
     CrashPoint("commit-moved-old");
   }
   fs::rename(staging_, final_, ec);
   if (ec) {
     std::error_code restore;
     if (replacing) fs::rename(old_, final_, restore);
+    if (!restore) unstamp();
     Fail("move results into", final_, ec);
   }
   CrashPoint("commit-moved-new");

@@ -234,18 +234,24 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
 
 // The last panel of a run with a friction field: the cart position x = d
 // cos(alpha) [mm] against t, each breakpoint a dashed line, each segment
-// labelled with its mu and mu_s at the left edge.
+// labelled with its mu and mu_s at the left edge; a field of more than
+// kMaxDrawnSegments segments (a rough rail) without lines and labels, which
+// would be unreadable and cost gnuplot seconds each thousand.
 void WriteFieldPanel(std::ostream& gp, const ModelParameters& m) {
+  constexpr int kMaxDrawnSegments = 50;
   const FrictionField& f = m.friction_field;
   const double mm = 1000.0 * m.d;
   gp << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
      << "set ylabel \"x = d cos(α) [mm]\"\n"
      << "set yrange [" << FormatNumber(-mm) << ":" << FormatNumber(mm) << "]\n";
-  for (double x : f.x) {
+  if (f.segments() > kMaxDrawnSegments) {
+    gp << "set title \"friction field of " << f.segments() << " segments\"\n";
+  }
+  for (double x : f.segments() > kMaxDrawnSegments ? std::vector<double>{} : f.x) {
     gp << "set arrow from graph 0, first " << FormatNumber(1000.0 * x) << " to graph 1, first "
        << FormatNumber(1000.0 * x) << " nohead dt 2 lw 1.5 lc rgb \"#b2182b\" front\n";
   }
-  for (int k = 0; k < f.segments(); ++k) {
+  for (int k = 0; k < f.segments() && f.segments() <= kMaxDrawnSegments; ++k) {
     const double lo = k == 0 ? -mm : 1000.0 * f.x[static_cast<size_t>(k - 1)];
     const double hi = k + 1 == f.segments() ? mm : 1000.0 * f.x[static_cast<size_t>(k)];
     std::ostringstream label;
@@ -337,6 +343,14 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
   }
   SensitivityOptions sensitivity_options;
   const bool sensitivity = ReadSensitivityOptions(top, &sensitivity_options);
+  // The estimate samples its runs every sample_interval: a table as long as
+  // a trajectory's, bounded the same way.
+  if (sensitivity && scenario.t_a / sensitivity_options.sample_interval > kMaxOutputRows) {
+    throw InputError("sensitivity.sample_interval = " +
+                     FormatNumber(sensitivity_options.sample_interval) + ": gives more than " +
+                     FormatNumber(kMaxOutputRows) + " samples for t_a = " +
+                     FormatNumber(scenario.t_a) + " s");
+  }
   const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return std::make_unique<SimulateJob>(ctx, std::move(scenario),

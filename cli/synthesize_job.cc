@@ -115,6 +115,10 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
                      ": more than " + FormatNumber(kMaxOutputRows) + " samples for t_a = " +
                      FormatNumber(scenario.t_a) + " s");
   }
+  if (!(synthesis.record_start < scenario.t_a)) {
+    throw InputError("synthesize.record_start = " + FormatNumber(synthesis.record_start) +
+                     ": must be before t_a = " + FormatNumber(scenario.t_a) + " s");
+  }
   return std::make_unique<SynthesizeJob>(ctx, std::move(scenario), std::move(options),
                                          synthesis);
 }

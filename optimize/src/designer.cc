@@ -185,6 +185,15 @@ Evaluation Designer::Evaluate(HybridSimulator& sim, const std::vector<double>& x
   e.x = x;
   std::vector<double> p = full_;
   for (size_t k = 0; k < free_.size(); ++k) p[free_[k]] = x[k];
+  // Once the job's budget has stopped the runs, every evaluation left fails
+  // at once (measuring a profile can cost as much as simulating it).
+  if (options_.budget != nullptr && options_.budget->stop.load(std::memory_order_relaxed)) {
+    e.params = p;
+    e.score.message = "stopped: the job's budget is exhausted";
+    e.feasible = false;
+    e.value = 100.0 * penalty_;
+    return e;
+  }
   // Exact projection onto the peak and RMS limits (homogeneous of degree 1).
   const VoltageMeasures m = MeasureVoltage(problem_.family.ToProfile(p), problem_.scenario.t_a);
   double s = 1.0;

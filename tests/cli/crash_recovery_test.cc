@@ -296,6 +296,27 @@ TEST(JobLimits, WallClockBudgetStopsASimulationAndWritesNothing) {
   EXPECT_TRUE(Companions(dir.path()).empty());
 }
 
+TEST(JobLimits, WallClockBudgetStopsADesignWhoseProfilesCostMoreThanItsRuns) {
+  ScratchDir dir("limits_design");
+  // A 200-knot table of period 0.1 ms over 1 s: each candidate's budget
+  // projection measures 2 x 10^6 segments, the whole search minutes; the
+  // budget is 1 s, and once it is reached no candidate is measured.
+  WriteFile(dir / "job.json", R"({"job": "optimize", "t_a": 1, "budget": {"v_peak": 8},
+      "family": {"type": "piecewise_linear", "knots": 200, "bounds": {"period": [1e-4, 1e-4]}},
+      "limits": {"wall_seconds": 1}, "output": {"plot": false}})");
+  const auto start = std::chrono::steady_clock::now();
+  const CliResult r = RunCli(dir.path(), "run job.json --out res -q");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("stopped: limits.wall_seconds = 1 s reached"), std::string::npos) << r.err;
+  // 1 s, plus the candidates under way then (about 0.3 s each in a Release
+  // build, several times that under a sanitizer), with room for a loaded
+  // machine; without the stop the run takes minutes.
+  EXPECT_LT(seconds, 20.0);
+  EXPECT_TRUE(Companions(dir.path()).empty());
+}
+
 TEST(EnergyLedger, AMeaninglessResultIsAWarning) {
   ScratchDir dir("energy");
   // The ledger (input = dissipated + stored) is a conservation law of the

@@ -7,6 +7,7 @@
 // behind, within 10 s and 1 GB of address space. Crashes found by the fuzz
 // targets (fuzz/) are kept here as cases too.
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <functional>
@@ -179,6 +180,38 @@ TEST(HostileInput, RequestsForMorePointsOrRowsThanTheLimits) {
       "poincare": {"period": 1e-6}}})"});
   ExpectRefused({R"({"job": "sweep", "sweep": {"parameter": "mu", "start": 0, "stop": 1,
       "step": 1e-4, "poincare": {"period": 0.05}}})"});
+}
+
+TEST(HostileInput, RequestsThatWouldRunForOrHoldGigabytes) {
+  // A periodic table of period 1 ns (10^9 kinks over 1 s: 4 GB), inline and
+  // from a CSV; 10^100 sensitivity samples; 2000 Fourier coefficients
+  // (each v(t) a sum over all); a CSV header of 2000 columns (a 126 MB line
+  // of empty fields held 2.9 GB); a growing horizon of 3 x 10^6 stages; 101
+  // experiments; a D-optimal design sampled at 10 MHz; a synthesized record
+  // that starts after it ends.
+  ExpectRefused({R"({"job": "simulate", "t_a": 1, "voltage": {"type": "piecewise_linear",
+      "times": [0, 1e-9], "values": [1, 5], "periodic": true}})"});
+  ExpectRefused({R"({"job": "simulate", "t_a": 1, "voltage": {"type": "piecewise_linear",
+      "csv": "v.csv", "periodic": true}})", {{"v.csv", "t,v\n0,1\n1e-9,2\n"}}});
+  ExpectRefused({R"({"job": "simulate", "t_a": 1, "sensitivity": {"sample_interval": 1e-100}})"});
+  ExpectRefused({R"({"job": "simulate", "voltage": {"type": "fourier", "v0": 4, "omega_v": 30,
+      "a": [)" + Repeat("1e-6, ", 1999) + "0]}}"});
+  ExpectRefused({kCsvJob, {{"v.csv", "t,v" + Repeat(",", 2000) + "\n0,1" + Repeat(",", 2000) + "\n"}}});
+  const std::string trace = "t,current\n0,1\n0.5,1.1\n1,1.2\n1.5,1.1\n2,1\n";
+  ExpectRefused({R"({"job": "identify", "trace": "t.csv", "fit": {"horizon_growth": 1.000001}})",
+                 {{"t.csv", trace}}});
+  std::string experiments = "[";
+  for (int i = 0; i < 101; ++i) experiments += std::string(i ? ", " : "") + R"({"trace": "t.csv"})";
+  ExpectRefused({R"({"job": "identify", "experiments": )" + experiments + "]}", {{"t.csv", trace}}});
+  ExpectRefused({R"({"job": "optimize", "t_a": 1, "family": {"type": "sine"}, "budget": {"v_peak": 8},
+      "objective": {"type": "d_optimal", "sample_rate": 1e7}})"});
+  ExpectRefused({R"({"job": "synthesize", "t_a": 1, "synthesize": {"record_start": 1e100}})"});
+}
+
+TEST(HostileInput, ANamedPipeNothingWritesTo) {
+  // Opening it would block for ever; the reader waits 5 s for data.
+  ExpectRefused({"{}", {}, {"validate pipe.json", "run pipe.json"},
+                 [](const fs::path& d) { ASSERT_EQ(mkfifo((d / "pipe.json").c_str(), 0600), 0); }});
 }
 
 TEST(HostileInput, EnsembleAndBifurcationOptions) {

@@ -144,13 +144,12 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
   if (fs::exists(st) && !fs::is_directory(st)) {
     throw InputError(option + ": exists and is not a directory");
   }
-  // Replacing DIR deletes what was in it: only ever replace an earlier
-  // result (or an empty directory), never, say, "--out configs".
-  std::error_code ec;
-  if (fs::is_directory(st) && !IsOurs(p) && !fs::exists(p / "result.json", ec)) {
-    throw InputError(option +
-                     ": exists and is not a stickslip result directory (no "
-                     "result.json in it); refusing to replace it");
+  // Replacing DIR deletes what was in it: only ever replace a result this
+  // program made (stamped) or an empty directory, never, say, "--out
+  // configs", nor a directory that merely holds a file named result.json.
+  if (fs::is_directory(st) && !IsOurs(p)) {
+    throw InputError(option + ": exists and is not a stickslip result directory (no " +
+                     kStampFile + " in it); refusing to replace it (move it away)");
   }
   for (const fs::path& side : {staging_, old_}) {
     const fs::file_status s = StatusOf(side, option);

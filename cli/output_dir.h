@@ -45,8 +45,8 @@ class OutputDirectory {
   // Throws InputError if `final_dir` cannot name a result directory ("",
   // ".", "/", a path below a file, a path the system cannot look up (too
   // long, a loop of symbolic links), an existing non-directory, a non-empty
-  // directory with neither a result.json nor the stamp, which a run would
-  // otherwise replace), or if DIR.partial or DIR.old exists and is neither
+  // directory without the stamp, which a run would otherwise replace), or
+  // if DIR.partial or DIR.old exists and is neither
   // empty nor stamped. Touches nothing.
   explicit OutputDirectory(const std::filesystem::path& final_dir);
 

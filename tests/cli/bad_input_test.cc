@@ -279,19 +279,18 @@ TEST(BadInput, OutDirThatIsNotAResultIsNeverReplaced) {
   ScratchDir dir("precious");
   WriteFile(dir / "job.json", R"({"job": "simulate", "t_a": 1})");
   WriteFile(dir / "precious/notes.txt", "keep me");
-  const CliResult r = RunCli(dir.path(), "run job.json --out precious");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("not a stickslip result directory"), std::string::npos) << r.err;
-  EXPECT_EQ(ReadFile(dir / "precious/notes.txt"), "keep me");
-  EXPECT_FALSE(fs::exists(dir / "precious.partial"));
+  const auto expect_refused = [&] {
+    const CliResult r = RunCli(dir.path(), "run job.json --out precious");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("not a stickslip result directory"), std::string::npos) << r.err;
+    EXPECT_EQ(ReadFile(dir / "precious/notes.txt"), "keep me");
+    EXPECT_FALSE(fs::exists(dir / "precious.partial"));
+  };
+  expect_refused();
   // A file named result.json does not make a directory a result of ours:
   // only the stamp a run writes does.
   WriteFile(dir / "precious/result.json", "{}");
-  const CliResult again = RunCli(dir.path(), "run job.json --out precious");
-  EXPECT_EQ(again.exit_code, 2);
-  EXPECT_NE(again.err.find("not a stickslip result directory"), std::string::npos) << again.err;
-  EXPECT_EQ(ReadFile(dir / "precious/notes.txt"), "keep me");
-  EXPECT_FALSE(fs::exists(dir / "precious.partial"));
+  expect_refused();
 }
 
 // An ensemble job around one "parameters" object.

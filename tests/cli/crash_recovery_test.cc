@@ -281,15 +281,21 @@ TEST(JobLimits, StepBudgetStopsAnEnsembleThatThenResumes) {
   ExpectStepBudgetStopsAndResumes("limits_ensemble", kEnsembleJob, 10000, "samples.jsonl", 12);
 }
 
+// RunCli, and the wall time it took [s] in *seconds.
+CliResult TimedRun(const fs::path& dir, const std::string& args, double* seconds) {
+  const auto start = std::chrono::steady_clock::now();
+  CliResult r = RunCli(dir, args);
+  *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
 TEST(JobLimits, WallClockBudgetStopsASimulationAndWritesNothing) {
   ScratchDir dir("limits_wall");
   // 10^4 s of the paper's set-up take minutes; the budget is 0.2 s.
   WriteFile(dir / "job.json", R"({"job": "simulate", "t_a": 10000, "limits": {"wall_seconds": 0.2},
       "output": {"sample_interval": 1, "plot": false}})");
-  const auto start = std::chrono::steady_clock::now();
-  const CliResult r = RunCli(dir.path(), "run job.json --out res");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double seconds = 0.0;
+  const CliResult r = TimedRun(dir.path(), "run job.json --out res", &seconds);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("stopped: limits.wall_seconds = 0.2 s reached"), std::string::npos) << r.err;
   EXPECT_LT(seconds, 5.0);  // 0.2 s plus start-up, with room for a loaded machine
@@ -304,10 +310,8 @@ TEST(JobLimits, WallClockBudgetStopsADesignWhoseProfilesCostMoreThanItsRuns) {
   WriteFile(dir / "job.json", R"({"job": "optimize", "t_a": 1, "budget": {"v_peak": 8},
       "family": {"type": "piecewise_linear", "knots": 200, "bounds": {"period": [1e-4, 1e-4]}},
       "limits": {"wall_seconds": 1}, "output": {"plot": false}})");
-  const auto start = std::chrono::steady_clock::now();
-  const CliResult r = RunCli(dir.path(), "run job.json --out res -q");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  double seconds = 0.0;
+  const CliResult r = TimedRun(dir.path(), "run job.json --out res -q", &seconds);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("stopped: limits.wall_seconds = 1 s reached"), std::string::npos) << r.err;
   // 1 s, plus the candidates under way then (about 0.3 s each in a Release

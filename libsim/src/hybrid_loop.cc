@@ -74,7 +74,14 @@ void HybridLoop::Execute(double t0, const double* y0) {
     // voltage is continuous there, and a restarting integrator was restarted
     // by the event.
     while (next_kink < kinks.size() && WithinASliverAfter(t, kinks[next_kink])) ++next_kink;
-    if (WithinASliverAfter(t, t_a)) {  // an event a sliver before the horizon ends the run
+    if (WithinASliverAfter(t, t_a)) {
+      // An event a sliver before the horizon ends the run; samples inside
+      // the sliver are the state here.
+      const std::vector<double>& ts = rec_.sample_times;
+      while (next_sample_ < ts.size() && ts[next_sample_] < t_a) {
+        if (ts[next_sample_] >= t) Sample(ts[next_sample_], y_);
+        ++next_sample_;
+      }
       t = t_a;
       break;
     }

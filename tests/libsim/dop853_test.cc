@@ -368,7 +368,7 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
   // with the events and stick time of the run without it (1e-8 s: the
   // bound of AgreesWithCvodeAdamsOnTracesAndEvents; the voltage is the same
   // to rounding, only the step sequence differs), the short run at its
-  // horizon with the events up to it.
+  // horizon with the events up to it and every sample asked for.
   Scenario s = PaperAt(1.5);
   s.t_a = 3.0;
   s.voltage = SineTable();
@@ -388,9 +388,22 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
       EXPECT_NEAR(r.stick_time, base.stick_time, 1e-8);
       Scenario short_run = s;
       short_run.t_a = t_e;
-      const SimulationResult h = Simulate(short_run, SimulatorOptions{});
+      // Samples at t_a and 1 - 3 ulps before it, in the sliver after the
+      // event or just before it: each one recorded.
+      RecordOptions rec;
+      rec.sample_times = {0.0};
+      for (int i = 3; i >= 0; --i) {
+        double t = t_e;
+        for (int j = 0; j < i; ++j) t = std::nextafter(t, -1e9);
+        rec.sample_times.push_back(t);
+      }
+      const SimulationResult h = Simulate(short_run, SimulatorOptions{}, rec);
       ASSERT_TRUE(h.ok) << h.message;
       EXPECT_EQ(h.t_end, t_e);
+      ASSERT_EQ(h.trajectory.size(), rec.sample_times.size());
+      for (size_t i = 0; i < h.trajectory.size(); ++i) {
+        EXPECT_EQ(h.trajectory[i].t, rec.sample_times[i]);
+      }
       // Events 0 .. k-1 for sure; event k itself when it falls on or before
       // the horizon.
       EXPECT_GE(h.events.size(), k);

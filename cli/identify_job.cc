@@ -357,9 +357,24 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                        FormatNumber(span) + " s; at most " + std::to_string(kMaxHorizonStages));
     }
   }
-  // Enough data for the parameters: per-experiment names count once each.
+  // Enough data for the parameters: the listed ones (per-experiment names
+  // once per experiment) and, a lower bound of what the fit adds itself,
+  // the sensor parameters it always adds (fit.sensor_parameters: the
+  // current's offset and gain, the delay, and for the angle of a single-
+  // shooting fit its offset or the start state). The residuals are an upper
+  // bound (before outliers are dropped and an encoder's repeated readings
+  // merged): too few here is too few for the fit.
+  const std::vector<FitParameter> listed =
+      options.parameters.empty() ? identify::DefaultFitParameters() : options.parameters;
+  const auto added = [&](const std::string& name) {
+    if (!options.sensor_parameters) return false;
+    for (const FitParameter& fp : listed) {
+      if (fp.name == name) return false;
+    }
+    return std::find(options.fixed.begin(), options.fixed.end(), name) == options.fixed.end();
+  };
   size_t p = 0;
-  for (const FitParameter& fp : options.parameters) {
+  for (const FitParameter& fp : listed) {
     const bool model = FindParameterInfo(fp.name) != nullptr;  // also a field's mu_K
     p += model ? 1 : experiments.size();
   }
@@ -367,6 +382,17 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   for (const ExperimentSpec& e : experiments) {
     const Experiment& x = e.experiment;
     residuals += x.trace.size() * ((x.use_current ? 1 : 0) + (x.use_angle ? 1 : 0));
+    if (x.use_current) p += (added("current_offset") ? 1 : 0) + (added("current_gain") ? 1 : 0);
+    const double span = x.trace.size() > 1 ? x.trace.t.back() - x.trace.t.front() : 0.0;
+    if (span > 0.0 && std::fabs(x.sensors.delay) < std::min(0.02, 0.5 * span) && added("delay")) {
+      ++p;
+    }
+    // The angle offset, or else the start state (alpha0 and c0), unless the
+    // job lists a start parameter itself.
+    if (x.use_angle && options.method == identify::FitMethod::kSingleShooting &&
+        added("angle_offset") && added("alpha0") && added("omega0") && added("c0")) {
+      ++p;
+    }
   }
   if (residuals <= p) {
     const ExperimentSpec& e = experiments.front();

@@ -208,6 +208,14 @@ TEST(HostileInput, RequestsThatWouldRunForOrHoldGigabytes) {
   ExpectRefused({R"({"job": "synthesize", "t_a": 1, "synthesize": {"record_start": 1e100}})"});
 }
 
+TEST(HostileInput, ATraceTooShortForTheParametersTheFitAddsItself) {
+  // 4 current samples: more than the 3 listed parameters, fewer than the 6
+  // fitted (the current's offset and gain and the delay are added), which
+  // the fit itself reported only when run (exit 1, a result written).
+  ExpectRefused({R"({"job": "identify", "trace": "t.csv"})",
+                 {{"t.csv", "t,current\n0,13\n0.001,13.1\n0.002,13.2\n0.003,13.2\n"}}});
+}
+
 TEST(HostileInput, ANamedPipeNothingWritesTo) {
   // Opening it would block for ever; the reader waits 5 s for data.
   ExpectRefused({"{}", {}, {"validate pipe.json", "run pipe.json"},

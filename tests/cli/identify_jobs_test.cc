@@ -106,9 +106,11 @@ TEST(IdentifyBadData, TimeNotStrictlyIncreasing) {
 }
 
 TEST(IdentifyBadData, FewerSamplesThanParameters) {
-  // One sample of one channel for three parameters.
+  // One sample of one channel for three listed parameters and the two the
+  // fit adds for the current (offset, gain; no delay: one sample spans no
+  // time).
   ExpectBadInput(kIdentifyJob, "t,current\n0,13\n",
-                 {"data/t.csv:", "fewer samples than parameters", "3 fitted parameters"});
+                 {"data/t.csv:", "fewer samples than parameters", "5 fitted parameters"});
 }
 
 TEST(IdentifyBadData, WrongRowLengthAndMissingFile) {

@@ -32,14 +32,13 @@ class IdentifyJob : public Job {
  public:
   IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
               FitOptions options, std::vector<identify::Candidate> candidates, bool plot,
-              bool top_level_trace, JobLimits limits)
+              JobLimits limits)
       : context_(std::move(context)),
         base_(std::move(base)),
         experiments_(std::move(experiments)),
         options_(std::move(options)),
         candidates_(std::move(candidates)),
         plot_(plot),
-        top_level_trace_(top_level_trace),
         limits_(limits) {}
 
   std::string kind() const override { return "identify"; }
@@ -110,7 +109,6 @@ class IdentifyJob : public Job {
   FitOptions options_;
   std::vector<identify::Candidate> candidates_;  // empty: one fit
   bool plot_;
-  bool top_level_trace_;
   JobLimits limits_;
 };
 
@@ -403,7 +401,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
                                        std::move(options), std::move(candidates), plot,
-                                       has_trace, limits);
+                                       limits);
 }
 
 }  // namespace

@@ -160,8 +160,9 @@ std::string Summary(const DesignProblem& problem, const SearchOptions& search,
   return msg.str();
 }
 
-// The samples of v(t) one budget measurement takes at the family's fastest
-// profile (see DesignProblem::IsValid), against kMaxVoltageSamples.
+// The term evaluations of v(t) one budget measurement takes at the
+// family's fastest profile (see DesignProblem::IsValid), against
+// kMaxVoltageEvaluations.
 bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::string* error) {
   double samples = 0.0;
   std::string what;
@@ -170,7 +171,8 @@ bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::stri
   if (omega >= 0) {
     const double k = family.kind == FamilyKind::kFourier ? family.harmonics : 1.0;
     const double fastest = family.upper[static_cast<size_t>(omega)];
-    samples = 64.0 * t_a * k * fastest / internal::kTwoPi;
+    // 64 samples per period of the highest harmonic, each a sum over k.
+    samples = 64.0 * t_a * k * fastest / internal::kTwoPi * k;
     what = "omega_v up to " + FormatNumber(fastest) + " rad/s" +
            (k > 1.0 ? " with " + FormatNumber(k) + " harmonics" : "");
   } else if (period >= 0) {
@@ -179,12 +181,12 @@ bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::stri
     what = "a period down to " + FormatNumber(shortest) + " s with " +
            FormatNumber(family.knots) + " knots";
   }
-  if (samples <= kMaxVoltageSamples) return true;
+  if (samples <= kMaxVoltageEvaluations) return true;
   if (error) {
     *error = "t_a = " + FormatNumber(t_a) + " s and " + what +
-             ": a budget check samples the voltage " + FormatNumber(samples, 2) +
-             " times, at most " + FormatNumber(kMaxVoltageSamples, 2) +
-             " (shorten t_a or narrow the bounds)";
+             ": a budget check evaluates terms of the voltage " + FormatNumber(samples, 2) +
+             " times, at most " + FormatNumber(kMaxVoltageEvaluations, 2) +
+             " (shorten t_a, narrow the bounds or use fewer harmonics)";
   }
   return false;
 }

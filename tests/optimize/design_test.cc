@@ -25,9 +25,10 @@ TEST(DesignProblem, WithoutABudgetIsRefusedWithAnExplanation) {
   EXPECT_FALSE(r.ok);
 }
 
-TEST(DesignProblem, BudgetMeasurementsBeyondTheSampleLimitAreRefused) {
+TEST(DesignProblem, BudgetMeasurementsBeyondTheEvaluationLimitAreRefused) {
   // The paper's design: 64 t_a K max(omega_v) / 2 pi = 64 * 30 * 4 * 100 /
-  // 2 pi = 1.2e5 samples per budget check, far inside the 1e7 limit.
+  // 2 pi = 1.2e5 samples per budget check, each a sum of K = 4 harmonics:
+  // 4.9e5 term evaluations, far inside the 1e7 limit.
   DesignProblem p;
   p.family = ProfileFamily::Default(FamilyKind::kFourier, 8.0, 4);
   p.budget.v_peak = 6.0;
@@ -35,13 +36,22 @@ TEST(DesignProblem, BudgetMeasurementsBeyondTheSampleLimitAreRefused) {
   std::string error;
   ASSERT_TRUE(p.IsValid(&error)) << error;
   // t_a = 3000 s with omega_v up to 3000 rad/s: 64 * 3000 * 4 * 3000 / 2 pi
-  // = 3.7e8 samples, 37 times the limit (a validation that took > 60 s and
-  // 1.4 GB without it).
+  // = 3.7e8 samples (1.5e9 evaluations), far beyond the limit (a validation
+  // that took > 60 s and 1.4 GB without it).
   p.scenario.t_a = 3000.0;
   p.family.upper[static_cast<size_t>(p.family.IndexOf("omega_v"))] = 3000.0;
   EXPECT_FALSE(p.IsValid(&error));
   EXPECT_NE(error.find("t_a = 3000 s and omega_v up to 3000 rad/s with 4 harmonics"),
             std::string::npos) << error;
+  // 41 harmonics up to 200 rad/s over 30 s: 2.5e6 samples, each a sum of
+  // 41 terms, 1.0e8 evaluations (found by the job parser's fuzzer: its
+  // validation took 6.2 s in a Release build).
+  p.scenario.t_a = 30.0;
+  p.family = ProfileFamily::Default(FamilyKind::kFourier, 8.0, 41);
+  p.family.upper[static_cast<size_t>(p.family.IndexOf("omega_v"))] = 200.0;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("with 41 harmonics"), std::string::npos) << error;
+  p.scenario.t_a = 3000.0;
   // The piecewise-linear family: one sample per knot, t_a N / min(period) =
   // 3000 * 8 / 1e-3 = 2.4e7 > 1e7; a period down to 1e-2 s gives 2.4e6.
   p.family = ProfileFamily::Default(FamilyKind::kPiecewiseLinear, 8.0, 8);

@@ -84,17 +84,19 @@ struct DesignProblem {
 
   // Everything valid and at least one budget limit, and each budget
   // measurement (MeasureVoltage, once per evaluated point) within
-  // kMaxVoltageSamples samples of v(t) at the family's fastest profile: 64
-  // per period of the highest harmonic (sine, fourier: 64 t_a K
-  // max(omega_v) / 2 pi), one per knot (piecewise_linear: t_a N /
+  // kMaxVoltageEvaluations evaluations of a term of v(t) at the family's
+  // fastest profile: 64 samples per period of the highest harmonic, each a
+  // sum over the K harmonics (sine: K = 1; fourier: 64 t_a K^2
+  // max(omega_v) / 2 pi), or one per knot (piecewise_linear: t_a N /
   // min(period)). Messages name the field.
   bool IsValid(std::string* error) const;
 };
 
-// Bound on the samples of one budget measurement (DesignProblem::IsValid):
-// about 0.1 s of CPU per evaluated point, 80 times what the paper's design
-// (t_a = 30 s, 4 harmonics up to 100 rad/s) needs.
-constexpr double kMaxVoltageSamples = 1e7;
+// Bound on the term evaluations of one budget measurement
+// (DesignProblem::IsValid): about 0.2 s of CPU per evaluated point in a
+// Release build, 20 times what the paper's design (t_a = 30 s, 4 harmonics
+// up to 100 rad/s: 4.9e5) needs.
+constexpr double kMaxVoltageEvaluations = 1e7;
 
 // Whether some profile of the family inside its bounds can meet the budget.
 // Witness: the point of the box nearest to zero in every voltage parameter

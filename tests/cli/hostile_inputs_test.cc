@@ -169,6 +169,11 @@ TEST(HostileInput, RequestsForMorePointsOrRowsThanTheLimits) {
   // validation.
   ExpectRefused({R"({"job": "optimize", "t_a": 3000, "budget": {"v_peak": 6},
       "family": {"type": "fourier", "harmonics": 4, "bounds": {"omega_v": [1, 3000]}}})"});
+  // 41 harmonics up to 200 rad/s over 30 s: 2.5e6 samples, each a sum of 41
+  // terms; the job parser's fuzzer timed out on it (73 s under ASan, 6.2 s
+  // in a Release build).
+  ExpectRefused({R"({"job": "optimize", "t_a": 30, "budget": {"v_peak": 8, "v_rms": 4.9},
+      "family": {"type": "fourier", "harmonics": 41, "bounds": {"omega_v": [1, 200]}}})"});
   // An ensemble beyond 10^7 samples (the 10^8 the parser once took would
   // hold 900 MB of bookkeeping).
   ExpectRefused({R"({"job": "ensemble", "ensemble": {"samples": 100000000,

@@ -244,14 +244,15 @@ void WriteFieldPanel(std::ostream& gp, const ModelParameters& m) {
   gp << "set format x \"%g\"\nset xlabel \"t [s]\"\n"
      << "set ylabel \"x = d cos(α) [mm]\"\n"
      << "set yrange [" << FormatNumber(-mm) << ":" << FormatNumber(mm) << "]\n";
-  if (f.segments() > kMaxDrawnSegments) {
+  const bool draw_segments = f.segments() <= kMaxDrawnSegments;
+  if (!draw_segments) {
     gp << "set title \"friction field of " << f.segments() << " segments\"\n";
   }
-  for (double x : f.segments() > kMaxDrawnSegments ? std::vector<double>{} : f.x) {
-    gp << "set arrow from graph 0, first " << FormatNumber(1000.0 * x) << " to graph 1, first "
-       << FormatNumber(1000.0 * x) << " nohead dt 2 lw 1.5 lc rgb \"#b2182b\" front\n";
+  for (size_t i = 0; draw_segments && i < f.x.size(); ++i) {
+    gp << "set arrow from graph 0, first " << FormatNumber(1000.0 * f.x[i]) << " to graph 1, first "
+       << FormatNumber(1000.0 * f.x[i]) << " nohead dt 2 lw 1.5 lc rgb \"#b2182b\" front\n";
   }
-  for (int k = 0; k < f.segments() && f.segments() <= kMaxDrawnSegments; ++k) {
+  for (int k = 0; draw_segments && k < f.segments(); ++k) {
     const double lo = k == 0 ? -mm : 1000.0 * f.x[static_cast<size_t>(k - 1)];
     const double hi = k + 1 == f.segments() ? mm : 1000.0 * f.x[static_cast<size_t>(k)];
     std::ostringstream label;

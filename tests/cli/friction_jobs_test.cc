@@ -59,6 +59,21 @@ TEST(FrictionJobs, SimulateWithAllThreeModelsWritesItsResultAndPlot) {
   if (GnuplotAvailable()) {
     EXPECT_TRUE(fs::exists(dir / "res/simulate.png")) << r.err;
   }
+  // A rough rail of 60 segments (more than the 50 drawn one by one): the
+  // panel names their number and draws no breakpoint line or label.
+  std::string x = "[", mu = "[1";
+  for (int i = 0; i < 59; ++i) {
+    x += (i ? ", " : "") + std::to_string(-0.0095 + 0.0003 * i);
+    mu += ", 1";
+  }
+  WriteFile(dir / "rough.json", R"({"job": "simulate", "t_a": 0.2, "friction_field": {"x": )" + x +
+                                    "], \"mu\": " + mu + "]}}");
+  const CliResult rough = RunCli(dir.path(), "run rough.json --out rough -q");
+  ASSERT_EQ(rough.exit_code, 0) << rough.err;
+  const std::string rough_gp = ReadFile(dir / "rough/simulate.gp");
+  EXPECT_NE(rough_gp.find("friction field of 60 segments"), std::string::npos) << rough_gp;
+  EXPECT_EQ(rough_gp.find("set arrow from graph 0"), std::string::npos);
+  EXPECT_EQ(rough_gp.find("mu_s"), std::string::npos);
 }
 
 TEST(FrictionJobs, WithoutTheModelsTheResultHasNoNewKeys) {

@@ -13,6 +13,7 @@ add_library(stickslip_jobs
   identify_job.cc
   job.cc
   job_common.cc
+  thread_check.cc
   journal.cc
   json_identify.cc json_compare.cc
   json_libsim.cc

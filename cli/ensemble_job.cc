@@ -79,9 +79,12 @@ class EnsembleJob : public Job {
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
+  int Threads(const RunContext& ctx) const override {
+    return ctx.threads ? *ctx.threads : threads_;
+  }
+  std::string ThreadsField() const override { return "ensemble.threads"; }
 
  private:
-  int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : threads_; }
   // The resolved job without what cannot change a sample (threads, output,
   // description): the identity of a samples.jsonl file.
   Journal::Identity SamplesIdentity() const {

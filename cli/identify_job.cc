@@ -80,6 +80,10 @@ class IdentifyJob : public Job {
   void Serve(const RunContext& ctx) override {
     if (DistributesStarts()) identify::Fit(Experiments(), Options(ctx));
   }
+  int Threads(const RunContext& ctx) const override {
+    return ctx.threads ? *ctx.threads : options_.threads;
+  }
+  std::string ThreadsField() const override { return "fit.threads"; }
 
  private:
   // Under mpirun the starts of a fit are spread over the processes (one

@@ -21,6 +21,7 @@
 #include "suggest.h"
 #include "sweep_job.h"
 #include "synthesize_job.h"
+#include "thread_check.h"
 #include "identify_job.h"
 
 namespace stickslip::cli {
@@ -152,20 +153,22 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
   std::optional<OutputDirectory> dir;
   // Everything before the run is the input's fault: the job file, its data
   // files and the --out path.
-  try {
-    job = LoadJob(request.job_file);
-    dir.emplace(request.out_dir ? *request.out_dir
-                                : DefaultOutputDir(request.job_file));
-  } catch (...) {
-    err << DescribeCurrentException(job_name) << "\n";
-    return kExitBadInput;
-  }
   RunContext ctx;
   ctx.threads = request.threads;
   ctx.quiet = request.quiet;
   ctx.out = &out;
   ctx.err = &err;
   ctx.processes = request.processes;
+  try {
+    job = LoadJob(request.job_file);
+    dir.emplace(request.out_dir ? *request.out_dir
+                                : DefaultOutputDir(request.job_file));
+    CheckThreadsCanStart(job->Threads(ctx),
+                         (ctx.threads ? std::string("--threads") : job->ThreadsField()).c_str());
+  } catch (...) {
+    err << DescribeCurrentException(job_name) << "\n";
+    return kExitBadInput;
+  }
   RunReport result;
   try {
     dir->Recover(&err);

@@ -72,9 +72,12 @@ class OptimizeJob : public Job {
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   // A worker's part: the same design, whose global stage it serves.
   void Serve(const RunContext& ctx) override { optimize::Optimize(problem_, Search(ctx)); }
+  int Threads(const RunContext& ctx) const override {
+    return ctx.threads ? *ctx.threads : search_.threads;
+  }
+  std::string ThreadsField() const override { return "search.threads"; }
 
  private:
-  int Threads(const RunContext& ctx) const { return ctx.threads ? *ctx.threads : search_.threads; }
   // The search in this run: --threads, and under mpirun the global stage
   // spread over the processes (one point per work item).
   SearchOptions Search(const RunContext& ctx) const {

@@ -221,6 +221,35 @@ TEST(HostileInput, ATraceTooShortForTheParametersTheFitAddsItself) {
                  {{"t.csv", "t,current\n0,13\n0.001,13.1\n0.002,13.2\n0.003,13.2\n"}}});
 }
 
+TEST(HostileInput, MoreThreadsThanTheProcessCanStart) {
+#ifdef STICKSLIP_UNDER_SANITIZER
+  GTEST_SKIP() << "a sanitizer build runs without the address-space limit, where 4096 threads start";
+#else
+  // Each thread reserves a stack of RLIMIT_STACK (8 MiB by default; 32 MiB
+  // when unlimited), so 1 GB of address space holds at most ~120 of them:
+  // 4096 (the most --threads accepts) and a job's 1024 cannot start, and
+  // OpenMP would end the process itself (exit 1, DIR.partial left). A run
+  // of 4 threads, as many as any 2-core machine needs, still works there.
+  const std::string sweep =
+      R"({"job": "sweep", "t_a": 0.2, "sweep": {"parameter": "mu", "values": [0.5, 1, 2])";
+  Hostile option{sweep + "}}"};
+  option.commands = {"run job.json --threads 4096", "run job.json --out res --threads 4096"};
+  ExpectRefused(option);
+  Hostile field{sweep + R"(, "threads": 1024}})"};
+  field.commands = {"run job.json", "run job.json --out res"};
+  ExpectRefused(field);
+
+  ScratchDir dir("threads");
+  WriteFile(dir / "job.json", sweep + R"(, "threads": 1024}})");
+  const CliResult refused = RunCli(dir.path(), "run job.json --out res", Limits() + " ");
+  EXPECT_NE(refused.err.find("sweep.threads = 1024: this process can start only"), std::string::npos)
+      << refused.err;
+  const CliResult four = RunCli(dir.path(), "run job.json --out res --threads 4 -q", Limits() + " ");
+  EXPECT_EQ(four.exit_code, 0) << four.err;
+  EXPECT_TRUE(fs::exists(dir / "res/result.json"));
+#endif
+}
+
 TEST(HostileInput, ANamedPipeNothingWritesTo) {
   // Opening it would block for ever; the reader waits 5 s for data.
   ExpectRefused({"{}", {}, {"validate pipe.json", "run pipe.json"},

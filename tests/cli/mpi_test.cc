@@ -331,10 +331,22 @@ TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
   ASSERT_GE(kept.size(), 10u);
   ASSERT_LT(static_cast<long>(kept.size()), total) << "the job finished before the kill";
   EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
-  EXPECT_NE(err.find(std::string("points are finished and kept in res.partial/points.jsonl; "
-                                 "run the same command again to resume")),
-            std::string::npos)
-      << err;
+  // Rank 0's note, when Open MPI stops it with SIGTERM, states what is kept:
+  // the items it had received when signalled, each journaled as received
+  // (the signal may fall between the two). Open MPI does not always give
+  // rank 0 that chance: in 2-4 of 30 kills on a loaded 2-core machine rank 0
+  // received the SIGCONT of mpirun's kill sequence and then ended without
+  // its SIGTERM handler running, so the note's absence is not a failure.
+  const std::string note_head = "stopped by signal 15; ";
+  const size_t note = err.find(note_head);
+  if (note != std::string::npos) {
+    const long stated = std::stol(err.substr(note + note_head.size()));
+    EXPECT_LE(std::labs(stated - static_cast<long>(kept.size())), 1L) << err;
+    EXPECT_NE(err.find(std::to_string(stated) + " of 160 points are finished and kept in "
+                       "res.partial/points.jsonl; run the same command again to resume"),
+              std::string::npos)
+        << err;
+  }
 
   // The rerun, here without mpirun, computes exactly the missing points.
   const CliResult rerun = RunCli(dir.path(), "run job.json --out res --threads 2");

@@ -152,7 +152,7 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
   std::unique_ptr<Job> job;
   std::optional<OutputDirectory> dir;
   // Everything before the run is the input's fault: the job file, its data
-  // files and the --out path.
+  // files, the --out path and a thread count the process cannot start.
   RunContext ctx;
   ctx.threads = request.threads;
   ctx.quiet = request.quiet;

@@ -79,10 +79,9 @@ class EnsembleJob : public Job {
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
-  int Threads(const RunContext& ctx) const override {
-    return ctx.threads ? *ctx.threads : threads_;
+  std::optional<ThreadSetting> OwnThreads() const override {
+    return ThreadSetting{"ensemble.threads", threads_};
   }
-  std::string ThreadsField() const override { return "ensemble.threads"; }
 
  private:
   // The resolved job without what cannot change a sample (threads, output,

@@ -67,7 +67,7 @@ class IdentifyJob : public Job {
     for (const ExperimentSpec& e : experiments_) exps.push_back(ExperimentToJson(e));
     j["experiments"] = exps;
     FitOptions o = options_;
-    if (ctx.threads) o.threads = *ctx.threads;
+    o.threads = Threads(ctx);
     j["fit"] = FitOptionsToJson(o);
     if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
     j["output"] = Json{{"plot", plot_}};
@@ -80,10 +80,9 @@ class IdentifyJob : public Job {
   void Serve(const RunContext& ctx) override {
     if (DistributesStarts()) identify::Fit(Experiments(), Options(ctx));
   }
-  int Threads(const RunContext& ctx) const override {
-    return ctx.threads ? *ctx.threads : options_.threads;
+  std::optional<ThreadSetting> OwnThreads() const override {
+    return ThreadSetting{"fit.threads", options_.threads};
   }
-  std::string ThreadsField() const override { return "fit.threads"; }
 
  private:
   // Under mpirun the starts of a fit are spread over the processes (one
@@ -97,7 +96,7 @@ class IdentifyJob : public Job {
   // The fit's options in this run: --threads, and the distributed starts.
   FitOptions Options(const RunContext& ctx) const {
     FitOptions options = options_;
-    if (ctx.threads) options.threads = *ctx.threads;
+    options.threads = Threads(ctx);
     if (IsDistributed(ctx) && DistributesStarts()) {
       const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, options.threads);
       options.run_starts = DistributedStarts(*ctx.processes, stage);

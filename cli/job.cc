@@ -163,8 +163,9 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
     job = LoadJob(request.job_file);
     dir.emplace(request.out_dir ? *request.out_dir
                                 : DefaultOutputDir(request.job_file));
-    CheckThreadsCanStart(job->Threads(ctx),
-                         (ctx.threads ? std::string("--threads") : job->ThreadsField()).c_str());
+    if (const std::optional<Job::ThreadSetting> own = job->OwnThreads()) {
+      CheckThreadsCanStart(job->Threads(ctx), ctx.threads ? "--threads" : own->field.c_str());
+    }
   } catch (...) {
     err << DescribeCurrentException(job_name) << "\n";
     return kExitBadInput;

@@ -78,17 +78,23 @@ class Job {
   // order, then returns; writes nothing. Default: a job without distributed
   // stages (the other ranks wait while rank 0 runs it).
   virtual void Serve(const RunContext& ctx) { (void)ctx; }
+  // The job's own thread count (its field, e.g. "sweep.threads", and value,
+  // 0 = all cores), or nullopt for a job that runs on one thread whatever
+  // --threads says (the default).
+  struct ThreadSetting {
+    std::string field;
+    int threads;
+  };
+  virtual std::optional<ThreadSetting> OwnThreads() const { return std::nullopt; }
   // The most worker threads the run starts on this process at once (0: all
-  // cores): --threads when given, else the job's own setting; 1 for a job
-  // that runs on one thread whatever --threads says (the default). The run
-  // checks that the process can start them before anything is written
-  // (thread_check.h).
-  virtual int Threads(const RunContext& ctx) const {
-    (void)ctx;
-    return 1;
+  // cores): --threads when given, else the job's own setting; 1 without
+  // one. The run checks that the process can start them before anything is
+  // written (thread_check.h).
+  int Threads(const RunContext& ctx) const {
+    const std::optional<ThreadSetting> own = OwnThreads();
+    if (!own) return 1;
+    return ctx.threads ? *ctx.threads : own->threads;
   }
-  // The job's field that sets Threads ("sweep.threads", ...), for messages.
-  virtual std::string ThreadsField() const { return "threads"; }
 };
 
 // True if `ctx` runs on several processes (Run must then distribute its

@@ -72,10 +72,9 @@ class OptimizeJob : public Job {
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   // A worker's part: the same design, whose global stage it serves.
   void Serve(const RunContext& ctx) override { optimize::Optimize(problem_, Search(ctx)); }
-  int Threads(const RunContext& ctx) const override {
-    return ctx.threads ? *ctx.threads : search_.threads;
+  std::optional<ThreadSetting> OwnThreads() const override {
+    return ThreadSetting{"search.threads", search_.threads};
   }
-  std::string ThreadsField() const override { return "search.threads"; }
 
  private:
   // The search in this run: --threads, and under mpirun the global stage

@@ -72,10 +72,9 @@ class SweepJob : public Job {
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
-  int Threads(const RunContext& ctx) const override {
-    return ctx.threads ? *ctx.threads : spec_.options.threads;
+  std::optional<ThreadSetting> OwnThreads() const override {
+    return ThreadSetting{"sweep.threads", spec_.options.threads};
   }
-  std::string ThreadsField() const override { return "sweep.threads"; }
 
  private:
   // The resolved job without what cannot change a point's numbers (threads,

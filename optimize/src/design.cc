@@ -163,8 +163,8 @@ std::string Summary(const DesignProblem& problem, const SearchOptions& search,
 // The term evaluations of v(t) one budget measurement takes at the
 // family's fastest profile (see DesignProblem::IsValid), against
 // kMaxVoltageEvaluations.
-bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::string* error) {
-  double samples = 0.0;
+bool BudgetEvaluationsWithinLimit(const ProfileFamily& family, double t_a, std::string* error) {
+  double evaluations = 0.0;
   std::string what;
   const int omega = family.IndexOf("omega_v");
   const int period = family.IndexOf("period");
@@ -172,19 +172,19 @@ bool BudgetSamplesWithinLimit(const ProfileFamily& family, double t_a, std::stri
     const double k = family.kind == FamilyKind::kFourier ? family.harmonics : 1.0;
     const double fastest = family.upper[static_cast<size_t>(omega)];
     // 64 samples per period of the highest harmonic, each a sum over k.
-    samples = 64.0 * t_a * k * fastest / internal::kTwoPi * k;
+    evaluations = 64.0 * t_a * k * fastest / internal::kTwoPi * k;
     what = "omega_v up to " + FormatNumber(fastest) + " rad/s" +
            (k > 1.0 ? " with " + FormatNumber(k) + " harmonics" : "");
   } else if (period >= 0) {
     const double shortest = family.lower[static_cast<size_t>(period)];
-    samples = t_a * family.knots / shortest;  // one per knot
+    evaluations = t_a * family.knots / shortest;  // one per knot
     what = "a period down to " + FormatNumber(shortest) + " s with " +
            FormatNumber(family.knots) + " knots";
   }
-  if (samples <= kMaxVoltageEvaluations) return true;
+  if (evaluations <= kMaxVoltageEvaluations) return true;
   if (error) {
     *error = "t_a = " + FormatNumber(t_a) + " s and " + what +
-             ": a budget check evaluates terms of the voltage " + FormatNumber(samples, 2) +
+             ": a budget check evaluates terms of the voltage " + FormatNumber(evaluations, 2) +
              " times, at most " + FormatNumber(kMaxVoltageEvaluations, 2) +
              " (shorten t_a, narrow the bounds or use fewer harmonics)";
   }
@@ -225,7 +225,7 @@ bool DesignProblem::IsValid(std::string* error) const {
   if (!scenario.IsValid(error) || !simulator.IsValid(error) || !family.IsValid(error) ||
       !budget.IsValid(error))
     return false;
-  if (!BudgetSamplesWithinLimit(family, scenario.t_a, error)) return false;
+  if (!BudgetEvaluationsWithinLimit(family, scenario.t_a, error)) return false;
   if (!(t_skip >= 0.0) || !(t_skip < scenario.t_a))
     return fail("t_skip = " + FormatNumber(t_skip) + ": must be in [0, t_a = " +
                 FormatNumber(scenario.t_a) + ") [s]");

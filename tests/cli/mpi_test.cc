@@ -282,17 +282,22 @@ long RecordCount(const fs::path& journal) {
   return lines > 0 ? lines - 1 : 0;
 }
 
-TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
-  ScratchDir dir("mpi_kill");
-  // 160 points of 20 s runs: about 2 s of work on 2 cores, so the kill lands
-  // mid-job.
+// A distributed sweep of 160 points of 20 s runs (about 2 s of work on 2
+// cores) on 3 processes, and `sig` sent to `rank` once rank 0 has journaled
+// 10 points: what the killed job left. Its threaded run is in threaded/.
+struct KilledRun {
+  int status{0};              // mpirun's wait status
+  std::string err;            // mpirun's stderr (every rank's)
+  std::multiset<long> kept;   // the indices in res.partial/points.jsonl
+};
+
+void KillRankMidSweep(const ScratchDir& dir, int rank, int sig, KilledRun* run) {
   WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 20, "output": {"plot": false},
     "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})");
   const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
-  const long total = static_cast<long>(Json::parse(ReadFile(dir / "threaded/result.json"))
-                                           .at("points_total").get<long>());
-  ASSERT_EQ(total, 160);
+  ASSERT_EQ(Json::parse(ReadFile(dir / "threaded/result.json")).at("points_total").get<long>(),
+            160);
 
   const std::string marker = "STICKSLIP_KILL_TEST=" + std::to_string(getpid());
   const std::string command =
@@ -306,52 +311,49 @@ TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
     execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Kill rank 1 once rank 0 has journaled 10 points.
   const fs::path journal = dir / "res.partial/points.jsonl";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   pid_t victim = -1;
   while (std::chrono::steady_clock::now() < deadline) {
     if (fs::exists(journal) && RecordCount(journal) >= 10) {
-      victim = FindRank(marker, 1);
+      victim = FindRank(marker, rank);
       if (victim > 0) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  ASSERT_GT(victim, 0) << "rank 1 not found while the job ran";
-  ASSERT_EQ(kill(victim, SIGKILL), 0);
-  int status = 0;
-  ASSERT_EQ(waitpid(mpirun, &status, 0), mpirun);
-  const std::string err = ReadFile(dir / "run.err");
-  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+  ASSERT_GT(victim, 0) << "rank " << rank << " not found while the job ran";
+  ASSERT_EQ(kill(victim, sig), 0);
+  ASSERT_EQ(waitpid(mpirun, &run->status, 0), mpirun);
+  run->err = ReadFile(dir / "run.err");
+  EXPECT_FALSE(WIFEXITED(run->status) && WEXITSTATUS(run->status) == 0) << run->err;
   ASSERT_FALSE(fs::exists(dir / "res")) << "a killed job must not commit its results";
-  // mpirun names the dead rank; rank 0 says what is kept and how to resume.
-  EXPECT_NE(err.find("process rank 1"), std::string::npos) << err;
-  EXPECT_NE(err.find("exited on signal 9"), std::string::npos) << err;
-  const std::multiset<long> kept = JournalIndices(journal);
-  ASSERT_GE(kept.size(), 10u);
-  ASSERT_LT(static_cast<long>(kept.size()), total) << "the job finished before the kill";
-  EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
-  // Rank 0's note, when Open MPI stops it with SIGTERM, states what is kept:
-  // the items it had received when signalled, each journaled as received
-  // (the signal may fall between the two). Open MPI does not always give
-  // rank 0 that chance: in 2-4 of 30 kills on a loaded 2-core machine rank 0
-  // received the SIGCONT of mpirun's kill sequence and then ended without
-  // its SIGTERM handler running, so the note's absence is not a failure.
-  const std::string note_head = "stopped by signal 15; ";
-  const size_t note = err.find(note_head);
-  if (note != std::string::npos) {
-    const long stated = std::stol(err.substr(note + note_head.size()));
-    EXPECT_LE(std::labs(stated - static_cast<long>(kept.size())), 1L) << err;
-    EXPECT_NE(err.find(std::to_string(stated) + " of 160 points are finished and kept in "
-                       "res.partial/points.jsonl; run the same command again to resume"),
-              std::string::npos)
-        << err;
-  }
+  run->kept = JournalIndices(journal);
+  ASSERT_GE(run->kept.size(), 10u);
+  ASSERT_LT(run->kept.size(), 160u) << "the job finished before the kill";
+  EXPECT_EQ(std::set<long>(run->kept.begin(), run->kept.end()).size(), run->kept.size());
+}
 
-  // The rerun, here without mpirun, computes exactly the missing points.
+// Rank 0's note after a SIGTERM ("stopped by signal 15; N of 160 points are
+// finished and kept in ..."): the N it states, or -1 without the note. N is
+// the items rank 0 had received when signalled, each journaled as it is
+// received (the signal may fall between the two): within 1 of the journal.
+long StatedFinished(const std::string& err) {
+  const std::string head = "stopped by signal 15; ";
+  const size_t at = err.find(head);
+  if (at == std::string::npos) return -1;
+  const long stated = std::stol(err.substr(at + head.size()));
+  EXPECT_NE(err.find(std::to_string(stated) + " of 160 points are finished and kept in "
+                     "res.partial/points.jsonl; run the same command again to resume"),
+            std::string::npos)
+      << err;
+  return stated;
+}
+
+// The rerun, here without mpirun, computes exactly the missing points.
+void ExpectRerunCompletesTheKilledRun(const ScratchDir& dir, const KilledRun& run) {
   const CliResult rerun = RunCli(dir.path(), "run job.json --out res --threads 2");
   ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
-  const long resumed = static_cast<long>(kept.size());
+  const long resumed = static_cast<long>(run.kept.size());
   EXPECT_NE(rerun.err.find("resuming: " + std::to_string(resumed) + " of 160 points"),
             std::string::npos)
       << rerun.err;
@@ -361,6 +363,39 @@ TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
   EXPECT_EQ(Numbers(dir / "res/result.json"), Numbers(dir / "threaded/result.json"));
   EXPECT_EQ(Json::parse(ReadFile(dir / "res/result.json")).at("points_resumed").get<long>(),
             resumed);
+}
+
+TEST(Mpi, KilledWorkerLosesNoFinishedPointsAndARerunRepeatsNone) {
+  ScratchDir dir("mpi_kill");
+  KilledRun run;
+  KillRankMidSweep(dir, 1, SIGKILL, &run);
+  if (HasFatalFailure()) return;
+  // mpirun names the dead rank.
+  EXPECT_NE(run.err.find("process rank 1"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("exited on signal 9"), std::string::npos) << run.err;
+  // Rank 0's note, when Open MPI stops it with SIGTERM, states what is kept.
+  // Open MPI does not always give rank 0 that chance: in 2-4 of 30 kills on
+  // a loaded 2-core machine rank 0 received the SIGCONT of mpirun's kill
+  // sequence and then ended without its SIGTERM handler running, so here
+  // the note's absence is not a failure (the next test sends the SIGTERM).
+  const long stated = StatedFinished(run.err);
+  if (stated >= 0) {
+    EXPECT_LE(std::labs(stated - static_cast<long>(run.kept.size())), 1L) << run.err;
+  }
+  ExpectRerunCompletesTheKilledRun(dir, run);
+}
+
+TEST(Mpi, TerminatedCoordinatorSaysWhatIsKeptAndARerunRepeatsNone) {
+  // SIGTERM to rank 0 itself (a scheduler's time limit, Ctrl-C): its
+  // handler runs before anything else can end it, so the note is there.
+  ScratchDir dir("mpi_term");
+  KilledRun run;
+  KillRankMidSweep(dir, 0, SIGTERM, &run);
+  if (HasFatalFailure()) return;
+  const long stated = StatedFinished(run.err);
+  ASSERT_GE(stated, 0) << "no note from rank 0: " << run.err;
+  EXPECT_LE(std::labs(stated - static_cast<long>(run.kept.size())), 1L) << run.err;
+  ExpectRerunCompletesTheKilledRun(dir, run);
 }
 
 }  // namespace

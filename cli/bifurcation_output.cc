@@ -47,7 +47,8 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
   std::string lyapunov;
   for (const SweepPoint& p : points) {
     if (p.lyapunov_estimated) {
-      lyapunov += FormatNumber(p.values[0]) + " " + FormatNumber(p.lyapunov_exponent) + "\n";
+      lyapunov += FormatNumber(p.values[0]) + " " + FormatNumber(p.lyapunov_exponent) + " " +
+                  FormatNumber(p.lyapunov_std_error) + "\n";
     }
   }
   const bool strobe = options.poincare.enabled, lyap = options.lyapunov;
@@ -73,14 +74,17 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
   }
   if (lyap) {
     WriteTextFile(staging / "lyapunov.dat", lyapunov);
-    gp << "set title " << GnuplotQuote("Largest Lyapunov exponent (two trajectories " +
-                                       FormatNumber(options.sensitivity.delta0) +
-                                       " rad apart; " + title + ")")
+    const LyapunovOptions& lo = options.sensitivity.lyapunov;
+    gp << "set title " << GnuplotQuote("Largest Lyapunov exponent +- 2 SE (renormalised pair, "
+                                       "averaged over [" + FormatNumber(lo.transient) + ", " +
+                                       FormatNumber(lo.transient + lo.DurationFor(scenario.t_a)) +
+                                       "] s; " + title + ")")
        << "\nset ylabel \"lambda [1/s]\"\n"
        << "set style fill solid 0.35 noborder\n"
        << "plot \"lyapunov.dat\" using 1:($2 > 0 ? $2 : 0) with filledcurves y=0 "
           "lc rgb \"#d6604d\", \\\n"
-       << "     \"lyapunov.dat\" using 1:2 with linespoints pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", "
+       << "     \"lyapunov.dat\" using 1:2:(2*$3) with yerrorbars pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", "
+          "\\\n     \"lyapunov.dat\" using 1:2 with lines lw 1 lc rgb \"#2166ac\", "
           "\\\n     0 with lines lc rgb \"black\"\n";
   }
   gp << "unset multiplot\n";

@@ -249,15 +249,45 @@ bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
   SensitivityOptions o;
   s.ReadNumber("tight_factor", &o.tight_factor);
   s.ReadNumber("converged_threshold", &o.converged_threshold);
-  s.ReadBool("lyapunov", &o.estimate_lyapunov);
-  s.ReadNumber("delta0", &o.delta0);
-  s.ReadNumber("saturation_separation", &o.saturation_separation);
-  s.ReadNumber("sample_interval", &o.sample_interval);
+  ReadLyapunovOptions(s, "lyapunov", &o.estimate_lyapunov, &o.lyapunov);
   s.CheckNoUnknownKeys();
   std::string error;
   ThrowIfInvalid(o.IsValid(&error), error);
   *out = o;
   return true;
+}
+
+void ReadLyapunovOptions(JsonObject& parent, const std::string& key, bool* enabled,
+                         LyapunovOptions* out) {
+  const Json* v = parent.Get(key);
+  if (v == nullptr) return;
+  if (v->is_boolean()) {
+    *enabled = v->get<bool>();
+    return;
+  }
+  if (!v->is_object()) parent.TypeError(key, "true, false or an object");
+  JsonObject s(*v, parent.FieldName(key));
+  LyapunovOptions o;
+  s.ReadNumber("transient", &o.transient);
+  s.ReadNumber("duration", &o.duration);
+  s.ReadNumber("interval", &o.interval);
+  s.ReadNumber("delta0", &o.delta0);
+  long batches = o.batches;
+  if (s.ReadInteger("batches", &batches, 2, 1000)) o.batches = static_cast<int>(batches);
+  s.ReadNumber("tight_factor", &o.tight_factor);
+  s.CheckNoUnknownKeys();
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError(parent.FieldName(key) + "." + error);
+  *enabled = true;
+  *out = o;
+}
+
+void CheckLyapunovIntervals(const std::string& field, double t_a, const LyapunovOptions& o) {
+  if ((o.transient + o.DurationFor(t_a)) / o.interval > kMaxOutputRows) {
+    throw InputError(field + ".interval = " + FormatNumber(o.interval) + ": gives more than " +
+                     FormatNumber(kMaxOutputRows) + " intervals for t_a = " + FormatNumber(t_a) +
+                     " s");
+  }
 }
 
 void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
@@ -334,10 +364,32 @@ Json SensitivityOptionsToJson(const SensitivityOptions& o) {
   Json j = Json::object();
   j["tight_factor"] = o.tight_factor;
   j["converged_threshold"] = o.converged_threshold;
-  j["lyapunov"] = o.estimate_lyapunov;
+  j["lyapunov"] = o.estimate_lyapunov ? LyapunovOptionsToJson(o.lyapunov) : Json(false);
+  return j;
+}
+
+Json LyapunovOptionsToJson(const LyapunovOptions& o) {
+  Json j = Json::object();
+  j["transient"] = o.transient;
+  j["duration"] = o.duration;
+  j["interval"] = o.interval;
   j["delta0"] = o.delta0;
-  j["saturation_separation"] = o.saturation_separation;
-  j["sample_interval"] = o.sample_interval;
+  j["batches"] = o.batches;
+  j["tight_factor"] = o.tight_factor;
+  return j;
+}
+
+Json LyapunovEstimateToJson(const LyapunovEstimate& e) {
+  Json j = Json::object();
+  j["ok"] = e.ok;
+  j["message"] = e.message;
+  j["exponent"] = e.exponent;
+  j["std_error"] = NumberOrNull(e.std_error);
+  j["from"] = e.from;
+  j["to"] = e.to;
+  j["intervals"] = e.intervals;
+  j["decade_time"] = NumberOrNull(e.decade_time);
+  j["simulations"] = e.simulations;
   return j;
 }
 
@@ -351,10 +403,7 @@ Json SensitivityEstimateToJson(const SensitivityEstimate& e) {
   j["converged"] = e.converged;
   j["leading_episodes_agreeing"] = e.leading_episodes_agreeing;
   j["episodes"] = e.episodes;
-  j["lyapunov_estimated"] = e.lyapunov_estimated;
-  j["lyapunov_exponent"] = e.lyapunov_exponent;
-  j["lyapunov_fit_start"] = e.lyapunov_fit_start;
-  j["lyapunov_fit_end"] = e.lyapunov_fit_end;
+  j["lyapunov"] = LyapunovEstimateToJson(e.lyapunov);
   return j;
 }
 

@@ -40,6 +40,16 @@ SimulatorOptions ReadSolverOptions(JsonObject& top);
 // Returns false when absent or false. Validated.
 bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out);
 
+// `key` of `parent` ("lyapunov"): true, false or an object of
+// LyapunovOptions fields (transient, interval, delta0, batches,
+// tight_factor). Sets *enabled when present; *out gets the object's fields
+// over the defaults. Validated.
+void ReadLyapunovOptions(JsonObject& parent, const std::string& key, bool* enabled,
+                         LyapunovOptions* out);
+// Throws InputError when a Lyapunov estimate over t_a would take more than
+// kMaxOutputRows renormalisation intervals (field: "sweep.lyapunov", ...).
+void CheckLyapunovIntervals(const std::string& field, double t_a, const LyapunovOptions& o);
+
 // "quadratic" or "as_printed".
 const char* CentripetalName(Centripetal c);
 
@@ -59,6 +69,8 @@ Json VoltageToJson(const VoltageProfile& v);
 Json SolverOptionsToJson(const SimulatorOptions& o);
 Json SensitivityOptionsToJson(const SensitivityOptions& o);
 Json SensitivityEstimateToJson(const SensitivityEstimate& e);
+Json LyapunovOptionsToJson(const LyapunovOptions& o);
+Json LyapunovEstimateToJson(const LyapunovEstimate& e);
 
 Json StickEpisodeToJson(const StickEpisode& e);
 Json EventToJson(const Event& e);

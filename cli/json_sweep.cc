@@ -7,6 +7,7 @@
 
 #include "errors.h"
 #include "json_reader.h"
+#include "json_libsim.h"
 #include "input_limits.h"
 #include "message.h"
 #include "stickslip/format.h"
@@ -243,7 +244,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   s.ReadBool("check_convergence", &sweep.check_convergence);
   s.ReadNumber("convergence_threshold", &sweep.sensitivity.converged_threshold);
   s.ReadNumber("tight_factor", &sweep.sensitivity.tight_factor);
-  s.ReadBool("lyapunov", &sweep.lyapunov);
+  ReadLyapunovOptions(s, "lyapunov", &sweep.lyapunov, &sweep.sensitivity.lyapunov);
   ReadPoincare(s, base, &sweep.poincare);
   s.CheckNoUnknownKeys();
   // The Lyapunov estimate is asked for by "lyapunov" (SweepOptions::lyapunov).
@@ -251,6 +252,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   std::string error;
   if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
   CheckPoincareRows(spec, base);
+  if (sweep.lyapunov) CheckLyapunovIntervals("sweep.lyapunov", base.t_a, sweep.sensitivity.lyapunov);
   return spec;
 }
 
@@ -271,7 +273,7 @@ Json SweepToJson(const SweepSpec& spec, int threads) {
     s["poincare"] = Json{{"t_skip", spec.options.poincare.t_skip},
                          {"period", spec.options.poincare.period}};
   }
-  if (spec.options.lyapunov) s["lyapunov"] = true;
+  if (spec.options.lyapunov) s["lyapunov"] = LyapunovOptionsToJson(spec.options.sensitivity.lyapunov);
   return s;
 }
 
@@ -288,7 +290,10 @@ Json SweepPointResultJson(const SweepPoint& p, const std::vector<SweepAxis>& axe
     j["stick_time_tight"] = p.stick_time_tight;
     j["converged"] = p.converged;
   }
-  if (p.lyapunov_estimated) j["lyapunov_exponent"] = p.lyapunov_exponent;
+  if (p.lyapunov_estimated) {
+    j["lyapunov_exponent"] = p.lyapunov_exponent;
+    j["lyapunov_std_error"] = p.lyapunov_std_error;
+  }
   if (!p.ok) j["message"] = p.message;
   return j;
 }
@@ -309,6 +314,7 @@ Json SweepPointToJson(const SweepPoint& p) {
               {"strobe", std::move(strobe)},
               {"lyapunov_estimated", p.lyapunov_estimated},
               {"lyapunov_exponent", p.lyapunov_exponent},
+              {"lyapunov_std_error", p.lyapunov_std_error},
               {"wall_seconds", p.wall_seconds}};
 }
 
@@ -334,6 +340,7 @@ bool SweepPointFromJson(long index, const Json& j, SweepPoint* p) {
     }
     q.lyapunov_estimated = j.at("lyapunov_estimated").get<bool>();
     q.lyapunov_exponent = NumberOrNaN(j.at("lyapunov_exponent"));
+    q.lyapunov_std_error = NumberOrNaN(j.at("lyapunov_std_error"));
     q.wall_seconds = NumberOrNaN(j.at("wall_seconds"));
     *p = std::move(q);
     return true;

@@ -344,13 +344,8 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
   }
   SensitivityOptions sensitivity_options;
   const bool sensitivity = ReadSensitivityOptions(top, &sensitivity_options);
-  // The estimate samples its runs every sample_interval: a table as long as
-  // a trajectory's, bounded the same way.
-  if (sensitivity && scenario.t_a / sensitivity_options.sample_interval > kMaxOutputRows) {
-    throw InputError("sensitivity.sample_interval = " +
-                     FormatNumber(sensitivity_options.sample_interval) + ": gives more than " +
-                     FormatNumber(kMaxOutputRows) + " samples for t_a = " +
-                     FormatNumber(scenario.t_a) + " s");
+  if (sensitivity && sensitivity_options.estimate_lyapunov) {
+    CheckLyapunovIntervals("sensitivity.lyapunov", scenario.t_a, sensitivity_options.lyapunov);
   }
   const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();

@@ -297,7 +297,7 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   for (const SweepAxis& a : sweep_axes_) csv += "," + a.name;
   csv += ",stick_time,ok,stick_episodes,reversals,steps";
   if (spec_.options.check_convergence) csv += ",stick_time_tight,converged";
-  if (spec_.options.lyapunov) csv += ",lyapunov_exponent";
+  if (spec_.options.lyapunov) csv += ",lyapunov_exponent,lyapunov_std_error";
   csv += "\n";
   for (const SweepPoint& p : points) {
     csv += std::to_string(p.index);
@@ -309,7 +309,9 @@ void SweepJob::WriteOutputs(const fs::path& staging,
       csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
     }
     if (spec_.options.lyapunov) {
-      csv += "," + (p.lyapunov_estimated ? FormatNumber(p.lyapunov_exponent) : std::string("nan"));
+      csv += p.lyapunov_estimated ? "," + FormatNumber(p.lyapunov_exponent) + "," +
+                                        FormatNumber(p.lyapunov_std_error)
+                                  : std::string(",nan,nan");
     }
     csv += "\n";
   }

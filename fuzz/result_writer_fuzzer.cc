@@ -220,7 +220,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   stickslip::SensitivityEstimate estimate;
   estimate.ok = in.ConsumeBool();
   estimate.stick_time = AnyDouble(in);
-  estimate.lyapunov_exponent = AnyDouble(in);
+  estimate.lyapunov.exponent = AnyDouble(in);
+  estimate.lyapunov.std_error = AnyDouble(in);
   CheckRoundTrip(stickslip::cli::SensitivityEstimateToJson(estimate));
   CheckSweepPoint(in);
   CheckTrace(in);

@@ -28,8 +28,7 @@ bool IsInitialState(const std::string& name) {
 
 // The window length for a start at z: given, or ln(growth) / lambda at z
 // (the longest experiment), clamped.
-// *simulations counts the runs of the estimate (3: the base run, the
-// tight-tolerance run, the perturbed run).
+// *simulations counts the runs of the estimate (EstimateLyapunov).
 double WindowLength(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                     const std::vector<double>& z, const FitOptions& options,
                     ShootingReport* setup, long* simulations) {
@@ -43,12 +42,12 @@ double WindowLength(const std::vector<ExperimentData>& data, const std::vector<S
   if (!setup->window_automatic) return std::min(o.window, std::max(record, 1e-9));
   Scenario s = SlotScenario(data[longest].scenario, static_cast<int>(longest), slots, z.data());
   s.t_a = std::max(data[longest].trace->t.back(), 1e-9);
-  SensitivityOptions so;
-  so.tight_factor = 10.0;  // only the Lyapunov estimate is used
-  const SensitivityEstimate est = EstimateSensitivity(s, options.simulator, so);
-  *simulations += 3;
-  setup->lyapunov_estimated = est.ok && est.lyapunov_estimated;
-  setup->lyapunov_exponent = setup->lyapunov_estimated ? est.lyapunov_exponent : 0.0;
+  LyapunovOptions lo;
+  lo.tight_factor = 10.0;
+  const LyapunovEstimate est = EstimateLyapunov(s, options.simulator, lo);
+  *simulations += est.simulations;
+  setup->lyapunov_estimated = est.ok;
+  setup->lyapunov_exponent = est.ok ? est.exponent : 0.0;
   double window = o.max_window;
   if (setup->lyapunov_estimated && setup->lyapunov_exponent > 0.0) {
     window = std::log(o.window_growth) / setup->lyapunov_exponent;

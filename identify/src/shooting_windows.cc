@@ -239,48 +239,21 @@ std::vector<WindowPlan> PlanWindows(const Trace& trace, const WindowPlanOptions&
 }
 
 VoltageProfile ShiftedVoltage(const VoltageProfile& v, double t0, double t1) {
-  if (t0 == 0.0) return v;
-  VoltageProfile s = v;
-  switch (v.kind) {
-    case VoltageKind::kConstant:
-      return s;
-    case VoltageKind::kSine: {
-      // v0 + v1 sin(w (t + t0)) = v0 + v1 sin(w t0) cos(w t) + v1 cos(w t0) sin(w t)
-      const double ph = v.omega_v * t0;
-      return VoltageProfile::Fourier(v.v0, v.omega_v, {v.v1 * std::sin(ph)},
-                                     {v.v1 * std::cos(ph)});
-    }
-    case VoltageKind::kFourier: {
-      // a cos(k w (t + t0)) + b sin(k w (t + t0)) with phase k w t0.
-      for (size_t k = 0; k < std::max(v.a.size(), v.b.size()); ++k) {
-        const double ph = static_cast<double>(k + 1) * v.omega_v * t0;
-        const double a = k < v.a.size() ? v.a[k] : 0.0, b = k < v.b.size() ? v.b[k] : 0.0;
-        if (s.a.size() <= k) s.a.resize(k + 1, 0.0);
-        if (s.b.size() <= k) s.b.resize(k + 1, 0.0);
-        s.a[k] = a * std::cos(ph) + b * std::sin(ph);
-        s.b[k] = b * std::cos(ph) - a * std::sin(ph);
-      }
-      return s;
-    }
-    case VoltageKind::kPiecewiseLinear: {
-      size_t lo = 0, hi = v.times.size();
-      if (!v.periodic) {
-        // The knots around [t0, t1] (the profile is held constant outside).
-        lo = static_cast<size_t>(std::upper_bound(v.times.begin(), v.times.end(), t0) -
-                                 v.times.begin());
-        lo = lo > 0 ? lo - 1 : 0;
-        hi = static_cast<size_t>(std::lower_bound(v.times.begin(), v.times.end(), t1) -
-                                 v.times.begin());
-        hi = std::min(hi + 1, v.times.size());
-        if (hi - lo < 2) hi = std::min(lo + 2, v.times.size()), lo = hi - 2;
-      }
-      s.times.assign(v.times.begin() + static_cast<long>(lo), v.times.begin() + static_cast<long>(hi));
-      s.values.assign(v.values.begin() + static_cast<long>(lo), v.values.begin() + static_cast<long>(hi));
-      for (double& x : s.times) x -= t0;
-      return s;
-    }
+  if (t0 == 0.0 || v.kind != VoltageKind::kPiecewiseLinear || v.periodic) {
+    return TimeShifted(v, t0);
   }
-  return s;
+  // The knots around [t0, t1] only (the profile is held constant outside).
+  size_t lo = static_cast<size_t>(std::upper_bound(v.times.begin(), v.times.end(), t0) -
+                                  v.times.begin());
+  lo = lo > 0 ? lo - 1 : 0;
+  size_t hi = static_cast<size_t>(std::lower_bound(v.times.begin(), v.times.end(), t1) -
+                                  v.times.begin());
+  hi = std::min(hi + 1, v.times.size());
+  if (hi - lo < 2) hi = std::min(lo + 2, v.times.size()), lo = hi - 2;
+  VoltageProfile s = v;
+  s.times.assign(v.times.begin() + static_cast<long>(lo), v.times.begin() + static_cast<long>(hi));
+  s.values.assign(v.values.begin() + static_cast<long>(lo), v.values.begin() + static_cast<long>(hi));
+  return TimeShifted(s, t0);
 }
 
 }  // namespace stickslip::identify::internal

@@ -155,34 +155,7 @@ double SensedAngle(const SensorModel& m, double alpha) {
 }
 
 VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau) {
-  if (tau == 0.0) return v;
-  switch (v.kind) {
-    case VoltageKind::kConstant:
-      return v;
-    case VoltageKind::kSine:
-      // v0 + v1 sin(w (t - tau)) = v0 - v1 sin(w tau) cos(w t) + v1 cos(w tau) sin(w t).
-      return VoltageProfile::Fourier(v.v0, v.omega_v, {-v.v1 * std::sin(v.omega_v * tau)},
-                                     {v.v1 * std::cos(v.omega_v * tau)});
-    case VoltageKind::kFourier: {
-      std::vector<double> a(v.a.size(), 0.0), b(v.b.size(), 0.0);
-      const size_t k_max = std::max(v.a.size(), v.b.size());
-      a.resize(k_max, 0.0), b.resize(k_max, 0.0);
-      for (size_t k = 0; k < k_max; ++k) {
-        const double ak = k < v.a.size() ? v.a[k] : 0.0, bk = k < v.b.size() ? v.b[k] : 0.0;
-        const double c = std::cos((k + 1.0) * v.omega_v * tau);
-        const double s = std::sin((k + 1.0) * v.omega_v * tau);
-        a[k] = ak * c - bk * s;
-        b[k] = ak * s + bk * c;
-      }
-      return VoltageProfile::Fourier(v.v0, v.omega_v, a, b);
-    }
-    case VoltageKind::kPiecewiseLinear: {
-      VoltageProfile d = v;
-      for (double& t : d.times) t += tau;
-      return d;
-    }
-  }
-  return v;
+  return TimeShifted(v, -tau);
 }
 
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,

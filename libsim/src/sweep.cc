@@ -111,8 +111,9 @@ SweepPoint RunSweepPoint(const Scenario& base, const SimulatorOptions& options,
       pt.stick_time_tight = e.stick_time_tight;
       pt.converged = e.ok && e.converged;
     }
-    pt.lyapunov_estimated = e.lyapunov_estimated;
-    pt.lyapunov_exponent = e.lyapunov_exponent;
+    pt.lyapunov_estimated = e.lyapunov.ok;
+    pt.lyapunov_exponent = e.lyapunov.exponent;
+    pt.lyapunov_std_error = e.lyapunov.std_error;
   }
   pt.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return pt;

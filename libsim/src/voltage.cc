@@ -263,4 +263,35 @@ bool VoltageProfile::Set(const std::string& name, double value) {
   return true;
 }
 
+VoltageProfile TimeShifted(const VoltageProfile& v, double t0) {
+  if (t0 == 0.0) return v;
+  VoltageProfile s = v;
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      return s;
+    case VoltageKind::kSine: {
+      // v0 + v1 sin(w (t + t0)) = v0 + v1 sin(w t0) cos(w t) + v1 cos(w t0) sin(w t)
+      const double ph = v.omega_v * t0;
+      return VoltageProfile::Fourier(v.v0, v.omega_v, {v.v1 * std::sin(ph)},
+                                     {v.v1 * std::cos(ph)});
+    }
+    case VoltageKind::kFourier: {
+      // a cos(k w (t + t0)) + b sin(k w (t + t0)) with phase k w t0.
+      for (size_t k = 0; k < std::max(v.a.size(), v.b.size()); ++k) {
+        const double ph = static_cast<double>(k + 1) * v.omega_v * t0;
+        const double a = k < v.a.size() ? v.a[k] : 0.0, b = k < v.b.size() ? v.b[k] : 0.0;
+        if (s.a.size() <= k) s.a.resize(k + 1, 0.0);
+        if (s.b.size() <= k) s.b.resize(k + 1, 0.0);
+        s.a[k] = a * std::cos(ph) + b * std::sin(ph);
+        s.b[k] = b * std::cos(ph) - a * std::sin(ph);
+      }
+      return s;
+    }
+    case VoltageKind::kPiecewiseLinear:
+      for (double& x : s.times) x -= t0;
+      return s;
+  }
+  return s;
+}
+
 }  // namespace stickslip

@@ -147,9 +147,12 @@ TEST(SimulateJob, SensitivityReportsEveryEstimateField) {
   ASSERT_TRUE(j.contains("sensitivity"));
   for (const char* key : {"ok", "message", "stick_time", "stick_time_tight",
                           "stick_time_difference", "converged",
-                          "leading_episodes_agreeing", "episodes", "lyapunov_exponent",
-                          "lyapunov_fit_start", "lyapunov_fit_end", "lyapunov_estimated"}) {
+                          "leading_episodes_agreeing", "episodes", "lyapunov"}) {
     EXPECT_TRUE(j["sensitivity"].contains(key)) << key;
+  }
+  for (const char* key : {"ok", "message", "exponent", "std_error", "from", "to", "intervals",
+                          "decade_time", "simulations"}) {
+    EXPECT_TRUE(j["sensitivity"]["lyapunov"].contains(key)) << key;
   }
   EXPECT_EQ(j["sensitivity"]["stick_time"], j["stick_time"]);
 }

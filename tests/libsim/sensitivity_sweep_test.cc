@@ -124,22 +124,27 @@ TEST(Sensitivity, NearTheOnsetTheStickTimeIsFlaggedAsUnconverged) {
   EXPECT_FALSE(e.converged);
   EXPECT_GT(e.stick_time_difference, 1e-4);
   EXPECT_GE(e.leading_episodes_agreeing, 1);
-  ASSERT_TRUE(e.lyapunov_estimated) << e.message;
+  ASSERT_TRUE(e.lyapunov.ok) << e.lyapunov.message;
   // Exponential divergence of nearby trajectories.
-  EXPECT_GT(e.lyapunov_exponent, 0.1);
+  EXPECT_GT(e.lyapunov.exponent, 0.1);
 }
 
 TEST(Sensitivity, PureStickHasZeroLyapunovExponent) {
-  // Above the upper threshold alpha stays frozen at alpha0 and omega = 0, so
-  // two runs delta0 apart in alpha0 stay exactly delta0 apart (the current
-  // does not depend on alpha in stick): the fitted slope is zero.
+  // Above the upper threshold alpha stays frozen and omega = 0. A
+  // displacement in alpha stays exactly as it is (nothing moves the angle),
+  // one in omega dies within nanoseconds (the displaced run slips, stops and
+  // sticks) and one in the current decays like exp(-(r/l) t) (0.6 ms): after
+  // the first interval the displacement is the angle's, renormalised to
+  // delta0 and found delta0 again, so every ln(growth) is 0 up to the
+  // rounding of alpha + delta0 (2e-16 rad on 1e-7: ~2e-9 per interval).
   Scenario s;
   s.model.mu = 3.0;
   s.t_a = 5.0;
   const SensitivityEstimate e = EstimateSensitivity(s, {}, SensitivityOptions{});
   ASSERT_TRUE(e.ok) << e.message;
-  ASSERT_TRUE(e.lyapunov_estimated);
-  EXPECT_NEAR(e.lyapunov_exponent, 0.0, 1e-6);  // ln of a constant: rounding only
+  ASSERT_TRUE(e.lyapunov.ok) << e.lyapunov.message;
+  EXPECT_NEAR(e.lyapunov.exponent, 0.0, 1e-6);
+  EXPECT_LT(e.lyapunov.std_error, 1e-6);
   EXPECT_TRUE(e.converged);
 }
 

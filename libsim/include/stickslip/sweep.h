@@ -59,12 +59,12 @@ struct SweepOptions {
   int threads{0};                 // 0 = all hardware threads
   bool check_convergence{false};  // also run at rtol / tight_factor per point
   // Sensitivity settings: tight_factor and converged_threshold for the
-  // convergence check; delta0, saturation_separation, sample_interval for
-  // the Lyapunov estimate (estimate_lyapunov is ignored: see `lyapunov`).
+  // convergence check; `lyapunov` for the Lyapunov estimate
+  // (estimate_lyapunov is ignored: see `lyapunov` below).
   SensitivityOptions sensitivity;
   PoincareOptions poincare;       // stroboscopic samples per point
   // Also estimate the largest Lyapunov exponent of every point
-  // (EstimateSensitivity's two-trajectory estimate, at rtol / tight_factor).
+  // (EstimateLyapunov over [transient, t_a], sensitivity.lyapunov's settings).
   bool lyapunov{false};
   // If set, checked before each point: once true, no further point starts
   // (points already running finish and are reported) and RunSweep returns
@@ -88,6 +88,7 @@ struct SweepPoint {
   std::vector<StrobeSample> strobe;  // when poincare.enabled
   bool lyapunov_estimated{false};    // when lyapunov and the estimate succeeded
   double lyapunov_exponent{0.0};     // [1/s]
+  double lyapunov_std_error{0.0};    // [1/s], its batch-means standard error
   double wall_seconds{0.0};
 };
 

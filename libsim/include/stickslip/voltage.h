@@ -59,6 +59,14 @@ struct VoltageProfile {
   bool Set(const std::string& name, double value);
 };
 
+// The profile seen by a clock that starts at t0: w(t) = v(t + t0), exactly
+// (a sine becomes the one-harmonic Fourier series v0 + v1 sin(omega_v t0)
+// cos(omega_v t) + v1 cos(omega_v t0) sin(omega_v t); a Fourier series's
+// harmonics are rotated by k omega_v t0; a table's knot times are moved by
+// -t0). For a simulation that starts mid-record, or a delayed input (t0 =
+// -delay). t0 = 0 returns v unchanged.
+VoltageProfile TimeShifted(const VoltageProfile& v, double t0);
+
 }  // namespace stickslip
 
 #endif  // STICKSLIP_VOLTAGE_H_

@@ -104,6 +104,15 @@ Json StartOutcomeToJson(const identify::StartOutcome& o) {
               {"simulations", r.simulations},
               {"wall_seconds", Exact(r.wall_seconds)},
               {"stages", stages},
+              {"unpredictable", r.unpredictable},
+              {"check", Json{{"requested", static_cast<int>(r.check.requested)},
+                             {"checked", r.check.checked},
+                             {"lyapunov_exponent", Exact(r.check.lyapunov_exponent)},
+                             {"growth", Exact(r.check.growth)},
+                             {"record_length", Exact(r.check.record_length)},
+                             {"at", r.check.at},
+                             {"horizon", Exact(r.check.horizon)},
+                             {"reason", r.check.reason}}},
               {"z", ExactVector(o.z)}};
 }
 
@@ -121,6 +130,16 @@ identify::StartOutcome StartOutcomeFromJson(const Json& j) {
   r.simulations = j.at("simulations").get<long>();
   r.wall_seconds = ExactDouble(j.at("wall_seconds"));
   for (const Json& s : j.at("stages")) r.stages.push_back(StageFromJson(s));
+  r.unpredictable = j.at("unpredictable").get<bool>();
+  const Json& c = j.at("check");
+  r.check.requested = static_cast<identify::FitMethod>(c.at("requested").get<int>());
+  r.check.checked = c.at("checked").get<bool>();
+  r.check.lyapunov_exponent = ExactDouble(c.at("lyapunov_exponent"));
+  r.check.growth = ExactDouble(c.at("growth"));
+  r.check.record_length = ExactDouble(c.at("record_length"));
+  r.check.at = c.at("at").get<std::string>();
+  r.check.horizon = ExactDouble(c.at("horizon"));
+  r.check.reason = c.at("reason").get<std::string>();
   o.z = ExactVectorFrom(j.at("z"));
   return o;
 }

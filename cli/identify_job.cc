@@ -390,7 +390,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
     }
     // The angle offset, or else the start state (alpha0 and c0), unless the
     // job lists a start parameter itself.
-    if (x.use_angle && options.method == identify::FitMethod::kSingleShooting &&
+    if (x.use_angle && options.method != identify::FitMethod::kMultipleShooting &&
         added("angle_offset") && added("alpha0") && added("omega0") && added("c0")) {
       ++p;
     }

@@ -207,12 +207,14 @@ std::string ProfilePlotName(const std::string& name) {
 }
 
 void ReadShootingOptions(JsonObject& f, FitOptions* o) {
-  ReadEnum(f, "method", {FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
+  ReadEnum(f, "method",
+           {FitMethod::kAuto, FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
            identify::FitMethodName, &o->method);
-  if (f.Has("window") && o->method != FitMethod::kMultipleShooting) {
+  if (f.Has("window") && o->method == FitMethod::kSingleShooting) {
     throw InputError("field \"" + f.FieldName("window") +
-                     "\" applies to \"method\": \"multiple_shooting\" only");
+                     "\" applies to \"method\": \"multiple_shooting\" or \"auto\" only");
   }
+  f.ReadNumber("max_growth", &o->max_growth);
   ReadWindow(f, &o->shooting.window);
   ReadShootingObject(f, &o->shooting);
   ReadProfile(f, o);
@@ -222,7 +224,8 @@ void ReadShootingOptions(JsonObject& f, FitOptions* o) {
 void ShootingOptionsToJson(const FitOptions& o, Json* fit) {
   Json& j = *fit;
   j["method"] = identify::FitMethodName(o.method);
-  if (o.method == FitMethod::kMultipleShooting) {
+  j["max_growth"] = o.max_growth;
+  if (o.method != FitMethod::kSingleShooting) {
     j["window"] = o.shooting.window > 0.0 ? Json(o.shooting.window) : Json("auto");
   }
   j["shooting"] = Json{{"window_growth", o.shooting.window_growth},
@@ -244,7 +247,15 @@ void ShootingOptionsToJson(const FitOptions& o, Json* fit) {
 
 void WriteShootingReport(const FitReport& r, Json* out) {
   Json& j = *out;
-  j["method"] = identify::FitMethodName(r.method);
+  j["method_used"] = identify::FitMethodName(r.method);
+  const identify::MethodChoice& c = r.method_choice;
+  j["method_choice"] = Json{{"requested", identify::FitMethodName(c.requested)},
+                            {"reason", c.reason},
+                            {"checked", c.checked},
+                            {"at", c.at},
+                            {"lyapunov_exponent", c.lyapunov_exponent},
+                            {"growth", c.growth},
+                            {"record_length", c.record_length}};
   Json profiles = Json::object();
   for (const identify::ParameterProfile& p : r.profiles) {
     profiles[p.name] = ProfileJson(p);

@@ -183,7 +183,8 @@ void StickExits(const double* r, const ExperimentData& x, int c, int n, const Se
   ch->stick_p = NormalTail(z);
 }
 
-// Likely causes, from what the fit did not include.
+// Likely causes, from what the fit did not include, each with the job key
+// that adds it (cli/SCHEMA.md names them).
 std::string Causes(const FitReport& report, const ExperimentData& x, int e, bool stick) {
   auto fitted = [&](const std::string& name) {
     for (const ParameterEstimate& p : report.parameters) {
@@ -191,28 +192,50 @@ std::string Causes(const FitReport& report, const ExperimentData& x, int e, bool
     }
     return false;
   };
+  const bool windows = report.method == FitMethod::kMultipleShooting;
   std::vector<std::string> causes;
-  std::string friction = "unmodelled friction";
-  std::string extra;
-  if (!fitted("mu_static")) extra += "static friction above the kinetic (fit mu_static)";
-  extra += std::string(extra.empty() ? "" : ", ") + "viscous cart friction, a rate- or "
-           "position-dependent friction law";
-  friction += " (" + extra + ")";
+  std::vector<std::string> laws;
+  if (!fitted("mu_static")) {
+    laws.push_back("static friction above the kinetic (add \"mu_static\" to \"fit.parameters\")");
+  }
+  if (!fitted("c_v")) {
+    laws.push_back("viscous cart friction (add \"c_v\" to \"fit.parameters\")");
+  }
+  if (!fitted("v_stribeck")) {
+    laws.push_back("a rate-dependent friction law (set \"v_stribeck\" and add it with "
+                   "\"mu_static\" to \"fit.parameters\")");
+  }
+  laws.push_back("a position-dependent one (a \"friction_field\")");
+  std::string friction = "unmodelled friction: ";
+  for (size_t i = 0; i < laws.size(); ++i) friction += (i ? ", " : "") + laws[i];
+  friction += "; \"fit.candidates\" compares such models";
   std::string sensors;
   for (const std::string& name : SensorParameterNames()) {
-    if (!fitted(name)) sensors += (sensors.empty() ? "" : ", ") + name;
+    // Multiple shooting fits every window's angle: no angle offset.
+    if (!fitted(name) && !(windows && name == "angle_offset")) {
+      sensors += (sensors.empty() ? "" : ", ") + name;
+    }
   }
   if (stick) causes.push_back(friction);
-  if (!sensors.empty()) causes.push_back("a sensor effect not fitted (" + sensors + ")");
-  if (!fitted("alpha0") || !fitted("c0")) {
-    causes.push_back("a wrong initial state (fit alpha0, omega0, c0: \"start\": \"estimate\")");
+  if (!sensors.empty()) {
+    causes.push_back("a sensor effect not fitted (" + sensors +
+                     ": drop them from \"fit.fixed\", or set \"fit.sensor_parameters\": true)");
+  }
+  if (!windows && (!fitted("alpha0") || !fitted("c0"))) {
+    causes.push_back("a wrong initial state (\"start\": \"estimate\" fits alpha0, omega0, c0)");
   }
   if (!stick) causes.push_back(friction);
   if (x.voltage_fit.sigma > 0.0 && !x.voltage_fit.smoothed &&
       x.scenario.voltage.kind == VoltageKind::kPiecewiseLinear) {
-    causes.push_back("noise of the recorded voltage");
+    causes.push_back("noise of the recorded voltage (\"voltage_input\": \"smooth\")");
   }
-  causes.push_back("sensor noise larger than stated, or outliers");
+  if (!windows && report.method_choice.checked && report.method_choice.growth > 1.0) {
+    causes.push_back("a local minimum of single shooting over a record where perturbations grow "
+                     "e^" + FormatNumber(report.method_choice.growth, 3) +
+                     "-fold (\"fit\": {\"method\": \"multiple_shooting\"})");
+  }
+  causes.push_back("sensor noise larger than stated (state \"sigma_current\", \"sigma_angle\" or "
+                   "\"estimate\"), or outliers (\"fit\": {\"loss\": \"huber\"})");
   std::string s;
   for (size_t i = 0; i < causes.size(); ++i) s += (i ? "; " : "") + causes[i];
   return s;

@@ -14,6 +14,7 @@
 #include "profile_path.h"
 #include "start_scan.h"
 #include "stickslip/format.h"
+#include "stickslip/sensitivity.h"
 #include "trace_problem.h"
 #include "uncertainty.h"
 
@@ -27,6 +28,7 @@ using internal::ExperimentData;
 using internal::PlanHorizons;
 using internal::PrepareExperiments;
 using internal::ResolveSlots;
+using internal::RecordGrowth;
 using internal::Reweight;
 using internal::RunStart;
 using internal::Slot;
@@ -46,7 +48,12 @@ const char* LossName(Loss l) {
 }
 
 const char* FitMethodName(FitMethod m) {
-  return m == FitMethod::kMultipleShooting ? "multiple_shooting" : "single_shooting";
+  switch (m) {
+    case FitMethod::kAuto: return "auto";
+    case FitMethod::kSingleShooting: return "single_shooting";
+    case FitMethod::kMultipleShooting: return "multiple_shooting";
+  }
+  return "?";
 }
 
 bool MultipleShootingOptions::IsValid(std::string* error) const {
@@ -164,6 +171,8 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("loss_scale", loss_scale, "must be > 0");
   } else if (!(horizon_start >= 0.0) || !std::isfinite(horizon_start)) {
     why = Bad("horizon_start", horizon_start, "must be >= 0 [s] (0 = whole trace)");
+  } else if (!(max_growth > 0.0) || !std::isfinite(max_growth)) {
+    why = Bad("max_growth", max_growth, "must be > 0");
   } else if (!(horizon_growth > 1.0) || !std::isfinite(horizon_growth)) {
     why = Bad("horizon_growth", horizon_growth, "must be > 1");
   } else if (!(sigma_floor_fraction >= 0.0)) {
@@ -405,9 +414,162 @@ void Profiles(TraceProblem* problem, const std::vector<double>& z, const FitOpti
   internal::ProfileParameters(refit, problem->slots(), z, objective, options, report);
 }
 
+// When single shooting and multiple shooting both say misfit (kAuto),
+// single shooting's report stands if a perturbation grows at most e-fold
+// over the record (no ripples in its cost), multiple shooting's otherwise.
+constexpr double kRippleGrowth = 1.0;
+
+// "lambda = 3.5 1/s over 10 s: a perturbation grows e^35-fold".
+std::string DescribeGrowth(const MethodChoice& c) {
+  return "lambda = " + FormatNumber(c.lyapunov_exponent, 3) + " 1/s over " +
+         FormatNumber(c.record_length, 3) + " s of record: a perturbation grows e^" +
+         FormatNumber(c.growth, 3) + "-fold";
+}
+
+// Forced single shooting beyond the predictability bound: the estimate
+// stays, its intervals are declared untrustworthy.
+void FlagUnpredictable(const FitOptions& options, FitReport* report) {
+  for (ParameterEstimate& p : report->parameters) {
+    if (p.identifiability == "ok") p.identifiability = "poor";
+  }
+  report->identifiable = false;
+  report->adequate = false;
+  report->warnings.push_back(
+      "single shooting over a record longer than the model's predictability horizon (" +
+      DescribeGrowth(report->method_choice) + ", beyond max_growth = " +
+      FormatNumber(options.max_growth) +
+      "): the fit may sit in one of many narrow minima and its standard errors and intervals "
+      "cannot be trusted; fit it with \"fit\": {\"method\": \"multiple_shooting\"} (or "
+      "\"auto\")");
+}
+
+}  // namespace
+
+namespace {
+
+FitReport FitWith(const std::vector<Experiment>& experiments, const FitOptions& options_in);
+
+// The single-shooting estimate as the guess of a multiple-shooting fit:
+// every listed (or default) shared parameter starts at its estimate.
+FitOptions FromEstimate(const FitOptions& options, const FitReport& ss) {
+  FitOptions o = options;
+  o.method = FitMethod::kMultipleShooting;
+  if (o.parameters.empty()) o.parameters = DefaultFitParameters();
+  for (FitParameter& fp : o.parameters) {
+    for (const ParameterEstimate& pe : ss.parameters) {
+      if (pe.experiment < 0 && pe.scenario_name == fp.name && fp.experiment < 0) {
+        fp.initial = pe.estimate;
+      }
+    }
+  }
+  // The guess is the estimate of a fit of the same data: no regime to search.
+  o.start_search.enabled = false;
+  return o;
+}
+
+// Multiple shooting is possible for these experiments and options (no
+// smoothed voltage, no listed initial state).
+bool WindowsPossible(const std::vector<Experiment>& experiments, const FitOptions& options,
+                     std::string* why) {
+  for (const FitParameter& fp : options.parameters) {
+    if (fp.name == "alpha0" || fp.name == "omega0" || fp.name == "c0") {
+      *why = "fit.parameters lists " + fp.name;
+      return false;
+    }
+  }
+  for (const Experiment& x : experiments) {
+    if (x.use_recorded_voltage && x.voltage_input == VoltageInput::kSmooth) {
+      *why = "voltage_input is \"smooth\"";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& options_in) {
+  if (options_in.method != FitMethod::kAuto) return FitWith(experiments, options_in);
+  const auto start_time = std::chrono::steady_clock::now();
+  std::string why;
+  if (!WindowsPossible(experiments, options_in, &why)) {
+    FitOptions ss = options_in;
+    ss.method = FitMethod::kSingleShooting;
+    FitReport r = FitWith(experiments, ss);
+    r.method_choice.requested = FitMethod::kAuto;
+    r.method_choice.reason = "single shooting: multiple shooting is not possible here (" + why +
+                             ")" + (r.method_choice.checked
+                                        ? "; " + DescribeGrowth(r.method_choice)
+                                        : std::string());
+    return r;
+  }
+  // Single shooting, checked after its stages (RunStart) and at its
+  // estimate (FitWith).
+  FitReport first = FitWith(experiments, options_in);
+  // A fit that failed (simulations, options, a stop) fails the same way
+  // with windows.
+  if (!first.ok) return first;
+  const MethodChoice& c = first.method_choice;
+  const bool beyond = c.checked && c.growth > options_in.max_growth;
+  // An inadequate single-shooting fit may be a local minimum (of a cost
+  // that ripples where perturbations grow, or one the growing horizon
+  // slid into), not a misfit: multiple shooting from the guess decides.
+  const bool rippled = !first.adequate;
+  if (first.method == FitMethod::kSingleShooting && !beyond && !first.se_shrink_too_fast &&
+      !rippled) {
+    first.method_choice.reason =
+        "single shooting: the record is predictable at the estimate (" + DescribeGrowth(c) +
+        ", within max_growth = " + FormatNumber(options_in.max_growth) + ")";
+    return first;
+  }
+  std::string reason;
+  FitOptions ms = options_in;
+  ms.method = FitMethod::kMultipleShooting;
+  if (first.method == FitMethod::kMultipleShooting || beyond) {
+    ms = FromEstimate(options_in, first);
+    reason = "multiple shooting from the single-shooting estimate on the first " +
+             FormatNumber(c.horizon, 3) + " s of the record: there the record is not predictable (" +
+             DescribeGrowth(c) + ", beyond max_growth = " + FormatNumber(options_in.max_growth) +
+             ")";
+  } else if (first.se_shrink_too_fast) {
+    ms = FromEstimate(options_in, first);
+    reason = "multiple shooting from the single-shooting estimate: its standard errors shrink "
+             "faster than the data explain (" + DescribeGrowth(c) + ")";
+  } else {
+    reason = "multiple shooting from the guess: single shooting did not explain the data (" +
+             DescribeGrowth(c) + ")";
+  }
+  FitReport r = FitWith(experiments, ms);
+  if (rippled && r.ok && !r.adequate && c.checked && c.growth <= kRippleGrowth) {
+    // Neither explains a record over which perturbations do not grow:
+    // single shooting's verdict and estimate stand (its cost has no
+    // ripples to be caught in).
+    first.method_choice.reason =
+        "single shooting: the record is predictable at the estimate (" + DescribeGrowth(c) +
+        "); multiple shooting from the guess did not explain the data either";
+    first.simulations += r.simulations;
+    first.wall_seconds = SecondsSince(start_time);
+    return first;
+  }
+  r.method_choice = c;
+  r.method_choice.requested = FitMethod::kAuto;
+  r.method_choice.reason = reason;
+  r.simulations += first.simulations;
+  if (first.start_search.checked && !r.start_search.checked) {
+    // The search ran before single shooting; its note stays.
+    r.start_search = first.start_search;
+    for (const std::string& n : first.notes) {
+      if (std::find(r.notes.begin(), r.notes.end(), n) == r.notes.end()) r.notes.push_back(n);
+    }
+  }
+  r.notes.insert(r.notes.begin(), reason);
+  r.wall_seconds = SecondsSince(start_time);
+  return r;
+}
+
+namespace {
+
+FitReport FitWith(const std::vector<Experiment>& experiments, const FitOptions& options_in) {
   const auto start_time = std::chrono::steady_clock::now();
   FitReport report;
   std::string error;
@@ -431,9 +593,22 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   std::vector<Slot> slots;
   if (!ResolveSlots(options, data, &slots, &error)) return fail(error);
   const int p = static_cast<int>(slots.size());
-  report.method = options.method;
-  PreparationNotes(data, options.method, &report);
+  report.method_choice.requested = options_in.method;
+  long growth_simulations = 0;
+  // kAuto needs windows to switch to: not with a smoothed recorded voltage
+  // (UnsupportedByWindows); then single shooting, checked as if forced.
+  std::string no_windows;
+  for (size_t e = 0; e < data.size() && options.method == FitMethod::kAuto; ++e) {
+    if (data[e].voltage_fit.smoothed) {
+      no_windows = "the recorded voltage was smoothed (voltage_input \"auto\" resolved to "
+                   "\"smooth\"; multiple shooting needs \"raw\")";
+      options.method = FitMethod::kSingleShooting;
+    }
+  }
+  report.method = options.method == FitMethod::kAuto ? FitMethod::kSingleShooting : options.method;
+  PreparationNotes(data, report.method, &report);
   if (options.method == FitMethod::kMultipleShooting) {
+    report.method_choice.reason = "multiple shooting, as asked";
     if (!internal::FitWithMultipleShooting(experiments, std::move(data), std::move(slots),
                                            options, &report, &error)) {
       return fail(error);
@@ -460,6 +635,30 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     if (!error.empty()) return fail(error);
     return fail("every start failed; first: " + report.starts.front().message);
   }
+  if (options.method == FitMethod::kAuto) {
+    // A start stopped where its estimate said the record is beyond the
+    // predictability bound: the caller refits by multiple shooting from
+    // that estimate (the lowest cost among such starts).
+    const StartReport* stopped = nullptr;
+    for (const StartReport& sr : report.starts) {
+      if (sr.unpredictable && (stopped == nullptr || sr.cost < stopped->cost)) stopped = &sr;
+    }
+    if (stopped != nullptr) {
+      report.method = FitMethod::kMultipleShooting;
+      report.method_choice = stopped->check;
+      for (size_t k = 0; k < problem.slots().size(); ++k) {
+        ParameterEstimate pe;
+        pe.name = problem.slots()[k].name;
+        pe.scenario_name = problem.slots()[k].scenario_name;
+        pe.experiment = problem.slots()[k].experiment;
+        pe.estimate = stopped->estimate[k];
+        report.parameters.push_back(pe);
+      }
+      report.ok = true;
+      report.simulations = problem.simulations() + moved + report.start_search.simulations;
+      return report;
+    }
+  }
   problem.SetHorizon(total);
   if (!DropOutliers(&problem, options, &z, &report, &error)) return fail(error);
   if (!Reweight(&problem, options, &z, &report, &error)) return fail(error);
@@ -468,13 +667,32 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     return fail(error);
   }
   if (!Uncertainty(&problem, z, sensed, options, &report, &error)) return fail(error);
-  Profiles(&problem, z, options, &report);
-  report.simulations = problem.simulations() + moved + ne + report.start_search.simulations;
+  // The predictability of the record at the estimate (MethodChoice).
+  RecordGrowth(problem.experiments(), problem.slots(), z, options.simulator, "estimate", total,
+               &report.method_choice, &growth_simulations);
+  const bool unpredictable =
+      report.method_choice.checked && report.method_choice.growth > options.max_growth;
+  if (unpredictable && options.method == FitMethod::kSingleShooting) {
+    FlagUnpredictable(options, &report);
+  }
+  if (options.method == FitMethod::kSingleShooting) {
+    report.method_choice.reason =
+        (no_windows.empty() ? "single shooting, as asked" : "single shooting: " + no_windows) +
+        (report.method_choice.checked ? " (" + DescribeGrowth(report.method_choice) + ")"
+                                      : std::string());
+  }
+  if (!(options.method == FitMethod::kAuto && (unpredictable || report.se_shrink_too_fast))) {
+    Profiles(&problem, z, options, &report);
+  }
+  report.simulations = problem.simulations() + moved + ne + report.start_search.simulations +
+                       growth_simulations;
   report.ok = true;
   report.message = Summary(report, p, ne);
   report.wall_seconds = SecondsSince(start_time);
   return report;
 }
+
+}  // namespace
 
 std::string FitReport::BriefReport() const {
   // Six significant digits: a summary for reading, not for reuse.
@@ -487,6 +705,7 @@ std::string FitReport::BriefReport() const {
   if (ok) {
     s += "  cost " + num(cost) + ", " + std::to_string(iterations) + " iterations, " +
          std::to_string(simulations) + " simulations, " + num(wall_seconds) + " s\n";
+    if (!method_choice.reason.empty()) s += "  method: " + method_choice.reason + "\n";
   }
   for (const std::string& w : warnings) s += "  warning: " + w + "\n";
   return s;

@@ -6,12 +6,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <mutex>
 
 #include <ceres/ceres.h>
 
 #include "fit_stages.h"
 #include "stickslip/format.h"
+#include "stickslip/sensitivity.h"
 
 namespace stickslip::identify::internal {
 
@@ -176,6 +178,47 @@ void RunCeresSolve(const FitOptions& options, const FitProgress& where,
   so->callbacks.clear();
 }
 
+void RecordGrowth(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                  const std::vector<double>& z, const SimulatorOptions& simulator,
+                  const char* at, double horizon, MethodChoice* choice, long* simulations) {
+  HybridSimulator sim;
+  choice->checked = false;
+  choice->at = at;
+  choice->horizon = horizon;
+  for (size_t e = 0; e < data.size(); ++e) {
+    const ExperimentData& x = data[e];
+    // The run starts where SimulateSensed starts it: the origin, or the
+    // first sensed instant of an estimated start.
+    const double t0 = x.start == StartState::kEstimate ? x.trace->t.front() : 0.0;
+    const double length = x.trace->t.back() - t0;
+    if (!(length > 0.0)) continue;
+    Scenario s = SlotScenario(x.scenario, static_cast<int>(e), slots, z.data());
+    s.voltage = TimeShifted(s.voltage, t0);
+    s.t_a = length;
+    LyapunovOptions lo;
+    lo.transient = 0.0;
+    lo.duration = length;
+    lo.interval = std::min(0.1, length / (2.0 * lo.batches));
+    lo.tight_factor = 10.0;  // the separation 1e-7 against rtol 1e-11: far apart
+    const LyapunovEstimate est = EstimateLyapunov(s, simulator, lo, &sim);
+    *simulations += est.simulations;
+    if (!est.ok) continue;
+    const double growth = est.exponent * (est.to - est.from);
+    if (!choice->checked || growth > choice->growth) {
+      choice->checked = true;
+      choice->growth = growth;
+      choice->lyapunov_exponent = est.exponent;
+      choice->record_length = est.to - est.from;
+    }
+  }
+}
+
+// The shortest stage whose estimate is checked for predictability: over
+// the first 0.1-0.2 s b_m and k_e are barely seen (their SEs there are
+// 5-10x the final ones), so the trajectory of such an estimate says
+// little about the record's.
+constexpr double kCheckHorizon = 0.25;
+
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
                      const FitOptions& options, std::vector<double>* z) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -186,6 +229,7 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
   sr.from_initial_guess = options.include_initial_guess && index == 0;
   for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical((*z)[k]));
   sr.ok = true;
+  long growth_sims = 0;  // the predictability checks' runs
   for (size_t st = 0; st < horizons.size(); ++st) {
     problem->SetHorizon(horizons[st]);
     const auto stage_start = std::chrono::steady_clock::now();
@@ -212,9 +256,23 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
     }
     sr.cost = r.cost;
     sr.message = r.termination;
+    // kAuto: a stage of at least kCheckHorizon whose estimate says the
+    // whole record is beyond the predictability bound ends single shooting
+    // (the caller refits by multiple shooting from this estimate).
+    if (options.method == FitMethod::kAuto && st + 1 < horizons.size() &&
+        horizons[st] >= kCheckHorizon) {
+      long sims = 0;
+      RecordGrowth(problem->experiments(), slots, *z, options.simulator, "stage", horizons[st],
+                   &sr.check, &sims);
+      growth_sims += sims;
+      if (sr.check.checked && sr.check.growth > options.max_growth) {
+        sr.unpredictable = true;
+        break;
+      }
+    }
   }
   for (size_t k = 0; k < slots.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical((*z)[k]));
-  sr.simulations = problem->simulations() - sims0;
+  sr.simulations = problem->simulations() - sims0 + growth_sims;
   sr.wall_seconds = SecondsSince(t0);
   return sr;
 }
@@ -297,20 +355,29 @@ double TwoSidedQuantile(double p) {
 long MarkOutliers(TraceProblem* problem, const std::vector<double>& r, int e, int c,
                   double false_alarms) {
   const ExperimentData& x = problem->experiments()[static_cast<size_t>(e)];
-  const int n = problem->samples(e);
-  const int first = problem->channel_offset(e, c);
+  const std::vector<int> marked = OutlierSamples(
+      r.data() + problem->channel_offset(e, c), problem->samples(e),
+      [&](int i) { return x.Weight(c, i); }, false_alarms);
+  for (int i : marked) problem->set_weight(e, c, i, 0.0);
+  return static_cast<long>(marked.size());
+}
+
+}  // namespace
+
+std::vector<int> OutlierSamples(const double* r, int n, const std::function<double(int)>& weight,
+                                double false_alarms) {
   std::vector<double> a;
   for (int i = 0; i < n; ++i) {
-    const double w = x.Weight(c, i);
-    if (w > 0.0) a.push_back(std::fabs(r[static_cast<size_t>(first + i)]) / w);
+    const double w = weight(i);
+    if (w > 0.0) a.push_back(std::fabs(r[i]) / w);
   }
-  if (a.size() < 10) return 0;
+  if (a.size() < 10) return {};
   std::nth_element(a.begin(), a.begin() + static_cast<long>(a.size() / 2), a.end());
   const double robust = std::max(1.4826 * a[a.size() / 2], 1.0);
   const double k = TwoSidedQuantile(false_alarms / static_cast<double>(a.size()));
   auto beyond = [&](int i) {
-    const double w = x.Weight(c, i);
-    return w > 0.0 && std::fabs(r[static_cast<size_t>(first + i)]) / w > k * robust;
+    const double w = weight(i);
+    return w > 0.0 && std::fabs(r[i]) / w > k * robust;
   };
   // An outlier is isolated (a spike); a run of samples beyond the tail is
   // a misfit for the adequacy tests to report, not noise to drop. And
@@ -321,12 +388,21 @@ long MarkOutliers(TraceProblem* problem, const std::vector<double>& r, int e, in
       marked.push_back(i);
     }
   }
-  if (static_cast<double>(marked.size()) > 0.005 * static_cast<double>(a.size())) return 0;
-  for (int i : marked) problem->set_weight(e, c, i, 0.0);
-  return static_cast<long>(marked.size());
+  if (static_cast<double>(marked.size()) > 0.005 * static_cast<double>(a.size())) return {};
+  return marked;
 }
 
-}  // namespace
+std::string OutlierNote(const std::vector<ChannelFit>& channels) {
+  std::string s;
+  for (const ChannelFit& ch : channels) {
+    if (ch.outliers == 0) continue;
+    s += (s.empty() ? "" : ", ") + std::to_string(ch.outliers) + " " + ChannelName(ch.channel) +
+         (channels.back().experiment > 0 ? "[" + std::to_string(ch.experiment) + "]" : "");
+  }
+  return s.empty() ? s
+                   : "outliers dropped (residuals beyond the Gaussian tail of the robust noise "
+                     "level, e.g. current spikes): " + s + " samples";
+}
 
 bool DropOutliers(TraceProblem* problem, const FitOptions& options, std::vector<double>* z,
                   FitReport* report, std::string* error) {
@@ -356,18 +432,7 @@ bool DropOutliers(TraceProblem* problem, const FitOptions& options, std::vector<
     }
     report->termination = rs.termination;
   }
-  if (total > 0) {
-    std::string s;
-    for (const ChannelFit& ch : report->channels) {
-      if (ch.outliers == 0) continue;
-      s += (s.empty() ? "" : ", ") + std::to_string(ch.outliers) + " " +
-           ChannelName(ch.channel) +
-           (report->channels.back().experiment > 0 ? "[" + std::to_string(ch.experiment) + "]"
-                                                   : "");
-    }
-    report->notes.push_back("outliers dropped (residuals beyond the Gaussian tail of the "
-                            "robust noise level, e.g. current spikes): " + s + " samples");
-  }
+  if (total > 0) report->notes.push_back(OutlierNote(report->channels));
   return true;
 }
 

@@ -13,6 +13,7 @@
 #ifndef STICKSLIP_IDENTIFY_SRC_FIT_STAGES_H_
 #define STICKSLIP_IDENTIFY_SRC_FIT_STAGES_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -70,8 +71,21 @@ std::vector<double> PlanHorizons(TraceProblem* problem, const FitOptions& option
 std::vector<std::vector<double>> StartPoints(const std::vector<Slot>& slots,
                                              const FitOptions& options);
 
+// The predictability of the records at z (MethodChoice, fit.h): the
+// growth Lambda = lambda T of a perturbation over each experiment's record
+// along its simulation at z, lambda the finite-time Lyapunov exponent from
+// the run's start (EstimateLyapunov, no transient); the largest in
+// *choice, marked as checked `at` an estimate fitted to `horizon` seconds.
+// Its runs are added to *simulations.
+void RecordGrowth(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                  const std::vector<double>& z, const SimulatorOptions& simulator,
+                  const char* at, double horizon, MethodChoice* choice, long* simulations);
+
 // Stage 5. Start `index` from *z through every horizon; *z ends at its
 // estimate. Records iterations, simulations, costs and wall time per stage.
+// With options.method kAuto the start stops after a stage of at least
+// 0.25 s whose estimate puts the record beyond options.max_growth
+// (StartReport::unpredictable).
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
                      const FitOptions& options, std::vector<double>* z);
 
@@ -81,6 +95,16 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
 // with *error if the runner stopped or returned an outcome out of place.
 bool StartOutcomes(const FitOptions& options, int n, size_t z_size, const StartFitter& fit_one,
                    std::vector<StartOutcome>* outcomes, std::string* error);
+
+// The isolated samples of one channel's weighted residuals r[0..n) beyond
+// the Gaussian tail of its robust noise level (FitOptions::
+// outlier_false_alarms states the rule; weight(i) the sample's residual
+// weight, 0 = already dropped); none when they are more than 0.5% of the
+// channel (a misfit, not spikes).
+std::vector<int> OutlierSamples(const double* r, int n, const std::function<double(int)>& weight,
+                                double false_alarms);
+// "outliers dropped (...): 9 current, 2 angle samples", or "" if none.
+std::string OutlierNote(const std::vector<ChannelFit>& channels);
 
 // Stage 6, at the full horizon and the best start's *z (updated): if some
 // channel's sigma was estimated, the estimates are replaced by the RMS

@@ -327,6 +327,55 @@ std::vector<double> FullLayoutResiduals(const ShootingProblem& problem) {
   return r;
 }
 
+// Outliers of the windows' data residuals (OutlierSamples, as single
+// shooting drops them), dropped and the last continuity weight solved
+// again, up to 3 rounds while new ones appear; counted in report->channels
+// and noted.
+bool DropShootingOutliers(ShootingProblem* problem, const FitOptions& options, double kappa,
+                          std::vector<double>* x, FitReport* report, std::string* error) {
+  if (!(options.outlier_false_alarms > 0.0)) return true;
+  long total = 0;
+  for (int round = 0; round < 3; ++round) {
+    if (!problem->Evaluate(x->data(), false, error)) return false;
+    const std::vector<double> r = FullLayoutResiduals(*problem);
+    long added = 0;
+    int offset = 0;
+    for (size_t e = 0; e < problem->experiments().size(); ++e) {
+      const ExperimentData& d = problem->experiments()[e];
+      const int n = static_cast<int>(d.trace->size());
+      for (int c = 0; c < 2; ++c) {
+        if (!d.fit_channel[c]) continue;
+        const std::vector<int> marked = OutlierSamples(
+            r.data() + offset + n * d.rank(c), n, [&](int i) { return d.Weight(c, i); },
+            options.outlier_false_alarms);
+        for (int i : marked) problem->set_weight(static_cast<int>(e), c, i, 0.0);
+        for (ChannelFit& ch : report->channels) {
+          if (ch.experiment == static_cast<int>(e) && static_cast<int>(ch.channel) == c) {
+            ch.outliers += static_cast<long>(marked.size());
+          }
+        }
+        added += static_cast<long>(marked.size());
+      }
+      offset += n * d.num_channels();
+    }
+    if (added == 0) break;
+    total += added;
+    FitProgress where;
+    where.start = report->best_start;
+    where.stage = -1;
+    problem->ResetSteps();
+    const ShootingSolve s = SolveShooting(problem, x, kappa, options, true, false, -1, where);
+    report->iterations += s.iterations;
+    if (!s.ok) {
+      *error = "fit without the outliers failed: " + s.message;
+      return false;
+    }
+    report->termination = s.termination;
+  }
+  if (total > 0) report->notes.push_back(OutlierNote(report->channels));
+  return true;
+}
+
 // What multiple shooting cannot fit: a smoothed recorded voltage (its
 // coefficients would need the voltage residuals in every window). "" when
 // none.
@@ -460,6 +509,7 @@ bool FitWithMultipleShooting(const std::vector<Experiment>& experiments,
   ShootingProblem& problem = *best.problem;
   const double kappa = options.shooting.continuity.back();
   const long sims_before = problem.simulations();
+  if (!DropShootingOutliers(&problem, options, kappa, &best.x, report, error)) return false;
   if (!ReweightShooting(&problem, options, kappa, &best.x, report, error)) return false;
   if (!ShootingUncertainty(&problem, best.x, kappa, options, report, error)) return false;
   report->residuals = problem.num_data_rows();

@@ -137,6 +137,15 @@ void ShootingProblem::set_sigma(int e, int channel, double sigma) {
   blocks_valid_ = false;
 }
 
+void ShootingProblem::set_weight(int e, int channel, int i, double w) {
+  ExperimentData& x = experiments_[static_cast<size_t>(e)];
+  std::vector<double>& weights = x.weight[channel];
+  if (weights.empty()) weights.assign(x.trace->size(), 1.0);
+  weights[static_cast<size_t>(i)] = w;
+  last_valid_ = false;
+  blocks_valid_ = false;
+}
+
 void ShootingProblem::StateAt(int w, const double* x, double state[3]) const {
   const Window& win = windows_[static_cast<size_t>(w)];
   const std::array<double, 3>& s = scales_[static_cast<size_t>(win.experiment)];

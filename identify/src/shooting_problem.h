@@ -87,6 +87,8 @@ class ShootingProblem : public estimation::SampledFunction {
   const std::vector<ExperimentData>& experiments() const { return experiments_; }
   const std::array<double, 3>& scales(int e) const { return scales_[static_cast<size_t>(e)]; }
   void set_sigma(int e, int channel, double sigma);
+  // Residual weight of sample i of a channel (0 drops it: an outlier).
+  void set_weight(int e, int channel, int i, double w);
 
   // The state of window w at x: alpha, omega, c.
   void StateAt(int w, const double* x, double state[3]) const;

@@ -162,17 +162,24 @@ bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const Sensor
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
                     bool delay_voltage, Sensed* out, std::string* error) {
   // The sensors show the rig at times[i] - delay; those before the start
-  // see the initial state. With delay_voltage the clock starts at the
-  // first sensed instant instead, and the voltage is the delayed one.
+  // see the initial state. With delay_voltage the run starts at the first
+  // sensed instant instead (start = times[0], the initial state is the
+  // one it shows), on a clock that reads times[i] - start, driven by the
+  // delayed voltage seen from that clock.
   const double shift = delay_voltage ? 0.0 : sensors.delay;
+  const double start = delay_voltage && n > 0 ? times[0] : 0.0;
   int before = 0;
-  while (before < n && times[static_cast<size_t>(before)] - shift < 0.0) ++before;
+  while (before < n && times[static_cast<size_t>(before)] - shift < 0.0 && !delay_voltage) {
+    ++before;
+  }
   Scenario s = scenario;
-  if (delay_voltage) s.voltage = DelayedVoltage(scenario.voltage, sensors.delay);
+  if (delay_voltage) {
+    s.voltage = TimeShifted(DelayedVoltage(scenario.voltage, sensors.delay), start);
+  }
   RecordOptions record = RecordOptions::None();
   record.sample_times.reserve(static_cast<size_t>(n - before));
   for (int i = before; i < n; ++i) {
-    record.sample_times.push_back(times[static_cast<size_t>(i)] - shift);
+    record.sample_times.push_back(times[static_cast<size_t>(i)] - shift - start);
   }
   // The run ends at the last sample used (a tiny horizon if that is t = 0).
   s.t_a = record.sample_times.empty() ? 1e-9 : std::max(record.sample_times.back(), 1e-9);
@@ -203,8 +210,8 @@ bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const Sensor
   out->angle.resize(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     Sample x = initial;
-    x.t = times[static_cast<size_t>(i)] - shift;
     if (i >= before) x = result.trajectory[static_cast<size_t>(i - before)];
+    x.t = times[static_cast<size_t>(i)] - shift;
     out->samples[static_cast<size_t>(i)] = x;
     out->current[static_cast<size_t>(i)] = SensedCurrent(sensors, x.c);
     out->angle[static_cast<size_t>(i)] = SensedAngle(sensors, x.alpha);

@@ -311,8 +311,10 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
       " s of data they shrink " + FormatNumber(worst_growth, 3) +
       " times faster than the amount of data explains; the trajectory is too sensitive to "
       "the parameters over this trace (chaotic stick-slip), so the cost has many equally "
-      "good narrow minima. Fit shorter traces, or several experiments");
+      "good narrow minima: fit it with \"fit\": {\"method\": \"multiple_shooting\"} (or "
+      "\"auto\")");
   report->identifiable = false;
+  report->se_shrink_too_fast = true;
 }
 
 }  // namespace stickslip::identify::internal

@@ -218,7 +218,7 @@ TEST(IdentifyJob, MultipleShootingWithAProfileWritesItsKeysAndPlot) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(ReadFile(dir / "out/result.json"));
   const auto recipe = nlohmann::json::parse(ReadFile(kSource / "data/trace_mu10_noisy.json"));
-  EXPECT_EQ(j["method"], "multiple_shooting");
+  EXPECT_EQ(j["method_used"], "multiple_shooting");
   // 0.5 s windows over 2 s: four, give or take a boundary moved into a
   // stick run or a window split.
   EXPECT_GE(j["shooting"]["windows"].get<int>(), 3);
@@ -264,12 +264,15 @@ TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
     EXPECT_GE(p["ci95"][1].get<double>(), est);
   }
   for (const char* key : {"correlation", "cost", "rmse", "iterations", "simulations",
-                          "wall_seconds", "termination", "starts", "warnings", "horizons"}) {
+                          "wall_seconds", "termination", "starts", "warnings", "horizons",
+                          "method_used", "method_choice"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  // mu, b_m, k_e and the four sensor parameters a fit adds by default
-  // (current_offset, current_gain, delay, angle_offset).
-  EXPECT_EQ(j["correlation"]["names"].size(), 7u);
+  // mu, b_m, k_e and the sensor parameters a fit adds by default: the
+  // current's offset and gain and the delay, and with single shooting the
+  // angle's offset (multiple shooting fits every window's angle instead).
+  const bool windows = j["method_used"] == "multiple_shooting";
+  EXPECT_EQ(j["correlation"]["names"].size(), windows ? 6u : 7u) << j["method_choice"].dump();
   // Regular motion over 2 s: no parameter is flagged.
   EXPECT_TRUE(j["identifiable"].get<bool>()) << j["warnings"].dump();
   // RMSE per channel close to the noise levels (0.05 A; q/sqrt(12) rad).

@@ -36,8 +36,12 @@ double Truth(const std::string& name, double mu) {
 // physical parameters alone: the nuisance parameters a fit adds by default
 // (FitOptions::sensor_parameters) are switched off here and tested in
 // sensors_test.cc.
+// The tests of this file check single shooting's own properties (growing
+// horizon, progress, starts, the information of two experiments); the
+// automatic method has its tests in method_choice_test.cc.
 FitOptions PhysicsOnly() {
   FitOptions o;
+  o.method = FitMethod::kSingleShooting;
   o.sensor_parameters = false;
   return o;
 }

@@ -283,8 +283,10 @@ TEST(StartSearch, AGuessThatNeverMovesIsReplacedAndTheFitRecovers) {
   EXPECT_TRUE(r.start_search.triggered) << r.start_search.reason;
   EXPECT_EQ(r.start_search.guess_moving, 0.0);
   EXPECT_GT(r.start_search.data_moving, 0.05);
-  ASSERT_EQ(r.notes.size(), 1u);
-  EXPECT_NE(r.notes[0].find("never moves"), std::string::npos) << r.notes[0];
+  // Its note (beside the method's, when the fit chose multiple shooting).
+  int searched = 0;
+  for (const std::string& n : r.notes) searched += n.find("never moves") != std::string::npos;
+  EXPECT_EQ(searched, 1) << r.BriefReport();
   EXPECT_TRUE(r.identifiable) << r.BriefReport();
   for (const ParameterEstimate& p : r.parameters) {
     EXPECT_LE(std::fabs(p.estimate - Truth(p.name, mu)), 3.0 * p.std_error) << r.BriefReport();
@@ -301,7 +303,10 @@ TEST(StartSearch, AGuessInTheDataRegimeIsLeftAlone) {
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_TRUE(r.start_search.checked);
   EXPECT_FALSE(r.start_search.triggered) << r.start_search.reason;
-  EXPECT_TRUE(r.notes.empty());
+  for (const std::string& n : r.notes) {
+    EXPECT_EQ(n.find("start search"), std::string::npos) << n;
+    EXPECT_EQ(n.find("never moves"), std::string::npos) << n;
+  }
   EXPECT_EQ(r.start_search.simulations, 1);
 }
 

@@ -37,6 +37,15 @@ SIMULATIONS = {
     "field": {"description": "friction field mu(x) = 1.2 for x < 0, 1.8 for x >= 0 (mu_s = mu)",
               "params": {}, "friction": {"mu": [1.2, 1.8], "breakpoints": [0.0]},
               "voltage": PAPER_SINE, "t_end": 5.0},
+    "mu11": {"description": "mu = 1.1: chaotic stick-slip", "params": {}, "friction": {"mu": 1.1},
+             "voltage": PAPER_SINE, "t_end": 20.0},
+    "mu08": {"description": "mu = 0.8: a stable periodic orbit", "params": {},
+             "friction": {"mu": 0.8}, "voltage": PAPER_SINE, "t_end": 20.0},
+    "mu16_cv1": {"description": "mu = 1.6 with viscous cart friction c_v = 1 N s/m",
+                 "params": {"c_v": 1.0}, "friction": {"mu": 1.6}, "voltage": PAPER_SINE,
+                 "t_end": 5.0},
+    "mu18": {"description": "mu = 1.8: chaotic stick-slip", "params": {}, "friction": {"mu": 1.8},
+             "voltage": PAPER_SINE, "t_end": 10.0},
 }
 
 # case, simulation, description, effects (beyond the current noise), duration
@@ -68,6 +77,22 @@ _CASES = [
     ("chaos_mu25_20s_encoder", "mu25", "chaotic, mu = 2.5, 20 s, encoder", ENCODER, 20, 0, SEEDS),
     ("stribeck", "stribeck", "Stribeck friction", GAUSS, 5, 0, SEEDS),
     ("field", "field", "friction field mu(x)", GAUSS, 5, 0, SEEDS),
+    # The first job a lab user writes, across the rig's regimes (tests/cli/lab_default_test.cc).
+    ("k_mu11_encoder_spikes", "mu11",
+     "chaotic mu = 1.1, encoder, noisy voltage column (0.05 V), current spikes",
+     dict(ENCODER, sigma_voltage=0.05, spike_rate=0.002), 5, 0, SEEDS),
+    ("l_mu16_viscous", "mu16_cv1", "mu = 1.6 with viscous cart friction c_v = 1 N s/m",
+     GAUSS, 5, 0, SEEDS),
+    ("m_mu18_encoder2048_round", "mu18", "chaotic mu = 1.8, 2048-count encoder, round quantiser",
+     {"counts_per_rev": 2048, "quantizer": "round"}, 10, 0, SEEDS),
+    ("n_mu11_20s", "mu11", "chaotic mu = 1.1, 20 s", GAUSS, 20, 0, SEEDS[:2]),
+    ("o_mu08_100hz", "mu08", "mu = 0.8, 20 s at 100 Hz", dict(GAUSS, stride=10), 20, 0, SEEDS[:2]),
+    ("p_origin_moving", "mu15",
+     "record from rig time 2 s on, time column 37.2 s at the first sample (rig time + 35.2 s)",
+     dict(GAUSS, time_origin=37.2), 5, 2, SEEDS),
+    # Coverage over noise seeds in two chaotic bands (tests/cli/lab_default_test.cc).
+    ("cov_mu11_10s", "mu11", "chaotic mu = 1.1, 10 s", GAUSS, 10, 0, tuple(range(1, 21))),
+    ("cov_mu25_10s", "mu25", "chaotic mu = 2.5, 10 s", GAUSS, 10, 0, tuple(range(1, 21))),
 ]
 # Noise-free records: exact angle and current, clean voltage.
 _NOISE_FREE = [
@@ -80,39 +105,47 @@ _NOISE_FREE = [
 
 def recordings():
     """Every recording's spec: name, file, case, description, sim, seed,
-    start_index (first sample's rig time x RATE), n, effects (lab.Effects keys)."""
+    start_index (first sample's rig time x RATE), n, stride (a sample every
+    stride / RATE seconds), effects (lab.Effects keys)."""
     out = []
     for case, sim, desc, extra, duration, start, seeds in _CASES:
         for seed in seeds:
             effects = dict(extra, sigma_current=SIGMA_C)
-            out.append(_spec(f"{case}_s{seed}", case, sim, desc, seed, start, duration, effects))
+            stride = effects.pop("stride", 1)
+            out.append(_spec(f"{case}_s{seed}", case, sim, desc, seed, start, duration, effects,
+                             stride))
     for case, sim, desc, duration in _NOISE_FREE:
         out.append(_spec(case, case, sim, desc, 0, 0, duration, {}))
     return out
 
 
-def _spec(name, case, sim, desc, seed, start, duration, effects):
+def _spec(name, case, sim, desc, seed, start, duration, effects, stride=1):
     return {"name": name, "file": f"{name}.csv", "case": case, "description": desc, "sim": sim,
-            "seed": seed, "start_index": int(round(start * RATE)), "n": int(round(duration * RATE)) + 1,
-            "effects": effects}
+            "seed": seed, "start_index": int(round(start * RATE)),
+            "n": int(round(duration * RATE)) // stride + 1, "stride": stride, "effects": effects}
+
+
+def sample_rate(spec):
+    """RATE / stride [1/s]."""
+    return RATE / spec["stride"]
 
 
 def relative_times(spec):
-    """i / RATE: the logger's time since the first sample [s]."""
-    return np.arange(spec["n"]) / RATE
+    """i stride / RATE: the logger's time since the first sample [s]."""
+    return np.arange(spec["n"]) * spec["stride"] / RATE
 
 
 def rig_times(spec):
-    """(start_index + i) / RATE: rig time of each sample (the voltage column's) [s]."""
-    return (spec["start_index"] + np.arange(spec["n"])) / RATE
+    """(start_index + i stride) / RATE: rig time of each sample (the voltage column's) [s]."""
+    return (spec["start_index"] + np.arange(spec["n"]) * spec["stride"]) / RATE
 
 
 def sensed_times(spec):
     """Rig times the sensed channels show, rig_times - delay, as
-    (start_index + i - delay RATE) / RATE [s]: a whole number of samples of
-    delay lands exactly on the logger's grid."""
+    (start_index + i stride - delay RATE) / RATE [s]: a whole number of
+    milliseconds of delay lands exactly on the 1 kHz grid."""
     shift = spec["effects"].get("delay", 0.0) * RATE
-    return (spec["start_index"] + np.arange(spec["n"]) - shift) / RATE
+    return (spec["start_index"] + np.arange(spec["n"]) * spec["stride"] - shift) / RATE
 
 
 def build_model(sim):
@@ -139,7 +172,7 @@ def _known(effects):
         angle = {"sensor": "gaussian", "sigma": e.sigma_angle}
     else:
         angle = {"sensor": "exact"}
-    return {"sample_rate": RATE, "sigma_current": e.sigma_current, "angle": angle}
+    return {"sigma_current": e.sigma_current, "angle": angle}
 
 
 def manifest_entry(spec, sim_entry, added, sensed0, state0, clean_file):
@@ -147,7 +180,7 @@ def manifest_entry(spec, sim_entry, added, sensed0, state0, clean_file):
     sim = SIMULATIONS[spec["sim"]]
     params, friction, voltage = build_model(sim)
     t_start = spec["start_index"] / RATE
-    duration = (spec["n"] - 1) / RATE
+    duration = (spec["n"] - 1) * spec["stride"] / RATE
     effects = lab.Effects(**spec["effects"])
     v_local = voltage.shifted(t_start) if t_start and isinstance(voltage, rm.Sine) else voltage
     truth = {"model": model_dict(sim), "simulation": spec["sim"], "clean_trajectory": clean_file,
@@ -167,5 +200,6 @@ def manifest_entry(spec, sim_entry, added, sensed0, state0, clean_file):
     return {"name": spec["name"], "file": spec["file"], "case": spec["case"],
             "description": spec["description"], "seed": spec["seed"],
             "columns": ["t", "current", "angle", "voltage"], "samples": spec["n"],
-            "sample_rate": RATE, "duration": duration,
-            "truth": truth, "effects": effects.to_dict(), "known": _known(spec["effects"])}
+            "sample_rate": sample_rate(spec), "duration": duration,
+            "truth": truth, "effects": effects.to_dict(),
+            "known": dict(_known(spec["effects"]), sample_rate=sample_rate(spec))}

@@ -145,11 +145,13 @@ class Corpus(unittest.TestCase):
             counts = cols["angle"] / q
             # Integer counts (the CSV keeps 17 digits: relative rounding 1e-16).
             np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-9)
-            self.assertEqual(eff["quantizer"], "floor")
-            # floor: reading <= angle < reading + q (sigma_angle = 0 for the
-            # encoder records), to the rounding of q k (1e-13 rad at 1e3 rad).
-            self.assertTrue(np.all(cols["angle"] <= alpha + 1e-12))
-            self.assertTrue(np.all(alpha < cols["angle"] + q + 1e-12))
+            # floor: reading <= angle < reading + q; round: |reading - angle|
+            # <= q / 2 (sigma_angle = 0 for the encoder records), to the
+            # rounding of q k (1e-13 rad at 1e3 rad).
+            low = 0.0 if eff["quantizer"] == "floor" else 0.5 * q
+            self.assertIn(eff["quantizer"], ("floor", "round"))
+            self.assertTrue(np.all(cols["angle"] - low <= alpha + 1e-12))
+            self.assertTrue(np.all(alpha < cols["angle"] - low + q + 1e-12))
             self.assertEqual(eff["sigma_angle"], 0.0)
         else:
             self.assert_noise(cols["angle"] - alpha, eff["sigma_angle"], "angle")

@@ -200,6 +200,36 @@ struct FitProgress {
                         // weighted residuals of the stage's samples
 };
 
+// How the method was chosen (FitOptions::method kAuto), and the
+// predictability check of single shooting.
+//
+// A record is predictable for single shooting when a perturbation of the
+// simulated trajectory grows at most e^max_growth-fold over it: growth
+// Lambda = lambda T, lambda the finite-time Lyapunov exponent of the
+// simulation over the record from its start (stickslip/sensitivity.h,
+// EstimateLyapunov with no transient: a chaotic transient counts), T the
+// record's length; the largest over the experiments. kAuto fits by single
+// shooting and checks Lambda at the estimate of every growing-horizon
+// stage of at least 0.25 s, and at the final estimate (with the
+// stage-consistency test of the SEs): once beyond the bound, the fit is
+// redone by multiple shooting from the estimate checked. An inadequate
+// single-shooting fit of a record with Lambda > 1 (perturbations grow:
+// the cost ripples) is redone by multiple shooting from the guess. A forced single shooting whose
+// estimate is beyond it keeps its estimate but reports its parameters
+// "poor", identifiable and adequate false, and a warning with the remedy.
+struct MethodChoice {
+  FitMethod requested{FitMethod::kAuto};
+  bool checked{false};            // Lambda was estimated
+  double lyapunov_exponent{0.0};  // lambda [1/s] of the experiment with the largest growth
+  double growth{0.0};             // Lambda = lambda T there
+  double record_length{0.0};      // T [s] there
+  // Where the check was made: "stage" (a single-shooting stage's estimate,
+  // fitted to the first `horizon` seconds) or "estimate" (the final one).
+  std::string at;
+  double horizon{0.0};            // [s] of data behind the checked estimate
+  std::string reason;             // one line: what was chosen and why
+};
+
 // One growing-horizon stage of one start.
 struct StageReport {
   double horizon{0.0};   // [s]
@@ -221,6 +251,11 @@ struct StartReport {
   long simulations{0};
   double wall_seconds{0.0};
   std::vector<StageReport> stages;
+  // FitOptions::method kAuto: the start stopped after a stage whose
+  // estimate put the record beyond the predictability bound (`check`);
+  // `estimate` is that stage's.
+  bool unpredictable{false};
+  MethodChoice check;
 };
 
 // One start of a multi-start fit as FitOptions::run_starts hands it back:
@@ -264,10 +299,19 @@ struct FitOptions {
   // Names never added automatically (their value stays the experiment's).
   std::vector<std::string> fixed;
 
-  // Single shooting (the growing horizon below) or multiple shooting
+  // Single shooting (the growing horizon below), multiple shooting
   // (`shooting`; initial-state names alpha0, omega0, c0 cannot be fitted
-  // parameters there: every window's start state is fitted).
-  FitMethod method{FitMethod::kSingleShooting};
+  // parameters there: every window's start state is fitted), or kAuto: the
+  // fit chooses (MethodChoice).
+  FitMethod method{FitMethod::kAuto};
+  // Predictability bound of single shooting: the largest natural log of a
+  // perturbation's growth over a record, Lambda = lambda T (lambda the
+  // finite-time Lyapunov exponent along the record's simulation), at which
+  // single shooting's estimate and standard errors are trusted. > 0.
+  // Measured with noisy records (docs/identification.md, "Choosing the
+  // method"): single shooting's intervals covered the truth up to Lambda =
+  // 5-10 and missed it from 8-12 on.
+  double max_growth{6.0};
   MultipleShootingOptions shooting;
   ProfileOptions profile;           // profile-likelihood intervals
   StartSearchOptions start_search;  // guesses in another regime than the data
@@ -487,7 +531,8 @@ struct FitReport {
   std::vector<double> horizons;   // stages [s]
   int best_start{-1};
   std::vector<StartReport> starts;
-  FitMethod method{FitMethod::kSingleShooting};
+  FitMethod method{FitMethod::kSingleShooting};  // the method of the estimate
+  MethodChoice method_choice;
   ShootingReport shooting;                // multiple shooting only
   std::vector<ParameterProfile> profiles;  // FitOptions::profile, in its order
   StartSearchReport start_search;
@@ -495,6 +540,10 @@ struct FitReport {
   std::vector<double> singular_values;
   double collinearity_index{0.0};  // 1 / smallest singular value
   bool identifiable{false};        // every parameter "ok"
+  // Single shooting: the SEs from shorter horizons shrink faster than the
+  // data explain (FitOptions::stage_consistency; the symptom of a chaotic
+  // record), and the parameters concerned are "poor".
+  bool se_shrink_too_fast{false};
   // Whether the model explains the data: on every channel, the chi^2 test
   // against a stated sigma, the Ljung–Box and runs tests of residual
   // structure and the stick-exit test pass at FitOptions::adequacy_alpha.

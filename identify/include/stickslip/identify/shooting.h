@@ -68,10 +68,11 @@
 namespace stickslip::identify {
 
 enum class FitMethod {
+  kAuto,              // chosen from the record and the model (fit.h, MethodChoice)
   kSingleShooting,    // one simulation per experiment from t = 0, growing horizon
   kMultipleShooting,  // windows with fitted start states (this header)
 };
-const char* FitMethodName(FitMethod m);  // "single_shooting", "multiple_shooting"
+const char* FitMethodName(FitMethod m);  // "auto", "single_shooting", "multiple_shooting"
 
 struct MultipleShootingOptions {
   // Window length [s], > 0; 0 = automatic (see above).

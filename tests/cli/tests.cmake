@@ -43,6 +43,19 @@ gtest_discover_tests(cli_lab_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR
                      DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus)
 
+# The first job a lab user writes, on the same corpus, across the rig's
+# regimes (the automatic method), and the coverage of its intervals.
+add_executable(cli_lab_default_tests ${CMAKE_CURRENT_LIST_DIR}/lab_default_test.cc)
+target_link_libraries(cli_lab_default_tests PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
+target_compile_definitions(cli_lab_default_tests PRIVATE
+  STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
+  STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
+add_dependencies(cli_lab_default_tests stickslip)
+gtest_discover_tests(cli_lab_default_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED reference_corpus)
+
 # Distributed runs under mpirun (tests/cli/mpi_test.cc): only when CMake
 # found MPI. The test runs mpirun itself, with the variables that let Open
 # MPI start as root (CI runs as root) and --oversubscribe for 3 processes

@@ -9,6 +9,7 @@ stickslip_add_test(identify_tests
           ${CMAKE_CURRENT_LIST_DIR}/sensors_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/shooting_test.cc
           ${CMAKE_CURRENT_LIST_DIR}/adequacy_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/method_choice_test.cc
   LIBS stickslip::identify)
 # shooting_test.cc checks building blocks of identify/src (window planning,
 # the shifted voltage).

@@ -157,9 +157,10 @@ FitOptions LabOptions(double guess) {
   return o;
 }
 
-void BM_Lab(benchmark::State& state, double t_a, double guess) {
+void BM_Lab(benchmark::State& state, double t_a, double guess, int starts) {
   const Experiment x = LabRecording(t_a);
-  const FitOptions o = LabOptions(guess);
+  FitOptions o = LabOptions(guess);
+  o.starts = starts;
   FitReport r;
   for (auto _ : state) r = Fit({x}, o);
   if (!r.ok) {
@@ -303,16 +304,118 @@ void RegisterCorpus() {
   }
 }
 
+// The first job a lab user writes (tests/cli/lab_default_test.cc) on a
+// corpus record: the default method, the default nuisances, what the lab
+// knows of its sensors, guesses mu 1.2, b_m 1.2e-4, k_e 0.065; 2 threads.
+struct FirstJobCase {
+  const char* name;
+  double mu;                // the record's truth (manifest.json)
+  long counts_per_rev;      // 0: Gaussian angle of 2 mrad
+  Quantizer quantizer;
+  int starts;
+};
+
+void BM_FirstJob(benchmark::State& state, const FirstJobCase& c) {
+  Experiment x;
+  x.trace = ReadCorpus(c.name);
+  if (x.trace.t.empty()) {
+    state.SkipWithError("no corpus: run `ctest -R reference_corpus_build` or set "
+                        "STICKSLIP_REFERENCE_CORPUS");
+    ++g_failures;
+    return;
+  }
+  x.sigma_current = 0.05;
+  x.sensors.counts_per_rev = c.counts_per_rev;
+  x.sensors.quantizer = c.quantizer;
+  x.sigma_angle = c.counts_per_rev > 0 ? 0.0 : 2e-3;
+  FitOptions o;
+  o.threads = 2;
+  o.starts = c.starts;
+  o.parameters = DefaultFitParameters();
+  const double guess[3] = {1.2, 1.2e-4, 0.065};
+  for (int k = 0; k < 3; ++k) o.parameters[static_cast<size_t>(k)].initial = guess[k];
+  FitReport r;
+  if (!TimedFit(state, x, o, &r)) return;
+  const Scenario s;
+  const double truth[3] = {c.mu, s.model.b_m, s.model.k_e};
+  double worst_z = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const ParameterEstimate& p = r.parameters[static_cast<size_t>(k)];
+    worst_z = std::max(worst_z, std::fabs(p.estimate - truth[k]) / p.std_error);
+  }
+  state.counters["multiple_shooting"] = r.method == FitMethod::kMultipleShooting;
+  state.counters["simulations"] = static_cast<double>(r.simulations);
+  state.counters["worst_z"] = worst_z;
+  state.counters["adequate"] = r.adequate;
+}
+
+void BM_Compare3(benchmark::State& state) {
+  // Three candidates a lab user compares on a 10 s record of the corpus'
+  // mu = 1.1 (chaotic): the default model, + mu_static, + c_v.
+  Experiment x;
+  x.trace = ReadCorpus("cov_mu11_10s_s1");
+  if (x.trace.t.empty()) {
+    state.SkipWithError("no corpus");
+    ++g_failures;
+    return;
+  }
+  x.sigma_current = 0.05;
+  x.sigma_angle = 2e-3;
+  FitOptions o;
+  o.threads = 2;
+  o.parameters = DefaultFitParameters();
+  const double guess[3] = {1.2, 1.2e-4, 0.065};
+  for (int k = 0; k < 3; ++k) o.parameters[static_cast<size_t>(k)].initial = guess[k];
+  const std::vector<Candidate> candidates = {
+      {"default", {}, {}}, {"static", {"mu_static"}, {}}, {"viscous", {"c_v"}, {}}};
+  Comparison c;
+  for (auto _ : state) c = CompareModels({x}, o, candidates);
+  if (!c.ok) {
+    state.SkipWithError(c.message.c_str());
+    ++g_failures;
+    return;
+  }
+  state.counters["chosen"] = c.chosen;
+  long sims = 0;
+  for (const CandidateResult& r : c.candidates) sims += r.report.simulations;
+  state.counters["simulations"] = static_cast<double>(sims);
+}
+
+void RegisterFirstJob() {
+  const FirstJobCase cases[] = {
+      {"base_s1", 1.5, 0, Quantizer::kFloor, 1},
+      {"base_s1", 1.5, 0, Quantizer::kFloor, 8},
+      {"a_encoder_s1", 1.5, 1000, Quantizer::kFloor, 1},
+      {"k_mu11_encoder_spikes_s1", 1.1, 1000, Quantizer::kFloor, 1},
+      {"cov_mu11_10s_s1", 1.1, 0, Quantizer::kFloor, 1},
+      {"cov_mu25_10s_s1", 2.5, 0, Quantizer::kFloor, 1},
+      {"m_mu18_encoder2048_round_s1", 1.8, 2048, Quantizer::kRound, 1},
+      {"n_mu11_20s_s1", 1.1, 0, Quantizer::kFloor, 1},
+      {"o_mu08_100hz_s1", 0.8, 0, Quantizer::kFloor, 1},
+  };
+  for (const FirstJobCase& c : cases) {
+    char name[160];
+    std::snprintf(name, sizeof name, "FirstJob/%s/starts:%d", c.name, c.starts);
+    benchmark::RegisterBenchmark(name, [c](benchmark::State& st) { BM_FirstJob(st, c); })
+        ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+  }
+  benchmark::RegisterBenchmark("Compare3/cov_mu11_10s_s1", BM_Compare3)
+      ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+}
+
 void Register() {
   for (double guess : {2.0, 0.5}) {
     for (double t : {10.0, 1.0}) {
       char name[64];
       std::snprintf(name, sizeof name, "Lab/trace_s:%g/guess:%g", t, guess);
       benchmark::RegisterBenchmark(name, [t, guess](benchmark::State& st) {
-        BM_Lab(st, t, guess);
+        BM_Lab(st, t, guess, 1);
       })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
     }
   }
+  benchmark::RegisterBenchmark("Lab/trace_s:10/guess:2/starts:8", [](benchmark::State& st) {
+    BM_Lab(st, 10.0, 2.0, 8);
+  })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   for (double t : {10.0, 1.0}) {
     char name[64];
     std::snprintf(name, sizeof name, "Compare/trace_s:%g", t);
@@ -347,6 +450,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   stickslip::identify::Register();
   stickslip::identify::RegisterCorpus();
+  stickslip::identify::RegisterFirstJob();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return stickslip::identify::g_failures.load() == 0 ? 0 : 1;

@@ -105,6 +105,7 @@ Json StartOutcomeToJson(const identify::StartOutcome& o) {
               {"wall_seconds", Exact(r.wall_seconds)},
               {"stages", stages},
               {"unpredictable", r.unpredictable},
+              {"screened_out", r.screened_out},
               {"check", Json{{"requested", static_cast<int>(r.check.requested)},
                              {"checked", r.check.checked},
                              {"lyapunov_exponent", Exact(r.check.lyapunov_exponent)},
@@ -131,6 +132,7 @@ identify::StartOutcome StartOutcomeFromJson(const Json& j) {
   r.wall_seconds = ExactDouble(j.at("wall_seconds"));
   for (const Json& s : j.at("stages")) r.stages.push_back(StageFromJson(s));
   r.unpredictable = j.at("unpredictable").get<bool>();
+  r.screened_out = j.at("screened_out").get<bool>();
   const Json& c = j.at("check");
   r.check.requested = static_cast<identify::FitMethod>(c.at("requested").get<int>());
   r.check.checked = c.at("checked").get<bool>();

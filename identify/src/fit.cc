@@ -179,6 +179,8 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("sigma_floor_fraction", sigma_floor_fraction, "must be >= 0");
   } else if (starts < 1 || starts > 10000) {
     why = Bad("starts", starts, "must be in 1..10000");
+  } else if (screen_starts < 0 || screen_starts > 10000) {
+    why = Bad("screen_starts", screen_starts, "must be in 0..10000 (0 = no screening)");
   } else if (max_iterations < 1) {
     why = Bad("max_iterations", max_iterations, "must be >= 1");
   } else if (!(function_tolerance > 0.0) || !(gradient_tolerance > 0.0) ||
@@ -278,24 +280,84 @@ bool RunStarts(TraceProblem* problem, const FitOptions& options, std::vector<dou
     internal::SearchStart(problem->experiments(), problem->slots(), options, &z_starts[0],
                           &report->start_search, &report->notes);
   }
+  const std::vector<double>& horizons = report->horizons;
+  const int n = static_cast<int>(z_starts.size());
+  // Screening (FitOptions::screen_starts): every start up to the first
+  // stage of at least a tenth of the record (and 0.4 s), then the best
+  // ones through the rest.
+  size_t screen = horizons.size();
+  if (options.screen_starts > 0 && n > options.screen_starts) {
+    const double reach = std::max(0.4, 0.1 * horizons.back());
+    for (size_t st = 0; st + 1 < horizons.size(); ++st) {
+      if (horizons[st] >= reach) {
+        screen = st + 1;
+        break;
+      }
+    }
+  }
   const StartFitter fit_one = [&](int i) {
     StartOutcome o;
     o.z = z_starts[static_cast<size_t>(i)];
-    o.report = RunStart(problem, i, report->horizons, options, &o.z);
+    o.report = RunStart(problem, i, horizons, options, &o.z, screen);
     return o;
   };
   const long sims_before = problem->simulations();
   std::vector<StartOutcome> outcomes;
-  if (!StartOutcomes(options, static_cast<int>(z_starts.size()), z_starts[0].size(), fit_one,
-                     &outcomes, error)) {
-    return false;
+  if (!StartOutcomes(options, n, z_starts[0].size(), fit_one, &outcomes, error)) return false;
+  if (screen < horizons.size()) {
+    // The screened starts of lowest cost (lowest index among equal ones)
+    // go on; the others are reported as screened out.
+    std::vector<int> order;
+    for (int i = 0; i < n; ++i) {
+      const StartReport& sr = outcomes[static_cast<size_t>(i)].report;
+      if (sr.ok && !sr.unpredictable) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return outcomes[static_cast<size_t>(a)].report.cost <
+             outcomes[static_cast<size_t>(b)].report.cost;
+    });
+    if (order.size() > static_cast<size_t>(options.screen_starts)) {
+      order.resize(static_cast<size_t>(options.screen_starts));
+    }
+    std::sort(order.begin(), order.end());
+    for (int i = 0; i < n; ++i) {
+      StartReport& sr = outcomes[static_cast<size_t>(i)].report;
+      if (sr.ok && !sr.unpredictable &&
+          std::find(order.begin(), order.end(), i) == order.end()) {
+        sr.screened_out = true;
+        sr.message = "screened out at the " + FormatNumber(horizons[screen - 1], 3) +
+                     " s horizon (cost " + FormatNumber(sr.cost, 6) + ", not among the " +
+                     std::to_string(options.screen_starts) + " lowest)";
+      }
+    }
+    // Their continuation, as a second set of starts (numbered in `order`).
+    const StartFitter go_on = [&](int j) {
+      StartOutcome o = outcomes[static_cast<size_t>(order[static_cast<size_t>(j)])];
+      o.report.index = j;
+      ContinueStart(problem, horizons, options, &o.z, &o.report);
+      return o;
+    };
+    // On this process: a runner (run_starts) is called once per fit, the
+    // processes that serve it having left the fit after the first set.
+    FitOptions here = options;
+    here.run_starts = nullptr;
+    std::vector<StartOutcome> continued;
+    if (!StartOutcomes(here, static_cast<int>(order.size()), z_starts[0].size(), go_on,
+                       &continued, error)) {
+      return false;
+    }
+    for (size_t j = 0; j < order.size(); ++j) {
+      StartOutcome& o = outcomes[static_cast<size_t>(order[j])];
+      o = continued[j];
+      o.report.index = order[j];
+    }
   }
   long start_sims = 0;
   double best_cost = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < outcomes.size(); ++i) {
     StartReport& sr = outcomes[i].report;
     start_sims += sr.simulations;
-    if (sr.ok && sr.cost < best_cost) {
+    if (sr.ok && !sr.screened_out && sr.cost < best_cost) {
       best_cost = sr.cost;
       report->best_start = static_cast<int>(i);
       report->termination = sr.message;
@@ -539,6 +601,9 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
     reason = "multiple shooting from the guess: single shooting did not explain the data (" +
              DescribeGrowth(c) + ")";
   }
+  // On this process: the processes serving options.run_starts left the
+  // fit after single shooting's starts (one runner call per fit).
+  ms.run_starts = nullptr;
   FitReport r = FitWith(experiments, ms);
   if (rippled && r.ok && !r.adequate && c.checked && c.growth <= kRippleGrowth) {
     // Neither explains a record over which perturbations do not grow:

@@ -220,17 +220,29 @@ void RecordGrowth(const std::vector<ExperimentData>& data, const std::vector<Slo
 constexpr double kCheckHorizon = 0.25;
 
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
-                     const FitOptions& options, std::vector<double>* z) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const long sims0 = problem->simulations();
-  const std::vector<Slot>& slots = problem->slots();
+                     const FitOptions& options, std::vector<double>* z, size_t end_stage) {
   StartReport sr;
   sr.index = index;
   sr.from_initial_guess = options.include_initial_guess && index == 0;
-  for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical((*z)[k]));
+  for (const Slot& slot : problem->slots()) {
+    sr.initial.push_back(slot.ToPhysical((*z)[sr.initial.size()]));
+  }
   sr.ok = true;
+  ContinueStart(problem, horizons, options, z, &sr, end_stage);
+  return sr;
+}
+
+void ContinueStart(TraceProblem* problem, const std::vector<double>& horizons,
+                   const FitOptions& options, std::vector<double>* z, StartReport* report,
+                   size_t end_stage) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const long sims0 = problem->simulations();
+  const std::vector<Slot>& slots = problem->slots();
+  StartReport& sr = *report;
+  const int index = sr.index;
   long growth_sims = 0;  // the predictability checks' runs
-  for (size_t st = 0; st < horizons.size(); ++st) {
+  const size_t end = std::min(end_stage, horizons.size());
+  for (size_t st = sr.stages.size(); st < end; ++st) {
     problem->SetHorizon(horizons[st]);
     const auto stage_start = std::chrono::steady_clock::now();
     const long stage_sims = problem->simulations();
@@ -271,10 +283,10 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
       }
     }
   }
+  sr.estimate.clear();
   for (size_t k = 0; k < slots.size(); ++k) sr.estimate.push_back(slots[k].ToPhysical((*z)[k]));
-  sr.simulations = problem->simulations() - sims0 + growth_sims;
-  sr.wall_seconds = SecondsSince(t0);
-  return sr;
+  sr.simulations += problem->simulations() - sims0 + growth_sims;
+  sr.wall_seconds += SecondsSince(t0);
 }
 
 bool StartOutcomes(const FitOptions& options, int n, size_t z_size, const StartFitter& fit_one,

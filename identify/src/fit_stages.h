@@ -86,8 +86,16 @@ void RecordGrowth(const std::vector<ExperimentData>& data, const std::vector<Slo
 // With options.method kAuto the start stops after a stage of at least
 // 0.25 s whose estimate puts the record beyond options.max_growth
 // (StartReport::unpredictable).
+// With end_stage < horizons.size() only stages [0, end_stage) are run
+// (the screening of FitOptions::screen_starts); ContinueStart runs the rest.
 StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>& horizons,
-                     const FitOptions& options, std::vector<double>* z);
+                     const FitOptions& options, std::vector<double>* z,
+                     size_t end_stage = static_cast<size_t>(-1));
+// Stages [report->stages.size(), end_stage) of a start begun by RunStart
+// (its *z), appended to *report (cost, estimate, counters and time added).
+void ContinueStart(TraceProblem* problem, const std::vector<double>& horizons,
+                   const FitOptions& options, std::vector<double>* z, StartReport* report,
+                   size_t end_stage = static_cast<size_t>(-1));
 
 // Stage 5 over every start (single and multiple shooting): outcome i =
 // fit_one(i) at (*outcomes)[i], computed one after another here or by

@@ -256,6 +256,9 @@ struct StartReport {
   // `estimate` is that stage's.
   bool unpredictable{false};
   MethodChoice check;
+  // FitOptions::screen_starts: stopped after the screening stages (`cost`
+  // and `estimate` are those of the last stage run).
+  bool screened_out{false};
 };
 
 // One start of a multi-start fit as FitOptions::run_starts hands it back:
@@ -368,6 +371,15 @@ struct FitOptions {
   // box in z. An unbounded side of the box is replaced by initial / 4 (x 4)
   // in log space, initial -+ max(|initial|, 1) in linear space.
   int starts{1};
+  // Screening of a multi-start single-shooting fit: with more starts than
+  // this, every start is fitted through the growing-horizon stages up to
+  // the first of at least a tenth of the record (and 0.4 s), and only this
+  // many, those of lowest cost there, through the rest; the others are
+  // reported as screened out (StartReport::screened_out). The short
+  // horizons cost a small part of a whole fit, and a start whose cost
+  // there is not among the lowest is in another basin. 0 = every start
+  // through every stage.
+  int screen_starts{2};
   StartDesign start_design{StartDesign::kHalton};
   std::uint64_t seed{1};
   bool include_initial_guess{true};
@@ -427,7 +439,10 @@ struct FitOptions {
   std::function<void(const FitProgress&)> progress;
 
   // How a fit runs its starts (CompareModels() ignores it: its candidates
-  // fit side by side). Empty (default): one after another on the calling
+  // fit side by side). Called at most once per Fit(), for the first set of
+  // starts; what follows (the screened starts' continuation, a refit by
+  // multiple shooting of kAuto) runs on the calling thread. Empty (default):
+  // one after another on the calling
   // thread, each on `threads` threads. Else Fit() calls it once, after
   // preparing the experiments, the start points and the start search, and
   // combines the outcomes exactly as the default does (the best is the ok

@@ -110,6 +110,7 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
               {"iterations", s.iterations},
               {"simulations", s.simulations},
               {"wall_seconds", s.wall_seconds},
+              {"screened_out", s.screened_out},
               {"stages", stages}};
 }
 
@@ -395,6 +396,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
   f->ReadNumber("horizon_start", &o.horizon_start);
   f->ReadNumber("horizon_growth", &o.horizon_growth);
   if (f->ReadInteger("starts", &n, 1, 10000)) o.starts = static_cast<int>(n);
+  if (f->ReadInteger("screen_starts", &n, 0, 10000)) o.screen_starts = static_cast<int>(n);
   ReadEnum(*f, "start_design", {StartDesign::kHalton, StartDesign::kLatinHypercube},
            identify::StartDesignName, &o.start_design);
   if (f->ReadInteger("seed", &n, 0, 9007199254740992L)) o.seed = static_cast<std::uint64_t>(n);
@@ -469,6 +471,7 @@ Json FitOptionsToJson(const FitOptions& o) {
               {"horizon_start", o.horizon_start},
               {"horizon_growth", o.horizon_growth},
               {"starts", o.starts},
+              {"screen_starts", o.screen_starts},
               {"start_design", identify::StartDesignName(o.start_design)},
               {"seed", o.seed},
               {"include_initial_guess", o.include_initial_guess},

@@ -77,9 +77,10 @@ TEST(Poincare, RegularAndChaoticBandsOfThePapersCurve) {
     EXPECT_GT(worst, 1e-3) << "period " << period;
   }
   ASSERT_TRUE(regular.lyapunov_estimated && chaotic.lyapunov_estimated);
-  // A stable periodic orbit contracts (lambda <= 0 up to the fit's noise of
-  // ~0.05 1/s); the chaotic band separates at > 0.5 1/s (measured 2.5).
-  EXPECT_LT(regular.lyapunov_exponent, 0.05);
+  // A stable periodic orbit contracts, a chaotic band separates: each by
+  // more than 3 of its standard errors (0.07 and 0.18 1/s, batch means).
+  EXPECT_LT(regular.lyapunov_exponent, -3.0 * regular.lyapunov_std_error);
+  EXPECT_GT(chaotic.lyapunov_exponent, 3.0 * chaotic.lyapunov_std_error);
   EXPECT_GT(chaotic.lyapunov_exponent, 0.5);
 }
 

@@ -73,6 +73,12 @@ stickslip_add_reference_test(reference_ensemble -m unittest -v test_ensemble)
 set_property(TEST reference_ensemble APPEND PROPERTY ENVIRONMENT
              "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
 
+# The sweep's Lyapunov estimate against an independent one (the reference
+# simulator, committed in data/independent/lyapunov.json).
+stickslip_add_reference_test(reference_lyapunov -m unittest -v test_lyapunov)
+set_property(TEST reference_lyapunov APPEND PROPERTY ENVIRONMENT
+             "STICKSLIP_CLI=$<TARGET_FILE:stickslip>")
+
 # The corpus: lab effects applied to the committed clean trajectories of
 # data/independent/ (seconds), then its checks.
 stickslip_add_reference_test(reference_corpus_build

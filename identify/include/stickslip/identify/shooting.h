@@ -41,8 +41,8 @@
 // the largest Lyapunov exponent of the model at the start point
 // (stickslip/sensitivity.h), i.e. a perturbation grows by window_growth
 // over one window; clamped to [min_window, max_window] and to the record.
-// (lambda = 4.4 /s at mu = 2.5 in the paper's set-up gives 0.52 s; 1.4 /s at
-// mu = 0.6 gives 1.6 s.)
+// (lambda = 3.5 /s at mu = 2.5 in the paper's set-up gives 0.66 s; 1.16 /s
+// at mu = 0.6 gives 1.98 s.)
 //
 // Sparsity. Window w's residuals depend on theta and s_w only, the
 // continuity of w on theta, s_w and s_{w+1}: one Ceres residual block each,

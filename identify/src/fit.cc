@@ -505,10 +505,6 @@ void FlagUnpredictable(const FitOptions& options, FitReport* report) {
       "\"auto\")");
 }
 
-}  // namespace
-
-namespace {
-
 FitReport FitWith(const std::vector<Experiment>& experiments, const FitOptions& options_in);
 
 // The single-shooting estimate as the guess of a multiple-shooting fit:
@@ -605,7 +601,16 @@ FitReport Fit(const std::vector<Experiment>& experiments, const FitOptions& opti
   // fit after single shooting's starts (one runner call per fit).
   ms.run_starts = nullptr;
   FitReport r = FitWith(experiments, ms);
-  if (rippled && r.ok && !r.adequate && c.checked && c.growth <= kRippleGrowth) {
+  if (!r.ok) {
+    // Single shooting's result stands, with what happened.
+    first.warnings.push_back("multiple shooting was tried (" + reason + ") and failed: " +
+                             r.message);
+    first.method_choice.reason = "single shooting: multiple shooting failed (" + r.message + ")";
+    first.simulations += r.simulations;
+    first.wall_seconds = SecondsSince(start_time);
+    return first;
+  }
+  if (rippled && !r.adequate && c.checked && c.growth <= kRippleGrowth) {
     // Neither explains a record over which perturbations do not grow:
     // single shooting's verdict and estimate stand (its cost has no
     // ripples to be caught in).
@@ -746,7 +751,9 @@ FitReport FitWith(const std::vector<Experiment>& experiments, const FitOptions& 
         (report.method_choice.checked ? " (" + DescribeGrowth(report.method_choice) + ")"
                                       : std::string());
   }
-  if (!(options.method == FitMethod::kAuto && (unpredictable || report.se_shrink_too_fast))) {
+  // kAuto: not for an estimate the caller replaces by multiple shooting's.
+  if (!(options.method == FitMethod::kAuto &&
+        (unpredictable || report.se_shrink_too_fast || !report.adequate))) {
     Profiles(&problem, z, options, &report);
   }
   report.simulations = problem.simulations() + moved + ne + report.start_search.simulations +

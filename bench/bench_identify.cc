@@ -91,7 +91,8 @@ void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double g
   so.sample_rate = 1000;
   if (noise) {
     so.sigma_current = 0.05;
-    so.counts_per_rev = 1000;
+    so.sensors.counts_per_rev = 1000;
+    so.sensors.quantizer = Quantizer::kRound;
     so.seed = 7;
   }
   const SynthesisResult syn = Synthesize(s, {}, so);
@@ -132,11 +133,11 @@ Experiment LabRecording(double t_a) {
   s.t_a = t_a;
   SynthesisOptions so;
   so.sigma_current = 0.05;
-  so.counts_per_rev = 1000;
-  so.quantizer = Quantizer::kFloor;
-  so.current_offset = 0.03;
-  so.current_gain = 1.02;
-  so.delay = 0.002;
+  so.sensors.counts_per_rev = 1000;
+  so.sensors.quantizer = Quantizer::kFloor;
+  so.sensors.current_offset = 0.03;
+  so.sensors.current_gain = 1.02;
+  so.sensors.delay = 0.002;
   so.seed = 7;
   const SynthesisResult syn = Synthesize(s, {}, so);
   Experiment x;

@@ -114,16 +114,22 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
               {"stages", stages}};
 }
 
-// The sensor and start keys of an experiment (cli/SCHEMA.md).
-void ReadSensors(JsonObject& obj, Experiment* x) {
-  identify::SensorModel& m = x->sensors;
-  obj.ReadInteger("counts_per_rev", &m.counts_per_rev, 0, 1000000000L);
+// The keys of a SensorModel (an experiment's, a synthesize job's): the
+// encoder's counts and quantizer, the current's gain and offset, the
+// angle's offset, the delay.
+void ReadSensorModel(JsonObject& obj, identify::SensorModel* m) {
+  obj.ReadInteger("counts_per_rev", &m->counts_per_rev, 0, 1000000000L);
   ReadEnum(obj, "quantizer", {identify::Quantizer::kFloor, identify::Quantizer::kRound},
-           identify::QuantizerName, &m.quantizer);
+           identify::QuantizerName, &m->quantizer);
   for (const std::string& name : identify::SensorParameterNames()) {
     double v = 0.0;
-    if (obj.ReadNumber(name, &v)) m.Set(name, v);
+    if (obj.ReadNumber(name, &v)) m->Set(name, v);
   }
+}
+
+// The sensor and start keys of an experiment (cli/SCHEMA.md).
+void ReadSensors(JsonObject& obj, Experiment* x) {
+  ReadSensorModel(obj, &x->sensors);
   obj.ReadNumber("time_origin", &x->time_origin);
   ReadEnum(obj, "start",
            {identify::StartState::kAuto, identify::StartState::kGiven,
@@ -196,20 +202,14 @@ identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
     s->ReadNumber("sample_rate", &synthesis.sample_rate);
     s->ReadNumber("sigma_current", &synthesis.sigma_current);
     s->ReadNumber("sigma_angle", &synthesis.sigma_angle);
-    s->ReadInteger("counts_per_rev", &synthesis.counts_per_rev, 0, 1000000000L);
+    ReadSensorModel(*s, &synthesis.sensors);
     long seed = 1;
     if (s->ReadInteger("seed", &seed, 0, 9007199254740992L)) {
       synthesis.seed = static_cast<std::uint64_t>(seed);
     }
     ReadChannels(*s, "channels", &synthesis.current, &synthesis.angle);
     s->ReadBool("voltage", &synthesis.voltage);
-    ReadEnum(*s, "quantizer", {identify::Quantizer::kRound, identify::Quantizer::kFloor},
-             identify::QuantizerName, &synthesis.quantizer);
     for (auto [key, target] : std::initializer_list<std::pair<const char*, double*>>{
-             {"current_gain", &synthesis.current_gain},
-             {"current_offset", &synthesis.current_offset},
-             {"angle_offset", &synthesis.angle_offset},
-             {"delay", &synthesis.delay},
              {"record_start", &synthesis.record_start},
              {"time_origin", &synthesis.time_origin},
              {"sigma_voltage", &synthesis.sigma_voltage},
@@ -228,17 +228,21 @@ Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
   Json j = Json{{"sample_rate", o.sample_rate},
               {"sigma_current", o.sigma_current},
               {"sigma_angle", o.sigma_angle},
-              {"counts_per_rev", o.counts_per_rev},
+              {"counts_per_rev", o.sensors.counts_per_rev},
               {"seed", o.seed},
               {"channels", ChannelNames(o.current, o.angle)},
               {"voltage", o.voltage}};
   const identify::SynthesisOptions d;
-  if (o.quantizer != d.quantizer) j["quantizer"] = identify::QuantizerName(o.quantizer);
+  if (o.sensors.quantizer != d.sensors.quantizer) {
+    j["quantizer"] = identify::QuantizerName(o.sensors.quantizer);
+  }
+  for (const std::string& name : identify::SensorParameterNames()) {
+    double v = 0.0, dv = 0.0;
+    o.sensors.Get(name, &v);
+    d.sensors.Get(name, &dv);
+    if (v != dv) j[name] = v;
+  }
   for (auto [key, v, dv] : std::initializer_list<std::tuple<const char*, double, double>>{
-           {"current_gain", o.current_gain, d.current_gain},
-           {"current_offset", o.current_offset, d.current_offset},
-           {"angle_offset", o.angle_offset, d.angle_offset},
-           {"delay", o.delay, d.delay},
            {"record_start", o.record_start, d.record_start},
            {"time_origin", o.time_origin, d.time_origin},
            {"sigma_voltage", o.sigma_voltage, d.sigma_voltage},

@@ -39,7 +39,7 @@ class SynthesizeJob : public Job {
        << DescribeFriction(scenario_.model) << ", " << DescribeVoltage(scenario_.voltage)
        << ", noise " << FormatNumber(synthesis_.sigma_current) << " A / "
        << FormatNumber(synthesis_.sigma_angle) << " rad, "
-       << synthesis_.counts_per_rev << " counts/rev, seed " << synthesis_.seed;
+       << synthesis_.sensors.counts_per_rev << " counts/rev, seed " << synthesis_.seed;
     return os.str();
   }
 
@@ -64,7 +64,11 @@ class SynthesizeJob : public Job {
          "std::mt19937_64(seed), top 53 bits -> u in (0, 1], Box-Muller "
          "z = sqrt(-2 ln u1) (cos, sin)(2 pi u2) (stickslip::identify::NormalGenerator)"},
         {"draw_order", "current_0, angle_0, current_1, angle_1, ... (a channel with sigma 0 draws nothing)"},
-        {"quantisation", "angle = q round((alpha + noise) / q), q = 2 pi / counts_per_rev"}};
+        {"quantisation",
+         synthesis_.sensors.counts_per_rev > 0
+             ? std::string("angle = q ") + identify::QuantizerName(synthesis_.sensors.quantizer) +
+                   "((alpha + noise) / q), q = 2 pi / counts_per_rev"
+             : std::string("angle = alpha + noise (no encoder)")}};
     recipe["job"] = Resolved(ctx);
 
     Json j = Json::object();

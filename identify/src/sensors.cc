@@ -1,6 +1,7 @@
-// The measurement model of fit.h (SensorModel), the encoder's run weights,
-// the initial state read from a record's first samples, and the nuisance
-// parameters a fit adds by default (fit_stages.h, stage 1b).
+// The measurement model of fit.h (SensorModel) and the readings it gives
+// (sensor_readings.h), the encoder's run weights, the initial state read
+// from a record's first samples, and the nuisance parameters a fit adds by
+// default (fit_stages.h, stage 1b).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "fit_stages.h"
+#include "sensor_readings.h"
 #include "stickslip/format.h"
 
 namespace stickslip::identify {
@@ -80,6 +82,23 @@ bool SensorModel::Set(const std::string& name, double value) {
 }
 
 namespace internal {
+
+double SensedCurrent(const SensorModel& m, double c) {
+  return m.current_gain * c + m.current_offset;
+}
+
+double SensedAngle(const SensorModel& m, double alpha) {
+  const double q = m.quantum();
+  const double bias = q > 0.0 && m.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
+  return alpha + m.angle_offset + bias;
+}
+
+double RecordedAngle(const SensorModel& m, double alpha, double noise) {
+  const double x = alpha + m.angle_offset + noise;
+  const double q = m.quantum();
+  if (q == 0.0) return x;
+  return q * (m.quantizer == Quantizer::kFloor ? std::floor(x / q) : std::round(x / q));
+}
 
 std::vector<double> EncoderRunWeights(const std::vector<double>& angle) {
   std::vector<double> w(angle.size(), 1.0);

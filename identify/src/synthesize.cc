@@ -1,14 +1,18 @@
 #include "stickslip/identify/synthesize.h"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include "sensor_readings.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/random.h"
 
 namespace stickslip::identify {
 
 bool SynthesisOptions::IsValid(std::string* error) const {
+  // The sensors as a fit checks them, for a record of any length.
+  if (!sensors.IsValid(std::numeric_limits<double>::infinity(), error)) return false;
   std::string why;
   if (!(sample_rate > 0.0) || !std::isfinite(sample_rate))
     why = "sample_rate = " + FormatNumber(sample_rate) + ": must be > 0 [Hz]";
@@ -16,15 +20,10 @@ bool SynthesisOptions::IsValid(std::string* error) const {
     why = "sigma_current = " + FormatNumber(sigma_current) + ": must be >= 0 [A]";
   else if (!(sigma_angle >= 0.0) || !std::isfinite(sigma_angle))
     why = "sigma_angle = " + FormatNumber(sigma_angle) + ": must be >= 0 [rad]";
-  else if (counts_per_rev < 0)
-    why = "counts_per_rev = " + std::to_string(counts_per_rev) + ": must be >= 0 (0 = exact angle)";
-  else if (!(current_gain > 0.0) || !std::isfinite(current_gain))
-    why = "current_gain = " + FormatNumber(current_gain) + ": must be > 0";
-  else if (!std::isfinite(current_offset) || !std::isfinite(angle_offset) ||
-           !std::isfinite(time_origin))
-    why = "current_offset, angle_offset and time_origin must be finite";
-  else if (!(delay >= 0.0) || !std::isfinite(delay))
-    why = "delay = " + FormatNumber(delay) + ": must be >= 0 [s]";
+  else if (!(sensors.delay >= 0.0))
+    why = "delay = " + FormatNumber(sensors.delay) + ": must be >= 0 [s]";
+  else if (!std::isfinite(time_origin))
+    why = "time_origin = " + FormatNumber(time_origin) + ": must be finite [s]";
   else if (!(record_start >= 0.0) || !std::isfinite(record_start))
     why = "record_start = " + FormatNumber(record_start) + ": must be >= 0 [s]";
   else if (!(sigma_voltage >= 0.0) || !std::isfinite(sigma_voltage))
@@ -70,7 +69,8 @@ SynthesisResult Synthesize(const Scenario& scenario,
     rig[static_cast<size_t>(i)] = std::fmin(
         synthesis.record_start + static_cast<double>(i) / synthesis.sample_rate, scenario.t_a);
     // Sensed at s_i - delay; before the start, the initial state (t = 0).
-    o.sample_times.push_back(std::fmax(rig[static_cast<size_t>(i)] - synthesis.delay, 0.0));
+    o.sample_times.push_back(
+        std::fmax(rig[static_cast<size_t>(i)] - synthesis.sensors.delay, 0.0));
   }
   out.simulation = HybridSimulator().Run(scenario, options, o);
   if (!out.simulation.ok) {
@@ -84,27 +84,22 @@ SynthesisResult Synthesize(const Scenario& scenario,
     return out;
   }
   NormalGenerator noise(synthesis.seed);
-  const double q = synthesis.counts_per_rev > 0
-                       ? 6.283185307179586 / static_cast<double>(synthesis.counts_per_rev)
-                       : 0.0;
+  const SensorModel& sensors = synthesis.sensors;
   Trace& tr = out.trace;
-  const bool floor = synthesis.quantizer == Quantizer::kFloor;
   for (size_t i = 0; i < out.simulation.trajectory.size(); ++i) {
     const Sample& s = out.simulation.trajectory[i];
     tr.t.push_back(synthesis.time_origin == 0.0 && synthesis.record_start == 0.0 &&
-                           synthesis.delay == 0.0
+                           sensors.delay == 0.0
                        ? s.t
                        : synthesis.time_origin + static_cast<double>(i) / synthesis.sample_rate);
     if (synthesis.current) {
-      double c = synthesis.current_gain * s.c + synthesis.current_offset;
+      double c = internal::SensedCurrent(sensors, s.c);
       if (synthesis.sigma_current > 0.0) c += synthesis.sigma_current * noise.Normal();
       tr.current.push_back(c);
     }
     if (synthesis.angle) {
-      double a = s.alpha + synthesis.angle_offset;
-      if (synthesis.sigma_angle > 0.0) a += synthesis.sigma_angle * noise.Normal();
-      if (q > 0.0) a = q * (floor ? std::floor(a / q) : std::round(a / q));
-      tr.angle.push_back(a);
+      const double z = synthesis.sigma_angle > 0.0 ? synthesis.sigma_angle * noise.Normal() : 0.0;
+      tr.angle.push_back(internal::RecordedAngle(sensors, s.alpha, z));
     }
     if (synthesis.voltage) {
       double v = scenario.voltage(rig[i]);

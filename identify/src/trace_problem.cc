@@ -144,16 +144,6 @@ void SensorColumn(const Slot& s, const SensorModel& m, double dx_dz, const Exper
   }
 }
 
-double SensedCurrent(const SensorModel& m, double c) {
-  return m.current_gain * c + m.current_offset;
-}
-
-double SensedAngle(const SensorModel& m, double alpha) {
-  const double q = m.quantum();
-  const double bias = q > 0.0 && m.quantizer == Quantizer::kFloor ? -0.5 * q : 0.0;
-  return alpha + m.angle_offset + bias;
-}
-
 VoltageProfile DelayedVoltage(const VoltageProfile& v, double tau) {
   return TimeShifted(v, -tau);
 }

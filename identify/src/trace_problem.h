@@ -22,6 +22,7 @@
 
 #include <ceres/ceres.h>
 
+#include "sensor_readings.h"
 #include "stickslip/estimation/sampled_jacobian.h"
 #include "stickslip/estimation/simulator_pool.h"
 #include "stickslip/identify/fit.h"
@@ -133,11 +134,6 @@ struct Sensed {
 bool SimulateSensed(HybridSimulator& sim, const Scenario& scenario, const SensorModel& sensors,
                     const std::vector<double>& times, int n, const SimulatorOptions& options,
                     bool delay_voltage, Sensed* out, std::string* error);
-
-// The readings the sensors show of a state (SensorModel): gain c + offset,
-// alpha + offset + bias (bias -q/2 for a floor encoder, else 0).
-double SensedCurrent(const SensorModel& m, double c);
-double SensedAngle(const SensorModel& m, double alpha);
 
 // The columns of the residuals' Jacobian in the offsets and the current
 // gain (slot s, a sensor slot other than the delay), from the residuals

@@ -213,7 +213,8 @@ TEST(PoorIdentifiability, ChaoticTraceGetsNoTrustedStandardErrors) {
   SynthesisOptions so;
   so.sample_rate = 1000;
   so.sigma_current = 0.05;
-  so.counts_per_rev = 1000;
+  so.sensors.counts_per_rev = 1000;
+  so.sensors.quantizer = Quantizer::kRound;
   so.seed = 7;
   const SynthesisResult syn = Synthesize(s, {}, so);
   ASSERT_TRUE(syn.ok);

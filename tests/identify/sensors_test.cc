@@ -23,8 +23,8 @@ Experiment Make(const SynthesisOptions& effects, const Scenario& s, double sigma
   x.trace = syn.trace;
   x.sigma_current = effects.sigma_current;
   x.sigma_angle = sigma_angle;
-  x.sensors.counts_per_rev = effects.counts_per_rev;
-  x.sensors.quantizer = effects.quantizer;
+  x.sensors.counts_per_rev = effects.sensors.counts_per_rev;
+  x.sensors.quantizer = effects.sensors.quantizer;
   return x;
 }
 
@@ -79,11 +79,11 @@ TEST(Sensors, FloorEncoderOffsetGainDelayAndAShiftedStartAreFittedByDefault) {
   // 1.02 and a 2.5 ms delay, none of which the job states.
   SynthesisOptions e;
   e.sigma_current = 0.05;
-  e.counts_per_rev = 1000;
-  e.quantizer = Quantizer::kFloor;
-  e.current_offset = 0.03;
-  e.current_gain = 1.02;
-  e.delay = 0.0025;
+  e.sensors.counts_per_rev = 1000;
+  e.sensors.quantizer = Quantizer::kFloor;
+  e.sensors.current_offset = 0.03;
+  e.sensors.current_gain = 1.02;
+  e.sensors.delay = 0.0025;
   e.record_start = 0.7;
   e.time_origin = 100.0;
   e.voltage = true;

@@ -8,6 +8,7 @@
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/random.h"
 #include "stickslip/identify/synthesize.h"
+#include "sensor_readings.h"
 
 namespace stickslip::identify {
 namespace {
@@ -97,10 +98,11 @@ TEST(Synthesize, SameSeedSameTraceAndNoiseHasTheRequestedLevel) {
   EXPECT_NE(a.trace.current, c.trace.current);
 }
 
-TEST(Synthesize, EncoderQuantisationGivesWholeCountsWithinHalfACount) {
+TEST(Synthesize, ARoundingEncoderGivesWholeCountsWithinHalfACount) {
   SynthesisOptions o;
   o.sample_rate = 500;
-  o.counts_per_rev = 1000;
+  o.sensors.counts_per_rev = 1000;
+  o.sensors.quantizer = Quantizer::kRound;
   const SynthesisResult r = Synthesize(Short(1.0), {}, o);
   ASSERT_TRUE(r.ok) << r.message;
   const double q = 2.0 * M_PI / 1000.0;
@@ -109,6 +111,54 @@ TEST(Synthesize, EncoderQuantisationGivesWholeCountsWithinHalfACount) {
     // A whole number of counts, up to the rounding of q * k (|k| < 1e5).
     EXPECT_NEAR(counts, std::round(counts), 1e-9);
     EXPECT_LE(std::fabs(r.trace.angle[i] - r.simulation.trajectory[i].alpha), 0.5 * q + 1e-12);
+  }
+}
+
+TEST(Synthesize, TheDefaultEncoderIsTheFitsCounter) {
+  // Unless told otherwise an encoder floors (a counter, reading <= the
+  // angle), in synthesize as in the fit (fit.h, SensorModel): whole counts
+  // at most one count below the angle, and the fit's prediction of the
+  // reading (SensedAngle: the mean over a count, alpha - q/2) centred on
+  // them. A trace read with the other quantizer would be q/2 off on average.
+  SynthesisOptions o;
+  o.sample_rate = 500;
+  o.sensors.counts_per_rev = 1000;
+  Scenario s = Short(2.0);
+  s.model.mu = 0.6;  // slipping 98% of the time: the angle sweeps across the counts
+  const SynthesisResult r = Synthesize(s, {}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  SensorModel fit;
+  fit.counts_per_rev = 1000;
+  const double q = fit.quantum();
+  double bias = 0.0;
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const double alpha = r.simulation.trajectory[i].alpha;
+    const double counts = r.trace.angle[i] / q;
+    EXPECT_NEAR(counts, std::round(counts), 1e-9);
+    EXPECT_LE(r.trace.angle[i], alpha + 1e-12);
+    EXPECT_GE(r.trace.angle[i], alpha - q - 1e-12);
+    bias += r.trace.angle[i] - internal::SensedAngle(fit, alpha);
+  }
+  // Uniform errors over a count have sd q / sqrt(12); over 1001 samples the
+  // mean's sd is 0.009 q, so a tenth of a count is > 10 sd yet 1/5 of the
+  // q/2 a mismatched quantizer gives.
+  EXPECT_LT(std::fabs(bias / static_cast<double>(r.trace.size())), 0.1 * q);
+}
+
+TEST(Synthesize, ReadingsAreTheFitsSensorModel) {
+  // Gain, offsets and encoder as the fit models them: a noise-free trace is
+  // exactly SensedCurrent of the simulated current and the encoder's
+  // RecordedAngle of the simulated angle.
+  SynthesisOptions o;
+  o.sample_rate = 200;
+  // counts_per_rev, quantizer, current_gain, current_offset, angle_offset
+  o.sensors = SensorModel{2048, Quantizer::kRound, 1.02, 0.03, 0.1};
+  const SynthesisResult r = Synthesize(Short(1.0), {}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  for (size_t i = 0; i < r.trace.size(); ++i) {
+    const Sample& x = r.simulation.trajectory[i];
+    EXPECT_EQ(r.trace.current[i], internal::SensedCurrent(o.sensors, x.c));
+    EXPECT_EQ(r.trace.angle[i], internal::RecordedAngle(o.sensors, x.alpha, 0.0));
   }
 }
 

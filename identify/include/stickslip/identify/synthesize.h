@@ -1,6 +1,7 @@
 // stickslip/identify/synthesize.h — making a trace the way the lab rig would
-// record it: simulate, sample, add noise, quantise the encoder, and the
-// sensor and logger effects of a real rig (fit.h, SensorModel).
+// record it: simulate, sample, add noise, and read the result through the
+// sensors of the fit's measurement model (fit.h, SensorModel: the same
+// gain, offsets, delay and encoder, with the same defaults).
 //
 //   s_i       = record_start + i / sample_rate, i = 0 .. floor((t_a -
 //               record_start) sample_rate)                      [s, rig time]
@@ -8,16 +9,16 @@
 //   current_i = current_gain c(s_i - delay) + current_offset + sigma_current z_i
 //               (+ a spike with probability spike_rate)         [A]
 //   angle_i   = Q(alpha(s_i - delay) + angle_offset + sigma_angle z'_i),
-//               Q = q round(x / q) or q floor(x / q), q = 2 pi / counts_per_rev
-//               (none when counts = 0)                          [rad]
+//               Q = q floor(x / q) (the default) or q round(x / q),
+//               q = 2 pi / counts_per_rev (none when counts = 0) [rad]
 //   voltage_i = v(s_i) + sigma_voltage z''_i                    [V]
 // with z, z', z'' independent N(0, 1) from NormalGenerator(seed), drawn per
 // sample in the order current, angle, voltage, then the spike's three
 // uniforms (occurs, size in [spike_min, spike_max], sign); a channel with
 // sigma = 0 or no spikes draws nothing. Before the start (s_i - delay < 0)
-// the sensors show the initial state. Rounding to the nearest count is an
-// ideal encoder read out at its nearest edge; its error is uniform in
-// [-q/2, q/2] (sd q / sqrt 12); floor is a counter (error in [-q, 0]).
+// the sensors show the initial state. Floor is a counter (error in [-q, 0],
+// what the fit assumes unless told otherwise); round is an encoder read out
+// at its nearest edge (error uniform in [-q/2, q/2], sd q / sqrt 12).
 #ifndef STICKSLIP_IDENTIFY_SYNTHESIZE_H_
 #define STICKSLIP_IDENTIFY_SYNTHESIZE_H_
 
@@ -34,12 +35,9 @@ struct SynthesisOptions {
   double sample_rate{1000.0};   // samples per second [Hz], > 0
   double sigma_current{0.0};    // Gaussian noise sd on current [A], >= 0
   double sigma_angle{0.0};      // Gaussian noise sd on angle [rad], >= 0
-  long counts_per_rev{0};       // encoder counts per revolution; 0 = exact angle
-  Quantizer quantizer{Quantizer::kRound};  // the encoder's rounding
-  double current_gain{1.0};     // > 0
-  double current_offset{0.0};   // [A]
-  double angle_offset{0.0};     // [rad]
-  double delay{0.0};            // sensed channels behind the voltage [s], >= 0
+  // The rig's sensors as the fit models them (fit.h); here delay >= 0 (the
+  // sensed channels behind the voltage [s]).
+  SensorModel sensors;
   double record_start{0.0};     // rig time of the first sample [s], in [0, t_a)
   double time_origin{0.0};      // time column of the first sample [s]
   double sigma_voltage{0.0};    // Gaussian noise sd on the voltage column [V], >= 0

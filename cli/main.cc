@@ -16,6 +16,7 @@
 #include "errors.h"
 #include "job.h"
 #include "message.h"
+#include "output_dir.h"
 
 namespace {
 
@@ -31,9 +32,7 @@ A job is a JSON object: {"job": "simulate", "mu": 0.8, "t_a": 10}. Keys are
 documented in cli/SCHEMA.md; unknown keys are errors.
 Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   using stickslip::cli::kExitBadInput;
   using stickslip::cli::MessageLine;
   // Under mpirun: the processes of the run (MPI initialised); else one.
@@ -119,4 +118,11 @@ int main(int argc, char** argv) {
     return stickslip::cli::kExitRuntimeFailure;
   }
   return kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  stickslip::cli::FailOversizeWrites();
+  return stickslip::cli::CheckStandardOutput(Main(argc, argv), std::cerr);
 }

@@ -1,6 +1,12 @@
 #include "output_dir.h"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
 #include <fstream>
+#include <iostream>
 #include <system_error>
 #include <vector>
 
@@ -126,6 +132,7 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
   old_ = p;
   old_ += ".old";
   // The nearest existing ancestor must be a directory ("--out FILE/sub").
+  fs::path existing = ".";
   for (fs::path a = p.parent_path(); !a.empty(); a = a.parent_path()) {
     std::error_code ec;
     const fs::file_status st = fs::status(a, ec);
@@ -137,7 +144,21 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
     if (!fs::is_directory(st)) {
       throw InputError(option + ": " + Shown(a) + " is not a directory");
     }
+    existing = a;
     break;
+  }
+  // The names still to be made, parents included, must fit the filesystem.
+  // Below a missing parent the lookups that follow find nothing instead of
+  // a name too long, and making the directories would make the parents and
+  // then fail.
+  const long name_max = ::pathconf(existing.c_str(), _PC_NAME_MAX);
+  for (const fs::path& made : {staging_, old_}) {
+    for (const fs::path& name : made.lexically_relative(existing)) {
+      if (name_max > 0 && name.native().size() > static_cast<size_t>(name_max)) {
+        throw InputError(option + ": cannot use " + Shown(p) + ": " +
+                         std::make_error_code(std::errc::filename_too_long).message());
+      }
+    }
   }
   const fs::file_status st = StatusOf(p, option);
   StatusOf(staging_, option);  // a name too long once ".partial" is added
@@ -255,10 +276,30 @@ void OutputDirectory::Discard() const {
 }
 
 void WriteTextFile(const fs::path& path, const std::string& content) {
+  errno = 0;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << content;
+  out.flush();
+  const int reason = out ? 0 : errno;
   out.close();
-  if (!out) throw RuntimeError("cannot write " + Shown(path));
+  if (!out) {
+    throw RuntimeError("cannot write " + Shown(path) +
+                       (reason != 0 ? ": " + std::generic_category().message(reason) : ""));
+  }
+}
+
+void FailOversizeWrites() { std::signal(SIGXFSZ, SIG_IGN); }
+
+int CheckStandardOutput(int code, std::ostream& err) {
+  errno = 0;
+  std::cout.flush();
+  const bool flushed = std::fflush(stdout) == 0;
+  const int reason = errno;
+  if (flushed && !std::ferror(stdout) && std::cout.good()) return code;
+  err << MessageLine(std::string("error: cannot write to standard output") +
+                     (reason != 0 ? ": " + std::generic_category().message(reason) : ""))
+      << "\n";
+  return code == kExitOk ? kExitRuntimeFailure : code;
 }
 
 }  // namespace stickslip::cli

@@ -44,7 +44,8 @@ class OutputDirectory {
 
   // Throws InputError if `final_dir` cannot name a result directory ("",
   // ".", "/", a path below a file, a path the system cannot look up (too
-  // long, a loop of symbolic links), an existing non-directory, a non-empty
+  // long, a loop of symbolic links, a name longer than the filesystem
+  // holds, below parents still to be made too), an existing non-directory, a non-empty
   // directory without the stamp, which a run would otherwise replace), or
   // if DIR.partial or DIR.old exists and is neither
   // empty nor stamped. Touches nothing.
@@ -79,8 +80,20 @@ class OutputDirectory {
   std::filesystem::path old_;
 };
 
-// Writes `content` to `path` (truncating); throws RuntimeError on failure.
+// Writes `content` to `path` (truncating); throws RuntimeError on failure,
+// with the system's reason.
 void WriteTextFile(const std::filesystem::path& path, const std::string& content);
+
+// Makes a write beyond the process's file-size limit (ulimit -f) fail with
+// EFBIG, reported as any failed write is (exit code 1, one line, the staging
+// directory removed), instead of SIGXFSZ ending the process silently.
+void FailOversizeWrites();
+
+// Flushes standard output and returns `code`; if anything written to it was
+// lost (a full disk, /dev/full, a closed descriptor) writes one line to `err`
+// and returns kExitRuntimeFailure instead of kExitOk (a failure code is
+// kept): what a command prints is part of its result.
+int CheckStandardOutput(int code, std::ostream& err);
 
 }  // namespace stickslip::cli
 

@@ -6,7 +6,8 @@
 // run of the same job: a sweep's points are bit-identical for any split
 // into runs (each point is an independent simulation of its own values).
 // Also: the job budget ("limits") stops a run with exit code 1 and keeps a
-// sweep's journal; the energy-ledger warning.
+// sweep's journal; a write beyond the file-size limit; the energy-ledger
+// warning.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -319,6 +320,23 @@ TEST(JobLimits, WallClockBudgetStopsADesignWhoseProfilesCostMoreThanItsRuns) {
   // machine; without the stop the run takes minutes.
   EXPECT_LT(seconds, 20.0);
   EXPECT_TRUE(Companions(dir.path()).empty());
+}
+
+TEST(WriteFailures, AFileBeyondTheFileSizeLimitIsAFailedWriteThatLeavesNothing) {
+  // Under `ulimit -f` a write past the limit fails as on a full disk: exit
+  // code 1, one line naming the file and the reason, no res.partial left
+  // (the kernel's SIGXFSZ would end the process silently, exit 153).
+  ScratchDir dir("fsize");
+  // 30001 trajectory rows: about 2.5 MB, beyond 1024 blocks of either size.
+  WriteFile(dir / "x.json", R"({"job": "simulate", "t_a": 3,
+      "output": {"plot": false, "sample_interval": 0.0001}})");
+  const CliResult r = RunCli(dir.path(), "run x.json --out res", "ulimit -f 1024 &&");
+  EXPECT_EQ(r.exit_code, 1);
+  const std::vector<std::string> lines = Lines(r.err);
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(lines[0], "error: x.json: cannot write \"res.partial/trajectory.csv\": File too large");
+  EXPECT_TRUE(Companions(dir.path()).empty());
+  EXPECT_EQ(r.out, "");
 }
 
 TEST(EnergyLedger, AMeaninglessResultIsAWarning) {

@@ -349,5 +349,63 @@ TEST(HostileInput, OutputPathsThatCannotBeResultDirectories) {
                   "run job.json --out /"}});
 }
 
+TEST(HostileInput, OutputNamesTooLongBelowParentsStillToBeMade) {
+  // A name the filesystem cannot hold (255 bytes on Linux; DIR.partial adds
+  // 8) is refused before anything is made, also below a missing parent,
+  // whose lookup alone says only "no such file": no parent directory stays.
+  const std::string job = R"({"job": "simulate", "t_a": 0.1, "output": {"plot": false}})";
+  ExpectRefused({job, {},
+                 {"run job.json --out newparent/" + std::string(300, 'd'),
+                  "run job.json --out newparent/deeper/" + std::string(300, 'd'),
+                  "run job.json --out newparent/" + std::string(250, 'd'),
+                  "run job.json --out " + std::string(250, 'd'),
+                  "run job.json --out " + std::string(300, 'p') + "/res"}});
+}
+
+// Runs the CLI in `cwd` with its standard output sent to `stdout_path`
+// (RunCli captures it in a file).
+CliResult RunCliWithStdout(const fs::path& cwd, const std::string& args,
+                           const std::string& stdout_path) {
+  const fs::path err = cwd / ".cli_stderr";
+  const std::string command = "cd '" + cwd.string() + "' && '" + STICKSLIP_CLI_PATH + "' " +
+                              args + " > " + stdout_path + " 2> '" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadFile(err);
+  fs::remove(err);
+  return r;
+}
+
+TEST(HostileInput, StandardOutputThatCannotBeWrittenIsAFailure) {
+  // What a command prints is its answer: lost to a full device, it is one
+  // line on stderr and exit code 1 (the run's own result directory is still
+  // committed); a command that printed nothing, or already failed on bad
+  // input, keeps its code. The reason is the system's where it is still
+  // known at exit (a stream flushed earlier has only its error flag).
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  ScratchDir dir("stdout");
+  WriteFile(dir / "job.json", R"({"job": "simulate", "t_a": 0.1, "output": {"plot": false}})");
+  WriteFile(dir / "bad.json", R"({"job": "simulate", "mu": -1})");
+  for (const std::string args : {"validate job.json", "params", "--help", "--version",
+                                 "run job.json --out res"}) {
+    SCOPED_TRACE(args);
+    const CliResult r = RunCliWithStdout(dir.path(), args, "/dev/full");
+    EXPECT_EQ(r.exit_code, 1);
+    const std::vector<std::string> lines = Lines(r.err);
+    ASSERT_EQ(lines.size(), 1u) << r.err;
+    EXPECT_EQ(lines[0].rfind("error: cannot write to standard output", 0), 0u) << lines[0];
+    if (args != "--version") {
+      EXPECT_EQ(lines[0], "error: cannot write to standard output: No space left on device");
+    }
+  }
+  EXPECT_TRUE(fs::exists(dir / "res/result.json"));
+  EXPECT_FALSE(fs::exists(dir / "res.partial"));
+  EXPECT_EQ(RunCliWithStdout(dir.path(), "run job.json --out res -q", "/dev/full").exit_code, 0);
+  const CliResult bad = RunCliWithStdout(dir.path(), "validate bad.json", "/dev/full");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(Lines(bad.err).size(), 1u) << bad.err;
+}
+
 }  // namespace
 }  // namespace stickslip::cli::testing

@@ -159,6 +159,15 @@ CsvColumns ParseCsvColumns(const std::string& text,
                                SuggestionSuffix(names[k], out.header),
                            where);
         }
+        // A second column of the name would make the reading ambiguous.
+        for (size_t j = i + 1; j < out.header.size(); ++j) {
+          if (out.header[j] == names[k]) {
+            throw InputError("column " + Quoted(names[k]) +
+                                 " appears twice in the header (columns " +
+                                 std::to_string(i + 1) + " and " + std::to_string(j + 1) + ")",
+                             where);
+          }
+        }
         index[k] = i;
       }
       have_header = true;

@@ -4,7 +4,8 @@
 // row of column names, then data rows; fields separated by commas, spaces
 // around a field ignored, a name may be enclosed in double quotes; blank
 // lines are skipped, CRLF line ends accepted, a leading UTF-8 byte-order
-// mark ignored. Every data row must have as many fields as the header.
+// mark ignored. Every data row must have as many fields as the header, and
+// a requested column must be named once in it.
 // Requested columns must hold decimal numbers ([+-]digits[.digits][e[+-]digits],
 // no nan or inf) of a supported magnitude (input_limits.h). At most kMaxCsvRows
 // data rows. Errors name the file, the line and the column, with quoted

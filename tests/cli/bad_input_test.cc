@@ -225,6 +225,15 @@ TEST(BadInput, CsvWithUnsortedTimeNamesFileLineAndColumn) {
                  {{"data/v.csv", "t,voltage\n0,1\n1,2\n0.5,3\n"}});
 }
 
+TEST(BadInput, CsvWithADuplicateColumnNamesItAndBothPositions) {
+  // Two columns of the name read would make the data ambiguous (taking the
+  // first silently reads a column the user may not mean).
+  ExpectBadInput(kCsvJob,
+                 {"data/v.csv:1:", "column \"voltage\" appears twice in the header",
+                  "(columns 2 and 3)"},
+                 {{"data/v.csv", "t,voltage,voltage\n0,1,2\n1,2,3\n"}});
+}
+
 TEST(BadInput, CsvThatDoesNotExistIsNamed) {
   ExpectBadInput(kCsvJob, {"voltage.csv = \"data/v.csv\"", "file not found"});
 }
@@ -250,6 +259,14 @@ TEST(BadInput, NegativeEncoderCountsAreRejected) {
 TEST(BadInput, DelayLongerThanTheRecordIsRejected) {
   ExpectBadInput(IdentifyJob(R"("delay": 0.5)"),
                  {"t.csv", "delay = 0.5", "shorter than the record"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, TraceWithADuplicateChannelColumnNamesItAndBothPositions) {
+  ExpectBadInput(IdentifyJob(R"("use_recorded_voltage": true)"),
+                 {"t.csv:1:", "column \"current\" appears twice in the header",
+                  "(columns 3 and 5)"},
+                 {{"t.csv", "t,voltage,current,angle,current\n0,4,13,1.57,13\n"
+                            "0.001,4,13.1,1.57,13\n0.002,4,13.2,1.57,13\n"}});
 }
 
 TEST(BadInput, MultipleShootingWithASmoothedVoltageIsRejected) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <utility>
 
 #include "errors.h"
 #include "input_limits.h"
@@ -40,6 +42,33 @@ const std::vector<uq::DistributionKind>& AllKinds() {
       uq::DistributionKind::kLognormal, uq::DistributionKind::kGamma,
       uq::DistributionKind::kTruncatedNormal};
   return kinds;
+}
+
+// Every value `d` can draw must be a supported number (input_limits.h), as
+// the job's own numbers must. Refused here, before anything runs, for every
+// kind rather than failing the samples that draw such a value: a draw is
+// Quantile(u), monotone in u, so the extreme draws bound every magnitude
+// from above and the draws nearest 0 (for lognormal and gamma, positive,
+// the lowest draw; for uniform, normal and truncated normal across 0, the
+// two either side of it) from below. Whether a job can draw an unsupported
+// value is a property of the job, not luck of its seed.
+void CheckDrawsSupported(const uq::Distribution& d, const std::string& where) {
+  const std::string rule =
+      ": outside the supported range of numbers (" + std::string(kMagnitudeRule) + ")";
+  for (auto [u, bound] : std::initializer_list<std::pair<double, const char*>>{
+           {uq::kSmallestU, " down to "}, {uq::kLargestU, " up to "}}) {
+    const double x = d.Quantile(u);
+    if (!(std::fabs(x) <= kMaxMagnitude)) {
+      throw InputError(where + ": " + d.Describe() + " draws values" + bound + FormatNumber(x) +
+                       rule);
+    }
+  }
+  for (double x : {d.LargestNegativeDraw(), d.SmallestPositiveDraw()}) {
+    if (!std::isnan(x) && !InSupportedMagnitude(x)) {
+      throw InputError(where + ": " + d.Describe() + " draws values as near 0 as " +
+                       FormatNumber(x) + rule);
+    }
+  }
 }
 
 // "friction_field": {"rate": .., "mu": {..}, "mu_static": {..}, "x_range": [lo, hi]}.
@@ -104,6 +133,7 @@ uq::Distribution ReadDistribution(JsonObject& o) {
   o.CheckNoUnknownKeys();
   std::string error;
   if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
+  CheckDrawsSupported(d, o.path());
   return d;
 }
 

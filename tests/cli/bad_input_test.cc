@@ -347,6 +347,41 @@ TEST(BadInput, EnsembleDrawsOutsideTheParametersRange) {
                   "must be >= 0"});
 }
 
+TEST(BadInput, EnsembleDrawsOfAnUnsupportedMagnitude) {
+  // A drawn value is held to the rule of the job's own numbers (a top-level
+  // "mu": 3e100 is refused): 0 or 1e-100 <= |x| <= 1e100. Known before
+  // anything runs, from the draws at the extremes and nearest 0.
+  const std::string rule = "outside the supported range of numbers (0 or 1e-100 <= |x| <= 1e100)";
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1e99, "sigma_log": 1}})"),
+                 {"ensemble.parameters.mu: lognormal(median 1e+99, sigma_log 1) draws values up to",
+                  rule});
+  ExpectBadInput(EnsembleJob(R"({"l": {"distribution": "gamma", "mean": 1e99, "cv": 1}})"),
+                 {"ensemble.parameters.l: gamma(mean 1e+99, cv 1) draws values up to", rule});
+  ExpectBadInput(EnsembleJob(R"({"v1": {"distribution": "normal", "mean": 0, "sd": 2e99}})"),
+                 {"ensemble.parameters.v1: normal(mean 0, sd 2e+99) draws values down to", rule});
+  // Tiny nonzero draws: a lognormal so wide its lower tail leaves the
+  // range, and distributions of a tiny scale across 0.
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1, "sigma_log": 100}})"),
+                 {"ensemble.parameters.mu: lognormal(median 1, sigma_log 100) draws values"});
+  ExpectBadInput(EnsembleJob(R"({"omega0": {"distribution": "normal", "mean": 0, "sd": 1e-90}})"),
+                 {"ensemble.parameters.omega0: normal(mean 0, sd 1e-90) draws values as near 0 as",
+                  rule});
+  ExpectBadInput(EnsembleJob(R"({"v0": {"distribution": "uniform", "lower": 0, "upper": 1e-100}})"),
+                 {"ensemble.parameters.v0: uniform(lower 0, upper 1e-100) draws values as near 0 as",
+                  rule});
+  ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": 10,
+                     "mu": {"distribution": "lognormal", "median": 1e99, "sigma_log": 1}})"),
+                 {"ensemble.friction_field.mu: lognormal(median 1e+99, sigma_log 1) draws values up to",
+                  rule});
+  // Across 0 at an ordinary scale the draws nearest 0 are ~1e-17: accepted.
+  ScratchDir dir("draws");
+  WriteFile(dir / "job.json",
+            EnsembleJob(R"({"omega0": {"distribution": "normal", "mean": 0, "sd": 0.1},
+                            "v0": {"distribution": "uniform", "lower": -1, "upper": 1}})"));
+  const CliResult r = RunCli(dir.path(), "validate job.json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST(BadInput, EnsembleRandomFrictionField) {
   const std::string mu = R"("mu": {"distribution": "uniform", "lower": 0.5, "upper": 1.5})";
   ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": -2, )" + mu + "}"),

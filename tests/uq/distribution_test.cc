@@ -154,6 +154,29 @@ TEST(Distribution, InvalidParametersAreNamedWithTheirValue) {
   EXPECT_EQ(message(Distribution::Normal(std::nan(""), 1)), "mean = nan: must be finite");
 }
 
+TEST(Distribution, TheDrawsNearestZeroAreTheQuantilesBesideItsCrossing) {
+  // Quantile is monotone: across 0 the draws nearest it are the quantiles
+  // of the doubles u either side of the u it crosses at (the median of a
+  // centred normal, a quarter of uniform(-1, 3)); on one side of 0 there is
+  // none on the other, and the nearest is an extreme draw.
+  const Distribution normal = Distribution::Normal(0, 1);
+  ASSERT_EQ(normal.Quantile(0.5), 0.0);
+  EXPECT_EQ(normal.SmallestPositiveDraw(), normal.Quantile(std::nextafter(0.5, 1.0)));
+  EXPECT_EQ(normal.LargestNegativeDraw(), normal.Quantile(std::nextafter(0.5, 0.0)));
+  EXPECT_GT(normal.SmallestPositiveDraw(), 0.0);
+  EXPECT_LT(normal.SmallestPositiveDraw(), 1e-15);
+  const Distribution uniform = Distribution::Uniform(-1, 3);
+  ASSERT_EQ(uniform.Quantile(0.25), 0.0);
+  EXPECT_EQ(uniform.SmallestPositiveDraw(), uniform.Quantile(std::nextafter(0.25, 1.0)));
+  EXPECT_EQ(uniform.LargestNegativeDraw(), uniform.Quantile(std::nextafter(0.25, 0.0)));
+  const Distribution lognormal = Distribution::Lognormal(1, 0.5);
+  EXPECT_TRUE(std::isnan(lognormal.LargestNegativeDraw()));
+  EXPECT_EQ(lognormal.SmallestPositiveDraw(), lognormal.Quantile(kSmallestU));
+  const Distribution negative = Distribution::Uniform(-3, -1);
+  EXPECT_TRUE(std::isnan(negative.SmallestPositiveDraw()));
+  EXPECT_EQ(negative.LargestNegativeDraw(), negative.Quantile(kLargestU));
+}
+
 TEST(Distribution, NamesRoundTrip) {
   for (DistributionKind k : {DistributionKind::kUniform, DistributionKind::kNormal,
                              DistributionKind::kLognormal, DistributionKind::kGamma,

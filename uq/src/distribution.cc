@@ -1,6 +1,8 @@
 #include "stickslip/uq/distribution.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include <boost/math/distributions/gamma.hpp>
 #include <boost/math/distributions/normal.hpp>
@@ -44,6 +46,36 @@ bool Fail(std::string* error, const std::string& message) {
 
 std::string KeyValue(const char* key, double value) {
   return std::string(key) + " = " + FormatNumber(value);
+}
+
+// u in [kSmallestU, kLargestU] by its bits: positive doubles are ordered as
+// their bit patterns, so a bisection over the bits visits every double u.
+std::uint64_t Bits(double u) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &u, sizeof b);
+  return b;
+}
+double FromBits(std::uint64_t b) {
+  double u = 0.0;
+  std::memcpy(&u, &b, sizeof u);
+  return u;
+}
+
+// The bits of the first u at which above(d.Quantile(u)) holds, for a
+// predicate that holds from some u on (Quantile is monotone); one past
+// kLargestU's if it never does.
+template <class Above>
+std::uint64_t FirstU(const Distribution& d, Above above) {
+  std::uint64_t lo = Bits(kSmallestU), hi = Bits(kLargestU) + 1;
+  while (lo < hi) {
+    const std::uint64_t mid = lo + (hi - lo) / 2;
+    if (above(d.Quantile(FromBits(mid)))) {
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  return lo;
 }
 
 }  // namespace
@@ -164,6 +196,16 @@ double Distribution::Quantile(double u) const {
     }
   }
   return std::nan("");
+}
+
+double Distribution::LargestNegativeDraw() const {
+  const std::uint64_t k = FirstU(*this, [](double x) { return x >= 0.0; });
+  return k == Bits(kSmallestU) ? std::nan("") : Quantile(FromBits(k - 1));
+}
+
+double Distribution::SmallestPositiveDraw() const {
+  const std::uint64_t k = FirstU(*this, [](double x) { return x > 0.0; });
+  return k > Bits(kLargestU) ? std::nan("") : Quantile(FromBits(k));
 }
 
 std::string Distribution::Describe() const {

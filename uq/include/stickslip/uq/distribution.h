@@ -60,6 +60,14 @@ struct Distribution {
   bool IsValid(std::string* error) const;
   // The value at probability u in (0, 1); valid distributions only.
   double Quantile(double u) const;
+  // The draws nearest 0 on either side: the largest negative and the
+  // smallest positive Quantile(u) over every double u in [kSmallestU,
+  // kLargestU] (which holds every stream's u), NaN if no u draws a value of
+  // that sign. With Quantile(kSmallestU) and Quantile(kLargestU) they bound
+  // the magnitude of every draw (Quantile is monotone); found by bisection
+  // over u. Valid distributions only.
+  double LargestNegativeDraw() const;
+  double SmallestPositiveDraw() const;
   // "lognormal(median 1, sigma_log 0.1)", for messages.
   std::string Describe() const;
 };

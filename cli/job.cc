@@ -250,8 +250,8 @@ void PrintParameterTable(std::ostream& out) {
                   "voltage offset (sine shorthand; also constant, fourier)"});
   rows.push_back({"v1", "V", FormatNumber(scenario.voltage.v1), "",
                   "sine amplitude: v = v0 + v1 sin(omega_v t)"});
-  rows.push_back({"omega_v", "rad/s", FormatNumber(scenario.voltage.omega_v), "",
-                  "voltage angular frequency (sine, fourier)"});
+  rows.push_back({"omega_v", "rad/s", FormatNumber(scenario.voltage.omega_v),
+                  ">= 0 (fourier > 0)", "voltage angular frequency (sine, fourier)"});
   rows.push_back({"alpha0", "rad", FormatNumber(scenario.initial.alpha0), "",
                   "initial motor angle (the paper's pi/2)"});
   rows.push_back({"omega0", "rad/s", FormatNumber(scenario.initial.omega0), "",

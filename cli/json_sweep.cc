@@ -250,6 +250,15 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   // The Lyapunov estimate is asked for by "lyapunov" (SweepOptions::lyapunov).
   sweep.sensitivity.estimate_lyapunov = false;
   std::string error;
+  // Checked whether or not check_convergence uses them, under the sweep's
+  // names: SensitivityOptions::converged_threshold is convergence_threshold.
+  if (!sweep.sensitivity.IsValid(&error)) {
+    const std::string library = "converged_threshold";
+    if (error.rfind(library, 0) == 0) {
+      error = "convergence_threshold" + error.substr(library.size());
+    }
+    throw InputError("sweep." + error);
+  }
   if (!sweep.IsValid(&error)) throw InputError("sweep: " + error);
   CheckPoincareRows(spec, base);
   if (sweep.lyapunov) CheckLyapunovIntervals("sweep.lyapunov", base.t_a, sweep.sensitivity.lyapunov);

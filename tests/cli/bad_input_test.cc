@@ -418,6 +418,54 @@ TEST(BadInput, EnsembleReplicatesThatDoNotDivideTheSamples) {
                  {"ensemble.replicates = 4: only for \"method\": \"qmc\""});
 }
 
+TEST(BadInput, SweepConvergenceThresholdIsNamedByTheSweepsKey) {
+  // The key is sweep.convergence_threshold (the library's member is
+  // converged_threshold); a bad value is bad input whether or not
+  // check_convergence uses it.
+  for (const std::string check : {"true", "false"}) {
+    SCOPED_TRACE(check);
+    ExpectBadInput(R"({"job": "sweep", "t_a": 0.2, "sweep": {"parameter": "mu", "values": [1],
+                       "check_convergence": )" + check + R"(, "convergence_threshold": -1}})",
+                   {"sweep.convergence_threshold = -1: must be > 0 [s]"});
+  }
+}
+
+TEST(BadInput, TheBoundsParamsPrintsAreTheOnesValidationApplies) {
+  // Each row of `stickslip params` with a bound "> x" or ">= x": a job one
+  // below it (at it, for ">") is refused naming the parameter; a row with no
+  // bound takes -1. So the table never hides a bound that validation applies.
+  ScratchDir dir("params");
+  const CliResult table = RunCli(dir.path(), "params");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  const std::vector<std::string> lines = Lines(table.out);
+  ASSERT_GT(lines.size(), 2u);
+  const size_t bounds = lines[0].find("bounds"), description = lines[0].find("description");
+  ASSERT_NE(description, std::string::npos) << lines[0];
+  int checked = 0;
+  for (size_t i = 1; i < lines.size() && !lines[i].empty(); ++i) {
+    const std::string name = lines[i].substr(0, lines[i].find(' '));
+    std::string bound = lines[i].substr(bounds, description - bounds);
+    bound = bound.substr(0, bound.find_last_not_of(' ') + 1);
+    SCOPED_TRACE(name + " [" + bound + "]");
+    std::string value;
+    if (bound.empty()) {
+      value = "-1";
+    } else if (bound.rfind(">= ", 0) == 0 || bound.rfind("> ", 0) == 0) {
+      const bool strict = bound[1] == ' ';
+      const double x = std::stod(bound.substr(strict ? 2 : 3));
+      value = std::to_string(strict ? x : x - 1.0);
+    } else {
+      continue;  // friction_field, centripetal: not numbers
+    }
+    WriteFile(dir / "job.json", R"({"job": "simulate", ")" + name + R"(": )" + value + "}");
+    const CliResult r = RunCli(dir.path(), "validate job.json");
+    EXPECT_EQ(r.exit_code, bound.empty() ? 0 : 2) << r.err;
+    if (!bound.empty()) EXPECT_NE(r.err.find(name + " = "), std::string::npos) << r.err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
 TEST(BadInput, PoincareSweepNeedsAPeriodAndSamples) {
   ExpectBadInput(R"({"job": "sweep", "voltage": {"type": "constant", "v0": 4},
     "sweep": {"parameter": "mu", "values": [1], "poincare": true}})",

@@ -225,6 +225,15 @@ TEST(BadInput, CsvWithUnsortedTimeNamesFileLineAndColumn) {
                  {{"data/v.csv", "t,voltage\n0,1\n1,2\n0.5,3\n"}});
 }
 
+TEST(BadInput, CsvWithADuplicateColumnNamesItAndBothPositions) {
+  // Two columns of the name read would make the data ambiguous (taking the
+  // first silently reads a column the user may not mean).
+  ExpectBadInput(kCsvJob,
+                 {"data/v.csv:1:", "column \"voltage\" appears twice in the header",
+                  "(columns 2 and 3)"},
+                 {{"data/v.csv", "t,voltage,voltage\n0,1,2\n1,2,3\n"}});
+}
+
 TEST(BadInput, CsvThatDoesNotExistIsNamed) {
   ExpectBadInput(kCsvJob, {"voltage.csv = \"data/v.csv\"", "file not found"});
 }
@@ -250,6 +259,14 @@ TEST(BadInput, NegativeEncoderCountsAreRejected) {
 TEST(BadInput, DelayLongerThanTheRecordIsRejected) {
   ExpectBadInput(IdentifyJob(R"("delay": 0.5)"),
                  {"t.csv", "delay = 0.5", "shorter than the record"}, {{"t.csv", kTrace}});
+}
+
+TEST(BadInput, TraceWithADuplicateChannelColumnNamesItAndBothPositions) {
+  ExpectBadInput(IdentifyJob(R"("use_recorded_voltage": true)"),
+                 {"t.csv:1:", "column \"current\" appears twice in the header",
+                  "(columns 3 and 5)"},
+                 {{"t.csv", "t,voltage,current,angle,current\n0,4,13,1.57,13\n"
+                            "0.001,4,13.1,1.57,13\n0.002,4,13.2,1.57,13\n"}});
 }
 
 TEST(BadInput, MultipleShootingWithASmoothedVoltageIsRejected) {
@@ -330,6 +347,41 @@ TEST(BadInput, EnsembleDrawsOutsideTheParametersRange) {
                   "must be >= 0"});
 }
 
+TEST(BadInput, EnsembleDrawsOfAnUnsupportedMagnitude) {
+  // A drawn value is held to the rule of the job's own numbers (a top-level
+  // "mu": 3e100 is refused): 0 or 1e-100 <= |x| <= 1e100. Known before
+  // anything runs, from the draws at the extremes and nearest 0.
+  const std::string rule = "outside the supported range of numbers (0 or 1e-100 <= |x| <= 1e100)";
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1e99, "sigma_log": 1}})"),
+                 {"ensemble.parameters.mu: lognormal(median 1e+99, sigma_log 1) draws values up to",
+                  rule});
+  ExpectBadInput(EnsembleJob(R"({"l": {"distribution": "gamma", "mean": 1e99, "cv": 1}})"),
+                 {"ensemble.parameters.l: gamma(mean 1e+99, cv 1) draws values up to", rule});
+  ExpectBadInput(EnsembleJob(R"({"v1": {"distribution": "normal", "mean": 0, "sd": 2e99}})"),
+                 {"ensemble.parameters.v1: normal(mean 0, sd 2e+99) draws values down to", rule});
+  // Tiny nonzero draws: a lognormal so wide its lower tail leaves the
+  // range, and distributions of a tiny scale across 0.
+  ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "lognormal", "median": 1, "sigma_log": 100}})"),
+                 {"ensemble.parameters.mu: lognormal(median 1, sigma_log 100) draws values"});
+  ExpectBadInput(EnsembleJob(R"({"omega0": {"distribution": "normal", "mean": 0, "sd": 1e-90}})"),
+                 {"ensemble.parameters.omega0: normal(mean 0, sd 1e-90) draws values as near 0 as",
+                  rule});
+  ExpectBadInput(EnsembleJob(R"({"v0": {"distribution": "uniform", "lower": 0, "upper": 1e-100}})"),
+                 {"ensemble.parameters.v0: uniform(lower 0, upper 1e-100) draws values as near 0 as",
+                  rule});
+  ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": 10,
+                     "mu": {"distribution": "lognormal", "median": 1e99, "sigma_log": 1}})"),
+                 {"ensemble.friction_field.mu: lognormal(median 1e+99, sigma_log 1) draws values up to",
+                  rule});
+  // Across 0 at an ordinary scale the draws nearest 0 are ~1e-17: accepted.
+  ScratchDir dir("draws");
+  WriteFile(dir / "job.json",
+            EnsembleJob(R"({"omega0": {"distribution": "normal", "mean": 0, "sd": 0.1},
+                            "v0": {"distribution": "uniform", "lower": -1, "upper": 1}})"));
+  const CliResult r = RunCli(dir.path(), "validate job.json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST(BadInput, EnsembleRandomFrictionField) {
   const std::string mu = R"("mu": {"distribution": "uniform", "lower": 0.5, "upper": 1.5})";
   ExpectBadInput(EnsembleJob("{}", R"(, "friction_field": {"rate": -2, )" + mu + "}"),
@@ -364,6 +416,54 @@ TEST(BadInput, EnsembleReplicatesThatDoNotDivideTheSamples) {
   ExpectBadInput(EnsembleJob(R"({"mu": {"distribution": "uniform", "lower": 0, "upper": 1}})",
                              R"(, "replicates": 4)"),
                  {"ensemble.replicates = 4: only for \"method\": \"qmc\""});
+}
+
+TEST(BadInput, SweepConvergenceThresholdIsNamedByTheSweepsKey) {
+  // The key is sweep.convergence_threshold (the library's member is
+  // converged_threshold); a bad value is bad input whether or not
+  // check_convergence uses it.
+  for (const std::string check : {"true", "false"}) {
+    SCOPED_TRACE(check);
+    ExpectBadInput(R"({"job": "sweep", "t_a": 0.2, "sweep": {"parameter": "mu", "values": [1],
+                       "check_convergence": )" + check + R"(, "convergence_threshold": -1}})",
+                   {"sweep.convergence_threshold = -1: must be > 0 [s]"});
+  }
+}
+
+TEST(BadInput, TheBoundsParamsPrintsAreTheOnesValidationApplies) {
+  // Each row of `stickslip params` with a bound "> x" or ">= x": a job one
+  // below it (at it, for ">") is refused naming the parameter; a row with no
+  // bound takes -1. So the table never hides a bound that validation applies.
+  ScratchDir dir("params");
+  const CliResult table = RunCli(dir.path(), "params");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  const std::vector<std::string> lines = Lines(table.out);
+  ASSERT_GT(lines.size(), 2u);
+  const size_t bounds = lines[0].find("bounds"), description = lines[0].find("description");
+  ASSERT_NE(description, std::string::npos) << lines[0];
+  int checked = 0;
+  for (size_t i = 1; i < lines.size() && !lines[i].empty(); ++i) {
+    const std::string name = lines[i].substr(0, lines[i].find(' '));
+    std::string bound = lines[i].substr(bounds, description - bounds);
+    bound = bound.substr(0, bound.find_last_not_of(' ') + 1);
+    SCOPED_TRACE(name + " [" + bound + "]");
+    std::string value;
+    if (bound.empty()) {
+      value = "-1";
+    } else if (bound.rfind(">= ", 0) == 0 || bound.rfind("> ", 0) == 0) {
+      const bool strict = bound[1] == ' ';
+      const double x = std::stod(bound.substr(strict ? 2 : 3));
+      value = std::to_string(strict ? x : x - 1.0);
+    } else {
+      continue;  // friction_field, centripetal: not numbers
+    }
+    WriteFile(dir / "job.json", R"({"job": "simulate", ")" + name + R"(": )" + value + "}");
+    const CliResult r = RunCli(dir.path(), "validate job.json");
+    EXPECT_EQ(r.exit_code, bound.empty() ? 0 : 2) << r.err;
+    if (!bound.empty()) EXPECT_NE(r.err.find(name + " = "), std::string::npos) << r.err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
 }
 
 TEST(BadInput, PoincareSweepNeedsAPeriodAndSamples) {

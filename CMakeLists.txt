@@ -60,6 +60,47 @@ else()
   message(STATUS "stickslip: MPI not used; stickslip runs on one process")
 endif()
 
+# The Python package (python/: `import stickslip`), a pybind11 module over
+# the jobs library. It is built for Debian's interpreter, /usr/bin/python3,
+# whose python3-numpy it needs (another python3 first on PATH, e.g. pyenv's,
+# may lack numpy). A shared module cannot hold position-dependent code, so
+# with the package every library is compiled -fPIC; -fno-semantic-interposition
+# keeps the optimisations of -fPIE (nothing interposes their symbols: the
+# module hides them, the executables link them statically).
+option(STICKSLIP_PYTHON "Build the Python package (import stickslip; needs pybind11-dev, python3-numpy)" ON)
+set(STICKSLIP_HAVE_PYTHON FALSE)
+if(STICKSLIP_PYTHON)
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH
+        "Python 3 the stickslip package is built for (Debian's, with python3-numpy)")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 CONFIG)
+  endif()
+  set(_python_missing "")
+  if(NOT Python3_FOUND)
+    set(_python_missing "Python 3 headers (python3-dev)")
+  elseif(NOT pybind11_FOUND)
+    set(_python_missing "pybind11 (pybind11-dev)")
+  else()
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy"
+                    RESULT_VARIABLE _numpy_rc OUTPUT_QUIET ERROR_QUIET)
+    if(NOT _numpy_rc EQUAL 0)
+      set(_python_missing "numpy for ${Python3_EXECUTABLE} (python3-numpy)")
+    endif()
+  endif()
+  if(_python_missing STREQUAL "")
+    set(STICKSLIP_HAVE_PYTHON TRUE)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+    message(STATUS "stickslip: Python package for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  else()
+    message(WARNING "stickslip: no Python package: ${_python_missing} not found. "
+                    "Install it (scripts/setup.sh does) or configure with -DSTICKSLIP_PYTHON=OFF.")
+  endif()
+endif()
+
 # Install directories (lib/, include/, bin/ under the prefix); included before
 # the libraries so that their install(TARGETS) calls use them.
 include(GNUInstallDirs)
@@ -71,6 +112,9 @@ add_subdirectory(uq)
 add_subdirectory(identify)
 add_subdirectory(optimize)
 add_subdirectory(cli)
+if(STICKSLIP_HAVE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The CMake package: `cmake --install` writes stickslipTargets.cmake (the
 # export set stickslip::sim, stickslip::estimation, stickslip::uq,

@@ -128,8 +128,7 @@ class EnsembleJob : public Job {
 
 long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long resumed,
                           const RunContext& ctx) {
-  Progress progress(ctx.err, !ctx.quiet, "ensemble", "samples", problem_.design.samples,
-                    resumed);
+  Progress progress(ctx, "ensemble", "samples", problem_.design.samples, resumed);
   long computed = 0;
   // Journals a finished sample; false once the journal failed.
   auto record = [&](long index, const Json& payload) {
@@ -154,7 +153,7 @@ long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long 
     // lost. So does the job's budget (limits): the samples finished until
     // then stay in the journal, and the next run resumes from them.
     std::atomic<bool> cancel{false};
-    BudgetWatch watch(limits_, &cancel);
+    BudgetWatch watch(limits_, ctx.stop, &cancel);
     uq::EnsembleProblem problem = problem_;
     problem.solver.budget = watch.budget();
     SimulatorPool pool(Threads(ctx));

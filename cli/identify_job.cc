@@ -215,7 +215,7 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   FitOptions options = Options(ctx);
   const std::vector<Experiment> experiments = Experiments();
   // The budget (limits) bounds a run on one process (SCHEMA.md).
-  BudgetWatch watch(limits_);
+  BudgetWatch watch(limits_, ctx.stop);
   if (!IsDistributed(ctx)) options.simulator.budget = watch.budget();
   // One fit, or the comparison's chosen candidate (the rest of the result
   // is that candidate's).

@@ -146,6 +146,39 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
   return RunHere(request, out, err, report);
 }
 
+OutputDirectory PrepareRun(const Job& job, const fs::path& out_dir, const RunContext& ctx) {
+  OutputDirectory dir(out_dir);
+  if (const std::optional<Job::ThreadSetting> own = job.OwnThreads()) {
+    CheckThreadsCanStart(job.Threads(ctx), ctx.threads ? "--threads" : own->field.c_str());
+  }
+  return dir;
+}
+
+RunReport RunPrepared(Job& job, const OutputDirectory& dir, const RunContext& ctx,
+                      bool* kept_staging) {
+  if (kept_staging != nullptr) *kept_staging = false;
+  try {
+    dir.Recover(ctx.err);
+    if (job.ResumesFromStaging()) {
+      dir.CreateOrKeep();
+    } else {
+      dir.CreateFresh();
+    }
+    RunReport result = job.Run(dir.staging_dir(), ctx);
+    dir.Commit();
+    return result;
+  } catch (...) {
+    std::error_code ec;
+    if (!CurrentExceptionIsInputError() && job.ResumesFromStaging() &&
+        fs::exists(dir.staging_dir(), ec)) {
+      if (kept_staging != nullptr) *kept_staging = true;
+    } else {
+      dir.Discard();
+    }
+    throw;
+  }
+}
+
 int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
             RunReport* report) {
   const std::string job_name = request.job_file.string();
@@ -161,35 +194,25 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
   ctx.processes = request.processes;
   try {
     job = LoadJob(request.job_file);
-    dir.emplace(request.out_dir ? *request.out_dir
-                                : DefaultOutputDir(request.job_file));
-    if (const std::optional<Job::ThreadSetting> own = job->OwnThreads()) {
-      CheckThreadsCanStart(job->Threads(ctx), ctx.threads ? "--threads" : own->field.c_str());
-    }
+    dir.emplace(PrepareRun(*job,
+                           request.out_dir ? *request.out_dir
+                                           : DefaultOutputDir(request.job_file),
+                           ctx));
   } catch (...) {
     err << DescribeCurrentException(job_name) << "\n";
     return kExitBadInput;
   }
   RunReport result;
+  bool kept = false;
   try {
-    dir->Recover(&err);
-    if (job->ResumesFromStaging()) {
-      dir->CreateOrKeep();
-    } else {
-      dir->CreateFresh();
-    }
-    result = job->Run(dir->staging_dir(), ctx);
-    dir->Commit();
+    result = RunPrepared(*job, *dir, ctx, &kept);
   } catch (...) {
     const bool input = CurrentExceptionIsInputError();
     std::string line = DescribeCurrentException(job_name);
-    std::error_code ec;
-    if (!input && job->ResumesFromStaging() && fs::exists(dir->staging_dir(), ec)) {
+    if (kept) {
       line = MessageLine(line + " (finished work kept in " +
                          Quoted(dir->staging_dir().string(), 2 * kQuotedChars) +
                          "; run the same command again to resume)");
-    } else {
-      dir->Discard();
     }
     err << line << "\n";
     return input ? kExitBadInput : kExitRuntimeFailure;
@@ -220,14 +243,11 @@ int ValidateCommand(const fs::path& job_file, std::ostream& out,
 }
 
 
-void PrintParameterTable(std::ostream& out) {
-  struct Row {
-    std::string name, unit, fallback, bounds, description;
-  };
-  std::vector<Row> rows;
+std::vector<ParameterRow> ParameterRows() {
+  std::vector<ParameterRow> rows;
   const ModelParameters defaults;
   for (const ParameterInfo& info : ModelParameterTable()) {
-    Row row;
+    ParameterRow row;
     row.name = info.name;
     row.unit = info.unit;
     if (row.name == "mu_static" && !defaults.mu_static) {
@@ -236,34 +256,56 @@ void PrintParameterTable(std::ostream& out) {
       double value = 0.0;
       GetModelParameter(defaults, info.name, &value);
       row.fallback = FormatNumber(value);
+      row.default_value = value;
     }
     row.bounds = (info.strictly_positive ? "> " : ">= ") + FormatNumber(info.lower);
+    row.lower = info.lower;
+    row.strictly_positive = info.strictly_positive;
     row.description = info.description;
     rows.push_back(row);
   }
   const Scenario scenario;
-  rows.push_back({"friction_field", "-", "none", "x, mu[, mu_static]",
-                  "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static"});
-  rows.push_back({"centripetal", "-", "quadratic", "quadratic|as_printed",
-                  "centripetal term of Eq. (10): physical or as printed"});
-  rows.push_back({"v0", "V", FormatNumber(scenario.voltage.v0), "",
-                  "voltage offset (sine shorthand; also constant, fourier)"});
-  rows.push_back({"v1", "V", FormatNumber(scenario.voltage.v1), "",
-                  "sine amplitude: v = v0 + v1 sin(omega_v t)"});
-  rows.push_back({"omega_v", "rad/s", FormatNumber(scenario.voltage.omega_v), "",
-                  "voltage angular frequency (sine, fourier)"});
-  rows.push_back({"alpha0", "rad", FormatNumber(scenario.initial.alpha0), "",
-                  "initial motor angle (the paper's pi/2)"});
-  rows.push_back({"omega0", "rad/s", FormatNumber(scenario.initial.omega0), "",
-                  "initial angular speed"});
-  rows.push_back({"c0", "A", "v(0)/r", "", "initial armature current"});
-  rows.push_back({"t_a", "s", FormatNumber(scenario.t_a), "> 0", "analysis horizon"});
+  auto add = [&rows](std::string name, std::string unit, std::string fallback,
+                     std::optional<double> value, std::string bounds,
+                     std::string description) {
+    ParameterRow row;
+    row.name = std::move(name);
+    row.unit = std::move(unit);
+    row.fallback = std::move(fallback);
+    row.default_value = value;
+    row.bounds = std::move(bounds);
+    row.description = std::move(description);
+    rows.push_back(std::move(row));
+  };
+  auto number = [&add](std::string name, std::string unit, double value, std::string bounds,
+                       std::string description) {
+    add(std::move(name), std::move(unit), FormatNumber(value), value, std::move(bounds),
+        std::move(description));
+  };
+  add("friction_field", "-", "none", std::nullopt, "x, mu[, mu_static]",
+      "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static");
+  add("centripetal", "-", "quadratic", std::nullopt, "quadratic|as_printed",
+      "centripetal term of Eq. (10): physical or as printed");
+  number("v0", "V", scenario.voltage.v0, "", "voltage offset (sine shorthand; also constant, fourier)");
+  number("v1", "V", scenario.voltage.v1, "", "sine amplitude: v = v0 + v1 sin(omega_v t)");
+  number("omega_v", "rad/s", scenario.voltage.omega_v, "",
+         "voltage angular frequency (sine, fourier)");
+  number("alpha0", "rad", scenario.initial.alpha0, "", "initial motor angle (the paper's pi/2)");
+  number("omega0", "rad/s", scenario.initial.omega0, "", "initial angular speed");
+  add("c0", "A", "v(0)/r", std::nullopt, "", "initial armature current");
+  number("t_a", "s", scenario.t_a, "> 0", "analysis horizon");
+  rows.back().lower = 0.0;
+  rows.back().strictly_positive = true;
+  return rows;
+}
 
+void PrintParameterTable(std::ostream& out) {
+  const std::vector<ParameterRow> rows = ParameterRows();
   const std::vector<std::string> headings = {"name", "unit", "default", "bounds",
                                              "description"};
   size_t width[4] = {headings[0].size(), headings[1].size(), headings[2].size(),
                      headings[3].size()};
-  for (const Row& r : rows) {
+  for (const ParameterRow& r : rows) {
     width[0] = std::max(width[0], r.name.size());
     width[1] = std::max(width[1], r.unit.size());
     width[2] = std::max(width[2], r.fallback.size());
@@ -278,7 +320,7 @@ void PrintParameterTable(std::ostream& out) {
         << std::setw(static_cast<int>(width[3]) + 2) << d << e << "\n";
   };
   line(headings[0], headings[1], headings[2], headings[3], headings[4]);
-  for (const Row& r : rows) line(r.name, r.unit, r.fallback, r.bounds, r.description);
+  for (const ParameterRow& r : rows) line(r.name, r.unit, r.fallback, r.bounds, r.description);
   out << "\nAll of these are top-level keys of a job file, and any of them can be "
          "swept\n(plus a1..aK, b1..bK of a fourier voltage); see cli/SCHEMA.md.\n";
 }

@@ -12,6 +12,7 @@
 #ifndef STICKSLIP_CLI_JOB_H_
 #define STICKSLIP_CLI_JOB_H_
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "json_reader.h"
+#include "output_dir.h"
 
 namespace stickslip::cli {
 
@@ -44,6 +46,16 @@ struct RunContext {
   // process: the job runs on this process alone. Run is called on rank 0
   // only, Serve on every other rank.
   Processes* processes{nullptr};
+  // A stop request from the program that runs the job (the Python module
+  // sets it on KeyboardInterrupt), or nullptr. Once it is set, every
+  // simulation of the job stops within 1024 steps, as when a limit is
+  // reached (BudgetWatch, job_common.h), and Run throws RuntimeError
+  // "stopped: interrupted ..." (a sweep or ensemble keeps its journal).
+  const std::atomic<bool>* stop{nullptr};
+  // Called with (items done, items in all) at every progress update of a
+  // job made of many items (sweep points, ensemble samples; progress.h),
+  // on the thread that runs the job, whatever `quiet` says; empty: none.
+  std::function<void(long done, long total)> on_progress;
 };
 
 // What a run did, for the summary line and for tests.
@@ -134,6 +146,22 @@ std::unique_ptr<Job> ParseJob(const std::string& text,
                               const ParseContext& ctx,
                               const JobRegistry& registry = BuiltinJobs());
 
+// The two steps of `stickslip run` after the job is parsed, shared by
+// RunCommand and by programs that report errors their own way (the Python
+// module):
+//   PrepareRun checks `out_dir` as a result directory (OutputDirectory) and
+//   that the process can start the job's threads; throws InputError, having
+//   written nothing.
+//   RunPrepared completes an interrupted commit in it, runs the job into the
+//   staging directory and commits it. If anything throws, the staging
+//   directory is removed, except a resumable job's after a failure that is
+//   not bad input (it keeps the journal to resume from), and the exception
+//   propagates; *kept_staging (if given) says which.
+OutputDirectory PrepareRun(const Job& job, const std::filesystem::path& out_dir,
+                           const RunContext& ctx);
+RunReport RunPrepared(Job& job, const OutputDirectory& dir, const RunContext& ctx,
+                      bool* kept_staging = nullptr);
+
 // "error: <location>: <message>" for an InputError from LoadJob (for any
 // other exception, "error: <job_file>: <what>"), as one printable line of at
 // most kMessageBytes (message.h).
@@ -163,6 +191,24 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
                RunReport* report = nullptr);
 int ValidateCommand(const std::filesystem::path& job_file, std::ostream& out,
                     std::ostream& err);
+// One row of `stickslip params`: a top-level scalar (or object) of a job.
+struct ParameterRow {
+  std::string name, unit;
+  std::string fallback;     // the default as printed ("0.307", "= mu", "v(0)/r")
+  std::string bounds;       // "> 0", ">= 0", "quadratic|as_printed" or ""
+  std::string description;
+  // The default as a number, when it is one (not for mu_static, c0,
+  // friction_field, centripetal).
+  std::optional<double> default_value;
+  // The lower bound of a model parameter: value > lower (strictly_positive)
+  // or >= lower.
+  std::optional<double> lower;
+  bool strictly_positive{false};
+};
+// The rows of the parameter table: the model parameters of libsim's
+// ModelParameterTable(), then friction_field, centripetal, the sine
+// voltage, the initial state and t_a, with libsim's defaults.
+std::vector<ParameterRow> ParameterRows();
 // Prints the parameter table (name, unit, default, bounds, description).
 void PrintParameterTable(std::ostream& out);
 

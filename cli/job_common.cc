@@ -89,10 +89,14 @@ Json LimitsToJson(const JobLimits& limits) {
   return j;
 }
 
-BudgetWatch::BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop)
-    : limits_(limits), also_stop_(also_stop), start_(std::chrono::steady_clock::now()) {
+BudgetWatch::BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
+                         std::atomic<bool>* also_stop)
+    : limits_(limits),
+      interrupt_(interrupt),
+      also_stop_(also_stop),
+      start_(std::chrono::steady_clock::now()) {
   budget_.max_steps = limits_.max_steps;
-  if (limits_.any()) thread_ = std::thread([this] { Watch(); });
+  if (watching()) thread_ = std::thread([this] { Watch(); });
 }
 
 BudgetWatch::~BudgetWatch() {
@@ -109,14 +113,16 @@ void BudgetWatch::Watch() {
   // Polled every 20 ms. The steps limit is enforced by the runs themselves
   // (RunBudget::max_steps: the run that passes it sets `stop`, overshooting
   // by at most 1024 steps per thread); the watcher passes that on to
-  // `also_stop` and enforces the wall clock.
+  // `also_stop` and enforces the wall clock and the interrupt.
   std::unique_lock<std::mutex> lock(mutex_);
   while (!done_) {
     wake_.wait_for(lock, std::chrono::milliseconds(20));
     if (done_) break;
+    const bool interrupted = interrupt_ != nullptr && interrupt_->load();
     const bool wall = limits_.wall_seconds > 0.0 && SecondsSince(start_) >= limits_.wall_seconds;
     const bool steps = budget_.stop.load();
-    if (wall || steps) {
+    if (interrupted || wall || steps) {
+      interrupted_ = interrupted;
       wall_reached_ = wall;
       exhausted_ = true;
       budget_.stop = true;
@@ -127,6 +133,7 @@ void BudgetWatch::Watch() {
 }
 
 std::string BudgetWatch::Reason() const {
+  if (interrupted_) return "interrupted";
   if (wall_reached_) {
     return "limits.wall_seconds = " + FormatNumber(limits_.wall_seconds) + " s reached";
   }

@@ -51,29 +51,36 @@ Json LimitsToJson(const JobLimits& limits);
 // SimulatorOptions::budget of every run of the job): the run whose steps
 // bring the job's total to limits.max_steps sets the budget's stop flag; a
 // watcher thread sets it once the wall-clock time since construction exceeds
-// limits.wall_seconds, and sets `*also_stop` if given (a sweep's cancel flag)
-// within 20 ms of either. No thread and no effect when no limit is set.
+// limits.wall_seconds or `*interrupt` (RunContext::stop) is set, and sets
+// `*also_stop` if given (a sweep's cancel flag) within 20 ms of any of them.
+// No thread and no effect when no limit is set and `interrupt` is nullptr.
 class BudgetWatch {
  public:
-  BudgetWatch(const JobLimits& limits, std::atomic<bool>* also_stop = nullptr);
+  BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
+              std::atomic<bool>* also_stop = nullptr);
   ~BudgetWatch();
   BudgetWatch(const BudgetWatch&) = delete;
   BudgetWatch& operator=(const BudgetWatch&) = delete;
 
-  RunBudget* budget() { return limits_.any() ? &budget_ : nullptr; }
-  // True once a limit was reached (the runs since then failed "stopped").
+  RunBudget* budget() { return watching() ? &budget_ : nullptr; }
+  // True once a limit was reached or the run interrupted (the runs since
+  // then failed "stopped").
   bool exhausted() const { return exhausted_.load() || budget_.stop.load(); }
-  // "limits.wall_seconds = 5 s reached" or "limits.max_steps = 1000 reached".
+  // "limits.wall_seconds = 5 s reached", "limits.max_steps = 1000 reached"
+  // or "interrupted".
   std::string Reason() const;
 
  private:
+  bool watching() const { return limits_.any() || interrupt_ != nullptr; }
   void Watch();
 
   JobLimits limits_;
+  const std::atomic<bool>* interrupt_;
   std::atomic<bool>* also_stop_;
   RunBudget budget_;
   std::atomic<bool> exhausted_{false};
   std::atomic<bool> wall_reached_{false};
+  std::atomic<bool> interrupted_{false};
   std::chrono::steady_clock::time_point start_;
   std::mutex mutex_;
   std::condition_variable wake_;

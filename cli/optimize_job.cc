@@ -103,7 +103,7 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   const SearchOptions search = Search(ctx);
   if (!ctx.quiet) *ctx.err << "optimize: " << Describe() << "\n";
   // The budget (limits) bounds a run on one process (SCHEMA.md).
-  BudgetWatch watch(limits_);
+  BudgetWatch watch(limits_, ctx.stop);
   DesignProblem problem = problem_;
   if (!IsDistributed(ctx)) problem.simulator.budget = watch.budget();
   const DesignResult r = optimize::Optimize(problem, search);

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -32,6 +33,37 @@ class FileActions {
 
  private:
   posix_spawn_file_actions_t actions_;
+};
+
+// posix_spawn attributes: gnuplot starts with no signal blocked and the
+// default action for the signals that end a program, whatever the spawning
+// thread blocks or its process ignores (a host's worker thread blocks them,
+// Python ignores SIGPIPE).
+class SpawnAttributes {
+ public:
+  SpawnAttributes() {
+    initialized_ = posix_spawnattr_init(&attributes_) == 0;
+    if (!initialized_) return;
+    sigset_t none, defaults;
+    sigemptyset(&none);
+    sigemptyset(&defaults);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) sigaddset(&defaults, sig);
+    ok_ = posix_spawnattr_setsigmask(&attributes_, &none) == 0 &&
+          posix_spawnattr_setsigdefault(&attributes_, &defaults) == 0 &&
+          posix_spawnattr_setflags(&attributes_, POSIX_SPAWN_SETSIGMASK |
+                                                     POSIX_SPAWN_SETSIGDEF) == 0;
+  }
+  ~SpawnAttributes() {
+    if (initialized_) posix_spawnattr_destroy(&attributes_);
+  }
+  SpawnAttributes(const SpawnAttributes&) = delete;
+  SpawnAttributes& operator=(const SpawnAttributes&) = delete;
+  const posix_spawnattr_t* get() const { return ok_ ? &attributes_ : nullptr; }
+
+ private:
+  posix_spawnattr_t attributes_;
+  bool initialized_{false};
+  bool ok_{false};
 };
 
 std::string FirstLine(const fs::path& path) {
@@ -69,8 +101,9 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
   std::vector<char*> argv = {program.data(), const_cast<char*>(script.c_str()),
                              nullptr};
   pid_t pid = 0;
-  const int spawn_error =
-      posix_spawnp(&pid, program.c_str(), actions.get(), nullptr, argv.data(), environ);
+  const SpawnAttributes attributes;
+  const int spawn_error = posix_spawnp(&pid, program.c_str(), actions.get(), attributes.get(),
+                                       argv.data(), environ);
   const std::string png = fs::path(script).stem().string() + ".png";
   if (spawn_error != 0) {
     std::error_code ec;

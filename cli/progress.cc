@@ -9,10 +9,11 @@
 
 namespace stickslip::cli {
 
-Progress::Progress(std::ostream* err, bool enabled, std::string label, std::string noun,
-                   long total, long resumed)
-    : err_(err),
-      enabled_(enabled && err != nullptr),
+Progress::Progress(const RunContext& ctx, std::string label, std::string noun, long total,
+                   long resumed)
+    : err_(ctx.err),
+      enabled_(!ctx.quiet && ctx.err != nullptr),
+      observer_(ctx.on_progress),
       tty_(isatty(STDERR_FILENO) != 0),
       label_(std::move(label)),
       noun_(std::move(noun)),
@@ -21,6 +22,7 @@ Progress::Progress(std::ostream* err, bool enabled, std::string label, std::stri
       start_(std::chrono::steady_clock::now()) {}
 
 void Progress::Update(long computed, bool final) {
+  if (observer_) observer_(resumed_ + computed, total_);
   if (!enabled_) return;
   const double elapsed = SecondsSince(start_);
   const double interval = tty_ ? 0.2 : 0.5;

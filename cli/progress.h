@@ -9,16 +9,20 @@
 #define STICKSLIP_CLI_PROGRESS_H_
 
 #include <chrono>
+#include <functional>
 #include <ostream>
 #include <string>
+
+#include "job.h"
 
 namespace stickslip::cli {
 
 class Progress {
  public:
   // `label` starts the line ("sweep"), `noun` names the items ("points").
-  // `total` items, of which `resumed` were done before this run.
-  Progress(std::ostream* err, bool enabled, std::string label, std::string noun, long total,
+  // `total` items, of which `resumed` were done before this run. Lines go
+  // to ctx.err unless ctx.quiet; every update also goes to ctx.on_progress.
+  Progress(const RunContext& ctx, std::string label, std::string noun, long total,
            long resumed);
   // `computed` items done in this run; `final` prints regardless of time.
   void Update(long computed, bool final);
@@ -26,6 +30,7 @@ class Progress {
  private:
   std::ostream* err_;
   bool enabled_;
+  std::function<void(long, long)> observer_;
   bool tty_;
   std::string label_, noun_;
   long total_, resumed_;

@@ -82,6 +82,7 @@ class SimulateJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
+  SimulateOutcome Compute(const RunContext& ctx, const SimulateRecording& recording) const;
 
  private:
   std::vector<double> SampleTimes() const;
@@ -145,11 +146,14 @@ std::string EpisodesCsv(const SimulationResult& r) {
   return s;
 }
 
-RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
+SimulateOutcome SimulateJob::Compute(const RunContext& ctx,
+                                     const SimulateRecording& recording) const {
   RecordOptions record;
-  record.sample_times = SampleTimes();
-  record.every_step = output_.every_step;
-  record.energy = true;
+  if (recording.trajectory) {
+    record.sample_times = SampleTimes();
+    record.every_step = output_.every_step;
+  }
+  record.energy = recording.energy;
   record.events = true;
 
   SimulatorOptions options = options_;
@@ -157,21 +161,47 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
     options.max_steps = std::min(options.max_steps, kEveryStepMaxSteps);
     options.max_events = std::min(options.max_events, kEveryStepMaxSteps);
   }
-  BudgetWatch watch(limits_);
+  BudgetWatch watch(limits_, ctx.stop);
   options.budget = watch.budget();
 
   const auto start = std::chrono::steady_clock::now();
+  SimulateOutcome outcome;
   HybridSimulator simulator;
-  const SimulationResult result = simulator.Run(scenario_, options, record);
-  SensitivityEstimate estimate;
+  outcome.result = simulator.Run(scenario_, options, record);
+  const SimulationResult& result = outcome.result;
+  outcome.viscous_cart = scenario_.model.c_v > 0.0;
+  outcome.sensitivity = sensitivity_;
   if (sensitivity_) {
-    estimate = EstimateSensitivity(scenario_, options, sensitivity_options_, &result);
+    outcome.estimate = EstimateSensitivity(scenario_, options, sensitivity_options_, &result);
   }
-  const double wall = SecondsSince(start);
+  outcome.wall_seconds = SecondsSince(start);
   if (watch.exhausted()) {
     throw RuntimeError("stopped: " + watch.Reason() + " at t = " + FormatNumber(result.t_end) +
                        " s of t_a = " + FormatNumber(scenario_.t_a) + " s; nothing written");
   }
+  if (result.ok && result.energy_tracked &&
+      !(result.energy.relative_residual <= kMeaninglessResidual)) {
+    const std::string residual = FormatNumber(result.energy.relative_residual, 3);
+    outcome.result_warnings.push_back("energy ledger relative residual " + residual + " > " +
+                                      FormatNumber(kMeaninglessResidual) +
+                                      ": the numbers are not to be trusted");
+    outcome.warnings.push_back("the energy ledger misses " + residual +
+                               " of the input energy (relative residual > " +
+                               FormatNumber(kMeaninglessResidual) +
+                               "): the numbers are not to be trusted (parameters out of scale, "
+                               "or too loose tolerances)");
+  }
+  if (sensitivity_ && !outcome.estimate.ok) {
+    outcome.warnings.push_back("sensitivity estimate failed: " + outcome.estimate.message);
+  }
+  return outcome;
+}
+
+RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
+  const SimulateOutcome outcome = Compute(ctx, SimulateRecording{});
+  const SimulationResult& result = outcome.result;
+  const SensitivityEstimate& estimate = outcome.estimate;
+  const double wall = outcome.wall_seconds;
 
   Json j = Json::object();
   j["job"] = kind();
@@ -180,13 +210,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteSimulationResult(result, scenario_.model, &j);
   if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
   j["wall_seconds"] = wall;
-  if (result.ok && result.energy_tracked &&
-      !(result.energy.relative_residual <= kMeaninglessResidual)) {
-    j["warnings"] = Json::array({"energy ledger relative residual " +
-                                 FormatNumber(result.energy.relative_residual, 3) + " > " +
-                                 FormatNumber(kMeaninglessResidual) +
-                                 ": the numbers are not to be trusted"});
-  }
+  if (!outcome.result_warnings.empty()) j["warnings"] = outcome.result_warnings;
   j["scenario"] = Resolved(ctx);
 
   WriteTextFile(staging / "trajectory.csv", TrajectoryCsv(result));
@@ -195,19 +219,8 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (output_.plot) WritePlot(staging, result, ctx);
 
-  const bool meaningless = result.ok && result.energy_tracked &&
-                           !(result.energy.relative_residual <= kMeaninglessResidual);
-  if (meaningless) {
-    *ctx.err << "warning: " << context_.job_file.string()
-             << ": the energy ledger misses "
-             << FormatNumber(result.energy.relative_residual, 3)
-             << " of the input energy (relative residual > " << FormatNumber(kMeaninglessResidual)
-             << "): the numbers are not to be trusted (parameters out of scale, or too loose "
-                "tolerances)\n";
-  }
-  if (sensitivity_ && !estimate.ok) {
-    *ctx.err << "warning: " << context_.job_file.string()
-             << ": sensitivity estimate failed: " << estimate.message << "\n";
+  for (const std::string& w : outcome.warnings) {
+    *ctx.err << "warning: " << context_.job_file.string() << ": " << w << "\n";
   }
   RunReport report;
   report.ok = result.ok;
@@ -363,6 +376,15 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
 
 JobKind SimulateJobKind() {
   return {"simulate", "one hybrid simulation over [0, t_a]", ParseSimulate};
+}
+
+SimulateOutcome ComputeSimulation(const Job& job, const RunContext& ctx,
+                                  const SimulateRecording& recording) {
+  const auto* simulate = dynamic_cast<const SimulateJob*>(&job);
+  if (simulate == nullptr) {
+    throw std::invalid_argument("ComputeSimulation: a \"" + job.kind() + "\" job, not a simulate job");
+  }
+  return simulate->Compute(ctx, recording);
 }
 
 }  // namespace stickslip::cli

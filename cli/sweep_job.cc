@@ -166,14 +166,14 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
 
-  Progress progress(ctx.err, !ctx.quiet, "sweep", "points", total, resumed_count);
+  Progress progress(ctx, "sweep", "points", total, resumed_count);
   long computed = 0;
   // A failed append stops the sweep: points computed after it would be lost.
   // So does the job's budget (limits): the points finished until then stay
   // in the journal, and the next run resumes from them.
   std::atomic<bool> cancel{false};
   sweep.cancel = &cancel;
-  BudgetWatch watch(limits_, &cancel);
+  BudgetWatch watch(limits_, ctx.stop, &cancel);
   // Stores and journals a finished point; false once the journal failed.
   auto record = [&](const SweepPoint& p, const Json& payload) {
     const bool appended = journal.Append(p.index, payload);

@@ -52,8 +52,15 @@ class SynthesizeJob : public Job {
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override {
     const auto start = std::chrono::steady_clock::now();
-    const identify::SynthesisResult r = identify::Synthesize(scenario_, options_, synthesis_);
+    // No limits of its own: the watch passes an interrupt on (ctx.stop).
+    BudgetWatch watch(JobLimits{}, ctx.stop);
+    SimulatorOptions options = options_;
+    options.budget = watch.budget();
+    const identify::SynthesisResult r = identify::Synthesize(scenario_, options, synthesis_);
     const double wall = SecondsSince(start);
+    if (watch.exhausted()) {
+      throw RuntimeError("stopped: " + watch.Reason() + " during the simulation; nothing written");
+    }
     Json recipe = Json::object();
     recipe["format"] = kRecipeFormat;
     recipe["made_by"] = "stickslip synthesize job";

@@ -106,6 +106,12 @@ SimulationResult HybridSimulator::Run(const Scenario& scenario,
     result.message = "invalid input: " + error;
     return result;
   }
+  // A run of a stopped budget fails before its first step: a short run (a
+  // fit's window, its first horizon) would finish before its first check.
+  if (options.budget != nullptr && options.budget->stop.load(std::memory_order_relaxed)) {
+    result.message = "stopped: the job's budget is exhausted";
+    return result;
+  }
   if (!impl_->integrators || impl_->integrators->method() != options.method)
     impl_->integrators = std::make_unique<internal::IntegratorSet>(options.method, &impl_->system);
   const double y0[internal::kStateSize] = {scenario.initial.alpha0, scenario.initial.omega0,

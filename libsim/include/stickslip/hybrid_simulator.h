@@ -97,8 +97,9 @@ bool ParseMethod(const std::string& name, Method* m);
 // integrator steps it takes to `steps` (every 1024 steps and at its end);
 // the run whose addition brings `steps` to `max_steps` or beyond sets `stop`
 // itself. Once `stop` is set (by that run or by the owner, e.g. on a wall
-// clock), every run using the budget fails within 1024 steps with the
-// message "stopped: the job's budget is exhausted". A run that is not
+// clock or an interrupt), every run using the budget fails with the message
+// "stopped: the job's budget is exhausted": a running one within 1024
+// steps, one started later before its first step. A run that is not
 // stopped takes the same steps, and gives the same numbers, as without a
 // budget.
 struct RunBudget {

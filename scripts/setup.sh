@@ -32,6 +32,7 @@ readonly PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy
   libopenmpi-dev openmpi-bin
+  python3-dev pybind11-dev python3-pybind11 python3-pandas python3-pytest python3-matplotlib
 )
 # Only for the sanitize, fuzz and tsan modes: clang with libFuzzer and the
 # sanitizer runtimes, and LLVM's OpenMP runtime (whose Archer tool tells
@@ -84,6 +85,18 @@ cd "$REPO_ROOT"
 
 jobs_count() { nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 2; }
 
+# Runs a command as root: directly when root, else through sudo (without a
+# terminal, as in CI, sudo must not wait for a password prompt).
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then
+    "$@"
+  elif [ -t 0 ]; then
+    sudo "$@"
+  else
+    sudo -n "$@"
+  fi
+}
+
 install_missing_packages() {  # install_missing_packages [EXTRA_PACKAGE...]
   local wanted=("${PACKAGES[@]}" "$@")
   if ! command -v dpkg-query >/dev/null 2>&1; then
@@ -103,18 +116,14 @@ install_missing_packages() {  # install_missing_packages [EXTRA_PACKAGE...]
   fi
   say "missing Debian packages: ${missing[*]}"
 
-  local sudo=()
-  if [ "$(id -u)" -ne 0 ]; then
-    command -v sudo >/dev/null 2>&1 ||
-      die "not root and sudo is not installed; as root run: apt-get update && apt-get install -y ${missing[*]}"
-    # Without a terminal (CI) sudo must not wait for a password prompt.
-    if [ -t 0 ]; then sudo=(sudo); else sudo=(sudo -n); fi
+  if [ "$(id -u)" -ne 0 ] && ! command -v sudo >/dev/null 2>&1; then
+    die "not root and sudo is not installed; as root run: apt-get update && apt-get install -y ${missing[*]}"
   fi
   STEP="installing Debian packages"
   say "running apt-get update"
-  "${sudo[@]}" apt-get update
+  as_root apt-get update
   say "installing: ${missing[*]}"
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+  as_root env DEBIAN_FRONTEND=noninteractive \
     apt-get install -y --no-install-recommends "${missing[@]}"
   say "packages installed"
 }
@@ -125,6 +134,64 @@ configure() {
   STEP="configuring with CMake"
   say "configuring (Release) in build/"
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+}
+
+# A CMake cache entry of build/ (empty if unset).
+cache_value() { sed -n "s/^$1:[A-Z]*=//p" build/CMakeCache.txt; }
+
+# The Python package (python/, README "Python"): `cmake --install` of its
+# component puts it where Debian's python3 finds packages a local
+# administrator installs (/usr/local/lib/python3.X/dist-packages). A python3
+# first on PATH that is another interpreter of the same version and ABI
+# (pyenv's, say) gets a .pth file in its own site-packages naming that
+# directory and Debian's dist-packages (numpy, pandas, matplotlib), after
+# its own packages; one of another version is told to use /usr/bin/python3.
+# Either way `python3 -c "import stickslip"` is checked before this returns.
+install_python_package() {
+  local python site
+  python=$(cache_value Python3_EXECUTABLE)
+  if [ -z "$(cache_value STICKSLIP_PYTHON_INSTALL_DIR)" ]; then
+    die "the Python package was not configured (pybind11 or numpy missing: see the CMake warning above)"
+  fi
+  site=$(cache_value CMAKE_INSTALL_PREFIX)/$(cache_value STICKSLIP_PYTHON_INSTALL_DIR)
+  STEP="installing the Python package into $site"
+  as_root cmake --install build --component python >/dev/null
+  STEP="checking the installed Python package"
+  local found
+  found=$(cd / && "$python" -c 'import stickslip; print(stickslip.__file__)') ||
+    die "$python cannot import the installed package from $site"
+  say "Python package installed: $(dirname "$found") (for $python)"
+
+  local path_python
+  path_python=$(command -v python3 || true)
+  [ -n "$path_python" ] || return 0
+  local ours theirs
+  ours=$("$python" -c 'import sys, sysconfig; print(sys.prefix, sysconfig.get_config_var("EXT_SUFFIX"))')
+  theirs=$(python3 -c 'import sys, sysconfig; print(sys.prefix, sysconfig.get_config_var("EXT_SUFFIX"))' 2>/dev/null || true)
+  if [ "$theirs" != "$ours" ]; then
+    if [ "${theirs#* }" != "${ours#* }" ]; then
+      say "note: python3 on PATH ($path_python: ${theirs:-not runnable}) is not the version the package is built for; use $python (or a venv: $python -m venv --system-site-packages --without-pip ENV)"
+      return 0
+    fi
+    # The same version and ABI, another installation: point it at Debian's site directories.
+    local their_site pth
+    their_site=$(python3 -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+    pth=$their_site/stickslip-debian-site.pth
+    STEP="writing $pth"
+    {
+      echo "# Written by stickslip's scripts/setup.sh: Debian's python3 site directories"
+      echo "# (the stickslip package, python3-numpy, python3-pandas, python3-matplotlib),"
+      echo "# searched after this interpreter's own packages."
+      echo "$site"
+      "$python" -c 'import sysconfig; print(sysconfig.get_path("purelib", "deb_system"))' 2>/dev/null ||
+        echo /usr/lib/python3/dist-packages
+    } > "$pth.tmp" && mv "$pth.tmp" "$pth" ||
+      die "cannot write $pth (python3 on PATH is $path_python; use $python instead)"
+    say "python3 on PATH ($path_python) finds the package through $pth"
+  fi
+  STEP="checking python3 on PATH"
+  (cd / && python3 -c 'import stickslip, numpy') ||
+    die "python3 on PATH ($path_python) cannot import stickslip and numpy"
 }
 
 build() {  # build [TARGET]
@@ -155,6 +222,8 @@ mode_run() {
   install_missing_packages
   configure
   build stickslip
+  build stickslip_python
+  install_python_package
   STEP="running the job $job"
   say "running: build/cli/stickslip run $job --out $out"
   build/cli/stickslip run "$job" --out "$out"
@@ -173,6 +242,7 @@ mode_test() {
   install_missing_packages
   configure
   build
+  install_python_package
   STEP="running the tests"
   say "running: ctest --test-dir build --output-on-failure -j2"
   local status=0
@@ -191,7 +261,7 @@ configure_sanitize() {
   STEP="configuring the sanitizer build (clang, ASan + UBSan)"
   say "configuring (clang, ASan + UBSan, fuzz targets) in build-sanitize/"
   CC=clang CXX=clang++ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DSTICKSLIP_FUZZ=ON -DSTICKSLIP_BUILD_BENCH=OFF
+    -DSTICKSLIP_FUZZ=ON -DSTICKSLIP_BUILD_BENCH=OFF -DSTICKSLIP_PYTHON=OFF
 }
 
 build_in() {  # build_in DIR TARGET...
@@ -305,7 +375,7 @@ mode_tsan() {
   STEP="configuring the ThreadSanitizer build"
   say "configuring (clang, TSan, LLVM OpenMP) in build-tsan/"
   CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DSTICKSLIP_SANITIZE=thread -DSTICKSLIP_BUILD_BENCH=OFF
+    -DSTICKSLIP_SANITIZE=thread -DSTICKSLIP_BUILD_BENCH=OFF -DSTICKSLIP_PYTHON=OFF
   local tests=(stickslip libsim_tests estimation_tests uq_tests optimize_tests cli_tests
                cli_hardening_tests)
   build_in build-tsan "${tests[@]}"

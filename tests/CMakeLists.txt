@@ -47,3 +47,6 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/optimize/tests.cmake)
 
 # The installed CMake package, used by a project outside the tree
 include(${CMAKE_CURRENT_SOURCE_DIR}/package/tests.cmake)
+
+# The Python package (python/): pytest suites against the built CLI
+include(${CMAKE_CURRENT_SOURCE_DIR}/python/tests.cmake)

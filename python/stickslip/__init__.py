@@ -32,8 +32,8 @@ import warnings
 import numpy as np
 
 from . import _core
-from ._jobs import (Default, InputError, RunError, StickslipWarning, Workspace, execute,
-                    given, progress_value, threads_value, with_scenario, clean)
+from ._jobs import (Default, InputError, RunError, StickslipWarning, Workspace, clean, execute,
+                    given, job_source, with_scenario)
 from ._results import (DesignResult, EnsembleResult, FitResult, Result, SimulationResult,
                        SweepResult, SynthesisResult)
 from ._tables import Table
@@ -102,16 +102,19 @@ def run(job, *, out=None, threads=None, progress=True, base_dir=None) -> dict:
         KeyboardInterrupt: Ctrl-C; the job stops within about a second (with
             ``out``, a sweep's or ensemble's finished work is kept to resume).
     """
-    name = "job" if isinstance(job, dict) else os.fspath(job)
-    return execute(job, name=name, out=out, threads=threads, progress=progress,
+    return execute(job, name=_job_name(job), out=out, threads=threads, progress=progress,
                    base_dir=base_dir)
+
+
+def _job_name(job) -> str:
+    """How messages name a job: its file, or "job" for anything else."""
+    return os.fspath(job) if isinstance(job, (str, os.PathLike)) else "job"
 
 
 def validate(job, *, base_dir=None) -> str:
     """Checks a job (a dict or a job file's path) without running it, as
     ``stickslip validate``; returns its one-line description. Raises InputError."""
-    from ._jobs import job_source
-    name = "job" if isinstance(job, dict) else os.fspath(job)
+    name = _job_name(job)
     text, path = job_source(job, name)
     return _core.validate(text, path, name, "" if base_dir is None else os.fspath(base_dir))
 
@@ -145,7 +148,7 @@ def simulate(*, sample_interval=Default("0.005"), every_step=Default("False"),
     output = given(dict(sample_interval=sample_interval, every_step=every_step))
     job = _job("simulate", keys, output=output,
                **given(dict(sensitivity=sensitivity, limits=limits)))
-    text = json.dumps(clean(job), allow_nan=False)
+    text = json.dumps(clean(job, name="simulate"), allow_nan=False)
     data = _core.simulate(text, "simulate", "", bool(energy), bool(trajectory))
     for message in data.pop("stderr_warnings"):
         warnings.warn(message, StickslipWarning, stacklevel=2)

@@ -67,7 +67,7 @@ def _forward(data: bytes) -> None:
     rest = []
     for line in text.splitlines(keepends=True):
         if line.startswith("warning: ") and line.endswith("\n"):
-            warnings.warn(line[len("warning: "):].rstrip("\n"), StickslipWarning, stacklevel=3)
+            warnings.warn(line[len("warning: "):].rstrip("\n"), StickslipWarning, stacklevel=4)
         else:
             rest.append(line)
     if rest and sys.stderr is not None:
@@ -103,34 +103,37 @@ def _field(path: str, key: str) -> str:
     return f"{path}.{key}" if path else key
 
 
-def clean(value, path: str = ""):
+def clean(value, path: str = "", name: str = "job"):
     """``value`` as plain JSON data: numpy scalars and arrays, tuples and
     paths converted; a NaN, an infinity or an object JSON cannot hold is an
-    InputError naming the field."""
+    InputError naming the field (located at `name`, the job's name)."""
+    def fail(message):
+        raise InputError(f"{name}: {message}", name, message)
+
     if isinstance(value, dict):
         out = {}
         for key, item in value.items():
             if not isinstance(key, str):
-                raise InputError(f"job: {_field(path, repr(key))}: keys must be strings",
-                                 "job", f"{_field(path, repr(key))}: keys must be strings")
-            out[key] = clean(item, _field(path, key))
+                fail(f"{_field(path, repr(key))}: keys must be strings")
+            out[key] = clean(item, _field(path, key), name)
         return out
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [clean(item, f"{path}[{i}]") for i, item in enumerate(value)]
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value.item()
+    elif isinstance(value, (list, tuple, np.ndarray)):
+        return [clean(item, f"{path}[{i}]", name) for i, item in enumerate(value)]
     if isinstance(value, np.generic):
         value = value.item()
     if value is None or isinstance(value, (bool, int, str)):
         return value
     if isinstance(value, float):
         if not math.isfinite(value):
-            message = f"{path or 'value'} = {value}: must be a finite number (JSON has no NaN or infinity)"
-            raise InputError(f"job: {message}", "job", message)
+            fail(f"{path or 'value'} = {value}: must be a finite number "
+                 "(JSON has no NaN or infinity)")
         return value
     if isinstance(value, os.PathLike):
         return os.fspath(value)
-    message = (f"field \"{path}\" must be a number, string, bool, list or dict, "
-               f"got {type(value).__name__}")
-    raise InputError(f"job: {message}", "job", message)
+    fail(f"field \"{path}\" must be a number, string, bool, list or dict, "
+         f"got {type(value).__name__}")
 
 
 def threads_value(threads, name: str):
@@ -206,7 +209,7 @@ def job_source(job, name: str):
     if not isinstance(job, dict):
         message = f"job = {type(job).__name__}: must be a dict (a job as a JSON file holds it) or a job file's path"
         raise InputError(f"{name}: {message}", name, message)
-    return json.dumps(clean(job), allow_nan=False), ""
+    return json.dumps(clean(job, name=name), allow_nan=False), ""
 
 
 def execute(job, *, name: str, out=None, threads=None, progress=True, base_dir=None,
@@ -232,7 +235,7 @@ def execute(job, *, name: str, out=None, threads=None, progress=True, base_dir=N
 
 def _scenario_keywords():
     rows = _core.params()
-    shown = {"= mu": "<mu>", "v(0)/r": "<v(0)/r>", "none": "None"}
+    shown = {"= mu": "<mu>", "v(0)/r": "<v(0)/r>", "none": "None", "quadratic": "'quadratic'"}
     table = []
     for row in rows:
         text = shown.get(row["default_text"], row["default_text"])

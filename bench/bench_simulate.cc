@@ -14,6 +14,9 @@
 //                     iterations, as each sweep thread reuses its own
 //     fresh           SimulatorOptions{} through Simulate(): a new simulator
 //                     (integrator memory) per run
+//     simulate_job    fresh, recording what a simulate job records: the
+//                     energy ledger, events, a sample every 5 ms (the
+//                     yardstick of the Python package's simulate())
 //     with_energy     RecordOptions with energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
 //     current_x1      the default with current_tol_scale = 1 (dop853's
@@ -39,6 +42,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -123,11 +127,11 @@ void BM_SimulateReused(benchmark::State& state, double mu,
 
 // One 30 s run per iteration through Simulate(): a fresh simulator each time.
 void BM_SimulateFresh(benchmark::State& state, double mu,
-                      SimulatorOptions options) {
+                      SimulatorOptions options, RecordOptions record) {
   const Scenario scenario = PaperScenario(mu);
   SimulationResult result;
   for (auto _ : state) {
-    result = Simulate(scenario, options);
+    result = Simulate(scenario, options, record);
     // On the whole struct, not on the double: with GCC, benchmark 1.7's
     // DoNotOptimize on a double lvalue can corrupt it (google/benchmark#903,
     // GCC PR 92597); seen here as stick_time = 6.9e-310.
@@ -255,7 +259,18 @@ void RegisterAll() {
   }
   for (double mu : mus) {
     benchmark::RegisterBenchmark(("Simulate/fresh/" + MuLabel(mu)).c_str(),
-                                 BM_SimulateFresh, mu, SimulatorOptions{})
+                                 BM_SimulateFresh, mu, SimulatorOptions{}, RecordOptions{})
+        ->Unit(kMillisecond);
+  }
+  // What a simulate job records with its default output (and the Python
+  // package's simulate() computes): a fresh simulator, the energy ledger,
+  // the events and a trajectory sample every 5 ms.
+  RecordOptions job_record;
+  job_record.energy = true;
+  for (int i = 0; i <= 6000; ++i) job_record.sample_times.push_back(std::min(i * 0.005, 30.0));
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(("Simulate/simulate_job/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateFresh, mu, SimulatorOptions{}, job_record)
         ->Unit(kMillisecond);
   }
   for (double mu : mus) {

@@ -332,15 +332,32 @@ py::array_t<double> Doubles(const std::vector<double>& v) {
   return Column<double>(v.size(), [&](size_t i) { return v[i]; });
 }
 
-// Names as the CSV files write them, as a list (the package makes the
-// numpy string array).
+// Names as the CSV files write them: a numpy unicode array (dtype <U of the
+// longest), made here without a Python str per row; text that is not ASCII
+// (none the jobs write) becomes a list of str.
 template <class F>
-py::list Names(size_t n, F&& name) {
-  py::list list(static_cast<py::ssize_t>(n));
+py::object Names(size_t n, F&& name) {
+  size_t width = 1;
+  bool ascii = true;
   for (size_t i = 0; i < n; ++i) {
-    list[static_cast<py::ssize_t>(i)] = py::str(name(i));
+    const std::string& s = name(i);
+    width = std::max(width, s.size());
+    for (unsigned char ch : s) ascii = ascii && ch < 0x80;
   }
-  return list;
+  if (!ascii) {
+    py::list list(static_cast<py::ssize_t>(n));
+    for (size_t i = 0; i < n; ++i) list[static_cast<py::ssize_t>(i)] = py::str(name(i));
+    return std::move(list);
+  }
+  const std::vector<py::ssize_t> shape = {static_cast<py::ssize_t>(n)};
+  py::array a(py::dtype("<U" + std::to_string(width)), shape);
+  auto* p = static_cast<std::uint32_t*>(a.mutable_data());
+  std::fill(p, p + n * width, 0u);
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& s = name(i);
+    for (size_t j = 0; j < s.size(); ++j) p[i * width + j] = static_cast<unsigned char>(s[j]);
+  }
+  return std::move(a);
 }
 
 // Columns of trajectory.csv, events.csv, stick_episodes.csv.
@@ -351,16 +368,16 @@ py::dict TrajectoryTable(const std::vector<Sample>& s) {
   d["omega"] = Column<double>(s.size(), [&](size_t i) { return s[i].omega; });
   d["c"] = Column<double>(s.size(), [&](size_t i) { return s[i].c; });
   d["v"] = Column<double>(s.size(), [&](size_t i) { return s[i].v; });
-  d["mode"] = Names(s.size(), [&](size_t i) { return ModeName(s[i].mode); });
+  d["mode"] = Names(s.size(), [&](size_t i) { return std::string(ModeName(s[i].mode)); });
   return d;
 }
 
 py::dict EventsTable(const std::vector<Event>& e) {
   py::dict d;
   d["t"] = Column<double>(e.size(), [&](size_t i) { return e[i].t; });
-  d["kind"] = Names(e.size(), [&](size_t i) { return EventKindName(e[i].kind); });
-  d["from"] = Names(e.size(), [&](size_t i) { return ModeName(e[i].from); });
-  d["to"] = Names(e.size(), [&](size_t i) { return ModeName(e[i].to); });
+  d["kind"] = Names(e.size(), [&](size_t i) { return std::string(EventKindName(e[i].kind)); });
+  d["from"] = Names(e.size(), [&](size_t i) { return std::string(ModeName(e[i].from)); });
+  d["to"] = Names(e.size(), [&](size_t i) { return std::string(ModeName(e[i].to)); });
   d["alpha"] = Column<double>(e.size(), [&](size_t i) { return e[i].alpha; });
   d["omega"] = Column<double>(e.size(), [&](size_t i) { return e[i].omega; });
   d["c"] = Column<double>(e.size(), [&](size_t i) { return e[i].c; });

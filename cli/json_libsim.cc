@@ -408,10 +408,14 @@ void WriteSimulationResult(const SimulationResult& r, const ModelParameters& mod
   j["num_events"] = r.num_events;
   j["stats"] = IntegratorStatsToJson(r.stats);
   j["t_end"] = r.t_end;
-  j["final_state"] = Json{{"mode", ModeName(r.final_mode)},
-                          {"alpha", r.final_alpha},
-                          {"omega", r.final_omega},
-                          {"c", r.final_c}};
+  j["final_state"] = FinalStateToJson(r);
+}
+
+Json FinalStateToJson(const SimulationResult& r) {
+  return Json{{"mode", ModeName(r.final_mode)},
+              {"alpha", r.final_alpha},
+              {"omega", r.final_omega},
+              {"c", r.final_c}};
 }
 
 }  // namespace stickslip::cli

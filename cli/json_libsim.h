@@ -67,6 +67,8 @@ Json EventToJson(const Event& e);
 Json EnergyLedgerToJson(const EnergyLedger& e, bool viscous_cart);
 Json IntegratorStatsToJson(const IntegratorStats& s);
 
+// The state a run ended in: mode, alpha, omega, c.
+Json FinalStateToJson(const SimulationResult& r);
 // Adds the outcome of a simulation of `model` to `out` (an object):
 // stick_time, stick_episodes, reversals (count), reversal_times, energy
 // (with viscous_cart when model.c_v > 0), events, num_events, stats, t_end,

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 #include <ceres/ceres.h>
 
@@ -69,6 +70,22 @@ class ProgressCallback : public ceres::IterationCallback {
  private:
   const FitOptions& options_;
   FitProgress where_;
+};
+
+// Ends a solve after the iteration in which the job's budget stopped the
+// runs (SimulatorOptions::budget: a limit reached, an interrupt): every
+// evaluation after that fails, and Ceres would go on shrinking its trust
+// region over failed steps, each a parallel round of runs.
+class BudgetCallback : public ceres::IterationCallback {
+ public:
+  explicit BudgetCallback(const RunBudget& budget) : budget_(budget) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return budget_.stop.load(std::memory_order_relaxed) ? ceres::SOLVER_ABORT
+                                                        : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const RunBudget& budget_;
 };
 
 struct StageResult {
@@ -169,6 +186,11 @@ void RunCeresSolve(const FitOptions& options, const FitProgress& where,
                    ceres::Solver::Summary* summary) {
   ProgressCallback progress(options, where);
   if (options.progress) so->callbacks.push_back(&progress);
+  std::optional<BudgetCallback> budget;
+  if (options.simulator.budget != nullptr) {
+    budget.emplace(*options.simulator.budget);
+    so->callbacks.push_back(&*budget);
+  }
   {
     QuietCeresLog quiet;
     ceres::Solve(*so, problem, summary);
@@ -186,7 +208,13 @@ StartReport RunStart(TraceProblem* problem, int index, const std::vector<double>
   sr.from_initial_guess = options.include_initial_guess && index == 0;
   for (size_t k = 0; k < slots.size(); ++k) sr.initial.push_back(slots[k].ToPhysical((*z)[k]));
   sr.ok = true;
-  for (size_t st = 0; st < horizons.size(); ++st) {
+  // A start begun after the job's budget stopped the runs fails at once.
+  const RunBudget* budget = options.simulator.budget;
+  if (budget != nullptr && budget->stop.load(std::memory_order_relaxed)) {
+    sr.ok = false;
+    sr.message = "stopped: the job's budget is exhausted";
+  }
+  for (size_t st = 0; sr.ok && st < horizons.size(); ++st) {
     problem->SetHorizon(horizons[st]);
     const auto stage_start = std::chrono::steady_clock::now();
     const long stage_sims = problem->simulations();

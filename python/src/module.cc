@@ -528,12 +528,7 @@ py::dict Simulate(const std::string& text, const std::string& name, const std::s
   d["num_events"] = r.num_events;
   d["stats"] = ToPython(cli::IntegratorStatsToJson(r.stats));
   d["t_end"] = r.t_end;
-  py::dict final_state;
-  final_state["mode"] = ModeName(r.final_mode);
-  final_state["alpha"] = r.final_alpha;
-  final_state["omega"] = r.final_omega;
-  final_state["c"] = r.final_c;
-  d["final_state"] = final_state;
+  d["final_state"] = ToPython(cli::FinalStateToJson(r));
   if (outcome.sensitivity) d["sensitivity"] = ToPython(cli::SensitivityEstimateToJson(outcome.estimate));
   d["wall_seconds"] = outcome.wall_seconds;
   if (!outcome.result_warnings.empty()) d["warnings"] = py::cast(outcome.result_warnings);

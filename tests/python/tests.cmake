@@ -17,18 +17,18 @@ if(STICKSLIP_HAVE_PYTHON)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest"
                   RESULT_VARIABLE _pytest_rc OUTPUT_QUIET ERROR_QUIET)
 endif()
+# What is missing, if anything: then each test only says so, and fails.
+set(_python_test_missing "")
+if(NOT STICKSLIP_HAVE_PYTHON)
+  set(_python_test_missing "the Python package was not built: ${_python_missing} not found")
+elseif(NOT _pytest_rc EQUAL 0)
+  set(_python_test_missing "pytest is not installed for ${Python3_EXECUTABLE} (python3-pytest)")
+endif()
 foreach(_name IN LISTS _python_test_files)
-  if(NOT STICKSLIP_HAVE_PYTHON)
+  if(_python_test_missing)
     add_test(NAME python_${_name} COMMAND ${CMAKE_COMMAND} -E echo
-             "the Python package was not built: ${_python_missing} not found (scripts/setup.sh installs it)")
-    set_tests_properties(python_${_name} PROPERTIES FAIL_REGULAR_EXPRESSION "not built"
-                         LABELS python)
-    continue()
-  endif()
-  if(NOT _pytest_rc EQUAL 0)
-    add_test(NAME python_${_name} COMMAND ${CMAKE_COMMAND} -E echo
-             "pytest is not installed for ${Python3_EXECUTABLE} (Debian: python3-pytest)")
-    set_tests_properties(python_${_name} PROPERTIES FAIL_REGULAR_EXPRESSION "not installed"
+             "MISSING: ${_python_test_missing} (scripts/setup.sh installs it)")
+    set_tests_properties(python_${_name} PROPERTIES FAIL_REGULAR_EXPRESSION "MISSING"
                          LABELS python)
     continue()
   endif()

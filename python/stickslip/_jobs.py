@@ -279,6 +279,6 @@ def with_scenario(exclude=()):
                  for name, default, *_ in SCENARIO_KEYWORDS
                  if name not in exclude and name not in names]
         func.__signature__ = signature.replace(parameters=own + extra + rest)
-        func.__doc__ = (func.__doc__ or "").rstrip() + "\n" + scenario_doc(exclude)
+        func.__doc__ = inspect.cleandoc(func.__doc__ or "") + "\n" + scenario_doc(exclude)
         return func
     return decorate

@@ -47,10 +47,11 @@ struct RunContext {
   // only, Serve on every other rank.
   Processes* processes{nullptr};
   // A stop request from the program that runs the job (the Python module
-  // sets it on KeyboardInterrupt), or nullptr. Once it is set, every
-  // simulation of the job stops within 1024 steps, as when a limit is
-  // reached (BudgetWatch, job_common.h), and Run throws RuntimeError
-  // "stopped: interrupted ..." (a sweep or ensemble keeps its journal).
+  // sets it on KeyboardInterrupt), or nullptr. Once it is set, the job's
+  // simulations stop as when a limit is reached (BudgetWatch, job_common.h:
+  // running ones within 1024 steps, new ones before their first) and Run
+  // throws RuntimeError "stopped: interrupted ..." (a sweep or ensemble
+  // keeps its journal).
   const std::atomic<bool>* stop{nullptr};
   // Called with (items done, items in all) at every progress update of a
   // job made of many items (sweep points, ensemble samples; progress.h),

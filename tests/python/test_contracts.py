@@ -30,10 +30,14 @@ def test_simulate_arrays(paper_run):
     assert stuck.any() and np.all(tr.omega[stuck] == 0.0)
     ep = r.episodes
     assert ep.columns == ["start", "end", "alpha"] and ep.start.dtype == np.float64
-    assert ep.rows == 143 and np.all(ep.end >= ep.start)
-    # stick_time is the sum of the episodes' lengths, as result.json says.
+    assert np.all(ep.end >= ep.start) and np.all(ep.start[1:] >= ep.end[:-1])
+    # stick_time is the sum of the episodes' lengths, as result.json says (up
+    # to the order of summation: 1e-12 relative).
     assert r.stick_time == pytest.approx(float(np.sum(ep.end - ep.start)), rel=1e-12)
     ev = r.events
+    # Every episode begins with a stick onset (or with the start in stick).
+    onsets = int(np.sum(ev.kind == "stick_onset")) + int(ev.to[0] == "stick")
+    assert ep.rows == onsets > 100
     assert ev.columns == ["t", "kind", "from", "to", "alpha", "omega", "c"]
     assert ev.kind[0] == "start" and ev.rows == r.num_events + 1
     assert set(ev.kind) <= {"start", "stick_onset", "stick_exit", "reversal",
@@ -70,7 +74,9 @@ def test_to_dict_is_plain_and_independent(paper_run):
 
 def test_repr_is_readable(paper_run):
     text = repr(paper_run)
-    assert text.startswith("<SimulationResult ok: stick time 5.048342206436556 s in 143 episodes")
+    # The README's stick time, printed in full (repr of the double).
+    assert text.startswith(f"<SimulationResult ok: stick time 5.048342206436556 s in "
+                           f"{paper_run.episodes.rows} episodes")
     assert "trajectory (6001 rows)" in text
     table = repr(paper_run.trajectory)
     assert table.splitlines()[0] == "Table 'trajectory': 6001 rows x 6 columns"

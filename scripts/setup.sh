@@ -147,12 +147,16 @@ cache_value() { sed -n "s/^$1:[A-Z]*=//p" build/CMakeCache.txt; }
 # directory and Debian's dist-packages (numpy, pandas, matplotlib), after
 # its own packages; one of another version is told to use /usr/bin/python3.
 # Either way `python3 -c "import stickslip"` is checked before this returns.
+check_python_configured() {
+  if [ -z "$(cache_value STICKSLIP_PYTHON_INSTALL_DIR)" ]; then
+    die "the Python package was not configured (pybind11 or numpy missing, or -DSTICKSLIP_PYTHON=OFF: see CMake's output above)"
+  fi
+}
+
 install_python_package() {
+  check_python_configured
   local python site
   python=$(cache_value Python3_EXECUTABLE)
-  if [ -z "$(cache_value STICKSLIP_PYTHON_INSTALL_DIR)" ]; then
-    die "the Python package was not configured (pybind11 or numpy missing: see the CMake warning above)"
-  fi
   site=$(cache_value CMAKE_INSTALL_PREFIX)/$(cache_value STICKSLIP_PYTHON_INSTALL_DIR)
   STEP="installing the Python package into $site"
   as_root cmake --install build --component python >/dev/null
@@ -222,6 +226,7 @@ mode_run() {
   install_missing_packages
   configure
   build stickslip
+  check_python_configured
   build stickslip_python
   install_python_package
   STEP="running the job $job"

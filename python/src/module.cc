@@ -10,8 +10,9 @@
 // the files back.
 //
 // Threads and signals (HostRun below): a call runs its job on a worker
-// thread without the GIL, with every asynchronous signal blocked there, so
-// that signals reach the calling (main) thread. That thread waits in steps
+// thread (kept between calls) without the GIL, with every asynchronous
+// signal blocked there, so that signals reach the calling (main) thread.
+// That thread waits in steps
 // of kPollInterval; between steps it takes the GIL, passes on the job's
 // stderr text and progress, and calls PyErr_CheckSignals(). When that
 // raises (Ctrl-C: KeyboardInterrupt) or a progress callback raises, it sets
@@ -23,6 +24,7 @@
 // package's InputError (a ValueError) with the CLI's message line without
 // its "error: " prefix; a run that cannot finish raises RunError (a
 // RuntimeError); an allocation failure MemoryError.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -33,6 +35,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <exception>
 #include <fstream>
 #include <functional>
@@ -201,6 +204,59 @@ void BlockAsynchronousSignals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
+// The worker threads that run the calls' jobs, kept between calls: a call
+// takes an idle one, or starts one when none is idle (calls from several
+// Python threads run side by side). A thread kept keeps its malloc arena
+// and OpenMP team warm (a fresh thread per call also paid for creating
+// them each time). Never destroyed (an idle worker
+// waits until the process ends); after fork() the child starts a new pool,
+// the parent's workers not being there.
+class Workers {
+ public:
+  static Workers& Get() { return *Current(); }
+
+  // Runs `task` on a worker; returns at once.
+  void Submit(std::function<void()> task) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    tasks_.push_back(std::move(task));
+    if (tasks_.size() > idle_) {
+      std::thread([this] { Loop(); }).detach();
+    } else {
+      wake_.notify_one();
+    }
+  }
+
+ private:
+  static Workers*& Current() {
+    static Workers* pool = [] {
+      pthread_atfork(nullptr, nullptr, [] { Current() = new Workers; });
+      return new Workers;
+    }();
+    return pool;
+  }
+
+  void Loop() {
+    BlockAsynchronousSignals();
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      ++idle_;
+      wake_.wait(lock, [this] { return !tasks_.empty(); });
+      --idle_;
+      std::function<void()> task = std::move(tasks_.front());
+      tasks_.pop_front();
+      lock.unlock();
+      task();  // does not throw (HostRun's task catches everything)
+      task = nullptr;
+      lock.lock();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> tasks_;
+  size_t idle_{0};
+};
+
 // Runs body(ctx) on a worker thread as described at the top; returns once
 // it has finished. Raises the Python error of an interrupt or a failed
 // callback after the worker has stopped, else rethrows what `body` threw
@@ -234,11 +290,12 @@ void HostRun(const HostOptions& options, const std::function<void(const cli::Run
   std::condition_variable finished_cv;
   bool finished = false;
   std::exception_ptr thrown;
-  std::thread worker;
   {
     py::gil_scoped_release release;
-    worker = std::thread([&] {
-      BlockAsynchronousSignals();
+    // After `finished` is set the task touches nothing of this frame: it is
+    // set and notified under the lock, which the wait below must take
+    // before it can see it.
+    Workers::Get().Submit([&] {
       try {
         body(ctx);
       } catch (...) {
@@ -276,10 +333,6 @@ void HostRun(const HostOptions& options, const std::function<void(const cli::Run
       stop = true;
     }
     if (!pending && PyErr_CheckSignals() != 0) on_python_error();
-  }
-  {
-    py::gil_scoped_release release;
-    worker.join();
   }
   if (pending) throw *pending;
   if (thrown) std::rethrow_exception(thrown);
@@ -719,6 +772,13 @@ void SetHooks(py::object input_error, py::object run_error, py::object forward) 
 PYBIND11_MODULE(_core, m) {
   using namespace stickslip::python;
   namespace sp = stickslip::python;
+  // glibc gives each worker thread its own malloc arena and returns the top
+  // of it to the system (madvise) once more than 128 KiB are free there, so
+  // that every run page-faulted its trajectory and event buffers in again:
+  // ~100 faults and 1.3 ms of CPU per 30 s simulation (5%). Keeping 1 MiB
+  // free at the top of each arena avoids it (unless the environment sets
+  // the pad itself, MALLOC_TOP_PAD_).
+  if (std::getenv("MALLOC_TOP_PAD_") == nullptr) mallopt(M_TOP_PAD, 1 << 20);
   m.doc() =
       "C++ core of the stickslip package: the CLI's job parser and runner. Use the "
       "functions of `stickslip` instead; these take JSON text and return plain dicts.";

@@ -18,6 +18,8 @@ sides in each round so that a change of load hits both:
              job (configs/paper_fig3.json with "output": {"plot": false}, as
              sweep() runs it) --threads 2, a process per run; wall time, the
              median over the rounds.
+Wall times are also given as the least over the rounds: on a loaded machine
+the median of wall time measures the scheduler as much as the code.
 
 Prints the load average before and after (the machine is shared: compare
 figures only from a quiet moment) and one Markdown table.
@@ -117,9 +119,15 @@ def main():
               f"{cpp_cpu * 1e3:.2f} ms | {py_cpu / cpp_cpu:.3f} |")
         print(f"| {label}, wall per call | {py_wall * 1e3:.2f} ms | {cpp_wall * 1e3:.2f} ms | "
               f"{py_wall / cpp_wall:.3f} |")
+        py_min = min(w for w, _ in results[label]["py"])
+        cpp_min = min(w for w, _ in results[label]["cpp"])
+        print(f"| {label}, wall per call, least of the rounds | {py_min * 1e3:.2f} ms | "
+              f"{cpp_min * 1e3:.2f} ms | {py_min / cpp_min:.3f} |")
     a, b = statistics.median(sweep_py), statistics.median(sweep_cli)
     print(f"| Fig. 3 sweep, 351 points, 2 threads, wall (vs `stickslip run`) | {a:.3f} s | "
           f"{b:.3f} s | {a / b:.3f} |")
+    a, b = min(sweep_py), min(sweep_cli)
+    print(f"| Fig. 3 sweep, wall, least of the rounds | {a:.3f} s | {b:.3f} s | {a / b:.3f} |")
     print(f"\nsweep rounds: Python {', '.join(f'{x:.3f}' for x in sweep_py)} s; "
           f"CLI {', '.join(f'{x:.3f}' for x in sweep_cli)} s")
     return 0

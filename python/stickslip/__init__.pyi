@@ -1,7 +1,9 @@
 # Type stubs of the stickslip package (python/stickslip/__init__.py). The
 # keyword functions take the scenario keywords listed here and any other
-# top-level key of their job through **keys; tests/python/test_api.py checks
-# that these signatures are the runtime ones.
+# top-level key of their job through **keys. Each function lists the
+# scenario keywords itself (rather than **keys: Unpack[...], which Python
+# 3.11's typing lacks) so that editors complete and check them;
+# tests/python/test_api.py checks that these signatures are the runtime ones.
 import os
 from typing import Any, Callable, Iterator, Mapping, Sequence, Union
 

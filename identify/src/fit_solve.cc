@@ -8,6 +8,7 @@
 #include <limits>
 #include <functional>
 #include <mutex>
+#include <optional>
 
 #include <ceres/ceres.h>
 
@@ -71,6 +72,22 @@ class ProgressCallback : public ceres::IterationCallback {
  private:
   const FitOptions& options_;
   FitProgress where_;
+};
+
+// Ends a solve after the iteration in which the job's budget stopped the
+// runs (SimulatorOptions::budget: a limit reached, an interrupt): every
+// evaluation after that fails, and Ceres would go on shrinking its trust
+// region over failed steps, each a parallel round of runs.
+class BudgetCallback : public ceres::IterationCallback {
+ public:
+  explicit BudgetCallback(const RunBudget& budget) : budget_(budget) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return budget_.stop.load(std::memory_order_relaxed) ? ceres::SOLVER_ABORT
+                                                        : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const RunBudget& budget_;
 };
 
 struct StageResult {
@@ -171,6 +188,11 @@ void RunCeresSolve(const FitOptions& options, const FitProgress& where,
                    ceres::Solver::Summary* summary) {
   ProgressCallback progress(options, where);
   if (options.progress) so->callbacks.push_back(&progress);
+  std::optional<BudgetCallback> budget;
+  if (options.simulator.budget != nullptr) {
+    budget.emplace(*options.simulator.budget);
+    so->callbacks.push_back(&*budget);
+  }
   {
     QuietCeresLog quiet;
     ceres::Solve(*so, problem, summary);
@@ -242,7 +264,14 @@ void ContinueStart(TraceProblem* problem, const std::vector<double>& horizons,
   const int index = sr.index;
   long growth_sims = 0;  // the predictability checks' runs
   const size_t end = std::min(end_stage, horizons.size());
-  for (size_t st = sr.stages.size(); st < end; ++st) {
+  // A start (or its continuation) begun after the job's budget stopped
+  // the runs fails at once.
+  const RunBudget* budget = options.simulator.budget;
+  if (budget != nullptr && budget->stop.load(std::memory_order_relaxed)) {
+    sr.ok = false;
+    sr.message = "stopped: the job's budget is exhausted";
+  }
+  for (size_t st = sr.stages.size(); sr.ok && st < end; ++st) {
     problem->SetHorizon(horizons[st]);
     const auto stage_start = std::chrono::steady_clock::now();
     const long stage_sims = problem->simulations();

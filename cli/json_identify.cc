@@ -457,10 +457,12 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
 Json FitOptionsToJson(const FitOptions& o) {
   Json params = Json::object();
   for (const FitParameter& p : o.parameters) {
+    // Only what was set: a guess left to the scenario's value and an open
+    // side of the bounds stay out, so the resolved job reads back as a job.
     Json q = Json::object();
-    q["initial"] = NumberOrNull(p.initial);
-    q["lower"] = NumberOrNull(p.lower);
-    q["upper"] = NumberOrNull(p.upper);
+    if (std::isfinite(p.initial)) q["initial"] = p.initial;
+    if (std::isfinite(p.lower)) q["lower"] = p.lower;
+    if (std::isfinite(p.upper)) q["upper"] = p.upper;
     q["space"] = SpaceName(p.space);
     params[p.name] = q;
   }

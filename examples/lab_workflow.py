@@ -100,7 +100,8 @@ def main():
     for label, voltage in (("designed", profile), ("paper's sine", PAPER_SINE)):
         runs[label] = stickslip.synthesize(voltage=voltage, t_a=DESIGN_SECONDS, sample_rate=RATE,
                                            seed=11, sigma_current=SENSORS["sigma_current"],
-                                           counts_per_rev=SENSORS["counts_per_rev"], **rig)
+                                           counts_per_rev=SENSORS["counts_per_rev"],
+                                           quantizer=SENSORS["quantizer"], **rig)
         print(f"synthesized ({label}): {runs[label].samples} samples, "
               f"stick time {runs[label].stick_time:.4g} s")
 

@@ -520,8 +520,12 @@ FitOptions FromEstimate(const FitOptions& options, const FitReport& ss) {
       }
     }
   }
-  // The guess is the estimate of a fit of the same data: no regime to search.
+  // The guess is the estimate of a fit of the same data: no regime to
+  // search, and no further starts (single shooting's starts searched the
+  // space; a random start fitted by windows can cost minutes).
   o.start_search.enabled = false;
+  o.starts = 1;
+  o.include_initial_guess = true;
   return o;
 }
 

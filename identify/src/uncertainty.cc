@@ -268,9 +268,11 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
     // the initial state, the offsets and the delay take most of the
     // information and inflate the early SEs of b_m and k_e beyond
     // sqrt(N / N_stage) without any chaos (measured: 5x from 0.1 s on a
-    // regular 5 s record started mid-motion), while the growth of a
-    // chaotic fit shows over the later doublings too.
-    if (h_prev < report->horizons.back() / 8.0) continue;
+    // regular 5 s record started mid-motion; 6.6x from 0.1 s on a regular
+    // 0.5 s record from rest, the whole of it a start-up transient), while
+    // the growth of a chaotic fit shows over the later doublings too, and
+    // the predictability bound (MethodChoice) judges short records.
+    if (h_prev < std::max(report->horizons.back() / 8.0, 0.5)) continue;
     std::vector<int> rows;
     for (int e = 0; e < static_cast<int>(problem.experiments().size()); ++e) {
       const ExperimentData& x = problem.experiments()[static_cast<size_t>(e)];

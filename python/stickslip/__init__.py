@@ -246,7 +246,7 @@ def ensemble(samples=Default("None"), parameters=Default("{}"), *, seed=Default(
 def synthesize(*, sample_rate=Default("1000"), sigma_current=Default("0"),
                sigma_angle=Default("0"), counts_per_rev=Default("0"), seed=Default("1"),
                channels=Default("['current', 'angle']"), record_voltage=Default("False"),
-               quantizer=Default("'round'"), current_gain=Default("1"),
+               quantizer=Default("'floor'"), current_gain=Default("1"),
                current_offset=Default("0"), angle_offset=Default("0"), delay=Default("0"),
                record_start=Default("0"), time_origin=Default("0"),
                sigma_voltage=Default("0"), spike_rate=Default("0"), spike_min=Default("0.5"),

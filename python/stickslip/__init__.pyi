@@ -378,7 +378,7 @@ def synthesize(
     seed: int = 1,
     channels: Sequence[str] = ...,
     record_voltage: bool = False,
-    quantizer: str = 'round',
+    quantizer: str = 'floor',
     current_gain: float = 1,
     current_offset: float = 0,
     angle_offset: float = 0,

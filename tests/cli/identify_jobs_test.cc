@@ -282,6 +282,13 @@ TEST(IdentifyJob, ExampleRecoversTheRecipeParametersWithinThreeStandardErrors) {
   ASSERT_EQ(fit.size(), 1002u);  // header + 1001 samples
   EXPECT_EQ(fit[0], "t,current,current_fit,current_residual,angle,angle_fit,angle_residual");
   EXPECT_TRUE(fs::exists(dir / "out/identify.gp"));
+  // The resolved job ("scenario") is a job again: its trace path made
+  // absolute (it is relative to configs/), it validates.
+  nlohmann::json again = j["scenario"];
+  again["experiments"][0]["trace"] = (kSource / "data/trace_mu10_noisy.csv").string();
+  WriteFile(dir / "again.json", again.dump());
+  const CliResult v = RunCli(dir.path(), "validate again.json");
+  EXPECT_EQ(v.exit_code, 0) << v.err;
 }
 
 }  // namespace

@@ -1,12 +1,13 @@
 """examples/lab_workflow.py runs as a user would run it (non-interactive
 matplotlib backend) and finds what it says it finds."""
 
+import json
 import os
 import re
 import subprocess
 import sys
 
-from conftest import ROOT
+from conftest import ROOT, run_cli
 
 
 def test_lab_workflow(tmp_path):
@@ -17,8 +18,12 @@ def test_lab_workflow(tmp_path):
     out = p.stdout
     for png in ("fit.png", "design.png", "refit.png"):
         assert (tmp_path / png).stat().st_size > 10_000, png
-    # The recording's fit is the README's (configs/identify_example.json).
-    assert "mu   = 1.000237 +- 0.00018" in out
+    # The recording's fit is the CLI's of configs/identify_example.json (the
+    # README's): the same job through the package, the same seven digits.
+    cli = run_cli(ROOT / "configs" / "identify_example.json", tmp_path / "cli")
+    with open(tmp_path / "cli" / "result.json") as f:
+        mu = json.load(f)["parameters"]["mu"]
+    assert f"mu   = {mu['estimate']:.7g} +- {mu['std_error']:.2g}" in out, (out, cli.stderr)
     # Every refit within 3 SE of the parameters its recording was made with
     # (z-scores of a correct fit are ~N(0, 1); measured: |z| <= 0.4).
     z = [float(x) for x in re.findall(r"\(([+-][0-9.]+) SE from", out)]

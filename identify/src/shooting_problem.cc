@@ -50,9 +50,8 @@ StuckOptions StuckOptionsFor(const ExperimentData& x, const MultipleShootingOpti
   o.min_samples = std::max(2, static_cast<int>(std::lround(options.stick_min_duration / dt)));
   double scale = 0.0;
   for (double a : x.trace->angle) scale = std::max(scale, std::fabs(a));
-  // The data's own noise (not the weight, which may be a scale for exact
-  // data): exact data stick exactly, an encoder to the count.
-  o.range = StuckRange(EstimateNoiseSigma(x.trace->angle), scale);
+  o.range = StuckRange(
+      StuckNoiseSigma(x.trace->angle, x.fit_channel[1] ? x.sigma[1] : 0.0), scale);
   return o;
 }
 
@@ -545,6 +544,12 @@ void ShootingCeres::PrepareForEvaluation(bool evaluate_jacobians, bool /*new_poi
       error_ = "outside the bounds";
       return;
     }
+  }
+  if (StaticBelowKinetic(shooting_->experiments(), shooting_->slots(), x_->data())) {
+    // Rejected like a point outside the bounds: Ceres shrinks its step.
+    failed_ = true;
+    error_ = "mu_static below mu";
+    return;
   }
   if (!shooting_->Evaluate(x_->data(), evaluate_jacobians, &error_)) failed_ = true;
 }

@@ -132,6 +132,11 @@ int NearestSample(const std::vector<double>& t, double time) {
 
 }  // namespace
 
+double StuckNoiseSigma(const std::vector<double>& angle, double channel_sigma) {
+  const double sigma = EstimateNoiseSigma(angle);
+  return channel_sigma > 0.0 ? std::min(sigma, channel_sigma) : sigma;
+}
+
 double StuckRange(double sigma_angle, double angle_scale) {
   return 6.0 * sigma_angle + 1e-12 * (1.0 + std::fabs(angle_scale));
 }

@@ -27,7 +27,8 @@ bool CompareMotion(const std::vector<ExperimentData>& data, const std::vector<Sl
   for (size_t e = 0; e < data.size(); ++e) {
     const ExperimentData& x = data[e];
     if (!x.fit_channel[1]) continue;
-    const std::vector<char> stuck = StuckSamples(*x.trace, StuckOptionsFor(x, options.shooting));
+    const StuckOptions stuck_options = StuckOptionsFor(x, options.shooting);
+    const std::vector<char> stuck = StuckSamples(*x.trace, stuck_options);
     Scenario s = SlotScenario(x.scenario, static_cast<int>(e), slots, z.data());
     s.t_a = std::max(x.trace->t.back(), 1e-9);
     RecordOptions record = RecordOptions::None();
@@ -35,9 +36,15 @@ bool CompareMotion(const std::vector<ExperimentData>& data, const std::vector<Sl
     ++*simulations;
     const SimulationResult r = Simulate(s, options.simulator, record);
     if (!r.ok || r.trajectory.size() != stuck.size()) return false;
+    // The simulated angle through the same test as the data's (not its
+    // mode): a slow slip that the data's noise hides counts as stuck in both.
+    Trace simulated;
+    simulated.t = x.trace->t;
+    for (const Sample& q : r.trajectory) simulated.angle.push_back(q.alpha);
+    const std::vector<char> sim_stuck = StuckSamples(simulated, stuck_options);
     for (size_t i = 0; i < stuck.size(); ++i) {
       const bool data_moves = !stuck[i];
-      const bool sim_moves = r.trajectory[i].mode != Mode::kStick;
+      const bool sim_moves = !sim_stuck[i];
       ++m->samples;
       m->data_moving += data_moves;
       m->guess_moving += sim_moves;

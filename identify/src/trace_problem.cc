@@ -66,6 +66,17 @@ Scenario SlotScenario(const Scenario& base, int e, const std::vector<Slot>& slot
   return s;
 }
 
+bool StaticBelowKinetic(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
+                        const double* z) {
+  const bool fitted = std::any_of(slots.begin(), slots.end(),
+                                  [](const Slot& s) { return s.scenario_name == "mu_static"; });
+  for (size_t e = 0; fitted && e < data.size(); ++e) {
+    const ModelParameters m = SlotScenario(data[e].scenario, static_cast<int>(e), slots, z).model;
+    if (!m.stribeck() && !m.friction_field.active() && m.EffectiveMuStatic() < m.mu) return true;
+  }
+  return false;
+}
+
 SensorModel SlotSensors(const SensorModel& base, int e, const std::vector<Slot>& slots,
                         const double* z) {
   SensorModel m = base;

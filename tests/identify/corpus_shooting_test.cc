@@ -4,9 +4,11 @@
 // no single simulation follows a record past a few seconds. The truth is
 // the corpus manifest's.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,6 +29,9 @@ const fs::path kCorpus = STICKSLIP_REFERENCE_CORPUS_DIR;
 struct Recording {
   Experiment experiment;
   double mu{0.0}, b_m{0.0}, k_e{0.0};  // the truth
+  // The truth of every model parameter a test may fit, by name (mu, b_m,
+  // k_e, mu_static, c_v, v_stribeck).
+  std::map<std::string, double> truth;
 };
 
 // A recording of the corpus with its truth; the fit's scenario is the
@@ -43,8 +48,17 @@ Recording Load(const std::string& name) {
     r.mu = e["truth"]["model"]["friction"]["mu"].get<double>();
     r.b_m = params["b_m"].get<double>();
     r.k_e = params["k_e"].get<double>();
+    const nlohmann::json& friction = e["truth"]["model"]["friction"];
+    r.truth = {{"mu", r.mu}, {"b_m", r.b_m}, {"k_e", r.k_e},
+               {"mu_static", friction.value("mu_s", r.mu)},
+               {"c_v", params["c_v"].get<double>()},
+               {"v_stribeck", friction.value("stribeck_velocity", 0.0)}};
     Scenario& s = r.experiment.scenario;
     s.model.mu = r.mu;
+    s.model.c_v = r.truth["c_v"];
+    if (r.truth["mu_static"] != r.mu) s.model.mu_static = r.truth["mu_static"];
+    s.model.v_stribeck = r.truth["v_stribeck"];
+    s.model.stribeck_exponent = friction.value("stribeck_exponent", 2.0);
     const nlohmann::json& v = e["truth"]["voltage_from_first_sample"];
     s.voltage = VoltageProfile::Sine(v["v0"].get<double>(), v["v1"].get<double>(),
                                      v["omega_v"].get<double>());
@@ -226,6 +240,159 @@ TEST(CorpusChaotic, EncoderTenSecondsFromTheTruthAndFromAGuessThatNeverMoves) {
 
 TEST(CorpusChaotic, EncoderTwentySecondsFromAGuessThatNeverMoves) {
   ExpectEncoderFit(Load("chaos_mu25_20s_encoder_s1"), 1.3, true);
+}
+
+// ---- The job a lab user writes, by multiple shooting -----------------------------
+//
+// The guesses of the lab jobs (docs/identification.md, "On the independent
+// corpus"): mu 1.2, b_m 1.2e-4, k_e 0.065, put in the scenario as an
+// identify job's top-level keys put them (a fitted parameter without a guess
+// starts at the scenario's value: mu_static unset starts at mu's guess, c_v
+// at 0), the default nuisances (current offset and gain, delay), multiple
+// shooting forced. `extra`: fitted parameters beyond mu, b_m, k_e.
+FitOptions LabJob(Recording* r, const std::vector<std::string>& extra = {}) {
+  ModelParameters& m = r->experiment.scenario.model;
+  m.mu = 1.2;
+  m.b_m = 1.2e-4;
+  m.k_e = 0.065;
+  m.mu_static.reset();
+  m.c_v = 0.0;
+  FitOptions o;
+  o.method = FitMethod::kMultipleShooting;
+  o.parameters = DefaultFitParameters();
+  for (const std::string& name : extra) {
+    FitParameter p;
+    p.name = name;
+    o.parameters.push_back(p);
+  }
+  return o;
+}
+
+// Every fitted model parameter within 3 SE of the truth, and mu, b_m, k_e
+// within 5% (the acceptance of docs/identification.md; the SEs of c_v,
+// mu_static and v_stribeck are 0.5-5% of their values, so 3 SE is the
+// tighter bound there); adequate and identifiable (ExpectTrustworthy's
+// reasons). One line with the worst |z| for the docs' tables.
+void ExpectRecovered(const Recording& r, const FitReport& f, const std::string& what) {
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_TRUE(f.identifiable) << f.BriefReport();
+  EXPECT_TRUE(f.adequate) << f.BriefReport();
+  double worst = 0.0;
+  std::string worst_name;
+  for (const ParameterEstimate& p : f.parameters) {
+    const auto it = r.truth.find(p.name);
+    if (it == r.truth.end()) continue;
+    const double z = std::fabs(p.estimate - it->second) / p.std_error;
+    EXPECT_LE(z, 3.0) << p.name << "\n" << f.BriefReport();
+    if (p.name == "mu" || p.name == "b_m" || p.name == "k_e") {
+      EXPECT_LE(std::fabs(p.estimate / it->second - 1.0), 0.05) << p.name << "\n"
+                                                                 << f.BriefReport();
+    }
+    if (!(z <= worst)) worst = z, worst_name = p.name;
+  }
+  std::printf("%s: worst |z| %.2f (%s), adequate %d, %d windows, %ld simulations, %.1f s\n",
+              what.c_str(), worst, worst_name.c_str(), f.adequate ? 1 : 0, f.shooting.windows,
+              f.simulations, f.wall_seconds);
+}
+
+TEST(CorpusLowRate, HundredHertzRecordFromTheTruthAndFromLabGuesses) {
+  // mu = 0.8, a stable periodic orbit, 20 s at 100 Hz. Its stick episodes
+  // last 6-19 ms (0-2 samples), and at 10 ms sampling the angle's second
+  // differences are the motion's (0.044 rad against a stated 2e-3): a stick
+  // test from them took every slow sample for stick, started every window
+  // in stick with omega = 0 while the rig moved, and the windows could not
+  // join (b_m -> 0, residuals 12-40 times the noise) even from the truth.
+  Recording r = Load("o_mu08_100hz_s1");
+  {
+    SCOPED_TRACE("from the truth, sensors fixed");
+    FitOptions o = Options(r, 1.0, FitMethod::kMultipleShooting);
+    o.sensor_parameters = false;
+    const FitReport f = Fit({r.experiment}, o);
+    ExpectRecovered(r, f, "o_mu08_100hz_s1 from the truth");
+    // No window may start in stick: none is resolved at 100 Hz.
+    for (const WindowReport& w : f.shooting.window_list) EXPECT_FALSE(w.stick_start) << w.t_start;
+    // Joined to the continuity weight's 1% of the state scales (shooting.h).
+    EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+  }
+  {
+    SCOPED_TRACE("from the lab guesses, default nuisances");
+    const FitReport f = Fit({r.experiment}, LabJob(&r));
+    ExpectRecovered(r, f, "o_mu08_100hz_s1 from the lab guesses");
+    EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+  }
+}
+
+TEST(CorpusStaticFriction, MuStaticByMultipleShootingOnFiveSeeds) {
+  // mu_k = 1.5, mu_s = 1.95, 5 s. mu_static starts at mu's guess, where its
+  // column is zero on one side: a step below mu (every mu_s <= mu is the
+  // same model) used to take it to its bound 0 in the first iteration, with
+  // b_m -76%.
+  for (int seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Recording r = Load("g_static_friction_s" + std::to_string(seed));
+    const FitReport f = Fit({r.experiment}, LabJob(&r, {"mu_static"}));
+    ExpectRecovered(r, f, "g_static_friction_s" + std::to_string(seed) + " with mu_static");
+  }
+}
+
+TEST(CorpusStartSearch, AGuessSixTenthsOffOnA2048CountRecordTriggersTheSearch) {
+  // mu = 1.8, a 2048-count rounding encoder, 10 s, mu, b_m, k_e guessed x 0.6:
+  // the guess moves on 99% of the samples, the data on 62%; they disagree
+  // on 38% (StartSearchOptions::mismatch says where the threshold comes
+  // from). The search must run and the fit land within 3 SE.
+  Recording r = Load("m_mu18_encoder2048_round_s1");
+  FitOptions o = Options(r, 0.6, FitMethod::kMultipleShooting);
+  o.parameters[1].initial = 0.6 * r.b_m;
+  o.parameters[2].initial = 0.6 * r.k_e;
+  const FitReport f = Fit({r.experiment}, o);
+  ExpectRecovered(r, f, "m_mu18_encoder2048_round_s1 from x 0.6");
+  EXPECT_TRUE(f.start_search.triggered) << f.start_search.reason;
+  EXPECT_GT(f.start_search.mismatch, StartSearchOptions{}.mismatch);
+}
+
+TEST(CorpusFriction, ViscousCartByMultipleShooting) {
+  // c_v fitted on the viscous-cart record (mu = 1.6, c_v = 1 N s/m), seeds 1
+  // and 2.
+  for (int seed = 1; seed <= 2; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Recording r = Load("l_mu16_viscous_s" + std::to_string(seed));
+    const FitReport f = Fit({r.experiment}, LabJob(&r, {"c_v"}));
+    ExpectRecovered(r, f, "l_mu16_viscous_s" + std::to_string(seed) + " with c_v");
+  }
+}
+
+TEST(CorpusFriction, StribeckByMultipleShooting) {
+  // mu_static and v_stribeck fitted on the Stribeck record (mu = 1.2,
+  // mu_s = 1.6, v_s = 0.01 m/s, guessed 0.02; exponent 2, stated), seeds 1
+  // and 2.
+  for (int seed = 1; seed <= 2; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Recording r = Load("stribeck_s" + std::to_string(seed));
+    const FitOptions o = LabJob(&r, {"mu_static", "v_stribeck"});
+    r.experiment.scenario.model.v_stribeck = 0.02;
+    const FitReport f = Fit({r.experiment}, o);
+    ExpectRecovered(r, f, "stribeck_s" + std::to_string(seed) + " with mu_static, v_stribeck");
+  }
+}
+
+TEST(CorpusExperiments, TwoRecordsAsTwoExperiments) {
+  // The mu = 1.5 orbit read twice, by a Gaussian angle sensor and by a
+  // 1000-count floor encoder (the base and a_encoder cases, seed 1): the
+  // physical parameters are shared, the sensor nuisances per experiment.
+  // Recovered, and every SE of mu, b_m, k_e below that of the first record
+  // alone (twice the data of the same orbit).
+  Recording a = Load("base_s1");
+  Recording b = Load("a_encoder_s1");
+  const FitOptions o = LabJob(&a);
+  LabJob(&b);
+  const FitReport both = Fit({a.experiment, b.experiment}, o);
+  ExpectRecovered(a, both, "base_s1 + a_encoder_s1");
+  const FitReport one = Fit({a.experiment}, o);
+  ASSERT_TRUE(one.ok) << one.message;
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_LT(both.parameters[k].std_error, one.parameters[k].std_error)
+        << both.parameters[k].name;
+  }
 }
 
 }  // namespace

@@ -102,6 +102,30 @@ TEST(WindowPlan, StartsInsideStickRunsWithTheirMeanAngle) {
   EXPECT_EQ(w[1].end, 801);
 }
 
+TEST(WindowPlan, StickTestAtOneHundredHertzUsesTheStatedNoise) {
+  // mu = 0.8 at 100 Hz: the angle's second differences are the motion's
+  // (its sampling is coarse against the 0.2 s voltage period), many times
+  // the angle noise. A stuck run is constant within 6 sd of the noise the
+  // fit states, not of that estimate, or a fast slip reads as stick.
+  const double sigma = 2e-3;
+  const Experiment e = Synthesized(0.8, 4.0, 100, 0.05, sigma, 7);
+  EXPECT_GT(EstimateNoiseSigma(e.trace.angle), 10.0 * sigma);
+  const double noise = internal::StuckNoiseSigma(e.trace.angle, sigma);
+  EXPECT_EQ(noise, sigma);
+  // Without a stated sd the data's estimate stays (exact data, encoders).
+  EXPECT_EQ(internal::StuckNoiseSigma(e.trace.angle, 0.0), EstimateNoiseSigma(e.trace.angle));
+  // Stick at mu = 0.8 lasts 6-19 ms: with that range only the stops and
+  // their slow neighbours are stuck (measured 13% of the corpus' 100 Hz
+  // record; the estimate's range made it 43%).
+  internal::StuckOptions o;
+  o.min_samples = 2;  // 10 ms (MultipleShootingOptions::stick_min_duration)
+  o.range = internal::StuckRange(noise, 1e3);
+  const std::vector<char> stuck = internal::StuckSamples(e.trace, o);
+  long n = 0;
+  for (char c : stuck) n += c;
+  EXPECT_LT(static_cast<double>(n) / static_cast<double>(stuck.size()), 0.25);
+}
+
 // ---- Multiple shooting on a synthesised record --------------------------------
 
 // Multiple shooting with 0.5 s windows from guesses 10% off at mu = 1.5.

@@ -10,9 +10,9 @@
 // guess once (single shooting from the scenario's initial state) and
 // compares its motion with the data's: a sample "moves" when it is not in a
 // stuck run of the angle (shooting.h: constant within the noise for 10 ms),
-// for the simulation when its mode is slip. If the guess never moves while
-// the data do, or the two disagree on more than `mismatch` of the samples,
-// the search runs:
+// the data's and the simulated angle's alike (a slow slip within the noise
+// is stuck in both). If the guess never moves while the data do, or the two
+// disagree on more than `mismatch` of the samples, the search runs:
 //
 //   candidates: for each fitted model parameter in turn, `scan_points`
 //   values log-spaced over [guess / scan_factor, guess x scan_factor]
@@ -42,7 +42,11 @@ namespace stickslip::identify {
 
 struct StartSearchOptions {
   bool enabled{true};
-  double mismatch{0.4};     // fraction of samples, in (0, 1]
+  // Fraction of samples, in (0, 1]. Measured on 11 corpus records
+  // (docs/identification.md): guesses 10% off (mu, b_m, k_e x 0.9 or x 1.1)
+  // disagree on at most 0.18 of the samples, guesses x 0.6 on 0.21-0.38
+  // (0.13-0.18 on the 100 Hz and the mu = 2.5 records).
+  double mismatch{0.2};
   int scan_points{16};      // per parameter, >= 2
   double scan_factor{4.0};  // > 1
   double window{0.25};      // [s], > 0

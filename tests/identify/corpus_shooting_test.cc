@@ -1,8 +1,11 @@
-// Multiple shooting on long chaotic records made by the independent
-// reference simulator (tests/reference/, CTest fixture reference_corpus):
+// Multiple shooting on records made by the independent reference simulator
+// (tests/reference/, CTest fixture reference_corpus). The long chaotic ones:
 // mu = 2.5 in the paper's set-up, largest Lyapunov exponent 4.4 /s, so that
-// no single simulation follows a record past a few seconds. The truth is
-// the corpus manifest's.
+// no single simulation follows a record past a few seconds. And the job a
+// lab user writes where single shooting works too: a 100 Hz record, static,
+// viscous and Stribeck friction fitted, two records as two experiments, a
+// guess far enough off to need the start search. The truth is the corpus
+// manifest's.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -15,9 +15,10 @@ stickslip_add_test(identify_tests
 # the shifted voltage).
 target_include_directories(identify_tests PRIVATE ${PROJECT_SOURCE_DIR}/identify/src)
 
-# Multiple shooting on the independent corpus' long chaotic records: needs
-# the reference_corpus fixture (tests/reference/tests.cmake) and reads
-# recordings with the CLI's trace reader.
+# Multiple shooting on the independent corpus' records (long chaotic ones,
+# 100 Hz, static, viscous and Stribeck friction, two experiments): needs the
+# reference_corpus fixture (tests/reference/tests.cmake) and reads
+# recordings with the CLI's trace reader. Label identify_corpus_tests.
 add_executable(identify_corpus_tests ${CMAKE_CURRENT_LIST_DIR}/corpus_shooting_test.cc)
 target_link_libraries(identify_corpus_tests PRIVATE stickslip::identify stickslip::jobs
                       GTest::gtest GTest::gtest_main)
@@ -25,4 +26,5 @@ target_compile_definitions(identify_corpus_tests PRIVATE
   STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
 gtest_discover_tests(identify_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus)
+                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus
+                                LABELS identify_corpus_tests)

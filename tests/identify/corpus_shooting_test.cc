@@ -325,6 +325,31 @@ TEST(CorpusLowRate, HundredHertzRecordFromTheTruthAndFromLabGuesses) {
   }
 }
 
+// Every k-th sample of a trace (a 1 kHz record read at 1/k of the rate).
+Trace Decimated(const Trace& t, size_t k) {
+  Trace d;
+  for (size_t i = 0; i < t.size(); i += k) {
+    d.t.push_back(t.t[i]);
+    if (t.has_current()) d.current.push_back(t.current[i]);
+    if (t.has_angle()) d.angle.push_back(t.angle[i]);
+    if (t.has_voltage()) d.voltage.push_back(t.voltage[i]);
+  }
+  return d;
+}
+
+TEST(CorpusLowRate, AChaoticRecordReadAtOneHundredHertz) {
+  // mu = 1.1 (lambda ~ 1.8 1/s: a perturbation grows e^18-fold over the
+  // 10 s), the 1 kHz coverage record read at every tenth sample: a record
+  // that needs multiple shooting, at 100 Hz. With the stick test on the
+  // second differences every window started in stick and the fit ended at
+  // b_m = 0, 22 SE off, not adequate.
+  Recording r = Load("cov_mu11_10s_s1");
+  r.experiment.trace = Decimated(r.experiment.trace, 10);
+  const FitReport f = Fit({r.experiment}, LabJob(&r));
+  ExpectRecovered(r, f, "cov_mu11_10s_s1 at 100 Hz from the lab guesses");
+  EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+}
+
 TEST(CorpusStaticFriction, MuStaticByMultipleShootingOnFiveSeeds) {
   // mu_k = 1.5, mu_s = 1.95, 5 s. mu_static starts at mu's guess, where its
   // column is zero on one side: a step below mu (every mu_s <= mu is the

@@ -32,8 +32,7 @@ std::vector<char> StuckSamples(const Trace& trace, const StuckOptions& options);
 // differences (not the channel's weight, which may be a scale for exact
 // data: exact data stick exactly, an encoder to the count), but at most
 // `channel_sigma` when that is > 0: where the sampling is coarse the second
-// differences are the motion's (at 100 Hz 0.044 rad against a stated 2e-3,
-// and every slip slower than 26 rad/s read as stick).
+// differences are the motion's, and a fast slip would read as stick.
 double StuckNoiseSigma(const std::vector<double>& angle, double channel_sigma);
 
 // The angle range a stuck run of Gaussian angle noise sd `sigma_angle`

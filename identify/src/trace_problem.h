@@ -120,10 +120,9 @@ struct ExperimentData {
 // experiment whose friction has no Stribeck law. The holding capacity is
 // max(mu_s, mu) there, so every mu_s <= mu is the same model: a flat
 // region where mu_static's column is zero, which a fit that steps into it
-// does not leave (measured: multiple shooting from mu_s = 1.1 mu's guess,
-// 1.32, took mu_s to 0 in its first step). A fit rejects such a point as it
-// rejects one outside the bounds. (With a Stribeck law mu_s < mu is a
-// different model, friction rising with speed, and is not rejected.)
+// does not leave. A fit rejects such a point as it rejects one outside the
+// bounds. (With a Stribeck law mu_s < mu is a different model, friction
+// rising with speed, and is not rejected.)
 bool StaticBelowKinetic(const std::vector<ExperimentData>& data, const std::vector<Slot>& slots,
                         const double* z);
 

@@ -252,14 +252,17 @@ TEST(CorpusChaotic, EncoderTwentySecondsFromAGuessThatNeverMoves) {
 // identify job's top-level keys put them (a fitted parameter without a guess
 // starts at the scenario's value: mu_static unset starts at mu's guess, c_v
 // at 0), the default nuisances (current offset and gain, delay), multiple
-// shooting forced. `extra`: fitted parameters beyond mu, b_m, k_e.
-FitOptions LabJob(Recording* r, const std::vector<std::string>& extra = {}) {
+// shooting forced. `extra`: fitted parameters beyond mu, b_m, k_e;
+// v_stribeck: the Stribeck velocity the job states (0: no Stribeck law).
+FitOptions LabJob(Recording* r, const std::vector<std::string>& extra = {},
+                  double v_stribeck = 0.0) {
   ModelParameters& m = r->experiment.scenario.model;
   m.mu = 1.2;
   m.b_m = 1.2e-4;
   m.k_e = 0.065;
   m.mu_static.reset();
   m.c_v = 0.0;
+  m.v_stribeck = v_stribeck;
   FitOptions o;
   o.method = FitMethod::kMultipleShooting;
   o.parameters = DefaultFitParameters();
@@ -298,13 +301,29 @@ void ExpectRecovered(const Recording& r, const FitReport& f, const std::string& 
               f.simulations, f.wall_seconds);
 }
 
+// The lab job with `extra` fitted (and v_stribeck stated) on seeds 1 ..
+// `seeds` of corpus case `name`, each recovered (ExpectRecovered).
+void ExpectSeedsRecovered(const std::string& name, int seeds,
+                          const std::vector<std::string>& extra, double v_stribeck = 0.0) {
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::string record = name + "_s" + std::to_string(seed);
+    SCOPED_TRACE(record);
+    Recording r = Load(record);
+    const FitReport f = Fit({r.experiment}, LabJob(&r, extra, v_stribeck));
+    std::string fitted;
+    for (const std::string& x : extra) fitted += " " + x;
+    ExpectRecovered(r, f, record + " with" + fitted);
+  }
+}
+
 TEST(CorpusLowRate, HundredHertzRecordFromTheTruthAndFromLabGuesses) {
   // mu = 0.8, a stable periodic orbit, 20 s at 100 Hz. Its stick episodes
   // last 6-19 ms (0-2 samples), and at 10 ms sampling the angle's second
   // differences are the motion's (0.044 rad against a stated 2e-3): a stick
-  // test from them took every slow sample for stick, started every window
-  // in stick with omega = 0 while the rig moved, and the windows could not
-  // join (b_m -> 0, residuals 12-40 times the noise) even from the truth.
+  // test from them takes slips up to ~26 rad/s for stick and starts every
+  // window in stick with omega = 0 while the rig moves; the windows then
+  // cannot join (b_m -> 0, residuals 12-40 times the noise) even from the
+  // truth.
   Recording r = Load("o_mu08_100hz_s1");
   {
     SCOPED_TRACE("from the truth, sensors fixed");
@@ -340,9 +359,9 @@ Trace Decimated(const Trace& t, size_t k) {
 TEST(CorpusLowRate, AChaoticRecordReadAtOneHundredHertz) {
   // mu = 1.1 (lambda ~ 1.8 1/s: a perturbation grows e^18-fold over the
   // 10 s), the 1 kHz coverage record read at every tenth sample: a record
-  // that needs multiple shooting, at 100 Hz. With the stick test on the
-  // second differences every window started in stick and the fit ended at
-  // b_m = 0, 22 SE off, not adequate.
+  // that needs multiple shooting, at 100 Hz. A stick test on the second
+  // differences starts every window in stick (the fit then ends at b_m = 0,
+  // 22 SE off, not adequate).
   Recording r = Load("cov_mu11_10s_s1");
   r.experiment.trace = Decimated(r.experiment.trace, 10);
   const FitReport f = Fit({r.experiment}, LabJob(&r));
@@ -353,14 +372,9 @@ TEST(CorpusLowRate, AChaoticRecordReadAtOneHundredHertz) {
 TEST(CorpusStaticFriction, MuStaticByMultipleShootingOnFiveSeeds) {
   // mu_k = 1.5, mu_s = 1.95, 5 s. mu_static starts at mu's guess, where its
   // column is zero on one side: a step below mu (every mu_s <= mu is the
-  // same model) used to take it to its bound 0 in the first iteration, with
-  // b_m -76%.
-  for (int seed = 1; seed <= 5; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    Recording r = Load("g_static_friction_s" + std::to_string(seed));
-    const FitReport f = Fit({r.experiment}, LabJob(&r, {"mu_static"}));
-    ExpectRecovered(r, f, "g_static_friction_s" + std::to_string(seed) + " with mu_static");
-  }
+  // same model), unless rejected, takes it to its bound 0 in the first
+  // iteration, and b_m ends -95%.
+  ExpectSeedsRecovered("g_static_friction", 5, {"mu_static"});
 }
 
 TEST(CorpusStartSearch, AGuessSixTenthsOffOnA2048CountRecordTriggersTheSearch) {
@@ -381,26 +395,14 @@ TEST(CorpusStartSearch, AGuessSixTenthsOffOnA2048CountRecordTriggersTheSearch) {
 TEST(CorpusFriction, ViscousCartByMultipleShooting) {
   // c_v fitted on the viscous-cart record (mu = 1.6, c_v = 1 N s/m), seeds 1
   // and 2.
-  for (int seed = 1; seed <= 2; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    Recording r = Load("l_mu16_viscous_s" + std::to_string(seed));
-    const FitReport f = Fit({r.experiment}, LabJob(&r, {"c_v"}));
-    ExpectRecovered(r, f, "l_mu16_viscous_s" + std::to_string(seed) + " with c_v");
-  }
+  ExpectSeedsRecovered("l_mu16_viscous", 2, {"c_v"});
 }
 
 TEST(CorpusFriction, StribeckByMultipleShooting) {
   // mu_static and v_stribeck fitted on the Stribeck record (mu = 1.2,
-  // mu_s = 1.6, v_s = 0.01 m/s, guessed 0.02; exponent 2, stated), seeds 1
-  // and 2.
-  for (int seed = 1; seed <= 2; ++seed) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    Recording r = Load("stribeck_s" + std::to_string(seed));
-    const FitOptions o = LabJob(&r, {"mu_static", "v_stribeck"});
-    r.experiment.scenario.model.v_stribeck = 0.02;
-    const FitReport f = Fit({r.experiment}, o);
-    ExpectRecovered(r, f, "stribeck_s" + std::to_string(seed) + " with mu_static, v_stribeck");
-  }
+  // mu_s = 1.6, v_s = 0.01 m/s, stated as a guess of 0.02; exponent 2, as
+  // the truth), seeds 1 and 2.
+  ExpectSeedsRecovered("stribeck", 2, {"mu_static", "v_stribeck"}, 0.02);
 }
 
 TEST(CorpusExperiments, TwoRecordsAsTwoExperiments) {

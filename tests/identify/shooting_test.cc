@@ -115,8 +115,8 @@ TEST(WindowPlan, StickTestAtOneHundredHertzUsesTheStatedNoise) {
   // Without a stated sd the data's estimate stays (exact data, encoders).
   EXPECT_EQ(internal::StuckNoiseSigma(e.trace.angle, 0.0), EstimateNoiseSigma(e.trace.angle));
   // Stick at mu = 0.8 lasts 6-19 ms: with that range only the stops and
-  // their slow neighbours are stuck (measured 13% of the corpus' 100 Hz
-  // record; the estimate's range made it 43%).
+  // their slow neighbours are stuck (13% of the corpus' 100 Hz record; 43%
+  // with the estimate's range).
   internal::StuckOptions o;
   o.min_samples = 2;  // 10 ms (MultipleShootingOptions::stick_min_duration)
   o.range = internal::StuckRange(noise, 1e3);

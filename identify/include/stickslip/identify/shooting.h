@@ -25,9 +25,10 @@
 // single-shooting cost.
 //
 // A window that starts inside a stick episode of the data (angle constant
-// within the noise over at least 10 ms around its start) has omega_w = 0
-// fixed: its state is (alpha_w, c_w), and the simulator decides stick or
-// slip at omega = 0 as usual. Boundaries are moved (by up to a third of a
+// within 6 sd of its noise over at least 10 ms around its start; the sd the
+// data's own, at most the stated one) has omega_w = 0 fixed: its state is
+// (alpha_w, c_w), and the simulator decides stick or slip at omega = 0 as
+// usual. Boundaries are moved (by up to a third of a
 // window) into stick episodes, where the state is the frozen angle (the
 // mean of the run, well determined) and a current that relaxes within
 // l/r = 0.6 ms, or else to the fastest slip nearby, where the direction of

@@ -42,10 +42,8 @@ namespace stickslip::identify {
 
 struct StartSearchOptions {
   bool enabled{true};
-  // Fraction of samples, in (0, 1]. Measured on 11 corpus records
-  // (docs/identification.md): guesses 10% off (mu, b_m, k_e x 0.9 or x 1.1)
-  // disagree on at most 0.18 of the samples, guesses x 0.6 on 0.21-0.38
-  // (0.13-0.18 on the 100 Hz and the mu = 2.5 records).
+  // Fraction of samples, in (0, 1]: between what guesses 10% off and 40%
+  // off disagree on (docs/identification.md, "The start search's trigger").
   double mismatch{0.2};
   int scan_points{16};      // per parameter, >= 2
   double scan_factor{4.0};  // > 1

@@ -1,12 +1,17 @@
-// Multiple shooting on long chaotic records made by the independent
-// reference simulator (tests/reference/, CTest fixture reference_corpus):
+// Multiple shooting on records made by the independent reference simulator
+// (tests/reference/, CTest fixture reference_corpus). The long chaotic ones:
 // mu = 2.5 in the paper's set-up, largest Lyapunov exponent 4.4 /s, so that
-// no single simulation follows a record past a few seconds. The truth is
-// the corpus manifest's.
+// no single simulation follows a record past a few seconds. And the job a
+// lab user writes where single shooting works too: a 100 Hz record, static,
+// viscous and Stribeck friction fitted, two records as two experiments, a
+// guess far enough off to need the start search. The truth is the corpus
+// manifest's.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,6 +32,9 @@ const fs::path kCorpus = STICKSLIP_REFERENCE_CORPUS_DIR;
 struct Recording {
   Experiment experiment;
   double mu{0.0}, b_m{0.0}, k_e{0.0};  // the truth
+  // The truth of every model parameter a test may fit, by name (mu, b_m,
+  // k_e, mu_static, c_v, v_stribeck).
+  std::map<std::string, double> truth;
 };
 
 // A recording of the corpus with its truth; the fit's scenario is the
@@ -43,8 +51,17 @@ Recording Load(const std::string& name) {
     r.mu = e["truth"]["model"]["friction"]["mu"].get<double>();
     r.b_m = params["b_m"].get<double>();
     r.k_e = params["k_e"].get<double>();
+    const nlohmann::json& friction = e["truth"]["model"]["friction"];
+    r.truth = {{"mu", r.mu}, {"b_m", r.b_m}, {"k_e", r.k_e},
+               {"mu_static", friction.value("mu_s", r.mu)},
+               {"c_v", params["c_v"].get<double>()},
+               {"v_stribeck", friction.value("stribeck_velocity", 0.0)}};
     Scenario& s = r.experiment.scenario;
     s.model.mu = r.mu;
+    s.model.c_v = r.truth["c_v"];
+    if (r.truth["mu_static"] != r.mu) s.model.mu_static = r.truth["mu_static"];
+    s.model.v_stribeck = r.truth["v_stribeck"];
+    s.model.stribeck_exponent = friction.value("stribeck_exponent", 2.0);
     const nlohmann::json& v = e["truth"]["voltage_from_first_sample"];
     s.voltage = VoltageProfile::Sine(v["v0"].get<double>(), v["v1"].get<double>(),
                                      v["omega_v"].get<double>());
@@ -226,6 +243,186 @@ TEST(CorpusChaotic, EncoderTenSecondsFromTheTruthAndFromAGuessThatNeverMoves) {
 
 TEST(CorpusChaotic, EncoderTwentySecondsFromAGuessThatNeverMoves) {
   ExpectEncoderFit(Load("chaos_mu25_20s_encoder_s1"), 1.3, true);
+}
+
+// ---- The job a lab user writes, by multiple shooting -----------------------------
+//
+// The guesses of the lab jobs (docs/identification.md, "On the independent
+// corpus"): mu 1.2, b_m 1.2e-4, k_e 0.065, put in the scenario as an
+// identify job's top-level keys put them (a fitted parameter without a guess
+// starts at the scenario's value: mu_static unset starts at mu's guess, c_v
+// at 0), the default nuisances (current offset and gain, delay), multiple
+// shooting forced. `extra`: fitted parameters beyond mu, b_m, k_e;
+// v_stribeck: the Stribeck velocity the job states (0: no Stribeck law).
+FitOptions LabJob(Recording* r, const std::vector<std::string>& extra = {},
+                  double v_stribeck = 0.0) {
+  ModelParameters& m = r->experiment.scenario.model;
+  m.mu = 1.2;
+  m.b_m = 1.2e-4;
+  m.k_e = 0.065;
+  m.mu_static.reset();
+  m.c_v = 0.0;
+  m.v_stribeck = v_stribeck;
+  FitOptions o;
+  o.method = FitMethod::kMultipleShooting;
+  o.parameters = DefaultFitParameters();
+  for (const std::string& name : extra) {
+    FitParameter p;
+    p.name = name;
+    o.parameters.push_back(p);
+  }
+  return o;
+}
+
+// Every fitted model parameter within 3 SE of the truth, and mu, b_m, k_e
+// within 5% (the acceptance of docs/identification.md; the SEs of c_v,
+// mu_static and v_stribeck are 0.5-5% of their values, so 3 SE is the
+// tighter bound there); adequate and identifiable (ExpectTrustworthy's
+// reasons). One line with the worst |z| for the docs' tables.
+void ExpectRecovered(const Recording& r, const FitReport& f, const std::string& what) {
+  ASSERT_TRUE(f.ok) << f.message;
+  EXPECT_TRUE(f.identifiable) << f.BriefReport();
+  EXPECT_TRUE(f.adequate) << f.BriefReport();
+  double worst = 0.0;
+  std::string worst_name;
+  for (const ParameterEstimate& p : f.parameters) {
+    const auto it = r.truth.find(p.name);
+    if (it == r.truth.end()) continue;
+    const double z = std::fabs(p.estimate - it->second) / p.std_error;
+    EXPECT_LE(z, 3.0) << p.name << "\n" << f.BriefReport();
+    if (p.name == "mu" || p.name == "b_m" || p.name == "k_e") {
+      EXPECT_LE(std::fabs(p.estimate / it->second - 1.0), 0.05) << p.name << "\n"
+                                                                 << f.BriefReport();
+    }
+    if (!(z <= worst)) worst = z, worst_name = p.name;
+  }
+  std::printf("%s: worst |z| %.2f (%s), adequate %d, %d windows, %ld simulations, %.1f s\n",
+              what.c_str(), worst, worst_name.c_str(), f.adequate ? 1 : 0, f.shooting.windows,
+              f.simulations, f.wall_seconds);
+}
+
+// The lab job with `extra` fitted (and v_stribeck stated) on seeds 1 ..
+// `seeds` of corpus case `name`, each recovered (ExpectRecovered).
+void ExpectSeedsRecovered(const std::string& name, int seeds,
+                          const std::vector<std::string>& extra, double v_stribeck = 0.0) {
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::string record = name + "_s" + std::to_string(seed);
+    SCOPED_TRACE(record);
+    Recording r = Load(record);
+    const FitReport f = Fit({r.experiment}, LabJob(&r, extra, v_stribeck));
+    std::string fitted;
+    for (const std::string& x : extra) fitted += " " + x;
+    ExpectRecovered(r, f, record + " with" + fitted);
+  }
+}
+
+TEST(CorpusLowRate, HundredHertzRecordFromTheTruthAndFromLabGuesses) {
+  // mu = 0.8, a stable periodic orbit, 20 s at 100 Hz. Its stick episodes
+  // last 6-19 ms (0-2 samples), and at 10 ms sampling the angle's second
+  // differences are the motion's (0.044 rad against a stated 2e-3): a stick
+  // test from them takes slips up to ~26 rad/s for stick and starts every
+  // window in stick with omega = 0 while the rig moves; the windows then
+  // cannot join (b_m -> 0, residuals 12-40 times the noise) even from the
+  // truth.
+  Recording r = Load("o_mu08_100hz_s1");
+  {
+    SCOPED_TRACE("from the truth, sensors fixed");
+    FitOptions o = Options(r, 1.0, FitMethod::kMultipleShooting);
+    o.sensor_parameters = false;
+    const FitReport f = Fit({r.experiment}, o);
+    ExpectRecovered(r, f, "o_mu08_100hz_s1 from the truth");
+    // No window may start in stick: none is resolved at 100 Hz.
+    for (const WindowReport& w : f.shooting.window_list) EXPECT_FALSE(w.stick_start) << w.t_start;
+    // Joined to the continuity weight's 1% of the state scales (shooting.h).
+    EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+  }
+  {
+    SCOPED_TRACE("from the lab guesses, default nuisances");
+    const FitReport f = Fit({r.experiment}, LabJob(&r));
+    ExpectRecovered(r, f, "o_mu08_100hz_s1 from the lab guesses");
+    EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+  }
+}
+
+// Every k-th sample of a trace (a 1 kHz record read at 1/k of the rate).
+Trace Decimated(const Trace& t, size_t k) {
+  Trace d;
+  for (size_t i = 0; i < t.size(); i += k) {
+    d.t.push_back(t.t[i]);
+    if (t.has_current()) d.current.push_back(t.current[i]);
+    if (t.has_angle()) d.angle.push_back(t.angle[i]);
+    if (t.has_voltage()) d.voltage.push_back(t.voltage[i]);
+  }
+  return d;
+}
+
+TEST(CorpusLowRate, AChaoticRecordReadAtOneHundredHertz) {
+  // mu = 1.1 (lambda ~ 1.8 1/s: a perturbation grows e^18-fold over the
+  // 10 s), the 1 kHz coverage record read at every tenth sample: a record
+  // that needs multiple shooting, at 100 Hz. A stick test on the second
+  // differences starts every window in stick (the fit then ends at b_m = 0,
+  // 22 SE off, not adequate).
+  Recording r = Load("cov_mu11_10s_s1");
+  r.experiment.trace = Decimated(r.experiment.trace, 10);
+  const FitReport f = Fit({r.experiment}, LabJob(&r));
+  ExpectRecovered(r, f, "cov_mu11_10s_s1 at 100 Hz from the lab guesses");
+  EXPECT_LT(f.shooting.max_defect, 0.1) << f.BriefReport();
+}
+
+TEST(CorpusStaticFriction, MuStaticByMultipleShootingOnFiveSeeds) {
+  // mu_k = 1.5, mu_s = 1.95, 5 s. mu_static starts at mu's guess, where its
+  // column is zero on one side: a step below mu (every mu_s <= mu is the
+  // same model), unless rejected, takes it to its bound 0 in the first
+  // iteration, and b_m ends -95%.
+  ExpectSeedsRecovered("g_static_friction", 5, {"mu_static"});
+}
+
+TEST(CorpusStartSearch, AGuessSixTenthsOffOnA2048CountRecordTriggersTheSearch) {
+  // mu = 1.8, a 2048-count rounding encoder, 10 s, mu, b_m, k_e guessed x 0.6:
+  // the guess moves on 99% of the samples, the data on 62%; they disagree
+  // on 38% (StartSearchOptions::mismatch says where the threshold comes
+  // from). The search must run and the fit land within 3 SE.
+  Recording r = Load("m_mu18_encoder2048_round_s1");
+  FitOptions o = Options(r, 0.6, FitMethod::kMultipleShooting);
+  o.parameters[1].initial = 0.6 * r.b_m;
+  o.parameters[2].initial = 0.6 * r.k_e;
+  const FitReport f = Fit({r.experiment}, o);
+  ExpectRecovered(r, f, "m_mu18_encoder2048_round_s1 from x 0.6");
+  EXPECT_TRUE(f.start_search.triggered) << f.start_search.reason;
+  EXPECT_GT(f.start_search.mismatch, StartSearchOptions{}.mismatch);
+}
+
+TEST(CorpusFriction, ViscousCartByMultipleShooting) {
+  // c_v fitted on the viscous-cart record (mu = 1.6, c_v = 1 N s/m), seeds 1
+  // and 2.
+  ExpectSeedsRecovered("l_mu16_viscous", 2, {"c_v"});
+}
+
+TEST(CorpusFriction, StribeckByMultipleShooting) {
+  // mu_static and v_stribeck fitted on the Stribeck record (mu = 1.2,
+  // mu_s = 1.6, v_s = 0.01 m/s, stated as a guess of 0.02; exponent 2, as
+  // the truth), seeds 1 and 2.
+  ExpectSeedsRecovered("stribeck", 2, {"mu_static", "v_stribeck"}, 0.02);
+}
+
+TEST(CorpusExperiments, TwoRecordsAsTwoExperiments) {
+  // The mu = 1.5 orbit read twice, by a Gaussian angle sensor and by a
+  // 1000-count floor encoder (the base and a_encoder cases, seed 1): the
+  // physical parameters are shared, the sensor nuisances per experiment.
+  // Recovered, and every SE of mu, b_m, k_e below that of the first record
+  // alone (twice the data of the same orbit).
+  Recording a = Load("base_s1");
+  Recording b = Load("a_encoder_s1");
+  const FitOptions o = LabJob(&a);
+  LabJob(&b);
+  const FitReport both = Fit({a.experiment, b.experiment}, o);
+  ExpectRecovered(a, both, "base_s1 + a_encoder_s1");
+  const FitReport one = Fit({a.experiment}, o);
+  ASSERT_TRUE(one.ok) << one.message;
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_LT(both.parameters[k].std_error, one.parameters[k].std_error)
+        << both.parameters[k].name;
+  }
 }
 
 }  // namespace

@@ -221,7 +221,7 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
     o = PaperSimulatorOptions();
   }
   ReadEnum(*solver, "method",
-           {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+           {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
             Method::kArkodeDormandPrince54, Method::kCvodeBdf, Method::kCvodeAdams},
            MethodName, &o.method);
   solver->ReadNumber("rtol", &o.rtol);

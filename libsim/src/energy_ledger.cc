@@ -24,15 +24,28 @@ void AddPowers(const Flow& f, double t, const double* y, double weight, EnergyLe
 void AddStepIntegrals(const Flow& flow, Integrator* integrator, double a, double b,
                       EnergyLedger* e) {
   if (!(b > a)) return;
-  static const double kNode = std::sqrt(0.6);  // nodes 0, +-sqrt(3/5) on [-1, 1]
-  static const double kNodes[3] = {-kNode, 0.0, kNode};
-  static const double kWeights[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  // Gauss-Legendre nodes and weights on [-1, 1]: 3 points, or 8.
+  static const double kNode3 = std::sqrt(0.6);
+  static const double kNodes3[3] = {-kNode3, 0.0, kNode3};
+  static const double kWeights3[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  static const double kNodes8[8] = {
+      -0.9602898564975362316835609, -0.7966664774136267395915539, -0.525532409916328985817739,
+      -0.1834346424956498049394761, 0.1834346424956498049394761,  0.525532409916328985817739,
+      0.7966664774136267395915539,  0.9602898564975362316835609};
+  static const double kWeights8[8] = {
+      0.1012285362903762591525314, 0.222381034453374470544356, 0.3137066458778872873379622,
+      0.3626837833783619829651504, 0.3626837833783619829651504, 0.3137066458778872873379622,
+      0.222381034453374470544356,  0.1012285362903762591525314};
+  const bool eight = integrator->QuadratureNodes() >= 8;
+  const int n = eight ? 8 : 3;
+  const double* nodes = eight ? kNodes8 : kNodes3;
+  const double* weights = eight ? kWeights8 : kWeights3;
   const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-  for (int k = 0; k < 3; ++k) {
-    const double t = mid + half * kNodes[k];
+  for (int k = 0; k < n; ++k) {
+    const double t = mid + half * nodes[k];
     double y[kStateSize] = {};
     integrator->Interpolate(t, y);
-    AddPowers(flow, t, y, half * kWeights[k], e);
+    AddPowers(flow, t, y, half * weights[k], e);
   }
 }
 

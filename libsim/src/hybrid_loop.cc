@@ -52,6 +52,7 @@ bool HybridLoop::ChargeBudget() {
 }
 
 void HybridLoop::Execute(double t0, const double* y0) {
+  integrators_.Select(sc_);
   system_.Configure(sc_, integrators_.capabilities().splits_half_turns);
   integrators_.BeginRun(sc_, opt_);
   std::copy(y0, y0 + kStateSize, y_);

@@ -17,6 +17,7 @@ namespace stickslip {
 const char* MethodName(Method m) {
   switch (m) {
     case Method::kDop853: return "dop853";
+    case Method::kTaylor: return "taylor";
     case Method::kArkodeFehlberg78: return "fehlberg78";
     case Method::kArkodeVerner65: return "verner65";
     case Method::kArkodeDormandPrince54: return "dopri54";
@@ -27,7 +28,7 @@ const char* MethodName(Method m) {
 }
 
 bool ParseMethod(const std::string& name, Method* m) {
-  for (Method c : {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+  for (Method c : {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
                    Method::kArkodeDormandPrince54, Method::kCvodeBdf,
                    Method::kCvodeAdams}) {
     if (name == MethodName(c)) {

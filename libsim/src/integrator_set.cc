@@ -2,13 +2,18 @@
 
 #include "integrators/dop853.h"
 #include "integrators/stick_arc.h"
+#include "integrators/taylor.h"
 #include "integrators/sundials.h"
 
 namespace stickslip {
 namespace internal {
 
-IntegratorSet::IntegratorSet(Method method, const HybridSystem* system) : method_(method) {
+IntegratorSet::IntegratorSet(Method method, const HybridSystem* system)
+    : method_(method), system_(system) {
   switch (method) {
+    case Method::kTaylor:
+      main_ = std::make_unique<TaylorIntegrator<HybridSystem>>(system);
+      break;
     case Method::kDop853:
       main_ = std::make_unique<Dop853Integrator<HybridSystem>>(system);
       break;
@@ -24,16 +29,27 @@ IntegratorSet::IntegratorSet(Method method, const HybridSystem* system) : method
   }
   if (main_->capabilities().closed_form_stick)
     stick_ = std::make_unique<StickArcIntegrator<HybridSystem>>(system);
+  slip_ = main_.get();
+}
+
+void IntegratorSet::Select(const Scenario& scenario) {
+  slip_ = main_.get();
+  // The Taylor recurrences have no Stribeck term (its (|xdot|/v_s)^delta is
+  // not analytic where slip starts from rest): DOP853 integrates such runs.
+  if (method_ == Method::kTaylor && scenario.model.stribeck()) {
+    if (!fallback_) fallback_ = std::make_unique<Dop853Integrator<HybridSystem>>(system_);
+    slip_ = fallback_.get();
+  }
 }
 
 void IntegratorSet::BeginRun(const Scenario& scenario, const SimulatorOptions& options) {
-  main_->BeginRun(scenario, options);
+  slip_->BeginRun(scenario, options);
   if (stick_) stick_->BeginRun(scenario, options);
 }
 
 IntegratorStats IntegratorSet::Stats() {
   IntegratorStats sum;
-  for (Integrator* in : {main_.get(), stick_.get()}) {
+  for (Integrator* in : {slip_, stick_.get()}) {
     if (in == nullptr) continue;
     const IntegratorStats s = in->Stats();
     sum.steps += s.steps;

@@ -16,13 +16,16 @@ class IntegratorSet {
   IntegratorSet(Method method, const HybridSystem* system);
 
   Method method() const { return method_; }
-  // What the method's integrator can do (it integrates slip).
-  Capabilities capabilities() const { return main_->capabilities(); }
+  // Chooses the slip integrator for a run of `scenario` (the method's own,
+  // or DOP853 for a Stribeck model under kTaylor). Before BeginRun.
+  void Select(const Scenario& scenario);
+  // What the run's slip integrator can do.
+  Capabilities capabilities() const { return slip_->capabilities(); }
   // The integrator for a location of `mode`: the closed-form stick arc in
   // stick when the method has one (Capabilities::closed_form_stick), else
   // the method's own.
   Integrator* For(Mode mode) {
-    return mode == Mode::kStick && stick_ ? stick_.get() : main_.get();
+    return mode == Mode::kStick && stick_ ? stick_.get() : slip_;
   }
   void BeginRun(const Scenario& scenario, const SimulatorOptions& options);
   // The run's statistics, summed over the integrators.
@@ -30,8 +33,11 @@ class IntegratorSet {
 
  private:
   Method method_;
+  const HybridSystem* system_;
   std::unique_ptr<Integrator> main_;
-  std::unique_ptr<Integrator> stick_;  // null unless closed_form_stick
+  std::unique_ptr<Integrator> fallback_;  // DOP853 for Stribeck runs of kTaylor
+  std::unique_ptr<Integrator> stick_;     // null unless closed_form_stick
+  Integrator* slip_{nullptr};             // main_ or fallback_ (Select)
 };
 
 }  // namespace internal

@@ -70,16 +70,18 @@ namespace stickslip {
 
 // Integrators. Measured on the paper's set-up (docs/performance.md):
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
-// (coupled eigenvalue about -1550 1/s); for every explicit method here it is
-// that eigenvalue, not the 30 rad/s forcing, that limits the step. The
-// SUNDIALS methods pay 1.3-2.5 us of bookkeeping per step on this 3-state
-// system, so the default is the native DOP853 (about 10x faster at equal
-// stick-time accuracy); the SUNDIALS methods stay for cross-checks.
+// (coupled eigenvalue about -1550 1/s); for every explicit Runge-Kutta method
+// here it is that eigenvalue, not the 30 rad/s forcing, that limits the step.
+// The default is a native Taylor-series method, whose polynomial carries the
+// electrical mode exactly up to its truncation: steps 3-4x longer than
+// DOP853's at the same accuracy (about 3x faster). The SUNDIALS methods pay
+// 1.3-2.5 us of bookkeeping per step on this 3-state system and stay for
+// cross-checks, DOP853 as the previous default.
 enum class Method {
   kDop853,                // native Dormand-Prince 8(5,3) (Hairer's dop853)
                           // outside SUNDIALS: witnesses located on its 7th-order
                           // continuous extension; stick arcs in closed form
-                          // (per step for a piecewise-linear voltage): default
+                          // (per step for a piecewise-linear voltage)
   kCvodeAdams,            // CVODE Adams-Moulton 1-12, Newton, dense Jacobian
   kCvodeBdf,              // CVODE BDF 1-5, Newton with dense Jacobian
   kArkodeVerner65,        // ARKODE ERK, Verner 8-stage 6(5)
@@ -87,8 +89,14 @@ enum class Method {
   kArkodeFehlberg78,      // ARKODE ERK, Fehlberg 13-stage 7(8); its error
                           // estimate is known to be unreliable: converges
                           // visibly worse than the others, kept to compare
+  kTaylor,                // native Taylor series of order 8-24 (16 at rtol
+                          // 1e-10; integrators/taylor.h), witnesses located
+                          // on its polynomial, stick arcs as dop853; a model
+                          // with Stribeck friction is integrated by dop853:
+                          // default
 };
-const char* MethodName(Method m);  // "adams", "bdf", "verner65", "dopri54", "fehlberg78", "dop853"
+// "adams", "bdf", "verner65", "dopri54", "fehlberg78", "dop853", "taylor"
+const char* MethodName(Method m);
 bool ParseMethod(const std::string& name, Method* m);
 
 // A budget shared by many runs: the runs of one job (the points of a sweep,
@@ -108,17 +116,17 @@ struct RunBudget {
 };
 
 struct SimulatorOptions {
-  Method method{Method::kDop853};
+  Method method{Method::kTaylor};
   // Relative tolerance. With the default method it makes 30 s stick times
-  // agree with an rtol = 1e-12 run to better than 1e-6 s (largest 9.4e-9 s)
-  // at all 229 points of the paper's curve where the flow is not chaotic
-  // (docs/accuracy.md; tests/libsim/closed_form_test.cc).
+  // agree with an rtol = 1e-12 run to better than 1e-6 s at all points of
+  // the paper's curve where the flow is not chaotic (docs/accuracy.md;
+  // tests/libsim/closed_form_test.cc).
   double rtol{1e-10};
   // Absolute tolerance on (alpha [rad], omega [rad/s], c [A]); one value for all.
   double atol{1e-12};
   // The current's rtol and atol are this multiple of rtol and atol; 0 = the
-  // method's default: 10 for dop853, 1 for the SUNDIALS methods (as they
-  // are measured and used as references). The current is the stiff
+  // method's default: 10 for dop853 and taylor, 1 for the SUNDIALS methods
+  // (as they are measured and used as references). The current is the stiff
   // component (l/r = 0.6 ms) and its error estimate limits the step; a
   // current error dc moves omega by ~k_e dc / (J r/l) = 0.05-0.27 rad/s per A,
   // so x10 is as strict on the motion as omega's own tolerance. Measured
@@ -128,7 +136,7 @@ struct SimulatorOptions {
   double current_tol_scale{0.0};
   double CurrentToleranceScale() const {
     if (current_tol_scale > 0.0) return current_tol_scale;
-    return method == Method::kDop853 ? 10.0 : 1.0;
+    return method == Method::kDop853 || method == Method::kTaylor ? 10.0 : 1.0;
   }
   double max_step{0.0};    // largest step [s]; 0 = no limit
   int max_order{0};        // CVODE only: highest order used; 0 = method's maximum

@@ -98,6 +98,10 @@ class Integrator {
   virtual bool Sample(double t, double* y) { return Interpolate(t, y); }
   // Start of the last step taken.
   virtual double LastStepStart() = 0;
+  // Gauss-Legendre points per step for integrals over the continuous output
+  // (the energy ledger): 3 (exact to degree 5) or 8 (degree 15, for
+  // integrators whose steps are long).
+  virtual int QuadratureNodes() const { return 3; }
   // The witness slot of a kRoot return.
   virtual int RootIndex() = 0;
 

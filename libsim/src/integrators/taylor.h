@@ -1,0 +1,497 @@
+// Internal: the native Taylor-series integrator of slip (Method::kTaylor,
+// the default method) behind the Integrator seam (integrator.h).
+//
+// Maths. Inside one slip location (a direction sigma and a half turn with
+// |sin alpha| = s_sign sin alpha, flow.h) the field is analytic, and the
+// solution through (t0, y0) is its Taylor polynomial of degree p,
+//     y(t0 + tau) = sum_{k=0..p} y_k tau^k,
+// with the coefficients y_k of alpha, omega (w) and c from recurrences on
+// the series of the auxiliary functions S = sin alpha, C = cos alpha,
+// P = S^2, J = j_m + m d^2 P and F = omega' (u * v: Cauchy product):
+//     alpha_{k+1} = w_k / (k+1)
+//     (k+1) S_{k+1} =  (w * C)_k,   (k+1) C_{k+1} = -(w * S)_k
+//     J_0 F_k = k_e c_k - b_m w_k - fr S_k - m d^2 (SC * Om)_k
+//               - c_v d^2 (P * w)_k - m d^2 sum_{j=1..k} P_j F_{k-j}
+//     w_{k+1} = F_k / (k+1)
+//     l (k+1) c_{k+1} = v_k - r c_k - k_e w_k
+// where fr = sigma mu_k m g d s_sign, SC = S * C, Om = w * w (the quadratic
+// centripetal term; w itself for the paper's printed form), v_k the
+// voltage's Taylor coefficients (closed form for a constant, sine or
+// Fourier voltage; a piecewise-linear voltage is linear inside a step, which
+// never crosses a knot: the hybrid loop stops at knots), and the last sum
+// is J * F = N solved for F without a reciprocal series. Per order the terms
+// that contain the newest w_k are collected into one coefficient,
+//     F_k = G_k - beta_k w_k,
+//     beta_k = (b_m + m d^2 (SC_0 e + k P_1) + c_v d^2 P_0) / J_0,
+// (e = 2 w_0, or 1 for the printed form), so that G_k is formed while w_k is
+// still being computed: the chain from one order to the next is two
+// operations long.
+//
+// Why. The electrical mode (l/r = 0.6 ms) makes every explicit Runge-Kutta
+// method's error constants grow like (r h / l)^k, so that DOP853 takes steps
+// of ~0.5 ms (docs/performance.md). The Taylor polynomial of the exact
+// solution carries that mode exactly up to its truncation, z^(p+1)/(p+1)!
+// with z = r h / l: at p = 16 the steps are limited by the mechanics (the
+// complex singularity of 1/J(alpha), 0.47/|omega| s away) and reach
+// 3-4 ms in slow motion, at about the cost of one DOP853 step each.
+//
+// Step size (Jorba & Zou 2005): with tol_m = scale_m (atol + rtol' |y_m|)
+// and the scaled norms n_j = max_m |y_{m,j}| / tol_m of the last two orders,
+//     h = min(n_{p-1}^(-1/(p-1)), n_p^(-1/p)),
+// bounded by max_step and by z_max(p) l / r, z_max(p) = 0.9 times the
+// stability bound of the truncated exponential (|sum_{k<=p} (-z)^k/k!| <= 1
+// on [0, z_max/0.9]), so that rounding-level transients of the fast mode
+// never grow. rtol' = kTolFactor rtol (see there). There are no rejected
+// steps: the step is chosen before it is taken.
+//
+// Events: the witnesses are checked at the end of every step and located on
+// the polynomial (guard_locator.h), which is as accurate inside the step as
+// at its end: no re-step to the root is needed (Capabilities::restep_to_root
+// false), and trajectory samples are the polynomial's values.
+//
+// Deterministic: plain IEEE arithmetic in a fixed order (the two-lane
+// vectors are two independent scalar sums), the same bits on every machine.
+//
+// System must provide, as HybridSystem does,
+//   const Flow& flow() const;   // the current location's field (flow.h)
+//   void Witnesses(double t, const double* y, double* g) const;
+#ifndef STICKSLIP_SRC_INTEGRATORS_TAYLOR_H_
+#define STICKSLIP_SRC_INTEGRATORS_TAYLOR_H_
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "fast_trig.h"
+#include "flow.h"
+#include "integrators/guard_locator.h"
+#include "integrators/integrator.h"
+#include "stickslip/format.h"
+#include "stickslip/voltage.h"
+
+namespace stickslip {
+namespace internal {
+namespace taylor {
+
+// Highest order the integrator is built for.
+constexpr int kMaxOrder = 24;
+
+// The order p for a relative tolerance: the cost of a step grows like p^2
+// and its length like rtol^(1/p); measured on the paper's runs
+// (docs/performance.md), 16 is fastest at rtol 1e-10.
+inline int OrderFor(double rtol) {
+  if (rtol >= 1e-6) return 8;
+  if (rtol >= 1e-8) return 12;
+  if (rtol >= 1e-11) return 16;
+  if (rtol >= 1e-13) return 20;
+  return 24;
+}
+
+// The internal tolerance is kTolFactor times the requested one. The Taylor
+// step's local error is about the size of its last terms, i.e. of the
+// tolerance, where DOP853's is smaller; with the factor the stick times of
+// the paper's runs are as close to an rtol 1e-12 reference as DOP853's at
+// the same rtol (measured: docs/accuracy.md).
+constexpr double kTolFactor = 0.25;
+
+// z_max(p): 0.9 times the largest z with |sum_{k<=p} (-z)^k / k!| <= 1 on
+// [0, z], found by a scan (step 1e-3) from 0.
+inline double StiffBound(int p) {
+  double z = 0.0;
+  for (;;) {
+    const double next = z + 1e-3;
+    double term = 1.0, sum = 1.0;
+    for (int k = 1; k <= p; ++k) {
+      term *= -next / k;
+      sum += term;
+    }
+    if (!(std::fabs(sum) <= 1.0) || next > 100.0) break;
+    z = next;
+  }
+  return 0.9 * z;
+}
+
+// x^e for x > 0 to about 1e-7 relative: the step size needs no more, and
+// std::pow was 4% of a run. log2 from the exponent bits and a polynomial of
+// the mantissa, 2^y from the integer part's bits and a polynomial: plain
+// arithmetic, the same result everywhere.
+inline double RoughPow(double x, double e) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const int ex = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  bits = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1023} << 52);
+  double m;  // in [1, 2)
+  std::memcpy(&m, &bits, sizeof m);
+  // log2(m) = 2 atanh(u) / ln 2, u = (m - 1)/(m + 1) in [0, 1/3): odd series to u^13.
+  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
+  const double s =
+      u * (2.0 + u2 * (2.0 / 3 + u2 * (2.0 / 5 + u2 * (2.0 / 7 + u2 * (2.0 / 9 + u2 * (2.0 / 11 +
+                                                                       u2 * (2.0 / 13)))))));
+  const double y = e * (ex + s * 1.4426950408889634);  // e log2 x
+  if (!(y > -1000.0)) return 0.0;
+  if (!(y < 1000.0)) return std::numeric_limits<double>::infinity();
+  const double n = std::floor(y);
+  const double f = (y - n) * 0.6931471805599453;  // 2^(y - n) = e^f, f in [0, ln 2)
+  const double ef =
+      1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6 + f * (1.0 / 24 + f * (1.0 / 120 + f * (1.0 / 720 +
+                                       f * (1.0 / 5040 + f * (1.0 / 40320 + f / 362880))))))));
+  return std::ldexp(ef, static_cast<int>(n));
+}
+
+// 1/k for k = 0 (unused) .. kMaxOrder + 1.
+struct Reciprocals {
+  double v[kMaxOrder + 2];
+  constexpr Reciprocals() : v{} {
+    for (int k = 1; k < kMaxOrder + 2; ++k) v[k] = 1.0 / k;
+  }
+};
+inline constexpr Reciprocals kReciprocals{};
+
+// The voltage's Taylor coefficients v_0..v_p at t0: v(t0 + tau) =
+// sum v_k tau^k (for a piecewise-linear table: the segment starting at t0).
+inline void VoltageSeries(const VoltageProfile& v, double t0, int p, double* out) {
+  for (int k = 0; k <= p; ++k) out[k] = 0.0;
+  switch (v.kind) {
+    case VoltageKind::kConstant:
+      out[0] = v.v0;
+      return;
+    case VoltageKind::kPiecewiseLinear:
+      out[0] = v(t0);
+      if (p >= 1) out[1] = v.Derivative(t0);  // from the right at a knot
+      return;
+    case VoltageKind::kSine:
+    case VoltageKind::kFourier:
+      break;
+  }
+  // Harmonic h (frequency W = h omega_v) with amplitudes A cos + B sin:
+  // the k-th coefficient is W^k / k! times the k-th derivative's phase,
+  // A cos(th + k pi/2) + B sin(th + k pi/2), th = W t0.
+  const bool sine = v.kind == VoltageKind::kSine;
+  const size_t harmonics = sine ? 1 : std::max(v.a.size(), v.b.size());
+  double s1, c1;
+  SinCos(v.omega_v * t0, &s1, &c1);
+  double sh = s1, ch = c1;  // sin, cos of h omega_v t0 by angle addition
+  for (size_t h = 0; h < harmonics; ++h) {
+    const double A = sine ? 0.0 : (h < v.a.size() ? v.a[h] : 0.0);
+    const double B = sine ? v.v1 : (h < v.b.size() ? v.b[h] : 0.0);
+    const double W = static_cast<double>(h + 1) * v.omega_v;
+    // phases k = 0, 1, 2, 3: A c + B s, -A s + B c, -(A c + B s), -(-A s + B c)
+    const double ph0 = A * ch + B * sh, ph1 = B * ch - A * sh;
+    double fac = 1.0;
+    for (int k = 0; k <= p; ++k) {
+      const double ph = (k & 1) ? ph1 : ph0;
+      out[k] += ((k & 2) ? -ph : ph) * fac;
+      fac *= W * kReciprocals.v[k + 1];
+    }
+    const double cn = ch * c1 - sh * s1;
+    sh = sh * c1 + ch * s1;
+    ch = cn;
+  }
+  out[0] += v.v0;
+}
+
+}  // namespace taylor
+
+template <class System>
+class TaylorIntegrator : public Integrator {
+ public:
+  static constexpr int kN = kStateSize;
+  static constexpr int kMaxOrder = taylor::kMaxOrder;
+
+  explicit TaylorIntegrator(const System* system)
+      : Integrator(Capabilities{/*closed_form_stick=*/true, /*splits_half_turns=*/true,
+                                /*restep_to_root=*/false, /*restart_at_kinks=*/false}),
+        system_(system) {}
+
+  void BeginRun(const Scenario& scenario, const SimulatorOptions& o) override {
+    ForgetRun();
+    rtol_ = taylor::kTolFactor * o.rtol;
+    atol_ = taylor::kTolFactor * o.atol;
+    max_step_ = o.max_step > 0 ? o.max_step : kInf;
+    scale_[kAlpha] = scale_[kOmega] = 1.0;
+    scale_[kCurrent] = o.CurrentToleranceScale();
+    p_ = taylor::OrderFor(o.rtol);
+    z_max_ = StiffBoundCached(p_);
+    lambda_ = scenario.model.r / scenario.model.l;
+    voltage_ = &scenario.voltage;
+    root_index_ = -1;
+  }
+
+  bool Start(double t0, const double* y) override {
+    CountStart();
+    nst_ = nfe_ = nge_ = 0;
+    t_ = t_old_ = t0;
+    std::copy(y, y + kN, y_);
+    double g[kMaxWitnesses];
+    system_->Witnesses(t_, y_, g);
+    ++nge_;
+    guards_.Reset(g);
+    t_stop_ = kInf;
+    have_step_ = false;
+    return true;
+  }
+  void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
+  void SetWitnesses(int count, const int* crossings) override {
+    guards_.SetWitnesses(count, crossings);
+  }
+
+  StepStatus Step(double, double* y, double* t_ret) override {
+    Expand(t_, y_);
+    ++nfe_;
+    double h = StepSize();
+    bool last = false;
+    if (t_ + 1.01 * h >= t_stop_) {  // hit the stop time exactly, no sliver step
+      h = t_stop_ - t_;
+      last = true;
+    }
+    if (!(h > 16.0 * kEps * std::max(1.0, std::fabs(t_)))) {
+      error_ = "taylor: step size " + FormatNumber(h) + " too small at t = " + FormatNumber(t_);
+      return StepStatus::kError;
+    }
+    t_old_ = t_;
+    std::copy(y_, y_ + kN, y_old_);
+    h_last_ = h;
+    Eval(h, y_);
+    if (!(std::isfinite(y_[kAlpha]) && std::isfinite(y_[kOmega]) &&
+          std::isfinite(y_[kCurrent]))) {
+      error_ = "taylor: the solution left the finite numbers at t = " + FormatNumber(t_old_);
+      return StepStatus::kError;
+    }
+    t_ = last ? t_stop_ : t_old_ + h;
+    have_step_ = true;
+    ++nst_;
+    double g_new[kMaxWitnesses];
+    system_->Witnesses(t_, y_, g_new);
+    ++nge_;
+    double t_root = 0.0;
+    const int found = guards_.Check(
+        t_old_, t_, g_new,
+        [this](double t, double* g) {
+          double ym[kN];
+          Eval(t - t_old_, ym);
+          system_->Witnesses(t, ym, g);
+        },
+        &t_root, &nge_);
+    if (found >= 0) {
+      root_index_ = found;
+      Eval(t_root - t_old_, y);
+      *t_ret = t_root;
+      return StepStatus::kRoot;
+    }
+    std::copy(y_, y_ + kN, y);
+    *t_ret = t_;
+    return t_ == t_stop_ ? StepStatus::kStopTime : StepStatus::kStep;
+  }
+
+  // The polynomial of the last step, anywhere in it.
+  bool Interpolate(double t, double* y) override {
+    if (!have_step_) {
+      if (t != t_) return false;
+      std::copy(y_, y_ + kN, y);
+      return true;
+    }
+    const double slack = 1e-12 * h_last_;
+    if (t < t_old_ - slack || t > t_ + slack) return false;
+    if (t == t_) {
+      std::copy(y_, y_ + kN, y);
+    } else if (t == t_old_) {
+      std::copy(y_old_, y_old_ + kN, y);
+    } else {
+      Eval(t - t_old_, y);
+    }
+    return true;
+  }
+  double LastStepStart() override { return have_step_ ? t_old_ : t_; }
+  int RootIndex() override { return root_index_; }
+  // Steps are several times DOP853's: the energy ledger integrates them
+  // with 8 Gauss points (exact to degree 15) instead of 3.
+  int QuadratureNodes() const override { return 8; }
+
+  // For tests: the order and the coefficients y_{m,k} of the last expansion.
+  int order() const { return p_; }
+  double coefficient(int m, int k) const { return x_[m][k]; }
+  // For tests: expands at (t0, y0) in the system's current location.
+  void ExpandAt(double t0, const double* y0) { Expand(t0, y0); }
+
+ private:
+  typedef double V2 __attribute__((vector_size(16)));
+
+  void Harvest(IntegratorStats* s) override {
+    s->steps += nst_;
+    s->rhs_evaluations += nfe_;  // expansions
+    s->root_evaluations += nge_;
+  }
+
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+  static double StiffBoundCached(int p) {
+    static const double bounds[5] = {taylor::StiffBound(8), taylor::StiffBound(12),
+                                     taylor::StiffBound(16), taylor::StiffBound(20),
+                                     taylor::StiffBound(24)};
+    switch (p) {
+      case 8: return bounds[0];
+      case 12: return bounds[1];
+      case 16: return bounds[2];
+      case 20: return bounds[3];
+      default: return bounds[4];
+    }
+  }
+
+  void Expand(double t0, const double* y0) {
+    x_[kAlpha][0] = y0[kAlpha];
+    x_[kOmega][0] = y0[kOmega];
+    x_[kCurrent][0] = y0[kCurrent];
+    taylor::VoltageSeries(*voltage_, t0, p_, v_);
+    switch (p_) {
+      case 8: ExpandOrder<8>(); break;
+      case 12: ExpandOrder<12>(); break;
+      case 16: ExpandOrder<16>(); break;
+      case 20: ExpandOrder<20>(); break;
+      default: ExpandOrder<24>(); break;
+    }
+  }
+
+  // The recurrences of the header comment, orders 0..P, into x_.
+  template <int P>
+  void ExpandOrder() {
+    const Flow& f = system_->flow();
+    const double* inv = taylor::kReciprocals.v;
+    const double md2 = f.md2, ke = f.k_e, bm = f.b_m, cvd2 = f.cvd2;
+    const double fr = f.friction_torque * f.s_sign;
+    const double r_l = f.r / f.l, ke_l = f.k_e / f.l, il = 1.0 / f.l;
+    const bool quadratic = f.quadratic, viscous = cvd2 > 0.0;
+    double w[P + 1], c[P + 1];
+    V2 cs[P + 1];   // (C_i, S_i)
+    V2 wb[P + 1];   // (w_i, w_i)
+    V2 sb[P + 1];   // (S_i, S_i)
+    V2 scp[P + 1];  // (SC_i, P_i)
+    V2 of[P + 1];   // (Om_i, F_i)
+    double pw[P + 1];  // P_i for the viscous sum
+    w[0] = x_[kOmega][0];
+    c[0] = x_[kCurrent][0];
+    double s0, c0;
+    SinCos(x_[kAlpha][0], &s0, &c0);
+    cs[0] = V2{c0, s0};
+    wb[0] = V2{w[0], w[0]};
+    sb[0] = V2{s0, s0};
+    const double p0 = s0 * s0, sc0 = s0 * c0;
+    scp[0] = V2{sc0, p0};
+    pw[0] = p0;
+    const double q0 = 1.0 / (f.j_m + md2 * p0);
+    const double om0 = quadratic ? w[0] * w[0] : w[0];
+    const double f0 = (ke * c[0] - bm * w[0] - fr * s0 - md2 * (sc0 * om0) -
+                       (viscous ? cvd2 * (p0 * w[0]) : 0.0)) * q0;
+    of[0] = V2{om0, f0};
+    w[1] = f0;
+    c[1] = v_[0] * il - r_l * c[0] - ke_l * w[0];
+    wb[1] = V2{w[1], w[1]};
+    // P_1 = 2 S_0 S_1 = 2 S_0 C_0 w_0; e w_k is the part of Om_k linear in w_k.
+    const double p1 = 2.0 * sc0 * w[0];
+    const double e = quadratic ? 2.0 * w[0] : 1.0;
+    const double q0md2 = q0 * md2;
+#pragma GCC unroll 32
+    for (int k = 1; k < P; ++k) {
+      // (S_k, C_k) = (w * (C, -S))_{k-1} / k
+      V2 a = V2{0.0, 0.0};
+#pragma GCC unroll 32
+      for (int j = 0; j < k; ++j) a += wb[j] * cs[k - 1 - j];
+      const double sk = a[0] * inv[k], ck = -a[1] * inv[k];
+      cs[k] = V2{ck, sk};
+      sb[k] = V2{sk, sk};
+      // (SC_k, P_k) = (S * (C, S))_k
+      // (the terms of S_k, C_k last: they are the newest)
+      V2 b = V2{0.0, 0.0};
+#pragma GCC unroll 32
+      for (int j = 1; j < k; ++j) b += sb[j] * cs[k - j];
+      b += sb[0] * cs[k];
+      b += sb[k] * cs[0];
+      scp[k] = b;
+      pw[k] = b[1];
+      // The part of Om_k without w_k: sum_{j=1..k-1} w_j w_{k-j}.
+      double om_rest = 0.0;
+      if (quadratic) {
+#pragma GCC unroll 32
+        for (int j = 1; j < k; ++j) om_rest += w[j] * w[k - j];
+      }
+      // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j})
+      V2 g = V2{scp[1][0] * of[k - 1][0], 0.0};
+#pragma GCC unroll 32
+      for (int j = 2; j <= k; ++j) g += scp[j] * of[k - j];
+      double visc = 0.0;
+      if (viscous) {
+#pragma GCC unroll 32
+        for (int j = 1; j <= k; ++j) visc += pw[j] * w[k - j];
+      }
+      // F_k = G_k - beta_k w_k
+      const double gk = (ke * c[k] - fr * sk - cvd2 * visc - md2 * (sc0 * om_rest)) * q0 -
+                        q0md2 * (g[0] + g[1]);
+      const double beta = (bm + md2 * (sc0 * e + k * p1) + cvd2 * p0) * q0;
+      const double fk = gk - beta * w[k];
+      of[k] = V2{e * w[k] + om_rest, fk};
+      w[k + 1] = fk * inv[k + 1];
+      wb[k + 1] = V2{w[k + 1], w[k + 1]};
+      c[k + 1] = (v_[k] * il - r_l * c[k] - ke_l * w[k]) * inv[k + 1];
+    }
+    for (int k = 1; k <= P; ++k) {
+      x_[kAlpha][k] = w[k - 1] * inv[k];
+      x_[kOmega][k] = w[k];
+      x_[kCurrent][k] = c[k];
+    }
+  }
+
+  // The step of the header comment.
+  double StepSize() const {
+    const int p = p_;
+    double n1 = 0.0, n2 = 0.0;
+    for (int m = 0; m < kN; ++m) {
+      const double itol = 1.0 / (scale_[m] * (atol_ + rtol_ * std::fabs(x_[m][0])));
+      n1 = std::max(n1, std::fabs(x_[m][p - 1]) * itol);
+      n2 = std::max(n2, std::fabs(x_[m][p]) * itol);
+    }
+    double h = std::min(max_step_, z_max_ / lambda_);
+    if (n1 > 0.0) h = std::min(h, taylor::RoughPow(n1, -1.0 / (p - 1)));
+    if (n2 > 0.0) h = std::min(h, taylor::RoughPow(n2, -1.0 / p));
+    return h;
+  }
+
+  // y(t_old_ + tau) by Horner's rule, alpha and omega in one vector.
+  void Eval(double tau, double* y) const {
+    const int p = p_;
+    V2 aw = V2{x_[kAlpha][p], x_[kOmega][p]};
+    double cc = x_[kCurrent][p];
+    for (int k = p - 1; k >= 0; --k) {
+      aw = aw * tau + V2{x_[kAlpha][k], x_[kOmega][k]};
+      cc = cc * tau + x_[kCurrent][k];
+    }
+    y[kAlpha] = aw[0];
+    y[kOmega] = aw[1];
+    y[kCurrent] = cc;
+  }
+
+  const System* system_;
+  const VoltageProfile* voltage_{nullptr};
+  // Configuration (BeginRun).
+  double rtol_{0.0}, atol_{0.0}, max_step_{kInf};
+  double scale_[kN]{1.0, 1.0, 1.0};
+  int p_{16};
+  double z_max_{1.0}, lambda_{1.0};
+  // The last expansion: x_[m][k] = y_{m,k}; the voltage's coefficients.
+  double x_[kN][kMaxOrder + 1]{};
+  double v_[kMaxOrder + 1]{};
+  // State of the integration.
+  double t_{0.0}, t_old_{0.0}, t_stop_{kInf}, h_last_{0.0};
+  double y_[kN]{}, y_old_[kN]{};
+  GuardLocator guards_;
+  int root_index_{-1};
+  bool have_step_{false};
+  long nst_{0}, nfe_{0}, nge_{0};
+};
+
+}  // namespace internal
+}  // namespace stickslip
+
+#endif  // STICKSLIP_SRC_INTEGRATORS_TAYLOR_H_

@@ -2,29 +2,40 @@
 //
 // Targets (measurements in docs/performance.md), on one core of
 // the 2-core reference machine, Release build:
-//   * one 30 s simulation of the paper's set-up at the default tolerance in
-//     <= 20 ms                                        -> Simulate/default/...
-//   * the 351-point paper_fig3 sweep (mu = 0, 0.01, ..., 3.5) in <= 5 s wall
+//   * one 30 s simulation of the paper's set-up at the default tolerance,
+//     mu = 0.3, 1.0 and 2.0, in <= 5 ms each (stretch 2 ms), with the
+//     stick-time error against the rtol 1e-12 reference no larger than the
+//     previous default's (dop853) in the same batch
+//                                                     -> Simulate/default/...,
+//                                                        Simulate/dop853/...
+//   * the 351-point paper_fig3 sweep (mu = 0, 0.01, ..., 3.5) in <= 1 s wall
 //     on 2 threads                                    -> Sweep/paper_fig3/...
 //   * memory flat in the number of sweep points       -> SweepMemory/...
 //
 // Benchmarks (times are per run, wall clock where it says real_time):
 //   Simulate/<variant>/mu:<mu>   one 30 s run, Scenario{} (the paper's set-up)
-//     default         SimulatorOptions{}, one HybridSimulator reused across
-//                     iterations, as each sweep thread reuses its own
+//     default         SimulatorOptions{} (the Taylor method), one
+//                     HybridSimulator reused across iterations, as each sweep
+//                     thread reuses its own
+//     dop853          the same with method dop853 (the previous default)
 //     fresh           SimulatorOptions{} through Simulate(): a new simulator
 //                     (integrator memory) per run
 //     with_energy     RecordOptions with energy = true (the ledger)
 //     paper_preset    PaperSimulatorOptions() (ode45 setting of the paper)
-//     current_x1      the default with current_tol_scale = 1 (dop853's
-//                     default relaxes the current's tolerance x10)
+//     current_x1      the default with current_tol_scale = 1 (the native
+//                     methods' default relaxes the current's tolerance x10)
 //     method:<name>   each Method at the default tolerances (mu = 1.0 only)
-//   counters: steps, rhs_evaluations, events (mode decisions), stick_time [s]
-//   and err_vs_rtol1e-12 = |stick_time - stick_time at rtol 1e-12| [s] (the
-//   reference run is made once per mu, outside the timed loop).
+//   counters: steps, rhs_evaluations (for taylor: expansions), events (mode
+//   decisions), stick_time [s], err_vs_rtol1e-12 = |stick_time - stick_time
+//   of the reference| [s], and alpha_err [rad], omega_err [rad/s] = the
+//   final state's distance to the reference's (what mu = 0.3, which never
+//   sticks, is judged by). The reference is dop853 at rtol 1e-12, atol
+//   1e-14, made once per mu outside the timed loop (the same reference the
+//   figures before the Taylor method were measured against).
 //
 //   Sweep/paper_fig3/threads:<n>[/check_convergence]   RunSweep over the 351
 //   points, wall time; counters points, failed, unconverged, steps (total).
+//   Sweep/paper_fig3_dop853/threads:<n>   the same with dop853.
 //
 //   SweepMemory/points:<n>/t_a:<t>   peak RSS (getrusage ru_maxrss) of a fresh
 //   child process (this program re-executed) that runs one sweep of n points
@@ -78,19 +89,18 @@ std::string MuLabel(double mu) {
   return buf;
 }
 
-// Stick time of a tight run (rtol 1e-12, atol 1e-14, default method) per mu,
-// computed once and cached; NaN if that run failed.
-double ReferenceStickTime(double mu) {
-  static std::map<double, double> cache;
+// A tight run (dop853, rtol 1e-12, atol 1e-14) per mu, computed once and
+// cached; ok == false if that run failed.
+const SimulationResult& Reference(double mu) {
+  static std::map<double, SimulationResult> cache;
   const auto it = cache.find(mu);
   if (it != cache.end()) return it->second;
   SimulatorOptions tight;
+  tight.method = Method::kDop853;
   tight.rtol = 1e-12;
   tight.atol = 1e-14;
-  const SimulationResult r = Simulate(PaperScenario(mu), tight, RecordOptions::None());
-  const double value = r.ok ? r.stick_time : std::nan("");
-  cache.emplace(mu, value);
-  return value;
+  return cache.emplace(mu, Simulate(PaperScenario(mu), tight, RecordOptions::None()))
+      .first->second;
 }
 
 void SetCounters(benchmark::State& state, const SimulationResult& r,
@@ -100,8 +110,11 @@ void SetCounters(benchmark::State& state, const SimulationResult& r,
       static_cast<double>(r.stats.rhs_evaluations);
   state.counters["events"] = static_cast<double>(r.num_events);
   state.counters["stick_time"] = r.stick_time;
-  state.counters["err_vs_rtol1e-12"] =
-      std::fabs(r.stick_time - ReferenceStickTime(mu));
+  const SimulationResult& ref = Reference(mu);
+  const double nan = std::nan("");
+  state.counters["err_vs_rtol1e-12"] = ref.ok ? std::fabs(r.stick_time - ref.stick_time) : nan;
+  state.counters["alpha_err"] = ref.ok ? std::fabs(r.final_alpha - ref.final_alpha) : nan;
+  state.counters["omega_err"] = ref.ok ? std::fabs(r.final_omega - ref.final_omega) : nan;
 }
 
 // One 30 s run per iteration with a simulator reused across iterations.
@@ -139,9 +152,8 @@ void BM_SimulateFresh(benchmark::State& state, double mu,
 
 // The paper_fig3 sweep: mu = 0, 0.01, ..., 3.5 (351 points), 30 s each.
 void BM_SweepPaperFig3(benchmark::State& state, int threads,
-                       bool check_convergence) {
+                       bool check_convergence, SimulatorOptions options) {
   const Scenario base = PaperScenario(1.0);
-  const SimulatorOptions options;
   const std::vector<SweepAxis> axes{{"mu", RangeValues(0.0, 3.5, 0.01)}};
   SweepOptions sweep;
   sweep.threads = threads;
@@ -248,6 +260,13 @@ void RegisterAll() {
                                  BM_SimulateReused, mu, SimulatorOptions{}, RecordOptions{})
         ->Unit(kMillisecond);
   }
+  SimulatorOptions dop853;
+  dop853.method = Method::kDop853;
+  for (double mu : mus) {
+    benchmark::RegisterBenchmark(("Simulate/dop853/" + MuLabel(mu)).c_str(),
+                                 BM_SimulateReused, mu, dop853, RecordOptions{})
+        ->Unit(kMillisecond);
+  }
   for (double mu : mus) {
     benchmark::RegisterBenchmark(("Simulate/current_x1/" + MuLabel(mu)).c_str(),
                                  BM_SimulateReused, mu, current_x1, RecordOptions{})
@@ -270,7 +289,7 @@ void RegisterAll() {
         ->Unit(kMillisecond);
   }
   for (Method method :
-       {Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
+       {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
         Method::kArkodeDormandPrince54, Method::kCvodeBdf,
         Method::kCvodeAdams}) {
     SimulatorOptions options;  // default tolerances
@@ -288,11 +307,18 @@ void RegisterAll() {
       std::string name = "Sweep/paper_fig3/threads:" + std::to_string(threads);
       if (check) name += "/check_convergence";
       benchmark::RegisterBenchmark(name.c_str(), BM_SweepPaperFig3, threads,
-                                   check)
+                                   check, SimulatorOptions{})
           ->Unit(kMillisecond)
           ->UseRealTime()
           ->Iterations(1);
     }
+  }
+  for (int threads : {1, 2}) {
+    const std::string name = "Sweep/paper_fig3_dop853/threads:" + std::to_string(threads);
+    benchmark::RegisterBenchmark(name.c_str(), BM_SweepPaperFig3, threads, false, dop853)
+        ->Unit(kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
   }
 
   // 50 and 351 points at the paper's 30 s horizon; 2000 points at 3 s to

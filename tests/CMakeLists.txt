@@ -24,7 +24,7 @@ stickslip_add_test(libsim_tests
           libsim/hybrid_simulator_test.cc libsim/closed_form_test.cc
           libsim/paper_curve_test.cc libsim/sensitivity_sweep_test.cc
           libsim/dop853_test.cc libsim/automaton_test.cc libsim/bifurcation_test.cc
-          libsim/friction_test.cc libsim/friction_model_test.cc
+          libsim/friction_test.cc libsim/friction_model_test.cc libsim/taylor_test.cc
   LIBS stickslip::sim)
 # dop853_test.cc, automaton_test.cc and friction_model_test.cc check internal
 # building blocks of libsim/src.

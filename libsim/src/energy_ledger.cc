@@ -40,12 +40,18 @@ void AddStepIntegrals(const Flow& flow, Integrator* integrator, double a, double
   const int n = eight ? 8 : 3;
   const double* nodes = eight ? kNodes8 : kNodes3;
   const double* weights = eight ? kWeights8 : kWeights3;
-  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-  for (int k = 0; k < n; ++k) {
-    const double t = mid + half * nodes[k];
-    double y[kStateSize] = {};
-    integrator->Interpolate(t, y);
-    AddPowers(flow, t, y, half * weights[k], e);
+  const double span = integrator->QuadratureSpan();
+  const double pieces = span < b - a ? std::ceil((b - a) / span) : 1.0;
+  const double width = (b - a) / pieces;
+  for (double i = 0.0; i < pieces; i += 1.0) {
+    const double lo = a + i * width, hi = i + 1.0 < pieces ? lo + width : b;
+    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    for (int k = 0; k < n; ++k) {
+      const double t = mid + half * nodes[k];
+      double y[kStateSize] = {};
+      integrator->Interpolate(t, y);
+      AddPowers(flow, t, y, half * weights[k], e);
+    }
   }
 }
 

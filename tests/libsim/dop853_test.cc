@@ -1,10 +1,13 @@
-// The native method's building blocks, checked against independent facts:
+// The native methods' building blocks, checked against independent facts:
 // the DOP853 table against the Runge-Kutta order conditions, the fast sincos
 // against libm, the closed-form stick current against its differential
-// equation, and whole runs against the SUNDIALS methods.
+// equation, and whole runs of both native methods (dop853 and taylor, the
+// NativeMethod tests) against the SUNDIALS methods. The Taylor method's own
+// building blocks are in taylor_test.cc.
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -141,13 +144,31 @@ SimulatorOptions AdamsReference() {
   return o;
 }
 
-TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
+// Whole runs of each native method (DOP853 and the Taylor series) at their
+// defaults otherwise; the bounds hold for both (each states what was
+// measured).
+class NativeMethod : public ::testing::TestWithParam<Method> {
+ protected:
+  SimulatorOptions Native() const {
+    SimulatorOptions o;
+    o.method = GetParam();
+    return o;
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Methods, NativeMethod,
+                         ::testing::Values(Method::kDop853, Method::kTaylor),
+                         [](const ::testing::TestParamInfo<Method>& info) {
+                           return std::string(MethodName(info.param));
+                         });
+
+TEST_P(NativeMethod, AgreesWithCvodeAdamsOnTracesAndEvents) {
   // 3 s at mu = 1.5 (not chaotic), samples every 1 ms by dense output.
-  // Reference: CVODE Adams at rtol 1e-12. dop853 at its default 1e-10.
+  // Reference: CVODE Adams at rtol 1e-12. The method at its default 1e-10.
   Scenario s = PaperAt(1.5);
   s.t_a = 3.0;
   SimulatorOptions ref_o = AdamsReference();
-  SimulatorOptions o;
+  SimulatorOptions o = Native();
   RecordOptions rec;
   for (int i = 0; i <= 3000; ++i) rec.sample_times.push_back(i * 1e-3);
   const SimulationResult ref = Simulate(s, ref_o, rec);
@@ -169,12 +190,13 @@ TEST(Dop853, AgreesWithCvodeAdamsOnTracesAndEvents) {
   // The current changes at up to ~1e4 A/s just after a stick exit, so an
   // event-time difference of 1e-10 s (measured above) can show as 1e-6 A in
   // a sample there: that is the current's bound. Measured 3.7e-8 A and
-  // 3.5e-9 rad; the angle's bound is ~15x that.
+  // 3.5e-9 rad (dop853), 1.9e-9 A and 2.1e-10 rad (taylor); the angle's
+  // bound is ~15x the larger.
   EXPECT_LT(worst_c, 1e-6);
   EXPECT_LT(worst_a, 5e-8);
 }
 
-TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
+TEST_P(NativeMethod, StickTimeConvergesAsRtolShrinks) {
   // mu = 2 is converged (Integrators test in closed_form_test.cc); each
   // decade of rtol must not make the error larger by more than noise, and
   // rtol 1e-12 must be within 1e-8 s of Adams at 1e-12.
@@ -183,14 +205,15 @@ TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
   const double ref = Simulate(s, ref_o).stick_time;
   double previous = 1.0;
   for (double rtol : {1e-8, 1e-10, 1e-12}) {
-    SimulatorOptions o;
+    SimulatorOptions o = Native();
     o.rtol = rtol;
     o.atol = rtol * 1e-2;
     const SimulationResult r = Simulate(s, o);
     ASSERT_TRUE(r.ok);
     const double err = std::fabs(r.stick_time - ref);
-    // 8th order: steps shrink 1.33x per decade, errors fall ~10x; allow the
-    // error to stall at the reference's own ~1e-10 s.
+    // Errors fall ~10x per decade (DOP853: 8th order, steps shrink 1.33x;
+    // Taylor: the order grows with the tolerance); allow the error to stall
+    // at the reference's own ~1e-10 s.
     EXPECT_LT(err, std::max(previous, 1e-9)) << "rtol " << rtol;
     previous = err;
   }
@@ -200,6 +223,7 @@ TEST(Dop853, StickTimeConvergesAsRtolShrinks) {
 TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
   const Scenario s = PaperAt(1.0);
   SimulatorOptions a, b;
+  a.method = b.method = Method::kDop853;
   a.current_tol_scale = 1.0;
   EXPECT_EQ(b.CurrentToleranceScale(), 10.0);  // dop853's default
   const SimulationResult ra = Simulate(s, a), rb = Simulate(s, b);
@@ -221,7 +245,7 @@ TEST(Dop853, CurrentToleranceScaleTradesCurrentAccuracyForSteps) {
 }
 
 
-TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
+TEST_P(NativeMethod, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
   // Constant, sine and Fourier voltages take the closed-form stick arc; a
   // piecewise-linear table is solved in closed form per step. Each against CVODE
   // Adams (which integrates every stick arc), both at rtol 1e-12 with the
@@ -250,7 +274,7 @@ TEST(Dop853, StickArcsAgreeWithIntegratedStickForEveryVoltageKind) {
     if (v.kind == VoltageKind::kConstant) s.initial.alpha0 = 0.3;
     SimulatorOptions ref_o = AdamsReference();
     SimulatorOptions o = ref_o;
-    o.method = Method::kDop853;
+    o.method = GetParam();
     o.current_tol_scale = 1.0;
     const SimulationResult ref = Simulate(s, ref_o);
     const SimulationResult r = Simulate(s, o);
@@ -284,7 +308,7 @@ VoltageProfile DesignedTable() {
   return v;
 }
 
-TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
+TEST_P(NativeMethod, ShortArcsAndShortExcursionsAreNotSteppedOver) {
   // Regression, found by sweeping mu for DesignedTable() against CVODE
   // Adams: at mu = 2.12 a slip- arc of 160 us left omega = 0 and came back
   // inside DOP853's first step (the guard, 0 at the arc's start, took its
@@ -300,7 +324,7 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
     s.voltage = DesignedTable();
     SimulatorOptions ref_o = AdamsReference();
     const SimulationResult ref = Simulate(s, ref_o);
-    const SimulationResult r = Simulate(s, SimulatorOptions{});
+    const SimulationResult r = Simulate(s, Native());
     ASSERT_TRUE(ref.ok && r.ok) << r.message;
     EXPECT_EQ(r.events.size(), ref.events.size()) << "mu = " << mu;
     // Measured: 1.1e-10 s at worst over mu = 0 .. 3.5.
@@ -309,7 +333,7 @@ TEST(Dop853, ShortArcsAndShortExcursionsAreNotSteppedOver) {
 }
 
 
-TEST(Dop853, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
+TEST_P(NativeMethod, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
   // Regression: a start in slip with |omega0| = 1e-14 rad/s against the
   // drive (as a multiple-shooting window may start, its state fitted) puts
   // the omega = 0 crossing ~5e-16 s after t0, inside DOP853's first step;
@@ -324,7 +348,7 @@ TEST(Dop853, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
     s.t_a = 3.0;
     s.initial.omega0 = omega0;
     const SimulationResult ref = Simulate(s, AdamsReference());
-    const SimulationResult r = Simulate(s, SimulatorOptions{});
+    const SimulationResult r = Simulate(s, Native());
     ASSERT_TRUE(ref.ok) << ref.message;
     ASSERT_TRUE(r.ok) << r.message;
     ASSERT_EQ(r.events.size(), ref.events.size());
@@ -359,7 +383,7 @@ VoltageProfile SineTable(double t_knot = -1.0) {
   return v;
 }
 
-TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
+TEST_P(NativeMethod, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
   // Regression: an event within a few ulps of a voltage kink (before, on or
   // after it) or of t_a left a step of 0 - 7e-16 s to the kink or horizon,
   // which DOP853 refused ("step size 1.4e-17 too small"). Each event of a
@@ -372,7 +396,7 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
   Scenario s = PaperAt(1.5);
   s.t_a = 3.0;
   s.voltage = SineTable();
-  const SimulationResult base = Simulate(s, SimulatorOptions{});
+  const SimulationResult base = Simulate(s, Native());
   ASSERT_TRUE(base.ok) << base.message;
   ASSERT_GE(base.events.size(), 8u);  // stick entries and exits to land on
   for (size_t k = 1; k < base.events.size(); ++k) {
@@ -382,7 +406,7 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
       for (int i = 0; i < std::abs(shift); ++i) t_e = std::nextafter(t_e, shift > 0 ? 1e9 : -1e9);
       Scenario on_kink = s;
       on_kink.voltage = SineTable(t_e);
-      const SimulationResult r = Simulate(on_kink, SimulatorOptions{});
+      const SimulationResult r = Simulate(on_kink, Native());
       ASSERT_TRUE(r.ok) << r.message;
       EXPECT_EQ(r.events.size(), base.events.size());
       EXPECT_NEAR(r.stick_time, base.stick_time, 1e-8);
@@ -397,7 +421,7 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
         for (int j = 0; j < i; ++j) t = std::nextafter(t, -1e9);
         rec.sample_times.push_back(t);
       }
-      const SimulationResult h = Simulate(short_run, SimulatorOptions{}, rec);
+      const SimulationResult h = Simulate(short_run, Native(), rec);
       ASSERT_TRUE(h.ok) << h.message;
       EXPECT_EQ(h.t_end, t_e);
       ASSERT_EQ(h.trajectory.size(), rec.sample_times.size());
@@ -412,12 +436,13 @@ TEST(Dop853, AnEventOnAKinkOrOnTheHorizonEndsItsStepThere) {
   }
 }
 
-TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
-  // 3 s at mu = 1.0: slip arcs (DOP853) and stick arcs (closed form, whose
-  // scan steps are 1/256 of the voltage period = 8.2e-4 s by themselves).
+TEST_P(NativeMethod, MaxStepBoundsEveryStepInSlipAndInStick) {
+  // 3 s at mu = 1.0: slip arcs (the method) and stick arcs (closed form,
+  // whose scan steps are 1/256 of the voltage period = 8.2e-4 s by
+  // themselves).
   Scenario s = PaperAt(1.0);
   s.t_a = 3.0;
-  SimulatorOptions o;
+  SimulatorOptions o = Native();
   o.max_step = 2e-4;
   RecordOptions rec;
   rec.every_step = true;
@@ -433,7 +458,7 @@ TEST(Dop853, MaxStepBoundsEveryStepInSlipAndInStick) {
 }
 
 
-TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
+TEST_P(NativeMethod, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   // mu = 0.3 never sticks: 3 s of slip pass ~57 dead centres, where the
   // native method restarts on the guard sin(alpha) = 0 (the friction torque
   // is written s_sign sin alpha inside each half turn). The user-visible
@@ -442,7 +467,7 @@ TEST(Dop853, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   Scenario s = PaperAt(0.3);
   s.t_a = 3.0;
   SimulatorOptions ref_o = AdamsReference();
-  SimulatorOptions o;
+  SimulatorOptions o = Native();
   RecordOptions rec;
   rec.energy = true;
   const SimulationResult ref = Simulate(s, ref_o, rec);

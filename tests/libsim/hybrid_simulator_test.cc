@@ -84,7 +84,7 @@ TEST(HybridSimulator, AReusedSimulatorGivesTheNumbersOfAFreshOne) {
   // run must not depend on the runs before it (other options of the same
   // method, another scenario), for every method.
   const Scenario x = Short(1.5, 1.0), y = Short(0.8, 0.7);
-  for (Method m : {Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
+  for (Method m : {Method::kTaylor, Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
                    Method::kArkodeVerner65, Method::kArkodeDormandPrince54,
                    Method::kArkodeFehlberg78}) {
     SCOPED_TRACE(MethodName(m));

@@ -117,7 +117,7 @@ TEST(SimulatorOptions, BadTolerancesAreRejected) {
 }
 
 TEST(SimulatorOptions, MethodNamesRoundTrip) {
-  for (Method m : {Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
+  for (Method m : {Method::kTaylor, Method::kDop853, Method::kCvodeAdams, Method::kCvodeBdf,
                    Method::kArkodeVerner65, Method::kArkodeDormandPrince54,
                    Method::kArkodeFehlberg78}) {
     Method parsed{};

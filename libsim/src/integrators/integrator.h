@@ -21,6 +21,7 @@
 #ifndef STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 
+#include <limits>
 #include <string>
 
 #include "state.h"
@@ -102,6 +103,10 @@ class Integrator {
   // (the energy ledger): 3 (exact to degree 5) or 8 (degree 15, for
   // integrators whose steps are long).
   virtual int QuadratureNodes() const { return 3; }
+  // The longest piece of the last step one such rule may cover [s] (the
+  // rule is then applied piece by piece): infinite, or shorter where the
+  // continuous output holds a fast transient.
+  virtual double QuadratureSpan() const { return std::numeric_limits<double>::infinity(); }
   // The witness slot of a kRoot return.
   virtual int RootIndex() = 0;
 

@@ -10,13 +10,18 @@
 // integrate, and no step-size limit from the l/r = 0.6 ms time constant that
 // makes an explicit method take ~1 step per 0.6 ms of stick.
 //
-// The "steps" only scan for the guards: at most 1/256 of the shortest
-// voltage period, and at most 0.3 r/l while the exponential transient is
-// still above 1e-13 of itself, so that a double crossing between two scan
-// points is as unlikely as between two integrator steps, and so that the
-// energy ledger's 3-point Gauss rule per step stays exact to ~1e-12 on the
-// transient. Witness crossings are then located on the closed form
-// (guard_locator.h).
+// The "steps" only scan for the guards: at most 0.3 l/r while the
+// exponential transient is still above 1e-13 of itself (so that a double
+// crossing between two scan points is as unlikely as between two integrator
+// steps), and otherwise 1/256 of the shortest voltage period; or longer
+// where no witness can reach 0 within the step: the stick witnesses are
+// k_e c -+ F (automaton.h), and with |c_p'| <= sum_k |(p_k, q_k)| k omega
+// a witness changes by at most k_e (max |c_p'| s + |transient|) within s,
+// so half the distance left over that is a safe step (a constant voltage:
+// no bound). The energy ledger integrates the steps with 8 Gauss points
+// (QuadratureNodes) on pieces of at most 0.3 l/r while the transient lives
+// (QuadratureSpan), so that recording it changes no step. Witness crossings
+// are then located on the closed form (guard_locator.h).
 //
 // A piecewise-linear voltage is solved in closed form per step instead (see
 // BeginRun).
@@ -90,6 +95,14 @@ struct StickCurrent {
     return c;
   }
 
+  // An upper bound of |c_p'(t)| [A/s]: sum_k |(p_k, q_k)| k omega.
+  double RateBound() const {
+    double b = 0.0;
+    for (size_t k = 0; k < p.size(); ++k)
+      b += std::hypot(p[k], q[k]) * static_cast<double>(k + 1) * omega;
+    return b;
+  }
+
   // Longest scan step: 1/256 of the shortest period (or unbounded).
   double ScanStep() const {
     if (p.empty() || !(omega > 0)) return std::numeric_limits<double>::infinity();
@@ -124,6 +137,9 @@ class StickArcIntegrator : public Integrator {
     if (StickCurrent::For(scenario.voltage, p.l, p.r, &cur_)) {
       table_ = nullptr;
       scan_ = Bounded(cur_.ScanStep(), options.max_step);
+      k_e_ = p.k_e;
+      witness_rate_ = p.k_e * cur_.RateBound();
+      max_step_ = options.max_step;
     } else {
       table_ = &scenario.voltage;
       l_ = p.l;
@@ -150,23 +166,41 @@ class StickArcIntegrator : public Integrator {
     system_->Witnesses(t0, ys, g);
     ++nge_;
     guards_.Reset(g);
+    std::copy(g, g + kMaxWitnesses, g_last_);
     t_stop_ = std::numeric_limits<double>::infinity();
     return true;
   }
   void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
   void SetWitnesses(int count, const int* crossings) override {
     guards_.SetWitnesses(count, crossings);
+    witness_count_ = count;
   }
 
   StepStatus Step(double, double* y, double* t_ret) override {
     if (table_ != nullptr && t_ > t0_) c_old_ = Current(t_);  // last step's end
     double h = scan_;
     // While a transient matters (exp(-30) ~ 1e-13), keep steps <= 0.3 l/r
-    // (root bracketing, and the energy ledger's 3-point Gauss rule per step).
-    if (table_ == nullptr ? cur_.lambda * (t_ - t0_) < 30.0 && transient_ != 0.0
-                          : std::fabs(c_old_ - PwlParticular(t_)) >
-                                1e-13 * (1.0 + std::fabs(c_old_)))
+    // (root bracketing, and the energy ledger's Gauss rule per step)...
+    const bool transient = table_ == nullptr
+                               ? cur_.lambda * (t_ - t0_) < 30.0 && transient_ != 0.0
+                               : std::fabs(c_old_ - PwlParticular(t_)) >
+                                     1e-13 * (1.0 + std::fabs(c_old_));
+    // ...unless (closed form) no witness can reach 0 within the step:
+    // |g(t + s) - g(t)| <= k_e (max |c_p'| s + |transient at t|), and half
+    // the distance left is taken.
+    double safe = 0.0;
+    if (table_ == nullptr && witness_count_ > 0) {
+      double margin = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < witness_count_; ++i) margin = std::min(margin, std::fabs(g_last_[i]));
+      const double reach =
+          transient ? k_e_ * std::fabs(transient_) * std::exp(-cur_.lambda * (t_ - t0_)) : 0.0;
+      if (margin > reach) safe = 0.5 * (margin - reach) / witness_rate_;  // inf: constant v
+    }
+    if (safe > h) {
+      h = max_step_ > 0.0 ? std::min(safe, max_step_) : safe;
+    } else if (transient) {
       h = std::min(h, 0.3 / cur_.lambda);
+    }
     t_old_ = t_;
     if (t_ + 1.01 * h >= t_stop_) {
       t_ = t_stop_;
@@ -174,6 +208,7 @@ class StickArcIntegrator : public Integrator {
       t_ = t_ + h;
     }
     if (table_ != nullptr) Rebase();
+    step_in_transient_ = transient;
     ++nst_;
     auto guards_at = [this](double t, double* gg) {
       double ys[kN];
@@ -196,6 +231,7 @@ class StickArcIntegrator : public Integrator {
       State(t_, y);  // the step's end state, returned below
       system_->Witnesses(t_, y, g);
       ++nge_;
+      std::copy(g, g + kMaxWitnesses, g_last_);
       found = guards_.Check(t_mid, t_, g, guards_at, &t_root, &nge_);
     }
     if (found >= 0) {
@@ -216,6 +252,12 @@ class StickArcIntegrator : public Integrator {
   }
   double LastStepStart() override { return t_old_; }
   int RootIndex() override { return root_index_; }
+  // Scan steps may be long (see the header): 8 Gauss points for the ledger,
+  // on pieces of at most 0.3 l/r while a transient lives.
+  int QuadratureNodes() const override { return 8; }
+  double QuadratureSpan() const override {
+    return step_in_transient_ ? 0.3 / cur_.lambda : std::numeric_limits<double>::infinity();
+  }
 
  private:
   void Harvest(IntegratorStats* s) override {
@@ -269,7 +311,13 @@ class StickArcIntegrator : public Integrator {
   // Configuration (BeginRun): the closed form, or the table's l and r.
   StickCurrent cur_;
   double scan_{std::numeric_limits<double>::infinity()};
+  double k_e_{0.0};
+  double witness_rate_{0.0};  // k_e max |c_p'| [N m/s] (closed form)
+  bool step_in_transient_{false};  // the last step started with a live transient
+  double max_step_{0.0};      // options.max_step, 0 = none
   GuardLocator guards_;
+  double g_last_[kMaxWitnesses]{};  // witnesses at t_ (the last step's end)
+  int witness_count_{0};
   double t0_{0.0}, t_{0.0}, t_old_{0.0}, t_stop_{0.0};
   double alpha_{0.0}, c0_{0.0}, transient_{0.0};
   // Piecewise-linear voltage: the table, l, r, and c on the current step.

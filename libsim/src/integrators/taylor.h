@@ -151,8 +151,13 @@ struct Reciprocals {
 inline constexpr Reciprocals kReciprocals{};
 
 // The voltage's Taylor coefficients v_0..v_p at t0: v(t0 + tau) =
-// sum v_k tau^k (for a piecewise-linear table: the segment starting at t0).
-inline void VoltageSeries(const VoltageProfile& v, double t0, int p, double* out) {
+// sum v_k tau^k. A piecewise-linear table is linear on [t0, t_end] (t_end:
+// the next knot or the horizon, the step's stop time): its slope is the
+// difference quotient over that interval, not the derivative at t0, which a
+// knot time rounded to just below the knot would take from the segment
+// before.
+inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int p,
+                          double* out) {
   for (int k = 0; k <= p; ++k) out[k] = 0.0;
   switch (v.kind) {
     case VoltageKind::kConstant:
@@ -160,7 +165,10 @@ inline void VoltageSeries(const VoltageProfile& v, double t0, int p, double* out
       return;
     case VoltageKind::kPiecewiseLinear:
       out[0] = v(t0);
-      if (p >= 1) out[1] = v.Derivative(t0);  // from the right at a knot
+      if (p >= 1) {
+        out[1] = std::isfinite(t_end) && t_end > t0 ? (v(t_end) - out[0]) / (t_end - t0)
+                                                     : v.Derivative(t0);
+      }
       return;
     case VoltageKind::kSine:
     case VoltageKind::kFourier:
@@ -345,7 +353,7 @@ class TaylorIntegrator : public Integrator {
     x_[kAlpha][0] = y0[kAlpha];
     x_[kOmega][0] = y0[kOmega];
     x_[kCurrent][0] = y0[kCurrent];
-    taylor::VoltageSeries(*voltage_, t0, p_, v_);
+    taylor::VoltageSeries(*voltage_, t0, t_stop_, p_, v_);
     switch (p_) {
       case 8: ExpandOrder<8>(); break;
       case 12: ExpandOrder<12>(); break;

@@ -36,7 +36,11 @@ HybridLoop::HybridLoop(HybridSystem* system, IntegratorSet* integrators, const S
       recorder_(record, result) {}
 
 HybridLoop::~HybridLoop() {
-  if (opt_.budget != nullptr) opt_.budget->steps += steps_ - charged_steps_;
+  if (opt_.budget == nullptr) return;
+  // The run's last addition may pass the limit too (a run shorter than 1024
+  // steps makes no other).
+  const long total = opt_.budget->steps += steps_ - charged_steps_;
+  if (opt_.budget->max_steps > 0 && total >= opt_.budget->max_steps) opt_.budget->stop = true;
 }
 
 bool HybridLoop::ChargeBudget() {
@@ -52,6 +56,12 @@ bool HybridLoop::ChargeBudget() {
 }
 
 void HybridLoop::Execute(double t0, const double* y0) {
+  // A run started after the budget's stop fails at once (it would not reach
+  // the check every 1024 steps if it is short).
+  if (opt_.budget != nullptr && opt_.budget->stop.load(std::memory_order_relaxed)) {
+    Fail("stopped: the job's budget is exhausted");
+    return;
+  }
   integrators_.Select(sc_);
   system_.Configure(sc_, integrators_.capabilities().splits_half_turns);
   integrators_.BeginRun(sc_, opt_);

@@ -30,7 +30,8 @@ class HybridLoop {
   // Runs the automaton from state y0 at time t0 to scenario.t_a (t0 <
   // t_a): the mode at t0 is the sign of omega, or Decide at omega = 0.
   void Execute(double t0, const double* y0);
-  // Charges the run's last steps to the budget (SimulatorOptions::budget).
+  // Charges the run's last steps to the budget (SimulatorOptions::budget),
+  // setting its stop if they reach max_steps.
   ~HybridLoop();
 
  private:

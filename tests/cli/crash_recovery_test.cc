@@ -269,16 +269,17 @@ void ExpectStepBudgetStopsAndResumes(const std::string& tag, const std::string& 
 }
 
 TEST(JobLimits, StepBudgetStopsASweepThatThenResumes) {
-  // A 2 s point takes about 10^4 steps: a budget of 2 x 10^4 steps ends the
-  // run after a few of the nine points (the run passing the limit stops
-  // within 1024 steps).
-  ExpectStepBudgetStopsAndResumes("limits_sweep", kSweepJob, 20000, "points.jsonl", 9);
+  // A 2 s point takes about 10^3 steps of the default (Taylor) method, 10^4
+  // of dop853: a budget of 3 x 10^3 steps ends the run after a few of the
+  // nine points (the run passing the limit stops within 1024 steps, and no
+  // point starts after it).
+  ExpectStepBudgetStopsAndResumes("limits_sweep", kSweepJob, 3000, "points.jsonl", 9);
 }
 
 TEST(JobLimits, StepBudgetStopsAnEnsembleThatThenResumes) {
-  // A 1 s sample takes several thousand steps: 10^4 steps end the run after
-  // a few of the twelve.
-  ExpectStepBudgetStopsAndResumes("limits_ensemble", kEnsembleJob, 10000, "samples.jsonl", 12);
+  // A 1 s sample takes about 500 steps (Taylor; several thousand with
+  // dop853): 1500 steps end the run after a few of the twelve.
+  ExpectStepBudgetStopsAndResumes("limits_ensemble", kEnsembleJob, 1500, "samples.jsonl", 12);
 }
 
 // RunCli, and the wall time it took [s] in *seconds.
@@ -324,10 +325,11 @@ TEST(JobLimits, WallClockBudgetStopsADesignWhoseProfilesCostMoreThanItsRuns) {
 TEST(EnergyLedger, AMeaninglessResultIsAWarning) {
   ScratchDir dir("energy");
   // The ledger (input = dissipated + stored) is a conservation law of the
-  // model: at rtol = atol = 1e-2 the integration error breaks it by several
-  // times the input energy, at the default tolerances by ~1e-10 of it.
+  // model: at rtol = atol = 1e-2 DOP853's integration error breaks it by
+  // several times the input energy (the default Taylor method's by 4e-4 of
+  // it, below the warning), at the default tolerances by ~1e-10 of it.
   WriteFile(dir / "loose.json", R"({"job": "simulate", "t_a": 2, "output": {"plot": false},
-      "solver": {"rtol": 0.01, "atol": 0.01}})");
+      "solver": {"method": "dop853", "rtol": 0.01, "atol": 0.01}})");
   WriteFile(dir / "tight.json", R"({"job": "simulate", "t_a": 2, "output": {"plot": false}})");
   const CliResult loose = RunCli(dir.path(), "run loose.json --out loose -q");
   EXPECT_EQ(loose.exit_code, 0);

@@ -105,10 +105,10 @@ bool ParseMethod(const std::string& name, Method* m);
 // integrator steps it takes to `steps` (every 1024 steps and at its end);
 // the run whose addition brings `steps` to `max_steps` or beyond sets `stop`
 // itself. Once `stop` is set (by that run or by the owner, e.g. on a wall
-// clock), every run using the budget fails within 1024 steps with the
-// message "stopped: the job's budget is exhausted". A run that is not
-// stopped takes the same steps, and gives the same numbers, as without a
-// budget.
+// clock), every run using the budget fails within 1024 steps (a run started
+// after it, at once) with the message "stopped: the job's budget is
+// exhausted". A run that is not stopped takes the same steps, and gives the
+// same numbers, as without a budget.
 struct RunBudget {
   std::atomic<bool> stop{false};
   std::atomic<long> steps{0};

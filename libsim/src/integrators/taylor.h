@@ -98,20 +98,25 @@ inline int OrderFor(double rtol) {
 constexpr double kTolFactor = 0.25;
 
 // z_max(p): 0.9 times the largest z with |sum_{k<=p} (-z)^k / k!| <= 1 on
-// [0, z], found by a scan (step 1e-3) from 0.
+// [0, z]: the first crossing found by a scan in steps of 0.01 from 0, then
+// bisected to 1e-9.
 inline double StiffBound(int p) {
-  double z = 0.0;
-  for (;;) {
-    const double next = z + 1e-3;
+  auto stable = [p](double z) {
     double term = 1.0, sum = 1.0;
     for (int k = 1; k <= p; ++k) {
-      term *= -next / k;
+      term *= -z / k;
       sum += term;
     }
-    if (!(std::fabs(sum) <= 1.0) || next > 100.0) break;
-    z = next;
+    return std::fabs(sum) <= 1.0;
+  };
+  double lo = 0.0;
+  while (lo < 100.0 && stable(lo + 0.01)) lo += 0.01;
+  double hi = lo + 0.01;
+  while (hi - lo > 1e-9) {
+    const double mid = 0.5 * (lo + hi);
+    (stable(mid) ? lo : hi) = mid;
   }
-  return 0.9 * z;
+  return 0.9 * lo;
 }
 
 // x^e for x > 0 to about 1e-7 relative: the step size needs no more, and
@@ -133,12 +138,17 @@ inline double RoughPow(double x, double e) {
   const double y = e * (ex + s * 1.4426950408889634);  // e log2 x
   if (!(y > -1000.0)) return 0.0;
   if (!(y < 1000.0)) return std::numeric_limits<double>::infinity();
-  const double n = std::floor(y);
-  const double f = (y - n) * 0.6931471805599453;  // 2^(y - n) = e^f, f in [0, ln 2)
+  long n = static_cast<long>(y);  // floor(y)
+  if (static_cast<double>(n) > y) --n;
+  const double f = (y - static_cast<double>(n)) * 0.6931471805599453;  // 2^(y-n) = e^f
   const double ef =
       1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6 + f * (1.0 / 24 + f * (1.0 / 120 + f * (1.0 / 720 +
                                        f * (1.0 / 5040 + f * (1.0 / 40320 + f / 362880))))))));
-  return std::ldexp(ef, static_cast<int>(n));
+  // times 2^n: n + 1023 in [1, 2046] here (|y| < 1000)
+  const std::uint64_t scale_bits = static_cast<std::uint64_t>(n + 1023) << 52;
+  double scale;
+  std::memcpy(&scale, &scale_bits, sizeof scale);
+  return ef * scale;
 }
 
 // 1/k for k = 0 (unused) .. kMaxOrder + 1.
@@ -186,12 +196,12 @@ inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int 
     const double A = sine ? 0.0 : (h < v.a.size() ? v.a[h] : 0.0);
     const double B = sine ? v.v1 : (h < v.b.size() ? v.b[h] : 0.0);
     const double W = static_cast<double>(h + 1) * v.omega_v;
-    // phases k = 0, 1, 2, 3: A c + B s, -A s + B c, -(A c + B s), -(-A s + B c)
+    // phases k = 0, 1, 2, 3 (mod 4): A c + B s, -A s + B c, and their negatives
     const double ph0 = A * ch + B * sh, ph1 = B * ch - A * sh;
+    const double phase[4] = {ph0, ph1, -ph0, -ph1};
     double fac = 1.0;
     for (int k = 0; k <= p; ++k) {
-      const double ph = (k & 1) ? ph1 : ph0;
-      out[k] += ((k & 2) ? -ph : ph) * fac;
+      out[k] += phase[k & 3] * fac;
       fac *= W * kReciprocals.v[k + 1];
     }
     const double cn = ch * c1 - sh * s1;
@@ -394,6 +404,7 @@ class TaylorIntegrator : public Integrator {
     const double f0 = (ke * c[0] - bm * w[0] - fr * s0 - md2 * (sc0 * om0) -
                        (viscous ? cvd2 * (p0 * w[0]) : 0.0)) * q0;
     of[0] = V2{om0, f0};
+    double om_last = om0;  // Om of the last order
     w[1] = f0;
     c[1] = v_[0] * il - r_l * c[0] - ke_l * w[0];
     wb[1] = V2{w[1], w[1]};
@@ -425,10 +436,12 @@ class TaylorIntegrator : public Integrator {
 #pragma GCC unroll 32
         for (int j = 1; j < k; ++j) om_rest += w[j] * w[k - j];
       }
-      // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j})
-      V2 g = V2{scp[1][0] * of[k - 1][0], 0.0};
+      // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j}); the j = 1
+      // term (Om_{k-1}, from the last order) last, from a register.
+      V2 g = V2{0.0, 0.0};
 #pragma GCC unroll 32
       for (int j = 2; j <= k; ++j) g += scp[j] * of[k - j];
+      g += V2{scp[1][0] * om_last, 0.0};
       double visc = 0.0;
       if (viscous) {
 #pragma GCC unroll 32
@@ -439,7 +452,8 @@ class TaylorIntegrator : public Integrator {
                         q0md2 * (g[0] + g[1]);
       const double beta = (bm + md2 * (sc0 * e + k * p1) + cvd2 * p0) * q0;
       const double fk = gk - beta * w[k];
-      of[k] = V2{e * w[k] + om_rest, fk};
+      om_last = e * w[k] + om_rest;
+      of[k] = V2{om_last, fk};
       w[k + 1] = fk * inv[k + 1];
       wb[k + 1] = V2{w[k + 1], w[k + 1]};
       c[k + 1] = (v_[k] * il - r_l * c[k] - ke_l * w[k]) * inv[k + 1];
@@ -468,10 +482,20 @@ class TaylorIntegrator : public Integrator {
 
   // y(t_old_ + tau) by Horner's rule, alpha and omega in one vector.
   void Eval(double tau, double* y) const {
-    const int p = p_;
-    V2 aw = V2{x_[kAlpha][p], x_[kOmega][p]};
-    double cc = x_[kCurrent][p];
-    for (int k = p - 1; k >= 0; --k) {
+    switch (p_) {
+      case 8: EvalOrder<8>(tau, y); break;
+      case 12: EvalOrder<12>(tau, y); break;
+      case 16: EvalOrder<16>(tau, y); break;
+      case 20: EvalOrder<20>(tau, y); break;
+      default: EvalOrder<24>(tau, y); break;
+    }
+  }
+  template <int P>
+  void EvalOrder(double tau, double* y) const {
+    V2 aw = V2{x_[kAlpha][P], x_[kOmega][P]};
+    double cc = x_[kCurrent][P];
+#pragma GCC unroll 32
+    for (int k = P - 1; k >= 0; --k) {
       aw = aw * tau + V2{x_[kAlpha][k], x_[kOmega][k]};
       cc = cc * tau + x_[kCurrent][k];
     }

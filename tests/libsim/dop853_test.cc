@@ -333,6 +333,27 @@ TEST_P(NativeMethod, ShortArcsAndShortExcursionsAreNotSteppedOver) {
 }
 
 
+TEST_P(NativeMethod, OmegaGrazingZeroInsideAStepIsNotSteppedOver) {
+  // Regression, found by sweeping mu against CVODE Adams: at mu = 0.56 (the
+  // onset of stick, 5 s) omega reaches 0 at t = 0.598 s for a 1.5 ms stick;
+  // the slip field continued past it would take omega below 0 and back
+  // within one Taylor step (3 ms), so the step's end showed no sign change
+  // and the stick was lost (0.7 ms of stick time). The Taylor steps check
+  // the witnesses inside the step where omega can reach 0.
+  Scenario s = PaperAt(0.56);
+  s.t_a = 5.0;
+  const SimulationResult ref = Simulate(s, AdamsReference());
+  const SimulationResult r = Simulate(s, Native());
+  ASSERT_TRUE(ref.ok && r.ok) << r.message;
+  ASSERT_GE(ref.events.size(), 3u);
+  ASSERT_EQ(r.events.size(), ref.events.size());
+  for (size_t k = 0; k < r.events.size(); ++k) {
+    EXPECT_EQ(r.events[k].kind, ref.events[k].kind) << k;
+    // As in AgreesWithCvodeAdamsOnTracesAndEvents.
+    EXPECT_NEAR(r.events[k].t, ref.events[k].t, 1e-8) << k;
+  }
+}
+
 TEST_P(NativeMethod, ARunStartingJustShortOfAGuardCrossingIsTheReferenceRun) {
   // Regression: a start in slip with |omega0| = 1e-14 rad/s against the
   // drive (as a multiple-shooting window may start, its state fitted) puts

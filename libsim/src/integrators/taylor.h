@@ -44,10 +44,11 @@
 // never grow. rtol' = kTolFactor rtol (see there). There are no rejected
 // steps: the step is chosen before it is taken.
 //
-// Events: the witnesses are checked at the end of every step and located on
-// the polynomial (guard_locator.h), which is as accurate inside the step as
-// at its end: no re-step to the root is needed (Capabilities::restep_to_root
-// false), and trajectory samples are the polynomial's values.
+// Events: the witnesses are checked at the end of every step (and inside it
+// where omega may graze 0, InteriorChecks) and located on the polynomial
+// (guard_locator.h), which is as accurate inside the step as at its end: no
+// re-step to the root is needed (Capabilities::restep_to_root false), and
+// trajectory samples are the polynomial's values.
 //
 // Deterministic: plain IEEE arithmetic in a fixed order (the two-lane
 // vectors are two independent scalar sums), the same bits on every machine.
@@ -281,18 +282,30 @@ class TaylorIntegrator : public Integrator {
     t_ = last ? t_stop_ : t_old_ + h;
     have_step_ = true;
     ++nst_;
-    double g_new[kMaxWitnesses];
-    system_->Witnesses(t_, y_, g_new);
-    ++nge_;
+    auto guards_at = [this](double t, double* g) {
+      double ym[kN];
+      Eval(t - t_old_, ym);
+      system_->Witnesses(t, ym, g);
+    };
+    // The witnesses are checked at the step's end, and before it at the
+    // interior points where omega might touch 0 and return (InteriorChecks).
+    double checks[kMaxChecks];
+    const int n_checks = InteriorChecks(h, checks);
     double t_root = 0.0;
-    const int found = guards_.Check(
-        t_old_, t_, g_new,
-        [this](double t, double* g) {
-          double ym[kN];
-          Eval(t - t_old_, ym);
-          system_->Witnesses(t, ym, g);
-        },
-        &t_root, &nge_);
+    int found = -1;
+    double t_lo = t_old_;
+    for (int i = 0; i <= n_checks && found < 0; ++i) {
+      double g[kMaxWitnesses];
+      const double t_hi = i < n_checks ? t_old_ + checks[i] : t_;
+      if (i < n_checks) {
+        guards_at(t_hi, g);
+      } else {
+        system_->Witnesses(t_, y_, g);
+      }
+      ++nge_;
+      found = guards_.Check(t_lo, t_hi, g, guards_at, &t_root, &nge_);
+      t_lo = t_hi;
+    }
     if (found >= 0) {
       root_index_ = found;
       Eval(t_root - t_old_, y);
@@ -463,6 +476,50 @@ class TaylorIntegrator : public Integrator {
       x_[kOmega][k] = w[k];
       x_[kCurrent][k] = c[k];
     }
+  }
+
+  // Interior check points: a witness of the angle (dead centre, friction
+  // breakpoint) is monotone within a half turn, but omega may graze 0 and
+  // return within one step (at a stick onset), where the step's end shows
+  // no sign change. Only if omega can reach 0 in the step at all, i.e.
+  // |w_0| <= sum_{k>=1} |w_k| h^k, the points are h/8, ..., 7h/8 and the
+  // extrema of omega between them (roots of omega' where it changes sign,
+  // by bisection), sorted, in *out; returns their number.
+  static constexpr int kMaxChecks = 16;
+  int InteriorChecks(double h, double* out) const {
+    const double* w = x_[kOmega];
+    const int p = p_;
+    double reach = 0.0;
+    for (int k = p; k >= 1; --k) reach = (reach + std::fabs(w[k])) * h;
+    if (std::fabs(w[0]) > reach) return 0;
+    auto dw = [w, p](double tau) {  // omega'(tau)
+      double s = p * w[p];
+      for (int k = p - 1; k >= 1; --k) s = s * tau + k * w[k];
+      return s;
+    };
+    int n = 0;
+    double lo = 0.0, d_lo = dw(0.0);
+    for (int i = 1; i <= 8; ++i) {
+      const double hi = h * i / 8.0, d_hi = dw(hi);
+      if ((d_lo < 0.0) != (d_hi < 0.0) && d_lo != 0.0 && d_hi != 0.0) {
+        double a = lo, b = hi, fa = d_lo;
+        for (int it = 0; it < 40; ++it) {
+          const double m = 0.5 * (a + b), fm = dw(m);
+          if ((fm < 0.0) == (fa < 0.0)) {
+            a = m;
+            fa = fm;
+          } else {
+            b = m;
+          }
+        }
+        const double ext = 0.5 * (a + b);
+        if (ext > 0.0 && ext < hi) out[n++] = ext;
+      }
+      if (i < 8) out[n++] = hi;
+      lo = hi;
+      d_lo = d_hi;
+    }
+    return n;
   }
 
   // The step of the header comment.

@@ -32,7 +32,11 @@
 //     the same recording, four candidates: the default; + mu_static; the
 //     delay fixed at 0; no sensor parameters. Target: <= 15 s wall.
 //
-// FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile]
+//   Fit/mu:1.5/trace_s:10/noise:1/guess:2/rtol:1e-10/solver:dop853
+//     the same fit with the dop853 method (the previous default), to
+//     compare in one batch.
+//
+// FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile][/solver:dop853]
 //   Long records of the independent reference corpus (tests/reference;
 //   made by the CTest fixture reference_corpus into build/reference_corpus,
 //   or by `python3 tests/reference/make_corpus.py build --out DIR` with
@@ -44,7 +48,8 @@
 //   (automatic windows), profiles of mu, b_m, k_e if /profile. Target:
 //   <= 30 s wall per fit on 2 cores. Counters: windows, simulations,
 //   worst_z (noisy records), digits_worst (noise-free), covered (profiles
-//   covering the truth, of 3), start_search (1 if it ran).
+//   covering the truth, of 3), start_search (1 if it ran). /solver:dop853:
+//   the 10 s Gaussian chaotic record's fit with the dop853 method.
 //
 // Exits 1 if a fit fails, so the smoke test catches a broken fit.
 #include <algorithm>
@@ -83,7 +88,7 @@ bool TimedFit(benchmark::State& state, const Experiment& x, const FitOptions& o,
 }
 
 void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double guess,
-            double rtol) {
+            double rtol, Method method) {
   Scenario s;  // the paper's set-up
   s.model.mu = mu;
   s.t_a = t_a;
@@ -106,6 +111,7 @@ void BM_Fit(benchmark::State& state, double mu, double t_a, bool noise, double g
   x.sigma_current = noise ? 0.05 : 1e-2;
   x.sigma_angle = noise ? 2.0 * M_PI / 1000.0 / std::sqrt(12.0) : 1e-3;
   FitOptions o;
+  o.simulator.method = method;
   o.simulator.rtol = rtol;
   o.threads = 2;
   o.parameters = DefaultFitParameters();
@@ -226,7 +232,7 @@ Trace ReadCorpus(const std::string& name) {
 }
 
 void BM_FitCorpus(benchmark::State& state, const std::string& name, bool multiple,
-                  double mu_guess, bool profile) {
+                  double mu_guess, bool profile, Method method) {
   // The corpus' truth (tests/reference/README.md, manifest.json): the
   // paper's set-up, sine 4 + 4 sin 30t, from rest at pi/2.
   const bool exact = name.rfind("exact", 0) == 0;
@@ -251,6 +257,7 @@ void BM_FitCorpus(benchmark::State& state, const std::string& name, bool multipl
   x.sigma_angle = exact ? 1e-3 : (encoder ? 0.0 : 2e-3);  // encoder: its quantisation alone
   FitOptions o;
   o.threads = 2;
+  o.simulator.method = method;
   o.method = multiple ? FitMethod::kMultipleShooting : FitMethod::kSingleShooting;
   o.parameters = DefaultFitParameters();
   const double truth[3] = {mu, x.scenario.model.b_m, x.scenario.model.k_e};
@@ -298,9 +305,16 @@ void RegisterCorpus() {
     std::snprintf(name, sizeof name, "FitCorpus/%s/method:%s/mu_guess:%g%s", c.name,
                   c.multiple ? "ms" : "ss", c.guess, c.profile ? "/profile" : "");
     benchmark::RegisterBenchmark(name, [c](benchmark::State& st) {
-      BM_FitCorpus(st, c.name, c.multiple, c.guess, c.profile);
+      BM_FitCorpus(st, c.name, c.multiple, c.guess, c.profile, SimulatorOptions{}.method);
     })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   }
+  // The multiple-shooting fit of the 10 s chaotic record with dop853 (the
+  // previous default method), to compare in one batch.
+  benchmark::RegisterBenchmark(
+      "FitCorpus/chaos_mu25_10s_gauss_s1/method:ms/mu_guess:1/profile/solver:dop853",
+      [](benchmark::State& st) {
+        BM_FitCorpus(st, "chaos_mu25_10s_gauss_s1", true, 1.0, true, Method::kDop853);
+      })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 }
 
 void Register() {
@@ -335,9 +349,16 @@ void Register() {
     std::snprintf(name, sizeof name, "Fit/mu:%g/trace_s:%g/noise:%d/guess:%g/rtol:%g", c.mu, c.t_a,
                   c.noise, c.guess, c.rtol);
     benchmark::RegisterBenchmark(name, [c](benchmark::State& st) {
-      BM_Fit(st, c.mu, c.t_a, c.noise != 0, c.guess, c.rtol);
+      BM_Fit(st, c.mu, c.t_a, c.noise != 0, c.guess, c.rtol, SimulatorOptions{}.method);
     })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   }
+  // The default fit of a 10 s record with dop853 (the previous default
+  // method), to compare in one batch.
+  benchmark::RegisterBenchmark("Fit/mu:1.5/trace_s:10/noise:1/guess:2/rtol:1e-10/solver:dop853",
+                               [](benchmark::State& st) {
+                                 BM_Fit(st, 1.5, 10.0, true, 2.0, 1e-10, Method::kDop853);
+                               })
+      ->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 }
 
 }  // namespace

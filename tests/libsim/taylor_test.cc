@@ -142,7 +142,7 @@ TEST(TaylorSeries, LocalErrorFallsAsTauToThePPlusOne) {
 
 TEST(TaylorSeries, EveryOrderHasTheSameLeadingCoefficients) {
   // The recurrences are one template per order p: the coefficients of
-  // orders 0..8 must agree between p = 8, 12, 16, 20 and 24 up to rounding
+  // orders 0..8 must agree between p = 8, 12, 18, 20 and 24 up to rounding
   // (relative 1e-13: the recurrences are the same arithmetic, but the
   // compiler may schedule each unrolled order differently).
   Scenario sc;
@@ -178,7 +178,7 @@ TEST(TaylorSeries, EveryOrderHasTheSameLeadingCoefficients) {
 TEST(TaylorStep, StiffBoundIsTheTruncatedExponentialsStabilityLimit) {
   // |sum_{k<=p} (-z)^k / k!| <= 1 on [0, z_max / 0.9] and > 1 just beyond:
   // evaluated here in long double, independently of the integrator's scan.
-  for (int p : {8, 12, 16, 20, 24}) {
+  for (int p : {8, 12, 18, 20, 24}) {
     SCOPED_TRACE(p);
     const double bound = internal::taylor::StiffBound(p) / 0.9;
     auto r = [p](long double z) {

@@ -89,7 +89,7 @@ enum class Method {
   kArkodeFehlberg78,      // ARKODE ERK, Fehlberg 13-stage 7(8); its error
                           // estimate is known to be unreliable: converges
                           // visibly worse than the others, kept to compare
-  kTaylor,                // native Taylor series of order 8-24 (16 at rtol
+  kTaylor,                // native Taylor series of order 8-24 (18 at rtol
                           // 1e-10; integrators/taylor.h), witnesses located
                           // on its polynomial, stick arcs as dop853; a model
                           // with Stribeck friction is integrated by dop853:

@@ -31,7 +31,7 @@
 // method's error constants grow like (r h / l)^k, so that DOP853 takes steps
 // of ~0.5 ms (docs/performance.md). The Taylor polynomial of the exact
 // solution carries that mode exactly up to its truncation, z^(p+1)/(p+1)!
-// with z = r h / l: at p = 16 the steps are limited by the mechanics (the
+// with z = r h / l: at p = 18 the steps are limited by the mechanics (the
 // complex singularity of 1/J(alpha), 0.47/|omega| s away) and reach
 // 3-4 ms in slow motion, at about the cost of one DOP853 step each.
 //
@@ -81,22 +81,23 @@ namespace taylor {
 constexpr int kMaxOrder = 24;
 
 // The order p for a relative tolerance: the cost of a step grows like p^2
-// and its length like rtol^(1/p); measured on the paper's runs
-// (docs/performance.md), 16 is fastest at rtol 1e-10.
+// and its length like rtol^(1/p); measured on the paper's runs at rtol
+// 1e-10 with kTolFactor (docs/performance.md), orders 16 and 18 cost the
+// same, 18 with errors 1.5-40x smaller.
 inline int OrderFor(double rtol) {
   if (rtol >= 1e-6) return 8;
   if (rtol >= 1e-8) return 12;
-  if (rtol >= 1e-11) return 16;
+  if (rtol >= 1e-11) return 18;
   if (rtol >= 1e-13) return 20;
   return 24;
 }
 
 // The internal tolerance is kTolFactor times the requested one. The Taylor
 // step's local error is about the size of its last terms, i.e. of the
-// tolerance, where DOP853's is smaller; with the factor the stick times of
-// the paper's runs are as close to an rtol 1e-12 reference as DOP853's at
-// the same rtol (measured: docs/accuracy.md).
-constexpr double kTolFactor = 0.25;
+// tolerance, where DOP853's is smaller; with the factor the 30 s stick times
+// of the paper's curve are as close to the rtol 1e-12 references as
+// DOP853's at the same rtol (measured: docs/accuracy.md).
+constexpr double kTolFactor = 0.1;
 
 // z_max(p): 0.9 times the largest z with |sum_{k<=p} (-z)^k / k!| <= 1 on
 // [0, z]: the first crossing found by a scan in steps of 0.01 from 0, then
@@ -120,11 +121,11 @@ inline double StiffBound(int p) {
   return 0.9 * lo;
 }
 
-// x^e for x > 0 to about 1e-7 relative: the step size needs no more, and
-// std::pow was 4% of a run. log2 from the exponent bits and a polynomial of
-// the mantissa, 2^y from the integer part's bits and a polynomial: plain
-// arithmetic, the same result everywhere.
-inline double RoughPow(double x, double e) {
+// log2 x for x > 0 and 2^y, to about 1e-8 absolute and 1e-7 relative: the
+// step size needs no more, and std::pow was 4% of a run. log2 from the
+// exponent bits and a series of the mantissa, 2^y from the integer part's
+// bits and a polynomial: plain arithmetic, the same result everywhere.
+inline double RoughLog2(double x) {
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
   const int ex = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
@@ -136,7 +137,9 @@ inline double RoughPow(double x, double e) {
   const double s =
       u * (2.0 + u2 * (2.0 / 3 + u2 * (2.0 / 5 + u2 * (2.0 / 7 + u2 * (2.0 / 9 + u2 * (2.0 / 11 +
                                                                        u2 * (2.0 / 13)))))));
-  const double y = e * (ex + s * 1.4426950408889634);  // e log2 x
+  return ex + s * 1.4426950408889634;
+}
+inline double RoughExp2(double y) {
   if (!(y > -1000.0)) return 0.0;
   if (!(y < 1000.0)) return std::numeric_limits<double>::infinity();
   long n = static_cast<long>(y);  // floor(y)
@@ -151,6 +154,39 @@ inline double RoughPow(double x, double e) {
   std::memcpy(&scale, &scale_bits, sizeof scale);
   return ef * scale;
 }
+// x^e = 2^(e log2 x) for x > 0.
+inline double RoughPow(double x, double e) { return RoughExp2(e * RoughLog2(x)); }
+
+// sin and cos of an angle that advances a little per step (the motor
+// angle, the voltage's phase): from the last ones by angle addition
+// (SinCosNear, < 4e-16) while the advance is at most 0.125 rad, and afresh
+// (SinCos) after every kRefresh such uses and after Reset, so that rounding
+// cannot build up (< 16 x 4e-16). The offset x - last is exact (Sterbenz).
+class AngleSinCos {
+ public:
+  static constexpr int kRefresh = 16;
+  void Reset() { uses_ = kRefresh; }
+  void Get(double x, double* sin_x, double* cos_x) {
+    const double d = x - angle_;
+    if (uses_ < kRefresh && std::fabs(d) <= 0.125) {
+      double s, c;
+      SinCosNear(sin_, cos_, d, &s, &c);
+      sin_ = s;
+      cos_ = c;
+      ++uses_;
+    } else {
+      SinCos(x, &sin_, &cos_);
+      uses_ = 0;
+    }
+    angle_ = x;
+    *sin_x = sin_;
+    *cos_x = cos_;
+  }
+
+ private:
+  double angle_{0.0}, sin_{0.0}, cos_{1.0};
+  int uses_{kRefresh};
+};
 
 // 1/k for k = 0 (unused) .. kMaxOrder + 1.
 struct Reciprocals {
@@ -168,7 +204,7 @@ inline constexpr Reciprocals kReciprocals{};
 // knot time rounded to just below the knot would take from the segment
 // before.
 inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int p,
-                          double* out) {
+                          double* out, AngleSinCos* phase = nullptr) {
   for (int k = 0; k <= p; ++k) out[k] = 0.0;
   switch (v.kind) {
     case VoltageKind::kConstant:
@@ -191,7 +227,11 @@ inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int 
   const bool sine = v.kind == VoltageKind::kSine;
   const size_t harmonics = sine ? 1 : std::max(v.a.size(), v.b.size());
   double s1, c1;
-  SinCos(v.omega_v * t0, &s1, &c1);
+  if (phase != nullptr) {
+    phase->Get(v.omega_v * t0, &s1, &c1);
+  } else {
+    SinCos(v.omega_v * t0, &s1, &c1);
+  }
   double sh = s1, ch = c1;  // sin, cos of h omega_v t0 by angle addition
   for (size_t h = 0; h < harmonics; ++h) {
     const double A = sine ? 0.0 : (h < v.a.size() ? v.a[h] : 0.0);
@@ -237,6 +277,8 @@ class TaylorIntegrator : public Integrator {
     lambda_ = scenario.model.r / scenario.model.l;
     voltage_ = &scenario.voltage;
     root_index_ = -1;
+    angle_.Reset();
+    phase_.Reset();
   }
 
   bool Start(double t0, const double* y) override {
@@ -250,6 +292,8 @@ class TaylorIntegrator : public Integrator {
     guards_.Reset(g);
     t_stop_ = kInf;
     have_step_ = false;
+    angle_.Reset();  // a restart may have moved the state (a reset, a re-step)
+    phase_.Reset();
     return true;
   }
   void SetStopTime(double t_stop) override { t_stop_ = t_stop; }
@@ -361,12 +405,12 @@ class TaylorIntegrator : public Integrator {
 
   static double StiffBoundCached(int p) {
     static const double bounds[5] = {taylor::StiffBound(8), taylor::StiffBound(12),
-                                     taylor::StiffBound(16), taylor::StiffBound(20),
+                                     taylor::StiffBound(18), taylor::StiffBound(20),
                                      taylor::StiffBound(24)};
     switch (p) {
       case 8: return bounds[0];
       case 12: return bounds[1];
-      case 16: return bounds[2];
+      case 18: return bounds[2];
       case 20: return bounds[3];
       default: return bounds[4];
     }
@@ -376,11 +420,11 @@ class TaylorIntegrator : public Integrator {
     x_[kAlpha][0] = y0[kAlpha];
     x_[kOmega][0] = y0[kOmega];
     x_[kCurrent][0] = y0[kCurrent];
-    taylor::VoltageSeries(*voltage_, t0, t_stop_, p_, v_);
+    taylor::VoltageSeries(*voltage_, t0, t_stop_, p_, v_, &phase_);
     switch (p_) {
       case 8: ExpandOrder<8>(); break;
       case 12: ExpandOrder<12>(); break;
-      case 16: ExpandOrder<16>(); break;
+      case 18: ExpandOrder<18>(); break;
       case 20: ExpandOrder<20>(); break;
       default: ExpandOrder<24>(); break;
     }
@@ -405,7 +449,7 @@ class TaylorIntegrator : public Integrator {
     w[0] = x_[kOmega][0];
     c[0] = x_[kCurrent][0];
     double s0, c0;
-    SinCos(x_[kAlpha][0], &s0, &c0);
+    angle_.Get(x_[kAlpha][0], &s0, &c0);
     cs[0] = V2{c0, s0};
     wb[0] = V2{w[0], w[0]};
     sb[0] = V2{s0, s0};
@@ -531,10 +575,10 @@ class TaylorIntegrator : public Integrator {
       n1 = std::max(n1, std::fabs(x_[m][p - 1]) * itol);
       n2 = std::max(n2, std::fabs(x_[m][p]) * itol);
     }
-    double h = std::min(max_step_, z_max_ / lambda_);
-    if (n1 > 0.0) h = std::min(h, taylor::RoughPow(n1, -1.0 / (p - 1)));
-    if (n2 > 0.0) h = std::min(h, taylor::RoughPow(n2, -1.0 / p));
-    return h;
+    // min(n1^(-1/(p-1)), n2^(-1/p)) = 2^-max(log2 n1 / (p-1), log2 n2 / p)
+    const double l = std::max(n1 > 0.0 ? taylor::RoughLog2(n1) * taylor::kReciprocals.v[p - 1] : -1e300,
+                              n2 > 0.0 ? taylor::RoughLog2(n2) * taylor::kReciprocals.v[p] : -1e300);
+    return std::min({max_step_, z_max_ / lambda_, taylor::RoughExp2(-l)});
   }
 
   // y(t_old_ + tau) by Horner's rule, alpha and omega in one vector.
@@ -542,7 +586,7 @@ class TaylorIntegrator : public Integrator {
     switch (p_) {
       case 8: EvalOrder<8>(tau, y); break;
       case 12: EvalOrder<12>(tau, y); break;
-      case 16: EvalOrder<16>(tau, y); break;
+      case 18: EvalOrder<18>(tau, y); break;
       case 20: EvalOrder<20>(tau, y); break;
       default: EvalOrder<24>(tau, y); break;
     }
@@ -566,8 +610,10 @@ class TaylorIntegrator : public Integrator {
   // Configuration (BeginRun).
   double rtol_{0.0}, atol_{0.0}, max_step_{kInf};
   double scale_[kN]{1.0, 1.0, 1.0};
-  int p_{16};
+  int p_{18};
   double z_max_{1.0}, lambda_{1.0};
+  // sin, cos of the last expansions' angle and voltage phase.
+  taylor::AngleSinCos angle_, phase_;
   // The last expansion: x_[m][k] = y_{m,k}; the voltage's coefficients.
   double x_[kN][kMaxOrder + 1]{};
   double v_[kMaxOrder + 1]{};

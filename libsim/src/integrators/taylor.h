@@ -472,17 +472,29 @@ class TaylorIntegrator : public Integrator {
 #pragma GCC unroll 32
     for (int k = 1; k < P; ++k) {
       // (S_k, C_k) = (w * (C, -S))_{k-1} / k
-      V2 a = V2{0.0, 0.0};
+      // (Every sum is taken in four interleaved partial sums, the newest
+      // terms last: a serial sum of k terms was the recurrences' critical
+      // path, 12% of an expansion.)
+      V2 a0 = V2{0.0, 0.0}, a1 = a0, a2 = a0, a3 = a0;
 #pragma GCC unroll 32
-      for (int j = 0; j < k; ++j) a += wb[j] * cs[k - 1 - j];
+      for (int j = 0; j + 1 < k; ++j) {
+        const V2 t = wb[j] * cs[k - 1 - j];
+        if (j % 4 == 0) a0 += t; else if (j % 4 == 1) a1 += t; else if (j % 4 == 2) a2 += t; else a3 += t;
+      }
+      V2 a = (a0 + a1) + (a2 + a3);
+      a += wb[k - 1] * cs[0];
       const double sk = a[0] * inv[k], ck = -a[1] * inv[k];
       cs[k] = V2{ck, sk};
       sb[k] = V2{sk, sk};
       // (SC_k, P_k) = (S * (C, S))_k
       // (the terms of S_k, C_k last: they are the newest)
-      V2 b = V2{0.0, 0.0};
+      V2 b0 = V2{0.0, 0.0}, b1 = b0, b2 = b0, b3 = b0;
 #pragma GCC unroll 32
-      for (int j = 1; j < k; ++j) b += sb[j] * cs[k - j];
+      for (int j = 1; j < k; ++j) {
+        const V2 t = sb[j] * cs[k - j];
+        if (j % 4 == 0) b0 += t; else if (j % 4 == 1) b1 += t; else if (j % 4 == 2) b2 += t; else b3 += t;
+      }
+      V2 b = (b0 + b1) + (b2 + b3);
       b += sb[0] * cs[k];
       b += sb[k] * cs[0];
       scp[k] = b;
@@ -495,9 +507,13 @@ class TaylorIntegrator : public Integrator {
       }
       // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j}); the j = 1
       // term (Om_{k-1}, from the last order) last, from a register.
-      V2 g = V2{0.0, 0.0};
+      V2 g0 = V2{0.0, 0.0}, g1 = g0, g2 = g0, g3 = g0;
 #pragma GCC unroll 32
-      for (int j = 2; j <= k; ++j) g += scp[j] * of[k - j];
+      for (int j = 2; j <= k; ++j) {
+        const V2 t = scp[j] * of[k - j];
+        if (j % 4 == 0) g0 += t; else if (j % 4 == 1) g1 += t; else if (j % 4 == 2) g2 += t; else g3 += t;
+      }
+      V2 g = (g0 + g1) + (g2 + g3);
       g += V2{scp[1][0] * om_last, 0.0};
       double visc = 0.0;
       if (viscous) {

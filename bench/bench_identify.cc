@@ -33,7 +33,7 @@
 //     delay fixed at 0; no sensor parameters. Target: <= 15 s wall.
 //
 //   Fit/mu:1.5/trace_s:10/noise:1/guess:2/rtol:1e-10/solver:dop853
-//     the same fit with the dop853 method (the previous default), to
+//     the same fit with the dop853 method (the Runge-Kutta method), to
 //     compare in one batch.
 //
 // FitCorpus/<recording>/method:<ss|ms>/mu_guess:<f>[/profile][/solver:dop853]
@@ -309,7 +309,7 @@ void RegisterCorpus() {
     })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   }
   // The multiple-shooting fit of the 10 s chaotic record with dop853 (the
-  // previous default method), to compare in one batch.
+  // Runge-Kutta method), to compare in one batch.
   benchmark::RegisterBenchmark(
       "FitCorpus/chaos_mu25_10s_gauss_s1/method:ms/mu_guess:1/profile/solver:dop853",
       [](benchmark::State& st) {
@@ -352,7 +352,7 @@ void Register() {
       BM_Fit(st, c.mu, c.t_a, c.noise != 0, c.guess, c.rtol, SimulatorOptions{}.method);
     })->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
   }
-  // The default fit of a 10 s record with dop853 (the previous default
+  // The default fit of a 10 s record with dop853 (the Runge-Kutta
   // method), to compare in one batch.
   benchmark::RegisterBenchmark("Fit/mu:1.5/trace_s:10/noise:1/guess:2/rtol:1e-10/solver:dop853",
                                [](benchmark::State& st) {

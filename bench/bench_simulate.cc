@@ -5,7 +5,7 @@
 //   * one 30 s simulation of the paper's set-up at the default tolerance,
 //     mu = 0.3, 1.0 and 2.0, in <= 5 ms each (stretch 2 ms), with the
 //     stick-time error against the rtol 1e-12 reference no larger than the
-//     previous default's (dop853) in the same batch
+//     native DOP853's (dop853) in the same batch
 //                                                     -> Simulate/default/...,
 //                                                        Simulate/dop853/...
 //   * the 351-point paper_fig3 sweep (mu = 0, 0.01, ..., 3.5) in <= 1 s wall
@@ -17,7 +17,7 @@
 //     default         SimulatorOptions{} (the Taylor method), one
 //                     HybridSimulator reused across iterations, as each sweep
 //                     thread reuses its own
-//     dop853          the same with method dop853 (the previous default)
+//     dop853          the same with method dop853 (the Runge-Kutta method)
 //     fresh           SimulatorOptions{} through Simulate(): a new simulator
 //                     (integrator memory) per run
 //     with_energy     RecordOptions with energy = true (the ledger)

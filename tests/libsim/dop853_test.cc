@@ -190,8 +190,8 @@ TEST_P(NativeMethod, AgreesWithCvodeAdamsOnTracesAndEvents) {
   // The current changes at up to ~1e4 A/s just after a stick exit, so an
   // event-time difference of 1e-10 s (measured above) can show as 1e-6 A in
   // a sample there: that is the current's bound. Measured 3.7e-8 A and
-  // 3.5e-9 rad (dop853), 1.9e-9 A and 2.1e-10 rad (taylor); the angle's
-  // bound is ~15x the larger.
+  // 3.5e-9 rad for both methods (event times 9.3e-11 s, taylor, and
+  // 9.5e-11 s apart); the angle's bound is ~15x that.
   EXPECT_LT(worst_c, 1e-6);
   EXPECT_LT(worst_a, 5e-8);
 }
@@ -498,7 +498,8 @@ TEST_P(NativeMethod, DeadCentreSplitKeepsTheSolutionAndAddsNoEvents) {
   EXPECT_EQ(r.events.size(), ref.events.size());
   EXPECT_EQ(r.num_events, ref.num_events);
   // rtol 1e-10 on an angle of ~180 rad allows ~1e-8 rad of accumulated
-  // error; measured 4.4e-11 rad and 4.9e-10 rad/s. Bounds 1e-7 rad, 1e-6 rad/s.
+  // error; measured 4.4e-11 rad and 4.9e-10 rad/s (dop853), 5.8e-11 rad and
+  // 3.7e-10 rad/s (taylor). Bounds 1e-7 rad, 1e-6 rad/s.
   EXPECT_NEAR(r.final_alpha, ref.final_alpha, 1e-7);
   EXPECT_NEAR(r.final_omega, ref.final_omega, 1e-6);
   // The friction work is booked with |sin alpha|: the ledger closes.

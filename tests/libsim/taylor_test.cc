@@ -43,7 +43,7 @@ TEST(TaylorSeries, VoltageCoefficientsAreTheVoltagesTaylorPolynomial) {
   for (const auto& k : kinds) {
     SCOPED_TRACE(k.v->KindName());
     for (double t0 : {0.0, 0.37, 12.9}) {
-      double c[p + 1];
+      double c[internal::taylor::kMaxOrder + 1];
       internal::taylor::VoltageSeries(*k.v, t0, 1e300, p, c);
       for (double tau : {0.0, 1e-4, 7e-4, 2e-3}) {
         const double tol = 1e-13 + 1e-15 * k.amplitudes * k.top_frequency * (t0 + tau);
@@ -64,7 +64,7 @@ TEST(TaylorSeries, VoltageCoefficientsAreTheVoltagesTaylorPolynomial) {
   const double t_below = std::nextafter(t_knot, 0.0);  // rounded down
   const double t_next = 0.7 + 3.0 * 0.7;               // the next knot
   for (double t0 : {t_knot, t_below}) {
-    double c[p + 1];
+    double c[internal::taylor::kMaxOrder + 1];
     internal::taylor::VoltageSeries(table, t0, t_next, p, c);
     EXPECT_NEAR(c[1], (1.0 - 5.0) / (0.7 - 0.3), 1e-12);  // the right segment's slope
     for (int k = 2; k <= p; ++k) EXPECT_EQ(c[k], 0.0);

@@ -76,7 +76,7 @@ namespace stickslip {
 // electrical mode exactly up to its truncation: steps 3-4x longer than
 // DOP853's at the same accuracy (about 3x faster). The SUNDIALS methods pay
 // 1.3-2.5 us of bookkeeping per step on this 3-state system and stay for
-// cross-checks, DOP853 as the previous default.
+// cross-checks, DOP853 as the native Runge-Kutta alternative.
 enum class Method {
   kDop853,                // native Dormand-Prince 8(5,3) (Hairer's dop853)
                           // outside SUNDIALS: witnesses located on its 7th-order

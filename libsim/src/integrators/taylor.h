@@ -198,13 +198,16 @@ struct Reciprocals {
 inline constexpr Reciprocals kReciprocals{};
 
 // The voltage's Taylor coefficients v_0..v_p at t0: v(t0 + tau) =
-// sum v_k tau^k. A piecewise-linear table is linear on [t0, t_end] (t_end:
-// the next knot or the horizon, the step's stop time): its slope is the
-// difference quotient over that interval, not the derivative at t0, which a
-// knot time rounded to just below the knot would take from the segment
-// before.
-inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int p,
-                          double* out, AngleSinCos* phase = nullptr) {
+// sum v_k tau^k (out: kMaxOrder + 1 entries). A piecewise-linear table is
+// linear on [t0, t_end] (t_end: the next knot or the horizon, the step's
+// stop time): its slope is the difference quotient over that interval, not
+// the derivative at t0, which a knot time rounded to just below the knot
+// would take from the segment before. The order is a template parameter
+// (VoltageSeries dispatches on it): the loops over k then unroll.
+template <int P>
+inline void VoltageSeriesOrder(const VoltageProfile& v, double t0, double t_end, double* out,
+                               AngleSinCos* phase) {
+  constexpr int p = P;
   for (int k = 0; k <= p; ++k) out[k] = 0.0;
   switch (v.kind) {
     case VoltageKind::kConstant:
@@ -239,10 +242,11 @@ inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int 
     const double W = static_cast<double>(h + 1) * v.omega_v;
     // phases k = 0, 1, 2, 3 (mod 4): A c + B s, -A s + B c, and their negatives
     const double ph0 = A * ch + B * sh, ph1 = B * ch - A * sh;
-    const double phase[4] = {ph0, ph1, -ph0, -ph1};
+    const double pattern[4] = {ph0, ph1, -ph0, -ph1};
     double fac = 1.0;
+#pragma GCC unroll 32
     for (int k = 0; k <= p; ++k) {
-      out[k] += phase[k & 3] * fac;
+      out[k] += pattern[k & 3] * fac;
       fac *= W * kReciprocals.v[k + 1];
     }
     const double cn = ch * c1 - sh * s1;
@@ -250,6 +254,18 @@ inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int 
     ch = cn;
   }
   out[0] += v.v0;
+}
+
+inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int p,
+                          double* out, AngleSinCos* phase = nullptr) {
+  switch (p) {
+    case 8: VoltageSeriesOrder<8>(v, t0, t_end, out, phase); break;
+    case 12: VoltageSeriesOrder<12>(v, t0, t_end, out, phase); break;
+    case 16: VoltageSeriesOrder<16>(v, t0, t_end, out, phase); break;
+    case 18: VoltageSeriesOrder<18>(v, t0, t_end, out, phase); break;
+    case 20: VoltageSeriesOrder<20>(v, t0, t_end, out, phase); break;
+    default: VoltageSeriesOrder<kMaxOrder>(v, t0, t_end, out, phase); break;
+  }
 }
 
 }  // namespace taylor
@@ -500,10 +516,17 @@ class TaylorIntegrator : public Integrator {
       scp[k] = b;
       pw[k] = b[1];
       // The part of Om_k without w_k: sum_{j=1..k-1} w_j w_{k-j}.
+      // The part of Om_k = (w * w)_k without w_k: sum_{j=1..k-1} w_j w_{k-j},
+      // symmetric (pairs j, k-j twice, the middle once).
       double om_rest = 0.0;
       if (quadratic) {
+        double pair0 = 0.0, pair1 = 0.0;
 #pragma GCC unroll 32
-        for (int j = 1; j < k; ++j) om_rest += w[j] * w[k - j];
+        for (int j = 1; 2 * j < k; ++j) {
+          if (j & 1) pair0 += w[j] * w[k - j]; else pair1 += w[j] * w[k - j];
+        }
+        om_rest = 2.0 * (pair0 + pair1);
+        if ((k & 1) == 0) om_rest += w[k / 2] * w[k / 2];
       }
       // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j}); the j = 1
       // term (Om_{k-1}, from the last order) last, from a register.
@@ -549,9 +572,7 @@ class TaylorIntegrator : public Integrator {
   int InteriorChecks(double h, double* out) const {
     const double* w = x_[kOmega];
     const int p = p_;
-    double reach = 0.0;
-    for (int k = p; k >= 1; --k) reach = (reach + std::fabs(w[k])) * h;
-    if (std::fabs(w[0]) > reach) return 0;
+    if (std::fabs(w[0]) > Reach(h)) return 0;
     auto dw = [w, p](double tau) {  // omega'(tau)
       double s = p * w[p];
       for (int k = p - 1; k >= 1; --k) s = s * tau + k * w[k];
@@ -595,6 +616,25 @@ class TaylorIntegrator : public Integrator {
     const double l = std::max(n1 > 0.0 ? taylor::RoughLog2(n1) * taylor::kReciprocals.v[p - 1] : -1e300,
                               n2 > 0.0 ? taylor::RoughLog2(n2) * taylor::kReciprocals.v[p] : -1e300);
     return std::min({max_step_, z_max_ / lambda_, taylor::RoughExp2(-l)});
+  }
+
+  // sum_{k>=1} |w_k| h^k: omega's largest possible change within h.
+  double Reach(double h) const {
+    switch (p_) {
+      case 8: return ReachOrder<8>(h);
+      case 12: return ReachOrder<12>(h);
+      case 18: return ReachOrder<18>(h);
+      case 20: return ReachOrder<20>(h);
+      default: return ReachOrder<24>(h);
+    }
+  }
+  template <int P>
+  double ReachOrder(double h) const {
+    const double* w = x_[kOmega];
+    double reach = 0.0;
+#pragma GCC unroll 32
+    for (int k = P; k >= 1; --k) reach = (reach + std::fabs(w[k])) * h;
+    return reach;
   }
 
   // y(t_old_ + tau) by Horner's rule, alpha and omega in one vector.

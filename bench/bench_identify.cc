@@ -15,7 +15,8 @@
 //     guess  every initial guess = truth x this factor
 //     rtol   simulator rtol of the fit (the data are made at 1e-10)
 //   Measured (docs/identification.md, "Speed"): 0.34-0.56 s at the default
-//   rtol 1e-10 with the native DOP853 (CVODE Adams: 2.6-4.8 s), mu = 1.5.
+//   rtol 1e-10 with the native DOP853 (CVODE Adams: 2.6-4.8 s), mu = 1.5;
+//   the Taylor method 2.2x faster than DOP853 in one batch.
 //   Defaults of FitOptions otherwise (growing horizon from 0.1 s, central
 //   differences with calibrated steps, 2 threads). One iteration, real time.
 //   Counters: simulations, iterations, digits_worst (the fewest digits of

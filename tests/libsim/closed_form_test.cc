@@ -229,8 +229,9 @@ TEST(Integrators, CvodeAndArkodeAgreeOnStickTime) {
     const SimulationResult r = Simulate(s, o);
     ASSERT_TRUE(r.ok) << MethodName(m) << ": " << r.message;
     // mu = 2 is converged (previous test); the SUNDIALS methods at 1e-11
-    // agree with the default dop853 at 1e-12 to ~1e-8 s (measured), 1e-6 s
-    // is the accuracy stated for a stick time (docs/accuracy.md).
+    // agree with the native methods at 1e-12 to ~1e-8 s (measured; taylor
+    // and dop853 at 1e-12 agree to 2e-12 s here), 1e-6 s is the accuracy
+    // stated for a stick time (docs/accuracy.md).
     EXPECT_NEAR(r.stick_time, ref.stick_time, 1e-6) << MethodName(m);
     EXPECT_EQ(r.stick_episodes.size(), ref.stick_episodes.size()) << MethodName(m);
   }

@@ -150,15 +150,8 @@ class Dop853Integrator : public Integrator {
   }
 
   bool Interpolate(double t, double* y) override {
-    if (!have_step_) {
-      if (t != t_) return false;
-      std::copy(y_, y_ + kN, y);
-      return true;
-    }
-    const double slack = 1e-12 * h_last_;
-    if (t < t_old_ - slack || t > t_ + slack) return false;
-    Dense(t, y);
-    return true;
+    return InterpolateInStep(have_step_, t_old_, t_, h_last_, y_, t, y,
+                             [this](double s, double* out) { Dense(s, out); });
   }
 
   // The continuous extension is not error-controlled. With the current's

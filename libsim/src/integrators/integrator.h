@@ -21,6 +21,7 @@
 #ifndef STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 
+#include <algorithm>
 #include <limits>
 #include <string>
 
@@ -136,6 +137,23 @@ class Integrator {
   }
   // Adds the counters since the last start to *stats.
   virtual void Harvest(IntegratorStats* stats) = 0;
+  // Interpolate of a one-step method whose last step is [t_old, t_now],
+  // h_last long (have_step false: no step since the start), the state y_now
+  // at t_now: false outside the step beyond 1e-12 h_last (rounding of t),
+  // y_now at t_now before any step, otherwise dense(t, y).
+  template <class Dense>
+  static bool InterpolateInStep(bool have_step, double t_old, double t_now, double h_last,
+                                const double* y_now, double t, double* y, Dense&& dense) {
+    if (!have_step) {
+      if (t != t_now) return false;
+      std::copy(y_now, y_now + kStateSize, y);
+      return true;
+    }
+    const double slack = 1e-12 * h_last;
+    if (t < t_old - slack || t > t_now + slack) return false;
+    dense(t, y);
+    return true;
+  }
   bool Fail(const std::string& what) {
     error_ = what;
     return false;

@@ -378,22 +378,17 @@ class TaylorIntegrator : public Integrator {
   }
 
   // The polynomial of the last step, anywhere in it.
+  // The step's ends are returned as stored (bit for bit).
   bool Interpolate(double t, double* y) override {
-    if (!have_step_) {
-      if (t != t_) return false;
-      std::copy(y_, y_ + kN, y);
-      return true;
-    }
-    const double slack = 1e-12 * h_last_;
-    if (t < t_old_ - slack || t > t_ + slack) return false;
-    if (t == t_) {
-      std::copy(y_, y_ + kN, y);
-    } else if (t == t_old_) {
-      std::copy(y_old_, y_old_ + kN, y);
-    } else {
-      Eval(t - t_old_, y);
-    }
-    return true;
+    return InterpolateInStep(have_step_, t_old_, t_, h_last_, y_, t, y, [this](double s, double* out) {
+      if (s == t_) {
+        std::copy(y_, y_ + kN, out);
+      } else if (s == t_old_) {
+        std::copy(y_old_, y_old_ + kN, out);
+      } else {
+        Eval(s - t_old_, out);
+      }
+    });
   }
   double LastStepStart() override { return have_step_ ? t_old_ : t_; }
   int RootIndex() override { return root_index_; }
@@ -409,6 +404,21 @@ class TaylorIntegrator : public Integrator {
 
  private:
   typedef double V2 __attribute__((vector_size(16)));
+  // A sum of V2 terms in four interleaved partial sums: term j goes to sum
+  // j mod 4 (j known at compile time in the unrolled loops), the total is
+  // (s0 + s1) + (s2 + s3).
+  struct Sum4 {
+    V2 s0{0.0, 0.0}, s1{0.0, 0.0}, s2{0.0, 0.0}, s3{0.0, 0.0};
+    void Add(int j, V2 t) {
+      switch (j % 4) {
+        case 0: s0 += t; break;
+        case 1: s1 += t; break;
+        case 2: s2 += t; break;
+        default: s3 += t;
+      }
+    }
+    V2 Total() const { return (s0 + s1) + (s2 + s3); }
+  };
 
   void Harvest(IntegratorStats* s) override {
     s->steps += nst_;
@@ -491,31 +501,24 @@ class TaylorIntegrator : public Integrator {
       // (Every sum is taken in four interleaved partial sums, the newest
       // terms last: a serial sum of k terms was the recurrences' critical
       // path, 12% of an expansion.)
-      V2 a0 = V2{0.0, 0.0}, a1 = a0, a2 = a0, a3 = a0;
+      Sum4 sa;
 #pragma GCC unroll 32
-      for (int j = 0; j + 1 < k; ++j) {
-        const V2 t = wb[j] * cs[k - 1 - j];
-        if (j % 4 == 0) a0 += t; else if (j % 4 == 1) a1 += t; else if (j % 4 == 2) a2 += t; else a3 += t;
-      }
-      V2 a = (a0 + a1) + (a2 + a3);
+      for (int j = 0; j + 1 < k; ++j) sa.Add(j, wb[j] * cs[k - 1 - j]);
+      V2 a = sa.Total();
       a += wb[k - 1] * cs[0];
       const double sk = a[0] * inv[k], ck = -a[1] * inv[k];
       cs[k] = V2{ck, sk};
       sb[k] = V2{sk, sk};
       // (SC_k, P_k) = (S * (C, S))_k
       // (the terms of S_k, C_k last: they are the newest)
-      V2 b0 = V2{0.0, 0.0}, b1 = b0, b2 = b0, b3 = b0;
+      Sum4 sb4;
 #pragma GCC unroll 32
-      for (int j = 1; j < k; ++j) {
-        const V2 t = sb[j] * cs[k - j];
-        if (j % 4 == 0) b0 += t; else if (j % 4 == 1) b1 += t; else if (j % 4 == 2) b2 += t; else b3 += t;
-      }
-      V2 b = (b0 + b1) + (b2 + b3);
+      for (int j = 1; j < k; ++j) sb4.Add(j, sb[j] * cs[k - j]);
+      V2 b = sb4.Total();
       b += sb[0] * cs[k];
       b += sb[k] * cs[0];
       scp[k] = b;
       pw[k] = b[1];
-      // The part of Om_k without w_k: sum_{j=1..k-1} w_j w_{k-j}.
       // The part of Om_k = (w * w)_k without w_k: sum_{j=1..k-1} w_j w_{k-j},
       // symmetric (pairs j, k-j twice, the middle once).
       double om_rest = 0.0;
@@ -530,13 +533,10 @@ class TaylorIntegrator : public Integrator {
       }
       // (sum_{j=1..k} SC_j Om_{k-j}, sum_{j=2..k} P_j F_{k-j}); the j = 1
       // term (Om_{k-1}, from the last order) last, from a register.
-      V2 g0 = V2{0.0, 0.0}, g1 = g0, g2 = g0, g3 = g0;
+      Sum4 sg;
 #pragma GCC unroll 32
-      for (int j = 2; j <= k; ++j) {
-        const V2 t = scp[j] * of[k - j];
-        if (j % 4 == 0) g0 += t; else if (j % 4 == 1) g1 += t; else if (j % 4 == 2) g2 += t; else g3 += t;
-      }
-      V2 g = (g0 + g1) + (g2 + g3);
+      for (int j = 2; j <= k; ++j) sg.Add(j, scp[j] * of[k - j]);
+      V2 g = sg.Total();
       g += V2{scp[1][0] * om_last, 0.0};
       double visc = 0.0;
       if (viscous) {

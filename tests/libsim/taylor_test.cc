@@ -51,6 +51,16 @@ TEST(TaylorSeries, VoltageCoefficientsAreTheVoltagesTaylorPolynomial) {
       }
     }
   }
+  // The sine's table of W^k / k! (SineFactors) gives the same bits as the
+  // products taken without it.
+  double factors[internal::taylor::kMaxOrder + 1];
+  internal::taylor::SineFactors(sine.omega_v, factors);
+  for (double t0 : {0.0, 0.37, 12.9}) {
+    double plain[internal::taylor::kMaxOrder + 1], tabled[internal::taylor::kMaxOrder + 1];
+    internal::taylor::VoltageSeries(sine, t0, 1e300, p, plain);
+    internal::taylor::VoltageSeries(sine, t0, 1e300, p, tabled, nullptr, factors);
+    for (int k = 0; k <= p; ++k) EXPECT_EQ(plain[k], tabled[k]) << t0 << ", k = " << k;
+  }
   // A periodic table is linear between knots. A knot time reached as
   // times[i] + period may round to just below the knot; the slope must still
   // be the segment's that starts there (a regression: the derivative at t0
@@ -196,12 +206,15 @@ TEST(TaylorStep, StiffBoundIsTheTruncatedExponentialsStabilityLimit) {
   }
 }
 
-TEST(TaylorStep, RoughPowIsWithin1e7OfPow) {
-  // The step size needs few digits; 1e-7 relative leaves the step rule
-  // (a power of at most 1/7 of a norm) unchanged to 1e-8.
-  for (double e : {-1.0 / 7, -1.0 / 15, -1.0 / 16, -1.0 / 23, -1.0 / 24}) {
+TEST(TaylorStep, RoughPowIsWithin1e5OfPow) {
+  // The step size needs few digits: a step 1e-5 too long raises the local
+  // error, ~h^(p+1), by (p+1) 1e-5 <= 3e-4 relative. Bound from the
+  // contracts: |e| ln 2 1.7e-5 (log2) + 3.6e-6 (2^y) <= 5.3e-6 for the
+  // step rule's exponents 1/7 .. 1/24 (orders 8 .. 24).
+  for (double e : {-1.0 / 7, -1.0 / 11, -1.0 / 12, -1.0 / 17, -1.0 / 18, -1.0 / 19, -1.0 / 20,
+                   -1.0 / 23, -1.0 / 24}) {
     for (double x = 1e-30; x < 1e30; x *= 3.7) {
-      EXPECT_NEAR(internal::taylor::RoughPow(x, e) / std::pow(x, e), 1.0, 1e-7) << x << "^" << e;
+      EXPECT_NEAR(internal::taylor::RoughPow(x, e) / std::pow(x, e), 1.0, 1e-5) << x << "^" << e;
     }
   }
 }

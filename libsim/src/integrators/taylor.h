@@ -121,10 +121,13 @@ inline double StiffBound(int p) {
   return 0.9 * lo;
 }
 
-// log2 x for x > 0 and 2^y, to about 1e-8 absolute and 1e-7 relative: the
-// step size needs no more, and std::pow was 4% of a run. log2 from the
-// exponent bits and a series of the mantissa, 2^y from the integer part's
-// bits and a polynomial: plain arithmetic, the same result everywhere.
+// log2 x for x > 0 to 1.7e-5 absolute, 2^y to 3.6e-6 relative: the step
+// size needs few digits (a power 1/7 .. 1/24 of a norm: 5e-6 relative), it
+// is on the critical path from one expansion to the next, and std::pow was
+// 4% of a run. log2 from the exponent bits and a degree-5 polynomial in the
+// mantissa m - 1, 2^y from the integer part's bits and a degree-4
+// polynomial in the fraction (least-squares fits on Chebyshev nodes; Estrin
+// form): plain arithmetic, the same result everywhere.
 inline double RoughLog2(double x) {
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
@@ -132,22 +135,18 @@ inline double RoughLog2(double x) {
   bits = (bits & ((std::uint64_t{1} << 52) - 1)) | (std::uint64_t{1023} << 52);
   double m;  // in [1, 2)
   std::memcpy(&m, &bits, sizeof m);
-  // log2(m) = 2 atanh(u) / ln 2, u = (m - 1)/(m + 1) in [0, 1/3): odd series to u^13.
-  const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
-  const double s =
-      u * (2.0 + u2 * (2.0 / 3 + u2 * (2.0 / 5 + u2 * (2.0 / 7 + u2 * (2.0 / 9 + u2 * (2.0 / 11 +
-                                                                       u2 * (2.0 / 13)))))));
-  return ex + s * 1.4426950408889634;
+  const double t = m - 1.0, t2 = t * t, t4 = t2 * t2;
+  return ex + (t * (1.44187978 + t * -0.70886388) + t2 * t * (0.41524096 + t * -0.19351039)) +
+         t4 * t * 0.0452655;
 }
 inline double RoughExp2(double y) {
   if (!(y > -1000.0)) return 0.0;
   if (!(y < 1000.0)) return std::numeric_limits<double>::infinity();
   long n = static_cast<long>(y);  // floor(y)
   if (static_cast<double>(n) > y) --n;
-  const double f = (y - static_cast<double>(n)) * 0.6931471805599453;  // 2^(y-n) = e^f
+  const double f = y - static_cast<double>(n), f2 = f * f;  // 2^f, f in [0, 1)
   const double ef =
-      1.0 + f * (1.0 + f * (0.5 + f * (1.0 / 6 + f * (1.0 / 24 + f * (1.0 / 120 + f * (1.0 / 720 +
-                                       f * (1.0 / 5040 + f * (1.0 / 40320 + f / 362880))))))));
+      (1.00000359 + f * 0.69296962) + f2 * ((0.24162116 + f * 0.05171783) + f2 * 0.013684);
   // times 2^n: n + 1023 in [1, 2046] here (|y| < 1000)
   const std::uint64_t scale_bits = static_cast<std::uint64_t>(n + 1023) << 52;
   double scale;
@@ -206,7 +205,7 @@ inline constexpr Reciprocals kReciprocals{};
 // (VoltageSeries dispatches on it): the loops over k then unroll.
 template <int P>
 inline void VoltageSeriesOrder(const VoltageProfile& v, double t0, double t_end, double* out,
-                               AngleSinCos* phase) {
+                               AngleSinCos* phase, const double* sine_factors) {
   constexpr int p = P;
   for (int k = 0; k <= p; ++k) out[k] = 0.0;
   switch (v.kind) {
@@ -243,11 +242,16 @@ inline void VoltageSeriesOrder(const VoltageProfile& v, double t0, double t_end,
     // phases k = 0, 1, 2, 3 (mod 4): A c + B s, -A s + B c, and their negatives
     const double ph0 = A * ch + B * sh, ph1 = B * ch - A * sh;
     const double pattern[4] = {ph0, ph1, -ph0, -ph1};
-    double fac = 1.0;
+    if (sine && sine_factors != nullptr) {  // the chain of products off the critical path
 #pragma GCC unroll 32
-    for (int k = 0; k <= p; ++k) {
-      out[k] += pattern[k & 3] * fac;
-      fac *= W * kReciprocals.v[k + 1];
+      for (int k = 0; k <= p; ++k) out[k] += pattern[k & 3] * sine_factors[k];
+    } else {
+      double fac = 1.0;
+#pragma GCC unroll 32
+      for (int k = 0; k <= p; ++k) {
+        out[k] += pattern[k & 3] * fac;
+        fac *= W * kReciprocals.v[k + 1];
+      }
     }
     const double cn = ch * c1 - sh * s1;
     sh = sh * c1 + ch * s1;
@@ -256,15 +260,27 @@ inline void VoltageSeriesOrder(const VoltageProfile& v, double t0, double t_end,
   out[0] += v.v0;
 }
 
+// sine_factors (optional): SineFactors(v.omega_v), for a sine voltage.
 inline void VoltageSeries(const VoltageProfile& v, double t0, double t_end, int p,
-                          double* out, AngleSinCos* phase = nullptr) {
+                          double* out, AngleSinCos* phase = nullptr,
+                          const double* sine_factors = nullptr) {
   switch (p) {
-    case 8: VoltageSeriesOrder<8>(v, t0, t_end, out, phase); break;
-    case 12: VoltageSeriesOrder<12>(v, t0, t_end, out, phase); break;
-    case 16: VoltageSeriesOrder<16>(v, t0, t_end, out, phase); break;
-    case 18: VoltageSeriesOrder<18>(v, t0, t_end, out, phase); break;
-    case 20: VoltageSeriesOrder<20>(v, t0, t_end, out, phase); break;
-    default: VoltageSeriesOrder<kMaxOrder>(v, t0, t_end, out, phase); break;
+    case 8: VoltageSeriesOrder<8>(v, t0, t_end, out, phase, sine_factors); break;
+    case 12: VoltageSeriesOrder<12>(v, t0, t_end, out, phase, sine_factors); break;
+    case 16: VoltageSeriesOrder<16>(v, t0, t_end, out, phase, sine_factors); break;
+    case 18: VoltageSeriesOrder<18>(v, t0, t_end, out, phase, sine_factors); break;
+    case 20: VoltageSeriesOrder<20>(v, t0, t_end, out, phase, sine_factors); break;
+    default: VoltageSeriesOrder<kMaxOrder>(v, t0, t_end, out, phase, sine_factors); break;
+  }
+}
+
+// W^k / k!, k = 0..kMaxOrder (out: kMaxOrder + 1 entries), by the products
+// VoltageSeriesOrder takes without the table (the same bits).
+inline void SineFactors(double w, double* out) {
+  double fac = 1.0;
+  for (int k = 0; k <= kMaxOrder; ++k) {
+    out[k] = fac;
+    fac *= w * kReciprocals.v[k + 1];
   }
 }
 
@@ -292,6 +308,7 @@ class TaylorIntegrator : public Integrator {
     z_max_ = StiffBoundCached(p_);
     lambda_ = scenario.model.r / scenario.model.l;
     voltage_ = &scenario.voltage;
+    taylor::SineFactors(voltage_->omega_v, sine_factors_);
     root_index_ = -1;
     angle_.Reset();
     phase_.Reset();
@@ -446,7 +463,7 @@ class TaylorIntegrator : public Integrator {
     x_[kAlpha][0] = y0[kAlpha];
     x_[kOmega][0] = y0[kOmega];
     x_[kCurrent][0] = y0[kCurrent];
-    taylor::VoltageSeries(*voltage_, t0, t_stop_, p_, v_, &phase_);
+    taylor::VoltageSeries(*voltage_, t0, t_stop_, p_, v_, &phase_, sine_factors_);
     switch (p_) {
       case 8: ExpandOrder<8>(); break;
       case 12: ExpandOrder<12>(); break;
@@ -637,7 +654,11 @@ class TaylorIntegrator : public Integrator {
     return reach;
   }
 
-  // y(t_old_ + tau) by Horner's rule, alpha and omega in one vector.
+  // y(t_old_ + tau) = sum_k y_k tau^k in Estrin's form: four Horner chains
+  // in tau^4 (the coefficients k mod 4), joined by tau and tau^2; alpha and
+  // omega in one vector, the current's chains pairwise in another. The
+  // step's end starts the next expansion: a single Horner chain of p terms
+  // was 7% of a run in latency alone.
   void Eval(double tau, double* y) const {
     switch (p_) {
       case 8: EvalOrder<8>(tau, y); break;
@@ -649,16 +670,29 @@ class TaylorIntegrator : public Integrator {
   }
   template <int P>
   void EvalOrder(double tau, double* y) const {
-    V2 aw = V2{x_[kAlpha][P], x_[kOmega][P]};
-    double cc = x_[kCurrent][P];
+    const double t2 = tau * tau, t4 = t2 * t2;
+    const double* a = x_[kAlpha];
+    const double* w = x_[kOmega];
+    const double* c = x_[kCurrent];
+    auto aw = [a, w](int k) { return k <= P ? V2{a[k], w[k]} : V2{0.0, 0.0}; };
+    auto cc = [c](int k0, int k1) { return V2{k0 <= P ? c[k0] : 0.0, k1 <= P ? c[k1] : 0.0}; };
+    constexpr int kTop = P / 4;
+    V2 q0 = aw(4 * kTop), q1 = aw(4 * kTop + 1), q2 = aw(4 * kTop + 2), q3 = aw(4 * kTop + 3);
+    V2 c01 = cc(4 * kTop, 4 * kTop + 1), c23 = cc(4 * kTop + 2, 4 * kTop + 3);
 #pragma GCC unroll 32
-    for (int k = P - 1; k >= 0; --k) {
-      aw = aw * tau + V2{x_[kAlpha][k], x_[kOmega][k]};
-      cc = cc * tau + x_[kCurrent][k];
+    for (int j = kTop - 1; j >= 0; --j) {
+      q0 = q0 * t4 + aw(4 * j);
+      q1 = q1 * t4 + aw(4 * j + 1);
+      q2 = q2 * t4 + aw(4 * j + 2);
+      q3 = q3 * t4 + aw(4 * j + 3);
+      c01 = c01 * t4 + cc(4 * j, 4 * j + 1);
+      c23 = c23 * t4 + cc(4 * j + 2, 4 * j + 3);
     }
-    y[kAlpha] = aw[0];
-    y[kOmega] = aw[1];
-    y[kCurrent] = cc;
+    const V2 r = (q0 + q1 * tau) + (q2 + q3 * tau) * t2;
+    const V2 rc = c01 + c23 * t2;
+    y[kAlpha] = r[0];
+    y[kOmega] = r[1];
+    y[kCurrent] = rc[0] + rc[1] * tau;
   }
 
   const System* system_;
@@ -673,6 +707,7 @@ class TaylorIntegrator : public Integrator {
   // The last expansion: x_[m][k] = y_{m,k}; the voltage's coefficients.
   double x_[kN][kMaxOrder + 1]{};
   double v_[kMaxOrder + 1]{};
+  double sine_factors_[kMaxOrder + 1]{};  // taylor::SineFactors(omega_v)
   // State of the integration.
   double t_{0.0}, t_old_{0.0}, t_stop_{kInf}, h_last_{0.0};
   double y_[kN]{}, y_old_[kN]{};

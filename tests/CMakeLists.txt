@@ -25,9 +25,10 @@ stickslip_add_test(libsim_tests
           libsim/paper_curve_test.cc libsim/sensitivity_sweep_test.cc
           libsim/dop853_test.cc libsim/automaton_test.cc libsim/bifurcation_test.cc
           libsim/friction_test.cc libsim/friction_model_test.cc libsim/taylor_test.cc
+          libsim/guard_locator_test.cc
   LIBS stickslip::sim)
-# dop853_test.cc, automaton_test.cc and friction_model_test.cc check internal
-# building blocks of libsim/src.
+# dop853_test.cc, automaton_test.cc, friction_model_test.cc, taylor_test.cc and
+# guard_locator_test.cc check internal building blocks of libsim/src.
 target_include_directories(libsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/libsim/src)
 
 # Shared estimation layer (estimation/)

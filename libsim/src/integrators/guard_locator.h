@@ -10,7 +10,11 @@
 //     that leaves 0 and returns within the first step is still caught;
 //   - a crossing is located by the Illinois variant of regula falsi on the
 //     stepper's continuous representation of the step, to a few ulp in t,
-//     and reported at the end of the final bracket past the crossing.
+//     and reported at the end of the final bracket past the crossing. Each
+//     iterate is at least tol inside the bracket: once one end's witness is
+//     at rounding level the secant point falls within an ulp of that end,
+//     and a step of tol closes the bracket (taking the midpoint there
+//     instead bisected down to tol: ~20 evaluations per root, 6.5 now).
 #ifndef STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
 
@@ -104,8 +108,11 @@ class GuardLocator {
     int side = 0;
     for (int it = 0; it < 100 && hi - lo > tol; ++it) {
       double tm = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-      const double margin = 0.5 * tol;  // keep the iterate strictly inside
-      if (!(tm > lo + margin && tm < hi - margin)) tm = 0.5 * (lo + hi);
+      if (!(tm == tm) || hi - lo <= 2.0 * tol) {  // NaN, or no room for tol each side
+        tm = 0.5 * (lo + hi);
+      } else {
+        tm = std::min(std::max(tm, lo + tol), hi - tol);
+      }
       guards_at(tm, g);
       ++*evaluations;
       const double gm = g[i];

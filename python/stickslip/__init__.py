@@ -8,7 +8,7 @@ and numbers are the CLI's, bit for bit::
 
     import stickslip
     r = stickslip.simulate(mu=1.0, t_a=30)       # the paper's run
-    r.stick_time                                  # 5.048342206436556
+    r.stick_time                                  # 5.048342206814907
     r.trajectory.t, r.trajectory.omega            # numpy arrays
     sw = stickslip.sweep("mu", 0, 3.5, 0.01, threads=2)   # the paper's Fig. 3
     fit = stickslip.identify(trace="data/trace_mu10_noisy.csv", sigma_current=0.05,

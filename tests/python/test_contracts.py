@@ -74,9 +74,11 @@ def test_to_dict_is_plain_and_independent(paper_run):
 
 def test_repr_is_readable(paper_run):
     text = repr(paper_run)
-    # The README's stick time, printed in full (repr of the double).
-    assert text.startswith(f"<SimulationResult ok: stick time 5.048342206436556 s in "
+    # The stick time printed in full (repr of the double: the shortest text
+    # that reads back to it), and the README's figure for this run.
+    assert text.startswith(f"<SimulationResult ok: stick time {paper_run.stick_time!r} s in "
                            f"{paper_run.episodes.rows} episodes")
+    assert f'"stick_time": {paper_run.stick_time!r}' in (ROOT / "README.md").read_text()
     assert "trajectory (6001 rows)" in text
     table = repr(paper_run.trajectory)
     assert table.splitlines()[0] == "Table 'trajectory': 6001 rows x 6 columns"

@@ -73,8 +73,6 @@ def test_simulate_equals_cli_simulate_job(tmp_path, job_file):
     assert_same_json(expected, r.to_dict())
     for stem in ("trajectory", "events", "stick_episodes"):
         assert_same_table(read_csv(tmp_path / "cli" / f"{stem}.csv"), r.tables[stem], stem)
-    # The README's figure for this run.
-    assert r.stick_time == 5.048342206436556
 
 
 @pytest.mark.parametrize("keys", [

@@ -15,16 +15,18 @@ import stickslip
 
 from conftest import ROOT
 
-# Each runs for several seconds on 2 idle cores (measured: sweep 4.4 s,
-# ensemble 86 s, fit of 32 starts 6 s), so each is still running when the
-# signal comes 1 s after it started.
+# Each runs for several seconds on 2 idle cores (measured: sweep 6.4 s of
+# CPU, ensemble 45 s, the fit of 128 unscreened single-shooting starts 9 s
+# of CPU), so each is still running when the signal comes 1 s after it
+# started.
 LONG_WORK = {
-    "sweep": 'stickslip.sweep("mu", 0, 3.5, 0.01, t_a=60, threads=2, progress=False, out=OUT)',
+    "sweep": 'stickslip.sweep("mu", 0, 3.5, 0.01, t_a=180, threads=2, progress=False, out=OUT)',
     "ensemble": 'stickslip.ensemble(10000, {"mu": {"distribution": "uniform", "lower": 0.5, '
                 '"upper": 2.5}}, t_a=30, threads=2, progress=False, out=OUT)',
     "fit": 'stickslip.identify(trace="data/trace_mu10_noisy.csv", sigma_current=0.05, '
            'counts_per_rev=1000, quantizer="round", fit={"parameters": {"mu": {"initial": 2.0}, '
-           '"b_m": {"initial": 7.725e-5}, "k_e": {"initial": 0.1066}}, "starts": 32}, '
+           '"b_m": {"initial": 7.725e-5}, "k_e": {"initial": 0.1066}}, "starts": 128, '
+           '"screen_starts": 0, "method": "single_shooting"}, '
            'threads=2, progress=False)',
 }
 

@@ -21,6 +21,8 @@
 #ifndef STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_INTEGRATOR_H_
 
+#include <algorithm>
+#include <limits>
 #include <string>
 
 #include "state.h"
@@ -98,6 +100,14 @@ class Integrator {
   virtual bool Sample(double t, double* y) { return Interpolate(t, y); }
   // Start of the last step taken.
   virtual double LastStepStart() = 0;
+  // Gauss-Legendre points per step for integrals over the continuous output
+  // (the energy ledger): 3 (exact to degree 5) or 8 (degree 15, for
+  // integrators whose steps are long).
+  virtual int QuadratureNodes() const { return 3; }
+  // The longest piece of the last step one such rule may cover [s] (the
+  // rule is then applied piece by piece): infinite, or shorter where the
+  // continuous output holds a fast transient.
+  virtual double QuadratureSpan() const { return std::numeric_limits<double>::infinity(); }
   // The witness slot of a kRoot return.
   virtual int RootIndex() = 0;
 
@@ -127,6 +137,23 @@ class Integrator {
   }
   // Adds the counters since the last start to *stats.
   virtual void Harvest(IntegratorStats* stats) = 0;
+  // Interpolate of a one-step method whose last step is [t_old, t_now],
+  // h_last long (have_step false: no step since the start), the state y_now
+  // at t_now: false outside the step beyond 1e-12 h_last (rounding of t),
+  // y_now at t_now before any step, otherwise dense(t, y).
+  template <class Dense>
+  static bool InterpolateInStep(bool have_step, double t_old, double t_now, double h_last,
+                                const double* y_now, double t, double* y, Dense&& dense) {
+    if (!have_step) {
+      if (t != t_now) return false;
+      std::copy(y_now, y_now + kStateSize, y);
+      return true;
+    }
+    const double slack = 1e-12 * h_last;
+    if (t < t_old - slack || t > t_now + slack) return false;
+    dense(t, y);
+    return true;
+  }
   bool Fail(const std::string& what) {
     error_ = what;
     return false;

@@ -33,8 +33,7 @@
 //   of the reference| [s], and alpha_err [rad], omega_err [rad/s] = the
 //   final state's distance to the reference's (what mu = 0.3, which never
 //   sticks, is judged by). The reference is dop853 at rtol 1e-12, atol
-//   1e-14, made once per mu outside the timed loop (the same reference the
-//   figures before the Taylor method were measured against).
+//   1e-14, made once per mu outside the timed loop.
 //
 //   Sweep/paper_fig3/threads:<n>[/check_convergence]   RunSweep over the 351
 //   points, wall time; counters points, failed, unconverged, steps (total).

@@ -189,14 +189,10 @@ void BM_Lab(benchmark::State& state, double t_a, double guess, int starts) {
   state.counters["adequate"] = r.adequate ? 1 : 0;
 }
 
-void BM_Compare(benchmark::State& state, double t_a) {
-  const Experiment x = LabRecording(t_a);
-  const FitOptions o = LabOptions(2.0);
-  const std::vector<Candidate> candidates = {
-      {"default", {}, {}},
-      {"static", {"mu_static"}, {}},
-      {"no_delay", {}, {"delay"}},
-      {"no_sensors", {}, {"current_offset", "current_gain", "delay", "angle_offset"}}};
+// Times CompareModels({x}, o, candidates); counters chosen, simulations
+// (all candidates) and sims_<candidate> for each.
+void TimeComparison(benchmark::State& state, const Experiment& x, const FitOptions& o,
+                    const std::vector<Candidate>& candidates) {
   Comparison c;
   for (auto _ : state) c = CompareModels({x}, o, candidates);
   if (!c.ok) {
@@ -211,6 +207,17 @@ void BM_Compare(benchmark::State& state, double t_a) {
     state.counters["sims_" + r.candidate.name] = static_cast<double>(r.report.simulations);
   }
   state.counters["simulations"] = static_cast<double>(sims);
+}
+
+void BM_Compare(benchmark::State& state, double t_a) {
+  const Experiment x = LabRecording(t_a);
+  const FitOptions o = LabOptions(2.0);
+  const std::vector<Candidate> candidates = {
+      {"default", {}, {}},
+      {"static", {"mu_static"}, {}},
+      {"no_delay", {}, {"delay"}},
+      {"no_sensors", {}, {"current_offset", "current_gain", "delay", "angle_offset"}}};
+  TimeComparison(state, x, o, candidates);
 }
 
 // A corpus recording (t,current,angle,voltage), or an empty trace.
@@ -384,17 +391,7 @@ void BM_Compare3(benchmark::State& state) {
   for (int k = 0; k < 3; ++k) o.parameters[static_cast<size_t>(k)].initial = guess[k];
   const std::vector<Candidate> candidates = {
       {"default", {}, {}}, {"static", {"mu_static"}, {}}, {"viscous", {"c_v"}, {}}};
-  Comparison c;
-  for (auto _ : state) c = CompareModels({x}, o, candidates);
-  if (!c.ok) {
-    state.SkipWithError(c.message.c_str());
-    ++g_failures;
-    return;
-  }
-  state.counters["chosen"] = c.chosen;
-  long sims = 0;
-  for (const CandidateResult& r : c.candidates) sims += r.report.simulations;
-  state.counters["simulations"] = static_cast<double>(sims);
+  TimeComparison(state, x, o, candidates);
 }
 
 void RegisterFirstJob() {

@@ -360,17 +360,9 @@ bool DropShootingOutliers(ShootingProblem* problem, const FitOptions& options, d
     }
     if (added == 0) break;
     total += added;
-    FitProgress where;
-    where.start = report->best_start;
-    where.stage = -1;
-    problem->ResetSteps();
-    const ShootingSolve s = SolveShooting(problem, x, kappa, options, true, false, -1, where);
-    report->iterations += s.iterations;
-    if (!s.ok) {
-      *error = "fit without the outliers failed: " + s.message;
+    if (!ResolveLastStage(problem, x, kappa, options, "fit without the outliers", report, error)) {
       return false;
     }
-    report->termination = s.termination;
   }
   if (total > 0) report->notes.push_back(OutlierNote(report->channels));
   return true;

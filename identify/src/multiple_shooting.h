@@ -34,6 +34,14 @@ ShootingSolve SolveShooting(ShootingProblem* problem, std::vector<double>* x, do
                             const FitOptions& options, bool final_stage, bool all_bounds,
                             int fixed, const FitProgress& where);
 
+// The last stage solved once more from *x (updated) after its weights
+// changed (outliers dropped, noise levels re-estimated): adds the
+// iterations and the termination to *report; on failure *error is
+// `what` + " failed: " + the solver's message.
+bool ResolveLastStage(ShootingProblem* problem, std::vector<double>* x, double kappa,
+                      const FitOptions& options, const std::string& what, FitReport* report,
+                      std::string* error);
+
 // Ceres' objective at x: 1/2 sum of the robustified squared data residuals
 // plus 1/2 sum of the squared continuity residuals at kappa; *data_cost and
 // *continuity_cost the two unrobustified parts (may be nullptr).

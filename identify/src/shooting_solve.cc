@@ -123,6 +123,12 @@ bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, doubl
     ch.sigma = sigma[i];
   }
   if (!(highest > 1.5 * lowest)) return true;
+  return ResolveLastStage(problem, x, kappa, options, "re-weighted fit", report, error);
+}
+
+bool ResolveLastStage(ShootingProblem* problem, std::vector<double>* x, double kappa,
+                      const FitOptions& options, const std::string& what, FitReport* report,
+                      std::string* error) {
   FitProgress where;
   where.start = report->best_start;
   where.stage = -1;
@@ -131,7 +137,7 @@ bool ReweightShooting(ShootingProblem* problem, const FitOptions& options, doubl
   const ShootingSolve s = SolveShooting(problem, x, kappa, options, true, false, -1, where);
   report->iterations += s.iterations;
   if (!s.ok) {
-    *error = "re-weighted fit failed: " + s.message;
+    *error = what + " failed: " + s.message;
     return false;
   }
   report->termination = s.termination;

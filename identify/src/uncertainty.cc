@@ -264,14 +264,13 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
   std::string poor_names;
   for (size_t hi = 0; hi + 1 < report->horizons.size() && report->residual_variance > 0.1; ++hi) {
     const double h_prev = report->horizons[hi];
-    // Only stages of at least 1/8 of the trace: over the first 0.1-0.5 s
-    // the initial state, the offsets and the delay take most of the
-    // information and inflate the early SEs of b_m and k_e beyond
-    // sqrt(N / N_stage) without any chaos (measured: 5x from 0.1 s on a
-    // regular 5 s record started mid-motion; 6.6x from 0.1 s on a regular
-    // 0.5 s record from rest, the whole of it a start-up transient), while
-    // the growth of a chaotic fit shows over the later doublings too, and
-    // the predictability bound (MethodChoice) judges short records.
+    // Only stages of at least 1/8 of the trace and 0.5 s: over the first
+    // 0.1-0.5 s the initial state, the offsets, the delay and a start-up
+    // transient take most of the information and inflate the early SEs
+    // beyond sqrt(N / N_stage) without any chaos (docs/identification.md,
+    // Method, "Chaotic traces"); a chaotic fit's growth shows over the later
+    // doublings too, and the predictability bound (MethodChoice) judges
+    // short records.
     if (h_prev < std::max(report->horizons.back() / 8.0, 0.5)) continue;
     std::vector<int> rows;
     for (int e = 0; e < static_cast<int>(problem.experiments().size()); ++e) {

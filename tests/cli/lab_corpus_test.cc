@@ -21,70 +21,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "corpus_jobs.h"
 #include "test_util.h"
 
 namespace stickslip::cli::testing {
 namespace {
 
 using nlohmann::json;
-
-const fs::path kCorpus = STICKSLIP_REFERENCE_CORPUS_DIR;
-
-const json& Manifest() {
-  static const json m = json::parse(ReadFile(kCorpus / "manifest.json"));
-  return m;
-}
-
-std::vector<json> Recordings(const std::string& case_name) {
-  std::vector<json> out;
-  for (const json& r : Manifest()["recordings"]) {
-    if (r["case"] == case_name) out.push_back(r);
-  }
-  return out;
-}
-
-// The default job for recording r, with `extra` merged in (fit keys into "fit").
-json DefaultJob(const json& r, const json& extra) {
-  const json& known = r["known"];
-  json job = {{"job", "identify"},
-              {"trace", (kCorpus / r["file"].get<std::string>()).string()},
-              {"mu", 1.2},
-              {"b_m", 1.2e-4},
-              {"k_e", 0.065},
-              {"voltage", r["truth"]["voltage_from_first_sample"]},
-              {"sigma_current", known["sigma_current"]},
-              {"output", {{"plot", false}}}};
-  const json& a = known["angle"];
-  if (a["sensor"] == "encoder") {
-    job["counts_per_rev"] = a["counts_per_rev"];
-    job["quantizer"] = a["quantizer"];
-  } else if (a["sensor"] == "gaussian") {
-    job["sigma_angle"] = a["sigma"];
-  }
-  for (auto it = extra.begin(); it != extra.end(); ++it) {
-    if (it.key() == "fit") {
-      for (auto f = it->begin(); f != it->end(); ++f) job["fit"][f.key()] = f.value();
-    } else {
-      job[it.key()] = it.value();
-    }
-  }
-  return job;
-}
-
-json RunFit(const json& r, const json& extra) {
-  ScratchDir dir("corpus");
-  WriteFile(dir / "job.json", DefaultJob(r, extra).dump());
-  const CliResult c = RunCli(dir.path(), "run -q job.json --out out");
-  EXPECT_EQ(c.exit_code, 0) << r["name"] << ": " << c.err;
-  if (c.exit_code != 0) return json::object();
-  return json::parse(ReadFile(dir / "out/result.json"));
-}
-
-double Truth(const json& r, const std::string& name) {
-  if (name == "mu") return r["truth"]["model"]["friction"]["mu"].get<double>();
-  if (name == "mu_static") return r["truth"]["model"]["friction"]["mu_s"].get<double>();
-  return r["truth"]["model"]["params"][name].get<double>();
-}
 
 // Every seed of `case_name` within 3 SE and 5%, coverage >= 4 of 5, adequate.
 void ExpectRecovered(const std::string& case_name, const json& extra = json::object()) {
@@ -93,12 +36,12 @@ void ExpectRecovered(const std::string& case_name, const json& extra = json::obj
   std::map<std::string, int> covered;
   for (const json& r : recs) {
     SCOPED_TRACE(r["name"].get<std::string>());
-    const json res = RunFit(r, extra);
+    const json res = RunCorpusFit(r, extra);
     ASSERT_TRUE(res.value("ok", false)) << res.dump();
     EXPECT_TRUE(res["adequate"].get<bool>()) << res["warnings"].dump();
     for (const std::string name : {"mu", "b_m", "k_e"}) {
       const json& p = res["parameters"][name];
-      const double truth = Truth(r, name), est = p["estimate"].get<double>();
+      const double truth = CorpusTruth(r, name), est = p["estimate"].get<double>();
       const double se = p["std_error"].get<double>();
       EXPECT_LE(std::fabs(est - truth), 3.0 * se) << name << " = " << est << " +- " << se;
       EXPECT_LE(std::fabs(est - truth), 0.05 * truth) << name << " = " << est;
@@ -124,7 +67,7 @@ TEST(LabCorpus, NoisyRecordedVoltage) {
 
 TEST(LabCorpus, UnknownStartIsEstimatedAndSaidSo) {
   const json r = Recordings("d_unknown_start").front();
-  const json res = RunFit(r, json::object());
+  const json res = RunCorpusFit(r, json::object());
   ASSERT_TRUE(res.value("ok", false));
   // The record starts at 44 rad/s: alpha0, omega0, c0 are fitted and the
   // truth (the manifest's state at the first sample) is within 3 SE.
@@ -144,7 +87,7 @@ TEST(LabCorpus, StaticFrictionIsFoundMissingAndChosen) {
   const json r = Recordings("g_static_friction").front();
   const json cands = json::array({{{"name", "coulomb"}, {"add", json::array()}},
                                   {{"name", "static"}, {"add", {"mu_static"}}}});
-  const json res = RunFit(r, json{{"fit", {{"candidates", cands}}}});
+  const json res = RunCorpusFit(r, json{{"fit", {{"candidates", cands}}}});
   ASSERT_TRUE(res.value("ok", false));
   const json& c = res["comparison"];
   EXPECT_EQ(c["chosen"], "static") << c["reason"];
@@ -154,7 +97,7 @@ TEST(LabCorpus, StaticFrictionIsFoundMissingAndChosen) {
   EXPECT_LT(c["likelihood_ratio_tests"][0]["p_value"].get<double>(), 1e-6);
   for (const std::string name : {"mu", "mu_static"}) {
     const json& p = res["parameters"][name];
-    EXPECT_LE(std::fabs(p["estimate"].get<double>() - Truth(r, name)),
+    EXPECT_LE(std::fabs(p["estimate"].get<double>() - CorpusTruth(r, name)),
               3.0 * p["std_error"].get<double>()) << name;
   }
 }
@@ -167,7 +110,7 @@ TEST(LabCorpus, ViscousCartFrictionIsFoundMissingAndChosen) {
   const json r = Recordings("f_viscous_cart").front();
   const json cands = json::array({{{"name", "coulomb"}, {"add", json::array()}},
                                   {{"name", "viscous"}, {"add", {"c_v"}}}});
-  const json res = RunFit(r, json{{"c_v", 1.0}, {"fit", {{"candidates", cands}}}});
+  const json res = RunCorpusFit(r, json{{"c_v", 1.0}, {"fit", {{"candidates", cands}}}});
   ASSERT_TRUE(res.value("ok", false));
   const json& c = res["comparison"];
   EXPECT_EQ(c["chosen"], "viscous") << c["reason"];
@@ -177,7 +120,7 @@ TEST(LabCorpus, ViscousCartFrictionIsFoundMissingAndChosen) {
   EXPECT_LT(c["likelihood_ratio_tests"][0]["p_value"].get<double>(), 1e-6);
   for (const std::string name : {"c_v", "mu", "b_m", "k_e"}) {
     const json& p = res["parameters"][name];
-    EXPECT_LE(std::fabs(p["estimate"].get<double>() - Truth(r, name)),
+    EXPECT_LE(std::fabs(p["estimate"].get<double>() - CorpusTruth(r, name)),
               3.0 * p["std_error"].get<double>()) << name << " = " << p["estimate"];
   }
 }
@@ -186,7 +129,7 @@ TEST(LabCorpus, ViscousCartFrictionIsFoundMissingAndChosen) {
 // names unmodelled friction among the causes.
 TEST(LabCorpus, ViscousCartFrictionIsReportedAsAMisfit) {
   const json r = Recordings("f_viscous_cart").front();
-  const json res = RunFit(r, json::object());
+  const json res = RunCorpusFit(r, json::object());
   ASSERT_TRUE(res.value("ok", false));
   EXPECT_FALSE(res["adequate"].get<bool>());
   EXPECT_NE(res["warnings"].dump().find("unmodelled friction"), std::string::npos);

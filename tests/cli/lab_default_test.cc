@@ -26,69 +26,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "corpus_jobs.h"
 #include "test_util.h"
 
 namespace stickslip::cli::testing {
 namespace {
 
 using nlohmann::json;
-
-const fs::path kCorpus = STICKSLIP_REFERENCE_CORPUS_DIR;
-
-const json& Manifest() {
-  static const json m = json::parse(ReadFile(kCorpus / "manifest.json"));
-  return m;
-}
-
-std::vector<json> Recordings(const std::string& case_name) {
-  std::vector<json> out;
-  for (const json& r : Manifest()["recordings"]) {
-    if (r["case"] == case_name) out.push_back(r);
-  }
-  return out;
-}
-
-// The job a lab user writes for recording r, `extra` merged in.
-json FirstJob(const json& r, const json& extra) {
-  const json& known = r["known"];
-  json job = {{"job", "identify"},
-              {"trace", (kCorpus / r["file"].get<std::string>()).string()},
-              {"mu", 1.2},
-              {"b_m", 1.2e-4},
-              {"k_e", 0.065},
-              {"voltage", r["truth"]["voltage_from_first_sample"]},
-              {"sigma_current", known["sigma_current"]},
-              {"output", {{"plot", false}}}};
-  const json& a = known["angle"];
-  if (a["sensor"] == "encoder") {
-    job["counts_per_rev"] = a["counts_per_rev"];
-    job["quantizer"] = a["quantizer"];
-  } else if (a["sensor"] == "gaussian") {
-    job["sigma_angle"] = a["sigma"];
-  }
-  for (auto it = extra.begin(); it != extra.end(); ++it) {
-    if (it.key() == "fit") {
-      for (auto f = it->begin(); f != it->end(); ++f) job["fit"][f.key()] = f.value();
-    } else {
-      job[it.key()] = it.value();
-    }
-  }
-  return job;
-}
-
-json RunFit(const json& r, const json& extra) {
-  ScratchDir dir("first_job");
-  WriteFile(dir / "job.json", FirstJob(r, extra).dump());
-  const CliResult c = RunCli(dir.path(), "run -q job.json --out out");
-  EXPECT_EQ(c.exit_code, 0) << r["name"] << ": " << c.err;
-  if (c.exit_code != 0) return json::object();
-  return json::parse(ReadFile(dir / "out/result.json"));
-}
-
-double Truth(const json& r, const std::string& name) {
-  if (name == "mu") return r["truth"]["model"]["friction"]["mu"].get<double>();
-  return r["truth"]["model"]["params"][name].get<double>();
-}
 
 const std::vector<std::string> kPhysical = {"mu", "b_m", "k_e"};
 
@@ -105,7 +49,7 @@ std::map<std::string, int> ExpectRecovered(const std::string& case_name,
       continue;
     }
     SCOPED_TRACE(r["name"].get<std::string>());
-    const json res = RunFit(r, extra);
+    const json res = RunCorpusFit(r, extra);
     if (!res.value("ok", false)) {
       ADD_FAILURE() << res.dump().substr(0, 2000);
       continue;
@@ -113,7 +57,7 @@ std::map<std::string, int> ExpectRecovered(const std::string& case_name,
     EXPECT_TRUE(res["adequate"].get<bool>()) << res["warnings"].dump();
     for (const std::string& name : kPhysical) {
       const json& p = res["parameters"][name];
-      const double truth = Truth(r, name), est = p["estimate"].get<double>();
+      const double truth = CorpusTruth(r, name), est = p["estimate"].get<double>();
       const double se = p["std_error"].get<double>();
       EXPECT_LE(std::fabs(est - truth), 3.0 * se)
           << name << " = " << est << " +- " << se << "; " << res["method_choice"].dump();
@@ -145,7 +89,7 @@ TEST(FirstJob, AStableOrbitAtOneHundredHertz) {
   // mu = 0.8 (lambda = -3.3 1/s), 20 s at 100 Hz: predictable, so single
   // shooting, which fits it.
   for (const json& r : Recordings("o_mu08_100hz")) {
-    const json res = RunFit(r, json::object());
+    const json res = RunCorpusFit(r, json::object());
     ASSERT_TRUE(res.value("ok", false));
     EXPECT_EQ(res["method_used"], "single_shooting") << res["method_choice"].dump();
   }
@@ -168,7 +112,7 @@ TEST(FirstJob, ViscousCartFrictionTheModelLacksIsAMisfitThatNamesItsKey) {
   for (const json& r : Recordings("l_mu16_viscous")) {
     if (r["seed"].get<int>() > 2) continue;
     SCOPED_TRACE(r["name"].get<std::string>());
-    const json res = RunFit(r, json::object());
+    const json res = RunCorpusFit(r, json::object());
     ASSERT_TRUE(res.value("ok", false));
     EXPECT_FALSE(res["adequate"].get<bool>()) << res["parameters"].dump();
     bool named = false;

@@ -30,31 +30,25 @@ stickslip_add_test(cli_hardening_tests
   LIBS stickslip::jobs)
 add_dependencies(cli_hardening_tests stickslip)
 
-# identify on the independent reference corpus (tests/reference), through
-# the binary: needs the corpus fixture.
-add_executable(cli_lab_corpus_tests ${CMAKE_CURRENT_LIST_DIR}/lab_corpus_test.cc)
-target_link_libraries(cli_lab_corpus_tests PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
-target_compile_definitions(cli_lab_corpus_tests PRIVATE
-  STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
-  STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
-add_dependencies(cli_lab_corpus_tests stickslip)
-gtest_discover_tests(cli_lab_corpus_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED reference_corpus)
-
-# The first job a lab user writes, on the same corpus, across the rig's
-# regimes (the automatic method), and the coverage of its intervals.
-add_executable(cli_lab_default_tests ${CMAKE_CURRENT_LIST_DIR}/lab_default_test.cc)
-target_link_libraries(cli_lab_default_tests PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
-target_compile_definitions(cli_lab_default_tests PRIVATE
-  STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
-  STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
-add_dependencies(cli_lab_default_tests stickslip)
-gtest_discover_tests(cli_lab_default_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED reference_corpus)
+# Tests of identify on the independent reference corpus (tests/reference),
+# through the binary (corpus_jobs.h): they need the corpus fixture.
+function(stickslip_add_corpus_test name source timeout)
+  add_executable(${name} ${CMAKE_CURRENT_LIST_DIR}/${source})
+  target_link_libraries(${name} PRIVATE stickslip::jobs GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    STICKSLIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    STICKSLIP_CLI_PATH="$<TARGET_FILE:stickslip>"
+    STICKSLIP_REFERENCE_CORPUS_DIR="${STICKSLIP_REFERENCE_CORPUS_DIR}")
+  add_dependencies(${name} stickslip)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT ${timeout} FIXTURES_REQUIRED reference_corpus)
+endfunction()
+# The default job on the corpus' lab-effect cases.
+stickslip_add_corpus_test(cli_lab_corpus_tests lab_corpus_test.cc 600)
+# The first job a lab user writes, across the rig's regimes (the automatic
+# method), and the coverage of its intervals.
+stickslip_add_corpus_test(cli_lab_default_tests lab_default_test.cc 900)
 
 # Distributed runs under mpirun (tests/cli/mpi_test.cc): only when CMake
 # found MPI. The test runs mpirun itself, with the variables that let Open

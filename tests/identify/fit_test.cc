@@ -3,6 +3,7 @@
 // that the whole file runs in well under a minute on 2 cores). Data are synthesised with the same simulator and tolerance as the
 // fit, with explicit seeds.
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -237,6 +238,34 @@ TEST(PoorIdentifiability, ChaoticTraceGetsNoTrustedStandardErrors) {
   bool warned = false;
   for (const std::string& w : r.warnings) warned = warned || w.find("not trustworthy for mu") != std::string::npos;
   EXPECT_TRUE(warned) << r.BriefReport();
+}
+
+TEST(PoorIdentifiability, AStartUpTransientIsNotChaos) {
+  // 0.5 s from rest under a slow sine (3.865 + 2.438 sin(8.518 t) V, a
+  // design of examples/lab_workflow.py) at mu = 1: the cart never sticks
+  // and perturbations grow at most e^4 over the record, but the start-up
+  // takes most of the information of its first 0.1 s, so the SEs of that
+  // stage exceed sqrt(N / N_stage) several times over. The stage check
+  // compares only stages of 0.5 s and more: the SEs are vouched for, and
+  // they cover (|z| <= 3 on each of three noise seeds).
+  for (std::uint64_t seed : {11u, 12u, 13u}) {
+    SCOPED_TRACE(seed);
+    const Made m = MakeExperiment(1.0, 0.5, 500, 0.05, 2e-3, seed,
+                                  VoltageProfile::Sine(3.865, 2.438, 8.518));
+    FitOptions o = PhysicsOnly();
+    o.parameters = {Param("mu", 1.1), Param("b_m", kTruth.b_m / 1.1),
+                    Param("k_e", kTruth.k_e * 1.1)};
+    const FitReport r = Fit({m.experiment}, o);
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_TRUE(r.identifiable) << r.BriefReport();
+    for (const std::string& w : r.warnings) {
+      EXPECT_EQ(w.find("not trustworthy"), std::string::npos) << w;
+    }
+    for (const ParameterEstimate& p : r.parameters) {
+      EXPECT_EQ(p.identifiability, "ok") << p.name;
+      EXPECT_LE(std::fabs(p.estimate - Truth(p.name, 1.0)), 3.0 * p.std_error) << p.name;
+    }
+  }
 }
 
 // ---- Options ------------------------------------------------------------

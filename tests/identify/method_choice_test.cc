@@ -85,6 +85,23 @@ TEST(MethodChoice, AChaoticRecordIsFittedByMultipleShootingFromAStageEstimate) {
   ExpectWithinThreeSe(r, 2.5);
 }
 
+TEST(MethodChoice, MultipleShootingFromTheEstimateIsOneStartWhateverTheStarts) {
+  // Single shooting's starts searched the box; the refit by windows starts
+  // once, from their best estimate (a random start fitted by windows can
+  // take minutes), and says so as its one start.
+  const Made m = MakeExperiment(2.5, 4.0, 500, 0.05, 2e-3, 32);
+  FitOptions o = Guesses(2.5, 1.1);
+  o.starts = 4;
+  const FitReport r = Fit({m.experiment}, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.method, FitMethod::kMultipleShooting);
+  ASSERT_EQ(r.starts.size(), 1u);
+  EXPECT_TRUE(r.starts[0].from_initial_guess);
+  EXPECT_EQ(r.best_start, 0);
+  EXPECT_TRUE(r.adequate) << r.BriefReport();
+  ExpectWithinThreeSe(r, 2.5);
+}
+
 TEST(MethodChoice, ForcedSingleShootingBeyondTheHorizonDoesNotVouchForItsIntervals) {
   const Made m = MakeExperiment(2.5, 4.0, 500, 0.05, 2e-3, 32);
   FitOptions o = Guesses(2.5, 1.1);

@@ -18,6 +18,7 @@ add_library(stickslip_jobs
   json_identify.cc json_compare.cc
   json_libsim.cc
   json_optimize.cc
+  fields.cc
   json_reader.cc
   json_shooting.cc
   json_sweep.cc

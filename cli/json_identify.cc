@@ -10,6 +10,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "fields.h"
 #include "input_limits.h"
 #include "message.h"
 #include "json_libsim.h"
@@ -49,16 +50,22 @@ const std::vector<std::string>& ModelNames() {
   return names;
 }
 
-FitParameter ReadParameterSpec(const std::string& name, JsonObject* p) {
-  FitParameter fp;
-  fp.name = name;
-  if (p == nullptr) return fp;
-  p->ReadNumber("initial", &fp.initial);
-  p->ReadNumber("lower", &fp.lower);
-  p->ReadNumber("upper", &fp.upper);
-  ReadEnum(*p, "space", {Space::kAuto, Space::kLog, Space::kLinear}, SpaceName, &fp.space);
-  p->CheckNoUnknownKeys();
-  return fp;
+// The settings of one fitted parameter; a guess left to the scenario's
+// value and an open side of the bounds are not written, so the resolved
+// job reads back as a job.
+FieldTable<FitParameter> ParameterTable() {
+  auto finite = [](const char* key, double FitParameter::*m, const char* doc) {
+    Field<FitParameter> f = Number(key, m, "", Range{}, doc);
+    f.write = [key, m](const FitParameter& p, Json* j) {
+      if (std::isfinite(p.*m)) (*j)[key] = p.*m;
+    };
+    return f;
+  };
+  return {finite("initial", &FitParameter::initial, "the guess; absent = the scenario's value"),
+          finite("lower", &FitParameter::lower, "lower bound; absent = none"),
+          finite("upper", &FitParameter::upper, "upper bound; absent = none"),
+          Choice("space", &FitParameter::space, {Space::kAuto, Space::kLog, Space::kLinear},
+                 SpaceName, "fitted coordinate: log, scaled linear, or auto")};
 }
 
 Json ParameterEstimateToJson(const identify::ParameterEstimate& p) {
@@ -350,152 +357,172 @@ std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
 
 }  // namespace
 
+FieldTable<FitOptions> FitTable(const Scenario& scenario,
+                                std::vector<identify::Candidate>* candidates) {
+  using F = FitOptions;
+  std::vector<std::string> valid = scenario.ScalarNames();
+  valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
+  for (const std::string& name : identify::SensorParameterNames()) valid.push_back(name);
+  auto check_name = [valid](const std::string& name, const std::string& field) {
+    if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
+      throw InputError(field + ": " + Quoted(name) + " is not a fittable parameter" +
+                       SuggestionSuffix(name, valid) + " (fittable: " + QuotedList(valid) + ")");
+    }
+  };
+  const Json names{{"type", "array"}, {"items", {{"type", "string"}}}};
+  Json parameter_schema = SchemaOf(ParameterTable());
+  FieldTable<F> table = {
+      Custom<F>(
+          "parameters",
+          Json{{"oneOf", Json::array({names, Json{{"type", "object"},
+                                                  {"additionalProperties", parameter_schema}}})},
+               {"default", Json::array({"mu", "b_m", "k_e"})}},
+          "the fitted names, or name -> {initial, lower, upper, space}",
+          [check_name](JsonObject& f, F* o) {
+            const Json* ps = f.Get("parameters");
+            if (ps == nullptr) return;
+            o->parameters.clear();
+            const std::string field = f.FieldName("parameters");
+            if (ps->is_array()) {
+              for (size_t i = 0; i < ps->size(); ++i) {
+                if (!(*ps)[i].is_string()) {
+                  f.TypeError("parameters", "an array of names or an object of name -> settings");
+                }
+                const std::string name = (*ps)[i].get<std::string>();
+                check_name(name, field + "[" + std::to_string(i) + "]");
+                FitParameter fp;
+                fp.name = name;
+                o->parameters.push_back(fp);
+              }
+            } else if (ps->is_object()) {
+              for (auto it = ps->begin(); it != ps->end(); ++it) {
+                check_name(it.key(), field);
+                JsonObject p(it.value(), field + "." + it.key());
+                FitParameter fp;
+                fp.name = it.key();
+                ReadFields(p, ParameterTable(), &fp);
+                p.CheckNoUnknownKeys();
+                o->parameters.push_back(fp);
+              }
+            } else {
+              f.TypeError("parameters", "an array of names or an object of name -> settings");
+            }
+            if (o->parameters.empty()) {
+              throw InputError("field \"" + field + "\" is empty: nothing to fit");
+            }
+          },
+          [](const F& o, Json* j) {
+            Json params = Json::object();
+            for (const FitParameter& p : o.parameters) {
+              params[p.name] = FieldsToJson(ParameterTable(), p);
+            }
+            (*j)["parameters"] = params;
+          }),
+      Choice("derivative", &F::derivative,
+             {Derivative::kCentral, Derivative::kForward, Derivative::kRidders},
+             identify::DerivativeName, "finite differences through the simulator"),
+      Number("relative_step", &F::relative_step, "", Gt(0).Lt(0.1), "first finite-difference step"),
+      Number("step_target", &F::step_target, "", Ge(0).Lt(0.1),
+             "each step set to change the weighted traces this much, relative; 0 = keep "
+             "relative_step"),
+      Number("ridders_initial_step", &F::ridders_initial_step, "", Gt(0).Lt(1),
+             "Ridders: steps h/2^k, Richardson-extrapolated"),
+      Integer("ridders_levels", &F::ridders_levels, 1, 10, "Ridders: levels k"),
+      Choice("loss", &F::loss, {Loss::kNone, Loss::kHuber, Loss::kCauchy}, identify::LossName,
+             "robust loss per residual"),
+      Number("loss_scale", &F::loss_scale, "", Gt(0), "robust loss threshold in units of sigma"),
+      Number("horizon_start", &F::horizon_start, "s", Ge(0),
+             "first stage of the growing horizon; 0 = the whole trace at once"),
+      Number("horizon_growth", &F::horizon_growth, "", Gt(1), "growth of the horizon per stage"),
+      Integer("starts", &F::starts, 1, 10000, "multi-start: fits from a design over the bounds"),
+      Integer("screen_starts", &F::screen_starts, 0, 10000,
+              "starts kept after the short horizons; 0 = every start to the end"),
+      Choice("start_design", &F::start_design, {StartDesign::kHalton, StartDesign::kLatinHypercube},
+             identify::StartDesignName, "design of the starts"),
+      Integer("seed", &F::seed, 0, 9007199254740992L, "seed of the start design"),
+      Bool("include_initial_guess", &F::include_initial_guess,
+           "the first start is the initial guess"),
+      Integer("max_iterations", &F::max_iterations, 1, 100000, "Ceres iterations, last stage"),
+      Number("function_tolerance", &F::function_tolerance, "", Gt(0), "Ceres, last stage"),
+      Number("gradient_tolerance", &F::gradient_tolerance, "", Gt(0), "Ceres, last stage"),
+      Number("parameter_tolerance", &F::parameter_tolerance, "", Gt(0), "Ceres, last stage"),
+      Number("rank_tolerance", &F::rank_tolerance, "", Gt(0).Lt(1),
+             "singular values below this are not identifiable"),
+      Number("poor_relative_se", &F::poor_relative_se, "", Gt(0),
+             "an SE beyond this fraction of the value is poor"),
+      Bool("sensor_parameters", &F::sensor_parameters,
+           "also fit the sensors' offsets, gain and delay per experiment"),
+      Custom<F>("fixed", names, "names never added automatically",
+                [check_name](JsonObject& f, F* o) {
+                  const Json* fx = f.Get("fixed");
+                  if (fx == nullptr) return;
+                  if (!fx->is_array()) f.TypeError("fixed", "an array of parameter names");
+                  for (size_t i = 0; i < fx->size(); ++i) {
+                    if (!(*fx)[i].is_string()) f.TypeError("fixed", "an array of parameter names");
+                    const std::string name = (*fx)[i].get<std::string>();
+                    check_name(name, f.FieldName("fixed") + "[" + std::to_string(i) + "]");
+                    o->fixed.push_back(name);
+                  }
+                },
+                [](const F& o, Json* j) { (*j)["fixed"] = o.fixed; }),
+      Number("outlier_false_alarms", &F::outlier_false_alarms, "", Ge(0).Lt(1),
+             "expected false outlier drops per channel; 0 = keep every sample"),
+      Number("adequacy_alpha", &F::adequacy_alpha, "", Gt(0).Lt(1),
+             "significance level of each adequacy test"),
+      Integer("ljung_box_lags", &F::ljung_box_lags, 1, 1000, "Ljung-Box lags"),
+      Number("stick_window", &F::stick_window, "s", Gt(0), "window around stick exits"),
+      Integer("threads", &F::threads, 0, 4096, "perturbation threads; 0 = all cores")};
+  AddShootingFields(&table);
+  if (candidates != nullptr) {
+    Json candidate{{"type", "object"},
+                   {"properties", {{"name", {{"type", "string"}}}, {"add", names}, {"remove", names}}},
+                   {"required", Json::array({"name"})},
+                   {"additionalProperties", false}};
+    table.push_back(Custom<F>(
+        "candidates", Json{{"type", "array"}, {"items", candidate}, {"minItems", 1}},
+        "model comparison: this fit with `add` fitted too and `remove` not fitted",
+        [check_name, candidates](JsonObject& f, F*) {
+          const Json* cs = f.Get("candidates");
+          if (cs == nullptr) return;
+          if (!cs->is_array() || cs->empty()) {
+            f.TypeError("candidates", "a non-empty array of {\"name\", \"add\", \"remove\"}");
+          }
+          for (size_t i = 0; i < cs->size(); ++i) {
+            JsonObject c((*cs)[i], f.FieldName("candidates") + "[" + std::to_string(i) + "]");
+            identify::Candidate cand;
+            if (!c.ReadString("name", &cand.name) || cand.name.empty()) {
+              throw InputError("field \"" + c.FieldName("name") +
+                               "\" is required: the candidate's name");
+            }
+            for (const identify::Candidate& other : *candidates) {
+              if (other.name == cand.name) {
+                throw InputError(c.FieldName("name") + " = \"" + cand.name + "\": listed twice");
+              }
+            }
+            cand.add = ReadTerms(c, "add", check_name);
+            cand.remove = ReadTerms(c, "remove", check_name);
+            c.CheckNoUnknownKeys();
+            candidates->push_back(cand);
+          }
+        },
+        [](const F&, Json*) {}));
+  }
+  return table;
+}
+
 FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
                           std::vector<identify::Candidate>* candidates) {
   FitOptions o;
   o.parameters = identify::DefaultFitParameters();
   std::optional<JsonObject> f = top.ReadObject("fit");
   if (!f) return o;
-  std::vector<std::string> valid = scenario.ScalarNames();
-  valid.erase(std::remove(valid.begin(), valid.end(), "t_a"), valid.end());
-  for (const std::string& name : identify::SensorParameterNames()) valid.push_back(name);
-  auto check_name = [&](const std::string& name, const std::string& field) {
-    if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
-      throw InputError(field + ": " + Quoted(name) + " is not a fittable parameter" +
-                       SuggestionSuffix(name, valid) + " (fittable: " + QuotedList(valid) + ")");
-    }
-  };
-  if (const Json* ps = f->Get("parameters")) {
-    o.parameters.clear();
-    const std::string field = f->FieldName("parameters");
-    if (ps->is_array()) {
-      for (size_t i = 0; i < ps->size(); ++i) {
-        if (!(*ps)[i].is_string()) {
-          f->TypeError("parameters", "an array of names or an object of name -> settings");
-        }
-        const std::string name = (*ps)[i].get<std::string>();
-        check_name(name, field + "[" + std::to_string(i) + "]");
-        o.parameters.push_back(ReadParameterSpec(name, nullptr));
-      }
-    } else if (ps->is_object()) {
-      for (auto it = ps->begin(); it != ps->end(); ++it) {
-        check_name(it.key(), field);
-        JsonObject p(it.value(), field + "." + it.key());
-        o.parameters.push_back(ReadParameterSpec(it.key(), &p));
-      }
-    } else {
-      f->TypeError("parameters", "an array of names or an object of name -> settings");
-    }
-    if (o.parameters.empty()) throw InputError("field \"" + field + "\" is empty: nothing to fit");
-  }
-  ReadEnum(*f, "derivative", {Derivative::kCentral, Derivative::kForward, Derivative::kRidders},
-           identify::DerivativeName, &o.derivative);
-  f->ReadNumber("relative_step", &o.relative_step);
-  f->ReadNumber("step_target", &o.step_target);
-  f->ReadNumber("ridders_initial_step", &o.ridders_initial_step);
-  long n = 0;
-  if (f->ReadInteger("ridders_levels", &n, 1, 10)) o.ridders_levels = static_cast<int>(n);
-  ReadEnum(*f, "loss", {Loss::kNone, Loss::kHuber, Loss::kCauchy}, identify::LossName, &o.loss);
-  f->ReadNumber("loss_scale", &o.loss_scale);
-  f->ReadNumber("horizon_start", &o.horizon_start);
-  f->ReadNumber("horizon_growth", &o.horizon_growth);
-  if (f->ReadInteger("starts", &n, 1, 10000)) o.starts = static_cast<int>(n);
-  if (f->ReadInteger("screen_starts", &n, 0, 10000)) o.screen_starts = static_cast<int>(n);
-  ReadEnum(*f, "start_design", {StartDesign::kHalton, StartDesign::kLatinHypercube},
-           identify::StartDesignName, &o.start_design);
-  if (f->ReadInteger("seed", &n, 0, 9007199254740992L)) o.seed = static_cast<std::uint64_t>(n);
-  f->ReadBool("include_initial_guess", &o.include_initial_guess);
-  if (f->ReadInteger("max_iterations", &n, 1, 100000)) o.max_iterations = static_cast<int>(n);
-  f->ReadNumber("function_tolerance", &o.function_tolerance);
-  f->ReadNumber("gradient_tolerance", &o.gradient_tolerance);
-  f->ReadNumber("parameter_tolerance", &o.parameter_tolerance);
-  f->ReadNumber("rank_tolerance", &o.rank_tolerance);
-  f->ReadNumber("poor_relative_se", &o.poor_relative_se);
-  if (f->ReadInteger("threads", &n, 0, 4096)) o.threads = static_cast<int>(n);
-  ReadShootingOptions(*f, &o);
-  f->ReadBool("sensor_parameters", &o.sensor_parameters);
-  if (const Json* fx = f->Get("fixed")) {
-    if (!fx->is_array()) f->TypeError("fixed", "an array of parameter names");
-    for (size_t i = 0; i < fx->size(); ++i) {
-      if (!(*fx)[i].is_string()) f->TypeError("fixed", "an array of parameter names");
-      const std::string name = (*fx)[i].get<std::string>();
-      check_name(name, f->FieldName("fixed") + "[" + std::to_string(i) + "]");
-      o.fixed.push_back(name);
-    }
-  }
-  f->ReadNumber("outlier_false_alarms", &o.outlier_false_alarms);
-  if (candidates != nullptr) {
-    if (const Json* cs = f->Get("candidates")) {
-      if (!cs->is_array() || cs->empty()) {
-        f->TypeError("candidates", "a non-empty array of {\"name\", \"add\", \"remove\"}");
-      }
-      for (size_t i = 0; i < cs->size(); ++i) {
-        JsonObject c((*cs)[i], f->FieldName("candidates") + "[" + std::to_string(i) + "]");
-        identify::Candidate cand;
-        if (!c.ReadString("name", &cand.name) || cand.name.empty()) {
-          throw InputError("field \"" + c.FieldName("name") + "\" is required: the candidate's name");
-        }
-        for (const identify::Candidate& other : *candidates) {
-          if (other.name == cand.name) {
-            throw InputError(c.FieldName("name") + " = \"" + cand.name + "\": listed twice");
-          }
-        }
-        cand.add = ReadTerms(c, "add", check_name);
-        cand.remove = ReadTerms(c, "remove", check_name);
-        c.CheckNoUnknownKeys();
-        candidates->push_back(cand);
-      }
-    }
-  }
-  f->ReadNumber("adequacy_alpha", &o.adequacy_alpha);
-  if (f->ReadInteger("ljung_box_lags", &n, 1, 1000)) o.ljung_box_lags = static_cast<int>(n);
-  f->ReadNumber("stick_window", &o.stick_window);
+  ReadFields(*f, FitTable(scenario, candidates), &o);
   f->CheckNoUnknownKeys();
   return o;
 }
 
 Json FitOptionsToJson(const FitOptions& o) {
-  Json params = Json::object();
-  for (const FitParameter& p : o.parameters) {
-    // Only what was set: a guess left to the scenario's value and an open
-    // side of the bounds stay out, so the resolved job reads back as a job.
-    Json q = Json::object();
-    if (std::isfinite(p.initial)) q["initial"] = p.initial;
-    if (std::isfinite(p.lower)) q["lower"] = p.lower;
-    if (std::isfinite(p.upper)) q["upper"] = p.upper;
-    q["space"] = SpaceName(p.space);
-    params[p.name] = q;
-  }
-  Json fit{{"parameters", params},
-              {"derivative", identify::DerivativeName(o.derivative)},
-              {"relative_step", o.relative_step},
-              {"step_target", o.step_target},
-              {"ridders_initial_step", o.ridders_initial_step},
-              {"ridders_levels", o.ridders_levels},
-              {"loss", identify::LossName(o.loss)},
-              {"loss_scale", o.loss_scale},
-              {"horizon_start", o.horizon_start},
-              {"horizon_growth", o.horizon_growth},
-              {"starts", o.starts},
-              {"screen_starts", o.screen_starts},
-              {"start_design", identify::StartDesignName(o.start_design)},
-              {"seed", o.seed},
-              {"include_initial_guess", o.include_initial_guess},
-              {"max_iterations", o.max_iterations},
-              {"function_tolerance", o.function_tolerance},
-              {"gradient_tolerance", o.gradient_tolerance},
-              {"parameter_tolerance", o.parameter_tolerance},
-              {"rank_tolerance", o.rank_tolerance},
-              {"poor_relative_se", o.poor_relative_se},
-              {"sensor_parameters", o.sensor_parameters},
-              {"fixed", o.fixed},
-              {"outlier_false_alarms", o.outlier_false_alarms},
-              {"adequacy_alpha", o.adequacy_alpha},
-              {"ljung_box_lags", o.ljung_box_lags},
-              {"stick_window", o.stick_window},
-              {"threads", o.threads}};
-  ShootingOptionsToJson(o, &fit);
-  return fit;
+  return FieldsToJson(FitTable(Scenario{}, nullptr), o);
 }
 
 void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "errors.h"
+#include "fields.h"
 #include "suggest.h"
 
 namespace stickslip::cli {
@@ -14,35 +15,45 @@ using identify::FitReport;
 
 namespace {
 
-// "window": a number > 0 [s] or "auto" (0).
-void ReadWindow(JsonObject& f, double* window) {
-  const Json* v = f.Get("window");
-  if (v == nullptr) return;
-  if (v->is_string() && *v == "auto") {
-    *window = 0.0;
-  } else if (v->is_number() && v->get<double>() > 0.0 && std::isfinite(v->get<double>())) {
-    *window = v->get<double>();
-  } else {
-    f.TypeError("window", "a window length > 0 [s] or \"auto\"");
-  }
-}
-
-void ReadShootingObject(JsonObject& f, identify::MultipleShootingOptions* s) {
-  std::optional<JsonObject> o = f.ReadObject("shooting");
-  if (!o) return;
-  o->ReadNumber("window_growth", &s->window_growth);
-  o->ReadNumber("min_window", &s->min_window);
-  o->ReadNumber("max_window", &s->max_window);
-  if (o->Has("continuity")) {
-    o->ReadNumberArray("continuity", &s->continuity);
-    if (s->continuity.empty()) {
-      throw InputError("field \"" + o->FieldName("continuity") +
+FieldTable<identify::MultipleShootingOptions> ShootingTable() {
+  using S = identify::MultipleShootingOptions;
+  Field<S> continuity = Numbers("continuity", &S::continuity, "",
+                                "continuity weights of the successive solves, each > 0");
+  continuity.schema["minItems"] = 1;
+  continuity.read = [](JsonObject& o, S* s) {
+    if (o.ReadNumberArray("continuity", &s->continuity) && s->continuity.empty()) {
+      throw InputError("field \"" + o.FieldName("continuity") +
                        "\" is empty: at least one continuity weight");
     }
-  }
-  o->ReadNumber("stick_min_duration", &s->stick_min_duration);
-  o->ReadNumber("step_target", &s->step_target);
-  o->CheckNoUnknownKeys();
+  };
+  return {Number("window_growth", &S::window_growth, "", Gt(1),
+                 "automatic window: ln(window_growth) / lambda"),
+          Number("min_window", &S::min_window, "s", Gt(0), "shortest automatic window"),
+          Number("max_window", &S::max_window, "s", Gt(0),
+                 "longest automatic window, >= min_window"),
+          continuity,
+          Number("stick_min_duration", &S::stick_min_duration, "s", Gt(0),
+                 "a window starting inside a stuck run this long has omega = 0 fixed"),
+          Number("step_target", &S::step_target, "", Gt(0).Lt(0.1),
+                 "finite-difference step calibration of the window states")};
+}
+
+FieldTable<identify::ProfileOptions> ProfileTable() {
+  using P = identify::ProfileOptions;
+  return {Number("step", &P::step, "", Gt(0).Le(10), "profile step in covariance SEs"),
+          Integer("max_steps", &P::max_steps, 1, 1000, "profile steps per side"),
+          Number("disagreement", &P::disagreement, "", Gt(0),
+                 "warning threshold on |profile - covariance bound| / covariance half-width")};
+}
+
+FieldTable<identify::StartSearchOptions> StartSearchTable() {
+  using S = identify::StartSearchOptions;
+  return {Bool("enabled", &S::enabled, "search for a start when the guess does not move as the data do"),
+          Number("mismatch", &S::mismatch, "", Gt(0).Le(1),
+                 "fraction of samples whose stick/move state may disagree"),
+          Integer("scan_points", &S::scan_points, 2, 1000, "scan points per model parameter"),
+          Number("scan_factor", &S::scan_factor, "", Gt(1), "scan over x/÷ this factor"),
+          Number("window", &S::window, "s", Gt(0), "length of the short scan windows")};
 }
 
 // The fitted names a profile may name: each parameter, and with several
@@ -73,6 +84,8 @@ void ReadProfileNames(JsonObject& owner, const std::string& key, const Json& lis
   }
 }
 
+// "profile": an array of fitted names, or an object of them and the
+// ProfileOptions keys. Needs o->parameters read already.
 void ReadProfile(JsonObject& f, FitOptions* o) {
   const Json* v = f.Get("profile");
   if (v == nullptr) return;
@@ -85,13 +98,11 @@ void ReadProfile(JsonObject& f, FitOptions* o) {
   }
   JsonObject p(*v, f.FieldName("profile"));
   if (const Json* names = p.Get("parameters")) ReadProfileNames(p, "parameters", *names, o);
-  p.ReadNumber("step", &o->profile.step);
-  long n = 0;
-  if (p.ReadInteger("max_steps", &n, 1, 1000)) o->profile.max_steps = static_cast<int>(n);
-  p.ReadNumber("disagreement", &o->profile.disagreement);
+  ReadFields(p, ProfileTable(), &o->profile);
   p.CheckNoUnknownKeys();
 }
 
+// "start_search": true, false or an object of StartSearchOptions keys.
 void ReadStartSearch(JsonObject& f, identify::StartSearchOptions* s) {
   const Json* v = f.Get("start_search");
   if (v == nullptr) return;
@@ -101,14 +112,11 @@ void ReadStartSearch(JsonObject& f, identify::StartSearchOptions* s) {
   }
   if (!v->is_object()) f.TypeError("start_search", "true, false or an object");
   JsonObject o(*v, f.FieldName("start_search"));
-  o.ReadBool("enabled", &s->enabled);
-  o.ReadNumber("mismatch", &s->mismatch);
-  long n = 0;
-  if (o.ReadInteger("scan_points", &n, 2, 1000)) s->scan_points = static_cast<int>(n);
-  o.ReadNumber("scan_factor", &s->scan_factor);
-  o.ReadNumber("window", &s->window);
+  ReadFields(o, StartSearchTable(), s);
   o.CheckNoUnknownKeys();
 }
+
+const Json kNames = Json{{"type", "array"}, {"items", {{"type", "string"}}}};
 
 Json Named(const std::vector<std::string>& names, const std::vector<double>& values) {
   Json j = Json::object();
@@ -206,43 +214,59 @@ std::string ProfilePlotName(const std::string& name) {
   return s;
 }
 
-void ReadShootingOptions(JsonObject& f, FitOptions* o) {
-  ReadEnum(f, "method",
-           {FitMethod::kAuto, FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
-           identify::FitMethodName, &o->method);
-  if (f.Has("window") && o->method == FitMethod::kSingleShooting) {
-    throw InputError("field \"" + f.FieldName("window") +
-                     "\" applies to \"method\": \"multiple_shooting\" or \"auto\" only");
-  }
-  f.ReadNumber("max_growth", &o->max_growth);
-  ReadWindow(f, &o->shooting.window);
-  ReadShootingObject(f, &o->shooting);
-  ReadProfile(f, o);
-  ReadStartSearch(f, &o->start_search);
-}
-
-void ShootingOptionsToJson(const FitOptions& o, Json* fit) {
-  Json& j = *fit;
-  j["method"] = identify::FitMethodName(o.method);
-  j["max_growth"] = o.max_growth;
-  if (o.method != FitMethod::kSingleShooting) {
-    j["window"] = o.shooting.window > 0.0 ? Json(o.shooting.window) : Json("auto");
-  }
-  j["shooting"] = Json{{"window_growth", o.shooting.window_growth},
-                       {"min_window", o.shooting.min_window},
-                       {"max_window", o.shooting.max_window},
-                       {"continuity", o.shooting.continuity},
-                       {"stick_min_duration", o.shooting.stick_min_duration},
-                       {"step_target", o.shooting.step_target}};
-  j["profile"] = Json{{"parameters", o.profile.parameters},
-                      {"step", o.profile.step},
-                      {"max_steps", o.profile.max_steps},
-                      {"disagreement", o.profile.disagreement}};
-  j["start_search"] = Json{{"enabled", o.start_search.enabled},
-                           {"mismatch", o.start_search.mismatch},
-                           {"scan_points", o.start_search.scan_points},
-                           {"scan_factor", o.start_search.scan_factor},
-                           {"window", o.start_search.window}};
+void AddShootingFields(FieldTable<FitOptions>* table) {
+  using F = FitOptions;
+  Json window_schema{{"oneOf", Json::array({Json{{"type", "number"}, {"exclusiveMinimum", 0}},
+                                             Json{{"const", "auto"}}})}};
+  Json profile_schema = SchemaOf(ProfileTable());
+  profile_schema["properties"]["parameters"] = kNames;
+  Json search_schema = SchemaOf(StartSearchTable());
+  table->insert(
+      table->end(),
+      {Choice("method", &F::method,
+              {FitMethod::kAuto, FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
+              identify::FitMethodName,
+              "single shooting, multiple shooting, or auto: multiple shooting beyond max_growth"),
+       Number("max_growth", &F::max_growth, "", Gt(0),
+              "predictability bound Lambda = lambda T of single shooting"),
+       Custom<F>(
+           "window", window_schema,
+           "multiple shooting's window [s], or \"auto\": ln(window_growth) / lambda",
+           [](JsonObject& f, F* o) {
+             const Json* v = f.Get("window");
+             if (v == nullptr) return;
+             if (o->method == FitMethod::kSingleShooting) {
+               throw InputError("field \"" + f.FieldName("window") +
+                                "\" applies to \"method\": \"multiple_shooting\" or \"auto\" only");
+             }
+             if (v->is_string() && *v == "auto") {
+               o->shooting.window = 0.0;
+             } else if (v->is_number() && v->get<double>() > 0.0) {
+               o->shooting.window = v->get<double>();
+             } else {
+               f.TypeError("window", "a window length > 0 [s] or \"auto\"");
+             }
+           },
+           [](const F& o, Json* j) {
+             if (o.method == FitMethod::kSingleShooting) return;
+             (*j)["window"] = o.shooting.window > 0.0 ? Json(o.shooting.window) : Json("auto");
+           }),
+       Object("shooting", &F::shooting, ShootingTable(), "multiple shooting's settings"),
+       Custom<F>("profile", Json{{"oneOf", Json::array({kNames, profile_schema})}},
+                 "profile-likelihood 95% intervals of these fitted names",
+                 ReadProfile,
+                 [](const F& o, Json* j) {
+                   Json p{{"parameters", o.profile.parameters}};
+                   WriteFields(ProfileTable(), o.profile, &p);
+                   (*j)["profile"] = p;
+                 }),
+       Custom<F>("start_search",
+                 Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, search_schema})}},
+                 "a start search when the guess does not move where the data do",
+                 [](JsonObject& f, F* o) { ReadStartSearch(f, &o->start_search); },
+                 [](const F& o, Json* j) {
+                   (*j)["start_search"] = FieldsToJson(StartSearchTable(), o.start_search);
+                 })});
 }
 
 void WriteShootingReport(const FitReport& r, Json* out) {

@@ -5,18 +5,16 @@
 #ifndef STICKSLIP_CLI_JSON_SHOOTING_H_
 #define STICKSLIP_CLI_JSON_SHOOTING_H_
 
+#include "fields.h"
 #include "json_reader.h"
 #include "stickslip/identify/fit.h"
 
 namespace stickslip::cli {
 
-// Reads "method", "window", "shooting", "profile" and "start_search" of the
-// "fit" object `f` into *o (o->parameters must be read already: profile
-// names are checked against them). Throws InputError naming the field.
-void ReadShootingOptions(JsonObject& f, identify::FitOptions* o);
-
-// Adds the same keys, resolved, to `fit` (an object).
-void ShootingOptionsToJson(const identify::FitOptions& o, Json* fit);
+// Appends the "fit" keys "method", "max_growth", "window", "shooting",
+// "profile" and "start_search" to `table`; reading them needs
+// o->parameters read already (profile names are checked against them).
+void AddShootingFields(FieldTable<identify::FitOptions>* table);
 
 // Adds "method", "shooting", "profiles" and "start_search" of a
 // fit's report to `out`, and "profile_ci95" to each profiled entry of

@@ -1,0 +1,225 @@
+// cli/fields.h — declarative field tables: each key of a job object written
+// once, with its member, type, unit, range and one line of documentation.
+//
+// A FieldTable<T> lists the keys of one JSON object that fills a T (an
+// options struct of the libraries). From the table come:
+//   * reading (ReadFields: strict, through JsonObject, in table order);
+//   * writing (FieldsToJson: in table order, the resolved job's object);
+//   * the JSON Schema of the object (SchemaOf: draft 2020-12, with
+//     "default" from a default-constructed T, bounds, "enum", a
+//     "description" of doc and unit);
+//   * the documentation tables of cli/SCHEMA.md and `stickslip params`
+//     (schema.h renders them from the schema).
+// Bounds of numbers are the libraries' IsValid ranges (tests/cli check the
+// two agree); bounds of integers are also enforced here, at reading.
+#ifndef STICKSLIP_CLI_FIELDS_H_
+#define STICKSLIP_CLI_FIELDS_H_
+
+#include <cmath>
+#include <functional>
+#include <initializer_list>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "json_reader.h"
+
+namespace stickslip::cli {
+
+// The allowed values of a number or integer key: each side closed,
+// open (exclusive) or absent (NaN).
+struct Range {
+  double lo{std::numeric_limits<double>::quiet_NaN()};
+  double hi{std::numeric_limits<double>::quiet_NaN()};
+  bool lo_open{false}, hi_open{false};
+
+  Range Ge(double x) const { Range r = *this; r.lo = x; r.lo_open = false; return r; }
+  Range Gt(double x) const { Range r = *this; r.lo = x; r.lo_open = true; return r; }
+  Range Le(double x) const { Range r = *this; r.hi = x; r.hi_open = false; return r; }
+  Range Lt(double x) const { Range r = *this; r.hi = x; r.hi_open = true; return r; }
+  // "> 0", ">= 0, < 1", "" (none): the form of `stickslip params`.
+  std::string Text() const;
+  // Adds minimum/exclusiveMinimum/maximum/exclusiveMaximum to *schema.
+  void AddTo(Json* schema) const;
+};
+inline Range Ge(double x) { return Range{}.Ge(x); }
+inline Range Gt(double x) { return Range{}.Gt(x); }
+
+// One key of an object that fills a T.
+template <typename T>
+struct Field {
+  std::string key;
+  Json schema;  // JSON Schema of the value, with "description"
+  // Reads the key into *t when present (JsonObject::Get marks it known);
+  // throws InputError naming the field.
+  std::function<void(JsonObject&, T*)> read;
+  // Writes the key into the object *out; may leave it out.
+  std::function<void(const T&, Json*)> write;
+  // Leave the key out of the written object when its value equals that of
+  // a default-constructed T (lab effects of a synthesis recipe).
+  bool omit_default{false};
+};
+
+template <typename T>
+using FieldTable = std::vector<Field<T>>;
+
+// The schema's "description": the doc, with " [unit]" when there is one.
+std::string Describe(const std::string& doc, const std::string& unit);
+
+// ---- Builders -------------------------------------------------------------
+
+// A number member (double), of supported magnitude; `range` is documented
+// and published in the schema, its check is T::IsValid's.
+template <typename T>
+Field<T> Number(std::string key, double T::*m, std::string unit, Range range,
+                const std::string& doc) {
+  Json s{{"type", "number"}, {"description", Describe(doc, unit)}};
+  range.AddTo(&s);
+  const std::string k = key;
+  return {std::move(key), s, [k, m](JsonObject& o, T* t) { o.ReadNumber(k, &(t->*m)); },
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+}
+
+// An integer member (int, long, std::uint64_t) within [lo, hi], enforced
+// at reading ("k = v: must be an integer in [lo, hi]").
+template <typename T, typename M>
+Field<T> Integer(std::string key, M T::*m, long lo, long hi, const std::string& doc) {
+  Json s{{"type", "integer"}, {"minimum", lo}, {"maximum", hi}, {"description", doc}};
+  const std::string k = key;
+  return {std::move(key), s,
+          [k, m, lo, hi](JsonObject& o, T* t) {
+            long n = 0;
+            if (o.ReadInteger(k, &n, lo, hi)) t->*m = static_cast<M>(n);
+          },
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+}
+
+template <typename T>
+Field<T> Bool(std::string key, bool T::*m, const std::string& doc) {
+  const std::string k = key;
+  return {std::move(key), Json{{"type", "boolean"}, {"description", doc}},
+          [k, m](JsonObject& o, T* t) { o.ReadBool(k, &(t->*m)); },
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+}
+
+template <typename T>
+Field<T> String(std::string key, std::string T::*m, const std::string& doc) {
+  const std::string k = key;
+  return {std::move(key), Json{{"type", "string"}, {"description", doc}},
+          [k, m](JsonObject& o, T* t) { o.ReadString(k, &(t->*m)); },
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+}
+
+// An array of numbers, each of supported magnitude.
+template <typename T>
+Field<T> Numbers(std::string key, std::vector<double> T::*m, std::string unit,
+                 const std::string& doc) {
+  const std::string k = key;
+  return {std::move(key),
+          Json{{"type", "array"}, {"items", {{"type", "number"}}},
+               {"description", Describe(doc, unit)}},
+          [k, m](JsonObject& o, T* t) { o.ReadNumberArray(k, &(t->*m)); },
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+}
+
+// An enumerator chosen by the library's own name function (ReadEnum).
+template <typename T, typename E, typename NameOf>
+Field<T> Choice(std::string key, E T::*m, std::initializer_list<E> values, NameOf name,
+                const std::string& doc) {
+  Json names = Json::array();
+  for (const E& v : values) names.push_back(name(v));
+  const std::string k = key;
+  const std::vector<E> all(values);
+  return {std::move(key), Json{{"enum", names}, {"description", doc}},
+          [k, m, all, name](JsonObject& o, T* t) {
+            std::vector<std::string> n;
+            for (const E& v : all) n.push_back(name(v));
+            std::string chosen;
+            if (!o.ReadChoice(k, n, &chosen)) return;
+            for (const E& v : all) {
+              if (name(v) == chosen) t->*m = v;
+            }
+          },
+          [k, m, name](const T& t, Json* out) { (*out)[k] = name(t.*m); }};
+}
+
+// A nested object filling the member `m` by its own table; absent: the
+// member stays. Unknown keys inside are errors.
+template <typename T, typename S>
+Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string& doc);
+
+// Anything else: the schema, the reader and the writer given.
+template <typename T>
+Field<T> Custom(std::string key, Json schema, const std::string& doc,
+                std::function<void(JsonObject&, T*)> read,
+                std::function<void(const T&, Json*)> write) {
+  schema["description"] = doc;
+  return {std::move(key), std::move(schema), std::move(read), std::move(write)};
+}
+
+// ---- Using a table ----------------------------------------------------------
+
+// Reads every key of `table` present in `o` into *t, in table order. Does
+// not check for unknown keys (the owner of `o` may read more).
+template <typename T>
+void ReadFields(JsonObject& o, const FieldTable<T>& table, T* t) {
+  for (const Field<T>& f : table) f.read(o, t);
+}
+
+// The keys of `t` in table order, written into *out (an object).
+template <typename T>
+void WriteFields(const FieldTable<T>& table, const T& t, Json* out) {
+  const T defaults{};
+  for (const Field<T>& f : table) {
+    if (f.omit_default) {
+      Json mine = Json::object(), theirs = Json::object();
+      f.write(t, &mine);
+      f.write(defaults, &theirs);
+      if (mine == theirs) continue;
+    }
+    f.write(t, out);
+  }
+}
+
+template <typename T>
+Json FieldsToJson(const FieldTable<T>& table, const T& t) {
+  Json j = Json::object();
+  WriteFields(table, t, &j);
+  return j;
+}
+
+// The JSON Schema of an object with the keys of `table`: "properties" each
+// with "default" (the value of `defaults`, when written),
+// "additionalProperties": false.
+template <typename T>
+Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
+  Json props = Json::object();
+  Json d = Json::object();
+  WriteFields(table, defaults, &d);
+  for (const Field<T>& f : table) {
+    Json s = f.schema;
+    if (d.contains(f.key) && !s.contains("default")) s["default"] = d[f.key];
+    props[f.key] = s;
+  }
+  return Json{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};
+}
+
+template <typename T, typename S>
+Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string& doc) {
+  Json s = SchemaOf(table);
+  s["description"] = doc;
+  const std::string k = key;
+  return {std::move(key), s,
+          [k, m, table](JsonObject& o, T* t) {
+            if (std::optional<JsonObject> sub = o.ReadObject(k)) {
+              ReadFields(*sub, table, &(t->*m));
+              sub->CheckNoUnknownKeys();
+            }
+          },
+          [k, m, table](const T& t, Json* out) { (*out)[k] = FieldsToJson(table, t.*m); }};
+}
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_FIELDS_H_

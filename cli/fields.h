@@ -158,6 +158,22 @@ Field<T> Custom(std::string key, Json schema, const std::string& doc,
   return {std::move(key), std::move(schema), std::move(read), std::move(write)};
 }
 
+// A field of the member `m` of T, read and written as a key of T's own
+// object (the flat sensor keys of an experiment).
+template <typename T, typename S>
+Field<T> Lift(S T::*m, Field<S> f) {
+  auto read = f.read;
+  auto write = f.write;
+  return {f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
+          [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default};
+}
+
+template <typename T>
+Field<T> OmitDefault(Field<T> f) {
+  f.omit_default = true;
+  return f;
+}
+
 // ---- Using a table ----------------------------------------------------------
 
 // Reads every key of `table` present in `o` into *t, in table order. Does

@@ -122,26 +122,72 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
 }
 
 // The keys of a SensorModel (an experiment's, a synthesize job's): the
-// encoder's counts and quantizer, the current's gain and offset, the
+// encoder's counts and quantizer, the current's offset and gain, the
 // angle's offset, the delay.
-void ReadSensorModel(JsonObject& obj, identify::SensorModel* m) {
-  obj.ReadInteger("counts_per_rev", &m->counts_per_rev, 0, 1000000000L);
-  ReadEnum(obj, "quantizer", {identify::Quantizer::kFloor, identify::Quantizer::kRound},
-           identify::QuantizerName, &m->quantizer);
-  for (const std::string& name : identify::SensorParameterNames()) {
-    double v = 0.0;
-    if (obj.ReadNumber(name, &v)) m->Set(name, v);
-  }
+FieldTable<identify::SensorModel> SensorTable() {
+  using M = identify::SensorModel;
+  return {Integer("counts_per_rev", &M::counts_per_rev, 0, 1000000000L,
+                  "encoder counts per revolution; 0 = no encoder"),
+          Choice("quantizer", &M::quantizer, {identify::Quantizer::kFloor, identify::Quantizer::kRound},
+                 identify::QuantizerName, "the encoder's reading of the angle"),
+          Number("current_offset", &M::current_offset, "A", Range{}, "offset of the current sensor"),
+          Number("current_gain", &M::current_gain, "", Gt(0), "gain of the current sensor"),
+          Number("angle_offset", &M::angle_offset, "rad", Range{}, "offset of the angle sensor"),
+          Number("delay", &M::delay, "s", Range{},
+                 "the sensed channels behind the voltage; |delay| below the record")};
 }
 
-// The sensor and start keys of an experiment (cli/SCHEMA.md).
-void ReadSensors(JsonObject& obj, Experiment* x) {
-  ReadSensorModel(obj, &x->sensors);
-  obj.ReadNumber("time_origin", &x->time_origin);
-  ReadEnum(obj, "start",
-           {identify::StartState::kAuto, identify::StartState::kGiven,
-            identify::StartState::kEstimate},
-           identify::StartStateName, &x->start);
+// sigma_current, sigma_angle of an experiment: a number > 0 or "estimate" (0).
+Field<Experiment> SigmaField(const char* key, double Experiment::*m, const char* unit) {
+  return Custom<Experiment>(
+      key,
+      Json{{"oneOf", Json::array({Json{{"type", "number"}, {"exclusiveMinimum", 0}},
+                                  Json{{"const", "estimate"}}})},
+           {"default", "estimate"}},
+      Describe("noise sd of the channel, or \"estimate\" from the data", unit),
+      [key, m](JsonObject& obj, Experiment* x) {
+        const Json* v = obj.Get(key);
+        if (v == nullptr) return;
+        if (v->is_string() && *v == "estimate") {
+          x->*m = 0.0;
+        } else if (v->is_number() && v->get<double>() > 0.0) {
+          obj.ReadNumber(key, &(x->*m));  // and its magnitude checked
+        } else {
+          obj.TypeError(key, "a number > 0 or \"estimate\"");
+        }
+      },
+      [key, m](const Experiment& x, Json* j) {
+        (*j)[key] = x.*m > 0 ? Json(x.*m) : Json("estimate");
+      });
+}
+
+// The keys of an experiment that fill identify::Experiment, in the order
+// written (ReadExperiment adds name, trace, channels, the start and the
+// voltage).
+FieldTable<Experiment> ExperimentTable() {
+  using X = Experiment;
+  FieldTable<X> t = {Bool("use_recorded_voltage", &X::use_recorded_voltage,
+                          "drive the model with the trace's voltage column"),
+                     SigmaField("sigma_current", &X::sigma_current, "A"),
+                     SigmaField("sigma_angle", &X::sigma_angle, "rad")};
+  for (const Field<identify::SensorModel>& f : SensorTable()) t.push_back(Lift(&X::sensors, f));
+  Field<X> origin = Number("time_origin", &X::time_origin, "s", Range{},
+                           "the time column's value at the state's time 0; absent = the first sample's");
+  origin.write = [](const X& x, Json* j) {
+    if (!std::isnan(x.time_origin)) (*j)["time_origin"] = x.time_origin;
+  };
+  t.push_back(origin);
+  t.push_back(Choice("start", &X::start,
+                     {identify::StartState::kAuto, identify::StartState::kGiven,
+                      identify::StartState::kEstimate},
+                     identify::StartStateName,
+                     "the initial state as given, estimated, or auto: estimated when not at rest"));
+  t.push_back(Choice("voltage_input", &X::voltage_input,
+                     {identify::VoltageInput::kAuto, identify::VoltageInput::kRaw,
+                      identify::VoltageInput::kSmooth},
+                     identify::VoltageInputName,
+                     "a recorded voltage as recorded, smoothed, or auto"));
+  return t;
 }
 
 // Range checks of the sensor keys once the trace is read (the delay must
@@ -158,20 +204,6 @@ void CheckSensors(JsonObject& obj, const Experiment& x, const std::string& file)
                          ": after the first sample (" + FormatNumber(x.trace.t.front()) + " s)",
                      file);
   }
-}
-
-void SensorsToJson(const Experiment& x, Json* out) {
-  Json& j = *out;
-  j["counts_per_rev"] = x.sensors.counts_per_rev;
-  j["quantizer"] = identify::QuantizerName(x.sensors.quantizer);
-  for (const std::string& name : identify::SensorParameterNames()) {
-    double v = 0.0;
-    x.sensors.Get(name, &v);
-    j[name] = v;
-  }
-  if (!std::isnan(x.time_origin)) j["time_origin"] = x.time_origin;
-  j["start"] = identify::StartStateName(x.start);
-  j["voltage_input"] = identify::VoltageInputName(x.voltage_input);
 }
 
 }  // namespace
@@ -203,61 +235,61 @@ std::vector<std::string> ChannelNames(bool current, bool angle) {
   return names;
 }
 
+FieldTable<identify::SynthesisOptions> SynthesisTable() {
+  using S = identify::SynthesisOptions;
+  const FieldTable<identify::SensorModel> sensors = SensorTable();
+  Field<S> spikes = Custom<S>(
+      "spike_min", Json{{"type", "number"}, {"minimum", 0}}, "smallest current spike [A]",
+      [](JsonObject& o, S* s) { o.ReadNumber("spike_min", &s->spike_min); },
+      [](const S& s, Json* j) {
+        if (s.spike_rate > 0.0) (*j)["spike_min"] = s.spike_min;
+      });
+  Field<S> spike_max = spikes;
+  spike_max.key = "spike_max";
+  spike_max.schema["description"] = "largest current spike, >= spike_min [A]";
+  spike_max.read = [](JsonObject& o, S* s) { o.ReadNumber("spike_max", &s->spike_max); };
+  spike_max.write = [](const S& s, Json* j) {
+    if (s.spike_rate > 0.0) (*j)["spike_max"] = s.spike_max;
+  };
+  FieldTable<S> t = {
+      Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second"),
+      Number("sigma_current", &S::sigma_current, "A", Ge(0), "Gaussian noise sd on the current"),
+      Number("sigma_angle", &S::sigma_angle, "rad", Ge(0), "Gaussian noise sd on the angle"),
+      Lift(&S::sensors, sensors[0]),
+      Integer("seed", &S::seed, 0, 9007199254740992L, "seed of the noise"),
+      Custom<S>("channels", Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}},
+                                 {"minItems", 1}},
+                "the recorded channels",
+                [](JsonObject& o, S* s) { ReadChannels(o, "channels", &s->current, &s->angle); },
+                [](const S& s, Json* j) { (*j)["channels"] = ChannelNames(s.current, s.angle); }),
+      Bool("voltage", &S::voltage, "record the voltage column too")};
+  for (size_t k = 1; k < sensors.size(); ++k) t.push_back(OmitDefault(Lift(&S::sensors, sensors[k])));
+  for (Field<S> f : {Number("record_start", &S::record_start, "s", Ge(0),
+                            "rig time of the first sample, in [0, t_a)"),
+                     Number("time_origin", &S::time_origin, "s", Range{},
+                            "time column of the first sample"),
+                     Number("sigma_voltage", &S::sigma_voltage, "V", Ge(0),
+                            "Gaussian noise sd on the voltage column"),
+                     Number("spike_rate", &S::spike_rate, "", Ge(0).Le(1),
+                            "probability of a current spike per sample")}) {
+    t.push_back(OmitDefault(f));
+  }
+  t.push_back(spikes);
+  t.push_back(spike_max);
+  return t;
+}
+
 identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
   identify::SynthesisOptions synthesis;
   if (std::optional<JsonObject> s = top.ReadObject("synthesize")) {
-    s->ReadNumber("sample_rate", &synthesis.sample_rate);
-    s->ReadNumber("sigma_current", &synthesis.sigma_current);
-    s->ReadNumber("sigma_angle", &synthesis.sigma_angle);
-    ReadSensorModel(*s, &synthesis.sensors);
-    long seed = 1;
-    if (s->ReadInteger("seed", &seed, 0, 9007199254740992L)) {
-      synthesis.seed = static_cast<std::uint64_t>(seed);
-    }
-    ReadChannels(*s, "channels", &synthesis.current, &synthesis.angle);
-    s->ReadBool("voltage", &synthesis.voltage);
-    for (auto [key, target] : std::initializer_list<std::pair<const char*, double*>>{
-             {"record_start", &synthesis.record_start},
-             {"time_origin", &synthesis.time_origin},
-             {"sigma_voltage", &synthesis.sigma_voltage},
-             {"spike_rate", &synthesis.spike_rate},
-             {"spike_min", &synthesis.spike_min},
-             {"spike_max", &synthesis.spike_max}}) {
-      s->ReadNumber(key, target);
-    }
+    ReadFields(*s, SynthesisTable(), &synthesis);
     s->CheckNoUnknownKeys();
   }
   return synthesis;
 }
 
 Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
-  // The lab effects only when used: a recipe without them reads as before.
-  Json j = Json{{"sample_rate", o.sample_rate},
-              {"sigma_current", o.sigma_current},
-              {"sigma_angle", o.sigma_angle},
-              {"counts_per_rev", o.sensors.counts_per_rev},
-              {"seed", o.seed},
-              {"channels", ChannelNames(o.current, o.angle)},
-              {"voltage", o.voltage}};
-  const identify::SynthesisOptions d;
-  if (o.sensors.quantizer != d.sensors.quantizer) {
-    j["quantizer"] = identify::QuantizerName(o.sensors.quantizer);
-  }
-  for (const std::string& name : identify::SensorParameterNames()) {
-    double v = 0.0, dv = 0.0;
-    o.sensors.Get(name, &v);
-    d.sensors.Get(name, &dv);
-    if (v != dv) j[name] = v;
-  }
-  for (auto [key, v, dv] : std::initializer_list<std::tuple<const char*, double, double>>{
-           {"record_start", o.record_start, d.record_start},
-           {"time_origin", o.time_origin, d.time_origin},
-           {"sigma_voltage", o.sigma_voltage, d.sigma_voltage},
-           {"spike_rate", o.spike_rate, d.spike_rate}}) {
-    if (v != dv) j[key] = v;
-  }
-  if (o.spike_rate > 0.0) j["spike_min"] = o.spike_min, j["spike_max"] = o.spike_max;
-  return j;
+  return FieldsToJson(SynthesisTable(), o);
 }
 
 ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
@@ -286,26 +318,9 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
     throw InputError("field \"" + obj.FieldName("trace") +
                      "\" is required: the CSV file of the measured trace");
   }
-  obj.ReadBool("use_recorded_voltage", &x.use_recorded_voltage);
-  ReadEnum(obj, "voltage_input",
-           {identify::VoltageInput::kAuto, identify::VoltageInput::kRaw,
-            identify::VoltageInput::kSmooth},
-           identify::VoltageInputName, &x.voltage_input);
-  ReadSensors(obj, &x);
+  ReadFields(obj, ExperimentTable(), &x);
   if (ReadChannels(obj, "channels", &x.use_current, &x.use_angle)) {
     spec.channels = ChannelNames(x.use_current, x.use_angle);
-  }
-  for (const char* key : {"sigma_current", "sigma_angle"}) {
-    double* target = std::string(key) == "sigma_current" ? &x.sigma_current : &x.sigma_angle;
-    if (const Json* v = obj.Get(key)) {
-      if (v->is_string() && *v == "estimate") {
-        *target = 0.0;
-      } else if (v->is_number() && v->get<double>() > 0.0) {
-        obj.ReadNumber(key, target);  // and its magnitude checked
-      } else {
-        obj.TypeError(key, "a number > 0 or \"estimate\"");
-      }
-    }
   }
   spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
   TraceColumns columns;
@@ -324,12 +339,7 @@ Json ExperimentToJson(const ExperimentSpec& e) {
   if (!e.experiment.name.empty()) x["name"] = e.experiment.name;
   x["trace"] = e.trace_path;
   x["channels"] = e.channels;
-  x["use_recorded_voltage"] = e.experiment.use_recorded_voltage;
-  x["sigma_current"] = e.experiment.sigma_current > 0 ? Json(e.experiment.sigma_current)
-                                                      : Json("estimate");
-  x["sigma_angle"] = e.experiment.sigma_angle > 0 ? Json(e.experiment.sigma_angle)
-                                                  : Json("estimate");
-  SensorsToJson(e.experiment, &x);
+  WriteFields(ExperimentTable(), e.experiment, &x);
   x["alpha0"] = e.experiment.scenario.initial.alpha0;
   x["omega0"] = e.experiment.scenario.initial.omega0;
   if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;

@@ -6,6 +6,7 @@
 
 #include "csv.h"
 #include "errors.h"
+#include "fields.h"
 #include "input_limits.h"
 #include "suggest.h"
 #include "stickslip/format.h"
@@ -211,6 +212,25 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   return s;
 }
 
+FieldTable<SimulatorOptions> SolverTable() {
+  using O = SimulatorOptions;
+  // Bounds of the step and event counts far beyond any run (10^15 steps
+  // take decades) but readable.
+  constexpr long kMaxCount = 1000000000000000L;
+  return {Choice("method", &O::method,
+                 {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78,
+                  Method::kArkodeVerner65, Method::kArkodeDormandPrince54, Method::kCvodeBdf,
+                  Method::kCvodeAdams},
+                 MethodName, "integration method of slip"),
+          Number("rtol", &O::rtol, "", Gt(0).Lt(1), "relative tolerance"),
+          Number("atol", &O::atol, "", Gt(0), "absolute tolerance on (alpha, omega, c)"),
+          Number("max_step", &O::max_step, "s", Ge(0), "largest step; 0 = no limit"),
+          Number("current_tol_scale", &O::current_tol_scale, "", Ge(0),
+                 "the current's tolerances are this multiple of rtol, atol; 0 = the method's"),
+          Integer("max_steps", &O::max_steps, 1, kMaxCount, "bound on integrator steps of a run"),
+          Integer("max_events", &O::max_events, 1, kMaxCount, "bound on mode switches of a run")};
+}
+
 SimulatorOptions ReadSolverOptions(JsonObject& top) {
   SimulatorOptions o;
   std::optional<JsonObject> solver = top.ReadObject("solver");
@@ -220,21 +240,42 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
       preset == "paper") {
     o = PaperSimulatorOptions();
   }
-  ReadEnum(*solver, "method",
-           {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78, Method::kArkodeVerner65,
-            Method::kArkodeDormandPrince54, Method::kCvodeBdf, Method::kCvodeAdams},
-           MethodName, &o.method);
-  solver->ReadNumber("rtol", &o.rtol);
-  solver->ReadNumber("atol", &o.atol);
-  solver->ReadNumber("max_step", &o.max_step);
-  solver->ReadNumber("current_tol_scale", &o.current_tol_scale);
-  // Bounds far beyond any run (10^15 steps take decades) but readable.
-  solver->ReadInteger("max_steps", &o.max_steps, 1, 1000000000000000L);
-  solver->ReadInteger("max_events", &o.max_events, 1, 1000000000000000L);
+  ReadFields(*solver, SolverTable(), &o);
   solver->CheckNoUnknownKeys();
   std::string error;
   ThrowIfInvalid(o.IsValid(&error), error);
   return o;
+}
+
+FieldTable<LyapunovOptions> LyapunovTable() {
+  using L = LyapunovOptions;
+  return {Number("transient", &L::transient, "s", Ge(0), "time not averaged"),
+          Number("duration", &L::duration, "s", Ge(0),
+                 "averaging time; 0 = max(t_a - transient, 50 s)"),
+          Number("interval", &L::interval, "s", Gt(0), "renormalisation interval"),
+          Number("delta0", &L::delta0, "", Gt(0).Le(1e-3), "initial displacement, scaled"),
+          Integer("batches", &L::batches, 2, 1000, "batches of the standard error"),
+          Number("tight_factor", &L::tight_factor, "", Ge(1),
+                 "both trajectories at rtol / tight_factor")};
+}
+
+Json LyapunovSchema() {
+  return Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, SchemaOf(LyapunovTable())})}};
+}
+
+FieldTable<SensitivityOptions> SensitivityTable() {
+  using S = SensitivityOptions;
+  return {Number("tight_factor", &S::tight_factor, "", Gt(1), "the reference run uses rtol / tight_factor"),
+          Number("converged_threshold", &S::converged_threshold, "s", Gt(0),
+                 "stick times this close count as converged"),
+          Custom<S>("lyapunov", LyapunovSchema(), "estimate the largest Lyapunov exponent",
+                    [](JsonObject& s, S* o) {
+                      ReadLyapunovOptions(s, "lyapunov", &o->estimate_lyapunov, &o->lyapunov);
+                    },
+                    [](const S& o, Json* j) {
+                      (*j)["lyapunov"] = o.estimate_lyapunov ? LyapunovOptionsToJson(o.lyapunov)
+                                                             : Json(false);
+                    })};
 }
 
 bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
@@ -247,9 +288,7 @@ bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
   if (!v->is_object()) top.TypeError("sensitivity", "true, false or an object");
   JsonObject s(*v, "sensitivity");
   SensitivityOptions o;
-  s.ReadNumber("tight_factor", &o.tight_factor);
-  s.ReadNumber("converged_threshold", &o.converged_threshold);
-  ReadLyapunovOptions(s, "lyapunov", &o.estimate_lyapunov, &o.lyapunov);
+  ReadFields(s, SensitivityTable(), &o);
   s.CheckNoUnknownKeys();
   std::string error;
   ThrowIfInvalid(o.IsValid(&error), error);
@@ -268,13 +307,7 @@ void ReadLyapunovOptions(JsonObject& parent, const std::string& key, bool* enabl
   if (!v->is_object()) parent.TypeError(key, "true, false or an object");
   JsonObject s(*v, parent.FieldName(key));
   LyapunovOptions o;
-  s.ReadNumber("transient", &o.transient);
-  s.ReadNumber("duration", &o.duration);
-  s.ReadNumber("interval", &o.interval);
-  s.ReadNumber("delta0", &o.delta0);
-  long batches = o.batches;
-  if (s.ReadInteger("batches", &batches, 2, 1000)) o.batches = static_cast<int>(batches);
-  s.ReadNumber("tight_factor", &o.tight_factor);
+  ReadFields(s, LyapunovTable(), &o);
   s.CheckNoUnknownKeys();
   std::string error;
   if (!o.IsValid(&error)) throw InputError(parent.FieldName(key) + "." + error);
@@ -348,36 +381,13 @@ Json VoltageToJson(const VoltageProfile& v) {
   return j;
 }
 
-Json SolverOptionsToJson(const SimulatorOptions& o) {
-  Json j = Json::object();
-  j["method"] = MethodName(o.method);
-  j["rtol"] = o.rtol;
-  j["atol"] = o.atol;
-  j["max_step"] = o.max_step;
-  j["current_tol_scale"] = o.current_tol_scale;
-  j["max_steps"] = o.max_steps;
-  j["max_events"] = o.max_events;
-  return j;
-}
+Json SolverOptionsToJson(const SimulatorOptions& o) { return FieldsToJson(SolverTable(), o); }
 
 Json SensitivityOptionsToJson(const SensitivityOptions& o) {
-  Json j = Json::object();
-  j["tight_factor"] = o.tight_factor;
-  j["converged_threshold"] = o.converged_threshold;
-  j["lyapunov"] = o.estimate_lyapunov ? LyapunovOptionsToJson(o.lyapunov) : Json(false);
-  return j;
+  return FieldsToJson(SensitivityTable(), o);
 }
 
-Json LyapunovOptionsToJson(const LyapunovOptions& o) {
-  Json j = Json::object();
-  j["transient"] = o.transient;
-  j["duration"] = o.duration;
-  j["interval"] = o.interval;
-  j["delta0"] = o.delta0;
-  j["batches"] = o.batches;
-  j["tight_factor"] = o.tight_factor;
-  return j;
-}
+Json LyapunovOptionsToJson(const LyapunovOptions& o) { return FieldsToJson(LyapunovTable(), o); }
 
 Json LyapunovEstimateToJson(const LyapunovEstimate& e) {
   Json j = Json::object();

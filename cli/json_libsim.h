@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "fields.h"
 #include "json_reader.h"
 #include "stickslip/hybrid_simulator.h"
 #include "stickslip/sensitivity.h"
@@ -34,6 +35,13 @@ namespace stickslip::cli {
 Scenario ReadScenario(JsonObject& top, const std::filesystem::path& job_dir);
 
 // The "solver" object (absent: libsim's defaults). Validated.
+// The keys of "solver" (besides "preset", read first), of a Lyapunov
+// options object and of "sensitivity"; LyapunovSchema: true, false or the
+// object.
+FieldTable<SimulatorOptions> SolverTable();
+FieldTable<LyapunovOptions> LyapunovTable();
+FieldTable<SensitivityOptions> SensitivityTable();
+Json LyapunovSchema();
 SimulatorOptions ReadSolverOptions(JsonObject& top);
 
 // "sensitivity": true, false or an object of SensitivityOptions fields.

@@ -81,6 +81,18 @@ Field<T> Number(std::string key, double T::*m, std::string unit, Range range,
           [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
 }
 
+// A number member written only when finite (an absent bound or limit is
+// +-inf, an unset guess NaN).
+template <typename T>
+Field<T> FiniteNumber(std::string key, double T::*m, std::string unit, Range range,
+                      const std::string& doc) {
+  Field<T> f = Number(key, m, std::move(unit), range, doc);
+  f.write = [k = f.key, m](const T& t, Json* out) {
+    if (std::isfinite(t.*m)) (*out)[k] = t.*m;
+  };
+  return f;
+}
+
 // An integer member (int, long, std::uint64_t) within [lo, hi], enforced
 // at reading ("k = v: must be an integer in [lo, hi]").
 template <typename T, typename M>

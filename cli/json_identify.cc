@@ -54,16 +54,10 @@ const std::vector<std::string>& ModelNames() {
 // value and an open side of the bounds are not written, so the resolved
 // job reads back as a job.
 FieldTable<FitParameter> ParameterTable() {
-  auto finite = [](const char* key, double FitParameter::*m, const char* doc) {
-    Field<FitParameter> f = Number(key, m, "", Range{}, doc);
-    f.write = [key, m](const FitParameter& p, Json* j) {
-      if (std::isfinite(p.*m)) (*j)[key] = p.*m;
-    };
-    return f;
-  };
-  return {finite("initial", &FitParameter::initial, "the guess; absent = the scenario's value"),
-          finite("lower", &FitParameter::lower, "lower bound; absent = none"),
-          finite("upper", &FitParameter::upper, "upper bound; absent = none"),
+  using P = FitParameter;
+  return {FiniteNumber("initial", &P::initial, "", Range{}, "the guess; absent = the scenario's value"),
+          FiniteNumber("lower", &P::lower, "", Range{}, "lower bound; absent = none"),
+          FiniteNumber("upper", &P::upper, "", Range{}, "upper bound; absent = none"),
           Choice("space", &FitParameter::space, {Space::kAuto, Space::kLog, Space::kLinear},
                  SpaceName, "fitted coordinate: log, scaled linear, or auto")};
 }

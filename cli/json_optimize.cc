@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "errors.h"
+#include "fields.h"
 #include "input_limits.h"
 #include "json_libsim.h"
 #include "stickslip/format.h"
@@ -157,9 +158,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   problem.simulator = ReadSolverOptions(top);
 
   if (std::optional<JsonObject> b = top.ReadObject("budget")) {
-    b->ReadNumber("v_peak", &problem.budget.v_peak);
-    b->ReadNumber("v_rms", &problem.budget.v_rms);
-    b->ReadNumber("p_mean", &problem.budget.p_mean);
+    ReadFields(*b, BudgetTable(), &problem.budget);
     b->CheckNoUnknownKeys();
     std::string error;
     if (!problem.budget.IsValid(&error)) throw InputError("budget." + error);
@@ -187,24 +186,43 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   return problem;
 }
 
+FieldTable<SearchOptions> SearchTable() {
+  using S = SearchOptions;
+  return {Integer("seed", &S::seed, 0, 9007199254740992L, "seed of the global design"),
+          Integer("global_samples", &S::global_samples, 1, 100000, "points of the global stage"),
+          Integer("local_starts", &S::local_starts, 0, 1000,
+                  "best global points refined locally; 0 = global stage only"),
+          Integer("max_iterations", &S::max_iterations, 1, 100000,
+                  "Ceres iterations per local start"),
+          // Each evaluation is a row of history.csv and of result.json's history.
+          Integer("max_evaluations", &S::max_evaluations, 1, static_cast<long>(kMaxOutputRows),
+                  "stop refining beyond this many evaluations"),
+          Number("fd_relative_step", &S::fd_relative_step, "", Gt(0).Le(0.1),
+                 "finite-difference step, of (upper - lower)"),
+          Integer("threads", &S::threads, 0, 1024, "threads; 0 = all cores"),
+          Number("robust_tight_factor", &S::robust_tight_factor, "", Gt(1),
+                 "the robustness check re-scores at rtol / this"),
+          Number("robust_tolerance", &S::robust_tolerance, "", Gt(0),
+                 "largest relative change of the objective at the tight rtol"),
+          Integer("robust_candidates", &S::robust_candidates, 1, 1000,
+                  "candidates tried for a robust optimum"),
+          Number("robust_step_tolerance", &S::robust_step_tolerance, "", Gt(0),
+                 "d_optimal: largest change of ln det per parameter at a 10x smaller step"),
+          Number("penalty_scale", &S::penalty_scale, "", Ge(0),
+                 "scale of the budget penalty; 0 = automatic")};
+}
+
+FieldTable<optimize::SupplyBudget> BudgetTable() {
+  using B = optimize::SupplyBudget;
+  return {FiniteNumber("v_peak", &B::v_peak, "V", Gt(0), "largest |v(t)|"),
+          FiniteNumber("v_rms", &B::v_rms, "V", Gt(0), "largest RMS voltage"),
+          FiniteNumber("p_mean", &B::p_mean, "W", Gt(0), "largest mean electrical power")};
+}
+
 SearchOptions ReadSearchOptions(JsonObject& top) {
   SearchOptions search;
   if (std::optional<JsonObject> s = top.ReadObject("search")) {
-    long v = 0;
-    if (s->ReadInteger("seed", &v, 0, 9007199254740992L)) search.seed = static_cast<std::uint64_t>(v);
-    if (s->ReadInteger("global_samples", &v, 1, 100000)) search.global_samples = static_cast<int>(v);
-    if (s->ReadInteger("local_starts", &v, 0, 1000)) search.local_starts = static_cast<int>(v);
-    if (s->ReadInteger("max_iterations", &v, 1, 100000)) search.max_iterations = static_cast<int>(v);
-    // Each evaluation is a row of history.csv and of result.json's history.
-    s->ReadInteger("max_evaluations", &search.max_evaluations, 1,
-                   static_cast<long>(kMaxOutputRows));
-    s->ReadNumber("fd_relative_step", &search.fd_relative_step);
-    if (s->ReadInteger("threads", &v, 0, 1024)) search.threads = static_cast<int>(v);
-    s->ReadNumber("robust_tight_factor", &search.robust_tight_factor);
-    s->ReadNumber("robust_tolerance", &search.robust_tolerance);
-    if (s->ReadInteger("robust_candidates", &v, 1, 1000)) search.robust_candidates = static_cast<int>(v);
-    s->ReadNumber("penalty_scale", &search.penalty_scale);
-    s->ReadNumber("robust_step_tolerance", &search.robust_step_tolerance);
+    ReadFields(*s, SearchTable(), &search);
     s->CheckNoUnknownKeys();
     std::string error;
     if (!search.IsValid(&error)) throw InputError("search." + error);
@@ -212,13 +230,7 @@ SearchOptions ReadSearchOptions(JsonObject& top) {
   return search;
 }
 
-Json BudgetToJson(const optimize::SupplyBudget& b) {
-  Json j = Json::object();
-  if (std::isfinite(b.v_peak)) j["v_peak"] = b.v_peak;
-  if (std::isfinite(b.v_rms)) j["v_rms"] = b.v_rms;
-  if (std::isfinite(b.p_mean)) j["p_mean"] = b.p_mean;
-  return j;
-}
+Json BudgetToJson(const optimize::SupplyBudget& b) { return FieldsToJson(BudgetTable(), b); }
 
 Json FamilyToJson(const ProfileFamily& f) {
   Json j = Json::object();
@@ -248,18 +260,9 @@ Json ObjectiveToJson(const DesignProblem& p) {
 }
 
 Json SearchToJson(const SearchOptions& s, int threads) {
-  return Json{{"seed", s.seed},
-              {"global_samples", s.global_samples},
-              {"local_starts", s.local_starts},
-              {"max_iterations", s.max_iterations},
-              {"max_evaluations", s.max_evaluations},
-              {"fd_relative_step", s.fd_relative_step},
-              {"threads", threads},
-              {"robust_tight_factor", s.robust_tight_factor},
-              {"robust_tolerance", s.robust_tolerance},
-              {"robust_candidates", s.robust_candidates},
-              {"robust_step_tolerance", s.robust_step_tolerance},
-              {"penalty_scale", s.penalty_scale}};
+  Json j = FieldsToJson(SearchTable(), s);
+  j["threads"] = threads;
+  return j;
 }
 
 Json ScoreToJson(const DesignProblem& p, const Score& s) {

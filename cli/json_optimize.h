@@ -10,6 +10,7 @@
 
 #include <filesystem>
 
+#include "fields.h"
 #include "json_reader.h"
 #include "stickslip/optimize/design.h"
 
@@ -25,6 +26,10 @@ namespace stickslip::cli {
 // CheckBudgetReachable are the caller's, after the rest of the job).
 optimize::DesignProblem ReadDesignProblem(JsonObject& top,
                                           const std::filesystem::path& job_dir);
+
+// The keys of "search" and "budget".
+FieldTable<optimize::SearchOptions> SearchTable();
+FieldTable<optimize::SupplyBudget> BudgetTable();
 
 // The "search" object (absent: optimize's defaults). Validated.
 optimize::SearchOptions ReadSearchOptions(JsonObject& top);

@@ -19,6 +19,7 @@ add_library(stickslip_jobs
   json_libsim.cc
   json_optimize.cc
   fields.cc
+  schema.cc
   json_reader.cc
   json_shooting.cc
   json_sweep.cc

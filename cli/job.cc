@@ -79,6 +79,8 @@ std::unique_ptr<Job> ParseJob(const std::string& text, const ParseContext& ctx,
   }
   ParseContext with_description = ctx;
   top.ReadString("description", &with_description.description);
+  std::string schema;
+  top.ReadString("$schema", &schema);  // for editors; not used
   return kind->parse(top, with_description);
 }
 

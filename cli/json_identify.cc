@@ -155,6 +155,8 @@ Field<Experiment> SigmaField(const char* key, double Experiment::*m, const char*
       });
 }
 
+}  // namespace
+
 // The keys of an experiment that fill identify::Experiment, in the order
 // written (ReadExperiment adds name, trace, channels, the start and the
 // voltage).
@@ -183,6 +185,8 @@ FieldTable<Experiment> ExperimentTable() {
                      "a recorded voltage as recorded, smoothed, or auto"));
   return t;
 }
+
+namespace {
 
 // Range checks of the sensor keys once the trace is read (the delay must
 // be shorter than the record, the origin not after its first sample).

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "fields.h"
 #include "json_reader.h"
 #include "stickslip/identify/compare.h"
 #include "stickslip/identify/fit.h"
@@ -64,6 +65,15 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
 Json ExperimentToJson(const ExperimentSpec& e);
 
 // ---- identify: the fit ----------------------------------------------------------
+
+// The tables of a synthesize job's "synthesize" object, of an experiment's
+// own keys (sensors, start, sigmas) and of "fit"; FitTable checks names
+// against `scenario` and reads "candidates" into *candidates (null: no
+// such key).
+FieldTable<identify::SynthesisOptions> SynthesisTable();
+FieldTable<identify::Experiment> ExperimentTable();
+FieldTable<identify::FitOptions> FitTable(const Scenario& scenario,
+                                          std::vector<identify::Candidate>* candidates);
 
 // The "fit" object (absent: identify's defaults). Parameter names must be
 // scalar names of `scenario` other than t_a. Checks for unknown keys; range

@@ -113,6 +113,19 @@ Json RandomFieldToJson(const uq::RandomFrictionField& f) {
 
 }  // namespace
 
+Json DistributionSchema() {
+  Json kinds = Json::array();
+  for (uq::DistributionKind k : AllKinds()) {
+    Json props{{"distribution", Json{{"const", uq::DistributionKindName(k)}}}};
+    for (const std::string& key : KindKeys(k)) props[key] = Json{{"type", "number"}};
+    std::vector<std::string> required = KindKeys(k);
+    required.insert(required.begin(), "distribution");
+    kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
+                         {"additionalProperties", false}});
+  }
+  return Json{{"oneOf", kinds}};
+}
+
 uq::Distribution ReadDistribution(JsonObject& o) {
   std::vector<std::string> names;
   for (uq::DistributionKind k : AllKinds()) names.push_back(uq::DistributionKindName(k));

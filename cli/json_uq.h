@@ -25,6 +25,8 @@ uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
 
 // One distribution object: "distribution" and the keys of its kind.
 uq::Distribution ReadDistribution(JsonObject& o);
+// The JSON Schema of a distribution object: one branch per kind.
+Json DistributionSchema();
 Json DistributionToJson(const uq::Distribution& d);
 
 // The resolved "ensemble" object (defaults filled in, threads as used).

@@ -4,6 +4,7 @@
 //   stickslip run JOB.json [--out DIR] [--threads N] [--quiet]
 //   stickslip validate JOB.json
 //   stickslip params
+//   stickslip schema
 //
 // Exit codes: 0 ok, 1 the run failed, 2 bad input (job file, data, options).
 #include <iostream>
@@ -17,6 +18,7 @@
 #include "job.h"
 #include "message.h"
 #include "output_dir.h"
+#include "schema.h"
 
 namespace {
 
@@ -25,6 +27,7 @@ constexpr const char* kFooter = R"(Examples:
   stickslip run configs/paper_fig3.json --threads 2  # the paper's Fig. 3 sweep
   stickslip validate my_job.json                     # check a job, run nothing
   stickslip params                                   # model parameters and units
+  stickslip schema > stickslip.schema.json           # JSON Schema of job files
   mpirun -np 8 stickslip run configs/paper_fig3.json --threads 1
                                                      # over 8 MPI processes (docs/cluster.md)
 
@@ -71,6 +74,11 @@ int Main(int argc, char** argv) {
   CLI::App* params = app.add_subcommand(
       "params", "Print the model parameters: name, unit, default, bounds.");
 
+  CLI::App* schema = app.add_subcommand(
+      "schema", "Print the JSON Schema (draft 2020-12) of job files, for editors and validators.");
+  schema->footer(
+      "Example: stickslip schema > stickslip.schema.json; a job file may name it in \"$schema\".");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -108,6 +116,10 @@ int Main(int argc, char** argv) {
     }
     if (*params) {
       stickslip::cli::PrintParameterTable(std::cout);
+      return 0;
+    }
+    if (*schema) {
+      std::cout << stickslip::cli::JobSchema().dump(2) << "\n";
       return 0;
     }
   } catch (const std::exception& e) {

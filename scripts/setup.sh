@@ -32,7 +32,7 @@ readonly PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3 python3-numpy python3-scipy
   libopenmpi-dev openmpi-bin
-  python3-dev pybind11-dev python3-pybind11 python3-pandas python3-pytest python3-matplotlib
+  python3-dev pybind11-dev python3-pybind11 python3-pandas python3-pytest python3-matplotlib python3-jsonschema
 )
 # Only for the sanitize, fuzz and tsan modes: clang with libFuzzer and the
 # sanitizer runtimes, and LLVM's OpenMP runtime (whose Archer tool tells

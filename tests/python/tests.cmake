@@ -11,7 +11,7 @@ if(NOT STICKSLIP_PYTHON)
 endif()
 set(_python_tests_dir ${CMAKE_CURRENT_LIST_DIR})
 set(_python_test_files test_api test_contracts test_equality test_errors test_example
-                       test_interrupt test_leak test_threads)
+                       test_interrupt test_leak test_schema test_threads)
 
 if(STICKSLIP_HAVE_PYTHON)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest"

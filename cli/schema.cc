@@ -1,0 +1,309 @@
+#include "schema.h"
+
+#include <sstream>
+
+#include "input_limits.h"
+#include "job.h"
+#include "job_common.h"
+#include "json_identify.h"
+#include "json_libsim.h"
+#include "json_optimize.h"
+#include "json_uq.h"
+#include "stickslip/format.h"
+
+namespace stickslip::cli {
+
+namespace {
+
+Json Typed(const char* type, const std::string& doc) {
+  return Json{{"type", type}, {"description", doc}};
+}
+
+Json NumberArray(const std::string& doc) {
+  return Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"description", doc}};
+}
+
+Json Obj(Json properties, std::vector<std::string> required = {}) {
+  Json s{{"type", "object"}, {"properties", std::move(properties)},
+         {"additionalProperties", false}};
+  if (!required.empty()) s["required"] = required;
+  return s;
+}
+
+// The top-level keys of every scenario: the rows of `stickslip params`,
+// and the voltage object.
+Json ScenarioProperties() {
+  Json p = Json::object();
+  for (const ParameterRow& r : ParameterRows()) {
+    Json s = Json::object();
+    const std::string doc = Describe(r.description, r.unit == "-" ? "" : r.unit);
+    if (r.name == "friction_field") {
+      s = Obj({{"x", NumberArray("breakpoints along the rail [m], increasing")},
+               {"mu", NumberArray("kinetic coefficient of each segment")},
+               {"mu_static", NumberArray("static coefficient of each segment")}},
+              {"mu"});
+    } else if (r.name == "centripetal") {
+      s = Json{{"enum", {"quadratic", "as_printed"}}, {"default", "quadratic"}};
+    } else {
+      s["type"] = "number";
+      if (r.default_value) s["default"] = *r.default_value;
+      if (r.lower) s[r.strictly_positive ? "exclusiveMinimum" : "minimum"] = *r.lower;
+    }
+    s["description"] = doc;
+    p[r.name] = s;
+  }
+  const Json numbers = NumberArray("");
+  auto voltage = [&](const char* type, Json props, std::vector<std::string> required = {}) {
+    props["type"] = Json{{"const", type}};
+    required.insert(required.begin(), "type");
+    return Obj(std::move(props), required);
+  };
+  const Json v0 = Typed("number", "offset [V]");
+  const Json omega = Json{{"type", "number"}, {"minimum", 0}, {"description", "angular frequency [rad/s]"}};
+  p["voltage"] = Json{
+      {"description", "the voltage profile v(t)"},
+      {"oneOf",
+       Json::array(
+           {voltage("sine", {{"v0", v0}, {"v1", Typed("number", "amplitude [V]")}, {"omega_v", omega}}),
+            voltage("constant", {{"v0", v0}}),
+            voltage("fourier", {{"v0", v0},
+                                {"omega_v", omega},
+                                {"a", Json{{"type", "array"}, {"items", {{"type", "number"}}},
+                                           {"maxItems", kMaxFourierHarmonics}}},
+                                {"b", Json{{"type", "array"}, {"items", {{"type", "number"}}},
+                                           {"maxItems", kMaxFourierHarmonics}}}}),
+            voltage("piecewise_linear",
+                    {{"times", numbers}, {"values", numbers},
+                     {"periodic", Typed("boolean", "repeat the table")},
+                     {"csv", Typed("string", "a CSV file of the table, relative to the job file")},
+                     {"time_column", Typed("string", "its time column (default \"t\")")},
+                     {"value_column", Typed("string", "its voltage column (default \"v\")")}})})}};
+  p["solver"] = SchemaOf(SolverTable());
+  p["solver"]["properties"]["preset"] =
+      Json{{"enum", {"default", "paper"}}, {"default", "default"},
+           {"description", "starting point of the other keys: libsim's defaults or the paper's ode45"}};
+  p["solver"]["description"] = "how each simulation is integrated";
+  p["description"] = Typed("string", "free text, copied into the result");
+  p["$schema"] = Typed("string", "the schema this file follows (ignored by stickslip)");
+  return p;
+}
+
+Json LimitsSchema() {
+  return Obj({{"wall_seconds", Json{{"type", "number"}, {"exclusiveMinimum", 0},
+                                    {"description", "wall-clock time of the run [s]"}}},
+              {"max_steps", Json{{"type", "integer"}, {"minimum", 1},
+                                 {"description", "integrator steps of all simulations together"}}}});
+}
+
+Json PlotOnly() { return Obj({{"plot", Typed("boolean", "draw the plot")}}); }
+
+Json SweepAxis() {
+  return Json{{"type", "object"},
+              {"properties",
+               {{"parameter", Typed("string", "the swept scalar name")},
+                {"values", Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 1}}},
+                {"start", Typed("number", "first value")},
+                {"stop", Typed("number", "last value, >= start")},
+                {"step", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}}},
+              {"required", {"parameter"}}};
+}
+
+Json SweepSchema() {
+  Json axis = SweepAxis();
+  Json props = axis["properties"];
+  props["grid"] = Json{{"type", "array"}, {"minItems", 2}, {"maxItems", 2},
+                       {"items", Json{{"allOf", Json::array({axis})},
+                                      {"unevaluatedProperties", false}}}};
+  props["threads"] = Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 4096}};
+  props["check_convergence"] = Typed("boolean", "rerun each point at rtol / tight_factor");
+  props["convergence_threshold"] = Json{{"type", "number"}, {"exclusiveMinimum", 0}};
+  props["tight_factor"] = Json{{"type", "number"}, {"exclusiveMinimum", 1}};
+  props["poincare"] = Json{{"oneOf", Json::array({Json{{"type", "boolean"}},
+                                                  Obj({{"t_skip", Json{{"type", "number"}, {"minimum", 0}}},
+                                                       {"period", Json{{"type", "number"}, {"minimum", 0}}}})})}};
+  props["lyapunov"] = LyapunovSchema();
+  return Obj(props);
+}
+
+Json EnsembleSchema() {
+  Json distribution = DistributionSchema();
+  return Obj(
+      {{"samples", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", kMaxEnsembleSamples}}},
+       {"seed", Json{{"type", "integer"}, {"minimum", 0}}},
+       {"method", Json{{"enum", {"mc", "qmc"}}, {"default", "mc"}}},
+       {"sequence", Json{{"enum", {"sobol", "halton"}}}},
+       {"replicates", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", 100000}}},
+       {"threads", Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 4096}}},
+       {"parameters", Json{{"type", "object"}, {"additionalProperties", distribution}}},
+       {"friction_field",
+        Obj({{"rate", Json{{"type", "number"}, {"description", "breakpoints per metre of rail"}}},
+             {"mu", distribution},
+             {"mu_static", distribution},
+             {"x_range", Json{{"type", "array"}, {"items", {{"type", "number"}}},
+                              {"minItems", 2}, {"maxItems", 2}}}},
+            {"rate", "mu"})}},
+      {"samples"});
+}
+
+Json OptimizeProperties() {
+  Json bound = Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
+                    {"maxItems", 2}, {"description", "[lower, upper]"}};
+  return Json{
+      {"budget", SchemaOf(BudgetTable())},
+      {"family", Obj({{"type", Json{{"enum", {"sine", "fourier", "piecewise_linear"}}}},
+                      {"harmonics", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", 50}}},
+                      {"knots", Json{{"type", "integer"}, {"minimum", 2}, {"maximum", 200}}},
+                      {"bounds", Json{{"type", "object"}, {"additionalProperties", bound}}}},
+                     {"type"})},
+      {"objective",
+       Obj({{"type", Json{{"enum", {"stick_time", "d_optimal"}}, {"default", "stick_time"}}},
+            {"t_skip", Typed("number", "stick time counted from here [s]")},
+            {"parameters", Json{{"type", "array"}, {"items", {{"type", "string"}}}}},
+            {"sample_rate", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
+            {"sigma_current", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
+            {"sigma_angle", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
+            {"relative_step", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}})},
+      {"search", SchemaOf(SearchTable())},
+      {"output", Obj({{"plot", Typed("boolean", "draw the plots")},
+                      {"sample_interval", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}})},
+      {"limits", LimitsSchema()}};
+}
+
+// The keys of one experiment: the trace, its sensors and start, and (in
+// "experiments") its own voltage and initial state.
+Json ExperimentProperties(bool element) {
+  Json p = SchemaOf(ExperimentTable())["properties"];
+  p["trace"] = Typed("string", "the CSV file of the measured trace, relative to the job file");
+  p["channels"] = Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}}, {"minItems", 1}};
+  if (element) {
+    p["name"] = Typed("string", "the experiment's name in reports");
+    const Json scenario = ScenarioProperties();
+    for (const char* key : {"voltage", "v0", "v1", "omega_v", "alpha0", "omega0", "c0"}) {
+      p[key] = scenario[key];
+    }
+  }
+  return p;
+}
+
+// The schema of a job of `kind`: the scenario keys and the kind's own.
+Json KindSchema(const std::string& kind) {
+  Json p = ScenarioProperties();
+  p["job"] = Json{{"const", kind}};
+  std::vector<std::string> required = {"job"};
+  if (kind == "simulate") {
+    p["output"] = Obj({{"sample_interval", Json{{"type", "number"}, {"minimum", 0}}},
+                       {"every_step", Typed("boolean", "a row after every step")},
+                       {"plot", Typed("boolean", "draw simulate.png")},
+                       {"plot_window", Json{{"type", "array"}, {"items", {{"type", "number"}}},
+                                            {"minItems", 2}, {"maxItems", 2}}}});
+    p["sensitivity"] = Json{{"oneOf", Json::array({Json{{"type", "boolean"}},
+                                                   SchemaOf(SensitivityTable())})}};
+    p["limits"] = LimitsSchema();
+  } else if (kind == "sweep") {
+    p["output"] = PlotOnly();
+    p["sweep"] = SweepSchema();
+    p["limits"] = LimitsSchema();
+    required.push_back("sweep");
+  } else if (kind == "ensemble") {
+    p["output"] = Obj({{"plot", Typed("boolean", "draw the plots")},
+                       {"episodes", Typed("boolean", "write episodes.csv")},
+                       {"quantiles", Json{{"type", "array"},
+                                          {"items", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}}}}}});
+    p["ensemble"] = EnsembleSchema();
+    p["limits"] = LimitsSchema();
+    required.push_back("ensemble");
+  } else if (kind == "synthesize") {
+    p["synthesize"] = SchemaOf(SynthesisTable());
+  } else if (kind == "identify") {
+    p.erase("t_a");
+    const Json own = ExperimentProperties(false);
+    for (const auto& [key, value] : own.items()) p[key] = value;
+    p["experiments"] = Json{{"type", "array"}, {"minItems", 1}, {"maxItems", kMaxExperiments},
+                            {"items", Obj(ExperimentProperties(true), {"trace"})}};
+    std::vector<identify::Candidate> candidates;
+    p["fit"] = SchemaOf(FitTable(Scenario{}, &candidates));
+    p["output"] = PlotOnly();
+    p["limits"] = LimitsSchema();
+    Json s = Obj(p, required);
+    s["oneOf"] = Json::array({Json{{"required", {"trace"}}}, Json{{"required", {"experiments"}}}});
+    return s;
+  } else if (kind == "optimize") {
+    const Json own = OptimizeProperties();
+    for (const auto& [key, value] : own.items()) p[key] = value;
+    required.push_back("budget");
+    required.push_back("family");
+  }
+  return Obj(p, required);
+}
+
+// "number >= 0", "integer in [1, 10]", "\"a\" | \"b\"", "object", ...
+std::string TypeText(const Json& s) {
+  std::ostringstream os;
+  if (s.contains("enum")) {
+    for (size_t i = 0; i < s["enum"].size(); ++i) os << (i ? " \\| " : "") << "`" << s["enum"][i].dump() << "`";
+    return os.str();
+  }
+  if (s.contains("oneOf")) {
+    for (size_t i = 0; i < s["oneOf"].size(); ++i) {
+      os << (i ? " or " : "") << (s["oneOf"][i].contains("const") ? "`" + s["oneOf"][i]["const"].dump() + "`"
+                                                                 : TypeText(s["oneOf"][i]));
+    }
+    return os.str();
+  }
+  os << s.value("type", "any");
+  for (const auto& [key, op] : {std::pair<const char*, const char*>{"minimum", " ≥ "},
+                                {"exclusiveMinimum", " > "}}) {
+    if (s.contains(key)) os << op << FormatNumber(s[key].get<double>());
+  }
+  for (const auto& [key, op] : {std::pair<const char*, const char*>{"maximum", " ≤ "},
+                                {"exclusiveMaximum", " < "}}) {
+    if (s.contains(key)) os << (s.contains("minimum") || s.contains("exclusiveMinimum") ? "," : "") << op
+                           << FormatNumber(s[key].get<double>());
+  }
+  return os.str();
+}
+
+std::string DefaultText(const Json& s) {
+  if (!s.contains("default")) return "—";
+  const Json& d = s["default"];
+  if (d.is_number_float()) return FormatNumber(d.get<double>());
+  if (d.is_object()) return "{…}";
+  return "`" + d.dump() + "`";
+}
+
+void AppendRows(const Json& object_schema, const std::string& prefix, std::ostringstream* os) {
+  for (const auto& [key, s] : object_schema["properties"].items()) {
+    const bool nested = s.value("type", "") == "object" && s.contains("properties");
+    *os << "| `" << prefix << key << "` | " << (nested ? "object" : TypeText(s)) << " | "
+        << (nested ? "" : DefaultText(s)) << " | " << s.value("description", "") << " |\n";
+    if (nested) AppendRows(s, prefix + key + ".", os);
+  }
+}
+
+}  // namespace
+
+Json JobSchema() {
+  Json kinds = Json::array();
+  Json all_of = Json::array();
+  for (const std::string& kind : BuiltinJobs().Names()) {
+    kinds.push_back(kind);
+    all_of.push_back(Json{{"if", {{"properties", {{"job", {{"const", kind}}}}}}},
+                          {"then", KindSchema(kind)}});
+  }
+  return Json{{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+              {"title", "stickslip job file"},
+              {"description", "A job of the stickslip command-line tool (cli/SCHEMA.md)."},
+              {"type", "object"},
+              {"required", {"job"}},
+              {"properties", {{"job", Json{{"enum", kinds}, {"description", "the job kind"}}}}},
+              {"allOf", all_of}};
+}
+
+std::string MarkdownTable(const Json& object_schema, const std::string& prefix) {
+  std::ostringstream os;
+  os << "| key | type | default | meaning |\n|---|---|---|---|\n";
+  AppendRows(object_schema, prefix, &os);
+  return os.str();
+}
+
+}  // namespace stickslip::cli

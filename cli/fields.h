@@ -23,7 +23,9 @@
 #include <utility>
 #include <vector>
 
+#include "errors.h"
 #include "json_reader.h"
+#include "stickslip/format.h"
 
 namespace stickslip::cli {
 
@@ -38,6 +40,10 @@ struct Range {
   Range Gt(double x) const { Range r = *this; r.lo = x; r.lo_open = true; return r; }
   Range Le(double x) const { Range r = *this; r.hi = x; r.hi_open = false; return r; }
   Range Lt(double x) const { Range r = *this; r.hi = x; r.hi_open = true; return r; }
+  bool Contains(double x) const {
+    return (std::isnan(lo) || (lo_open ? x > lo : x >= lo)) &&
+           (std::isnan(hi) || (hi_open ? x < hi : x <= hi));
+  }
   // "> 0", ">= 0, < 1", "" (none): the form of `stickslip params`.
   std::string Text() const;
   // Adds minimum/exclusiveMinimum/maximum/exclusiveMaximum to *schema.
@@ -59,6 +65,8 @@ struct Field {
   // Leave the key out of the written object when its value equals that of
   // a default-constructed T (lab effects of a synthesis recipe).
   bool omit_default{false};
+  Range range;       // of a number (documentation; Enforced checks it)
+  std::string unit;  // of a number, "" = none
 };
 
 template <typename T>
@@ -78,7 +86,25 @@ Field<T> Number(std::string key, double T::*m, std::string unit, Range range,
   range.AddTo(&s);
   const std::string k = key;
   return {std::move(key), s, [k, m](JsonObject& o, T* t) { o.ReadNumber(k, &(t->*m)); },
-          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }, false, range, std::move(unit)};
+}
+
+// The number field `f` with its range checked when read, for options
+// without an IsValid: "limits.wall_seconds = 0: must be > 0 [s]".
+template <typename T>
+Field<T> Enforced(Field<T> f) {
+  f.read = [read = f.read, write = f.write, f](JsonObject& o, T* t) {
+    read(o, t);
+    if (o.Get(f.key) == nullptr) return;
+    Json j = Json::object();
+    write(*t, &j);
+    const double x = j[f.key].template get<double>();
+    if (!f.range.Contains(x)) {
+      throw InputError(o.FieldName(f.key) + " = " + FormatNumber(x) + ": must be " +
+                       f.range.Text() + (f.unit.empty() ? "" : " [" + f.unit + "]"));
+    }
+  };
+  return f;
 }
 
 // A number member written only when finite (an absent bound or limit is

@@ -69,25 +69,31 @@ Json ResolvedBase(const std::string& kind, const std::string& description,
   return j;
 }
 
+FieldTable<JobLimits> LimitsTable() {
+  using L = JobLimits;
+  Field<L> wall = Enforced(Number("wall_seconds", &L::wall_seconds, "s", Gt(0),
+                                  "wall-clock time of the run"));
+  wall.write = [](const L& l, Json* j) {
+    if (l.wall_seconds > 0.0) (*j)["wall_seconds"] = l.wall_seconds;
+  };
+  Field<L> steps = Integer("max_steps", &L::max_steps, 1, 1000000000000000L,
+                           "integrator steps of all the job's simulations together");
+  steps.write = [](const L& l, Json* j) {
+    if (l.max_steps > 0) (*j)["max_steps"] = l.max_steps;
+  };
+  return {wall, steps};
+}
+
 JobLimits ReadLimits(JsonObject& top) {
   JobLimits limits;
-  std::optional<JsonObject> o = top.ReadObject("limits");
-  if (!o) return limits;
-  if (o->ReadNumber("wall_seconds", &limits.wall_seconds) && !(limits.wall_seconds > 0.0)) {
-    throw InputError(o->FieldName("wall_seconds") + " = " + FormatNumber(limits.wall_seconds) +
-                     ": must be > 0 [s]");
+  if (std::optional<JsonObject> o = top.ReadObject("limits")) {
+    ReadFields(*o, LimitsTable(), &limits);
+    o->CheckNoUnknownKeys();
   }
-  o->ReadInteger("max_steps", &limits.max_steps, 1, 1000000000000000L);
-  o->CheckNoUnknownKeys();
   return limits;
 }
 
-Json LimitsToJson(const JobLimits& limits) {
-  Json j = Json::object();
-  if (limits.wall_seconds > 0.0) j["wall_seconds"] = limits.wall_seconds;
-  if (limits.max_steps > 0) j["max_steps"] = limits.max_steps;
-  return j;
-}
+Json LimitsToJson(const JobLimits& limits) { return FieldsToJson(LimitsTable(), limits); }
 
 BudgetWatch::BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
                          std::atomic<bool>* also_stop)

@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 
+#include "fields.h"
 #include "json_reader.h"
 #include "stickslip/hybrid_simulator.h"
 
@@ -41,8 +42,9 @@ struct JobLimits {
   long max_steps{0};         // integrator steps of all its simulations; 0 = unlimited
   bool any() const { return wall_seconds > 0.0 || max_steps > 0; }
 };
-// Reads "limits" ({"wall_seconds": > 0, "max_steps": integer >= 1}) if
-// present; throws InputError.
+// The keys of "limits"; ReadLimits reads it if present (throws
+// InputError).
+FieldTable<JobLimits> LimitsTable();
 JobLimits ReadLimits(JsonObject& top);
 // The resolved "limits" object (only the keys that are set).
 Json LimitsToJson(const JobLimits& limits);

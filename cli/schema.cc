@@ -9,6 +9,7 @@
 #include "json_libsim.h"
 #include "json_optimize.h"
 #include "json_uq.h"
+#include "simulate_job.h"
 #include "stickslip/format.h"
 
 namespace stickslip::cli {
@@ -88,12 +89,7 @@ Json ScenarioProperties() {
   return p;
 }
 
-Json LimitsSchema() {
-  return Obj({{"wall_seconds", Json{{"type", "number"}, {"exclusiveMinimum", 0},
-                                    {"description", "wall-clock time of the run [s]"}}},
-              {"max_steps", Json{{"type", "integer"}, {"minimum", 1},
-                                 {"description", "integrator steps of all simulations together"}}}});
-}
+Json LimitsSchema() { return SchemaOf(LimitsTable()); }
 
 Json PlotOnly() { return Obj({{"plot", Typed("boolean", "draw the plot")}}); }
 
@@ -191,11 +187,7 @@ Json KindSchema(const std::string& kind) {
   p["job"] = Json{{"const", kind}};
   std::vector<std::string> required = {"job"};
   if (kind == "simulate") {
-    p["output"] = Obj({{"sample_interval", Json{{"type", "number"}, {"minimum", 0}}},
-                       {"every_step", Typed("boolean", "a row after every step")},
-                       {"plot", Typed("boolean", "draw simulate.png")},
-                       {"plot_window", Json{{"type", "array"}, {"items", {{"type", "number"}}},
-                                            {"minItems", 2}, {"maxItems", 2}}}});
+    p["output"] = SimulateOutputSchema();
     p["sensitivity"] = Json{{"oneOf", Json::array({Json{{"type", "boolean"}},
                                                    SchemaOf(SensitivityTable())})}};
     p["limits"] = LimitsSchema();

@@ -10,6 +10,7 @@
 #include "job_common.h"
 #include "json_libsim.h"
 #include "input_limits.h"
+#include "fields.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/hybrid_simulator.h"
@@ -31,6 +32,20 @@ struct SimulateOutput {
   // Time window [t0, t1] of simulate.png; empty = the whole horizon.
   std::vector<double> plot_window;
 };
+
+FieldTable<SimulateOutput> SimulateOutputTable() {
+  using O = SimulateOutput;
+  Field<O> window = Numbers("plot_window", &O::plot_window, "s",
+                            "time window [t0, t1] of simulate.png, 0 <= t0 < t1 <= t_a");
+  window.schema["minItems"] = window.schema["maxItems"] = 2;
+  window.write = [w = window.write](const O& o, Json* j) {
+    if (!o.plot_window.empty()) w(o, j);
+  };
+  return {Number("sample_interval", &O::sample_interval, "s", Ge(0),
+                 "trajectory rows every this many seconds; 0 = none (needs every_step)"),
+          Bool("every_step", &O::every_step, "also a row after every integrator step"),
+          Bool("plot", &O::plot, "draw simulate.png"), window};
+}
 
 // With every_step each step and each event adds a trajectory row, so a run
 // is bounded to this many of each (and the grid to half of kMaxOutputRows):
@@ -70,10 +85,7 @@ class SimulateJob : public Job {
   Json Resolved(const RunContext&) const override {
     Json j = ResolvedBase(kind(), context_.description, scenario_,
                           /*resolve_defaults=*/true, options_);
-    j["output"] = Json{{"sample_interval", output_.sample_interval},
-                       {"every_step", output_.every_step},
-                       {"plot", output_.plot}};
-    if (!output_.plot_window.empty()) j["output"]["plot_window"] = output_.plot_window;
+    j["output"] = FieldsToJson(SimulateOutputTable(), output_);
     if (sensitivity_) {
       j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
     }
@@ -324,10 +336,8 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
 
   SimulateOutput output;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    o->ReadNumber("sample_interval", &output.sample_interval);
-    o->ReadBool("every_step", &output.every_step);
-    o->ReadBool("plot", &output.plot);
-    if (o->ReadNumberArray("plot_window", &output.plot_window)) {
+    ReadFields(*o, SimulateOutputTable(), &output);
+    if (!output.plot_window.empty()) {
       const std::string wf = o->FieldName("plot_window");
       const std::vector<double>& w = output.plot_window;
       if (w.size() != 2 || !(w[0] >= 0.0) || !(w[1] > w[0]) || w[1] > scenario.t_a) {
@@ -368,6 +378,8 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
 }
 
 }  // namespace
+
+Json SimulateOutputSchema() { return SchemaOf(SimulateOutputTable()); }
 
 JobKind SimulateJobKind() {
   return {"simulate", "one hybrid simulation over [0, t_a]", ParseSimulate};

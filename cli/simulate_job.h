@@ -15,6 +15,8 @@
 namespace stickslip::cli {
 
 JobKind SimulateJobKind();
+// The JSON Schema of a simulate job's "output" object.
+Json SimulateOutputSchema();
 
 // What a simulate job computes before it writes anything: for its Run and
 // for programs that take the numbers without files (the Python module).

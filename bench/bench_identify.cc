@@ -67,6 +67,8 @@
 
 #include "stickslip/identify/compare.h"
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

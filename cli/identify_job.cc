@@ -16,6 +16,7 @@
 #include "profile_plot.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
 
 namespace stickslip::cli {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_report.h"
 
 namespace stickslip::cli {
 

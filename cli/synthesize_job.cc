@@ -10,6 +10,7 @@
 #include "input_limits.h"
 #include "output_dir.h"
 #include "stickslip/format.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 #include "trace_csv.h"
 

@@ -14,6 +14,9 @@
 
 #include "adequacy.h"
 #include "stickslip/format.h"
+#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/sensors.h"
 
 namespace stickslip::identify {
 
@@ -115,7 +118,7 @@ CandidateResult FitCandidate(const std::vector<Experiment>& experiments, const F
                              const Candidate& c, int threads) {
   FitOptions o = base;
   o.threads = threads;
-  o.run_starts = nullptr;  // candidates fit side by side on threads (fit.h)
+  o.run_starts = nullptr;  // candidates fit side by side on threads (fit_options.h)
   if (o.parameters.empty()) o.parameters = DefaultFitParameters();
   for (const std::string& t : c.add) {
     const bool listed = std::any_of(o.parameters.begin(), o.parameters.end(),

@@ -1,6 +1,7 @@
-// The public entry points of identify/ (fit.h); Fit() runs the stages of
+// The public entry points of identify/ (fit.h and the types it takes); Fit() runs the stages of
 // fit_stages.h.
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
 
 #include <algorithm>
 #include <chrono>

@@ -107,8 +107,7 @@ struct StageResult {
 // estimate, so there only bounds within 0.25 of z (25% of the initial
 // value, or a factor 1.28 in log space) are given to Ceres; a trial
 // beyond any other bound is rejected by TraceCostFunction without a
-// simulation. (Measured on the 10 s benchmark: the last stage went from
-// 142 to 46 runs.)
+// simulation (the runs it saves: docs/identification.md, "Speed").
 void SetBounds(const TraceProblem& problem, bool all_bounds, std::vector<double>* z,
                ceres::Problem* cp) {
   SetSlotBounds(problem.slots(), all_bounds, z->data(), cp);

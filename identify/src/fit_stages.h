@@ -17,7 +17,13 @@
 #include <string>
 #include <vector>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/fit_report.h"
+#include "stickslip/identify/method_choice.h"
+#include "stickslip/identify/multi_start.h"
+#include "stickslip/identify/sensors.h"
 #include "trace_problem.h"
 
 namespace stickslip::identify::internal {
@@ -33,7 +39,7 @@ bool PrepareExperiments(const std::vector<Experiment>& experiments, const FitOpt
 // Stage 1b. options.parameters (or DefaultFitParameters()) plus, per
 // experiment, the nuisance parameters of FitOptions::sensor_parameters and
 // the initial state of an experiment whose start is estimated, each with
-// its guess, scale and bounds (see fit.h). Names already listed, or in
+// its guess, scale and bounds (see fit_parameter.h). Names already listed, or in
 // options.fixed, are not added.
 std::vector<FitParameter> WithNuisance(const FitOptions& options,
                                        const std::vector<ExperimentData>& data);
@@ -50,7 +56,7 @@ StartGuess GuessStart(const Trace& trace, const Scenario& scenario, const Sensor
                       double sigma_angle);
 
 // The recorded voltage column of `tr` (times from the origin) as the
-// simulation's input (fit.h, VoltageInput; voltage_fit.cc states the
+// simulation's input (experiment.h, VoltageInput; voltage_fit.cc states the
 // method). *profile holds the raw piecewise-linear column on entry and is
 // replaced by the smooth profile when that is chosen. False with *error.
 bool RecordedVoltageProfile(const Experiment& x, const Trace& tr, VoltageProfile* profile,
@@ -71,7 +77,7 @@ std::vector<double> PlanHorizons(TraceProblem* problem, const FitOptions& option
 std::vector<std::vector<double>> StartPoints(const std::vector<Slot>& slots,
                                              const FitOptions& options);
 
-// The predictability of the records at z (MethodChoice, fit.h): the
+// The predictability of the records at z (MethodChoice, method_choice.h): the
 // growth Lambda = lambda T of a perturbation over each experiment's record
 // along its simulation at z, lambda the finite-time Lyapunov exponent from
 // the run's start (EstimateLyapunov, no transient); the largest in
@@ -99,7 +105,7 @@ void ContinueStart(TraceProblem* problem, const std::vector<double>& horizons,
 
 // Stage 5 over every start (single and multiple shooting): outcome i =
 // fit_one(i) at (*outcomes)[i], computed one after another here or by
-// options.run_starts (fit.h); every outcome's z has z_size entries. False
+// options.run_starts (fit_options.h); every outcome's z has z_size entries. False
 // with *error if the runner stopped or returned an outcome out of place.
 bool StartOutcomes(const FitOptions& options, int n, size_t z_size, const StartFitter& fit_one,
                    std::vector<StartOutcome>* outcomes, std::string* error);

@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "shooting_problem.h"
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/fit_report.h"
 
 namespace stickslip::identify::internal {
 

@@ -1,10 +1,10 @@
-// identify/src/sensor_readings.h — the readings the sensors of fit.h
+// identify/src/sensor_readings.h — the readings the sensors of sensors.h
 // (SensorModel) show of the rig's state: what a fit predicts and what
 // synthesize records, in one place (defined in sensors.cc).
 #ifndef STICKSLIP_IDENTIFY_SRC_SENSOR_READINGS_H_
 #define STICKSLIP_IDENTIFY_SRC_SENSOR_READINGS_H_
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/sensors.h"
 
 namespace stickslip::identify::internal {
 

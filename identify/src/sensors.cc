@@ -1,4 +1,4 @@
-// The measurement model of fit.h (SensorModel) and the readings it gives
+// The measurement model of sensors.h (SensorModel) and the readings it gives
 // (sensor_readings.h), the encoder's run weights, the initial state read
 // from a record's first samples, and the nuisance parameters a fit adds by
 // default (fit_stages.h, stage 1b).
@@ -11,6 +11,8 @@
 #include "fit_stages.h"
 #include "sensor_readings.h"
 #include "stickslip/format.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/sensors.h"
 
 namespace stickslip::identify {
 
@@ -132,9 +134,8 @@ StartGuess GuessStart(const Trace& trace, const Scenario& scenario, const Sensor
   if (!trace.has_angle() || n < 6) return g;
   // A cubic a + b s + c s^2 + d s^3 through the first 20 ms (at least 6
   // samples), s = t - t_0: b is the initial speed, a the initial angle.
-  // From rest the cubic's b stays below 0.01 rad/s (measured on the
-  // reference corpus' noise-free start at mu = 0.6, which slips at once
-  // with 650 rad/s^2), so a speed above 1 rad/s that is also 5 of its
+  // From rest the cubic's b stays far below 1 rad/s (docs/identification.md,
+  // "Lab recordings"), so a speed above 1 rad/s that is also 5 of its
   // standard errors from 0 is motion, not the acceleration of a start.
   const double span = std::max(0.02, 5.0 * (trace.t[1] - trace.t[0]));
   size_t m = 0;
@@ -231,9 +232,8 @@ std::vector<FitParameter> WithNuisance(const FitOptions& options,
     if (x.fit_channel[0]) {
       add("current_offset", e, x.sensors.current_offset, 0.01, -inf, inf, true);
       // The gain is separate from k_e through r (fixed): at rest the
-      // current settles at v / r, read as gain v / r. Measured on the
-      // reference corpus (5 s at 1 kHz): correlation with k_e 0.28, the SEs
-      // of mu, b_m and k_e 3-4% larger than with the gain fixed.
+      // current settles at v / r, read as gain v / r (its cost in SEs:
+      // docs/identification.md, "Lab recordings").
       add("current_gain", e, x.sensors.current_gain, 0.01, 1e-6, inf, true);
     }
     // A sensor delay of up to 20 ms (or half the record): well beyond a

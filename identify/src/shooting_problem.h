@@ -30,7 +30,9 @@
 #include "shooting_windows.h"
 #include "stickslip/estimation/sampled_jacobian.h"
 #include "stickslip/estimation/simulator_pool.h"
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/sensors.h"
+#include "stickslip/identify/shooting.h"
 #include "trace_problem.h"
 
 namespace stickslip::identify::internal {

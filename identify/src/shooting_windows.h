@@ -1,5 +1,5 @@
 // identify/src/shooting_windows.h — the windows of a multiple-shooting fit
-// (fit.h, "Multiple shooting"): where they start, whether they start in
+// (shooting.h): where they start, whether they start in
 // stick, and their initial states from the data.
 //
 // Stick in the data. A sample is "stuck" when it lies in a run of at least

@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/start_search.h"
 #include "trace_problem.h"
 
 namespace stickslip::identify::internal {

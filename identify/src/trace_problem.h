@@ -7,7 +7,7 @@
 // recorded voltage is fitted: r = (v_i - V(t_i)) / sigma_v), each restricted to t_i <= horizon (t relative to
 // the experiment's time origin):
 //   r_i = w_i (y_measured - y_predicted) / sigma_channel,
-// y_predicted the sensor model (fit.h, SensorModel) applied to the
+// y_predicted the sensor model (sensors.h, SensorModel) applied to the
 // simulation: gain c + offset for the current, alpha + offset - q/2 (the
 // mean floor reading; 0 for round) for the angle, both at t_i - delay; w_i
 // = 1, or 1/sqrt(n) on each reading of a run of n identical encoder
@@ -25,7 +25,9 @@
 #include "sensor_readings.h"
 #include "stickslip/estimation/sampled_jacobian.h"
 #include "stickslip/estimation/simulator_pool.h"
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/sensors.h"
 
 namespace stickslip::identify::internal {
 

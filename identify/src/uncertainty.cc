@@ -254,8 +254,8 @@ void CheckStageConsistency(const TraceProblem& problem, const std::vector<double
   // Where it is chaotic over the trace, the sensitivity and hence the
   // information grow exponentially: the cost has many narrow minima of equal
   // depth (each as good a fit), and the SE at any one of them describes that
-  // well, not the uncertainty (measured: mu = 1, 10 s trace, SE 9e-9 while the
-  // estimate is 7e-5 off). The shorter-horizon SEs come from the rows of the
+  // well, not the uncertainty (docs/identification.md, "Chaotic traces").
+  // The shorter-horizon SEs come from the rows of the
   // same Jacobian, so this costs no simulation. Only checked when the
   // residuals are noise (residual variance > 0.1), not integration error.
   const int p = problem.num_parameters();

@@ -5,7 +5,8 @@
 
 #include <vector>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/fit_report.h"
 #include "trace_problem.h"
 
 namespace stickslip::identify::internal {

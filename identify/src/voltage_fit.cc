@@ -1,4 +1,4 @@
-// The recorded voltage as the simulation's input (fit.h, VoltageInput):
+// The recorded voltage as the simulation's input (experiment.h, VoltageInput):
 // raw, or a Fourier series fitted to a noisy column.
 //
 // Errors in variables. Driving the model piecewise-linearly through a

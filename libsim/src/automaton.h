@@ -158,7 +158,7 @@ class Automaton {
   // others (never crossing). Evaluated by root location on every step: no
   // indirect call, one switch per witness.
   void Values(const Location& q, double t, const double* y, double* g) const {
-    // Unrolled (GCC leaves a 4-slot loop rolled: +1.5% instructions a run).
+    // Unrolled: GCC leaves a 4-slot loop rolled (docs/performance.md).
 #pragma GCC unroll 4
     for (int i = 0; i < kMaxWitnesses; ++i)
       g[i] = i < q.witnesses.size ? Value(q, q.witnesses.at[i].kind, t, y) : 1.0;

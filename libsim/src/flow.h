@@ -58,7 +58,6 @@ struct Flow {
   Mode mode{Mode::kStick};
   double sigma{0.0};            // +1 / -1 in slip, 0 in stick
   double mu_k{0.0};             // kinetic coefficient mu of the location
-  double mu_s{0.0};             // static coefficient (Stribeck's rest value)
   double friction_torque{0.0};  // sigma mu_k m g d in slip, 0 in stick [N m]
   double stribeck_torque{0.0};  // sigma (mu_s - mu_k) m g d with Stribeck, else 0 [N m]
   double s_sign{1.0};           // sign of sin(alpha) on the half turn (split only)
@@ -79,8 +78,6 @@ struct Flow {
     stribeck_exponent = p.stribeck_exponent;
     stribeck_cutoff = stribeck ? std::pow(kStribeckCutoff, 1.0 / p.stribeck_exponent) : 0.0;
     extra_terms = stribeck || cvd2 > 0.0;
-    mu_k = p.mu;
-    mu_s = p.EffectiveMuStatic();
     quadratic = p.centripetal == Centripetal::kQuadratic;
     split_half_turns = split;
     voltage_ = v;
@@ -91,19 +88,16 @@ struct Flow {
   }
   // Selects the field of `mode` (direction sigma = +-1 in slip) on the half
   // turn where sin(alpha) has the sign `half_turn`, with the coefficients
-  // mu_kinetic, mu_static of the location (a friction field's segment).
+  // mu_kinetic, mu_static of the location (a friction field's segment; the
+  // location carries them, Location::mu_kinetic, so the flow keeps no copy
+  // of the model's mu). Every slip evaluation follows a SetMode.
   void SetMode(Mode m, double slip_sigma, double half_turn, double mu_kinetic,
                double mu_static) {
-    mu_k = mu_kinetic;
-    mu_s = mu_static;
-    SetMode(m, slip_sigma, half_turn);
-  }
-  // The same with the coefficients kept (at first the model's mu, mu_s).
-  void SetMode(Mode m, double slip_sigma, double half_turn) {
     mode = m;
     sigma = slip_sigma;
+    mu_k = mu_kinetic;
     friction_torque = sigma * mu_k * mgd;
-    stribeck_torque = stribeck ? sigma * (mu_s - mu_k) * mgd : 0.0;
+    stribeck_torque = stribeck ? sigma * (mu_static - mu_k) * mgd : 0.0;
     s_sign = half_turn;
   }
 

@@ -124,9 +124,8 @@ LocalRun RefineFrom(Designer* d, const SearchOptions& search, const std::vector<
   }
   ceres::GradientProblem gp(objective);  // takes ownership
   ceres::GradientProblemSolver::Options opts;
-  // L-BFGS with a Wolfe line search. Measured on the mu = 2 sine
-  // design: Armijo + nonlinear CG fails its first line search at the
-  // jumps of the stick time; Wolfe makes progress. Few step-size
+  // L-BFGS with a Wolfe line search, which gets past the jumps of the stick
+  // time where Armijo does not (docs/design.md, "Search"). Few step-size
   // iterations: each needs a gradient (2n + 1 evaluations).
   opts.line_search_direction_type = ceres::LBFGS;
   opts.line_search_type = ceres::WOLFE;

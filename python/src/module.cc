@@ -774,8 +774,8 @@ PYBIND11_MODULE(_core, m) {
   namespace sp = stickslip::python;
   // glibc gives each worker thread its own malloc arena and returns the top
   // of it to the system (madvise) once more than 128 KiB are free there, so
-  // that every run page-faulted its trajectory and event buffers in again:
-  // ~100 faults and 1.3 ms of CPU per 30 s simulation (5%). Keeping 1 MiB
+  // that every run page-faults its trajectory and event buffers in again
+  // (docs/python.md, "Speed and memory"). Keeping 1 MiB
   // free at the top of each arena avoids it (unless the environment sets
   // the pad itself, MALLOC_TOP_PAD_).
   if (std::getenv("MALLOC_TOP_PAD_") == nullptr) mallopt(M_TOP_PAD, 1 << 20);

@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

@@ -20,6 +20,8 @@
 #include <nlohmann/json.hpp>
 
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/sensors.h"
 #include "trace_csv.h"
 
 namespace stickslip::identify {

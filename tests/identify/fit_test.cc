@@ -9,8 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "stickslip/identify/fit.h"
 #include "made_experiment.h"
+#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/multi_start.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

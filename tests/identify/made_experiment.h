@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/fit_report.h"
+#include "stickslip/identify/multi_start.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

@@ -1,4 +1,4 @@
-// The automatic method (FitOptions::method kAuto, fit.h MethodChoice): a
+// The automatic method (FitOptions::method kAuto, method_choice.h): a
 // record over which perturbations do not grow is fitted by single shooting;
 // one beyond the predictability bound by multiple shooting; a forced single
 // shooting beyond it keeps its estimate but does not vouch for it.
@@ -15,6 +15,7 @@
 
 #include "made_experiment.h"
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/method_choice.h"
 
 namespace stickslip::identify {
 namespace {

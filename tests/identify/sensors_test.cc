@@ -9,6 +9,7 @@
 
 #include "stickslip/identify/compare.h"
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

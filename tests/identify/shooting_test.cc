@@ -14,6 +14,9 @@
 #include "made_experiment.h"
 #include "shooting_windows.h"
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
+#include "stickslip/identify/multi_start.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 
 namespace stickslip::identify {

@@ -5,8 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_options.h"
 #include "stickslip/identify/random.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/synthesize.h"
 #include "sensor_readings.h"
 
@@ -116,7 +117,7 @@ TEST(Synthesize, ARoundingEncoderGivesWholeCountsWithinHalfACount) {
 
 TEST(Synthesize, TheDefaultEncoderIsTheFitsCounter) {
   // Unless told otherwise an encoder floors (a counter, reading <= the
-  // angle), in synthesize as in the fit (fit.h, SensorModel): whole counts
+  // angle), in synthesize as in the fit (sensors.h, SensorModel): whole counts
   // at most one count below the angle, and the fit's prediction of the
   // reading (SensedAngle: the mean over a count, alpha - q/2) centred on
   // them. A trace read with the other quantizer would be q/2 off on average.

@@ -68,15 +68,15 @@
 
 namespace stickslip {
 
-// Integrators. Measured on the paper's set-up (docs/performance.md):
+// Integrators (the measurements: docs/performance.md). On the paper's set-up
 // the l/r = 0.6 ms electrical time constant makes the flow mildly stiff
 // (coupled eigenvalue about -1550 1/s); for every explicit Runge-Kutta method
 // here it is that eigenvalue, not the 30 rad/s forcing, that limits the step.
 // The default is a native Taylor-series method, whose polynomial carries the
-// electrical mode exactly up to its truncation: steps 3-4x longer than
-// DOP853's at the same accuracy (about 3x faster). The SUNDIALS methods pay
-// 1.3-2.5 us of bookkeeping per step on this 3-state system and stay for
-// cross-checks, DOP853 as the native Runge-Kutta alternative.
+// electrical mode exactly up to its truncation, so its steps are longer
+// than DOP853's at the same accuracy. The SUNDIALS methods, slowed by their
+// per-step bookkeeping on this 3-state system, stay for cross-checks,
+// DOP853 as the native Runge-Kutta alternative.
 enum class Method {
   kDop853,                // native Dormand-Prince 8(5,3) (Hairer's dop853)
                           // outside SUNDIALS: witnesses located on its 7th-order
@@ -130,10 +130,9 @@ struct SimulatorOptions {
   // (as they are measured and used as references). The current is the stiff
   // component (l/r = 0.6 ms) and its error estimate limits the step; a
   // current error dc moves omega by ~k_e dc / (J r/l) = 0.05-0.27 rad/s per A,
-  // so x10 is as strict on the motion as omega's own tolerance. Measured
-  // (docs/accuracy.md): 1.5x fewer evaluations than x1; stick times within
-  // 1e-8 s of rtol 1e-12 on the paper's curve and on five other voltage
-  // sweeps. Trajectory samples are then exact steps to the sample times.
+  // so x10 is as strict on the motion as omega's own tolerance, for fewer
+  // evaluations (docs/accuracy.md, "The current's tolerance"). Trajectory
+  // samples are then exact steps to the sample times.
   double current_tol_scale{0.0};
   double CurrentToleranceScale() const {
     if (current_tol_scale > 0.0) return current_tol_scale;
@@ -155,8 +154,8 @@ struct SimulatorOptions {
 // the steps or the numbers of a run.
 struct RecordOptions {
   // Integrate the energy ledger (Gauss quadrature of the powers on the dense
-  // output of every step). Costs ~30-50% more per run, hence off unless
-  // asked for.
+  // output of every step). Costly (docs/performance.md, "Measured"), hence
+  // off unless asked for.
   bool energy{false};
   // Keep the event list (SimulationResult::events).
   bool events{true};

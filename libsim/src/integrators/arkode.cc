@@ -26,11 +26,9 @@ class ArkodeIntegrator : public SundialsIntegrator {
                                         /*restep_to_root=*/true, /*restart_at_kinks=*/false},
                            kArkStep, method, system) {}
 
-  // ARKODE keeps root-finding state across ARKStepReInit: after a run that
-  // found a root, the first arc of the next run on the same memory cost one
-  // more witness and 1-4 more right-hand-side evaluations per step than on
-  // a fresh memory (measured; the steps themselves were the same). The
-  // memory is therefore made anew at each run's first start, so that a
+  // ARKODE keeps root-finding state across ARKStepReInit, which changes the
+  // evaluation counts of the next run on the same memory (docs/performance.md,
+  // "Why a native integrator"). The memory is therefore made anew at each run's first start, so that a
   // run's statistics never depend on the runs before it; within a run it is
   // re-initialised as usual. (CVODE's statistics do not depend on the runs
   // before, so its memory is kept.)

@@ -1,10 +1,10 @@
 // Internal: a native, allocation-free DOP853 stepper behind the Integrator
 // seam (integrator.h).
 //
-// Why it exists: on this 3-state system SUNDIALS spends 1.3-2.5 us per step
-// on bookkeeping (measured, docs/performance.md) against ~17 ns per
-// right-hand side, so no SUNDIALS method reaches the 20 ms budget for a 30 s
-// run. This stepper works on raw arrays with the right-hand side inlined
+// Why it exists: on this 3-state system SUNDIALS' per-step bookkeeping
+// outweighs the right-hand side many times over, so no SUNDIALS method
+// reaches the per-run target (docs/performance.md, "Why a native
+// integrator"). This stepper works on raw arrays with the right-hand side inlined
 // (it is a template on the system), evaluates the continuous extension only
 // for steps that need it (a bracketed guard, a sample time, the energy
 // ledger), and locates witness crossings on the 7th-order continuous
@@ -155,9 +155,9 @@ class Dop853Integrator : public Integrator {
   }
 
   // The continuous extension is not error-controlled. With the current's
-  // tolerance relaxed (scale > 1) its error on the stiff current reached
-  // 6e-4 A between steps at x100 (measured on 2 s traces, 1 kHz, against
-  // CVODE Adams at rtol 1e-13); a step of the method itself from the start
+  // tolerance relaxed (scale > 1) its error on the stiff current between
+  // steps is far above the integration error (docs/accuracy.md, "Traces");
+  // a step of the method itself from the start
   // of the last step to t (11 evaluations, not changing the step sequence)
   // brings that back to the integration error.
   bool Sample(double t, double* y) override {
@@ -185,15 +185,15 @@ class Dop853Integrator : public Integrator {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr double kEps = std::numeric_limits<double>::epsilon();
   // Step-size controller of Hairer's dop853: safety 0.9, ratio h_new / h in
-  // [0.333, 6], pure I-controller (beta = 0; a PI controller with beta 0.04
-  // or 0.08 rejected fewer steps here but cost 5-40% more evaluations).
+  // [0.333, 6], pure I-controller (beta = 0; a PI controller costs more
+  // evaluations here: docs/performance.md, "Tried and not adopted").
   static constexpr double kSafety = 0.9;
   static constexpr double kFacMin = 0.333;
   static constexpr double kFacMax = 6.0;
   static constexpr int kMaxRejections = 200;  // in a row
 
-  // err^(1/8) by three square roots, cheaper than std::pow (which was 6% of
-  // a run in the profile).
+  // err^(1/8) by three square roots, cheaper than std::pow on every step
+  // (docs/performance.md, "The critical path of a stage").
   static double Root8(double x) { return std::sqrt(std::sqrt(std::sqrt(x))); }
 
   void Rhs(double t, const double* y, double* dy) {

@@ -13,8 +13,8 @@
 //     and reported at the end of the final bracket past the crossing. Each
 //     iterate is at least tol inside the bracket: once one end's witness is
 //     at rounding level the secant point falls within an ulp of that end,
-//     and a step of tol closes the bracket (taking the midpoint there
-//     instead bisected down to tol: ~20 evaluations per root, 6.5 now).
+//     and a step of tol closes the bracket (a midpoint there would bisect
+//     down to tol; the evaluations per root: docs/performance.md).
 #ifndef STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
 #define STICKSLIP_SRC_INTEGRATORS_GUARD_LOCATOR_H_
 
@@ -88,7 +88,7 @@ class GuardLocator {
       }
     }
     // Element by element, unrolled: std::copy of the 4 slots is a memcpy
-    // call, 5% of a run that sticks throughout.
+    // call (docs/performance.md, "Cost of the friction laws").
 #pragma GCC unroll 4
     for (int i = 0; i < kMaxWitnesses; ++i) g_[i] = g_new[i];
     if (found >= 0) *t_root = t_found;

@@ -40,8 +40,7 @@ struct Capabilities {
   // Slip is split at dead centres: the friction's |sin alpha| is written
   // s_sign sin alpha inside a half turn (flow.h) and the automaton's
   // dead-centre witness ends the half turn, which keeps the kink out of the
-  // steps (measured: ~12% of a slip-heavy run went to rejected and short
-  // steps at the kinks).
+  // steps (its cost: docs/performance.md, "Dead centres split").
   bool splits_half_turns{false};
   // A located root is reached by re-stepping from the start of the step
   // exactly to it: the state there is then a step's end, not the continuous

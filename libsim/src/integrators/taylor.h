@@ -81,9 +81,8 @@ namespace taylor {
 constexpr int kMaxOrder = 24;
 
 // The order p for a relative tolerance: the cost of a step grows like p^2
-// and its length like rtol^(1/p); measured on the paper's runs at rtol
-// 1e-10 with kTolFactor (docs/performance.md), orders 16 and 18 cost the
-// same, 18 with errors 1.5-40x smaller.
+// and its length like rtol^(1/p); the choice at each tolerance is the
+// measured best (docs/performance.md, "Order and step").
 inline int OrderFor(double rtol) {
   if (rtol >= 1e-6) return 8;
   if (rtol >= 1e-8) return 12;
@@ -96,7 +95,7 @@ inline int OrderFor(double rtol) {
 // step's local error is about the size of its last terms, i.e. of the
 // tolerance, where DOP853's is smaller; with the factor the 30 s stick times
 // of the paper's curve are as close to the rtol 1e-12 references as
-// DOP853's at the same rtol (measured: docs/accuracy.md).
+// DOP853's at the same rtol (docs/accuracy.md).
 constexpr double kTolFactor = 0.1;
 
 // z_max(p): 0.9 times the largest z with |sum_{k<=p} (-z)^k / k!| <= 1 on
@@ -123,8 +122,8 @@ inline double StiffBound(int p) {
 
 // log2 x for x > 0 to 1.7e-5 absolute, 2^y to 3.6e-6 relative: the step
 // size needs few digits (a power 1/7 .. 1/24 of a norm: 5e-6 relative), it
-// is on the critical path from one expansion to the next, and std::pow was
-// 4% of a run. log2 from the exponent bits and a degree-5 polynomial in the
+// is on the critical path from one expansion to the next, where std::pow is
+// costly (docs/performance.md, "Cost of a step"). log2 from the exponent bits and a degree-5 polynomial in the
 // mantissa m - 1, 2^y from the integer part's bits and a degree-4
 // polynomial in the fraction (least-squares fits on Chebyshev nodes; Estrin
 // form): plain arithmetic, the same result everywhere.
@@ -516,8 +515,8 @@ class TaylorIntegrator : public Integrator {
     for (int k = 1; k < P; ++k) {
       // (S_k, C_k) = (w * (C, -S))_{k-1} / k
       // (Every sum is taken in four interleaved partial sums, the newest
-      // terms last: a serial sum of k terms was the recurrences' critical
-      // path, 12% of an expansion.)
+      // terms last: a serial sum of k terms is the recurrences' critical
+      // path, docs/performance.md.)
       Sum4 sa;
 #pragma GCC unroll 32
       for (int j = 0; j + 1 < k; ++j) sa.Add(j, wb[j] * cs[k - 1 - j]);
@@ -657,8 +656,8 @@ class TaylorIntegrator : public Integrator {
   // y(t_old_ + tau) = sum_k y_k tau^k in Estrin's form: four Horner chains
   // in tau^4 (the coefficients k mod 4), joined by tau and tau^2; alpha and
   // omega in one vector, the current's chains pairwise in another. The
-  // step's end starts the next expansion: a single Horner chain of p terms
-  // was 7% of a run in latency alone.
+  // step's end starts the next expansion, so its latency counts (a single
+  // Horner chain of p terms: docs/performance.md, "Cost of a step").
   void Eval(double tau, double* y) const {
     switch (p_) {
       case 8: EvalOrder<8>(tau, y); break;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stickslip/identify/fit.h"
+#include "stickslip/identify/fit_parameter.h"
 #include "stickslip/identify/synthesize.h"
 #include "stickslip/optimize/budget.h"
 

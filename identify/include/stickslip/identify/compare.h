@@ -22,7 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/experiment.h"
+#include "stickslip/identify/fit_options.h"
+#include "stickslip/identify/fit_report.h"
 
 namespace stickslip::identify {
 

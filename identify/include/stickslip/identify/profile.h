@@ -1,5 +1,5 @@
 // stickslip/identify/profile.h — profile-likelihood intervals (part of
-// FitOptions and FitReport, fit.h).
+// FitOptions and FitReport, fit_options.h and fit_report.h).
 //
 // For a named parameter theta_k the profile is the cost minimised over all
 // the other coordinates (the other parameters and, in multiple shooting,

@@ -1,6 +1,6 @@
 // stickslip/identify/shooting.h — multiple shooting (Bock's method) for
 // long and chaotic records: options and report (part of FitOptions and
-// FitReport, fit.h).
+// FitReport, fit_options.h and fit_report.h).
 //
 // The record is cut into windows [t_w, t_{w+1}]. Each window starts from
 // its own state s_w = (alpha_w, omega_w, c_w), fitted along with the model
@@ -69,7 +69,7 @@
 namespace stickslip::identify {
 
 enum class FitMethod {
-  kAuto,              // chosen from the record and the model (fit.h, MethodChoice)
+  kAuto,              // chosen from the record and the model (method_choice.h)
   kSingleShooting,    // one simulation per experiment from t = 0, growing horizon
   kMultipleShooting,  // windows with fitted start states (this header)
 };
@@ -94,10 +94,8 @@ struct MultipleShootingOptions {
   // shooting's: at the last continuity weight the cost is a narrow valley
   // (continuity stiff, the parameters and states moving together along it),
   // and the gradient along the valley is a difference of large Jacobian
-  // entries. Measured on the 10 s mu = 2.5 record: with 1e-4 the fit stopped
-  // 0.4 SE from the minimum the profile then found (profile and covariance
-  // intervals 29% apart); with 1e-5 and 3e-6 the two intervals agree to
-  // 1.2% and 0.1%, and the estimate to 0.03 SE.
+  // entries, which a larger step blurs (docs/identification.md, "Long and
+  // chaotic records").
   double step_target{1e-5};
 
   bool IsValid(std::string* error) const;

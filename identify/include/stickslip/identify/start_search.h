@@ -1,6 +1,6 @@
 // stickslip/identify/start_search.h — finding the basin when the initial
 // guess puts the model in another regime than the data (part of FitOptions
-// and FitReport, fit.h).
+// and FitReport, fit_options.h and fit_report.h).
 //
 // A guess of mu above the breakaway threshold leaves the rig at rest for
 // the whole record: every trace is the stick current, the Jacobian column

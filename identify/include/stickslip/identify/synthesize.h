@@ -1,6 +1,6 @@
 // stickslip/identify/synthesize.h — making a trace the way the lab rig would
 // record it: simulate, sample, add noise, and read the result through the
-// sensors of the fit's measurement model (fit.h, SensorModel: the same
+// sensors of the fit's measurement model (sensors.h, SensorModel: the same
 // gain, offsets, delay and encoder, with the same defaults).
 //
 //   s_i       = record_start + i / sample_rate, i = 0 .. floor((t_a -
@@ -26,7 +26,7 @@
 #include <string>
 
 #include "stickslip/hybrid_simulator.h"
-#include "stickslip/identify/fit.h"
+#include "stickslip/identify/sensors.h"
 #include "stickslip/identify/trace.h"
 
 namespace stickslip::identify {
@@ -35,7 +35,7 @@ struct SynthesisOptions {
   double sample_rate{1000.0};   // samples per second [Hz], > 0
   double sigma_current{0.0};    // Gaussian noise sd on current [A], >= 0
   double sigma_angle{0.0};      // Gaussian noise sd on angle [rad], >= 0
-  // The rig's sensors as the fit models them (fit.h); here delay >= 0 (the
+  // The rig's sensors as the fit models them (sensors.h); here delay >= 0 (the
   // sensed channels behind the voltage [s]).
   SensorModel sensors;
   double record_start{0.0};     // rig time of the first sample [s], in [0, t_a)

@@ -20,7 +20,7 @@
 namespace stickslip::identify {
 
 // The voltage is a channel of a fit only when a noisy recorded voltage is
-// smoothed (fit.h, VoltageInput): its column is then fitted too.
+// smoothed (experiment.h, VoltageInput): its column is then fitted too.
 enum class Channel { kCurrent, kAngle, kVoltage };
 const char* ChannelName(Channel c);  // "current", "angle", "voltage"
 

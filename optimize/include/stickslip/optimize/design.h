@@ -157,11 +157,9 @@ struct SearchOptions {
   double robust_tight_factor{100.0};  // > 1
   double robust_tolerance{0.01};      // relative, > 0
   int robust_candidates{6};           // >= 1
-  // d_optimal: allowed |d ln det F| / P between FD steps h and h / 10.
-  // Measured for the paper's sine (1 s, mu = 1): 0.02 between 1e-5 and
-  // 1e-6, so 1 % would reject even the baseline; 0.1 (10 % in the
-  // geometric-mean standard error) still rejects step artefacts, which
-  // change ln det by several units.
+  // d_optimal: allowed |d ln det F| / P between FD steps h and h / 10:
+  // 10 % in the geometric-mean standard error, above the baseline's own
+  // spread and below step artefacts (docs/design.md, "Search").
   double robust_step_tolerance{0.1};  // > 0
   // Objective added to infeasible points: penalty_scale (1 + 10 violation);
   // 0 = automatic (t_a for stick_time, 10 for d_optimal).

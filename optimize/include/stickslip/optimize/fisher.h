@@ -40,11 +40,9 @@ struct FisherOptions {
   double sigma_angle{1e-3};      // [rad]; 0 = angle not measured
   // Central-difference step in ln theta. Truncation error ~h^2, integration
   // noise ~rtol / h: 1e-5 with rtol 1e-10 keeps both near 1e-5 relative
-  // (the step identify/fit.h uses). Larger steps are not safe: over 1 s at
-  // mu = 1 the FD Fisher information of the paper's sine is stable for
-  // h = 1e-6 .. 1e-4 (ln det 64.8 .. 64.9), but jumps to 70.8 at h = 1e-3, and
-  // for a 90 rad/s sine already at 1e-4: wide steps straddle the stick
-  // events whose timing moves with theta, and a design then exploits them.
+  // (the step identify/fit_options.h uses). Larger steps are not safe
+  // (docs/design.md, "Search"): wide steps straddle the stick events whose
+  // timing moves with theta, and a design then exploits them.
   double relative_step{1e-5};
   // Also compute F with relative_step / 10 and keep the one with the smaller
   // ln det. Step artefacts only ever add (spurious) information, so the

@@ -65,6 +65,9 @@ struct Field {
   // Leave the key out of the written object when its value equals that of
   // a default-constructed T (lab effects of a synthesis recipe).
   bool omit_default{false};
+  // No "default" in the schema: the default depends on other keys (stated
+  // in the doc).
+  bool no_schema_default{false};
   Range range;       // of a number (documentation; Enforced checks it)
   std::string unit;  // of a number, "" = none
 };
@@ -86,7 +89,7 @@ Field<T> Number(std::string key, double T::*m, std::string unit, Range range,
   range.AddTo(&s);
   const std::string k = key;
   return {std::move(key), s, [k, m](JsonObject& o, T* t) { o.ReadNumber(k, &(t->*m)); },
-          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }, false, range, std::move(unit)};
+          [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }, false, false, range, std::move(unit)};
 }
 
 // The number field `f` with its range checked when read, for options
@@ -203,7 +206,8 @@ Field<T> Lift(S T::*m, Field<S> f) {
   auto read = f.read;
   auto write = f.write;
   return {f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
-          [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default};
+          [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default, f.no_schema_default,
+          f.range, f.unit};
 }
 
 template <typename T>
@@ -253,7 +257,9 @@ Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
   WriteFields(table, defaults, &d);
   for (const Field<T>& f : table) {
     Json s = f.schema;
-    if (d.contains(f.key) && !s.contains("default")) s["default"] = d[f.key];
+    if (d.contains(f.key) && !s.contains("default") && !f.no_schema_default) {
+      s["default"] = d[f.key];
+    }
     props[f.key] = s;
   }
   return Json{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};

@@ -121,14 +121,15 @@ Json StartReportToJson(const identify::StartReport& s, const std::vector<std::st
 FieldTable<identify::SensorModel> SensorTable() {
   using M = identify::SensorModel;
   return {Integer("counts_per_rev", &M::counts_per_rev, 0, 1000000000L,
-                  "encoder counts per revolution; 0 = no encoder"),
+                  "encoder: angle = Q(α + offset + noise), Q(x) = q·floor(x/q) or q·round(x/q) "
+                  "(`quantizer`), q = 2π/counts; 0 = exact"),
           Choice("quantizer", &M::quantizer, {identify::Quantizer::kFloor, identify::Quantizer::kRound},
-                 identify::QuantizerName, "the encoder's reading of the angle"),
-          Number("current_offset", &M::current_offset, "A", Range{}, "offset of the current sensor"),
-          Number("current_gain", &M::current_gain, "", Gt(0), "gain of the current sensor"),
-          Number("angle_offset", &M::angle_offset, "rad", Range{}, "offset of the angle sensor"),
+                 identify::QuantizerName, "the encoder's reading (a counter floors)"),
+          Number("current_offset", &M::current_offset, "A", Range{}, "current = gain·c(t − delay) + offset"),
+          Number("current_gain", &M::current_gain, "", Gt(0), "current = gain·c(t − delay) + offset"),
+          Number("angle_offset", &M::angle_offset, "rad", Range{}, "added to α before the encoder"),
           Number("delay", &M::delay, "s", Range{},
-                 "the sensed channels behind the voltage; |delay| below the record")};
+                 "the sensed channels behind the voltage; \\|delay\\| below the record (synthesize: ≥ 0)")};
 }
 
 // sigma_current, sigma_angle of an experiment: a number > 0 or "estimate" (0).
@@ -250,26 +251,28 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
     if (s.spike_rate > 0.0) (*j)["spike_max"] = s.spike_max;
   };
   FieldTable<S> t = {
-      Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second"),
+      Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second: t_i = i / rate, i = 0 … ⌊t_a · rate⌋"),
       Number("sigma_current", &S::sigma_current, "A", Ge(0), "Gaussian noise sd on the current"),
-      Number("sigma_angle", &S::sigma_angle, "rad", Ge(0), "Gaussian noise sd on the angle"),
+      Number("sigma_angle", &S::sigma_angle, "rad", Ge(0), "Gaussian noise sd on the angle (before quantisation)"),
       Lift(&S::sensors, sensors[0]),
-      Integer("seed", &S::seed, 0, 9007199254740992L, "seed of the noise"),
+      Integer("seed", &S::seed, 0, 9007199254740992L, "seed of `std::mt19937_64`; Box–Muller written out in `identify/random.h`, so the "
+                  "numbers are the same on every platform"),
       Custom<S>("channels", Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}},
                                  {"minItems", 1}},
-                "the recorded channels",
+                "channels recorded",
                 [](JsonObject& o, S* s) { ReadChannels(o, "channels", &s->current, &s->angle); },
                 [](const S& s, Json* j) { (*j)["channels"] = ChannelNames(s.current, s.angle); }),
-      Bool("voltage", &S::voltage, "record the voltage column too")};
+      Bool("voltage", &S::voltage, "also record the voltage column")};
   for (size_t k = 1; k < sensors.size(); ++k) t.push_back(OmitDefault(Lift(&S::sensors, sensors[k])));
   for (Field<S> f : {Number("record_start", &S::record_start, "s", Ge(0),
-                            "rig time of the first sample, in [0, t_a)"),
+                            "the first sample is the rig at `record_start` (a record that starts mid-motion; "
+                            "before `t_a`)"),
                      Number("time_origin", &S::time_origin, "s", Range{},
-                            "time column of the first sample"),
+                            "the time column starts at `time_origin`"),
                      Number("sigma_voltage", &S::sigma_voltage, "V", Ge(0),
-                            "Gaussian noise sd on the voltage column"),
+                            "Gaussian noise on the voltage column"),
                      Number("spike_rate", &S::spike_rate, "", Ge(0).Le(1),
-                            "probability of a current spike per sample")}) {
+                            "current spikes of random sign: per-sample probability")}) {
     t.push_back(OmitDefault(f));
   }
   t.push_back(spikes);
@@ -351,14 +354,9 @@ std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
                                    const std::function<void(const std::string&,
                                                             const std::string&)>& check) {
   std::vector<std::string> terms;
-  const Json* a = c.Get(key);
-  if (a == nullptr) return terms;
-  if (!a->is_array()) c.TypeError(key, "an array of parameter names");
-  for (size_t i = 0; i < a->size(); ++i) {
-    if (!(*a)[i].is_string()) c.TypeError(key, "an array of parameter names");
-    const std::string t = (*a)[i].get<std::string>();
-    check(t, c.FieldName(key) + "[" + std::to_string(i) + "]");
-    terms.push_back(t);
+  c.ReadNames(key, &terms);
+  for (size_t i = 0; i < terms.size(); ++i) {
+    check(terms[i], c.FieldName(key) + "[" + std::to_string(i) + "]");
   }
   return terms;
 }
@@ -385,7 +383,8 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
           Json{{"oneOf", Json::array({names, Json{{"type", "object"},
                                                   {"additionalProperties", parameter_schema}}})},
                {"default", Json::array({"mu", "b_m", "k_e"})}},
-          "the fitted names, or name -> {initial, lower, upper, space}",
+          "any scalar `Scenario::Set` takes except `t_a`; `alpha0`, `omega0`, `c0` and voltage "
+          "scalars are per experiment (`\"c0[1]\"` in the result)",
           [check_name](JsonObject& f, F* o) {
             const Json* ps = f.Get("parameters");
             if (ps == nullptr) return;
@@ -431,55 +430,53 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
              identify::DerivativeName, "finite differences through the simulator"),
       Number("relative_step", &F::relative_step, "", Gt(0).Lt(0.1), "first finite-difference step"),
       Number("step_target", &F::step_target, "", Ge(0).Lt(0.1),
-             "each step set to change the weighted traces this much, relative; 0 = keep "
-             "relative_step"),
+             "then each parameter's step is set so that it changes the weighted traces by this, "
+             "relative; 0 = keep `relative_step`"),
       Number("ridders_initial_step", &F::ridders_initial_step, "", Gt(0).Lt(1),
-             "Ridders: steps h/2^k, Richardson-extrapolated"),
+             "Ridders: steps h/2^k from this h, Richardson-extrapolated"),
       Integer("ridders_levels", &F::ridders_levels, 1, 10, "Ridders: levels k"),
       Choice("loss", &F::loss, {Loss::kNone, Loss::kHuber, Loss::kCauchy}, identify::LossName,
              "robust loss per residual"),
-      Number("loss_scale", &F::loss_scale, "", Gt(0), "robust loss threshold in units of sigma"),
+      Number("loss_scale", &F::loss_scale, "", Gt(0), "threshold of the robust loss in units of σ"),
       Number("horizon_start", &F::horizon_start, "s", Ge(0),
-             "first stage of the growing horizon; 0 = the whole trace at once"),
-      Number("horizon_growth", &F::horizon_growth, "", Gt(1), "growth of the horizon per stage"),
-      Integer("starts", &F::starts, 1, 10000, "multi-start: fits from a design over the bounds"),
+             "growing horizon: fit [0, 0.1 s], then [0, 0.2 s], … the whole trace; 0 = all at once"),
+      Number("horizon_growth", &F::horizon_growth, "", Gt(1), "ratio of successive horizons"),
+      Integer("starts", &F::starts, 1, 10000, "multi-start over the bounds box (unbounded sides: ×/÷ 4 in log space, ± \\|initial\\| "
+              "linear); under `mpirun` spread over the processes, one start per work item"),
       Integer("screen_starts", &F::screen_starts, 0, 10000,
-              "starts kept after the short horizons; 0 = every start to the end"),
+              "with more starts than this, single shooting fits every start up to the first stage of "
+              "at least a tenth of the record (and 0.4 s) and only this many, of lowest cost there, "
+              "through the rest (the others `screened_out`); 0 = every start to the end"),
       Choice("start_design", &F::start_design, {StartDesign::kHalton, StartDesign::kLatinHypercube},
              identify::StartDesignName, "design of the starts"),
       Integer("seed", &F::seed, 0, 9007199254740992L, "seed of the start design"),
       Bool("include_initial_guess", &F::include_initial_guess,
            "the first start is the initial guess"),
-      Integer("max_iterations", &F::max_iterations, 1, 100000, "Ceres iterations, last stage"),
+      Integer("max_iterations", &F::max_iterations, 1, 100000, "Ceres, last stage (earlier stages stop at fixed looser tolerances)"),
       Number("function_tolerance", &F::function_tolerance, "", Gt(0), "Ceres, last stage"),
       Number("gradient_tolerance", &F::gradient_tolerance, "", Gt(0), "Ceres, last stage"),
       Number("parameter_tolerance", &F::parameter_tolerance, "", Gt(0), "Ceres, last stage"),
       Number("rank_tolerance", &F::rank_tolerance, "", Gt(0).Lt(1),
-             "singular values below this are not identifiable"),
+             "identifiability: singular values of the unit-column Jacobian below this are not identifiable"),
       Number("poor_relative_se", &F::poor_relative_se, "", Gt(0),
-             "an SE beyond this fraction of the value is poor"),
+             "identifiability: an SE beyond this fraction of the value (log space: in ln θ) is poor"),
       Bool("sensor_parameters", &F::sensor_parameters,
-           "also fit the sensors' offsets, gain and delay per experiment"),
+           "also fit, per experiment, `current_offset` and `current_gain` (current fitted), `delay` "
+           "(±20 ms or half the record), `angle_offset` (angle fitted, start not estimated), unless "
+           "listed in `parameters` or `fixed`"),
       Custom<F>("fixed", names, "names never added automatically",
                 [check_name](JsonObject& f, F* o) {
-                  const Json* fx = f.Get("fixed");
-                  if (fx == nullptr) return;
-                  if (!fx->is_array()) f.TypeError("fixed", "an array of parameter names");
-                  for (size_t i = 0; i < fx->size(); ++i) {
-                    if (!(*fx)[i].is_string()) f.TypeError("fixed", "an array of parameter names");
-                    const std::string name = (*fx)[i].get<std::string>();
-                    check_name(name, f.FieldName("fixed") + "[" + std::to_string(i) + "]");
-                    o->fixed.push_back(name);
-                  }
+                  if (f.Has("fixed")) o->fixed = ReadTerms(f, "fixed", check_name);
                 },
                 [](const F& o, Json* j) { (*j)["fixed"] = o.fixed; }),
       Number("outlier_false_alarms", &F::outlier_false_alarms, "", Ge(0).Lt(1),
-             "expected false outlier drops per channel; 0 = keep every sample"),
+             "isolated samples beyond the Gaussian tail of the robust noise level are dropped (this "
+             "many expected false drops per channel); 0 = keep all"),
       Number("adequacy_alpha", &F::adequacy_alpha, "", Gt(0).Lt(1),
-             "significance level of each adequacy test"),
-      Integer("ljung_box_lags", &F::ljung_box_lags, 1, 1000, "Ljung-Box lags"),
-      Number("stick_window", &F::stick_window, "s", Gt(0), "window around stick exits"),
-      Integer("threads", &F::threads, 0, 4096, "perturbation threads; 0 = all cores")};
+             "adequacy tests: significance level of each"),
+      Integer("ljung_box_lags", &F::ljung_box_lags, 1, 1000, "adequacy tests: Ljung–Box lags"),
+      Number("stick_window", &F::stick_window, "s", Gt(0), "adequacy tests: window around stick exits"),
+      Integer("threads", &F::threads, 0, 4096, "perturbation threads, 0 = all cores; `--threads` overrides; results do not depend on it")};
   AddShootingFields(&table);
   if (candidates != nullptr) {
     Json candidate{{"type", "object"},
@@ -488,7 +485,8 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
                    {"additionalProperties", false}};
     table.push_back(Custom<F>(
         "candidates", Json{{"type", "array"}, {"items", candidate}, {"minItems", 1}},
-        "model comparison: this fit with `add` fitted too and `remove` not fitted",
+        "model comparison: each candidate `{\"name\", \"add\": [names], \"remove\": [names]}` is "
+        "this fit with `add` fitted too and `remove` not fitted",
         [check_name, candidates](JsonObject& f, F*) {
           const Json* cs = f.Get("candidates");
           if (cs == nullptr) return;

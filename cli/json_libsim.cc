@@ -221,14 +221,17 @@ FieldTable<SimulatorOptions> SolverTable() {
                  {Method::kTaylor, Method::kDop853, Method::kArkodeFehlberg78,
                   Method::kArkodeVerner65, Method::kArkodeDormandPrince54, Method::kCvodeBdf,
                   Method::kCvodeAdams},
-                 MethodName, "integration method of slip"),
+                 MethodName, "`taylor`: native Taylor series, stick arcs in closed form (a Stribeck model is "
+                 "integrated by `dop853`); `dop853`: native Dormand–Prince 8(5,3); the others: "
+                 "CVODE (Adams, BDF) or ARKODE explicit RK (docs/performance.md)"),
           Number("rtol", &O::rtol, "", Gt(0).Lt(1), "relative tolerance"),
           Number("atol", &O::atol, "", Gt(0), "absolute tolerance on (alpha, omega, c)"),
           Number("max_step", &O::max_step, "s", Ge(0), "largest step; 0 = no limit"),
           Number("current_tol_scale", &O::current_tol_scale, "", Ge(0),
-                 "the current's tolerances are this multiple of rtol, atol; 0 = the method's"),
-          Integer("max_steps", &O::max_steps, 1, kMaxCount, "bound on integrator steps of a run"),
-          Integer("max_events", &O::max_events, 1, kMaxCount, "bound on mode switches of a run")};
+                 "the current's rtol and atol are this multiple of `rtol`, `atol`; 0 = the method's "
+                 "default: 10 for `taylor` and `dop853`, 1 for the SUNDIALS methods (docs/accuracy.md)"),
+          Integer("max_steps", &O::max_steps, 1, kMaxCount, "bound on integrator steps over the run; reaching it is a failed run"),
+          Integer("max_events", &O::max_events, 1, kMaxCount, "bound on mode switches over the run; reaching it is a failed run")};
 }
 
 SimulatorOptions ReadSolverOptions(JsonObject& top) {
@@ -251,12 +254,13 @@ FieldTable<LyapunovOptions> LyapunovTable() {
   using L = LyapunovOptions;
   return {Number("transient", &L::transient, "s", Ge(0), "time not averaged"),
           Number("duration", &L::duration, "s", Ge(0),
-                 "averaging time; 0 = max(t_a - transient, 50 s)"),
+                 "averaging time; 0 = max(t_a − transient, 50 s): the estimate runs past t_a when "
+                 "t_a is short"),
           Number("interval", &L::interval, "s", Gt(0), "renormalisation interval"),
-          Number("delta0", &L::delta0, "", Gt(0).Le(1e-3), "initial displacement, scaled"),
-          Integer("batches", &L::batches, 2, 1000, "batches of the standard error"),
+          Number("delta0", &L::delta0, "", Gt(0).Le(1e-3), "separation after each renormalisation, in units of (1 rad, 10 rad/s, 1 A)"),
+          Integer("batches", &L::batches, 2, 1000, "batch means for the standard error"),
           Number("tight_factor", &L::tight_factor, "", Ge(1),
-                 "both trajectories at rtol / tight_factor")};
+                 "both trajectories run at rtol / tight_factor and atol / tight_factor")};
 }
 
 Json LyapunovSchema() {
@@ -267,8 +271,9 @@ FieldTable<SensitivityOptions> SensitivityTable() {
   using S = SensitivityOptions;
   return {Number("tight_factor", &S::tight_factor, "", Gt(1), "the reference run uses rtol / tight_factor"),
           Number("converged_threshold", &S::converged_threshold, "s", Gt(0),
-                 "stick times this close count as converged"),
-          Custom<S>("lyapunov", LyapunovSchema(), "estimate the largest Lyapunov exponent",
+                 "the stick time is trusted when the reference run's differs by less"),
+          Custom<S>("lyapunov", LyapunovSchema(), "estimate the largest Lyapunov exponent with the defaults (true), not (false), or "
+                    "with the Lyapunov options given",
                     [](JsonObject& s, S* o) {
                       ReadLyapunovOptions(s, "lyapunov", &o->estimate_lyapunov, &o->lyapunov);
                     },

@@ -100,6 +100,30 @@ ProfileFamily ReadFamily(JsonObject& top, double v_max) {
   return family;
 }
 
+}  // namespace
+
+FieldTable<DesignProblem> ObjectiveTable(ObjectiveKind kind) {
+  using P = DesignProblem;
+  using F = optimize::FisherOptions;
+  if (kind == ObjectiveKind::kStickTime) {
+    return {Number("t_skip", &P::t_skip, "s", Ge(0), "stick_time: count stick only in [t_skip, t_a]")};
+  }
+  return {Lift(&P::fisher,
+               Custom<F>("parameters", Json{{"type", "array"}, {"items", {{"type", "string"}}}},
+                         "d_optimal: model parameters, in log coordinates",
+                         [](JsonObject& o, F* f) { o.ReadNames("parameters", &f->parameters); },
+                         [](const F& f, Json* j) { (*j)["parameters"] = f.parameters; })),
+          Lift(&P::fisher, Number("sample_rate", &F::sample_rate, "Hz", Gt(0), "d_optimal: sampling rate")),
+          Lift(&P::fisher, Number("sigma_current", &F::sigma_current, "A", Ge(0),
+                                  "d_optimal: current noise; 0 = not measured")),
+          Lift(&P::fisher, Number("sigma_angle", &F::sigma_angle, "rad", Ge(0),
+                                  "d_optimal: angle noise; 0 = not measured")),
+          Lift(&P::fisher, Number("relative_step", &F::relative_step, "", Gt(0).Lt(0.1),
+                                  "d_optimal: finite-difference step in ln θ"))};
+}
+
+namespace {
+
 // The "objective" object (absent: least stick time).
 void ReadObjective(JsonObject& top, DesignProblem* out) {
   DesignProblem& problem = *out;
@@ -107,29 +131,14 @@ void ReadObjective(JsonObject& top, DesignProblem* out) {
     std::string type = "stick_time";
     o->ReadChoice("type", {"stick_time", "d_optimal"}, &type);
     optimize::ParseObjectiveKind(type, &problem.objective);
-    if (problem.objective == ObjectiveKind::kStickTime) {
-      o->ReadNumber("t_skip", &problem.t_skip);
-    } else {
-      if (const Json* p = o->Get("parameters")) {
-        if (!p->is_array()) o->TypeError("parameters", "an array of parameter names");
-        problem.fisher.parameters.clear();
-        for (const Json& name : *p) {
-          if (!name.is_string()) o->TypeError("parameters", "an array of parameter names");
-          problem.fisher.parameters.push_back(name.get<std::string>());
-        }
-      }
-      o->ReadNumber("sample_rate", &problem.fisher.sample_rate);
-      o->ReadNumber("sigma_current", &problem.fisher.sigma_current);
-      o->ReadNumber("sigma_angle", &problem.fisher.sigma_angle);
-      o->ReadNumber("relative_step", &problem.fisher.relative_step);
-    }
-    for (const char* key : {"t_skip", "parameters", "sample_rate", "sigma_current", "sigma_angle",
-                            "relative_step"}) {
-      const std::vector<std::string>& known = o->known();
+    ReadFields(*o, ObjectiveTable(problem.objective), &problem);
+    const ObjectiveKind other = problem.objective == ObjectiveKind::kStickTime
+                                    ? ObjectiveKind::kDOptimal
+                                    : ObjectiveKind::kStickTime;
+    for (const Field<DesignProblem>& f : ObjectiveTable(other)) {
       const std::vector<std::string> keys = o->Keys();
-      if (std::find(keys.begin(), keys.end(), key) != keys.end() &&
-          std::find(known.begin(), known.end(), key) == known.end()) {
-        throw InputError("\"" + o->FieldName(key) + "\" does not apply to a \"" + type +
+      if (std::find(keys.begin(), keys.end(), f.key) != keys.end()) {
+        throw InputError("\"" + o->FieldName(f.key) + "\" does not apply to a \"" + type +
                          "\" objective");
       }
     }
@@ -188,35 +197,36 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
 
 FieldTable<SearchOptions> SearchTable() {
   using S = SearchOptions;
-  return {Integer("seed", &S::seed, 0, 9007199254740992L, "seed of the global design"),
-          Integer("global_samples", &S::global_samples, 1, 100000, "points of the global stage"),
+  return {Integer("seed", &S::seed, 0, 9007199254740992L, "Halton shift seed"),
+          Integer("global_samples", &S::global_samples, 1, 100000, "global stage points (under `mpirun`: spread over the processes, one point per "
+                  "work item)"),
           Integer("local_starts", &S::local_starts, 0, 1000,
-                  "best global points refined locally; 0 = global stage only"),
+                  "Ceres L-BFGS starts from the best global points; 0 = global stage only"),
           Integer("max_iterations", &S::max_iterations, 1, 100000,
                   "Ceres iterations per local start"),
           // Each evaluation is a row of history.csv and of result.json's history.
           Integer("max_evaluations", &S::max_evaluations, 1, static_cast<long>(kMaxOutputRows),
-                  "stop refining beyond this many evaluations"),
+                  "no new local iteration beyond this many evaluations"),
           Number("fd_relative_step", &S::fd_relative_step, "", Gt(0).Le(0.1),
-                 "finite-difference step, of (upper - lower)"),
-          Integer("threads", &S::threads, 0, 1024, "threads; 0 = all cores"),
+                 "gradient step, × (upper − lower)"),
+          Integer("threads", &S::threads, 0, 1024, "0 = all cores; `--threads` overrides; results do not depend on it"),
           Number("robust_tight_factor", &S::robust_tight_factor, "", Gt(1),
-                 "the robustness check re-scores at rtol / this"),
+                 "robustness re-check of the optimum at rtol / this"),
           Number("robust_tolerance", &S::robust_tolerance, "", Gt(0),
-                 "largest relative change of the objective at the tight rtol"),
+                 "robustness: largest relative change of the objective at the tight rtol"),
           Integer("robust_candidates", &S::robust_candidates, 1, 1000,
-                  "candidates tried for a robust optimum"),
+                  "robustness: candidates tried"),
           Number("robust_step_tolerance", &S::robust_step_tolerance, "", Gt(0),
-                 "d_optimal: largest change of ln det per parameter at a 10x smaller step"),
+                 "robustness, d_optimal: largest change of ln det per parameter at a 10× smaller step"),
           Number("penalty_scale", &S::penalty_scale, "", Ge(0),
-                 "scale of the budget penalty; 0 = automatic")};
+                 "objective added to infeasible points; 0 = automatic")};
 }
 
 FieldTable<optimize::SupplyBudget> BudgetTable() {
   using B = optimize::SupplyBudget;
-  return {FiniteNumber("v_peak", &B::v_peak, "V", Gt(0), "largest |v(t)|"),
-          FiniteNumber("v_rms", &B::v_rms, "V", Gt(0), "largest RMS voltage"),
-          FiniteNumber("p_mean", &B::p_mean, "W", Gt(0), "largest mean electrical power")};
+  return {FiniteNumber("v_peak", &B::v_peak, "V", Gt(0), "peak \\|v\\| over [0, t_a]; at least one of the budget keys is required"),
+          FiniteNumber("v_rms", &B::v_rms, "V", Gt(0), "RMS voltage over [0, t_a]"),
+          FiniteNumber("p_mean", &B::p_mean, "W", Gt(0), "mean input power ∫ v c dt / t_a")};
 }
 
 SearchOptions ReadSearchOptions(JsonObject& top) {
@@ -247,15 +257,7 @@ Json FamilyToJson(const ProfileFamily& f) {
 Json ObjectiveToJson(const DesignProblem& p) {
   Json j = Json::object();
   j["type"] = optimize::ObjectiveKindName(p.objective);
-  if (p.objective == ObjectiveKind::kStickTime) {
-    j["t_skip"] = p.t_skip;
-  } else {
-    j["parameters"] = p.fisher.parameters;
-    j["sample_rate"] = p.fisher.sample_rate;
-    j["sigma_current"] = p.fisher.sigma_current;
-    j["sigma_angle"] = p.fisher.sigma_angle;
-    j["relative_step"] = p.fisher.relative_step;
-  }
+  WriteFields(ObjectiveTable(p.objective), p, &j);
   return j;
 }
 

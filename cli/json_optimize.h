@@ -30,6 +30,8 @@ optimize::DesignProblem ReadDesignProblem(JsonObject& top,
 // The keys of "search" and "budget".
 FieldTable<optimize::SearchOptions> SearchTable();
 FieldTable<optimize::SupplyBudget> BudgetTable();
+// The keys of an "objective" object of `kind` (besides "type").
+FieldTable<optimize::DesignProblem> ObjectiveTable(optimize::ObjectiveKind kind);
 
 // The "search" object (absent: optimize's defaults). Validated.
 optimize::SearchOptions ReadSearchOptions(JsonObject& top);

@@ -349,6 +349,19 @@ bool JsonObject::ReadNumberArray(const std::string& key,
   return true;
 }
 
+bool JsonObject::ReadNames(const std::string& key, std::vector<std::string>* out) {
+  const Json* v = Get(key);
+  if (v == nullptr) return false;
+  if (!v->is_array()) TypeError(key, "an array of parameter names");
+  std::vector<std::string> names;
+  for (const Json& item : *v) {
+    if (!item.is_string()) TypeError(key, "an array of parameter names");
+    names.push_back(item.get<std::string>());
+  }
+  *out = std::move(names);
+  return true;
+}
+
 bool JsonObject::ReadChoice(const std::string& key,
                             const std::vector<std::string>& choices,
                             std::string* out) {

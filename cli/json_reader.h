@@ -75,6 +75,8 @@ class JsonObject {
   bool ReadString(const std::string& key, std::string* out);
   // Every element a number of supported magnitude, as ReadNumber.
   bool ReadNumberArray(const std::string& key, std::vector<double>* out);
+  // An array of strings ("field \"k\" must be an array of parameter names").
+  bool ReadNames(const std::string& key, std::vector<std::string>* out);
   // One of `choices`; anything else is an error with a suggestion.
   bool ReadChoice(const std::string& key, const std::vector<std::string>& choices,
                   std::string* out);

@@ -18,7 +18,7 @@ namespace {
 FieldTable<identify::MultipleShootingOptions> ShootingTable() {
   using S = identify::MultipleShootingOptions;
   Field<S> continuity = Numbers("continuity", &S::continuity, "",
-                                "continuity weights of the successive solves, each > 0");
+                                "continuity weights κ of the successive solves, each > 0");
   continuity.schema["minItems"] = 1;
   continuity.read = [](JsonObject& o, S* s) {
     if (o.ReadNumberArray("continuity", &s->continuity) && s->continuity.empty()) {
@@ -27,7 +27,7 @@ FieldTable<identify::MultipleShootingOptions> ShootingTable() {
     }
   };
   return {Number("window_growth", &S::window_growth, "", Gt(1),
-                 "automatic window: ln(window_growth) / lambda"),
+                 "automatic window: ln(window_growth) / λ"),
           Number("min_window", &S::min_window, "s", Gt(0), "shortest automatic window"),
           Number("max_window", &S::max_window, "s", Gt(0),
                  "longest automatic window, >= min_window"),
@@ -35,7 +35,7 @@ FieldTable<identify::MultipleShootingOptions> ShootingTable() {
           Number("stick_min_duration", &S::stick_min_duration, "s", Gt(0),
                  "a window starting inside a stuck run this long has omega = 0 fixed"),
           Number("step_target", &S::step_target, "", Gt(0).Lt(0.1),
-                 "finite-difference step calibration of the window states")};
+                 "finite-difference step target of the window states")};
 }
 
 FieldTable<identify::ProfileOptions> ProfileTable() {
@@ -226,12 +226,16 @@ void AddShootingFields(FieldTable<FitOptions>* table) {
       {Choice("method", &F::method,
               {FitMethod::kAuto, FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
               identify::FitMethodName,
-              "single shooting, multiple shooting, or auto: multiple shooting beyond max_growth"),
+              "one simulation per experiment over a growing horizon, or windows that each start from "
+              "a fitted state joined by continuity residuals, or `\"auto\"`: single shooting while "
+              "the record is predictable, multiple shooting beyond (docs/identification.md)"),
        Number("max_growth", &F::max_growth, "", Gt(0),
-              "predictability bound Lambda = lambda T of single shooting"),
+              "the predictability bound: the largest growth Λ = λ T of a perturbation over the record "
+              "at which single shooting is trusted"),
        Custom<F>(
            "window", window_schema,
-           "multiple shooting's window [s], or \"auto\": ln(window_growth) / lambda",
+           "multiple shooting's window length [s], or `\"auto\"`: ln(`window_growth`) / λ at the "
+           "first estimate, clamped to [`min_window`, `max_window`]",
            [](JsonObject& f, F* o) {
              const Json* v = f.Get("window");
              if (v == nullptr) return;
@@ -253,7 +257,8 @@ void AddShootingFields(FieldTable<FitOptions>* table) {
            }),
        Object("shooting", &F::shooting, ShootingTable(), "multiple shooting's settings"),
        Custom<F>("profile", Json{{"oneOf", Json::array({kNames, profile_schema})}},
-                 "profile-likelihood 95% intervals of these fitted names",
+                 "profile-likelihood 95% intervals (re-optimising the others until ΔC = 1.92 s²) of these "
+                 "fitted names",
                  ReadProfile,
                  [](const F& o, Json* j) {
                    Json p{{"parameters", o.profile.parameters}};
@@ -262,7 +267,8 @@ void AddShootingFields(FieldTable<FitOptions>* table) {
                  }),
        Custom<F>("start_search",
                  Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, search_schema})}},
-                 "a start search when the guess does not move where the data do",
+                 "when the guess does not move where the data do, scan each model parameter on short "
+                 "windows and pre-fit from the best",
                  [](JsonObject& f, F* o) { ReadStartSearch(f, &o->start_search); },
                  [](const F& o, Json* j) {
                    (*j)["start_search"] = FieldsToJson(StartSearchTable(), o.start_search);

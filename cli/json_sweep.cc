@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "errors.h"
+#include "fields.h"
 #include "json_reader.h"
 #include "json_libsim.h"
 #include "input_limits.h"
@@ -132,6 +133,16 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
   return a;
 }
 
+FieldTable<PoincareOptions> PoincareTable() {
+  using P = PoincareOptions;
+  Field<P> t_skip = Number("t_skip", &P::t_skip, "s", Ge(0),
+                           "the transient left out; must be < t_a (default t_a / 3)");
+  t_skip.no_schema_default = true;
+  return {t_skip,
+          Number("period", &P::period, "s", Ge(0),
+                 "strobe period T; 0 = the voltage's period (2π/ω_v, or a periodic table's)")};
+}
+
 // "poincare": true (all defaults) or {"t_skip", "period"}; t_skip defaults
 // to a third of the base horizon.
 void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
@@ -143,8 +154,7 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
   } else {
     JsonObject o = *s.ReadObject("poincare");
     p->enabled = true;
-    o.ReadNumber("t_skip", &p->t_skip);
-    o.ReadNumber("period", &p->period);
+    ReadFields(o, PoincareTable(), p);
     o.CheckNoUnknownKeys();
   }
   if (!p->enabled) return;
@@ -188,6 +198,36 @@ void CheckPoincareRows(const SweepSpec& spec, const Scenario& base) {
 
 }  // namespace
 
+FieldTable<SweepOptions> SweepTable(const Scenario& base) {
+  using O = SweepOptions;
+  using S = SensitivityOptions;
+  return {Integer("threads", &O::threads, 0, 4096, "worker threads, 0 = all cores (`--threads` overrides)"),
+          Bool("check_convergence", &O::check_convergence,
+               "also run every point at rtol / tight_factor and mark it not converged if the stick "
+               "times differ by more than `convergence_threshold`"),
+          Lift(&O::sensitivity, Number("convergence_threshold", &S::converged_threshold, "s", Gt(0),
+                                       "checked even without `check_convergence`")),
+          Lift(&O::sensitivity, Number("tight_factor", &S::tight_factor, "", Gt(1),
+                                       "the convergence check's rtol divisor")),
+          Custom<O>("poincare",
+                    Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, SchemaOf(PoincareTable())})}},
+                    "stroboscopic samples of every point: ω, α mod 2π and c at t = t_skip + k·T, to "
+                    "`poincare.csv`; `true` takes the defaults",
+                    [base](JsonObject& s, O* o) { ReadPoincare(s, base, &o->poincare); },
+                    [](const O& o, Json* j) {
+                      if (o.poincare.enabled) (*j)["poincare"] = FieldsToJson(PoincareTable(), o.poincare);
+                    }),
+          Custom<O>("lyapunov", LyapunovSchema(),
+                    "also estimate the largest Lyapunov exponent λ [1/s] of every point and its "
+                    "standard error (`true`: the defaults)",
+                    [](JsonObject& s, O* o) {
+                      ReadLyapunovOptions(s, "lyapunov", &o->lyapunov, &o->sensitivity.lyapunov);
+                    },
+                    [](const O& o, Json* j) {
+                      if (o.lyapunov) (*j)["lyapunov"] = LyapunovOptionsToJson(o.sensitivity.lyapunov);
+                    })};
+}
+
 std::vector<SweepAxis> SweepSpec::Axes() const {
   std::vector<SweepAxis> axes;
   for (const SweepAxisSpec& a : this->axes) axes.push_back(a.axis);
@@ -198,10 +238,8 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   SweepSpec spec;
   // The sweep's own settings, known before an axis is read from the same
   // object (see ReadAxis).
-  for (const char* key : {"threads", "check_convergence", "convergence_threshold",
-                          "tight_factor", "poincare", "lyapunov"}) {
-    s.Has(key);
-  }
+  const FieldTable<SweepOptions> table = SweepTable(base);
+  for (const Field<SweepOptions>& f : table) s.Has(f.key);
   std::vector<SweepAxisSpec>& axes = spec.axes;
   if (const Json* grid = s.Get("grid")) {
     for (const char* key : {"parameter", "start", "stop", "step", "values"}) {
@@ -237,15 +275,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
     axes.push_back(ReadAxis(s, base));
   }
   SweepOptions& sweep = spec.options;
-  long threads = 0;
-  if (s.ReadInteger("threads", &threads, 0, 4096)) {
-    sweep.threads = static_cast<int>(threads);
-  }
-  s.ReadBool("check_convergence", &sweep.check_convergence);
-  s.ReadNumber("convergence_threshold", &sweep.sensitivity.converged_threshold);
-  s.ReadNumber("tight_factor", &sweep.sensitivity.tight_factor);
-  ReadLyapunovOptions(s, "lyapunov", &sweep.lyapunov, &sweep.sensitivity.lyapunov);
-  ReadPoincare(s, base, &sweep.poincare);
+  ReadFields(s, table, &sweep);
   s.CheckNoUnknownKeys();
   // The Lyapunov estimate is asked for by "lyapunov" (SweepOptions::lyapunov).
   sweep.sensitivity.estimate_lyapunov = false;
@@ -274,15 +304,8 @@ Json SweepToJson(const SweepSpec& spec, int threads) {
     for (const SweepAxisSpec& a : spec.axes) grid.push_back(a.spec);
     s["grid"] = std::move(grid);
   }
+  WriteFields(SweepTable(Scenario{}), spec.options, &s);
   s["threads"] = threads;
-  s["check_convergence"] = spec.options.check_convergence;
-  s["convergence_threshold"] = spec.options.sensitivity.converged_threshold;
-  s["tight_factor"] = spec.options.sensitivity.tight_factor;
-  if (spec.options.poincare.enabled) {
-    s["poincare"] = Json{{"t_skip", spec.options.poincare.t_skip},
-                         {"period", spec.options.poincare.period}};
-  }
-  if (spec.options.lyapunov) s["lyapunov"] = LyapunovOptionsToJson(spec.options.sensitivity.lyapunov);
   return s;
 }
 

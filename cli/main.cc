@@ -76,6 +76,10 @@ int Main(int argc, char** argv) {
 
   CLI::App* schema = app.add_subcommand(
       "schema", "Print the JSON Schema (draft 2020-12) of job files, for editors and validators.");
+  std::string markdown;
+  schema->add_option("--markdown", markdown,
+                     "Print the Markdown table of one object instead, KIND.KEY "
+                     "(identify.fit, simulate.solver): the tables of cli/SCHEMA.md");
   schema->footer(
       "Example: stickslip schema > stickslip.schema.json; a job file may name it in \"$schema\".");
 
@@ -119,7 +123,13 @@ int Main(int argc, char** argv) {
       return 0;
     }
     if (*schema) {
-      std::cout << stickslip::cli::JobSchema().dump(2) << "\n";
+      try {
+        std::cout << (markdown.empty() ? stickslip::cli::JobSchema().dump(2) + "\n"
+                                       : stickslip::cli::MarkdownTableAt(markdown));
+      } catch (const stickslip::cli::InputError& e) {
+        std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
+        return kExitBadInput;
+      }
       return 0;
     }
   } catch (const std::exception& e) {

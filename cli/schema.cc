@@ -1,5 +1,6 @@
 #include "schema.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "input_limits.h"
@@ -8,9 +9,13 @@
 #include "json_identify.h"
 #include "json_libsim.h"
 #include "json_optimize.h"
+#include "json_sweep.h"
 #include "json_uq.h"
 #include "simulate_job.h"
+#include "errors.h"
+#include "message.h"
 #include "stickslip/format.h"
+#include "suggest.h"
 
 namespace stickslip::cli {
 
@@ -110,14 +115,8 @@ Json SweepSchema() {
   props["grid"] = Json{{"type", "array"}, {"minItems", 2}, {"maxItems", 2},
                        {"items", Json{{"allOf", Json::array({axis})},
                                       {"unevaluatedProperties", false}}}};
-  props["threads"] = Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 4096}};
-  props["check_convergence"] = Typed("boolean", "rerun each point at rtol / tight_factor");
-  props["convergence_threshold"] = Json{{"type", "number"}, {"exclusiveMinimum", 0}};
-  props["tight_factor"] = Json{{"type", "number"}, {"exclusiveMinimum", 1}};
-  props["poincare"] = Json{{"oneOf", Json::array({Json{{"type", "boolean"}},
-                                                  Obj({{"t_skip", Json{{"type", "number"}, {"minimum", 0}}},
-                                                       {"period", Json{{"type", "number"}, {"minimum", 0}}}})})}};
-  props["lyapunov"] = LyapunovSchema();
+  const Json own = SchemaOf(SweepTable(Scenario{}))["properties"];
+  for (const auto& [key, value] : own.items()) props[key] = value;
   return Obj(props);
 }
 
@@ -141,6 +140,18 @@ Json EnsembleSchema() {
       {"samples"});
 }
 
+// Least stick time (the default, "type" may be left out) or D-optimal.
+Json ObjectiveSchema() {
+  Json kinds = Json::array();
+  for (optimize::ObjectiveKind kind : {optimize::ObjectiveKind::kStickTime, optimize::ObjectiveKind::kDOptimal}) {
+    Json s = SchemaOf(ObjectiveTable(kind));
+    s["properties"]["type"] = Json{{"const", optimize::ObjectiveKindName(kind)}};
+    if (kind == optimize::ObjectiveKind::kDOptimal) s["required"] = {"type"};
+    kinds.push_back(s);
+  }
+  return Json{{"oneOf", kinds}, {"description", "what the design optimises"}};
+}
+
 Json OptimizeProperties() {
   Json bound = Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
                     {"maxItems", 2}, {"description", "[lower, upper]"}};
@@ -151,14 +162,7 @@ Json OptimizeProperties() {
                       {"knots", Json{{"type", "integer"}, {"minimum", 2}, {"maximum", 200}}},
                       {"bounds", Json{{"type", "object"}, {"additionalProperties", bound}}}},
                      {"type"})},
-      {"objective",
-       Obj({{"type", Json{{"enum", {"stick_time", "d_optimal"}}, {"default", "stick_time"}}},
-            {"t_skip", Typed("number", "stick time counted from here [s]")},
-            {"parameters", Json{{"type", "array"}, {"items", {{"type", "string"}}}}},
-            {"sample_rate", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
-            {"sigma_current", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
-            {"sigma_angle", Json{{"type", "number"}, {"exclusiveMinimum", 0}}},
-            {"relative_step", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}})},
+      {"objective", ObjectiveSchema()},
       {"search", SchemaOf(SearchTable())},
       {"output", Obj({{"plot", Typed("boolean", "draw the plots")},
                       {"sample_interval", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}})},
@@ -258,17 +262,30 @@ std::string TypeText(const Json& s) {
 std::string DefaultText(const Json& s) {
   if (!s.contains("default")) return "—";
   const Json& d = s["default"];
-  if (d.is_number_float()) return FormatNumber(d.get<double>());
+  if (d.is_number()) return FormatNumber(d.get<double>());
   if (d.is_object()) return "{…}";
   return "`" + d.dump() + "`";
 }
 
+// The object schema of a property: itself, or the object branch of "true,
+// false or an object" (and the like); null when it has no keys.
+const Json* ObjectBranch(const Json& s) {
+  if (s.value("type", "") == "object" && s.contains("properties")) return &s;
+  if (s.contains("oneOf")) {
+    for (const Json& branch : s["oneOf"]) {
+      if (branch.value("type", "") == "object" && branch.contains("properties")) return &branch;
+    }
+  }
+  return nullptr;
+}
+
 void AppendRows(const Json& object_schema, const std::string& prefix, std::ostringstream* os) {
   for (const auto& [key, s] : object_schema["properties"].items()) {
-    const bool nested = s.value("type", "") == "object" && s.contains("properties");
-    *os << "| `" << prefix << key << "` | " << (nested ? "object" : TypeText(s)) << " | "
-        << (nested ? "" : DefaultText(s)) << " | " << s.value("description", "") << " |\n";
-    if (nested) AppendRows(s, prefix + key + ".", os);
+    const Json* nested = ObjectBranch(s);
+    const bool only_object = nested == &s;
+    *os << "| `" << prefix << key << "` | " << (only_object ? "object" : TypeText(s)) << " | "
+        << (only_object ? "" : DefaultText(s)) << " | " << s.value("description", "") << " |\n";
+    if (nested != nullptr) AppendRows(*nested, prefix + key + ".", os);
   }
 }
 
@@ -296,6 +313,41 @@ std::string MarkdownTable(const Json& object_schema, const std::string& prefix) 
   os << "| key | type | default | meaning |\n|---|---|---|---|\n";
   AppendRows(object_schema, prefix, &os);
   return os.str();
+}
+
+std::string MarkdownTableAt(const std::string& path) {
+  std::vector<std::string> keys;
+  for (size_t start = 0;;) {
+    const size_t dot = path.find('.', start);
+    keys.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  const std::vector<std::string> kinds = BuiltinJobs().Names();
+  if (std::find(kinds.begin(), kinds.end(), keys[0]) == kinds.end()) {
+    throw InputError("--markdown " + Quoted(path) + ": no job kind " + Quoted(keys[0]) +
+                     SuggestionSuffix(keys[0], kinds));
+  }
+  Json object = KindSchema(keys[0]);
+  std::string prefix;
+  for (size_t k = 1; k < keys.size(); ++k) {
+    std::vector<std::string> objects;
+    const Json* found = nullptr;
+    for (const auto& [key, v] : object["properties"].items()) {
+      const Json* branch = ObjectBranch(v);
+      if (branch == nullptr) continue;
+      objects.push_back(key);
+      if (key == keys[k]) found = branch;
+    }
+    if (found == nullptr) {
+      throw InputError("--markdown " + Quoted(path) + ": no object " + Quoted(keys[k]) +
+                       " there" + SuggestionSuffix(keys[k], objects));
+    }
+    const Json next = *found;
+    object = next;
+    prefix += keys[k] + ".";
+  }
+  return MarkdownTable(object, prefix);
 }
 
 }  // namespace stickslip::cli

@@ -25,6 +25,11 @@ Json JobSchema();
 // objects expanded with dotted keys. The tables of cli/SCHEMA.md.
 std::string MarkdownTable(const Json& object_schema, const std::string& prefix);
 
+// The table of the object at `path`, "<kind>.<key>" ("identify.fit",
+// "simulate.solver"), keys prefixed "<key>."; throws InputError for a path
+// that names no object of the schema.
+std::string MarkdownTableAt(const std::string& path);
+
 }  // namespace stickslip::cli
 
 #endif  // STICKSLIP_CLI_SCHEMA_H_

@@ -182,8 +182,8 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("starts", starts, "must be in 1..10000");
   } else if (screen_starts < 0 || screen_starts > 10000) {
     why = Bad("screen_starts", screen_starts, "must be in 0..10000 (0 = no screening)");
-  } else if (max_iterations < 1) {
-    why = Bad("max_iterations", max_iterations, "must be >= 1");
+  } else if (max_iterations < 1 || max_iterations > 100000) {
+    why = Bad("max_iterations", max_iterations, "must be in 1..100000");
   } else if (!(function_tolerance > 0.0) || !(gradient_tolerance > 0.0) ||
              !(parameter_tolerance > 0.0)) {
     why = "function_tolerance, gradient_tolerance, parameter_tolerance must be > 0";
@@ -197,12 +197,12 @@ bool FitOptions::IsValid(std::string* error) const {
     why = Bad("outlier_false_alarms", outlier_false_alarms, "must be in [0, 1) (0 = keep every sample)");
   } else if (!(adequacy_alpha > 0.0 && adequacy_alpha < 1.0)) {
     why = Bad("adequacy_alpha", adequacy_alpha, "must be in (0, 1)");
-  } else if (ljung_box_lags < 1) {
-    why = Bad("ljung_box_lags", ljung_box_lags, "must be >= 1");
+  } else if (ljung_box_lags < 1 || ljung_box_lags > 1000) {
+    why = Bad("ljung_box_lags", ljung_box_lags, "must be in 1..1000");
   } else if (!(stick_window > 0.0) || !std::isfinite(stick_window)) {
     why = Bad("stick_window", stick_window, "must be > 0 [s]");
-  } else if (threads < 0) {
-    why = Bad("threads", threads, "must be >= 0 (0 = all)");
+  } else if (threads < 0 || threads > 4096) {
+    why = Bad("threads", threads, "must be in 0..4096 (0 = all)");
   } else if (!shooting.IsValid(&why)) {
     why = "shooting." + why;
   } else if (!profile.IsValid(&why)) {

@@ -292,21 +292,25 @@ bool SearchOptions::IsValid(std::string* error) const {
     if (error) *error = what;
     return false;
   };
-  if (global_samples < 1) return fail("global_samples = " + std::to_string(global_samples) + ": must be >= 1");
-  if (local_starts < 0) return fail("local_starts = " + std::to_string(local_starts) + ": must be >= 0");
-  if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + ": must be >= 1");
+  if (global_samples < 1 || global_samples > 100000)
+    return fail("global_samples = " + std::to_string(global_samples) + ": must be in 1..100000");
+  if (local_starts < 0 || local_starts > 1000)
+    return fail("local_starts = " + std::to_string(local_starts) + ": must be in 0..1000");
+  if (max_iterations < 1 || max_iterations > 100000)
+    return fail("max_iterations = " + std::to_string(max_iterations) + ": must be in 1..100000");
   if (max_evaluations < 1) return fail("max_evaluations = " + std::to_string(max_evaluations) + ": must be >= 1");
   if (!(fd_relative_step > 0.0 && fd_relative_step <= 0.1))
     return fail("fd_relative_step = " + FormatNumber(fd_relative_step) + ": must be in (0, 0.1]");
-  if (threads < 0) return fail("threads = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
+  if (threads < 0 || threads > 1024)
+    return fail("threads = " + std::to_string(threads) + ": must be in 0..1024 (0 = all cores)");
   if (!(robust_tight_factor > 1.0))
     return fail("robust_tight_factor = " + FormatNumber(robust_tight_factor) + ": must be > 1");
   if (!(robust_step_tolerance > 0.0))
     return fail("robust_step_tolerance = " + FormatNumber(robust_step_tolerance) + ": must be > 0");
   if (!(robust_tolerance > 0.0))
     return fail("robust_tolerance = " + FormatNumber(robust_tolerance) + ": must be > 0");
-  if (robust_candidates < 1)
-    return fail("robust_candidates = " + std::to_string(robust_candidates) + ": must be >= 1");
+  if (robust_candidates < 1 || robust_candidates > 1000)
+    return fail("robust_candidates = " + std::to_string(robust_candidates) + ": must be in 1..1000");
   if (!(penalty_scale >= 0.0)) return fail("penalty_scale = " + FormatNumber(penalty_scale) + ": must be >= 0");
   return true;
 }

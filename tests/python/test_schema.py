@@ -189,3 +189,19 @@ def test_bounds_agree_with_validation(validator, name, top, tmp_path):
                                      f" schema {by_schema}, stickslip validate {by_cli}")
     assert checked >= 8, checked  # each table has several bounded keys
     assert disagreements == [], "\n".join(disagreements)
+
+
+def test_schema_md_tables_are_the_field_tables():
+    """The tables of cli/SCHEMA.md marked `stickslip schema --markdown` are
+    what that command prints now (scripts/schema_tables.py rewrites them)."""
+    p = subprocess.run(["/usr/bin/env", "python3", str(ROOT / "scripts" / "schema_tables.py"),
+                        "--check", "--cli", CLI], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    text = (ROOT / "cli" / "SCHEMA.md").read_text()
+    assert text.count("<!-- stickslip schema --markdown ") >= 7
+
+
+def test_markdown_path_errors_name_the_path():
+    p = subprocess.run([CLI, "schema", "--markdown", "identify.fitt"], capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stderr == 'error: --markdown "identify.fitt": no object "fitt" there (did you mean "fit"?)\n'

@@ -147,7 +147,7 @@ struct FitOptions {
   // gradient 1e-10, parameter 1e-7) whatever these are set to: they only
   // have to land in the next stage's basin. The simulator's tolerance is the
   // same in every stage.
-  int max_iterations{100};
+  int max_iterations{100};  // 1..100000
   double function_tolerance{1e-10};
   double gradient_tolerance{1e-14};
   double parameter_tolerance{1e-9};
@@ -184,10 +184,10 @@ struct FitOptions {
   // (per channel; a false alarm on an adequate model about this often per
   // test), the Ljung–Box lags and the window around stick exits [s].
   double adequacy_alpha{1e-4};
-  int ljung_box_lags{20};
+  int ljung_box_lags{20};  // 1..1000
   double stick_window{0.02};
 
-  int threads{0};  // OpenMP threads for the perturbations; 0 = all
+  int threads{0};  // OpenMP threads for the perturbations, 0..4096; 0 = all
 
   // Called after every Ceres iteration of every solve, in the thread that
   // called Fit() (with run_starts: the thread that calls fit_one); empty =

@@ -148,15 +148,15 @@ using PointRunner = std::function<bool(long n, const PointEvaluator& evaluate,
 
 struct SearchOptions {
   std::uint64_t seed{1};
-  int global_samples{48};      // >= 1
-  int local_starts{2};         // >= 0 (0 = global stage only)
-  int max_iterations{10};      // Ceres iterations per local start, >= 1
+  int global_samples{48};      // 1..100000
+  int local_starts{2};         // 0..1000 (0 = global stage only)
+  int max_iterations{10};      // Ceres iterations per local start, 1..100000
   long max_evaluations{400};   // stop refining beyond this many evaluations
   double fd_relative_step{1e-3};  // of (upper - lower), in (0, 0.1]
-  int threads{0};              // OpenMP threads; 0 = all
+  int threads{0};              // OpenMP threads, 0..1024; 0 = all
   double robust_tight_factor{100.0};  // > 1
   double robust_tolerance{0.01};      // relative, > 0
-  int robust_candidates{6};           // >= 1
+  int robust_candidates{6};           // 1..1000
   // d_optimal: allowed |d ln det F| / P between FD steps h and h / 10:
   // 10 % in the geometric-mean standard error, above the baseline's own
   // spread and below step artefacts (docs/design.md, "Search").

@@ -4,11 +4,11 @@
 add_library(stickslip_jobs
   bifurcation_output.cc
   csv.cc
-  distributed.cc
   distributed_run.cc
   distributed_search.cc
   ensemble_job.cc
   ensemble_output.cc
+  executor.cc
   fault.cc
   identify_job.cc
   job.cc
@@ -23,6 +23,8 @@ add_library(stickslip_jobs
   json_sweep.cc
   json_uq.cc
   message.cc
+  mpi_protocol.cc
+  mpi_transport.cc
   optimize_job.cc
   output_dir.cc
   plot.cc
@@ -30,6 +32,7 @@ add_library(stickslip_jobs
   progress.cc
   simulate_job.cc
   suggest.cc
+  stop_signal.cc
   sweep_job.cc
   synthesize_job.cc
   trace_csv.cc
@@ -43,10 +46,10 @@ target_link_libraries(stickslip_jobs PUBLIC stickslip::sim nlohmann_json::nlohma
 target_link_libraries(stickslip_jobs PUBLIC stickslip::optimize)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::identify)
 target_link_libraries(stickslip_jobs PUBLIC stickslip::uq)
-# MPI stays inside distributed.cc: the only file compiled with it.
+# MPI stays inside mpi_transport.cc: the only file compiled with it.
 if(STICKSLIP_HAVE_MPI)
   target_link_libraries(stickslip_jobs PRIVATE MPI::MPI_CXX)
-  set_source_files_properties(distributed.cc PROPERTIES
+  set_source_files_properties(mpi_transport.cc PROPERTIES
     COMPILE_DEFINITIONS STICKSLIP_HAVE_MPI)
 endif()
 

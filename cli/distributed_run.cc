@@ -55,7 +55,7 @@ int RunOnProcesses(const RunRequest& request, Processes& processes, std::ostream
     }
     return kExitBadInput;
   }
-  if (processes.root()) return processes.Finish(RunHere(request, out, err, report));
+  if (processes.root()) return FinishJob(processes, RunHere(request, out, err, report));
 
   RunContext ctx;
   ctx.threads = request.threads;
@@ -70,7 +70,7 @@ int RunOnProcesses(const RunRequest& request, Processes& processes, std::ostream
     err << "error: " << rank << ": " << name << ": " << e.what() << "\n";
     processes.Abort(kExitRuntimeFailure);
   }
-  return processes.Finish(kExitOk);
+  return FinishJob(processes, kExitOk);
 }
 
 }  // namespace stickslip::cli

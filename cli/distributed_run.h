@@ -4,7 +4,7 @@
 
 #include <ostream>
 
-#include "distributed.h"
+#include "executor.h"
 #include "job.h"
 
 namespace stickslip::cli {

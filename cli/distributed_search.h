@@ -1,5 +1,5 @@
 // cli/distributed_search.h — identify's multi-start and optimize's global
-// stage over the processes of an MPI run (distributed.h).
+// stage over the processes of an MPI run (executor.h).
 //
 // The libraries expose a runner seam (identify::FitOptions::run_starts,
 // optimize::SearchOptions::run_global); these runners implement it with one
@@ -19,7 +19,7 @@
 #include <ostream>
 #include <string>
 
-#include "distributed.h"
+#include "executor.h"
 #include "job.h"
 #include "json_reader.h"
 #include "stickslip/identify/fit.h"

@@ -1,19 +1,18 @@
 #include "ensemble_job.h"
 
 #include <algorithm>
-#include <atomic>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
-#include "distributed.h"
 #include "ensemble_output.h"
 #include "errors.h"
+#include "executor.h"
 #include "job_common.h"
 #include "journal.h"
 #include "json_libsim.h"
 #include "json_uq.h"
 #include "output_dir.h"
-#include "progress.h"
 #include "stickslip/format.h"
 
 namespace stickslip::cli {
@@ -78,7 +77,7 @@ class EnsembleJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
-  void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
+  void Serve(const RunContext& ctx) override { ServeJournaled(ctx, Items(ctx)); }
   std::optional<ThreadSetting> OwnThreads() const override {
     return ThreadSetting{"ensemble.threads", threads_};
   }
@@ -101,22 +100,24 @@ class EnsembleJob : public Job {
     id.noun = "samples";
     return id;
   }
-  // The samples as work items of a distributed stage: payload = the
-  // samples.jsonl record of the sample.
-  WorkItems Work(const RunContext& ctx) const {
-    WorkItems work;
-    work.noun = "samples";
-    work.items = problem_.design.samples;
-    work.threads = Threads(ctx);
-    work.label = context_.job_file.string();
-    work.compute = [this](long index, HybridSimulator& simulator) {
-      return SampleRecordToJson(uq::RunSample(problem_, index, simulator));
+  // The samples as journaled items: payload = the samples.jsonl record.
+  JournaledItems Items(const RunContext& ctx) const {
+    JournaledItems items{kind(), limits_, {}};
+    items.work = [this, &ctx](RunBudget* budget) {
+      WorkItems work;
+      work.noun = "samples";
+      work.items = problem_.design.samples;
+      work.threads = Threads(ctx);
+      work.label = context_.job_file.string();
+      auto problem = std::make_shared<uq::EnsembleProblem>(problem_);
+      problem->solver.budget = budget;
+      work.compute = [problem](long index, HybridSimulator& simulator) {
+        return SampleRecordToJson(uq::RunSample(*problem, index, simulator));
+      };
+      return work;
     };
-    return work;
+    return items;
   }
-  // Runs the samples the journal does not hold; returns how many.
-  long Compute(Journal* journal, const std::vector<char>& done, long resumed,
-               const RunContext& ctx);
   Json Result(const EnsembleSummary& s, long resumed, double wall, const RunContext& ctx) const;
 
   ParseContext context_;
@@ -125,59 +126,6 @@ class EnsembleJob : public Job {
   EnsembleOutputOptions output_;
   JobLimits limits_;
 };
-
-long EnsembleJob::Compute(Journal* journal, const std::vector<char>& done, long resumed,
-                          const RunContext& ctx) {
-  Progress progress(ctx, "ensemble", "samples", problem_.design.samples, resumed);
-  long computed = 0;
-  // Journals a finished sample; false once the journal failed.
-  auto record = [&](long index, const Json& payload) {
-    const bool appended = journal->Append(index, payload);
-    ++computed;
-    progress.Update(computed, false);
-    return appended;
-  };
-  if (IsDistributed(ctx)) {
-    // The budget (limits) is not applied across processes: each worker's
-    // runs keep the job's solver limits, and a killed job resumes.
-    WorkItems work = Work(ctx);
-    for (long i = 0; i < problem_.design.samples; ++i) {
-      if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
-    }
-    work.on_result = record;
-    work.journal = journal->path();
-    if (!ctx.quiet) work.stats = ctx.err;
-    RunWorkItems(*ctx.processes, work);
-  } else {
-    // A failed append stops the ensemble: samples computed after it would be
-    // lost. So does the job's budget (limits): the samples finished until
-    // then stay in the journal, and the next run resumes from them.
-    std::atomic<bool> cancel{false};
-    BudgetWatch watch(limits_, ctx.stop, &cancel);
-    uq::EnsembleProblem problem = problem_;
-    problem.solver.budget = watch.budget();
-    SimulatorPool pool(Threads(ctx));
-    uq::RunSamples(
-        problem, 0, problem.design.samples,
-        [&](long i) { return done[static_cast<size_t>(i)] != 0; }, pool,
-        [&](const uq::SampleRecord& r) {
-          // A sample that may have been stopped by the budget is not a result.
-          if (watch.exhausted() && !r.ok) return;
-          if (!record(r.index, SampleRecordToJson(r))) cancel = true;
-        },
-        &cancel);
-    if (watch.exhausted() && !journal->failed() && resumed + computed < problem.design.samples) {
-      journal->Close();
-      progress.Update(computed, true);
-      throw RuntimeError("stopped: " + watch.Reason() + " after " +
-                         std::to_string(resumed + computed) + " of " +
-                         std::to_string(problem.design.samples) + " samples");
-    }
-  }
-  journal->Close();  // throws if a sample could not be recorded
-  progress.Update(computed, true);
-  return computed;
-}
 
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
@@ -204,7 +152,8 @@ RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   };
   Journal journal(staging / kSamplesFile, SamplesIdentity());
   const long resumed = journal.OpenStreaming(accept, ctx.err);
-  const long computed = Compute(&journal, done, resumed, ctx);
+  const long computed =
+      RunJournaled(ctx, Items(ctx), journal, done, resumed, [](long, const Json&) {});
   const EnsembleSummary summary =
       WriteEnsembleOutputs(staging, staging / kSamplesFile, problem_, output_, *ctx.err);
   const double wall = SecondsSince(start);

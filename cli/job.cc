@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "csv.h"
-#include "distributed.h"
+#include "executor.h"
 #include "distributed_run.h"
 #include "ensemble_job.h"
 #include "errors.h"

@@ -27,7 +27,7 @@
 
 namespace stickslip::cli {
 
-class Processes;  // distributed.h
+class Processes;  // mpi_transport.h
 
 // What a parser needs to know about where the job came from.
 struct ParseContext {
@@ -42,7 +42,7 @@ struct RunContext {
   bool quiet{false};           // --quiet: no progress, no summary
   std::ostream* out{nullptr};  // summary lines
   std::ostream* err{nullptr};  // progress, warnings, errors
-  // The processes of an MPI run (distributed.h); nullptr or a single
+  // The processes of an MPI run (mpi_transport.h); nullptr or a single
   // process: the job runs on this process alone. Run is called on rank 0
   // only, Serve on every other rank.
   Processes* processes{nullptr};
@@ -87,7 +87,7 @@ class Job {
   virtual RunReport Run(const std::filesystem::path& staging,
                         const RunContext& ctx) = 0;
   // Under mpirun, on every rank but 0: takes part in the distributed stages
-  // (RunWorkItems, distributed.h) that Run makes on rank 0, in the same
+  // (RunWorkItems, executor.h) that Run makes on rank 0, in the same
   // order, then returns; writes nothing. Default: a job without distributed
   // stages (the other ranks wait while rank 0 runs it).
   virtual void Serve(const RunContext& ctx) { (void)ctx; }
@@ -181,7 +181,7 @@ struct RunRequest {
   std::optional<std::filesystem::path> out_dir;  // default: DefaultOutputDir
   std::optional<int> threads;
   bool quiet{false};
-  // The processes of an MPI run (distributed.h), or nullptr. With several,
+  // The processes of an MPI run (mpi_transport.h), or nullptr. With several,
   // every rank runs RunCommand: all check that they read the same job file
   // (else exit 2 on every rank, one line from rank 0) and parse it; rank 0
   // runs the job and writes the results, the others serve its stages; every

@@ -12,7 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "distributed.h"
+#include "mpi_transport.h"
 #include "errors.h"
 #include "job.h"
 #include "message.h"

@@ -1,22 +1,20 @@
 #include "sweep_job.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "bifurcation_output.h"
-#include "distributed.h"
 #include "errors.h"
+#include "executor.h"
 #include "job_common.h"
 #include "journal.h"
 #include "json_libsim.h"
 #include "json_sweep.h"
 #include "output_dir.h"
 #include "plot.h"
-#include "progress.h"
 #include "stickslip/format.h"
 #include "stickslip/sweep.h"
 
@@ -71,7 +69,7 @@ class SweepJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
-  void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
+  void Serve(const RunContext& ctx) override { ServeJournaled(ctx, Items(ctx)); }
   std::optional<ThreadSetting> OwnThreads() const override {
     return ThreadSetting{"sweep.threads", spec_.options.threads};
   }
@@ -90,9 +88,8 @@ class SweepJob : public Job {
     return Fingerprint(j.dump());
   }
   Journal::Identity PointsIdentity() const;
-  // The points as work items of a distributed stage: payload = the
-  // points.jsonl record of the point.
-  WorkItems Work(const RunContext& ctx) const;
+  // The points as journaled items: payload = the points.jsonl record.
+  JournaledItems Items(const RunContext& ctx) const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
                     double wall, long resumed, const RunContext& ctx) const;
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
@@ -120,17 +117,23 @@ Journal::Identity SweepJob::PointsIdentity() const {
   return id;
 }
 
-WorkItems SweepJob::Work(const RunContext& ctx) const {
-  WorkItems work;
-  work.noun = "points";
-  work.items = SweepSize(sweep_axes_);
-  work.threads = Threads(ctx);
-  work.label = context_.job_file.string();
-  work.compute = [this](long index, HybridSimulator& simulator) {
-    return SweepPointToJson(
-        RunSweepPoint(scenario_, options_, sweep_axes_, spec_.options, index, simulator));
+JournaledItems SweepJob::Items(const RunContext& ctx) const {
+  JournaledItems items{kind(), limits_, {}};
+  items.work = [this, &ctx](RunBudget* budget) {
+    WorkItems work;
+    work.noun = "points";
+    work.items = SweepSize(sweep_axes_);
+    work.threads = Threads(ctx);
+    work.label = context_.job_file.string();
+    SimulatorOptions options = options_;
+    options.budget = budget;
+    work.compute = [this, options](long index, HybridSimulator& simulator) {
+      return SweepPointToJson(
+          RunSweepPoint(scenario_, options, sweep_axes_, spec_.options, index, simulator));
+    };
+    return work;
   };
-  return work;
+  return items;
 }
 
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
@@ -158,76 +161,19 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     return true;
   };
   Journal journal(staging / kPointsFile, PointsIdentity());
-  std::vector<long> skip;
-  for (const Journal::Record& r : journal.Open(accept, ctx.err)) skip.push_back(r.index);
-  std::sort(skip.begin(), skip.end());
-  const long resumed_count = static_cast<long>(skip.size());
-
+  const long resumed_count = static_cast<long>(journal.Open(accept, ctx.err).size());
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
-
-  Progress progress(ctx, "sweep", "points", total, resumed_count);
-  long computed = 0;
-  // A failed append stops the sweep: points computed after it would be lost.
-  // So does the job's budget (limits): the points finished until then stay
-  // in the journal, and the next run resumes from them.
-  std::atomic<bool> cancel{false};
-  sweep.cancel = &cancel;
-  BudgetWatch watch(limits_, ctx.stop, &cancel);
-  // Stores and journals a finished point; false once the journal failed.
-  auto record = [&](const SweepPoint& p, const Json& payload) {
-    const bool appended = journal.Append(p.index, payload);
-    points[static_cast<size_t>(p.index)] = p;
-    have[static_cast<size_t>(p.index)] = 1;
-    ++computed;
-    progress.Update(computed, false);
-    return appended;
-  };
-  if (IsDistributed(ctx)) {
-    // The budget (limits) is not applied across processes: each worker's
-    // runs keep the job's solver limits, and a killed job resumes.
-    std::string error;
-    if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
-    WorkItems work = Work(ctx);
-    for (long i = 0; i < total; ++i) {
-      if (!have[static_cast<size_t>(i)]) work.todo.push_back(i);
-    }
-    work.on_result = [&](long index, const Json& payload) {
-      SweepPoint p;
-      if (!SweepPointFromJson(index, payload, &p)) {
-        throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
-      }
-      return record(p, payload);
-    };
-    work.journal = journal.path();
-    if (!ctx.quiet) work.stats = ctx.err;
-    RunWorkItems(*ctx.processes, work);
-  } else {
-    SimulatorOptions options = options_;
-    options.budget = watch.budget();
-    // Serialised by RunSweep. Nothing may throw out of it (it may run inside
-    // a parallel region), so failures are recorded and raised afterwards.
-    auto on_point = [&](const SweepPoint& p) {
-      if (p.index < 0 || p.index >= total) return;
-      // A point that may have been stopped by the budget is not a result.
-      if (watch.exhausted() && !p.ok) return;
-      if (!record(p, SweepPointToJson(p))) cancel = true;
-    };
-    std::string error;
-    const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
-    if (watch.exhausted() && !journal.failed() &&
-        std::count(have.begin(), have.end(), 0) > 0) {
-      journal.Close();
-      progress.Update(computed, true);
-      throw RuntimeError("stopped: " + watch.Reason() + " after " +
-                         std::to_string(resumed_count + computed) + " of " +
-                         std::to_string(total) + " points");
-    }
-    // Cancelled by the budget after the last point finished: a whole result.
-    if (!swept && !journal.failed() && !watch.exhausted()) throw InputError(error);
-  }
-  journal.Close();  // throws if a point could not be recorded
-  progress.Update(computed, true);
+  std::string error;
+  if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
+  const long computed = RunJournaled(
+      ctx, Items(ctx), journal, have, resumed_count, [&](long index, const Json& payload) {
+        SweepPoint& p = points[static_cast<size_t>(index)];
+        if (!SweepPointFromJson(index, payload, &p)) {
+          throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
+        }
+        have[static_cast<size_t>(index)] = 1;
+      });
   const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));
   if (missing > 0) {
     throw RuntimeError("the sweep returned without " + std::to_string(missing) +

@@ -1,4 +1,4 @@
-// The stage loop of cli/distributed.h on a single process (no MPI launcher):
+// The stage loop of cli/executor.h on a single process (no MPI launcher):
 // the same queue, batches and delivery that rank 0 runs under mpirun, here
 // with its own compute threads only. Under mpirun the tests in mpi_test.cc
 // add the messages. Also: the lossless payloads of distributed_search.h.
@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "distributed.h"
+#include "executor.h"
 #include "distributed_search.h"
 #include "errors.h"
 

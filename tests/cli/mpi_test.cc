@@ -5,12 +5,12 @@
 // distributed run resumes from a journal and a killed rank loses no
 // finished work.
 //
-// The reference of each comparison is an independent computation of the
-// same numbers: the ordinary threaded run (RunSweep / RunSamples on one
-// process), which shares the per-item functions but none of the
-// distribution (batches, messages, JSON transport, gathering on rank 0).
-// Results must be identical, not close: each item is a pure function of its
-// index, and doubles travel as shortest round-trip decimal strings.
+// The reference of each comparison is the threaded run of the same job on
+// one process: the same per-item functions and coordinator (executor.h),
+// but none of the messages (batches to other ranks, payloads through MPI,
+// gathering on rank 0). Results must be identical, not close: each item is
+// a pure function of its index, and doubles travel as shortest round-trip
+// decimal strings.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -1,0 +1,144 @@
+// cli/executor.h — parallel maps over item indices, on the threads of one
+// process or on the processes of an MPI run (mpi_transport.h), through one
+// interface.
+//
+// A stage (RunWorkItems) is a set of work items with indices [0, items)
+// whose results are pure functions of their index: the points of a sweep,
+// the samples of an ensemble, the starts of a multi-start fit, the
+// candidates of a design's global stage. Rank 0 hands out the indices still
+// to compute in batches of at most four per slot (an item running at once),
+// fewer towards the end so that the last items spread over all processes. A
+// process asks for its next batch when no more than two items per slot are
+// left in its queue, so a process whose items are cheap simply asks more
+// often (dynamic load balancing, for run costs that differ 10x between
+// stick-heavy and slip-heavy points). Each finished item comes back to rank
+// 0 as a JSON payload and is handed to the job's on_result there, on rank
+// 0's main thread, in completion order; the job stores it by index, so the
+// numbers are the same whatever the number of processes and threads. On one
+// process the same coordinator runs with no one to send to.
+//
+// Messages (mpi_protocol.h) are sent and received by the main threads only.
+// A process waiting for a message sleeps between polls so that idle ranks
+// do not take cores from busy ones on an oversubscribed machine: 50 us after
+// a message, twice as long after each empty poll, up to half the mean time
+// of an item so far clamped to [200 us, 10 ms]. A worker with work queued
+// and no request unanswered wakes when its queue falls to the low-water mark,
+// and every 50 ms to read what rank 0 sent. Rank 0 answers every request for
+// work exactly once: with a batch, or (when none is left) with the end of the
+// stage once every item handed out has come back. Jobs call RunWorkItems in
+// the same order on every rank.
+//
+// A rank that dies (kill -9, a node lost) ends the job: mpirun names the
+// rank and stops the others. Rank 0 then says, as its last line, how many
+// items are finished and kept in the journal (stop_signal.h); the next run
+// of the same command, with or without mpirun, resumes from them.
+#ifndef STICKSLIP_CLI_EXECUTOR_H_
+#define STICKSLIP_CLI_EXECUTOR_H_
+
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "job.h"
+#include "job_common.h"
+#include "journal.h"
+#include "json_reader.h"
+#include "mpi_transport.h"
+#include "stickslip/hybrid_simulator.h"
+
+namespace stickslip::cli {
+
+// One stage: what to compute, and on rank 0 what to do with it.
+struct WorkItems {
+  // Plural noun for messages ("points", "samples", "starts").
+  std::string noun{"items"};
+  // Number of items; indices run from 0 to items - 1. >= 0.
+  long items{0};
+  // Threads of this process, as SimulatorPool takes them (0 = one per
+  // processor). With items_in_parallel, that many items run at once, one
+  // simulator each; else one item at a time, and compute uses the threads
+  // itself (a fit whose Jacobian columns run in parallel).
+  int threads{1};
+  bool items_in_parallel{true};
+  // Computes item `index` (a pure function of the index: the same payload on
+  // any rank, thread or simulator). Called from compute threads, several at
+  // once with items_in_parallel, each with its own simulator. An exception
+  // fails the stage (rank 0 throws RuntimeError naming the rank and item).
+  std::function<Json(long index, HybridSimulator& simulator)> compute;
+  // The budget the computes run under (they are made with it), or nullptr.
+  // On rank 0, once its `stop` is set no further item is handed out, every
+  // worker is told, and the workers' steps are added to its `steps` (which
+  // then sets `stop` at max_steps > 0). On a worker, rank 0's word sets its
+  // `stop`, and its `steps` go to rank 0 with every report.
+  RunBudget* budget{nullptr};
+
+  // Rank 0 only (ignored elsewhere):
+  // The indices to compute, in the order they are handed out, each in
+  // [0, items) and listed once.
+  std::vector<long> todo;
+  // Called once per finished item with its payload, on the calling thread,
+  // in completion order. Returns false to stop handing out items: items
+  // already out still come back and are passed here, then RunWorkItems
+  // returns false. An exception has the same effect and is rethrown once
+  // the stage has ended.
+  std::function<bool(long index, const Json& payload)> on_result;
+  // If not empty, the journal that keeps the finished items: while the stage
+  // runs, rank 0 handles the stop signals (stop_signal.h).
+  std::filesystem::path journal;
+  std::string label{"stickslip"};  // the job file, for that line
+  // If set, rank 0 writes one line here at the end of a stage that computed
+  // something: "distributed: N <noun> on P processes, T threads in all,
+  // W s: the items took C s, messaging M s of CPU (U us per item, X% of the
+  // items' time), threads waited Y% of their time for work" (messaging: the
+  // main threads of all processes, which send, receive, parse and journal,
+  // plus turning payloads into JSON).
+  std::ostream* stats{nullptr};
+};
+
+// Runs one stage (collective: every rank calls it, in the same order). Rank
+// 0 returns true when every item of `todo` has come back and on_result
+// accepted it; false if on_result asked to stop or the budget stopped the
+// stage. A worker returns true at the end of the stage, false if the job
+// ended instead (rank 0 failed before or during the stage). Throws
+// RuntimeError if an item's compute failed.
+bool RunWorkItems(Processes& processes, const WorkItems& work);
+
+// The end of the job, on every rank; returns rank 0's `code` on every rank.
+// Rank 0 sends it to every worker and waits until each has received it, so
+// no message is left in flight; a worker waits for it. Call once, after the
+// job.
+int FinishJob(Processes& processes, int code);
+
+// A job's resumable map over its items with a journal, progress lines and
+// the job's budget, as sweeps and ensembles run it.
+struct JournaledItems {
+  std::string kind;  // the progress line's label: "sweep"
+  JobLimits limits;  // the job's "limits"
+  // The stage, its computes running under `budget` (nullptr: no budget).
+  // Its todo, on_result, journal and stats are set by RunJournaled.
+  std::function<WorkItems(RunBudget* budget)> work;
+};
+
+// Rank 0, or a single process (ctx.processes nullptr or one process): runs
+// the items that `done` (one flag per item) does not mark, with progress
+// (progress.h; `resumed` of them came from the journal), under a BudgetWatch
+// of items.limits and ctx.stop. Every finished item's payload is appended
+// to `journal` and passed to `keep`, except one whose "ok" is false that
+// finishes once the budget is spent (it may have been cut short). A failed
+// append stops handing out items. Returns the number of items computed.
+// Once the budget is spent with items missing, closes the journal (whose
+// records the next run resumes from) and throws RuntimeError "stopped:
+// <BudgetWatch::Reason> after K of N <noun>". Throws what Journal::Close,
+// `keep` and RunWorkItems throw. Under MPI, prints the statistics line of
+// WorkItems::stats on ctx.err unless ctx.quiet.
+long RunJournaled(const RunContext& ctx, const JournaledItems& items, Journal& journal,
+                  const std::vector<char>& done, long resumed,
+                  const std::function<void(long index, const Json& payload)>& keep);
+// Every other rank: the counterpart of RunJournaled (Job::Serve).
+void ServeJournaled(const RunContext& ctx, const JournaledItems& items);
+
+}  // namespace stickslip::cli
+
+#endif  // STICKSLIP_CLI_EXECUTOR_H_

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace stickslip::cli {
 
@@ -23,147 +24,128 @@ double ExactDouble(const Json& j) {
   throw std::runtime_error("not a number: \"" + s + "\"");
 }
 
-Json ExactVector(const std::vector<double>& v) {
-  Json a = Json::array();
-  for (double x : v) a.push_back(Exact(x));
-  return a;
+// Every field a payload carries, once for both directions: f(key, member)
+// for each (key, member) pair.
+template <class F, class T, class... Rest>
+void Each(F& f, const char* key, T& member, Rest&... rest) {
+  f(key, member);
+  if constexpr (sizeof...(rest) > 0) Each(f, rest...);
 }
 
-std::vector<double> ExactVectorFrom(const Json& j) {
-  std::vector<double> v;
-  for (const Json& x : j) v.push_back(ExactDouble(x));
-  return v;
+template <class F>
+void Fields(identify::StageReport& s, F& f) {
+  Each(f, "horizon", s.horizon, "iterations", s.iterations, "simulations", s.simulations,
+       "cost", s.cost, "wall_seconds", s.wall_seconds);
 }
 
-Json StageToJson(const identify::StageReport& s) {
-  return Json{{"horizon", Exact(s.horizon)},         {"iterations", s.iterations},
-              {"simulations", s.simulations},         {"cost", Exact(s.cost)},
-              {"wall_seconds", Exact(s.wall_seconds)}};
+template <class F>
+void Fields(identify::MethodChoice& c, F& f) {
+  Each(f, "requested", c.requested, "checked", c.checked,
+       "lyapunov_exponent", c.lyapunov_exponent, "growth", c.growth,
+       "record_length", c.record_length, "at", c.at, "horizon", c.horizon, "reason", c.reason);
 }
 
-identify::StageReport StageFromJson(const Json& j) {
-  identify::StageReport s;
-  s.horizon = ExactDouble(j.at("horizon"));
-  s.iterations = j.at("iterations").get<int>();
-  s.simulations = j.at("simulations").get<long>();
-  s.cost = ExactDouble(j.at("cost"));
-  s.wall_seconds = ExactDouble(j.at("wall_seconds"));
-  return s;
+template <class F>
+void Fields(identify::StartOutcome& o, F& f) {
+  identify::StartReport& r = o.report;
+  Each(f, "index", r.index, "from_initial_guess", r.from_initial_guess, "initial", r.initial,
+       "ok", r.ok, "message", r.message, "estimate", r.estimate, "cost", r.cost,
+       "iterations", r.iterations, "simulations", r.simulations, "wall_seconds", r.wall_seconds,
+       "stages", r.stages, "unpredictable", r.unpredictable, "screened_out", r.screened_out,
+       "check", r.check, "z", o.z);
 }
 
-Json ScoreToPayload(const optimize::Score& s) {
-  const optimize::ConstraintValues& c = s.constraints;
-  return Json{{"ok", s.ok},
-              {"message", s.message},
-              {"objective", Exact(s.objective)},
-              {"stick_time", Exact(s.stick_time)},
-              {"stick_time_total", Exact(s.stick_time_total)},
-              {"stick_episodes", s.stick_episodes},
-              {"log_det", Exact(s.log_det)},
-              {"relative_std_errors", ExactVector(s.relative_std_errors)},
-              {"constraints", Json{{"peak", Exact(c.peak)},
-                                   {"rms", Exact(c.rms)},
-                                   {"power", Exact(c.power)},
-                                   {"feasible", c.feasible},
-                                   {"violation", Exact(c.violation)}}}};
+template <class F>
+void Fields(optimize::ConstraintValues& c, F& f) {
+  Each(f, "peak", c.peak, "rms", c.rms, "power", c.power, "feasible", c.feasible,
+       "violation", c.violation);
 }
 
-optimize::Score ScoreFromPayload(const Json& j) {
-  optimize::Score s;
-  s.ok = j.at("ok").get<bool>();
-  s.message = j.at("message").get<std::string>();
-  s.objective = ExactDouble(j.at("objective"));
-  s.stick_time = ExactDouble(j.at("stick_time"));
-  s.stick_time_total = ExactDouble(j.at("stick_time_total"));
-  s.stick_episodes = j.at("stick_episodes").get<int>();
-  s.log_det = ExactDouble(j.at("log_det"));
-  s.relative_std_errors = ExactVectorFrom(j.at("relative_std_errors"));
-  const Json& c = j.at("constraints");
-  s.constraints.peak = ExactDouble(c.at("peak"));
-  s.constraints.rms = ExactDouble(c.at("rms"));
-  s.constraints.power = ExactDouble(c.at("power"));
-  s.constraints.feasible = c.at("feasible").get<bool>();
-  s.constraints.violation = ExactDouble(c.at("violation"));
-  return s;
+template <class F>
+void Fields(optimize::Score& s, F& f) {
+  Each(f, "ok", s.ok, "message", s.message, "objective", s.objective, "stick_time", s.stick_time,
+       "stick_time_total", s.stick_time_total, "stick_episodes", s.stick_episodes,
+       "log_det", s.log_det, "relative_std_errors", s.relative_std_errors,
+       "constraints", s.constraints);
+}
+
+template <class F>
+void Fields(optimize::PointEvaluation& e, F& f) {
+  Each(f, "x", e.x, "params", e.params, "score", e.score, "feasible", e.feasible,
+       "value", e.value, "simulations", e.simulations);
+}
+
+template <class T>
+constexpr bool kPlain = std::is_arithmetic_v<T> || std::is_same_v<T, std::string>;
+
+template <class T>
+Json Encode(T x);
+template <class T>
+T Decode(const Json& j);
+
+struct Writer {
+  Json j = Json::object();
+  void operator()(const char* key, double& x) { j[key] = Exact(x); }
+  template <class T>
+  void operator()(const char* key, std::vector<T>& v) {
+    Json a = Json::array();
+    for (T& x : v) {
+      if constexpr (std::is_same_v<T, double>) a.push_back(Exact(x));
+      else a.push_back(Encode(x));
+    }
+    j[key] = std::move(a);
+  }
+  template <class T>
+  void operator()(const char* key, T& x) {
+    if constexpr (std::is_enum_v<T>) j[key] = static_cast<int>(x);
+    else if constexpr (kPlain<T>) j[key] = x;
+    else j[key] = Encode(x);
+  }
+};
+
+struct Reader {
+  const Json& j;
+  void operator()(const char* key, double& x) { x = ExactDouble(j.at(key)); }
+  template <class T>
+  void operator()(const char* key, std::vector<T>& v) {
+    v.clear();
+    for (const Json& x : j.at(key)) {
+      if constexpr (std::is_same_v<T, double>) v.push_back(ExactDouble(x));
+      else v.push_back(Decode<T>(x));
+    }
+  }
+  template <class T>
+  void operator()(const char* key, T& x) {
+    if constexpr (std::is_enum_v<T>) x = static_cast<T>(j.at(key).get<int>());
+    else if constexpr (kPlain<T>) x = j.at(key).get<T>();
+    else x = Decode<T>(j.at(key));
+  }
+};
+
+template <class T>
+Json Encode(T x) {
+  Writer w;
+  Fields(x, w);
+  return std::move(w.j);
+}
+
+template <class T>
+T Decode(const Json& j) {
+  T x;
+  Reader r{j};
+  Fields(x, r);
+  return x;
 }
 
 }  // namespace
 
-Json StartOutcomeToJson(const identify::StartOutcome& o) {
-  const identify::StartReport& r = o.report;
-  Json stages = Json::array();
-  for (const identify::StageReport& s : r.stages) stages.push_back(StageToJson(s));
-  return Json{{"index", r.index},
-              {"from_initial_guess", r.from_initial_guess},
-              {"initial", ExactVector(r.initial)},
-              {"ok", r.ok},
-              {"message", r.message},
-              {"estimate", ExactVector(r.estimate)},
-              {"cost", Exact(r.cost)},
-              {"iterations", r.iterations},
-              {"simulations", r.simulations},
-              {"wall_seconds", Exact(r.wall_seconds)},
-              {"stages", stages},
-              {"unpredictable", r.unpredictable},
-              {"screened_out", r.screened_out},
-              {"check", Json{{"requested", static_cast<int>(r.check.requested)},
-                             {"checked", r.check.checked},
-                             {"lyapunov_exponent", Exact(r.check.lyapunov_exponent)},
-                             {"growth", Exact(r.check.growth)},
-                             {"record_length", Exact(r.check.record_length)},
-                             {"at", r.check.at},
-                             {"horizon", Exact(r.check.horizon)},
-                             {"reason", r.check.reason}}},
-              {"z", ExactVector(o.z)}};
-}
-
+Json StartOutcomeToJson(const identify::StartOutcome& o) { return Encode(o); }
 identify::StartOutcome StartOutcomeFromJson(const Json& j) {
-  identify::StartOutcome o;
-  identify::StartReport& r = o.report;
-  r.index = j.at("index").get<int>();
-  r.from_initial_guess = j.at("from_initial_guess").get<bool>();
-  r.initial = ExactVectorFrom(j.at("initial"));
-  r.ok = j.at("ok").get<bool>();
-  r.message = j.at("message").get<std::string>();
-  r.estimate = ExactVectorFrom(j.at("estimate"));
-  r.cost = ExactDouble(j.at("cost"));
-  r.iterations = j.at("iterations").get<int>();
-  r.simulations = j.at("simulations").get<long>();
-  r.wall_seconds = ExactDouble(j.at("wall_seconds"));
-  for (const Json& s : j.at("stages")) r.stages.push_back(StageFromJson(s));
-  r.unpredictable = j.at("unpredictable").get<bool>();
-  r.screened_out = j.at("screened_out").get<bool>();
-  const Json& c = j.at("check");
-  r.check.requested = static_cast<identify::FitMethod>(c.at("requested").get<int>());
-  r.check.checked = c.at("checked").get<bool>();
-  r.check.lyapunov_exponent = ExactDouble(c.at("lyapunov_exponent"));
-  r.check.growth = ExactDouble(c.at("growth"));
-  r.check.record_length = ExactDouble(c.at("record_length"));
-  r.check.at = c.at("at").get<std::string>();
-  r.check.horizon = ExactDouble(c.at("horizon"));
-  r.check.reason = c.at("reason").get<std::string>();
-  o.z = ExactVectorFrom(j.at("z"));
-  return o;
+  return Decode<identify::StartOutcome>(j);
 }
-
-Json PointEvaluationToJson(const optimize::PointEvaluation& e) {
-  return Json{{"x", ExactVector(e.x)},
-              {"params", ExactVector(e.params)},
-              {"score", ScoreToPayload(e.score)},
-              {"feasible", e.feasible},
-              {"value", Exact(e.value)},
-              {"simulations", e.simulations}};
-}
-
+Json PointEvaluationToJson(const optimize::PointEvaluation& e) { return Encode(e); }
 optimize::PointEvaluation PointEvaluationFromJson(const Json& j) {
-  optimize::PointEvaluation e;
-  e.x = ExactVectorFrom(j.at("x"));
-  e.params = ExactVectorFrom(j.at("params"));
-  e.score = ScoreFromPayload(j.at("score"));
-  e.feasible = j.at("feasible").get<bool>();
-  e.value = ExactDouble(j.at("value"));
-  e.simulations = j.at("simulations").get<long>();
-  return e;
+  return Decode<optimize::PointEvaluation>(j);
 }
 
 namespace {

@@ -129,14 +129,8 @@ class EnsembleJob : public Job {
 
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
-  // Only the journal of an interrupted run of this very job may be reused
-  // (and the staging directory's own bookkeeping, its ownership stamp).
-  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kSamplesFile &&
-        !OutputDirectory::IsBookkeeping(entry.path())) {
-      fs::remove_all(entry.path());
-    }
-  }
+  // Only the journal of an interrupted run of this very job may be reused.
+  OutputDirectory::ClearStagingExcept(staging, kSamplesFile);
   const long n = problem_.design.samples;
   std::vector<char> done(static_cast<size_t>(n), 0);
   // A record is reused if it is a whole sample with this problem's inputs.

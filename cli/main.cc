@@ -1,5 +1,5 @@
 // stickslip — command-line runner of JSON jobs (simulate, sweep, ...), on one
-// process or, under mpirun, on several (distributed.h).
+// process or, under mpirun, on several (mpi_transport.h, executor.h).
 //
 //   stickslip run JOB.json [--out DIR] [--threads N] [--quiet]
 //   stickslip validate JOB.json

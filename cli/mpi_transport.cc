@@ -27,43 +27,24 @@ bool Launched() {
 }
 
 }  // namespace
-#else
-struct Processes::Pending {};
-#endif
-
-Processes::Processes() = default;
 
 Processes::Processes(int* argc, char*** argv) {
-#ifdef STICKSLIP_HAVE_MPI
   if (!Launched()) return;
   int provided = 0;
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
   mpi_ = true;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
-#else
-  (void)argc;
-  (void)argv;
-#endif
 }
 
 Processes::~Processes() {
-#ifdef STICKSLIP_HAVE_MPI
   Flush();
   if (mpi_) MPI_Finalize();
-#endif
 }
 
-bool Processes::Available() {
-#ifdef STICKSLIP_HAVE_MPI
-  return true;
-#else
-  return false;
-#endif
-}
+bool Processes::Available() { return true; }
 
 bool Processes::Agree(const std::string& text, std::string* differs) const {
-#ifdef STICKSLIP_HAVE_MPI
   if (!distributed()) return true;
   auto broadcast = [](std::string s, int root) {
     long n = static_cast<long>(s.size());
@@ -81,44 +62,28 @@ bool Processes::Agree(const std::string& text, std::string* differs) const {
     *differs = "rank " + std::to_string(lowest) + " has " + other + ", rank 0 has " + first;
   }
   return false;
-#else
-  (void)text;
-  (void)differs;
-  return true;
-#endif
 }
 
 bool Processes::AllOk(bool ok) const {
-#ifdef STICKSLIP_HAVE_MPI
   if (!distributed()) return ok;
   int mine = ok ? 1 : 0, all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   return all == 1;
-#else
-  return ok;
-#endif
 }
 
 bool Processes::RootValue(bool value) const {
-#ifdef STICKSLIP_HAVE_MPI
   if (!distributed()) return value;
   int v = value ? 1 : 0;
   MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
   return v == 1;
-#else
-  return value;
-#endif
 }
 
 void Processes::Abort(int code) const {
-#ifdef STICKSLIP_HAVE_MPI
   if (mpi_) MPI_Abort(MPI_COMM_WORLD, code);
-#endif
   std::exit(code);
 }
 
 void Processes::Send(int dest, int tag, std::string bytes) {
-#ifdef STICKSLIP_HAVE_MPI
   if (!mpi_) return;
   Reap();
   // MPI_Send would not return before the receiver takes the message (Open
@@ -129,15 +94,9 @@ void Processes::Send(int dest, int tag, std::string bytes) {
   p.bytes = std::move(bytes);
   MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag,
             MPI_COMM_WORLD, &p.request);
-#else
-  (void)dest;
-  (void)tag;
-  (void)bytes;
-#endif
 }
 
 bool Processes::Receive(int source, int tag, Message* m) {
-#ifdef STICKSLIP_HAVE_MPI
   if (!mpi_) return false;
   int flag = 0, count = 0;
   MPI_Status status;
@@ -151,23 +110,31 @@ bool Processes::Receive(int source, int tag, Message* m) {
   MPI_Recv(m->bytes.data(), count, MPI_BYTE, m->source, m->tag, MPI_COMM_WORLD,
            MPI_STATUS_IGNORE);
   return true;
-#else
-  (void)source;
-  (void)tag;
-  (void)m;
-  return false;
-#endif
 }
 
 void Processes::Reap() {
-#ifdef STICKSLIP_HAVE_MPI
   for (auto it = sends_.begin(); it != sends_.end();) {
     int done = 0;
     MPI_Test(&(*it)->request, &done, MPI_STATUS_IGNORE);
     it = done ? sends_.erase(it) : std::next(it);
   }
-#endif
 }
+
+#else  // one process, no one to talk to
+struct Processes::Pending {};
+Processes::Processes(int*, char***) {}
+Processes::~Processes() = default;
+bool Processes::Available() { return false; }
+bool Processes::Agree(const std::string&, std::string*) const { return true; }
+bool Processes::AllOk(bool ok) const { return ok; }
+bool Processes::RootValue(bool value) const { return value; }
+void Processes::Abort(int code) const { std::exit(code); }
+void Processes::Send(int, int, std::string) {}
+bool Processes::Receive(int, int, Message*) { return false; }
+void Processes::Reap() {}
+#endif
+
+Processes::Processes() = default;
 
 void Processes::Flush() {
   for (Reap(); !sends_.empty(); Reap()) {

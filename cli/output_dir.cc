@@ -112,9 +112,13 @@ bool RemoveIfOurs(const fs::path& dir) {
 
 }  // namespace
 
-bool OutputDirectory::IsBookkeeping(const fs::path& name) {
-  const std::string n = name.filename().string();
-  return n == kStampFile || n == std::string(kStampFile) + ".tmp";
+void OutputDirectory::ClearStagingExcept(const fs::path& staging, const std::string& keep) {
+  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
+    const std::string n = entry.path().filename().string();
+    if (n != keep && n != kStampFile && n != std::string(kStampFile) + ".tmp") {
+      fs::remove_all(entry.path());
+    }
+  }
 }
 
 OutputDirectory::OutputDirectory(const fs::path& final_dir) {

@@ -70,9 +70,9 @@ class OutputDirectory {
   // Removes the staging directory, ignoring errors.
   void Discard() const;
 
-  // True for the names of the bookkeeping files this class keeps in a
-  // staging directory (which a job clearing it must leave alone).
-  static bool IsBookkeeping(const std::filesystem::path& name);
+  // Removes everything in the staging directory `staging` but the file
+  // `keep` (a resumable job's journal) and this class's bookkeeping files.
+  static void ClearStagingExcept(const std::filesystem::path& staging, const std::string& keep);
 
  private:
   std::filesystem::path final_;

@@ -139,14 +139,8 @@ JournaledItems SweepJob::Items(const RunContext& ctx) const {
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
-  // Only the journal of an interrupted run of this very job may be reused;
-  // everything else in the staging directory is stale.
-  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kPointsFile &&
-        !OutputDirectory::IsBookkeeping(entry.path())) {
-      fs::remove_all(entry.path());
-    }
-  }
+  // Only the journal of an interrupted run of this very job may be reused.
+  OutputDirectory::ClearStagingExcept(staging, kPointsFile);
   std::vector<SweepPoint> points(static_cast<size_t>(total));
   std::vector<char> have(static_cast<size_t>(total), 0);
   // A record is reused if it is a whole point of this grid position.

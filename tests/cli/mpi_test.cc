@@ -261,6 +261,62 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
   EXPECT_EQ(std::set<long>(idx.begin(), idx.end()).size(), 21u);
 }
 
+// A job's budget (limits) under mpirun: the job of `limited` (a sweep or an
+// ensemble of 160 items of 20 s runs, about 2 s of work on 2 cores) with
+// "limits": {"wall_seconds": 0.3} stops as on one process: exit 1, the
+// one-line "stopped" message, its finished items kept in res.partial. The
+// same job without the limit then resumes from them, here under mpirun
+// again, and gives the numbers of the uninterrupted threaded run.
+void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string& noun) {
+  ScratchDir dir("mpi_limits_" + noun);
+  const std::string limited = job.substr(0, job.size() - 1) + R"(, "limits": {"wall_seconds": 0.3}})";
+  WriteFile(dir / "job.json", job);
+  const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
+  ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
+
+  WriteFile(dir / "job.json", limited);
+  const CliResult r = RunMpi(dir.path(), 2, "run job.json --out res --threads 1");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("error: job.json: stopped: limits.wall_seconds = 0.3 s reached after "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(" of 160 " + noun + " (finished work kept in \"res.partial\"; run the "
+                       "same command again to resume)"),
+            std::string::npos)
+      << r.err;
+  ASSERT_FALSE(fs::exists(dir / "res")) << "a stopped job must not commit its results";
+  const fs::path journal = dir / ("res.partial/" + noun + ".jsonl");
+  const std::multiset<long> kept = JournalIndices(journal);
+  // 0.3 s is far less than the 1 s the 160 items take on 2 cores at best.
+  ASSERT_LT(kept.size(), 160u) << "the job finished within its limit";
+  EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
+
+  WriteFile(dir / "job.json", job);
+  const CliResult rerun = RunMpi(dir.path(), 2, "run job.json --out res --threads 1");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  if (!kept.empty()) {
+    EXPECT_NE(rerun.err.find("resuming: " + std::to_string(kept.size()) + " of 160 " + noun),
+              std::string::npos)
+        << rerun.err;
+  }
+  EXPECT_EQ(Numbers(dir / "res/result.json"), Numbers(dir / "threaded/result.json"));
+  const std::multiset<long> all = JournalIndices(dir / ("res/" + noun + ".jsonl"));
+  EXPECT_EQ(all.size(), 160u) << "an item was computed twice or lost";
+  EXPECT_EQ(std::set<long>(all.begin(), all.end()).size(), 160u);
+}
+
+TEST(Mpi, SweepLimitStopsTheJobAndARerunResumes) {
+  ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 20, "output": {"plot": false},
+    "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})", "points");
+}
+
+TEST(Mpi, EnsembleLimitStopsTheJobAndARerunResumes) {
+  ExpectLimitStopsAndARerunResumes(R"({"job": "ensemble", "t_a": 20, "output": {"plot": false},
+    "ensemble": {"samples": 160, "seed": 5,
+                 "parameters": {"mu": {"distribution": "uniform", "lower": 0.4, "upper": 2.8}}}})",
+                                   "samples");
+}
+
 // The pid of the process whose environment holds both `marker` and
 // OMPI_COMM_WORLD_RANK=<rank>, or -1.
 pid_t FindRank(const std::string& marker, int rank) {

@@ -4,7 +4,6 @@
 add_library(stickslip_jobs
   bifurcation_output.cc
   csv.cc
-  distributed_run.cc
   distributed_search.cc
   ensemble_job.cc
   ensemble_output.cc

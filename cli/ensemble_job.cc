@@ -129,25 +129,16 @@ class EnsembleJob : public Job {
 
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
-  // Only the journal of an interrupted run of this very job may be reused.
-  OutputDirectory::ClearStagingExcept(staging, kSamplesFile);
   const long n = problem_.design.samples;
-  std::vector<char> done(static_cast<size_t>(n), 0);
   // A record is reused if it is a whole sample with this problem's inputs.
   auto accept = [&](const Journal::Record& r) {
     uq::SampleRecord rec;
-    if (!SampleRecordFromJson(r.index, r.payload, &rec) ||
-        rec.replicate != problem_.Replicate(r.index) ||
-        rec.inputs.size() != InputNames(problem_).size()) {
-      return false;
-    }
-    done[static_cast<size_t>(r.index)] = 1;
-    return true;
+    return SampleRecordFromJson(r.index, r.payload, &rec) &&
+           rec.replicate == problem_.Replicate(r.index) &&
+           rec.inputs.size() == InputNames(problem_).size();
   };
-  Journal journal(staging / kSamplesFile, SamplesIdentity());
-  const long resumed = journal.OpenStreaming(accept, ctx.err);
-  const long computed =
-      RunJournaled(ctx, Items(ctx), journal, done, resumed, [](long, const Json&) {});
+  const auto [resumed, computed] = RunJournaled(ctx, Items(ctx), staging / kSamplesFile,
+                                                SamplesIdentity(), accept, [](long, const Json&) {});
   const EnsembleSummary summary =
       WriteEnsembleOutputs(staging, staging / kSamplesFile, problem_, output_, *ctx.err);
   const double wall = SecondsSince(start);

@@ -17,6 +17,7 @@
 
 #include "errors.h"
 #include "mpi_protocol.h"
+#include "output_dir.h"
 #include "progress.h"
 #include "stickslip/simulator_pool.h"
 #include "stop_signal.h"
@@ -305,19 +306,14 @@ class Coordinator {
   // Answers the workers waiting for work: a batch, or the end of the stage
   // once every item is back. True if one was answered.
   bool Answer() {
-    bool any = false;
-    for (size_t k = 0; k < pending_.size();) {
-      if (Exhausted() && !Over()) {
-        ++k;
-        continue;
-      }
-      const int w = pending_[k];
+    const bool any = !pending_.empty() && (!Exhausted() || Over());
+    while (!pending_.empty() && (!Exhausted() || Over())) {
+      const int w = pending_.front();
+      pending_.pop_front();
       const std::vector<long> batch =
           Exhausted() ? std::vector<long>{} : Hand(slots_of_[static_cast<size_t>(w)]);
       processes_.Send(w, kTagWork, EncodeBatch(processes_.stage, batch));
       ended_ += batch.empty() ? 1 : 0;
-      pending_.erase(pending_.begin() + static_cast<long>(k));
-      any = true;
     }
     return any;
   }
@@ -333,7 +329,7 @@ class Coordinator {
   long out_{0};     // handed out, not yet back
   bool stop_{false}, budget_spent_{false};
   int ended_{0};              // workers told that the stage is over
-  std::vector<int> pending_;  // workers waiting for an answer
+  std::deque<int> pending_;  // workers waiting for an answer
   std::string error_;
   std::exception_ptr callback_error_;
 };
@@ -417,9 +413,22 @@ int FinishJob(Processes& processes, int code) {
   return processes.root() ? code : *processes.finish_code;
 }
 
-long RunJournaled(const RunContext& ctx, const JournaledItems& items, Journal& journal,
-                  const std::vector<char>& done, long resumed,
-                  const std::function<void(long index, const Json& payload)>& keep) {
+JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
+                          const std::filesystem::path& journal_path,
+                          const Journal::Identity& identity, const Journal::Accept& accept,
+                          const std::function<void(long index, const Json& payload)>& keep) {
+  OutputDirectory::ClearStagingExcept(journal_path.parent_path(),
+                                      journal_path.filename().string());
+  Journal journal(journal_path, identity);
+  std::vector<char> done(static_cast<size_t>(identity.items), 0);
+  JournaledRun run;
+  run.resumed = journal.OpenStreaming(
+      [&](const Journal::Record& r) {
+        if (!accept(r)) return false;
+        done[static_cast<size_t>(r.index)] = 1;
+        return true;
+      },
+      ctx.err);
   Processes single;
   Processes& processes = ctx.processes != nullptr ? *ctx.processes : single;
   BudgetWatch watch(items.limits, ctx.stop);
@@ -427,13 +436,12 @@ long RunJournaled(const RunContext& ctx, const JournaledItems& items, Journal& j
   for (long i = 0; i < work.items; ++i) {
     if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
   }
-  Progress progress(ctx, items.kind, work.noun, work.items, resumed);
-  long computed = 0;
+  Progress progress(ctx, items.kind, work.noun, work.items, run.resumed);
   work.on_result = [&](long index, const Json& payload) {
     if (watch.exhausted() && !payload.value("ok", true)) return false;
     const bool appended = journal.Append(index, payload);
     keep(index, payload);
-    progress.Update(++computed, false);
+    progress.Update(++run.computed, false);
     return appended;
   };
   if (processes.distributed()) {
@@ -441,15 +449,20 @@ long RunJournaled(const RunContext& ctx, const JournaledItems& items, Journal& j
     if (!ctx.quiet) work.stats = ctx.err;
   }
   RunWorkItems(processes, work);
-  const bool stopped = watch.exhausted() && !journal.failed() && resumed + computed < work.items;
+  const long missing = work.items - run.resumed - run.computed;
+  const bool stopped = watch.exhausted() && !journal.failed() && missing > 0;
   journal.Close();  // throws if an item could not be recorded
-  progress.Update(computed, true);
+  progress.Update(run.computed, true);
   if (stopped) {
     throw RuntimeError("stopped: " + watch.Reason() + " after " +
-                       std::to_string(resumed + computed) + " of " +
+                       std::to_string(work.items - missing) + " of " +
                        std::to_string(work.items) + " " + work.noun);
   }
-  return computed;
+  if (missing > 0) {
+    throw RuntimeError("the " + items.kind + " returned without " + std::to_string(missing) +
+                       " of its " + work.noun);
+  }
+  return run;
 }
 
 void ServeJournaled(const RunContext& ctx, const JournaledItems& items) {

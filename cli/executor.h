@@ -121,21 +121,29 @@ struct JournaledItems {
   std::function<WorkItems(RunBudget* budget)> work;
 };
 
-// Rank 0, or a single process (ctx.processes nullptr or one process): runs
-// the items that `done` (one flag per item) does not mark, with progress
-// (progress.h; `resumed` of them came from the journal), under a BudgetWatch
-// of items.limits and ctx.stop. Every finished item's payload is appended
-// to `journal` and passed to `keep`, except one whose "ok" is false that
-// finishes once the budget is spent (it may have been cut short). A failed
-// append stops handing out items. Returns the number of items computed.
-// Once the budget is spent with items missing, closes the journal (whose
-// records the next run resumes from) and throws RuntimeError "stopped:
-// <BudgetWatch::Reason> after K of N <noun>". Throws what Journal::Close,
+struct JournaledRun {
+  long resumed{0};   // items taken from the journal
+  long computed{0};  // items computed in this run
+};
+
+// Rank 0, or a single process (ctx.processes nullptr or one process): clears
+// the staging directory of `journal` but the journal and OutputDirectory's
+// bookkeeping, opens the journal (Journal::OpenStreaming with `accept`; its
+// notes on ctx.err) and runs the items it does not hold, with progress
+// (progress.h) under a BudgetWatch of items.limits and ctx.stop. Every
+// finished item's payload is appended to the journal and passed to `keep`,
+// except one whose "ok" is false that finishes once the budget is spent (it
+// may have been cut short). A failed append stops handing out items. Once
+// the budget is spent with items missing, closes the journal (whose records
+// the next run resumes from) and throws RuntimeError "stopped:
+// <BudgetWatch::Reason> after K of N <noun>"; other items missing: "the
+// <kind> returned without M of its <noun>". Throws what Journal::Close,
 // `keep` and RunWorkItems throw. Under MPI, prints the statistics line of
 // WorkItems::stats on ctx.err unless ctx.quiet.
-long RunJournaled(const RunContext& ctx, const JournaledItems& items, Journal& journal,
-                  const std::vector<char>& done, long resumed,
-                  const std::function<void(long index, const Json& payload)>& keep);
+JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
+                          const std::filesystem::path& journal,
+                          const Journal::Identity& identity, const Journal::Accept& accept,
+                          const std::function<void(long index, const Json& payload)>& keep);
 // Every other rank: the counterpart of RunJournaled (Job::Serve).
 void ServeJournaled(const RunContext& ctx, const JournaledItems& items);
 

@@ -4,11 +4,11 @@
 #include <cstdint>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
 #include "csv.h"
 #include "executor.h"
-#include "distributed_run.h"
 #include "ensemble_job.h"
 #include "errors.h"
 #include "input_limits.h"
@@ -138,14 +138,6 @@ bool IsDistributed(const RunContext& ctx) {
   return ctx.processes != nullptr && ctx.processes->distributed();
 }
 
-int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
-               RunReport* report) {
-  if (request.processes != nullptr && request.processes->distributed()) {
-    return RunOnProcesses(request, *request.processes, out, err, report);
-  }
-  return RunHere(request, out, err, report);
-}
-
 OutputDirectory PrepareRun(const Job& job, const fs::path& out_dir, const RunContext& ctx) {
   OutputDirectory dir(out_dir);
   if (const std::optional<Job::ThreadSetting> own = job.OwnThreads()) {
@@ -179,6 +171,10 @@ RunReport RunPrepared(Job& job, const OutputDirectory& dir, const RunContext& ct
   }
 }
 
+namespace {
+
+// RunCommand on this process: loads the job, runs it into its output
+// directory, with RunContext::processes = request.processes.
 int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
             RunReport* report) {
   const std::string job_name = request.job_file.string();
@@ -228,6 +224,81 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
     out << result.message << " -> " << dir->final_dir().string() << "\n";
   }
   return kExitOk;
+}
+
+// What every rank must agree on: the fingerprint and size of the job
+// file's bytes, or that it cannot be read.
+std::string JobFileIdentity(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in || std::filesystem::is_directory(file)) return "no readable job file";
+  std::ostringstream text;
+  text << in.rdbuf();
+  return "job file fingerprint " + Fingerprint(text.str()) + " (" +
+         std::to_string(text.str().size()) + " bytes)";
+}
+
+// RunCommand on several processes: every rank reads the job file and compares
+// its fingerprint with rank 0's, then parses it (an error: one line, exit 2 on
+// every rank). Rank 0 runs RunHere; the others serve its distributed stages
+// (Job::Serve); a worker whose Serve throws prints one line and ends the job
+// (Processes::Abort, exit 1). Every rank returns rank 0's exit code.
+int RunOnProcesses(const RunRequest& request, Processes& processes, std::ostream& out,
+                   std::ostream& err, RunReport* report) {
+  const std::string name = request.job_file.string();
+  const std::string rank = "rank " + std::to_string(processes.rank());
+  std::string differs;
+  if (!processes.Agree(JobFileIdentity(request.job_file), &differs)) {
+    if (processes.root()) {
+      err << "error: " << name << ": the ranks read different job files (" << differs
+          << "); every rank must read the same file\n";
+    }
+    return kExitBadInput;
+  }
+  std::unique_ptr<Job> job;
+  std::string problem;
+  try {
+    job = LoadJob(request.job_file);
+  } catch (const std::exception& e) {
+    problem = FormatInputError(name, e);  // "error: <where>: <message>"
+    if (!processes.root()) problem.insert(7, rank + ": ");
+  }
+  if (!processes.AllOk(problem.empty())) {
+    // The same bytes fail the same way on every rank: rank 0 speaks for
+    // them. A worker speaks only when rank 0 could load the job (a data
+    // file that worker cannot read).
+    const bool root_ok = processes.RootValue(problem.empty());
+    if (!problem.empty() && (processes.root() || root_ok)) err << problem << "\n";
+    if (processes.root() && root_ok) {
+      err << "error: " << name << ": another rank cannot load the job (its line above)\n";
+    }
+    return kExitBadInput;
+  }
+  if (processes.root()) return FinishJob(processes, RunHere(request, out, err, report));
+
+  RunContext ctx;
+  ctx.threads = request.threads;
+  ctx.quiet = true;
+  std::ostringstream ignored;
+  ctx.out = &ignored;
+  ctx.err = &err;
+  ctx.processes = &processes;
+  try {
+    job->Serve(ctx);
+  } catch (const std::exception& e) {
+    err << "error: " << rank << ": " << name << ": " << e.what() << "\n";
+    processes.Abort(kExitRuntimeFailure);
+  }
+  return FinishJob(processes, kExitOk);
+}
+
+}  // namespace
+
+int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
+               RunReport* report) {
+  if (request.processes != nullptr && request.processes->distributed()) {
+    return RunOnProcesses(request, *request.processes, out, err, report);
+  }
+  return RunHere(request, out, err, report);
 }
 
 int ValidateCommand(const fs::path& job_file, std::ostream& out,

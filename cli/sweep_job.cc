@@ -28,6 +28,17 @@ constexpr const char* kPointsFile = "points.jsonl";
 // Changes whenever the meaning of a points.jsonl line changes.
 constexpr const char* kPointsFormat = "stickslip-sweep-points-2";
 
+// The points that failed, and those whose convergence check failed.
+struct Tally {
+  long failed{0}, unconverged{0};
+  explicit Tally(const std::vector<SweepPoint>& points) {
+    for (const SweepPoint& p : points) {
+      failed += p.ok ? 0 : 1;
+      unconverged += p.convergence_checked && !p.converged ? 1 : 0;
+    }
+  }
+};
+
 class SweepJob : public Job {
  public:
   SweepJob(ParseContext context, Scenario scenario, SimulatorOptions options,
@@ -139,40 +150,25 @@ JournaledItems SweepJob::Items(const RunContext& ctx) const {
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
-  // Only the journal of an interrupted run of this very job may be reused.
-  OutputDirectory::ClearStagingExcept(staging, kPointsFile);
   std::vector<SweepPoint> points(static_cast<size_t>(total));
-  std::vector<char> have(static_cast<size_t>(total), 0);
-  // A record is reused if it is a whole point of this grid position.
-  auto accept = [&](const Journal::Record& r) {
-    SweepPoint p;
-    if (!SweepPointFromJson(r.index, r.payload, &p) ||
-        p.values != SweepValues(sweep_axes_, r.index)) {
-      return false;
-    }
-    points[static_cast<size_t>(r.index)] = std::move(p);
-    have[static_cast<size_t>(r.index)] = 1;
-    return true;
-  };
-  Journal journal(staging / kPointsFile, PointsIdentity());
-  const long resumed_count = static_cast<long>(journal.Open(accept, ctx.err).size());
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
   std::string error;
   if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
-  const long computed = RunJournaled(
-      ctx, Items(ctx), journal, have, resumed_count, [&](long index, const Json& payload) {
-        SweepPoint& p = points[static_cast<size_t>(index)];
-        if (!SweepPointFromJson(index, payload, &p)) {
+  // A record is reused if it is a whole point of this grid position.
+  auto accept = [&](const Journal::Record& r) {
+    SweepPoint& p = points[static_cast<size_t>(r.index)];
+    return SweepPointFromJson(r.index, r.payload, &p) &&
+           p.values == SweepValues(sweep_axes_, r.index);
+  };
+  const JournaledRun run = RunJournaled(
+      ctx, Items(ctx), staging / kPointsFile, PointsIdentity(), accept,
+      [&](long index, const Json& payload) {
+        if (!SweepPointFromJson(index, payload, &points[static_cast<size_t>(index)])) {
           throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
         }
-        have[static_cast<size_t>(index)] = 1;
       });
-  const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));
-  if (missing > 0) {
-    throw RuntimeError("the sweep returned without " + std::to_string(missing) +
-                       " of its points");
-  }
+  const long resumed_count = run.resumed, computed = run.computed;
   const double wall = SecondsSince(start);
   WriteOutputs(staging, points, wall, resumed_count, ctx);
 
@@ -180,11 +176,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   report.units_total = total;
   report.units_computed = computed;
   report.units_resumed = resumed_count;
-  long failed = 0, unconverged = 0;
-  for (const SweepPoint& p : points) {
-    failed += p.ok ? 0 : 1;
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-  }
+  const auto [failed, unconverged] = Tally(points);
   report.ok = failed == 0;
   std::ostringstream msg;
   if (failed == 0) {
@@ -202,13 +194,9 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
 void SweepJob::WriteOutputs(const fs::path& staging,
                             const std::vector<SweepPoint>& points, double wall,
                             long resumed, const RunContext& ctx) const {
-  long failed = 0, unconverged = 0;
+  const auto [failed, unconverged] = Tally(points);
   Json list = Json::array();
-  for (const SweepPoint& p : points) {
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-    failed += p.ok ? 0 : 1;
-    list.push_back(SweepPointResultJson(p, sweep_axes_));
-  }
+  for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, sweep_axes_));
   Json r = Json::object();
   r["job"] = kind();
   r["ok"] = failed == 0;
@@ -292,11 +280,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
   title << "Total stick time over t_a = " << FormatNumber(scenario_.t_a) << " s ("
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
         << " rtol " << FormatNumber(options_.rtol) << ")";
-  long unconverged = 0, failed = 0;
-  for (const SweepPoint& p : points) {
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-    failed += p.ok ? 0 : 1;
-  }
+  const auto [failed, unconverged] = Tally(points);
   std::string data;  // columns: x [y] stick_time ok converged [dx dy]
   if (sweep_axes_.size() == 1) {
     std::vector<const SweepPoint*> sorted;

@@ -58,6 +58,26 @@ TEST(Distributed, OnResultFalseStopsHandingOutItems) {
   EXPECT_LT(delivered, 100);
 }
 
+TEST(Distributed, ASpentBudgetStopsHandingOutItems) {
+  Processes processes;
+  RunBudget budget;
+  WorkItems w = Squares(5000, 2);
+  w.budget = &budget;
+  w.compute = [&budget](long i, HybridSimulator&) {
+    if (i == 10) budget.stop = true;  // as a limit reached during item 10
+    return Square(i);
+  };
+  for (long i = 0; i < 5000; ++i) w.todo.push_back(i);
+  long delivered = 0;
+  w.on_result = [&](long, const Json&) { return ++delivered > 0; };
+  EXPECT_FALSE(RunWorkItems(processes, w));
+  // Items 0 .. 10 were handed out before the stop and come back; so do the
+  // items queued after them (at most four per thread ahead), but far from
+  // all 5000.
+  EXPECT_GE(delivered, 11);
+  EXPECT_LT(delivered, 100);
+}
+
 TEST(Distributed, AFailingItemFailsTheStageNamingIt) {
   Processes processes(nullptr, nullptr);
   WorkItems w = Squares(20, 1);

@@ -20,13 +20,14 @@
 // Messages (mpi_protocol.h) are sent and received by the main threads only.
 // A process waiting for a message sleeps between polls so that idle ranks
 // do not take cores from busy ones on an oversubscribed machine: 50 us after
-// a message, twice as long after each empty poll, up to half the mean time
-// of an item so far clamped to [200 us, 10 ms]. A worker with work queued
-// and no request unanswered wakes when its queue falls to the low-water mark,
-// and every 50 ms to read what rank 0 sent. Rank 0 answers every request for
-// work exactly once: with a batch, or (when none is left) with the end of the
-// stage once every item handed out has come back. Jobs call RunWorkItems in
-// the same order on every rank.
+// a message, twice as long after each empty poll, up to 10 ms until an item
+// has finished, then up to half the mean time of an item so far clamped to
+// [200 us, 10 ms]. A worker with work queued and no request unanswered
+// wakes when its queue falls to the low-water mark (two items per slot), and
+// every 50 ms to read what rank 0 sent. Rank 0 answers every request for
+// work exactly once: with a batch, or (when none is left) with the end of
+// the stage once every item handed out has come back. Jobs call
+// RunWorkItems in the same order on every rank.
 //
 // A rank that dies (kill -9, a node lost) ends the job: mpirun names the
 // rank and stops the others. Rank 0 then says, as its last line, how many

@@ -1,22 +1,20 @@
 #include "sweep_job.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <iomanip>
 #include <map>
 #include <sstream>
 
 #include "bifurcation_output.h"
-#include "distributed.h"
 #include "errors.h"
+#include "executor.h"
 #include "job_common.h"
 #include "journal.h"
 #include "json_libsim.h"
 #include "json_sweep.h"
 #include "output_dir.h"
 #include "plot.h"
-#include "progress.h"
 #include "stickslip/format.h"
 #include "stickslip/sweep.h"
 
@@ -29,6 +27,17 @@ namespace {
 constexpr const char* kPointsFile = "points.jsonl";
 // Changes whenever the meaning of a points.jsonl line changes.
 constexpr const char* kPointsFormat = "stickslip-sweep-points-2";
+
+// The points that failed, and those whose convergence check failed.
+struct Tally {
+  long failed{0}, unconverged{0};
+  explicit Tally(const std::vector<SweepPoint>& points) {
+    for (const SweepPoint& p : points) {
+      failed += p.ok ? 0 : 1;
+      unconverged += p.convergence_checked && !p.converged ? 1 : 0;
+    }
+  }
+};
 
 class SweepJob : public Job {
  public:
@@ -71,7 +80,7 @@ class SweepJob : public Job {
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
-  void Serve(const RunContext& ctx) override { RunWorkItems(*ctx.processes, Work(ctx)); }
+  void Serve(const RunContext& ctx) override { ServeJournaled(ctx, Items(ctx)); }
   std::optional<ThreadSetting> OwnThreads() const override {
     return ThreadSetting{"sweep.threads", spec_.options.threads};
   }
@@ -90,9 +99,8 @@ class SweepJob : public Job {
     return Fingerprint(j.dump());
   }
   Journal::Identity PointsIdentity() const;
-  // The points as work items of a distributed stage: payload = the
-  // points.jsonl record of the point.
-  WorkItems Work(const RunContext& ctx) const;
+  // The points as journaled items: payload = the points.jsonl record.
+  JournaledItems Items(const RunContext& ctx) const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
                     double wall, long resumed, const RunContext& ctx) const;
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
@@ -120,119 +128,47 @@ Journal::Identity SweepJob::PointsIdentity() const {
   return id;
 }
 
-WorkItems SweepJob::Work(const RunContext& ctx) const {
-  WorkItems work;
-  work.noun = "points";
-  work.items = SweepSize(sweep_axes_);
-  work.threads = Threads(ctx);
-  work.label = context_.job_file.string();
-  work.compute = [this](long index, HybridSimulator& simulator) {
-    return SweepPointToJson(
-        RunSweepPoint(scenario_, options_, sweep_axes_, spec_.options, index, simulator));
+JournaledItems SweepJob::Items(const RunContext& ctx) const {
+  JournaledItems items{kind(), limits_, {}};
+  items.work = [this, &ctx](RunBudget* budget) {
+    WorkItems work;
+    work.noun = "points";
+    work.items = SweepSize(sweep_axes_);
+    work.threads = Threads(ctx);
+    work.label = context_.job_file.string();
+    SimulatorOptions options = options_;
+    options.budget = budget;
+    work.compute = [this, options](long index, HybridSimulator& simulator) {
+      return SweepPointToJson(
+          RunSweepPoint(scenario_, options, sweep_axes_, spec_.options, index, simulator));
+    };
+    return work;
   };
-  return work;
+  return items;
 }
 
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long total = SweepSize(sweep_axes_);
-  // Only the journal of an interrupted run of this very job may be reused;
-  // everything else in the staging directory is stale.
-  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    if (entry.path().filename() != kPointsFile &&
-        !OutputDirectory::IsBookkeeping(entry.path())) {
-      fs::remove_all(entry.path());
-    }
-  }
   std::vector<SweepPoint> points(static_cast<size_t>(total));
-  std::vector<char> have(static_cast<size_t>(total), 0);
-  // A record is reused if it is a whole point of this grid position.
-  auto accept = [&](const Journal::Record& r) {
-    SweepPoint p;
-    if (!SweepPointFromJson(r.index, r.payload, &p) ||
-        p.values != SweepValues(sweep_axes_, r.index)) {
-      return false;
-    }
-    points[static_cast<size_t>(r.index)] = std::move(p);
-    have[static_cast<size_t>(r.index)] = 1;
-    return true;
-  };
-  Journal journal(staging / kPointsFile, PointsIdentity());
-  std::vector<long> skip;
-  for (const Journal::Record& r : journal.Open(accept, ctx.err)) skip.push_back(r.index);
-  std::sort(skip.begin(), skip.end());
-  const long resumed_count = static_cast<long>(skip.size());
-
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
-
-  Progress progress(ctx, "sweep", "points", total, resumed_count);
-  long computed = 0;
-  // A failed append stops the sweep: points computed after it would be lost.
-  // So does the job's budget (limits): the points finished until then stay
-  // in the journal, and the next run resumes from them.
-  std::atomic<bool> cancel{false};
-  sweep.cancel = &cancel;
-  BudgetWatch watch(limits_, ctx.stop, &cancel);
-  // Stores and journals a finished point; false once the journal failed.
-  auto record = [&](const SweepPoint& p, const Json& payload) {
-    const bool appended = journal.Append(p.index, payload);
-    points[static_cast<size_t>(p.index)] = p;
-    have[static_cast<size_t>(p.index)] = 1;
-    ++computed;
-    progress.Update(computed, false);
-    return appended;
+  std::string error;
+  if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
+  // A record is reused if it is a whole point of this grid position.
+  auto accept = [&](const Journal::Record& r) {
+    SweepPoint& p = points[static_cast<size_t>(r.index)];
+    return SweepPointFromJson(r.index, r.payload, &p) &&
+           p.values == SweepValues(sweep_axes_, r.index);
   };
-  if (IsDistributed(ctx)) {
-    // The budget (limits) is not applied across processes: each worker's
-    // runs keep the job's solver limits, and a killed job resumes.
-    std::string error;
-    if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
-    WorkItems work = Work(ctx);
-    for (long i = 0; i < total; ++i) {
-      if (!have[static_cast<size_t>(i)]) work.todo.push_back(i);
-    }
-    work.on_result = [&](long index, const Json& payload) {
-      SweepPoint p;
-      if (!SweepPointFromJson(index, payload, &p)) {
-        throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
-      }
-      return record(p, payload);
-    };
-    work.journal = journal.path();
-    if (!ctx.quiet) work.stats = ctx.err;
-    RunWorkItems(*ctx.processes, work);
-  } else {
-    SimulatorOptions options = options_;
-    options.budget = watch.budget();
-    // Serialised by RunSweep. Nothing may throw out of it (it may run inside
-    // a parallel region), so failures are recorded and raised afterwards.
-    auto on_point = [&](const SweepPoint& p) {
-      if (p.index < 0 || p.index >= total) return;
-      // A point that may have been stopped by the budget is not a result.
-      if (watch.exhausted() && !p.ok) return;
-      if (!record(p, SweepPointToJson(p))) cancel = true;
-    };
-    std::string error;
-    const bool swept = RunSweep(scenario_, options, sweep_axes_, sweep, skip, on_point, &error);
-    if (watch.exhausted() && !journal.failed() &&
-        std::count(have.begin(), have.end(), 0) > 0) {
-      journal.Close();
-      progress.Update(computed, true);
-      throw RuntimeError("stopped: " + watch.Reason() + " after " +
-                         std::to_string(resumed_count + computed) + " of " +
-                         std::to_string(total) + " points");
-    }
-    // Cancelled by the budget after the last point finished: a whole result.
-    if (!swept && !journal.failed() && !watch.exhausted()) throw InputError(error);
-  }
-  journal.Close();  // throws if a point could not be recorded
-  progress.Update(computed, true);
-  const long missing = static_cast<long>(std::count(have.begin(), have.end(), 0));
-  if (missing > 0) {
-    throw RuntimeError("the sweep returned without " + std::to_string(missing) +
-                       " of its points");
-  }
+  const JournaledRun run = RunJournaled(
+      ctx, Items(ctx), staging / kPointsFile, PointsIdentity(), accept,
+      [&](long index, const Json& payload) {
+        if (!SweepPointFromJson(index, payload, &points[static_cast<size_t>(index)])) {
+          throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
+        }
+      });
+  const long resumed_count = run.resumed, computed = run.computed;
   const double wall = SecondsSince(start);
   WriteOutputs(staging, points, wall, resumed_count, ctx);
 
@@ -240,11 +176,7 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   report.units_total = total;
   report.units_computed = computed;
   report.units_resumed = resumed_count;
-  long failed = 0, unconverged = 0;
-  for (const SweepPoint& p : points) {
-    failed += p.ok ? 0 : 1;
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-  }
+  const auto [failed, unconverged] = Tally(points);
   report.ok = failed == 0;
   std::ostringstream msg;
   if (failed == 0) {
@@ -262,13 +194,9 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
 void SweepJob::WriteOutputs(const fs::path& staging,
                             const std::vector<SweepPoint>& points, double wall,
                             long resumed, const RunContext& ctx) const {
-  long failed = 0, unconverged = 0;
+  const auto [failed, unconverged] = Tally(points);
   Json list = Json::array();
-  for (const SweepPoint& p : points) {
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-    failed += p.ok ? 0 : 1;
-    list.push_back(SweepPointResultJson(p, sweep_axes_));
-  }
+  for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, sweep_axes_));
   Json r = Json::object();
   r["job"] = kind();
   r["ok"] = failed == 0;
@@ -352,11 +280,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
   title << "Total stick time over t_a = " << FormatNumber(scenario_.t_a) << " s ("
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
         << " rtol " << FormatNumber(options_.rtol) << ")";
-  long unconverged = 0, failed = 0;
-  for (const SweepPoint& p : points) {
-    unconverged += p.convergence_checked && !p.converged ? 1 : 0;
-    failed += p.ok ? 0 : 1;
-  }
+  const auto [failed, unconverged] = Tally(points);
   std::string data;  // columns: x [y] stick_time ok converged [dx dy]
   if (sweep_axes_.size() == 1) {
     std::vector<const SweepPoint*> sorted;

@@ -1,4 +1,4 @@
-// The stage loop of cli/distributed.h on a single process (no MPI launcher):
+// The stage loop of cli/executor.h on a single process (no MPI launcher):
 // the same queue, batches and delivery that rank 0 runs under mpirun, here
 // with its own compute threads only. Under mpirun the tests in mpi_test.cc
 // add the messages. Also: the lossless payloads of distributed_search.h.
@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "distributed.h"
+#include "executor.h"
 #include "distributed_search.h"
 #include "errors.h"
 
@@ -55,6 +55,26 @@ TEST(Distributed, OnResultFalseStopsHandingOutItems) {
   // Items already queued still come back (at most four per thread were
   // handed out ahead), but far from all 5000.
   EXPECT_GE(delivered, 5);
+  EXPECT_LT(delivered, 100);
+}
+
+TEST(Distributed, ASpentBudgetStopsHandingOutItems) {
+  Processes processes;
+  RunBudget budget;
+  WorkItems w = Squares(5000, 2);
+  w.budget = &budget;
+  w.compute = [&budget](long i, HybridSimulator&) {
+    if (i == 10) budget.stop = true;  // as a limit reached during item 10
+    return Square(i);
+  };
+  for (long i = 0; i < 5000; ++i) w.todo.push_back(i);
+  long delivered = 0;
+  w.on_result = [&](long, const Json&) { return ++delivered > 0; };
+  EXPECT_FALSE(RunWorkItems(processes, w));
+  // Items 0 .. 10 were handed out before the stop and come back; so do the
+  // items queued after them (at most four per thread ahead), but far from
+  // all 5000.
+  EXPECT_GE(delivered, 11);
   EXPECT_LT(delivered, 100);
 }
 

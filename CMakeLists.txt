@@ -43,7 +43,7 @@ find_package(Eigen3 CONFIG REQUIRED)
 # dependency of libceres-dev).
 find_package(glog CONFIG REQUIRED)
 # MPI (Open MPI: libopenmpi-dev, openmpi-bin), optional: the CLI's
-# distributed runs (cli/distributed.cc), nothing else. MPI implementations
+# distributed runs (cli/mpi_transport.cc), nothing else. MPI implementations
 # ship no CMake CONFIG package, so this is CMake's own FindMPI module, which
 # asks the mpicxx wrapper for flags. Without it (or with STICKSLIP_MPI OFF)
 # the same sources build a stickslip that runs on one process.

@@ -232,6 +232,11 @@ Json KindSchema(const std::string& kind) {
   return Obj(p, required);
 }
 
+// A bound or default as written in the tables: integers in full.
+std::string NumberText(const Json& x) {
+  return x.is_number_integer() ? x.dump() : FormatNumber(x.get<double>());
+}
+
 // "number >= 0", "integer in [1, 10]", "\"a\" | \"b\"", "object", ...
 std::string TypeText(const Json& s) {
   std::ostringstream os;
@@ -249,12 +254,12 @@ std::string TypeText(const Json& s) {
   os << s.value("type", "any");
   for (const auto& [key, op] : {std::pair<const char*, const char*>{"minimum", " ≥ "},
                                 {"exclusiveMinimum", " > "}}) {
-    if (s.contains(key)) os << op << FormatNumber(s[key].get<double>());
+    if (s.contains(key)) os << op << NumberText(s[key]);
   }
   for (const auto& [key, op] : {std::pair<const char*, const char*>{"maximum", " ≤ "},
                                 {"exclusiveMaximum", " < "}}) {
     if (s.contains(key)) os << (s.contains("minimum") || s.contains("exclusiveMinimum") ? "," : "") << op
-                           << FormatNumber(s[key].get<double>());
+                           << NumberText(s[key]);
   }
   return os.str();
 }
@@ -262,7 +267,7 @@ std::string TypeText(const Json& s) {
 std::string DefaultText(const Json& s) {
   if (!s.contains("default")) return "—";
   const Json& d = s["default"];
-  if (d.is_number()) return FormatNumber(d.get<double>());
+  if (d.is_number()) return NumberText(d);
   if (d.is_object()) return "{…}";
   return "`" + d.dump() + "`";
 }

@@ -52,9 +52,8 @@ FieldTable<SimulateOutput> SimulateOutputTable() {
 // the rows stay below kMaxOutputRows.
 constexpr long kEveryStepMaxSteps = static_cast<long>(kMaxOutputRows / 4);
 // An energy ledger that misses more than this fraction of the input energy
-// means the numbers are not to be trusted: a warning. Measured on the
-// paper's 2 s run: 3e-11 at the default tolerances, 3e-8 with the paper's
-// ode45 settings; 4.9 at rtol = atol = 1e-2, 10 with l = 1e50 H.
+// means the numbers are not to be trusted: a warning (docs/accuracy.md,
+// "The energy ledger's warning threshold").
 constexpr double kMeaninglessResidual = 1e-2;
 
 class SimulateJob : public Job {

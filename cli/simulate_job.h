@@ -33,8 +33,8 @@ struct SimulateOutcome {
 };
 
 // What a program may leave out of a simulate job's recording. Recording
-// never changes a run's steps or numbers (hybrid_simulator.h); the ledger
-// costs 30-50% of a run.
+// never changes a run's steps or numbers (hybrid_simulator.h); the ledger's
+// cost is in docs/performance.md.
 struct SimulateRecording {
   bool energy{true};      // the energy ledger (result.json "energy")
   bool trajectory{true};  // the samples of output.sample_interval / every_step

@@ -25,8 +25,23 @@ constexpr const char* kSamplesFile = "samples.jsonl";
 // Changes whenever the meaning of a samples.jsonl line changes.
 constexpr const char* kSamplesFormat = "stickslip-ensemble-samples-1";
 
-const std::vector<double> kDefaultQuantiles = {0.01, 0.05, 0.1, 0.25, 0.5,
-                                               0.75, 0.9,  0.95, 0.99};
+FieldTable<EnsembleOutputOptions> EnsembleOutputTable() {
+  using O = EnsembleOutputOptions;
+  Field<O> quantiles = Numbers("quantiles", &O::quantiles, "", "the probabilities of the quantiles in result.json");
+  quantiles.schema["items"] = Json{{"type", "number"}, {"minimum", 0}, {"maximum", 1}};
+  quantiles.read = [read = quantiles.read, k = quantiles.key](JsonObject& o, O* out) {
+    read(o, out);
+    for (size_t i = 0; i < out->quantiles.size(); ++i) {
+      const double q = out->quantiles[i];
+      if (!(q >= 0.0 && q <= 1.0)) {
+        throw InputError(o.FieldName(k) + "[" + std::to_string(i) + "] = " + FormatNumber(q) +
+                         ": must be in [0, 1]");
+      }
+    }
+  };
+  return {Bool("plot", &O::plot, "draw the plots"), Bool("episodes", &O::episodes_csv, "write episodes.csv"),
+          quantiles};
+}
 
 class EnsembleJob : public Job {
  public:
@@ -69,9 +84,7 @@ class EnsembleJob : public Job {
     Json j = ResolvedBase(kind(), context_.description, problem_.base,
                           /*resolve_defaults=*/false, problem_.solver);
     j["ensemble"] = EnsembleToJson(problem_, Threads(ctx));
-    j["output"] = Json{{"plot", output_.plot},
-                       {"episodes", output_.episodes_csv},
-                       {"quantiles", output_.quantiles}};
+    j["output"] = FieldsToJson(EnsembleOutputTable(), output_);
     if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
@@ -187,21 +200,7 @@ Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
 
 EnsembleOutputOptions ReadOutput(JsonObject& top) {
   EnsembleOutputOptions out;
-  out.quantiles = kDefaultQuantiles;
-  if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    o->ReadBool("plot", &out.plot);
-    o->ReadBool("episodes", &out.episodes_csv);
-    if (o->ReadNumberArray("quantiles", &out.quantiles)) {
-      for (size_t i = 0; i < out.quantiles.size(); ++i) {
-        const double q = out.quantiles[i];
-        if (!(q >= 0.0 && q <= 1.0)) {
-          throw InputError(o->FieldName("quantiles") + "[" + std::to_string(i) +
-                           "] = " + FormatNumber(q) + ": must be in [0, 1]");
-        }
-      }
-    }
-    o->CheckNoUnknownKeys();
-  }
+  ReadObjectFields(top, "output", EnsembleOutputTable(), &out);
   return out;
 }
 
@@ -225,6 +224,8 @@ std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
 }
 
 }  // namespace
+
+Json EnsembleOutputSchema() { return SchemaOf(EnsembleOutputTable()); }
 
 JobKind EnsembleJobKind() {
   return {"ensemble", "statistics of the stick time when inputs are random (MC, QMC)",

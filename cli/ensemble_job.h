@@ -14,6 +14,8 @@
 namespace stickslip::cli {
 
 JobKind EnsembleJobKind();
+// The JSON Schema of an ensemble job's "output" object.
+Json EnsembleOutputSchema();
 
 }  // namespace stickslip::cli
 

@@ -29,7 +29,8 @@
 namespace stickslip::cli {
 
 struct EnsembleOutputOptions {
-  std::vector<double> quantiles;  // probabilities in [0, 1]
+  std::vector<double> quantiles{0.01, 0.05, 0.1, 0.25, 0.5,
+                                0.75, 0.9,  0.95, 0.99};  // probabilities in [0, 1]
   bool plot{true};                // stick_time.png, convergence.png, episodes.png
   bool episodes_csv{true};        // episodes.csv (one row per stick episode)
 };

@@ -70,6 +70,7 @@ struct Field {
   bool no_schema_default{false};
   Range range;       // of a number (documentation; Enforced checks it)
   std::string unit;  // of a number, "" = none
+  bool required{false};  // listed in the schema's "required" (Required)
 };
 
 template <typename T>
@@ -190,6 +191,26 @@ Field<T> Choice(std::string key, E T::*m, std::initializer_list<E> values, NameO
 template <typename T, typename S>
 Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string& doc);
 
+// A nested object given to `read` when present (its unknown keys are errors
+// afterwards), written as value(t), left out when that is null.
+template <typename T>
+Field<T> Nested(std::string key, Json schema, const std::string& doc,
+                std::function<void(JsonObject&, T*)> read, std::function<Json(const T&)> value) {
+  schema["description"] = doc;
+  const std::string k = key;
+  return {std::move(key), std::move(schema),
+          [k, read](JsonObject& o, T* t) {
+            if (std::optional<JsonObject> sub = o.ReadObject(k)) {
+              read(*sub, t);
+              sub->CheckNoUnknownKeys();
+            }
+          },
+          [k, value](const T& t, Json* out) {
+            Json v = value(t);
+            if (!v.is_null()) (*out)[k] = std::move(v);
+          }};
+}
+
 // Anything else: the schema, the reader and the writer given.
 template <typename T>
 Field<T> Custom(std::string key, Json schema, const std::string& doc,
@@ -207,7 +228,7 @@ Field<T> Lift(S T::*m, Field<S> f) {
   auto write = f.write;
   return {f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
           [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default, f.no_schema_default,
-          f.range, f.unit};
+          f.range, f.unit, f.required};
 }
 
 template <typename T>
@@ -216,12 +237,29 @@ Field<T> OmitDefault(Field<T> f) {
   return f;
 }
 
+// The field `f`, which must be present: "field "k" is required (<hint>)",
+// after any unknown key of the object (a misspelt key is reported as such).
+template <typename T>
+Field<T> Required(Field<T> f, const std::string& hint) {
+  f.read = [read = f.read, k = f.key, hint](JsonObject& o, T* t) {
+    if (!o.Has(k)) {
+      o.CheckNoUnknownKeys();
+      throw InputError("field \"" + o.FieldName(k) + "\" is required (" + hint + ")");
+    }
+    read(o, t);
+  };
+  f.required = f.no_schema_default = true;
+  return f;
+}
+
 // ---- Using a table ----------------------------------------------------------
 
-// Reads every key of `table` present in `o` into *t, in table order. Does
-// not check for unknown keys (the owner of `o` may read more).
+// Reads every key of `table` present in `o` into *t, in table order, once
+// all of them are marked known. Does not check for unknown keys (the owner
+// of `o` may read more).
 template <typename T>
 void ReadFields(JsonObject& o, const FieldTable<T>& table, T* t) {
+  for (const Field<T>& f : table) o.Has(f.key);
   for (const Field<T>& f : table) f.read(o, t);
 }
 
@@ -240,6 +278,19 @@ void WriteFields(const FieldTable<T>& table, const T& t, Json* out) {
   }
 }
 
+// Reads the object `key` of `o`, when present, into *t by `table`; its
+// unknown keys are errors. The object read, or nullopt when absent.
+template <typename T>
+std::optional<JsonObject> ReadObjectFields(JsonObject& o, const std::string& key,
+                                           const FieldTable<T>& table, T* t) {
+  std::optional<JsonObject> sub = o.ReadObject(key);
+  if (sub) {
+    ReadFields(*sub, table, t);
+    sub->CheckNoUnknownKeys();
+  }
+  return sub;
+}
+
 template <typename T>
 Json FieldsToJson(const FieldTable<T>& table, const T& t) {
   Json j = Json::object();
@@ -249,11 +300,12 @@ Json FieldsToJson(const FieldTable<T>& table, const T& t) {
 
 // The JSON Schema of an object with the keys of `table`: "properties" each
 // with "default" (the value of `defaults`, when written),
-// "additionalProperties": false.
+// "additionalProperties": false, "required" (when any is).
 template <typename T>
 Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
   Json props = Json::object();
   Json d = Json::object();
+  std::vector<std::string> required;
   WriteFields(table, defaults, &d);
   for (const Field<T>& f : table) {
     Json s = f.schema;
@@ -261,23 +313,19 @@ Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
       s["default"] = d[f.key];
     }
     props[f.key] = s;
+    if (f.required) required.push_back(f.key);
   }
-  return Json{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};
+  Json schema{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};
+  if (!required.empty()) schema["required"] = required;
+  return schema;
 }
 
 template <typename T, typename S>
 Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string& doc) {
-  Json s = SchemaOf(table);
-  s["description"] = doc;
-  const std::string k = key;
-  return {std::move(key), s,
-          [k, m, table](JsonObject& o, T* t) {
-            if (std::optional<JsonObject> sub = o.ReadObject(k)) {
-              ReadFields(*sub, table, &(t->*m));
-              sub->CheckNoUnknownKeys();
-            }
-          },
-          [k, m, table](const T& t, Json* out) { (*out)[k] = FieldsToJson(table, t.*m); }};
+  return Nested<T>(
+      std::move(key), SchemaOf(table), doc,
+      [m, table](JsonObject& sub, T* t) { ReadFields(sub, table, &(t->*m)); },
+      [m, table](const T& t) { return FieldsToJson(table, t.*m); });
 }
 
 }  // namespace stickslip::cli

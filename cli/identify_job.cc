@@ -71,7 +71,7 @@ class IdentifyJob : public Job {
     o.threads = Threads(ctx);
     j["fit"] = FitOptionsToJson(o);
     if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
-    j["output"] = Json{{"plot", plot_}};
+    j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
     if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
@@ -332,11 +332,8 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   std::vector<identify::Candidate> candidates;
   FitOptions options = ReadFitOptions(top, base, &candidates);
   options.simulator = solver;
-  bool plot = true;
-  if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    o->ReadBool("plot", &plot);
-    o->CheckNoUnknownKeys();
-  }
+  PlotOutput output;
+  ReadObjectFields(top, "output", PlotOutputTable(), &output);
   const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
@@ -404,7 +401,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                      e.resolved_path.string());
   }
   return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
-                                       std::move(options), std::move(candidates), plot,
+                                       std::move(options), std::move(candidates), output.plot,
                                        limits);
 }
 

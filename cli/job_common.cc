@@ -84,12 +84,11 @@ FieldTable<JobLimits> LimitsTable() {
   return {wall, steps};
 }
 
+FieldTable<PlotOutput> PlotOutputTable() { return {Bool("plot", &PlotOutput::plot, "draw the plots")}; }
+
 JobLimits ReadLimits(JsonObject& top) {
   JobLimits limits;
-  if (std::optional<JsonObject> o = top.ReadObject("limits")) {
-    ReadFields(*o, LimitsTable(), &limits);
-    o->CheckNoUnknownKeys();
-  }
+  ReadObjectFields(top, "limits", LimitsTable(), &limits);
   return limits;
 }
 

@@ -49,6 +49,12 @@ JobLimits ReadLimits(JsonObject& top);
 // The resolved "limits" object (only the keys that are set).
 Json LimitsToJson(const JobLimits& limits);
 
+// The "output" object of sweep and identify jobs.
+struct PlotOutput {
+  bool plot{true};
+};
+FieldTable<PlotOutput> PlotOutputTable();
+
 // Enforces JobLimits on the simulations that use budget() (set it as
 // SimulatorOptions::budget of every run of the job): the run whose steps
 // bring the job's total to limits.max_steps sets the budget's stop flag; a

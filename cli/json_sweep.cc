@@ -44,17 +44,37 @@ void CheckValue(const Scenario& base, const std::string& name, double value,
   }
 }
 
+// The keys of a sweep axis: a parameter, and its values or a range.
+struct AxisKeys {
+  std::string parameter;
+  double start{std::nan("")}, stop{std::nan("")}, step{std::nan("")};
+  std::vector<double> values;
+};
+
+FieldTable<AxisKeys> AxisTable() {
+  using A = AxisKeys;
+  Field<A> values = Numbers("values", &A::values, "", "the values swept, in order (instead of a range)");
+  values.schema["minItems"] = 1;
+  values.write = [write = values.write](const A& a, Json* j) {
+    if (!a.values.empty()) write(a, j);
+  };
+  return {Required(String("parameter", &A::parameter, "the swept scalar name"),
+                   "the name of the swept parameter"),
+          FiniteNumber("start", &A::start, "", Range{}, "first value of the range"),
+          FiniteNumber("stop", &A::stop, "", Range{}, "last value, >= start"),
+          FiniteNumber("step", &A::step, "", Gt(0), "the range's step"), values};
+}
+
+// An axis has its "values" or a range.
+Json ValuesOrRange() {
+  return Json::array({Json{{"required", {"values"}}}, Json{{"required", {"start", "stop", "step"}}}});
+}
+
 SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
-  SweepAxisSpec a;
-  std::string name;
-  // Keys nobody asked for yet (the range or list keys) are marked first, so
-  // a misspelt key is reported as such, not as a missing one.
-  for (const char* key : {"start", "stop", "step", "values"}) o.Has(key);
-  if (!o.ReadString("parameter", &name)) {
-    o.CheckNoUnknownKeys();
-    throw InputError("field \"" + o.FieldName("parameter") +
-                     "\" is required (the name of the swept parameter)");
-  }
+  const FieldTable<AxisKeys> table = AxisTable();
+  AxisKeys k;
+  ReadFields(o, table, &k);
+  const std::string& name = k.parameter;
   const std::vector<std::string> names = base.ScalarNames();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     const bool replaced =
@@ -66,8 +86,8 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                                      std::to_string(base.model.friction_field.segments()) + "\")"
                                : SuggestionSuffix(name, names)));
   }
+  SweepAxisSpec a;
   a.axis.name = name;
-  a.spec = Json{{"parameter", name}};
   const bool has_range = o.Has("start") || o.Has("stop") || o.Has("step");
   const bool has_values = o.Has("values");
   if (has_range && has_values) {
@@ -75,7 +95,7 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                      o.FieldName("start") + "\"/\"stop\"/\"step\", not both");
   }
   if (has_values) {
-    o.ReadNumberArray("values", &a.axis.values);
+    a.axis.values = k.values;
     if (a.axis.values.empty()) {
       throw InputError("field \"" + o.FieldName("values") +
                        "\" is empty: nothing to sweep");
@@ -88,9 +108,7 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
       CheckValue(base, name, a.axis.values[i],
                  o.FieldName("values") + "[" + std::to_string(i) + "]");
     }
-    a.spec["values"] = a.axis.values;
   } else {
-    double start = 0.0, stop = 0.0, step = 0.0;
     for (const char* key : {"start", "stop", "step"}) {
       if (!o.Has(key)) {
         o.CheckNoUnknownKeys();
@@ -98,9 +116,7 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                          "needs start, stop and step; or give \"values\")");
       }
     }
-    o.ReadNumber("start", &start);
-    o.ReadNumber("stop", &stop);
-    o.ReadNumber("step", &step);
+    const double start = k.start, stop = k.stop, step = k.step;
     if (!(step > 0.0)) {
       throw InputError(o.FieldName("step") + " = " + FormatNumber(step) +
                        ": must be > 0 (empty sweep range)");
@@ -126,10 +142,8 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     // Validity bounds are intervals, so the two ends decide.
     CheckValue(base, name, a.axis.values.front(), o.FieldName("start"));
     CheckValue(base, name, a.axis.values.back(), o.FieldName("stop"));
-    a.spec["start"] = start;
-    a.spec["stop"] = stop;
-    a.spec["step"] = step;
   }
+  a.spec = FieldsToJson(table, k);
   return a;
 }
 
@@ -196,8 +210,6 @@ void CheckPoincareRows(const SweepSpec& spec, const Scenario& base) {
   }
 }
 
-}  // namespace
-
 FieldTable<SweepOptions> SweepTable(const Scenario& base) {
   using O = SweepOptions;
   using S = SensitivityOptions;
@@ -228,6 +240,22 @@ FieldTable<SweepOptions> SweepTable(const Scenario& base) {
                     })};
 }
 
+}  // namespace
+
+Json SweepSchema() {
+  Json axis = SchemaOf(AxisTable());
+  axis["oneOf"] = ValuesOrRange();
+  Json s = SchemaOf(SweepTable(Scenario{}));
+  Json props = axis["properties"];
+  props["grid"] = Json{{"type", "array"}, {"minItems", 2}, {"maxItems", 2}, {"items", axis},
+                       {"description", "two axes of different parameters: every pair of their values"}};
+  for (const auto& [key, value] : s["properties"].items()) props[key] = value;
+  s["properties"] = props;
+  s["oneOf"] = Json::array({Json{{"required", {"grid"}}},
+                            Json{{"required", {"parameter"}}, {"oneOf", ValuesOrRange()}}});
+  return s;
+}
+
 std::vector<SweepAxis> SweepSpec::Axes() const {
   std::vector<SweepAxis> axes;
   for (const SweepAxisSpec& a : this->axes) axes.push_back(a.axis);
@@ -242,10 +270,9 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   for (const Field<SweepOptions>& f : table) s.Has(f.key);
   std::vector<SweepAxisSpec>& axes = spec.axes;
   if (const Json* grid = s.Get("grid")) {
-    for (const char* key : {"parameter", "start", "stop", "step", "values"}) {
-      if (s.Has(key)) {
-        throw InputError("give either \"sweep.grid\" or \"sweep." +
-                         std::string(key) + "\", not both");
+    for (const Field<AxisKeys>& f : AxisTable()) {
+      if (s.Has(f.key)) {
+        throw InputError("give either \"sweep.grid\" or \"sweep." + f.key + "\", not both");
       }
     }
     if (!grid->is_array()) s.TypeError("grid", "an array of two axis objects");

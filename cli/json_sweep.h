@@ -39,8 +39,8 @@ struct SweepSpec {
 // at most kMaxSweepPoints (input_limits.h) points in all, a grid's axes
 // multiplied. Checks for unknown keys. Throws InputError.
 SweepSpec ReadSweep(JsonObject& s, const Scenario& base);
-// The sweep's own keys (besides its axes); "poincare" is read against `base`.
-FieldTable<SweepOptions> SweepTable(const Scenario& base);
+// The JSON Schema of the "sweep" object.
+Json SweepSchema();
 
 // The resolved "sweep" object: the axis (or "grid"), then threads (as
 // used), check_convergence, convergence_threshold, tight_factor.

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "errors.h"
+#include "fields.h"
 #include "input_limits.h"
 #include "stickslip/format.h"
 #include "suggest.h"
@@ -26,7 +27,7 @@ std::vector<std::string> KindKeys(uq::DistributionKind kind) {
   return {};
 }
 
-double* Field(uq::Distribution* d, const std::string& key) {
+double* KeyValue(uq::Distribution* d, const std::string& key) {
   if (key == "lower") return &d->lower;
   if (key == "upper") return &d->upper;
   if (key == "mean") return &d->mean;
@@ -71,44 +72,119 @@ void CheckDrawsSupported(const uq::Distribution& d, const std::string& where) {
   }
 }
 
-// "friction_field": {"rate": .., "mu": {..}, "mu_static": {..}, "x_range": [lo, hi]}.
-uq::RandomFrictionField ReadRandomField(JsonObject& o) {
-  uq::RandomFrictionField f;
-  f.active = true;
-  for (const char* key : {"mu", "mu_static", "x_range"}) o.Has(key);
-  if (!o.ReadNumber("rate", &f.rate)) {
-    o.CheckNoUnknownKeys();
-    throw InputError("field \"" + o.FieldName("rate") +
-                     "\" is required (breakpoints per metre of rail, e.g. 100)");
-  }
-  std::optional<JsonObject> mu = o.ReadObject("mu");
-  if (!mu) {
-    throw InputError("field \"" + o.FieldName("mu") +
-                     "\" is required (the distribution of each segment's mu)");
-  }
-  f.mu = ReadDistribution(*mu);
-  if (std::optional<JsonObject> ms = o.ReadObject("mu_static")) {
-    f.has_mu_static = true;
-    f.mu_static = ReadDistribution(*ms);
-  }
-  std::vector<double> range;
-  if (o.ReadNumberArray("x_range", &range)) {
-    if (range.size() != 2) {
-      throw InputError(o.FieldName("x_range") + " has " + std::to_string(range.size()) +
-                       " values: must be [from, to] [m]");
-    }
-    f.from = range[0];
-    f.to = range[1];
-  }
-  o.CheckNoUnknownKeys();
+FieldTable<uq::RandomFrictionField> RandomFieldTable() {
+  using F = uq::RandomFrictionField;
+  const std::string x_range = "x_range";
+  return {Required(Number("rate", &F::rate, "1/m", Ge(0), "breakpoints per metre of rail; 0: one segment"),
+                   "breakpoints per metre of rail, e.g. 100"),
+          Required(Nested<F>("mu", DistributionSchema(), "the distribution of each segment's kinetic coefficient",
+                             [](JsonObject& o, F* f) { f->mu = ReadDistribution(o); },
+                             [](const F& f) { return DistributionToJson(f.mu); }),
+                   "the distribution of each segment's mu"),
+          Nested<F>("mu_static", DistributionSchema(),
+                    "the distribution of each segment's static coefficient (default: its mu)",
+                    [](JsonObject& o, F* f) {
+                      f->has_mu_static = true;
+                      f->mu_static = ReadDistribution(o);
+                    },
+                    [](const F& f) { return f.has_mu_static ? DistributionToJson(f.mu_static) : Json(); }),
+          Custom<F>(x_range,
+                    Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}},
+                    "the span [from, to] of the breakpoints [m], inside [-d, d] (default: the whole rail)",
+                    [x_range](JsonObject& o, F* f) {
+                      std::vector<double> range;
+                      if (!o.ReadNumberArray(x_range, &range)) return;
+                      if (range.size() != 2) {
+                        throw InputError(o.FieldName(x_range) + " has " + std::to_string(range.size()) +
+                                         " values: must be [from, to] [m]");
+                      }
+                      f->from = range[0];
+                      f->to = range[1];
+                    },
+                    [x_range](const F& f, Json* j) {
+                      if (!std::isnan(f.from)) (*j)[x_range] = Json::array({f.from, f.to});
+                    })};
+}
+
+// The keys of an "ensemble" object: the problem and the threads.
+struct EnsembleKeys : uq::EnsembleProblem {
+  int threads{0};
+};
+
+bool IsQmc(const EnsembleKeys& k) { return k.design.method == uq::SamplingMethod::kQuasiMonteCarlo; }
+
+// The key `f` of qmc only: written under qmc only, refused under mc
+// ("<key> = <value>: only for "method": "qmc"<why>").
+Field<EnsembleKeys> QmcOnly(Field<EnsembleKeys> f, const std::string& why) {
+  f.read = [f, why](JsonObject& o, EnsembleKeys* k) {
+    f.read(o, k);
+    if (o.Get(f.key) == nullptr || IsQmc(*k)) return;
+    Json j = Json::object();
+    f.write(*k, &j);
+    throw InputError(o.FieldName(f.key) + " = " + j[f.key].dump() + ": only for \"method\": \"qmc\"" + why);
+  };
+  f.write = [write = f.write](const EnsembleKeys& k, Json* j) {
+    if (IsQmc(k)) write(k, j);
+  };
   return f;
 }
 
-Json RandomFieldToJson(const uq::RandomFrictionField& f) {
-  Json j = Json{{"rate", f.rate}, {"mu", DistributionToJson(f.mu)}};
-  if (f.has_mu_static) j["mu_static"] = DistributionToJson(f.mu_static);
-  if (!std::isnan(f.from)) j["x_range"] = Json::array({f.from, f.to});
-  return j;
+FieldTable<EnsembleKeys> EnsembleTable() {
+  using K = EnsembleKeys;
+  using D = uq::EnsembleDesign;
+  auto design = [](Field<D> f) { return Lift<K, D>(&K::design, std::move(f)); };
+  Field<K> replicates = QmcOnly(
+      design(Integer("replicates", &D::replicates, 1, 100000,
+                     "independently randomised replicates, N a multiple of them (default 16)")),
+      " (Monte Carlo error bars need no replicates)");
+  replicates.read = [read = replicates.read](JsonObject& o, K* k) {
+    k->design.replicates = IsQmc(*k) ? 16 : 1;
+    read(o, k);
+  };
+  replicates.no_schema_default = true;
+  return {Required(design(Integer("samples", &D::samples, 1, kMaxEnsembleSamples, "the number of simulations N")),
+                   "the number of simulations, e.g. 10000"),
+          design(Integer("seed", &D::seed, 0, 9007199254740992L,  // integers JSON holds exactly
+                         "the same seed draws the same inputs")),
+          design(Choice("method", &D::method, {uq::SamplingMethod::kMonteCarlo, uq::SamplingMethod::kQuasiMonteCarlo},
+                        uq::SamplingMethodName, "Monte Carlo or randomised quasi-Monte Carlo")),
+          QmcOnly(design(Choice("sequence", &D::sequence, {uq::QmcSequence::kSobol, uq::QmcSequence::kHalton},
+                                uq::QmcSequenceName, "the low-discrepancy sequence of qmc (default \"sobol\")")),
+                  ""),
+          replicates,
+          Integer("threads", &K::threads, 0, 4096, "worker threads, 0 = all cores (`--threads` overrides)"),
+          Nested<K>("parameters", Json{{"type", "object"}, {"additionalProperties", DistributionSchema()}},
+                    "the random scalars: name -> distribution",
+                    [](JsonObject& params, K* k) {
+                      const std::vector<std::string> names = k->base.ScalarNames();
+                      for (const std::string& name : params.Keys()) {
+                        if (std::find(names.begin(), names.end(), name) == names.end()) {
+                          throw InputError(params.FieldName(name) + ": \"" + name +
+                                           "\" is not a scalar parameter of this scenario" +
+                                           SuggestionSuffix(name, names));
+                        }
+                        std::optional<JsonObject> o = params.ReadObject(name);
+                        k->parameters.push_back({name, ReadDistribution(*o)});
+                      }
+                    },
+                    [](const K& k) {
+                      Json params = Json::object();
+                      for (const uq::RandomParameter& r : k.parameters) {
+                        params[r.name] = DistributionToJson(r.distribution);
+                      }
+                      return params;
+                    }),
+          Nested<K>("friction_field", SchemaOf(RandomFieldTable()),
+                    "a random friction field: segments between random breakpoints, each with random "
+                    "coefficients",
+                    [](JsonObject& o, K* k) {
+                      k->friction_field.active = true;
+                      ReadFields(o, RandomFieldTable(), &k->friction_field);
+                    },
+                    [](const K& k) {
+                      return k.friction_field.active ? FieldsToJson(RandomFieldTable(), k.friction_field)
+                                                     : Json();
+                    })};
 }
 
 }  // namespace
@@ -137,7 +213,7 @@ uq::Distribution ReadDistribution(JsonObject& o) {
   }
   uq::ParseDistributionKind(name, &d.kind);
   for (const std::string& key : KindKeys(d.kind)) {
-    if (!o.ReadNumber(key, Field(&d, key))) {
+    if (!o.ReadNumber(key, KeyValue(&d, key))) {
       o.CheckNoUnknownKeys();  // a misspelt key is reported as such
       throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
                        " distribution (its keys: " + QuotedList(KindKeys(d.kind)) + ")");
@@ -153,84 +229,28 @@ uq::Distribution ReadDistribution(JsonObject& o) {
 Json DistributionToJson(const uq::Distribution& d) {
   uq::Distribution copy = d;
   Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
-  for (const std::string& key : KindKeys(d.kind)) j[key] = *Field(&copy, key);
+  for (const std::string& key : KindKeys(d.kind)) j[key] = *KeyValue(&copy, key);
   return j;
 }
 
 uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
                                  const SimulatorOptions& solver, int* threads) {
-  uq::EnsembleProblem p;
-  p.base = base;
-  p.solver = solver;
-  uq::EnsembleDesign& d = p.design;
-  for (const char* key :
-       {"seed", "method", "sequence", "replicates", "threads", "parameters", "friction_field"}) {
-    e.Has(key);
-  }
-  if (!e.ReadInteger("samples", &d.samples, 1, kMaxEnsembleSamples)) {
-    e.CheckNoUnknownKeys();
-    throw InputError("field \"" + e.FieldName("samples") +
-                     "\" is required (the number of simulations, e.g. 10000)");
-  }
-  long seed = 1;
-  e.ReadInteger("seed", &seed, 0, 9007199254740992L);  // integers JSON holds exactly
-  d.seed = static_cast<std::uint64_t>(seed);
-  std::string method = "mc";
-  e.ReadChoice("method", {"mc", "qmc"}, &method);
-  uq::ParseSamplingMethod(method, &d.method);
-  const bool qmc = d.method == uq::SamplingMethod::kQuasiMonteCarlo;
-  std::string sequence = "sobol";
-  if (e.ReadChoice("sequence", {"sobol", "halton"}, &sequence) && !qmc) {
-    throw InputError(e.FieldName("sequence") + " = \"" + sequence +
-                     "\": only for \"method\": \"qmc\"");
-  }
-  uq::ParseQmcSequence(sequence, &d.sequence);
-  long replicates = qmc ? 16 : 1;
-  if (e.ReadInteger("replicates", &replicates, 1, 100000) && !qmc) {
-    throw InputError(e.FieldName("replicates") + " = " + std::to_string(replicates) +
-                     ": only for \"method\": \"qmc\" (Monte Carlo error bars need no replicates)");
-  }
-  d.replicates = static_cast<int>(replicates);
-  long t = 0;
-  if (e.ReadInteger("threads", &t, 0, 4096)) *threads = static_cast<int>(t);
-  const std::vector<std::string> names = base.ScalarNames();
-  if (std::optional<JsonObject> params = e.ReadObject("parameters")) {
-    for (const std::string& name : params->Keys()) {
-      if (std::find(names.begin(), names.end(), name) == names.end()) {
-        throw InputError(params->FieldName(name) + ": \"" + name +
-                         "\" is not a scalar parameter of this scenario" +
-                         SuggestionSuffix(name, names));
-      }
-      std::optional<JsonObject> o = params->ReadObject(name);
-      p.parameters.push_back({name, ReadDistribution(*o)});
-    }
-  }
-  if (std::optional<JsonObject> f = e.ReadObject("friction_field")) {
-    p.friction_field = ReadRandomField(*f);
-  }
+  EnsembleKeys k;
+  k.base = base;
+  k.solver = solver;
+  ReadFields(e, EnsembleTable(), &k);
   e.CheckNoUnknownKeys();
   std::string error;
-  if (!p.IsValid(&error)) throw InputError(e.path() + "." + error);
-  return p;
+  if (!k.IsValid(&error)) throw InputError(e.path() + "." + error);
+  *threads = k.threads;
+  return std::move(k);
 }
 
 Json EnsembleToJson(const uq::EnsembleProblem& p, int threads) {
-  const uq::EnsembleDesign& d = p.design;
-  Json j = Json::object();
-  j["samples"] = d.samples;
-  j["seed"] = d.seed;
-  j["method"] = uq::SamplingMethodName(d.method);
-  if (d.method == uq::SamplingMethod::kQuasiMonteCarlo) {
-    j["sequence"] = uq::QmcSequenceName(d.sequence);
-    j["replicates"] = d.replicates;
-  }
-  j["threads"] = threads;
-  Json params = Json::object();
-  for (const uq::RandomParameter& r : p.parameters) params[r.name] = DistributionToJson(r.distribution);
-  j["parameters"] = std::move(params);
-  if (p.friction_field.active) j["friction_field"] = RandomFieldToJson(p.friction_field);
-  return j;
+  return FieldsToJson(EnsembleTable(), EnsembleKeys{p, threads});
 }
+
+Json EnsembleSchema() { return SchemaOf(EnsembleTable()); }
 
 Json SampleRecordToJson(const uq::SampleRecord& r) {
   Json episodes = Json::array();

@@ -17,7 +17,8 @@ namespace stickslip::cli {
 
 // The "ensemble" object `e` of a job whose other keys gave `base` and
 // `solver`: samples (required), seed, method, sequence, replicates, threads
-// (to *threads) and parameters (an object name -> distribution object).
+// (to *threads), parameters (an object name -> distribution object) and
+// friction_field (a random friction field: rate, mu, mu_static, x_range).
 // Validated with EnsembleProblem::IsValid; errors name the field
 // ("ensemble.parameters.mu.sd = 0: must be > 0"). Throws InputError.
 uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
@@ -29,8 +30,10 @@ uq::Distribution ReadDistribution(JsonObject& o);
 Json DistributionSchema();
 Json DistributionToJson(const uq::Distribution& d);
 
-// The resolved "ensemble" object (defaults filled in, threads as used).
+// The resolved "ensemble" object (defaults filled in, threads as used),
+// and the JSON Schema of the object ReadEnsemble reads.
 Json EnsembleToJson(const uq::EnsembleProblem& p, int threads);
+Json EnsembleSchema();
 
 // A sample as the payload of its journal record (keyed by index): replicate,
 // inputs, ok, message, stick_time, episodes, reversals, steps,

@@ -12,6 +12,7 @@
 #include "json_sweep.h"
 #include "json_uq.h"
 #include "simulate_job.h"
+#include "ensemble_job.h"
 #include "errors.h"
 #include "message.h"
 #include "stickslip/format.h"
@@ -96,50 +97,6 @@ Json ScenarioProperties() {
 
 Json LimitsSchema() { return SchemaOf(LimitsTable()); }
 
-Json PlotOnly() { return Obj({{"plot", Typed("boolean", "draw the plot")}}); }
-
-Json SweepAxis() {
-  return Json{{"type", "object"},
-              {"properties",
-               {{"parameter", Typed("string", "the swept scalar name")},
-                {"values", Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 1}}},
-                {"start", Typed("number", "first value")},
-                {"stop", Typed("number", "last value, >= start")},
-                {"step", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}}},
-              {"required", {"parameter"}}};
-}
-
-Json SweepSchema() {
-  Json axis = SweepAxis();
-  Json props = axis["properties"];
-  props["grid"] = Json{{"type", "array"}, {"minItems", 2}, {"maxItems", 2},
-                       {"items", Json{{"allOf", Json::array({axis})},
-                                      {"unevaluatedProperties", false}}}};
-  const Json own = SchemaOf(SweepTable(Scenario{}))["properties"];
-  for (const auto& [key, value] : own.items()) props[key] = value;
-  return Obj(props);
-}
-
-Json EnsembleSchema() {
-  Json distribution = DistributionSchema();
-  return Obj(
-      {{"samples", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", kMaxEnsembleSamples}}},
-       {"seed", Json{{"type", "integer"}, {"minimum", 0}}},
-       {"method", Json{{"enum", {"mc", "qmc"}}, {"default", "mc"}}},
-       {"sequence", Json{{"enum", {"sobol", "halton"}}}},
-       {"replicates", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", 100000}}},
-       {"threads", Json{{"type", "integer"}, {"minimum", 0}, {"maximum", 4096}}},
-       {"parameters", Json{{"type", "object"}, {"additionalProperties", distribution}}},
-       {"friction_field",
-        Obj({{"rate", Json{{"type", "number"}, {"description", "breakpoints per metre of rail"}}},
-             {"mu", distribution},
-             {"mu_static", distribution},
-             {"x_range", Json{{"type", "array"}, {"items", {{"type", "number"}}},
-                              {"minItems", 2}, {"maxItems", 2}}}},
-            {"rate", "mu"})}},
-      {"samples"});
-}
-
 // Least stick time (the default, "type" may be left out) or D-optimal.
 Json ObjectiveSchema() {
   Json kinds = Json::array();
@@ -196,15 +153,12 @@ Json KindSchema(const std::string& kind) {
                                                    SchemaOf(SensitivityTable())})}};
     p["limits"] = LimitsSchema();
   } else if (kind == "sweep") {
-    p["output"] = PlotOnly();
+    p["output"] = SchemaOf(PlotOutputTable());
     p["sweep"] = SweepSchema();
     p["limits"] = LimitsSchema();
     required.push_back("sweep");
   } else if (kind == "ensemble") {
-    p["output"] = Obj({{"plot", Typed("boolean", "draw the plots")},
-                       {"episodes", Typed("boolean", "write episodes.csv")},
-                       {"quantiles", Json{{"type", "array"},
-                                          {"items", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}}}}}});
+    p["output"] = EnsembleOutputSchema();
     p["ensemble"] = EnsembleSchema();
     p["limits"] = LimitsSchema();
     required.push_back("ensemble");
@@ -218,7 +172,7 @@ Json KindSchema(const std::string& kind) {
                             {"items", Obj(ExperimentProperties(true), {"trace"})}};
     std::vector<identify::Candidate> candidates;
     p["fit"] = SchemaOf(FitTable(Scenario{}, &candidates));
-    p["output"] = PlotOnly();
+    p["output"] = SchemaOf(PlotOutputTable());
     p["limits"] = LimitsSchema();
     Json s = Obj(p, required);
     s["oneOf"] = Json::array({Json{{"required", {"trace"}}}, Json{{"required", {"experiments"}}}});

@@ -74,7 +74,7 @@ class SweepJob : public Job {
     Json j = ResolvedBase(kind(), context_.description, scenario_,
                           /*resolve_defaults=*/false, options_);
     j["sweep"] = SweepToJson(spec_, Threads(ctx));
-    j["output"] = Json{{"plot", plot_}};
+    j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
     if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
@@ -360,11 +360,8 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   Scenario scenario = ReadScenario(top, ctx.job_dir);
   SimulatorOptions options = ReadSolverOptions(top);
 
-  bool plot = true;
-  if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    o->ReadBool("plot", &plot);
-    o->CheckNoUnknownKeys();
-  }
+  PlotOutput output;
+  ReadObjectFields(top, "output", PlotOutputTable(), &output);
   if (top.Has("sensitivity")) {
     throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks "
                      "convergence with \"sweep.check_convergence\"");
@@ -379,7 +376,7 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   const JobLimits limits = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return std::make_unique<SweepJob>(ctx, std::move(scenario), std::move(options),
-                                    std::move(spec), plot, limits);
+                                    std::move(spec), output.plot, limits);
 }
 
 }  // namespace

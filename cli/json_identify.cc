@@ -282,10 +282,7 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
 
 identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
   identify::SynthesisOptions synthesis;
-  if (std::optional<JsonObject> s = top.ReadObject("synthesize")) {
-    ReadFields(*s, SynthesisTable(), &synthesis);
-    s->CheckNoUnknownKeys();
-  }
+  ReadObjectFields(top, "synthesize", SynthesisTable(), &synthesis);
   return synthesis;
 }
 
@@ -520,10 +517,7 @@ FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
                           std::vector<identify::Candidate>* candidates) {
   FitOptions o;
   o.parameters = identify::DefaultFitParameters();
-  std::optional<JsonObject> f = top.ReadObject("fit");
-  if (!f) return o;
-  ReadFields(*f, FitTable(scenario, candidates), &o);
-  f->CheckNoUnknownKeys();
+  ReadObjectFields(top, "fit", FitTable(scenario, candidates), &o);
   return o;
 }
 

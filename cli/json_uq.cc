@@ -135,26 +135,26 @@ FieldTable<EnsembleKeys> EnsembleTable() {
   auto design = [](Field<D> f) { return Lift<K, D>(&K::design, std::move(f)); };
   Field<K> replicates = QmcOnly(
       design(Integer("replicates", &D::replicates, 1, 100000,
-                     "independently randomised replicates, N a multiple of them (default 16)")),
+                     "qmc only: R independently randomised replicates, N a multiple of R (default 16)")),
       " (Monte Carlo error bars need no replicates)");
   replicates.read = [read = replicates.read](JsonObject& o, K* k) {
     k->design.replicates = IsQmc(*k) ? 16 : 1;
     read(o, k);
   };
   replicates.no_schema_default = true;
-  return {Required(design(Integer("samples", &D::samples, 1, kMaxEnsembleSamples, "the number of simulations N")),
+  return {Required(design(Integer("samples", &D::samples, 1, kMaxEnsembleSamples, "N: samples 0 … N − 1")),
                    "the number of simulations, e.g. 10000"),
           design(Integer("seed", &D::seed, 0, 9007199254740992L,  // integers JSON holds exactly
-                         "the same seed draws the same inputs")),
+                         "the same seed gives every sample the same inputs")),
           design(Choice("method", &D::method, {uq::SamplingMethod::kMonteCarlo, uq::SamplingMethod::kQuasiMonteCarlo},
-                        uq::SamplingMethodName, "Monte Carlo or randomised quasi-Monte Carlo")),
+                        uq::SamplingMethodName, "plain Monte Carlo, or randomised quasi-Monte Carlo")),
           QmcOnly(design(Choice("sequence", &D::sequence, {uq::QmcSequence::kSobol, uq::QmcSequence::kHalton},
-                                uq::QmcSequenceName, "the low-discrepancy sequence of qmc (default \"sobol\")")),
+                                uq::QmcSequenceName, "qmc only: Sobol' or Halton points, randomised per replicate (default \"sobol\")")),
                   ""),
           replicates,
           Integer("threads", &K::threads, 0, 4096, "worker threads, 0 = all cores (`--threads` overrides)"),
           Nested<K>("parameters", Json{{"type", "object"}, {"additionalProperties", DistributionSchema()}},
-                    "the random scalars: name -> distribution",
+                    "the random inputs: scalar name -> distribution",
                     [](JsonObject& params, K* k) {
                       const std::vector<std::string> names = k->base.ScalarNames();
                       for (const std::string& name : params.Keys()) {

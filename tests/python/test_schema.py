@@ -96,6 +96,18 @@ BAD = [
     ("paper_fig3.json", "sweep.threads", -1),
     ("ensemble_mu_uniform.json", "ensemble.samples", 0),
     ("ensemble_mu_uniform.json", "ensemble.parameters", {"mu": {"distribution": "uniform", "lower": 0.5}}),
+    ("ensemble_mu_uniform.json", "ensemble.seed", 2**53 + 1),
+    ("ensemble_mu_uniform.json", "output.quantiles", [0.5, 1.5]),
+    ("ensemble_mu_uniform.json", "output.episode", False),      # unknown output key
+    ("ensemble_mu_lognormal_qmc.json", "ensemble.sequence", "sobel"),
+    ("ensemble_friction_field.json", "ensemble.friction_field.rate", -2),
+    ("ensemble_friction_field.json", "ensemble.friction_field.mu", None),   # required
+    ("ensemble_friction_field.json", "ensemble.friction_field.x_range", [-0.005]),
+    ("paper_fig3.json", "sweep.parameter", None),           # an axis needs its parameter
+    ("paper_fig3.json", "sweep.values", [1.0]),             # values and a range
+    ("paper_fig3.json", "sweep.stop", None),                # a range needs start, stop, step
+    ("paper_fig3.json", "sweep.grid", [{"parameter": "mu", "values": [1]}, {"parameter": "v1", "values": [1]}]),
+    ("paper_fig3.json", "output.plots", False),
     ("identify_example.json", "fit.starts", 0),
     ("identify_example.json", "fit.max_iterations", 100001),
     ("identify_example.json", "fit.loss", "l1"),

@@ -15,6 +15,7 @@
 #ifndef STICKSLIP_CLI_FIELDS_H_
 #define STICKSLIP_CLI_FIELDS_H_
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <initializer_list>
@@ -25,6 +26,7 @@
 
 #include "errors.h"
 #include "json_reader.h"
+#include "suggest.h"
 #include "stickslip/format.h"
 
 namespace stickslip::cli {
@@ -70,6 +72,8 @@ struct Field {
   bool no_schema_default{false};
   Range range;       // of a number (documentation; Enforced checks it)
   std::string unit;  // of a number, "" = none
+  // Listed in the schema's "required", without "default" (Required).
+  bool required{false};
 };
 
 template <typename T>
@@ -207,12 +211,20 @@ Field<T> Lift(S T::*m, Field<S> f) {
   auto write = f.write;
   return {f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
           [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default, f.no_schema_default,
-          f.range, f.unit};
+          f.range, f.unit, f.required};
 }
 
 template <typename T>
 Field<T> OmitDefault(Field<T> f) {
   f.omit_default = true;
+  return f;
+}
+
+// A key the schema lists as required; the reader of its object checks it
+// (with its own message).
+template <typename T>
+Field<T> Required(Field<T> f) {
+  f.required = true;
   return f;
 }
 
@@ -248,21 +260,24 @@ Json FieldsToJson(const FieldTable<T>& table, const T& t) {
 }
 
 // The JSON Schema of an object with the keys of `table`: "properties" each
-// with "default" (the value of `defaults`, when written),
-// "additionalProperties": false.
+// with "default" (the value of `defaults`, when written), "required" (when
+// any), "additionalProperties": false.
 template <typename T>
 Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
-  Json props = Json::object();
+  Json props = Json::object(), required = Json::array();
   Json d = Json::object();
   WriteFields(table, defaults, &d);
   for (const Field<T>& f : table) {
     Json s = f.schema;
-    if (d.contains(f.key) && !s.contains("default") && !f.no_schema_default) {
+    if (d.contains(f.key) && !s.contains("default") && !f.no_schema_default && !f.required) {
       s["default"] = d[f.key];
     }
     props[f.key] = s;
+    if (f.required) required.push_back(f.key);
   }
-  return Json{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};
+  Json s{{"type", "object"}, {"properties", props}, {"additionalProperties", false}};
+  if (!required.empty()) s["required"] = required;
+  return s;
 }
 
 template <typename T, typename S>
@@ -278,6 +293,69 @@ Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string
             }
           },
           [k, m, table](const T& t, Json* out) { (*out)[k] = FieldsToJson(table, t.*m); }};
+}
+
+// ---- Objects whose "type" selects their keys ------------------------------
+
+// The type names of such an object (a voltage, a profile family, an
+// objective), in the order messages list them, each with its table (the
+// keys besides "type").
+template <typename T>
+using TypedTables = std::vector<std::pair<std::string, FieldTable<T>>>;
+
+// The index in `tables` of the type named by "type". Absent: 0 when not
+// `required`; else the keys of every type are marked known, an unknown key
+// is reported, and then "field "<path>.type" is required (one of ...)".
+template <typename T>
+size_t ReadType(JsonObject& o, const TypedTables<T>& tables, bool required = true) {
+  std::vector<std::string> names;
+  for (const auto& type : tables) names.push_back(type.first);
+  std::string chosen;
+  if (o.ReadChoice("type", names, &chosen)) {
+    return std::find(names.begin(), names.end(), chosen) - names.begin();
+  }
+  if (!required) return 0;
+  for (const auto& type : tables) {
+    for (const Field<T>& f : type.second) o.Has(f.key);
+  }
+  o.CheckNoUnknownKeys();
+  throw InputError("field \"" + o.FieldName("type") + "\" is required (one of " +
+                   QuotedList(names) + ")");
+}
+
+// After the keys of type `tables[chosen]` are read: throws for the first
+// key of `o` (in file order) not asked for that another type has:
+// ""<path>.<key>" does not apply to a "<type>" <what>", followed by
+// " (its keys: ...)", the keys asked for, when `list_keys`.
+template <typename T>
+void CheckOtherTypes(const JsonObject& o, const TypedTables<T>& tables, size_t chosen,
+                     const std::string& what, bool list_keys) {
+  const std::vector<std::string>& known = o.known();
+  for (const std::string& key : o.Keys()) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    for (const auto& type : tables) {
+      for (const Field<T>& f : type.second) {
+        if (f.key != key) continue;
+        throw InputError("\"" + o.FieldName(key) + "\" does not apply to a \"" +
+                         tables[chosen].first + "\" " + what +
+                         (list_keys ? " (its keys: " + QuotedList(known) + ")" : ""));
+      }
+    }
+  }
+}
+
+// The schema of such an object: one of the types' SchemaOf, each with
+// "type" its name (required).
+template <typename T>
+Json TypedSchema(const TypedTables<T>& tables, const std::string& doc) {
+  Json branches = Json::array();
+  for (const auto& [type, table] : tables) {
+    Json s = SchemaOf(table);
+    s["properties"]["type"] = Json{{"const", type}};
+    s["required"].push_back("type");
+    branches.push_back(s);
+  }
+  return Json{{"oneOf", branches}, {"description", doc}};
 }
 
 }  // namespace stickslip::cli

@@ -156,12 +156,14 @@ Field<Experiment> SigmaField(const char* key, double Experiment::*m, const char*
       });
 }
 
-}  // namespace
+// "channels": some of "current", "angle" (ReadChannels).
+Json ChannelsSchema() {
+  return Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}}, {"minItems", 1}};
+}
 
 // The keys of an experiment that fill identify::Experiment, in the order
-// written (ReadExperiment adds name, trace, channels, the start and the
-// voltage).
-FieldTable<Experiment> ExperimentTable() {
+// written.
+FieldTable<Experiment> SettingsTable() {
   using X = Experiment;
   FieldTable<X> t = {Bool("use_recorded_voltage", &X::use_recorded_voltage,
                           "drive the model with the trace's voltage column"),
@@ -186,8 +188,6 @@ FieldTable<Experiment> ExperimentTable() {
                      "a recorded voltage as recorded, smoothed, or auto"));
   return t;
 }
-
-namespace {
 
 // Range checks of the sensor keys once the trace is read (the delay must
 // be shorter than the record, the origin not after its first sample).
@@ -257,9 +257,7 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
       Lift(&S::sensors, sensors[0]),
       Integer("seed", &S::seed, 0, 9007199254740992L, "seed of `std::mt19937_64`; Box–Muller written out in `identify/random.h`, so the "
                   "numbers are the same on every platform"),
-      Custom<S>("channels", Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}},
-                                 {"minItems", 1}},
-                "channels recorded",
+      Custom<S>("channels", ChannelsSchema(), "channels recorded",
                 [](JsonObject& o, S* s) { ReadChannels(o, "channels", &s->current, &s->angle); },
                 [](const S& s, Json* j) { (*j)["channels"] = ChannelNames(s.current, s.angle); }),
       Bool("voltage", &S::voltage, "also record the voltage column")};
@@ -313,16 +311,8 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
     if (initial_given[0]) x.scenario.initial.alpha0 = own.initial.alpha0;
     if (initial_given[1]) x.scenario.initial.omega0 = own.initial.omega0;
     if (initial_given[2]) x.scenario.initial.c0 = own.initial.c0;
-    obj.ReadString("name", &x.name);
   }
-  if (!obj.ReadString("trace", &spec.trace_path)) {
-    throw InputError("field \"" + obj.FieldName("trace") +
-                     "\" is required: the CSV file of the measured trace");
-  }
-  ReadFields(obj, ExperimentTable(), &x);
-  if (ReadChannels(obj, "channels", &x.use_current, &x.use_angle)) {
-    spec.channels = ChannelNames(x.use_current, x.use_angle);
-  }
+  ReadFields(obj, ExperimentTable(!top_level), &spec);
   spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
   TraceColumns columns;
   columns.channels = spec.channels;
@@ -335,12 +325,42 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
   return spec;
 }
 
+FieldTable<ExperimentSpec> ExperimentTable(bool element) {
+  using S = ExperimentSpec;
+  FieldTable<S> t;
+  if (element) {
+    Field<S> name = Lift(&S::experiment, String("name", &Experiment::name, "the experiment's name in reports"));
+    name.write = [write = name.write](const S& s, Json* j) {
+      if (!s.experiment.name.empty()) write(s, j);
+    };
+    t.push_back(name);
+  }
+  Field<S> trace = Required(String("trace", &S::trace_path,
+                                   "the CSV file of the measured trace, relative to the job file"));
+  trace.read = [read = trace.read, key = trace.key](JsonObject& o, S* s) {
+    read(o, s);
+    if (o.Get(key) == nullptr) {
+      throw InputError("field \"" + o.FieldName(key) +
+                       "\" is required: the CSV file of the measured trace");
+    }
+  };
+  t.push_back(trace);
+  const std::string channels = "channels";
+  t.push_back(Custom<S>(
+      channels, ChannelsSchema(), "the fitted channels; absent = those of the trace",
+      [channels](JsonObject& o, S* s) {
+        if (ReadChannels(o, channels, &s->experiment.use_current, &s->experiment.use_angle)) {
+          s->channels = ChannelNames(s->experiment.use_current, s->experiment.use_angle);
+        }
+      },
+      [channels](const S& s, Json* j) { (*j)[channels] = s.channels; }));
+  t.back().no_schema_default = true;
+  for (const Field<Experiment>& f : SettingsTable()) t.push_back(Lift(&S::experiment, f));
+  return t;
+}
+
 Json ExperimentToJson(const ExperimentSpec& e) {
-  Json x = Json::object();
-  if (!e.experiment.name.empty()) x["name"] = e.experiment.name;
-  x["trace"] = e.trace_path;
-  x["channels"] = e.channels;
-  WriteFields(ExperimentTable(), e.experiment, &x);
+  Json x = FieldsToJson(ExperimentTable(true), e);
   x["alpha0"] = e.experiment.scenario.initial.alpha0;
   x["omega0"] = e.experiment.scenario.initial.omega0;
   if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;

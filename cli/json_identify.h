@@ -67,11 +67,12 @@ Json ExperimentToJson(const ExperimentSpec& e);
 // ---- identify: the fit ----------------------------------------------------------
 
 // The tables of a synthesize job's "synthesize" object, of an experiment's
-// own keys (sensors, start, sigmas) and of "fit"; FitTable checks names
+// own keys (name when an `element` of "experiments", trace, channels,
+// sensors, start, sigmas) and of "fit"; FitTable checks names
 // against `scenario` and reads "candidates" into *candidates (null: no
 // such key).
 FieldTable<identify::SynthesisOptions> SynthesisTable();
-FieldTable<identify::Experiment> ExperimentTable();
+FieldTable<ExperimentSpec> ExperimentTable(bool element);
 FieldTable<identify::FitOptions> FitTable(const Scenario& scenario,
                                           std::vector<identify::Candidate>* candidates);
 

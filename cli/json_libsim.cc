@@ -1,14 +1,13 @@
 #include "json_libsim.h"
 
-#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "csv.h"
 #include "errors.h"
 #include "fields.h"
 #include "input_limits.h"
-#include "suggest.h"
 #include "stickslip/format.h"
 
 namespace stickslip::cli {
@@ -21,116 +20,108 @@ void ThrowIfInvalid(bool valid, const std::string& error) {
   if (!valid) throw InputError(error);
 }
 
-// Top-level shorthand keys of the paper's sine voltage.
-const char* const kSineShorthand[] = {"v0", "v1", "omega_v"};
+// A "voltage" object as read: the profile, and for a table from a CSV file
+// its path and columns (not written: the resolved job holds the table).
+struct VoltageObject {
+  VoltageProfile profile;
+  std::string csv{}, time_column{"t"}, value_column{"v"};
+};
 
-VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
-  static const std::vector<std::string> kTypes = {"sine", "constant", "fourier",
-                                                  "piecewise_linear"};
-  std::string type;
-  if (!v.ReadChoice("type", kTypes, &type)) {
-    for (const char* key : {"v0", "v1", "omega_v", "a", "b", "times", "values",
-                            "periodic", "csv", "time_column", "value_column"}) {
-      v.Has(key);
-    }
-    v.CheckNoUnknownKeys();
-    throw InputError("field \"" + v.FieldName("type") +
-                     "\" is required (one of " + QuotedList(kTypes) + ")");
-  }
-  VoltageProfile p;  // defaults: v0 = 4, v1 = 4, omega_v = 30
-  if (type == "sine") {
-    p.kind = VoltageKind::kSine;
-    v.ReadNumber("v0", &p.v0);
-    v.ReadNumber("v1", &p.v1);
-    v.ReadNumber("omega_v", &p.omega_v);
-  } else if (type == "constant") {
-    p.kind = VoltageKind::kConstant;
-    v.ReadNumber("v0", &p.v0);
-  } else if (type == "fourier") {
-    p.kind = VoltageKind::kFourier;
-    v.ReadNumber("v0", &p.v0);
-    v.ReadNumber("omega_v", &p.omega_v);
-    v.ReadNumberArray("a", &p.a);
-    v.ReadNumberArray("b", &p.b);
-    for (const auto& [key, coeffs] : {std::pair<const char*, const std::vector<double>*>{"a", &p.a},
-                                      {"b", &p.b}}) {
-      if (coeffs->size() > kMaxFourierHarmonics) {
-        throw InputError(v.FieldName(key) + ": " + std::to_string(coeffs->size()) +
+constexpr VoltageKind kVoltageKinds[] = {VoltageKind::kSine, VoltageKind::kConstant,
+                                         VoltageKind::kFourier, VoltageKind::kPiecewiseLinear};
+
+// The keys of each voltage type, in kVoltageKinds order; the first (sine)
+// are also the top-level shorthand.
+TypedTables<VoltageObject> VoltageTables() {
+  using P = VoltageProfile;
+  using V = VoltageObject;
+  auto lift = [](Field<P> f) { return Lift(&V::profile, std::move(f)); };
+  auto coefficients = [&lift](const char* key, std::vector<double> P::*m, const char* doc) {
+    Field<V> f = lift(Numbers(key, m, "V", doc));
+    f.schema["maxItems"] = kMaxFourierHarmonics;
+    f.read = [read = f.read, key, m](JsonObject& o, V* v) {
+      read(o, v);
+      if ((v->profile.*m).size() > kMaxFourierHarmonics) {
+        throw InputError(o.FieldName(key) + ": " + std::to_string((v->profile.*m).size()) +
                          " coefficients; at most " + std::to_string(kMaxFourierHarmonics) +
                          " harmonics");
       }
-    }
-  } else {
-    p.kind = VoltageKind::kPiecewiseLinear;
-    v.ReadBool("periodic", &p.periodic);
-    std::string csv;
-    const bool from_csv = v.ReadString("csv", &csv);
-    const bool inline_table = v.Has("times") || v.Has("values");
-    if (from_csv && inline_table) {
+    };
+    return f;
+  };
+  auto unwritten = [](Field<V> f) {
+    f.write = [](const V&, Json*) {};
+    return f;
+  };
+  const Field<V> v0 = lift(Number("v0", &P::v0, "V", Range{}, "offset"));
+  const Field<V> omega = lift(Number("omega_v", &P::omega_v, "rad/s", Ge(0), "angular frequency"));
+  const FieldTable<V> tables[] = {
+      {v0, lift(Number("v1", &P::v1, "V", Range{}, "amplitude")), omega},
+      {v0},
+      {v0, omega, coefficients("a", &P::a, "cosine amplitudes a_1, a_2, …"),
+       coefficients("b", &P::b, "sine amplitudes b_1, b_2, …")},
+      {lift(Numbers("times", &P::times, "s", "knot times, increasing")),
+       lift(Numbers("values", &P::values, "V", "knot values")),
+       lift(Bool("periodic", &P::periodic, "repeat the table")),
+       unwritten(String("csv", &V::csv, "a CSV file of the table, relative to the job file")),
+       unwritten(String("time_column", &V::time_column, "its time column (default \"t\")")),
+       unwritten(String("value_column", &V::value_column, "its voltage column (default \"v\")"))}};
+  TypedTables<V> typed;
+  for (size_t i = 0; i < std::size(kVoltageKinds); ++i) {
+    V v;
+    v.profile.kind = kVoltageKinds[i];
+    typed.push_back({v.profile.KindName(), tables[i]});
+  }
+  return typed;
+}
+
+VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
+  const TypedTables<VoltageObject> tables = VoltageTables();
+  const size_t type = ReadType(v, tables);
+  VoltageObject o;  // defaults: v0 = 4, v1 = 4, omega_v = 30
+  VoltageProfile& p = o.profile;
+  p.kind = kVoltageKinds[type];
+  ReadFields(v, tables[type].second, &o);
+  if (p.kind == VoltageKind::kPiecewiseLinear) {
+    const bool from_csv = v.Has("csv");
+    if (from_csv && (v.Has("times") || v.Has("values"))) {
       throw InputError("give either \"" + v.FieldName("csv") + "\" or \"" +
                        v.FieldName("times") + "\"/\"" + v.FieldName("values") +
                        "\", not both");
     }
     if (from_csv) {
-      std::string time_column = "t", value_column = "v";
-      v.ReadString("time_column", &time_column);
-      v.ReadString("value_column", &value_column);
-      const fs::path path = ResolveDataFile(v.FieldName("csv"), csv, job_dir);
-      ReadTimeSeriesCsv(path, path.string(), time_column, value_column,
-                        &p.times, &p.values);
-    } else {
-      if (v.Has("time_column") || v.Has("value_column")) {
-        throw InputError("\"" + v.FieldName("time_column") + "\" and \"" +
-                         v.FieldName("value_column") + "\" need \"" +
-                         v.FieldName("csv") + "\"");
-      }
-      if (!v.ReadNumberArray("times", &p.times) ||
-          !v.ReadNumberArray("values", &p.values)) {
-        throw InputError("a piecewise_linear voltage needs \"" +
-                         v.FieldName("times") + "\" and \"" +
-                         v.FieldName("values") + "\", or \"" +
-                         v.FieldName("csv") + "\"");
-      }
+      const fs::path path = ResolveDataFile(v.FieldName("csv"), o.csv, job_dir);
+      ReadTimeSeriesCsv(path, path.string(), o.time_column, o.value_column, &p.times, &p.values);
+    } else if (v.Has("time_column") || v.Has("value_column")) {
+      throw InputError("\"" + v.FieldName("time_column") + "\" and \"" +
+                       v.FieldName("value_column") + "\" need \"" + v.FieldName("csv") + "\"");
+    } else if (!v.Has("times") || !v.Has("values")) {
+      throw InputError("a piecewise_linear voltage needs \"" + v.FieldName("times") +
+                       "\" and \"" + v.FieldName("values") + "\", or \"" +
+                       v.FieldName("csv") + "\"");
     }
   }
   // A key of another voltage type ("v1" in a constant voltage) gets a
   // clearer message than "unknown key".
-  static const std::vector<std::string> kAnyTypeKeys = {
-      "v0", "v1", "omega_v", "a", "b", "times", "values", "periodic", "csv",
-      "time_column", "value_column"};
-  for (const std::string& key : v.Keys()) {
-    const std::vector<std::string>& known = v.known();
-    if (std::find(known.begin(), known.end(), key) == known.end() &&
-        std::find(kAnyTypeKeys.begin(), kAnyTypeKeys.end(), key) !=
-            kAnyTypeKeys.end()) {
-      throw InputError("\"" + v.FieldName(key) + "\" does not apply to a \"" +
-                       type + "\" voltage (its keys: " + QuotedList(known) + ")");
-    }
-  }
+  CheckOtherTypes(v, tables, type, "voltage", true);
   v.CheckNoUnknownKeys();
   return p;
 }
 
 VoltageProfile ReadVoltage(JsonObject& top, const fs::path& job_dir) {
-  std::optional<JsonObject> object = top.ReadObject("voltage");
-  bool shorthand = false;
-  for (const char* key : kSineShorthand) shorthand = top.Has(key) || shorthand;
-  if (object && shorthand) {
-    for (const char* key : kSineShorthand) {
-      if (top.Has(key)) {
-        throw InputError(std::string("give either top-level \"") + key +
-                         "\" (the sine shorthand) or a \"voltage\" object, "
-                         "not both");
+  const FieldTable<VoltageObject> shorthand = VoltageTables()[0].second;
+  if (std::optional<JsonObject> object = top.ReadObject("voltage")) {
+    for (const Field<VoltageObject>& f : shorthand) {
+      if (top.Has(f.key)) {
+        throw InputError("give either top-level \"" + f.key +
+                         "\" (the sine shorthand) or a \"voltage\" object, not both");
       }
     }
+    return ReadVoltageObject(*object, job_dir);
   }
-  if (object) return ReadVoltageObject(*object, job_dir);
-  VoltageProfile p;
-  p.kind = VoltageKind::kSine;
-  top.ReadNumber("v0", &p.v0);
-  top.ReadNumber("v1", &p.v1);
-  top.ReadNumber("omega_v", &p.omega_v);
-  return p;
+  VoltageObject v;
+  ReadFields(top, shorthand, &v);
+  return v.profile;
 }
 
 void AddNumber(Json* out, const char* key, double value) {
@@ -141,11 +132,9 @@ void AddNumber(Json* out, const char* key, double value) {
 // field is validated with the model (it needs d).
 FrictionField ReadFrictionField(JsonObject& f) {
   FrictionField field;
-  f.ReadNumberArray("x", &field.x);
-  const bool has_mu = f.ReadNumberArray("mu", &field.mu);
-  f.ReadNumberArray("mu_static", &field.mu_static);
+  ReadFields(f, FrictionFieldTable(), &field);
   f.CheckNoUnknownKeys();
-  if (!has_mu || field.mu.empty()) {
+  if (field.mu.empty()) {
     throw InputError("field \"" + f.FieldName("mu") +
                      "\" is required: the kinetic coefficient of each segment (one more "
                      "than the breakpoints in \"" + f.FieldName("x") + "\")");
@@ -351,39 +340,27 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
 }
 
 Json FrictionFieldToJson(const ModelParameters& m) {
-  const FrictionField& f = m.friction_field;
-  Json j = Json::object();
-  j["x"] = f.x;
-  j["mu"] = f.mu;
-  if (!f.mu_static.empty()) j["mu_static"] = f.mu_static;
-  return j;
+  return FieldsToJson(FrictionFieldTable(), m.friction_field);
 }
 
 Json VoltageToJson(const VoltageProfile& v) {
-  Json j = Json::object();
-  j["type"] = v.KindName();
-  switch (v.kind) {
-    case VoltageKind::kConstant:
-      j["v0"] = v.v0;
-      break;
-    case VoltageKind::kSine:
-      j["v0"] = v.v0;
-      j["v1"] = v.v1;
-      j["omega_v"] = v.omega_v;
-      break;
-    case VoltageKind::kFourier:
-      j["v0"] = v.v0;
-      j["omega_v"] = v.omega_v;
-      j["a"] = v.a;
-      j["b"] = v.b;
-      break;
-    case VoltageKind::kPiecewiseLinear:
-      j["times"] = v.times;
-      j["values"] = v.values;
-      j["periodic"] = v.periodic;
-      break;
+  Json j{{"type", v.KindName()}};
+  for (const auto& [type, table] : VoltageTables()) {
+    if (type == v.KindName()) WriteFields(table, VoltageObject{v}, &j);
   }
   return j;
+}
+
+Json VoltageSchema() { return TypedSchema(VoltageTables(), "the voltage profile v(t)"); }
+
+FieldTable<FrictionField> FrictionFieldTable() {
+  using F = FrictionField;
+  Field<F> mu_static = Numbers("mu_static", &F::mu_static, "", "static coefficient of each segment");
+  mu_static.write = [w = mu_static.write](const F& f, Json* j) {
+    if (!f.mu_static.empty()) w(f, j);
+  };
+  return {Numbers("x", &F::x, "m", "breakpoints along the rail, increasing"),
+          Required(Numbers("mu", &F::mu, "", "kinetic coefficient of each segment")), mu_static};
 }
 
 Json SolverOptionsToJson(const SimulatorOptions& o) { return FieldsToJson(SolverTable(), o); }

@@ -36,12 +36,15 @@ Scenario ReadScenario(JsonObject& top, const std::filesystem::path& job_dir);
 
 // The "solver" object (absent: libsim's defaults). Validated.
 // The keys of "solver" (besides "preset", read first), of a Lyapunov
-// options object and of "sensitivity"; LyapunovSchema: true, false or the
-// object.
+// options object, of "sensitivity" and of "friction_field"; LyapunovSchema:
+// true, false or the object; VoltageSchema: the "voltage" object, one of
+// its types.
 FieldTable<SimulatorOptions> SolverTable();
 FieldTable<LyapunovOptions> LyapunovTable();
 FieldTable<SensitivityOptions> SensitivityTable();
+FieldTable<FrictionField> FrictionFieldTable();
 Json LyapunovSchema();
+Json VoltageSchema();
 SimulatorOptions ReadSolverOptions(JsonObject& top);
 
 // "sensitivity": true, false or an object of SensitivityOptions fields.

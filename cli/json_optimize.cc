@@ -1,8 +1,8 @@
 #include "json_optimize.h"
 
-#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "errors.h"
@@ -10,7 +10,6 @@
 #include "input_limits.h"
 #include "json_libsim.h"
 #include "stickslip/format.h"
-#include "suggest.h"
 
 namespace stickslip::cli {
 
@@ -43,105 +42,115 @@ void ReadBound(JsonObject& bounds, const std::string& key, double* lower, double
   *upper = pair[1];
 }
 
+constexpr FamilyKind kFamilyKinds[] = {FamilyKind::kSine, FamilyKind::kFourier,
+                                       FamilyKind::kPiecewiseLinear};
+
+// The keys of each family type, in kFamilyKinds order. Reading "bounds"
+// (always, after the size key) sets the default bounds of the family's
+// size for a supply of `v_max` volts, then the bounds given: group keys
+// first ("a", "b", "knot": every a_k, b_k, knot_i), then single
+// parameters, which override them.
+TypedTables<ProfileFamily> FamilyTables(double v_max) {
+  using F = ProfileFamily;
+  auto read = [v_max](JsonObject& f, F* family) {
+    *family = F::Default(family->kind, v_max,
+                         family->kind == FamilyKind::kFourier ? family->harmonics : family->knots);
+    std::optional<JsonObject> b = f.ReadObject("bounds");
+    if (!b) return;
+    const std::vector<std::string> names = family->Names();
+    auto group = [&](const std::string& key, const std::string& prefix) {
+      if (!b->Has(key)) return;
+      double lo = std::numeric_limits<double>::quiet_NaN(), hi = 0.0;
+      ReadBound(*b, key, &lo, &hi);
+      for (size_t i = 0; i < names.size(); ++i) {
+        if (names[i].rfind(prefix, 0) == 0 && names[i].size() > prefix.size() &&
+            std::isdigit(static_cast<unsigned char>(names[i][prefix.size()]))) {
+          family->lower[i] = lo;
+          family->upper[i] = hi;
+        }
+      }
+    };
+    if (family->kind == FamilyKind::kFourier) {
+      group("a", "a");
+      group("b", "b");
+    }
+    if (family->kind == FamilyKind::kPiecewiseLinear) group("knot", "knot");
+    for (size_t i = 0; i < names.size(); ++i) ReadBound(*b, names[i], &family->lower[i], &family->upper[i]);
+    b->CheckNoUnknownKeys();
+  };
+  const Json pair{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
+                  {"maxItems", 2}, {"description", "[lower, upper]"}};
+  Field<F> bounds = Custom<F>(
+      "bounds", Json{{"type", "object"}, {"additionalProperties", pair}},
+      "[lower, upper] of each parameter, or of a group (\"a\", \"b\", \"knot\"); absent: "
+      "defaults from the budget",
+      read, [](const F& f, Json* j) {
+        Json& bounds = (*j)["bounds"] = Json::object();
+        const std::vector<std::string> names = f.Names();
+        for (size_t i = 0; i < names.size(); ++i) bounds[names[i]] = Json::array({f.lower[i], f.upper[i]});
+      });
+  bounds.no_schema_default = true;
+  const FieldTable<F> tables[] = {
+      {bounds},
+      {Integer("harmonics", &F::harmonics, 1, 50, "fourier: K"), bounds},
+      {Integer("knots", &F::knots, 2, 200, "piecewise_linear: knots per period"), bounds}};
+  TypedTables<F> typed;
+  for (size_t i = 0; i < std::size(kFamilyKinds); ++i) {
+    typed.push_back({optimize::FamilyKindName(kFamilyKinds[i]), tables[i]});
+  }
+  return typed;
+}
+
 ProfileFamily ReadFamily(JsonObject& top, double v_max) {
   std::optional<JsonObject> f = top.ReadObject("family");
   if (!f) {
     throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | "
                      "\"piecewise_linear\", ...}");
   }
-  static const std::vector<std::string> kTypes = {"sine", "fourier", "piecewise_linear"};
-  std::string type;
-  if (!f->ReadChoice("type", kTypes, &type)) {
-    for (const char* key : {"harmonics", "knots", "bounds"}) f->Has(key);
-    f->CheckNoUnknownKeys();
-    throw InputError("field \"family.type\" is required (one of " + QuotedList(kTypes) + ")");
-  }
-  FamilyKind kind = FamilyKind::kSine;
-  optimize::ParseFamilyKind(type, &kind);
-  long size = 0;
-  if (kind == FamilyKind::kFourier) f->ReadInteger("harmonics", &size, 1, 50);
-  if (kind == FamilyKind::kPiecewiseLinear) f->ReadInteger("knots", &size, 2, 200);
-  for (const char* key : {"harmonics", "knots"}) {
-    if (f->Has(key) && !((kind == FamilyKind::kFourier && std::string(key) == "harmonics") ||
-                         (kind == FamilyKind::kPiecewiseLinear && std::string(key) == "knots"))) {
-      throw InputError("\"" + f->FieldName(key) + "\" does not apply to a \"" + type + "\" family");
-    }
-  }
-  ProfileFamily family = ProfileFamily::Default(kind, v_max, static_cast<int>(size));
-  if (std::optional<JsonObject> b = f->ReadObject("bounds")) {
-    const std::vector<std::string> names = family.Names();
-    // Group keys first ("a", "b", "knot": every a_k, b_k, knot_i), then
-    // single parameters, which override them.
-    auto group = [&](const std::string& key, const std::string& prefix) {
-      double lo = 0.0, hi = 0.0;
-      const bool given = b->Has(key);
-      if (!given) return;
-      lo = std::numeric_limits<double>::quiet_NaN();
-      ReadBound(*b, key, &lo, &hi);
-      for (size_t i = 0; i < names.size(); ++i) {
-        if (names[i].rfind(prefix, 0) == 0 && names[i].size() > prefix.size() &&
-            std::isdigit(static_cast<unsigned char>(names[i][prefix.size()]))) {
-          family.lower[i] = lo;
-          family.upper[i] = hi;
-        }
-      }
-    };
-    if (kind == FamilyKind::kFourier) {
-      group("a", "a");
-      group("b", "b");
-    }
-    if (kind == FamilyKind::kPiecewiseLinear) group("knot", "knot");
-    for (size_t i = 0; i < names.size(); ++i) ReadBound(*b, names[i], &family.lower[i], &family.upper[i]);
-    b->CheckNoUnknownKeys();
-  }
+  const TypedTables<ProfileFamily> tables = FamilyTables(v_max);
+  const size_t type = ReadType(*f, tables);
+  ProfileFamily family;
+  family.kind = kFamilyKinds[type];
+  ReadFields(*f, tables[type].second, &family);
+  CheckOtherTypes(*f, tables, type, "family", false);
   f->CheckNoUnknownKeys();
   std::string error;
   if (!family.IsValid(&error)) throw InputError("family: " + error);
   return family;
 }
 
-}  // namespace
-
-FieldTable<DesignProblem> ObjectiveTable(ObjectiveKind kind) {
+// The keys of each objective type, stick_time first.
+TypedTables<DesignProblem> ObjectiveTables() {
   using P = DesignProblem;
   using F = optimize::FisherOptions;
-  if (kind == ObjectiveKind::kStickTime) {
-    return {Number("t_skip", &P::t_skip, "s", Ge(0), "stick_time: count stick only in [t_skip, t_a]")};
-  }
-  return {Lift(&P::fisher,
-               Custom<F>("parameters", Json{{"type", "array"}, {"items", {{"type", "string"}}}},
-                         "d_optimal: model parameters, in log coordinates",
-                         [](JsonObject& o, F* f) { o.ReadNames("parameters", &f->parameters); },
-                         [](const F& f, Json* j) { (*j)["parameters"] = f.parameters; })),
-          Lift(&P::fisher, Number("sample_rate", &F::sample_rate, "Hz", Gt(0), "d_optimal: sampling rate")),
-          Lift(&P::fisher, Number("sigma_current", &F::sigma_current, "A", Ge(0),
-                                  "d_optimal: current noise; 0 = not measured")),
-          Lift(&P::fisher, Number("sigma_angle", &F::sigma_angle, "rad", Ge(0),
-                                  "d_optimal: angle noise; 0 = not measured")),
-          Lift(&P::fisher, Number("relative_step", &F::relative_step, "", Gt(0).Lt(0.1),
-                                  "d_optimal: finite-difference step in ln θ"))};
+  return {
+      {optimize::ObjectiveKindName(ObjectiveKind::kStickTime),
+       {Number("t_skip", &P::t_skip, "s", Ge(0), "stick_time: count stick only in [t_skip, t_a]")}},
+      {optimize::ObjectiveKindName(ObjectiveKind::kDOptimal),
+       {Lift(&P::fisher,
+             Custom<F>("parameters", Json{{"type", "array"}, {"items", {{"type", "string"}}}},
+                       "d_optimal: model parameters, in log coordinates",
+                       [](JsonObject& o, F* f) { o.ReadNames("parameters", &f->parameters); },
+                       [](const F& f, Json* j) { (*j)["parameters"] = f.parameters; })),
+        Lift(&P::fisher, Number("sample_rate", &F::sample_rate, "Hz", Gt(0), "d_optimal: sampling rate")),
+        Lift(&P::fisher, Number("sigma_current", &F::sigma_current, "A", Ge(0),
+                                "d_optimal: current noise; 0 = not measured")),
+        Lift(&P::fisher, Number("sigma_angle", &F::sigma_angle, "rad", Ge(0),
+                                "d_optimal: angle noise; 0 = not measured")),
+        Lift(&P::fisher, Number("relative_step", &F::relative_step, "", Gt(0).Lt(0.1),
+                                "d_optimal: finite-difference step in ln θ"))}}};
 }
 
-namespace {
+constexpr ObjectiveKind kObjectiveKinds[] = {ObjectiveKind::kStickTime, ObjectiveKind::kDOptimal};
 
 // The "objective" object (absent: least stick time).
 void ReadObjective(JsonObject& top, DesignProblem* out) {
-  DesignProblem& problem = *out;
   if (std::optional<JsonObject> o = top.ReadObject("objective")) {
-    std::string type = "stick_time";
-    o->ReadChoice("type", {"stick_time", "d_optimal"}, &type);
-    optimize::ParseObjectiveKind(type, &problem.objective);
-    ReadFields(*o, ObjectiveTable(problem.objective), &problem);
-    const ObjectiveKind other = problem.objective == ObjectiveKind::kStickTime
-                                    ? ObjectiveKind::kDOptimal
-                                    : ObjectiveKind::kStickTime;
-    for (const Field<DesignProblem>& f : ObjectiveTable(other)) {
-      const std::vector<std::string> keys = o->Keys();
-      if (std::find(keys.begin(), keys.end(), f.key) != keys.end()) {
-        throw InputError("\"" + o->FieldName(f.key) + "\" does not apply to a \"" + type +
-                         "\" objective");
-      }
-    }
+    const TypedTables<DesignProblem> tables = ObjectiveTables();
+    const size_t type = ReadType(*o, tables, /*required=*/false);
+    out->objective = kObjectiveKinds[type];
+    ReadFields(*o, tables[type].second, out);
+    CheckOtherTypes(*o, tables, type, "objective", false);
     o->CheckNoUnknownKeys();
   }
 }
@@ -243,22 +252,27 @@ SearchOptions ReadSearchOptions(JsonObject& top) {
 Json BudgetToJson(const optimize::SupplyBudget& b) { return FieldsToJson(BudgetTable(), b); }
 
 Json FamilyToJson(const ProfileFamily& f) {
-  Json j = Json::object();
-  j["type"] = optimize::FamilyKindName(f.kind);
-  if (f.kind == FamilyKind::kFourier) j["harmonics"] = f.harmonics;
-  if (f.kind == FamilyKind::kPiecewiseLinear) j["knots"] = f.knots;
-  Json bounds = Json::object();
-  const std::vector<std::string> names = f.Names();
-  for (size_t i = 0; i < names.size(); ++i) bounds[names[i]] = Json::array({f.lower[i], f.upper[i]});
-  j["bounds"] = std::move(bounds);
+  Json j{{"type", optimize::FamilyKindName(f.kind)}};
+  for (const auto& [type, table] : FamilyTables(0.0)) {
+    if (type == j["type"].get<std::string>()) WriteFields(table, f, &j);
+  }
   return j;
 }
 
+Json FamilySchema() { return TypedSchema(FamilyTables(0.0), "the profile family searched"); }
+
 Json ObjectiveToJson(const DesignProblem& p) {
-  Json j = Json::object();
-  j["type"] = optimize::ObjectiveKindName(p.objective);
-  WriteFields(ObjectiveTable(p.objective), p, &j);
+  Json j{{"type", optimize::ObjectiveKindName(p.objective)}};
+  for (const auto& [type, table] : ObjectiveTables()) {
+    if (type == j["type"].get<std::string>()) WriteFields(table, p, &j);
+  }
   return j;
+}
+
+Json ObjectiveSchema() {
+  Json s = TypedSchema(ObjectiveTables(), "what the design optimises");
+  s["oneOf"][0].erase("required");  // least stick time: "type" may be left out
+  return s;
 }
 
 Json SearchToJson(const SearchOptions& s, int threads) {

@@ -30,8 +30,9 @@ optimize::DesignProblem ReadDesignProblem(JsonObject& top,
 // The keys of "search" and "budget".
 FieldTable<optimize::SearchOptions> SearchTable();
 FieldTable<optimize::SupplyBudget> BudgetTable();
-// The keys of an "objective" object of `kind` (besides "type").
-FieldTable<optimize::DesignProblem> ObjectiveTable(optimize::ObjectiveKind kind);
+// The schemas of "family" and "objective": one of their types.
+Json FamilySchema();
+Json ObjectiveSchema();
 
 // The "search" object (absent: optimize's defaults). Validated.
 optimize::SearchOptions ReadSearchOptions(JsonObject& top);

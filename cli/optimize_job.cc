@@ -7,6 +7,7 @@
 
 #include "distributed_search.h"
 #include "errors.h"
+#include "fields.h"
 #include "job_common.h"
 #include "json_libsim.h"
 #include "json_optimize.h"
@@ -30,6 +31,13 @@ struct OptimizeOutput {
   bool plot{true};
   double sample_interval{0.002};  // best_trajectory.csv rows [s]
 };
+
+FieldTable<OptimizeOutput> OptimizeOutputTable() {
+  using O = OptimizeOutput;
+  return {Bool("plot", &O::plot, "draw profile.png and convergence.png"),
+          Number("sample_interval", &O::sample_interval, "s", Gt(0),
+                 "rows of best_trajectory.csv every this many seconds")};
+}
 
 class OptimizeJob : public Job {
  public:
@@ -64,7 +72,7 @@ class OptimizeJob : public Job {
     j["budget"] = BudgetToJson(problem_.budget);
     j["objective"] = ObjectiveToJson(problem_);
     j["search"] = SearchToJson(search_, Threads(ctx));
-    j["output"] = Json{{"plot", output_.plot}, {"sample_interval", output_.sample_interval}};
+    j["output"] = FieldsToJson(OptimizeOutputTable(), output_);
     if (limits_.any()) j["limits"] = LimitsToJson(limits_);
     return j;
   }
@@ -221,8 +229,7 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
   const SearchOptions search = ReadSearchOptions(top);
   OptimizeOutput output;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    o->ReadBool("plot", &output.plot);
-    o->ReadNumber("sample_interval", &output.sample_interval);
+    ReadFields(*o, OptimizeOutputTable(), &output);
     o->CheckNoUnknownKeys();
     if (!(output.sample_interval > 0.0) ||
         problem.scenario.t_a / output.sample_interval > kMaxOutputRows) {
@@ -240,6 +247,8 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
 }
 
 }  // namespace
+
+Json OptimizeOutputSchema() { return SchemaOf(OptimizeOutputTable()); }
 
 JobKind OptimizeJobKind() {
   return {"optimize", "design a voltage profile: least stick time or D-optimal identification",

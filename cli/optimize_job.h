@@ -13,6 +13,9 @@ namespace stickslip::cli {
 
 JobKind OptimizeJobKind();
 
+// The JSON Schema of the optimize job's "output" object.
+Json OptimizeOutputSchema();
+
 }  // namespace stickslip::cli
 
 #endif  // STICKSLIP_CLI_OPTIMIZE_JOB_H_

@@ -11,6 +11,7 @@
 #include "json_optimize.h"
 #include "json_sweep.h"
 #include "json_uq.h"
+#include "optimize_job.h"
 #include "simulate_job.h"
 #include "errors.h"
 #include "message.h"
@@ -23,10 +24,6 @@ namespace {
 
 Json Typed(const char* type, const std::string& doc) {
   return Json{{"type", type}, {"description", doc}};
-}
-
-Json NumberArray(const std::string& doc) {
-  return Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"description", doc}};
 }
 
 Json Obj(Json properties, std::vector<std::string> required = {}) {
@@ -44,10 +41,7 @@ Json ScenarioProperties() {
     Json s = Json::object();
     const std::string doc = Describe(r.description, r.unit == "-" ? "" : r.unit);
     if (r.name == "friction_field") {
-      s = Obj({{"x", NumberArray("breakpoints along the rail [m], increasing")},
-               {"mu", NumberArray("kinetic coefficient of each segment")},
-               {"mu_static", NumberArray("static coefficient of each segment")}},
-              {"mu"});
+      s = SchemaOf(FrictionFieldTable());
     } else if (r.name == "centripetal") {
       s = Json{{"enum", {"quadratic", "as_printed"}}, {"default", "quadratic"}};
     } else {
@@ -58,32 +52,7 @@ Json ScenarioProperties() {
     s["description"] = doc;
     p[r.name] = s;
   }
-  const Json numbers = NumberArray("");
-  auto voltage = [&](const char* type, Json props, std::vector<std::string> required = {}) {
-    props["type"] = Json{{"const", type}};
-    required.insert(required.begin(), "type");
-    return Obj(std::move(props), required);
-  };
-  const Json v0 = Typed("number", "offset [V]");
-  const Json omega = Json{{"type", "number"}, {"minimum", 0}, {"description", "angular frequency [rad/s]"}};
-  p["voltage"] = Json{
-      {"description", "the voltage profile v(t)"},
-      {"oneOf",
-       Json::array(
-           {voltage("sine", {{"v0", v0}, {"v1", Typed("number", "amplitude [V]")}, {"omega_v", omega}}),
-            voltage("constant", {{"v0", v0}}),
-            voltage("fourier", {{"v0", v0},
-                                {"omega_v", omega},
-                                {"a", Json{{"type", "array"}, {"items", {{"type", "number"}}},
-                                           {"maxItems", kMaxFourierHarmonics}}},
-                                {"b", Json{{"type", "array"}, {"items", {{"type", "number"}}},
-                                           {"maxItems", kMaxFourierHarmonics}}}}),
-            voltage("piecewise_linear",
-                    {{"times", numbers}, {"values", numbers},
-                     {"periodic", Typed("boolean", "repeat the table")},
-                     {"csv", Typed("string", "a CSV file of the table, relative to the job file")},
-                     {"time_column", Typed("string", "its time column (default \"t\")")},
-                     {"value_column", Typed("string", "its voltage column (default \"v\")")}})})}};
+  p["voltage"] = VoltageSchema();
   p["solver"] = SchemaOf(SolverTable());
   p["solver"]["properties"]["preset"] =
       Json{{"enum", {"default", "paper"}}, {"default", "default"},
@@ -140,49 +109,23 @@ Json EnsembleSchema() {
       {"samples"});
 }
 
-// Least stick time (the default, "type" may be left out) or D-optimal.
-Json ObjectiveSchema() {
-  Json kinds = Json::array();
-  for (optimize::ObjectiveKind kind : {optimize::ObjectiveKind::kStickTime, optimize::ObjectiveKind::kDOptimal}) {
-    Json s = SchemaOf(ObjectiveTable(kind));
-    s["properties"]["type"] = Json{{"const", optimize::ObjectiveKindName(kind)}};
-    if (kind == optimize::ObjectiveKind::kDOptimal) s["required"] = {"type"};
-    kinds.push_back(s);
-  }
-  return Json{{"oneOf", kinds}, {"description", "what the design optimises"}};
-}
-
 Json OptimizeProperties() {
-  Json bound = Json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2},
-                    {"maxItems", 2}, {"description", "[lower, upper]"}};
-  return Json{
-      {"budget", SchemaOf(BudgetTable())},
-      {"family", Obj({{"type", Json{{"enum", {"sine", "fourier", "piecewise_linear"}}}},
-                      {"harmonics", Json{{"type", "integer"}, {"minimum", 1}, {"maximum", 50}}},
-                      {"knots", Json{{"type", "integer"}, {"minimum", 2}, {"maximum", 200}}},
-                      {"bounds", Json{{"type", "object"}, {"additionalProperties", bound}}}},
-                     {"type"})},
-      {"objective", ObjectiveSchema()},
-      {"search", SchemaOf(SearchTable())},
-      {"output", Obj({{"plot", Typed("boolean", "draw the plots")},
-                      {"sample_interval", Json{{"type", "number"}, {"exclusiveMinimum", 0}}}})},
-      {"limits", LimitsSchema()}};
+  return Json{{"budget", SchemaOf(BudgetTable())}, {"family", FamilySchema()},
+              {"objective", ObjectiveSchema()},   {"search", SchemaOf(SearchTable())},
+              {"output", OptimizeOutputSchema()}, {"limits", LimitsSchema()}};
 }
 
-// The keys of one experiment: the trace, its sensors and start, and (in
-// "experiments") its own voltage and initial state.
-Json ExperimentProperties(bool element) {
-  Json p = SchemaOf(ExperimentTable())["properties"];
-  p["trace"] = Typed("string", "the CSV file of the measured trace, relative to the job file");
-  p["channels"] = Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}}, {"minItems", 1}};
+// The schema of one experiment: the trace, its sensors and start, and (an
+// `element` of "experiments") its name, own voltage and initial state.
+Json ExperimentSchema(bool element) {
+  Json s = SchemaOf(ExperimentTable(element));
   if (element) {
-    p["name"] = Typed("string", "the experiment's name in reports");
     const Json scenario = ScenarioProperties();
     for (const char* key : {"voltage", "v0", "v1", "omega_v", "alpha0", "omega0", "c0"}) {
-      p[key] = scenario[key];
+      s["properties"][key] = scenario[key];
     }
   }
-  return p;
+  return s;
 }
 
 // The schema of a job of `kind`: the scenario keys and the kind's own.
@@ -212,16 +155,16 @@ Json KindSchema(const std::string& kind) {
     p["synthesize"] = SchemaOf(SynthesisTable());
   } else if (kind == "identify") {
     p.erase("t_a");
-    const Json own = ExperimentProperties(false);
-    for (const auto& [key, value] : own.items()) p[key] = value;
+    const Json own = ExperimentSchema(false);
+    for (const auto& [key, value] : own["properties"].items()) p[key] = value;
     p["experiments"] = Json{{"type", "array"}, {"minItems", 1}, {"maxItems", kMaxExperiments},
-                            {"items", Obj(ExperimentProperties(true), {"trace"})}};
+                            {"items", ExperimentSchema(true)}};
     std::vector<identify::Candidate> candidates;
     p["fit"] = SchemaOf(FitTable(Scenario{}, &candidates));
     p["output"] = PlotOnly();
     p["limits"] = LimitsSchema();
     Json s = Obj(p, required);
-    s["oneOf"] = Json::array({Json{{"required", {"trace"}}}, Json{{"required", {"experiments"}}}});
+    s["oneOf"] = Json::array({Json{{"required", own["required"]}}, Json{{"required", {"experiments"}}}});
     return s;
   } else if (kind == "optimize") {
     const Json own = OptimizeProperties();

@@ -87,7 +87,7 @@ TypedTables<ProfileFamily> FamilyTables(double v_max) {
       read, [](const F& f, Json* j) {
         Json& bounds = (*j)["bounds"] = Json::object();
         const std::vector<std::string> names = f.Names();
-        for (size_t i = 0; i < names.size(); ++i) bounds[names[i]] = Json::array({f.lower[i], f.upper[i]});
+        for (size_t i = 0; i < f.lower.size(); ++i) bounds[names[i]] = Json::array({f.lower[i], f.upper[i]});
       });
   bounds.no_schema_default = true;
   const FieldTable<F> tables[] = {

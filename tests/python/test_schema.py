@@ -90,6 +90,12 @@ BAD = [
     ("paper_simulate.json", "job", "simulat"),              # unknown kind
     ("paper_simulate.json", "centripetal", "cubic"),
     ("paper_simulate.json", "voltage", {"type": "sine", "a": [1]}),  # key of another type
+    ("paper_simulate.json", "voltage", {"v0": 1}),          # a voltage needs its type
+    ("paper_simulate.json", "voltage", {"type": "piecewise_linear", "times": [0, 1], "values": [1, 2], "v0": 1}),
+    ("paper_simulate.json", "voltage", {"type": "fourier", "a": [0] * 1001}),  # at most 1000 harmonics
+    ("paper_simulate.json", "voltage", {"type": "sine", "omega_v": -1}),
+    ("paper_simulate.json", "voltage", {"type": "constant", "csv": "v.csv"}),
+    ("paper_simulate.json", "friction_field", {"x": [], "mu_static": [1.0]}),  # mu is required
     ("paper_simulate.json", "limits", {"wall_seconds": 0}),
     ("paper_simulate.json", "sensitivity", {"tight_factor": 1}),
     ("paper_fig3.json", "sweep", None),                     # a sweep needs "sweep"
@@ -104,10 +110,22 @@ BAD = [
     ("identify_example.json", "fit.profile", {"step": 0}),
     ("identify_example.json", "t_a", 10),                   # identify takes each trace's horizon
     ("identify_example.json", "sigma_current", 0),          # > 0 or "estimate"
+    ("identify_example.json", "trace", None),               # "trace" or "experiments"
+    ("identify_example.json", "trace", 5),
+    ("identify_example.json", "channels", ["current", "voltage"]),
+    ("identify_example.json", "channels", []),
     ("synthesize_mu10_noisy.json", "synthesize.sample_rate", 0),
     ("synthesize_mu10_noisy.json", "synthesize.channels", ["voltage"]),
     ("design_paper_mu2.json", "search.global_samples", 0),
     ("design_paper_mu2.json", "budget.v_peak", -1),
+    ("design_paper_mu2.json", "family", {"type": "sine", "harmonics": 3}),  # key of another type
+    ("design_paper_mu2.json", "family", {"type": "fourier", "knots": 4}),
+    ("design_paper_mu2.json", "family", {"harmonics": 3}),  # a family needs its type
+    ("design_paper_mu2.json", "family", {"type": "piecewise_linear", "knots": 1}),
+    ("design_paper_mu2.json", "family.bounds", {"v0": [0]}),
+    ("design_paper_mu2.json", "objective", {"type": "d_optimal", "t_skip": 1}),
+    ("design_paper_mu2.json", "output.sample_interval", 0),
+    ("design_paper_mu2.json", "output.plots", True),
 ]
 
 

@@ -67,10 +67,10 @@ TypedTables<VoltageObject> VoltageTables() {
        unwritten(String("time_column", &V::time_column, "its time column (default \"t\")")),
        unwritten(String("value_column", &V::value_column, "its voltage column (default \"v\")"))}};
   TypedTables<V> typed;
+  P p;
   for (size_t i = 0; i < std::size(kVoltageKinds); ++i) {
-    V v;
-    v.profile.kind = kVoltageKinds[i];
-    typed.push_back({v.profile.KindName(), tables[i]});
+    p.kind = kVoltageKinds[i];
+    typed.push_back({p.KindName(), tables[i]});
   }
   return typed;
 }

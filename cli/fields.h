@@ -15,6 +15,7 @@
 #ifndef STICKSLIP_CLI_FIELDS_H_
 #define STICKSLIP_CLI_FIELDS_H_
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <initializer_list>
@@ -25,6 +26,7 @@
 
 #include "errors.h"
 #include "json_reader.h"
+#include "suggest.h"
 #include "stickslip/format.h"
 
 namespace stickslip::cli {
@@ -55,6 +57,14 @@ inline Range Gt(double x) { return Range{}.Gt(x); }
 // One key of an object that fills a T.
 template <typename T>
 struct Field {
+  Field() = default;
+  Field(std::string key_, Json schema_, std::function<void(JsonObject&, T*)> read_,
+        std::function<void(const T&, Json*)> write_, bool omit_default_ = false,
+        bool no_schema_default_ = false, Range range_ = {}, std::string unit_ = {})
+      : key(std::move(key_)), schema(std::move(schema_)), read(std::move(read_)),
+        write(std::move(write_)), omit_default(omit_default_),
+        no_schema_default(no_schema_default_), range(range_), unit(std::move(unit_)) {}
+
   std::string key;
   Json schema;  // JSON Schema of the value, with "description"
   // Reads the key into *t when present (JsonObject::Get marks it known);
@@ -70,7 +80,8 @@ struct Field {
   bool no_schema_default{false};
   Range range;       // of a number (documentation; Enforced checks it)
   std::string unit;  // of a number, "" = none
-  bool required{false};  // listed in the schema's "required" (Required)
+  // Listed in the schema's "required", without "default" (Required).
+  bool required{false};
 };
 
 template <typename T>
@@ -226,9 +237,11 @@ template <typename T, typename S>
 Field<T> Lift(S T::*m, Field<S> f) {
   auto read = f.read;
   auto write = f.write;
-  return {f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
-          [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default, f.no_schema_default,
-          f.range, f.unit, f.required};
+  Field<T> lifted(f.key, f.schema, [m, read](JsonObject& o, T* t) { read(o, &(t->*m)); },
+                  [m, write](const T& t, Json* j) { write(t.*m, j); }, f.omit_default,
+                  f.no_schema_default, f.range, f.unit);
+  lifted.required = f.required;
+  return lifted;
 }
 
 template <typename T>
@@ -249,6 +262,14 @@ Field<T> Required(Field<T> f, const std::string& hint) {
     read(o, t);
   };
   f.required = f.no_schema_default = true;
+  return f;
+}
+
+// A key the schema lists as required; the reader of its object checks it
+// (with its own message).
+template <typename T>
+Field<T> Required(Field<T> f) {
+  f.required = true;
   return f;
 }
 
@@ -299,8 +320,8 @@ Json FieldsToJson(const FieldTable<T>& table, const T& t) {
 }
 
 // The JSON Schema of an object with the keys of `table`: "properties" each
-// with "default" (the value of `defaults`, when written),
-// "additionalProperties": false, "required" (when any is).
+// with "default" (the value of `defaults`, when written), "required" (when
+// any), "additionalProperties": false.
 template <typename T>
 Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
   Json props = Json::object();
@@ -309,7 +330,7 @@ Json SchemaOf(const FieldTable<T>& table, const T& defaults = T{}) {
   WriteFields(table, defaults, &d);
   for (const Field<T>& f : table) {
     Json s = f.schema;
-    if (d.contains(f.key) && !s.contains("default") && !f.no_schema_default) {
+    if (d.contains(f.key) && !s.contains("default") && !f.no_schema_default && !f.required) {
       s["default"] = d[f.key];
     }
     props[f.key] = s;
@@ -326,6 +347,69 @@ Field<T> Object(std::string key, S T::*m, FieldTable<S> table, const std::string
       std::move(key), SchemaOf(table), doc,
       [m, table](JsonObject& sub, T* t) { ReadFields(sub, table, &(t->*m)); },
       [m, table](const T& t) { return FieldsToJson(table, t.*m); });
+}
+
+// ---- Objects whose "type" selects their keys ------------------------------
+
+// The type names of such an object (a voltage, a profile family, an
+// objective), in the order messages list them, each with its table (the
+// keys besides "type").
+template <typename T>
+using TypedTables = std::vector<std::pair<std::string, FieldTable<T>>>;
+
+// The index in `tables` of the type named by "type". Absent: 0 when not
+// `required`; else the keys of every type are marked known, an unknown key
+// is reported, and then "field "<path>.type" is required (one of ...)".
+template <typename T>
+size_t ReadType(JsonObject& o, const TypedTables<T>& tables, bool required = true) {
+  std::vector<std::string> names;
+  for (const auto& type : tables) names.push_back(type.first);
+  std::string chosen;
+  if (o.ReadChoice("type", names, &chosen)) {
+    return std::find(names.begin(), names.end(), chosen) - names.begin();
+  }
+  if (!required) return 0;
+  for (const auto& type : tables) {
+    for (const Field<T>& f : type.second) o.Has(f.key);
+  }
+  o.CheckNoUnknownKeys();
+  throw InputError("field \"" + o.FieldName("type") + "\" is required (one of " +
+                   QuotedList(names) + ")");
+}
+
+// After the keys of type `tables[chosen]` are read: throws for the first
+// key of `o` (in file order) not asked for that another type has:
+// ""<path>.<key>" does not apply to a "<type>" <what>", followed by
+// " (its keys: ...)", the keys asked for, when `list_keys`.
+template <typename T>
+void CheckOtherTypes(const JsonObject& o, const TypedTables<T>& tables, size_t chosen,
+                     const std::string& what, bool list_keys) {
+  const std::vector<std::string>& known = o.known();
+  for (const std::string& key : o.Keys()) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    for (const auto& type : tables) {
+      for (const Field<T>& f : type.second) {
+        if (f.key != key) continue;
+        throw InputError("\"" + o.FieldName(key) + "\" does not apply to a \"" +
+                         tables[chosen].first + "\" " + what +
+                         (list_keys ? " (its keys: " + QuotedList(known) + ")" : ""));
+      }
+    }
+  }
+}
+
+// The schema of such an object: one of the types' SchemaOf, each with
+// "type" its name (required).
+template <typename T>
+Json TypedSchema(const TypedTables<T>& tables, const std::string& doc) {
+  Json branches = Json::array();
+  for (const auto& [type, table] : tables) {
+    Json s = SchemaOf(table);
+    s["properties"]["type"] = Json{{"const", type}};
+    s["required"].push_back("type");
+    branches.push_back(s);
+  }
+  return Json{{"oneOf", branches}, {"description", doc}};
 }
 
 }  // namespace stickslip::cli

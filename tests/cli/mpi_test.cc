@@ -262,7 +262,7 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
 }
 
 // A job's budget (limits) under mpirun: the job of `limited` (a sweep or an
-// ensemble of 160 items of 20 s runs, about 2 s of work on 2 cores) with
+// ensemble of 160 items of 200 s runs, about 1.8 s of work on 2 idle cores) with
 // "limits": {"wall_seconds": 0.3} stops as on one process: exit 1, the
 // one-line "stopped" message, its finished items kept in res.partial. The
 // same job without the limit then resumes from them, here under mpirun
@@ -287,7 +287,8 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
   ASSERT_FALSE(fs::exists(dir / "res")) << "a stopped job must not commit its results";
   const fs::path journal = dir / ("res.partial/" + noun + ".jsonl");
   const std::multiset<long> kept = JournalIndices(journal);
-  // 0.3 s is far less than the 1 s the 160 items take on 2 cores at best.
+  // 0.3 s is a sixth of the 1.8 s the 160 items take on 2 idle cores (a
+  // threaded run, `stickslip run`), and a busy machine only takes longer.
   ASSERT_LT(kept.size(), 160u) << "the job finished within its limit";
   EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
 
@@ -306,12 +307,12 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
 }
 
 TEST(Mpi, SweepLimitStopsTheJobAndARerunResumes) {
-  ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 20, "output": {"plot": false},
+  ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 200, "output": {"plot": false},
     "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})", "points");
 }
 
 TEST(Mpi, EnsembleLimitStopsTheJobAndARerunResumes) {
-  ExpectLimitStopsAndARerunResumes(R"({"job": "ensemble", "t_a": 20, "output": {"plot": false},
+  ExpectLimitStopsAndARerunResumes(R"({"job": "ensemble", "t_a": 200, "output": {"plot": false},
     "ensemble": {"samples": 160, "seed": 5,
                  "parameters": {"mu": {"distribution": "uniform", "lower": 0.4, "upper": 2.8}}}})",
                                    "samples");
@@ -338,7 +339,7 @@ long RecordCount(const fs::path& journal) {
   return lines > 0 ? lines - 1 : 0;
 }
 
-// A distributed sweep of 160 points of 20 s runs (about 2 s of work on 2
+// A distributed sweep of 160 points of 200 s runs (about 1.8 s of work on 2
 // cores) on 3 processes, and `sig` sent to `rank` once rank 0 has journaled
 // 10 points: what the killed job left. Its threaded run is in threaded/.
 struct KilledRun {
@@ -348,7 +349,7 @@ struct KilledRun {
 };
 
 void KillRankMidSweep(const ScratchDir& dir, int rank, int sig, KilledRun* run) {
-  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 20, "output": {"plot": false},
+  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 200, "output": {"plot": false},
     "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})");
   const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;

@@ -250,6 +250,14 @@ Field<T> OmitDefault(Field<T> f) {
   return f;
 }
 
+// A key the schema lists as required; the reader of its object checks it
+// (with its own message).
+template <typename T>
+Field<T> Required(Field<T> f) {
+  f.required = true;
+  return f;
+}
+
 // The field `f`, which must be present: "field "k" is required (<hint>)",
 // after any unknown key of the object (a misspelt key is reported as such).
 template <typename T>
@@ -261,16 +269,8 @@ Field<T> Required(Field<T> f, const std::string& hint) {
     }
     read(o, t);
   };
-  f.required = f.no_schema_default = true;
-  return f;
-}
-
-// A key the schema lists as required; the reader of its object checks it
-// (with its own message).
-template <typename T>
-Field<T> Required(Field<T> f) {
-  f.required = true;
-  return f;
+  f.no_schema_default = true;
+  return Required(std::move(f));
 }
 
 // ---- Using a table ----------------------------------------------------------

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "ensemble_job.h"
+#include "errors.h"
 #include "input_limits.h"
 #include "job.h"
 #include "job_common.h"
@@ -11,11 +13,9 @@
 #include "json_optimize.h"
 #include "json_sweep.h"
 #include "json_uq.h"
+#include "message.h"
 #include "optimize_job.h"
 #include "simulate_job.h"
-#include "ensemble_job.h"
-#include "errors.h"
-#include "message.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 
@@ -65,7 +65,6 @@ Json ScenarioProperties() {
 }
 
 Json LimitsSchema() { return SchemaOf(LimitsTable()); }
-
 
 Json OptimizeProperties() {
   return Json{{"budget", SchemaOf(BudgetTable())}, {"family", FamilySchema()},

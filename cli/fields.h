@@ -108,16 +108,12 @@ Field<T> Number(std::string key, double T::*m, std::string unit, Range range,
 // without an IsValid: "limits.wall_seconds = 0: must be > 0 [s]".
 template <typename T>
 Field<T> Enforced(Field<T> f) {
-  f.read = [read = f.read, write = f.write, f](JsonObject& o, T* t) {
+  f.read = [read = f.read, key = f.key, range = f.range, unit = f.unit](JsonObject& o, T* t) {
     read(o, t);
-    if (o.Get(f.key) == nullptr) return;
-    Json j = Json::object();
-    write(*t, &j);
-    const double x = j[f.key].template get<double>();
-    if (!f.range.Contains(x)) {
-      throw InputError(o.FieldName(f.key) + " = " + FormatNumber(x) + ": must be " +
-                       f.range.Text() + (f.unit.empty() ? "" : " [" + f.unit + "]"));
-    }
+    const Json* v = o.Get(key);  // a number, or read would have thrown
+    if (v == nullptr || range.Contains(v->get<double>())) return;
+    throw InputError(o.FieldName(key) + " = " + FormatNumber(v->get<double>()) + ": must be " +
+                     range.Text() + (unit.empty() ? "" : " [" + unit + "]"));
   };
   return f;
 }

@@ -433,6 +433,7 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
   Processes& processes = ctx.processes != nullptr ? *ctx.processes : single;
   BudgetWatch watch(items.limits, ctx.stop);
   WorkItems work = items.work(watch.budget());
+  work.budget = watch.budget();
   for (long i = 0; i < work.items; ++i) {
     if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
   }
@@ -466,8 +467,10 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
 }
 
 void ServeJournaled(const RunContext& ctx, const JournaledItems& items) {
-  RunBudget budget;
-  RunWorkItems(*ctx.processes, items.work(items.limits.any() ? &budget : nullptr));
+  RunBudget budget;  // rank 0 sets its stop: a limit, an interrupt
+  WorkItems work = items.work(&budget);
+  work.budget = &budget;
+  RunWorkItems(*ctx.processes, work);
 }
 
 }  // namespace stickslip::cli

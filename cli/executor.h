@@ -118,7 +118,8 @@ struct JournaledItems {
   std::string kind;  // the progress line's label: "sweep"
   JobLimits limits;  // the job's "limits"
   // The stage, its computes running under `budget` (nullptr: no budget).
-  // Its todo, on_result, journal and stats are set by RunJournaled.
+  // Its budget, todo, on_result, journal and stats are set by RunJournaled
+  // and ServeJournaled.
   std::function<WorkItems(RunBudget* budget)> work;
 };
 

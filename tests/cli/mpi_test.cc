@@ -261,15 +261,17 @@ TEST(Mpi, DistributedSweepResumesFromAThreadedRunsJournal) {
   EXPECT_EQ(std::set<long>(idx.begin(), idx.end()).size(), 21u);
 }
 
-// A job's budget (limits) under mpirun: the job of `limited` (a sweep or an
-// ensemble of 160 items of 200 s runs, about 1.8 s of work on 2 idle cores) with
-// "limits": {"wall_seconds": 0.3} stops as on one process: exit 1, the
-// one-line "stopped" message, its finished items kept in res.partial. The
-// same job without the limit then resumes from them, here under mpirun
-// again, and gives the numbers of the uninterrupted threaded run.
-void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string& noun) {
+// A job's budget (limits) under mpirun: `job`, a sweep or an ensemble of 160
+// items, with `limits` (a JSON object) stops as on one process: exit 1, the
+// one-line "stopped: <reason> after K of 160 <noun>" message, its finished
+// items kept in res.partial, at most `most_kept` of them. The same job
+// without the limit then resumes from them, here under mpirun again, and
+// gives the numbers of the uninterrupted threaded run.
+void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string& limits,
+                                      const std::string& reason, const std::string& noun,
+                                      size_t most_kept) {
   ScratchDir dir("mpi_limits_" + noun);
-  const std::string limited = job.substr(0, job.size() - 1) + R"(, "limits": {"wall_seconds": 0.3}})";
+  const std::string limited = job.substr(0, job.size() - 1) + R"(, "limits": )" + limits + "}";
   WriteFile(dir / "job.json", job);
   const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;
@@ -277,8 +279,7 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
   WriteFile(dir / "job.json", limited);
   const CliResult r = RunMpi(dir.path(), 2, "run job.json --out res --threads 1");
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("error: job.json: stopped: limits.wall_seconds = 0.3 s reached after "),
-            std::string::npos)
+  EXPECT_NE(r.err.find("error: job.json: stopped: " + reason + " after "), std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find(" of 160 " + noun + " (finished work kept in \"res.partial\"; run the "
                        "same command again to resume)"),
@@ -287,9 +288,7 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
   ASSERT_FALSE(fs::exists(dir / "res")) << "a stopped job must not commit its results";
   const fs::path journal = dir / ("res.partial/" + noun + ".jsonl");
   const std::multiset<long> kept = JournalIndices(journal);
-  // 0.3 s is a sixth of the 1.8 s the 160 items take on 2 idle cores (a
-  // threaded run, `stickslip run`), and a busy machine only takes longer.
-  ASSERT_LT(kept.size(), 160u) << "the job finished within its limit";
+  ASSERT_LE(kept.size(), most_kept) << "the job ran on past its limit";
   EXPECT_EQ(std::set<long>(kept.begin(), kept.end()).size(), kept.size());
 
   WriteFile(dir / "job.json", job);
@@ -306,16 +305,33 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
   EXPECT_EQ(std::set<long>(all.begin(), all.end()).size(), 160u);
 }
 
-TEST(Mpi, SweepLimitStopsTheJobAndARerunResumes) {
-  ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 200, "output": {"plot": false},
-    "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})", "points");
+TEST(Mpi, SweepWallClockLimitStopsTheJobAndARerunResumes) {
+  // 160 points of 40 s runs take about 0.4 s of work on 2 idle cores (a
+  // threaded run), twice that on the one worker thread of each of 2
+  // processes here, and a busy machine only takes longer: a 0.05 s limit
+  // (checked every 20 ms) falls well inside the work, so fewer than 160
+  // points are kept.
+  ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 40, "output": {"plot": false},
+    "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})",
+                                   R"({"wall_seconds": 0.05})",
+                                   "limits.wall_seconds = 0.05 s reached", "points", 159);
 }
 
-TEST(Mpi, EnsembleLimitStopsTheJobAndARerunResumes) {
-  ExpectLimitStopsAndARerunResumes(R"({"job": "ensemble", "t_a": 200, "output": {"plot": false},
+TEST(Mpi, EnsembleStepLimitStopsTheJobAndARerunResumes) {
+  // On one thread this ensemble reaches 200 000 steps after 31 of its 160
+  // samples (about 6 500 steps each, `stickslip run` with --threads 1).
+  // Under mpirun the workers' steps count as they report each finished
+  // sample, and once the total passes the limit rank 0 hands out nothing
+  // more: at most the items out then also finish, a batch of at most 4 per
+  // worker slot and the one running on rank 0's slot, so at most 31 + 5
+  // samples plus a few of the ones finishing while the stop is on its way;
+  // 45 leaves that margin and is far below the 60-odd kept when only rank
+  // 0's steps count.
+  ExpectLimitStopsAndARerunResumes(R"({"job": "ensemble", "t_a": 20, "output": {"plot": false},
     "ensemble": {"samples": 160, "seed": 5,
                  "parameters": {"mu": {"distribution": "uniform", "lower": 0.4, "upper": 2.8}}}})",
-                                   "samples");
+                                   R"({"max_steps": 200000})",
+                                   "limits.max_steps = 200000 reached", "samples", 45);
 }
 
 // The pid of the process whose environment holds both `marker` and
@@ -339,7 +355,7 @@ long RecordCount(const fs::path& journal) {
   return lines > 0 ? lines - 1 : 0;
 }
 
-// A distributed sweep of 160 points of 200 s runs (about 1.8 s of work on 2
+// A distributed sweep of 160 points of 100 s runs (about 0.9 s of work on 2
 // cores) on 3 processes, and `sig` sent to `rank` once rank 0 has journaled
 // 10 points: what the killed job left. Its threaded run is in threaded/.
 struct KilledRun {
@@ -349,7 +365,7 @@ struct KilledRun {
 };
 
 void KillRankMidSweep(const ScratchDir& dir, int rank, int sig, KilledRun* run) {
-  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 200, "output": {"plot": false},
+  WriteFile(dir / "job.json", R"({"job": "sweep", "t_a": 100, "output": {"plot": false},
     "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})");
   const CliResult threaded = RunCli(dir.path(), "run job.json --out threaded --threads 2");
   ASSERT_EQ(threaded.exit_code, 0) << threaded.err;

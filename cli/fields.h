@@ -82,6 +82,9 @@ struct Field {
   std::string unit;  // of a number, "" = none
   // Listed in the schema's "required", without "default" (Required).
   bool required{false};
+  // The default as `stickslip params` prints it when no value is written
+  // for it ("v(0)/r", "none"); else the value written at the default.
+  std::string default_text;
 };
 
 template <typename T>

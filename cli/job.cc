@@ -12,6 +12,7 @@
 #include "ensemble_job.h"
 #include "errors.h"
 #include "input_limits.h"
+#include "json_libsim.h"
 #include "message.h"
 #include "optimize_job.h"
 #include "output_dir.h"
@@ -315,63 +316,6 @@ int ValidateCommand(const fs::path& job_file, std::ostream& out,
   }
 }
 
-
-std::vector<ParameterRow> ParameterRows() {
-  std::vector<ParameterRow> rows;
-  const ModelParameters defaults;
-  for (const ParameterInfo& info : ModelParameterTable()) {
-    ParameterRow row;
-    row.name = info.name;
-    row.unit = info.unit;
-    if (row.name == "mu_static" && !defaults.mu_static) {
-      row.fallback = "= mu";
-    } else {
-      double value = 0.0;
-      GetModelParameter(defaults, info.name, &value);
-      row.fallback = FormatNumber(value);
-      row.default_value = value;
-    }
-    row.bounds = (info.strictly_positive ? "> " : ">= ") + FormatNumber(info.lower);
-    row.lower = info.lower;
-    row.strictly_positive = info.strictly_positive;
-    row.description = info.description;
-    rows.push_back(row);
-  }
-  const Scenario scenario;
-  auto add = [&rows](std::string name, std::string unit, std::string fallback,
-                     std::optional<double> value, std::string bounds,
-                     std::string description) {
-    ParameterRow row;
-    row.name = std::move(name);
-    row.unit = std::move(unit);
-    row.fallback = std::move(fallback);
-    row.default_value = value;
-    row.bounds = std::move(bounds);
-    row.description = std::move(description);
-    rows.push_back(std::move(row));
-  };
-  auto number = [&add](std::string name, std::string unit, double value, std::string bounds,
-                       std::string description) {
-    add(std::move(name), std::move(unit), FormatNumber(value), value, std::move(bounds),
-        std::move(description));
-  };
-  add("friction_field", "-", "none", std::nullopt, "x, mu[, mu_static]",
-      "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static");
-  add("centripetal", "-", "quadratic", std::nullopt, "quadratic|as_printed",
-      "centripetal term of Eq. (10): physical or as printed");
-  number("v0", "V", scenario.voltage.v0, "", "voltage offset (sine shorthand; also constant, fourier)");
-  number("v1", "V", scenario.voltage.v1, "", "sine amplitude: v = v0 + v1 sin(omega_v t)");
-  number("omega_v", "rad/s", scenario.voltage.omega_v, ">= 0 (fourier > 0)",
-         "voltage angular frequency (sine, fourier)");
-  rows.back().lower = 0.0;
-  number("alpha0", "rad", scenario.initial.alpha0, "", "initial motor angle (the paper's pi/2)");
-  number("omega0", "rad/s", scenario.initial.omega0, "", "initial angular speed");
-  add("c0", "A", "v(0)/r", std::nullopt, "", "initial armature current");
-  number("t_a", "s", scenario.t_a, "> 0", "analysis horizon");
-  rows.back().lower = 0.0;
-  rows.back().strictly_positive = true;
-  return rows;
-}
 
 void PrintParameterTable(std::ostream& out) {
   const std::vector<ParameterRow> rows = ParameterRows();

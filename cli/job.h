@@ -192,25 +192,8 @@ int RunCommand(const RunRequest& request, std::ostream& out, std::ostream& err,
                RunReport* report = nullptr);
 int ValidateCommand(const std::filesystem::path& job_file, std::ostream& out,
                     std::ostream& err);
-// One row of `stickslip params`: a top-level scalar (or object) of a job.
-struct ParameterRow {
-  std::string name, unit;
-  std::string fallback;     // the default as printed ("0.307", "= mu", "v(0)/r")
-  std::string bounds;       // "> 0", ">= 0", "quadratic|as_printed" or ""
-  std::string description;
-  // The default as a number, when it is one (not for mu_static, c0,
-  // friction_field, centripetal).
-  std::optional<double> default_value;
-  // The lower bound of a model parameter: value > lower (strictly_positive)
-  // or >= lower.
-  std::optional<double> lower;
-  bool strictly_positive{false};
-};
-// The rows of the parameter table: the model parameters of libsim's
-// ModelParameterTable(), then friction_field, centripetal, the sine
-// voltage, the initial state and t_a, with libsim's defaults.
-std::vector<ParameterRow> ParameterRows();
-// Prints the parameter table (name, unit, default, bounds, description).
+// Prints the parameter table (ParameterRows, json_libsim.h: name, unit,
+// default, bounds, description).
 void PrintParameterTable(std::ostream& out);
 
 // Stable 64-bit FNV-1a hash of `text`, as 16 hex digits.

@@ -53,10 +53,13 @@ TypedTables<VoltageObject> VoltageTables() {
     f.write = [](const V&, Json*) {};
     return f;
   };
-  const Field<V> v0 = lift(Number("v0", &P::v0, "V", Range{}, "offset"));
-  const Field<V> omega = lift(Number("omega_v", &P::omega_v, "rad/s", Ge(0), "angular frequency"));
+  const Field<V> v0 =
+      lift(Number("v0", &P::v0, "V", Range{}, "voltage offset (sine, constant, fourier)"));
+  const Field<V> omega = lift(Number("omega_v", &P::omega_v, "rad/s", Ge(0),
+                                     "voltage angular frequency (sine; fourier: > 0)"));
   const FieldTable<V> tables[] = {
-      {v0, lift(Number("v1", &P::v1, "V", Range{}, "amplitude")), omega},
+      {v0, lift(Number("v1", &P::v1, "V", Range{}, "sine amplitude: v = v0 + v1 sin(omega_v t)")),
+       omega},
       {v0},
       {v0, omega, coefficients("a", &P::a, "cosine amplitudes a_1, a_2, …"),
        coefficients("b", &P::b, "sine amplitudes b_1, b_2, …")},
@@ -124,10 +127,6 @@ VoltageProfile ReadVoltage(JsonObject& top, const fs::path& job_dir) {
   return v.profile;
 }
 
-void AddNumber(Json* out, const char* key, double value) {
-  (*out)[key] = value;
-}
-
 // "friction_field": {"x": [...], "mu": [...], "mu_static": [...]}; the
 // field is validated with the model (it needs d).
 FrictionField ReadFrictionField(JsonObject& f) {
@@ -161,9 +160,10 @@ const char* CentripetalName(Centripetal c) {
 
 Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   Scenario s;
-  if (std::optional<JsonObject> field = top.ReadObject("friction_field")) {
-    s.model.friction_field = ReadFrictionField(*field);
-  }
+  // The friction field first: the model parameters check that mu and
+  // mu_static are not given with it.
+  ReadFields(top, ScenarioTable(), &s);
+  ReadFields(top, InitialStateTable(), &s.initial);
   // Model parameters, flat, in the order of the parameter table.
   for (const ParameterInfo& info : ModelParameterTable()) {
     double value = 0.0;
@@ -173,19 +173,11 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
                        "not both");
     }
   }
-  ReadEnum(top, "centripetal", {Centripetal::kQuadratic, Centripetal::kAsPrinted},
-           CentripetalName, &s.model.centripetal);
   std::string error;
   ThrowIfInvalid(s.model.IsValid(&error), error);
 
   s.voltage = ReadVoltage(top, job_dir);
   ThrowIfInvalid(s.voltage.IsValid(&error), error);
-
-  top.ReadNumber("alpha0", &s.initial.alpha0);
-  top.ReadNumber("omega0", &s.initial.omega0);
-  double c0 = 0.0;
-  if (top.ReadNumber("c0", &c0)) s.initial.c0 = c0;
-  top.ReadNumber("t_a", &s.t_a);
   ThrowIfInvalid(s.IsValid(&error), error);
   const VoltageProfile& v = s.voltage;
   if (v.kind == VoltageKind::kPiecewiseLinear && v.periodic) {
@@ -328,15 +320,159 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
     if (OmittedAtDefault(name, s.model) || !GetModelParameter(s.model, name, &value)) continue;
     (*out)[name] = value;
   }
-  if (s.model.friction_field.active()) (*out)["friction_field"] = FrictionFieldToJson(s.model);
-  (*out)["centripetal"] = CentripetalName(s.model.centripetal);
-  AddNumber(out, "t_a", s.t_a);
-  AddNumber(out, "alpha0", s.initial.alpha0);
-  AddNumber(out, "omega0", s.initial.omega0);
-  if (s.initial.c0 || resolve_defaults) {
-    AddNumber(out, "c0", InitialCurrent(s));  // unset: the documented default v(0)/r
+  WriteFields(ScenarioTable(), s, out);
+  WriteFields(InitialStateTable(), s.initial, out);
+  if (!s.initial.c0 && resolve_defaults) {
+    (*out)[InitialStateTable().back().key] = InitialCurrent(s);  // the default v(0)/r
   }
   (*out)["voltage"] = VoltageToJson(s.voltage);
+}
+
+FieldTable<Scenario> ScenarioTable() {
+  using S = Scenario;
+  Field<S> field = Custom<S>(
+      "friction_field", SchemaOf(FrictionFieldTable()),
+      "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static",
+      [](JsonObject& top, S* s) {
+        if (std::optional<JsonObject> f = top.ReadObject("friction_field")) {
+          s->model.friction_field = ReadFrictionField(*f);
+        }
+      },
+      [](const S& s, Json* j) {
+        if (s.model.friction_field.active()) (*j)["friction_field"] = FrictionFieldToJson(s.model);
+      });
+  field.default_text = "none";
+  return {field,
+          Lift(&S::model, Choice("centripetal", &ModelParameters::centripetal,
+                                 {Centripetal::kQuadratic, Centripetal::kAsPrinted},
+                                 CentripetalName,
+                                 "centripetal term of Eq. (10): physical or as printed")),
+          Number("t_a", &S::t_a, "s", Gt(0), "analysis horizon")};
+}
+
+FieldTable<InitialState> InitialStateTable() {
+  using I = InitialState;
+  Field<I> c0 = Custom<I>(
+      "c0", Json{{"type", "number"}}, Describe("initial armature current", "A"),
+      [](JsonObject& o, I* i) {
+        double c = 0.0;
+        if (o.ReadNumber("c0", &c)) i->c0 = c;
+      },
+      [](const I& i, Json* j) {
+        if (i.c0) (*j)["c0"] = *i.c0;
+      });
+  c0.unit = "A";
+  c0.default_text = "v(0)/r";
+  return {Number("alpha0", &I::alpha0, "rad", Range{}, "initial motor angle (the paper's pi/2)"),
+          Number("omega0", &I::omega0, "rad/s", Range{}, "initial angular speed"), c0};
+}
+
+FieldTable<VoltageProfile> SineShorthandTable() {
+  FieldTable<VoltageProfile> table;
+  const TypedTables<VoltageObject> voltages = VoltageTables();
+  for (const Field<VoltageObject>& f : voltages[0].second) {
+    Field<VoltageProfile> g(f.key, f.schema,
+                            [read = f.read](JsonObject& o, VoltageProfile* p) {
+                              VoltageObject v{*p};
+                              read(o, &v);
+                              *p = v.profile;
+                            },
+                            [write = f.write](const VoltageProfile& p, Json* j) {
+                              write(VoltageObject{p}, j);
+                            },
+                            false, false, f.range, f.unit);
+    table.push_back(g);
+  }
+  return table;
+}
+
+namespace {
+
+// A row of `stickslip params` for a key of a table whose defaults are
+// `defaults` (an object written by the table).
+template <typename T>
+ParameterRow RowOf(const Field<T>& f, const Json& defaults) {
+  ParameterRow row;
+  row.name = f.key;
+  row.unit = f.unit.empty() ? "-" : f.unit;
+  row.description = f.schema.value("description", "");
+  const std::string suffix = " [" + f.unit + "]";
+  if (!f.unit.empty() && row.description.size() > suffix.size() &&
+      row.description.compare(row.description.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    row.description.resize(row.description.size() - suffix.size());
+  }
+  row.fallback = f.default_text;
+  if (defaults.contains(f.key) && defaults[f.key].is_number()) {
+    row.default_value = defaults[f.key].template get<double>();
+    row.fallback = FormatNumber(*row.default_value);
+  } else if (defaults.contains(f.key) && defaults[f.key].is_string()) {
+    row.fallback = defaults[f.key].template get<std::string>();
+  }
+  if (f.schema.contains("enum")) {
+    for (const Json& name : f.schema["enum"]) {
+      row.bounds += (row.bounds.empty() ? "" : "|") + name.get<std::string>();
+    }
+  } else if (f.schema.contains("properties")) {
+    for (const auto& [key, value] : f.schema["properties"].items()) {
+      row.bounds += (row.bounds.empty() ? "" : ", ") + key;
+    }
+  } else {
+    row.bounds = f.range.Text();
+    if (!std::isnan(f.range.lo)) row.lower = f.range.lo;
+    row.strictly_positive = f.range.lo_open;
+  }
+  return row;
+}
+
+template <typename T>
+void AddRows(const FieldTable<T>& table, const T& defaults, std::vector<ParameterRow>* rows) {
+  const Json d = FieldsToJson(table, defaults);
+  for (const Field<T>& f : table) rows->push_back(RowOf(f, d));
+}
+
+}  // namespace
+
+std::vector<ParameterRow> ParameterRows() {
+  std::vector<ParameterRow> rows;
+  const ModelParameters defaults;
+  for (const ParameterInfo& info : ModelParameterTable()) {
+    ParameterRow row;
+    row.name = info.name;
+    row.unit = info.unit;
+    if (row.name == "mu_static" && !defaults.mu_static) {
+      row.fallback = "= mu";
+    } else {
+      double value = 0.0;
+      GetModelParameter(defaults, info.name, &value);
+      row.fallback = FormatNumber(value);
+      row.default_value = value;
+    }
+    row.bounds = (info.strictly_positive ? "> " : ">= ") + FormatNumber(info.lower);
+    row.lower = info.lower;
+    row.strictly_positive = info.strictly_positive;
+    row.description = info.description;
+    rows.push_back(row);
+  }
+  // Then the scenario's own keys, the horizon (ScenarioTable's last) after
+  // the voltage and the initial state.
+  const Scenario scenario;
+  AddRows(ScenarioTable(), scenario, &rows);
+  const ParameterRow horizon = rows.back();
+  rows.pop_back();
+  AddRows(SineShorthandTable(), scenario.voltage, &rows);
+  AddRows(InitialStateTable(), scenario.initial, &rows);
+  rows.push_back(horizon);
+  return rows;
+}
+
+Json ScenarioKeysSchema() {
+  const Scenario s;
+  Json p = SchemaOf(ScenarioTable(), s)["properties"];
+  for (const Json& extra : {SchemaOf(SineShorthandTable(), s.voltage)["properties"],
+                            SchemaOf(InitialStateTable(), s.initial)["properties"]}) {
+    for (const auto& [key, value] : extra.items()) p[key] = value;
+  }
+  return p;
 }
 
 Json FrictionFieldToJson(const ModelParameters& m) {

@@ -64,6 +64,36 @@ void CheckLyapunovIntervals(const std::string& field, double t_a, const Lyapunov
 // "quadratic" or "as_printed".
 const char* CentripetalName(Centripetal c);
 
+// The top-level keys of a scenario besides the model parameters and the
+// voltage, in the order written: "friction_field" (an object: x, mu,
+// mu_static; it replaces mu and mu_static), "centripetal", "t_a"; then the
+// initial state: "alpha0", "omega0", "c0" (absent: v(0)/r); then the sine
+// voltage's top-level shorthand "v0", "v1", "omega_v" (ReadVoltage).
+FieldTable<Scenario> ScenarioTable();
+FieldTable<InitialState> InitialStateTable();
+FieldTable<VoltageProfile> SineShorthandTable();
+// The JSON Schema "properties" of those three tables' keys.
+Json ScenarioKeysSchema();
+
+// One row of `stickslip params`: a top-level scalar (or object) of a job.
+struct ParameterRow {
+  std::string name, unit;   // unit "-": none
+  std::string fallback;     // the default as printed ("0.307", "= mu", "v(0)/r")
+  std::string bounds;       // "> 0", ">= 0", "quadratic|as_printed", "x, mu, mu_static" or ""
+  std::string description;
+  // The default as a number, when it is one (not for mu_static, c0,
+  // friction_field, centripetal).
+  std::optional<double> default_value;
+  // The lower bound of a number: value > lower (strictly_positive) or
+  // >= lower.
+  std::optional<double> lower;
+  bool strictly_positive{false};
+};
+// The rows of the parameter table: the model parameters of libsim's
+// ModelParameterTable(), then the keys of ScenarioTable, SineShorthandTable
+// and InitialStateTable (t_a last), with libsim's defaults.
+std::vector<ParameterRow> ParameterRows();
+
 // ---- Writers (structs -> result JSON) ------------------------------------
 
 // Adds the scenario's keys to `out` (an object) in job-schema form. With

@@ -34,23 +34,19 @@ Json Obj(Json properties, std::vector<std::string> required = {}) {
   return s;
 }
 
-// The top-level keys of every scenario: the rows of `stickslip params`,
-// and the voltage object.
+// The top-level keys of every scenario: the model parameters (the rows of
+// `stickslip params`), the scenario's own keys and the voltage object.
 Json ScenarioProperties() {
+  const Json own = ScenarioKeysSchema();
   Json p = Json::object();
   for (const ParameterRow& r : ParameterRows()) {
-    Json s = Json::object();
-    const std::string doc = Describe(r.description, r.unit == "-" ? "" : r.unit);
-    if (r.name == "friction_field") {
-      s = SchemaOf(FrictionFieldTable());
-    } else if (r.name == "centripetal") {
-      s = Json{{"enum", {"quadratic", "as_printed"}}, {"default", "quadratic"}};
-    } else {
-      s["type"] = "number";
-      if (r.default_value) s["default"] = *r.default_value;
-      if (r.lower) s[r.strictly_positive ? "exclusiveMinimum" : "minimum"] = *r.lower;
+    if (own.contains(r.name)) {
+      p[r.name] = own[r.name];
+      continue;
     }
-    s["description"] = doc;
+    Json s{{"type", "number"}, {"description", Describe(r.description, r.unit == "-" ? "" : r.unit)}};
+    if (r.default_value) s["default"] = *r.default_value;
+    if (r.lower) s[r.strictly_positive ? "exclusiveMinimum" : "minimum"] = *r.lower;
     p[r.name] = s;
   }
   p["voltage"] = VoltageSchema();

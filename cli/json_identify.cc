@@ -39,17 +39,6 @@ const char* SpaceName(Space s) {
   return s == Space::kLog ? "log" : s == Space::kLinear ? "linear" : "auto";
 }
 
-const std::vector<std::string>& ModelNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n;
-    for (const ParameterInfo& info : ModelParameterTable()) n.push_back(info.name);
-    n.push_back("centripetal");
-    n.push_back("friction_field");
-    return n;
-  }();
-  return names;
-}
-
 // The settings of one fitted parameter; a guess left to the scenario's
 // value and an open side of the bounds are not written, so the resolved
 // job reads back as a job.
@@ -292,23 +281,7 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
                               const fs::path& job_dir) {
   ExperimentSpec spec;
   Experiment& x = spec.experiment;
-  x.scenario = base;
-  if (!top_level) {
-    for (const std::string& key : obj.Keys()) {
-      const auto& m = ModelNames();
-      if (std::find(m.begin(), m.end(), key) != m.end() || key == "t_a" || key == "solver") {
-        throw InputError("\"" + obj.FieldName(key) + "\": model parameters and the solver "
-                         "are shared by all experiments; give them at the top level");
-      }
-    }
-    bool voltage_given = obj.Has("voltage") || obj.Has("v0") || obj.Has("v1") || obj.Has("omega_v");
-    const bool initial_given[3] = {obj.Has("alpha0"), obj.Has("omega0"), obj.Has("c0")};
-    Scenario own = ReadScenario(obj, job_dir);
-    if (voltage_given) x.scenario.voltage = own.voltage;
-    if (initial_given[0]) x.scenario.initial.alpha0 = own.initial.alpha0;
-    if (initial_given[1]) x.scenario.initial.omega0 = own.initial.omega0;
-    if (initial_given[2]) x.scenario.initial.c0 = own.initial.c0;
-  }
+  x.scenario = top_level ? base : ReadExperimentScenario(obj, base, job_dir);
   ReadFields(obj, ExperimentTable(!top_level), &spec);
   spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
   TraceColumns columns;
@@ -358,9 +331,7 @@ FieldTable<ExperimentSpec> ExperimentTable(bool element) {
 
 Json ExperimentToJson(const ExperimentSpec& e) {
   Json x = FieldsToJson(ExperimentTable(true), e);
-  x["alpha0"] = e.experiment.scenario.initial.alpha0;
-  x["omega0"] = e.experiment.scenario.initial.omega0;
-  if (e.experiment.scenario.initial.c0) x["c0"] = *e.experiment.scenario.initial.c0;
+  WriteFields(InitialStateTable(), e.experiment.scenario.initial, &x);
   if (!e.experiment.use_recorded_voltage) x["voltage"] = VoltageToJson(e.experiment.scenario.voltage);
   return x;
 }

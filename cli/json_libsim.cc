@@ -1,5 +1,6 @@
 #include "json_libsim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -463,6 +464,38 @@ std::vector<ParameterRow> ParameterRows() {
   AddRows(InitialStateTable(), scenario.initial, &rows);
   rows.push_back(horizon);
   return rows;
+}
+
+Scenario ReadExperimentScenario(JsonObject& obj, const Scenario& base,
+                                const fs::path& job_dir) {
+  std::vector<std::string> shared = {"solver"};
+  for (const ParameterInfo& info : ModelParameterTable()) shared.push_back(info.name);
+  for (const Field<Scenario>& f : ScenarioTable()) shared.push_back(f.key);
+  for (const std::string& key : obj.Keys()) {
+    if (std::find(shared.begin(), shared.end(), key) != shared.end()) {
+      throw InputError("\"" + obj.FieldName(key) + "\": model parameters and the solver "
+                       "are shared by all experiments; give them at the top level");
+    }
+  }
+  Scenario s = base;
+  bool voltage_given = obj.Has("voltage");
+  for (const Field<VoltageProfile>& f : SineShorthandTable()) voltage_given |= obj.Has(f.key);
+  std::string error;
+  if (voltage_given) {
+    s.voltage = ReadVoltage(obj, job_dir);
+    ThrowIfInvalid(s.voltage.IsValid(&error), error);
+  }
+  ReadFields(obj, InitialStateTable(), &s.initial);
+  ThrowIfInvalid(s.IsValid(&error), error);
+  return s;
+}
+
+Json ExperimentScenarioSchema() {
+  const Json all = ScenarioKeysSchema();
+  Json p{{"voltage", VoltageSchema()}};
+  for (const Field<VoltageProfile>& f : SineShorthandTable()) p[f.key] = all[f.key];
+  for (const Field<InitialState>& f : InitialStateTable()) p[f.key] = all[f.key];
+  return p;
 }
 
 Json ScenarioKeysSchema() {

@@ -75,6 +75,15 @@ FieldTable<VoltageProfile> SineShorthandTable();
 // The JSON Schema "properties" of those three tables' keys.
 Json ScenarioKeysSchema();
 
+// The scenario of an element of "experiments": `base` with the element's
+// own voltage ("voltage" or the sine shorthand) and initial state (alpha0,
+// omega0, c0) when given; validated. A model parameter, friction_field,
+// centripetal, t_a or "solver" there is an error ("shared by all
+// experiments"). ExperimentScenarioSchema: the "properties" of those keys.
+Scenario ReadExperimentScenario(JsonObject& obj, const Scenario& base,
+                                const std::filesystem::path& job_dir);
+Json ExperimentScenarioSchema();
+
 // One row of `stickslip params`: a top-level scalar (or object) of a job.
 struct ParameterRow {
   std::string name, unit;   // unit "-": none

@@ -73,10 +73,8 @@ Json OptimizeProperties() {
 Json ExperimentSchema(bool element) {
   Json s = SchemaOf(ExperimentTable(element));
   if (element) {
-    const Json scenario = ScenarioProperties();
-    for (const char* key : {"voltage", "v0", "v1", "omega_v", "alpha0", "omega0", "c0"}) {
-      s["properties"][key] = scenario[key];
-    }
+    const Json own = ExperimentScenarioSchema();
+    for (const auto& [key, value] : own.items()) s["properties"][key] = value;
   }
   return s;
 }

@@ -175,12 +175,52 @@ const Json* ObjectBranch(const Json& s) {
   return nullptr;
 }
 
+// The branches of an object whose "type" selects its keys (TypedSchema),
+// or none for any other schema.
+std::vector<const Json*> TypedBranches(const Json& s) {
+  std::vector<const Json*> branches;
+  if (!s.contains("oneOf")) return branches;
+  for (const Json& b : s["oneOf"]) {
+    if (!b.contains("properties") || !b["properties"].contains("type") ||
+        !b["properties"]["type"].contains("const")) {
+      return {};
+    }
+    branches.push_back(&b);
+  }
+  return branches;
+}
+
+void AppendRows(const Json& object_schema, const std::string& prefix, std::ostringstream* os);
+
+// The rows of a typed object: "type" (required when every type requires
+// it, else the first type is the default), then each key of any type once,
+// in order of first appearance (its doc names the types it applies to).
+void AppendTypedRows(const std::vector<const Json*>& branches, const std::string& prefix,
+                     std::ostringstream* os) {
+  Json names = Json::array();
+  bool required = true;
+  Json keys{{"type", "object"}, {"properties", Json::object()}};
+  for (const Json* b : branches) {
+    names.push_back(b->at("properties").at("type").at("const"));
+    const Json req = b->value("required", Json::array());
+    required = required && std::find(req.begin(), req.end(), Json("type")) != req.end();
+    for (const auto& [key, value] : b->at("properties").items()) {
+      if (key != "type" && !keys["properties"].contains(key)) keys["properties"][key] = value;
+    }
+  }
+  *os << "| `" << prefix << "type` | " << TypeText(Json{{"enum", names}}) << " | "
+      << (required ? "**required**" : "`" + names[0].dump() + "`") << " | the type |\n";
+  AppendRows(keys, prefix, os);
+}
+
 void AppendRows(const Json& object_schema, const std::string& prefix, std::ostringstream* os) {
   for (const auto& [key, s] : object_schema["properties"].items()) {
-    const Json* nested = ObjectBranch(s);
-    const bool only_object = nested == &s;
+    const std::vector<const Json*> typed = TypedBranches(s);
+    const Json* nested = typed.empty() ? ObjectBranch(s) : nullptr;
+    const bool only_object = nested == &s || !typed.empty();
     *os << "| `" << prefix << key << "` | " << (only_object ? "object" : TypeText(s)) << " | "
         << (only_object ? "" : DefaultText(s)) << " | " << s.value("description", "") << " |\n";
+    if (!typed.empty()) AppendTypedRows(typed, prefix + key + ".", os);
     if (nested != nullptr) AppendRows(*nested, prefix + key + ".", os);
   }
 }
@@ -207,7 +247,12 @@ Json JobSchema() {
 std::string MarkdownTable(const Json& object_schema, const std::string& prefix) {
   std::ostringstream os;
   os << "| key | type | default | meaning |\n|---|---|---|---|\n";
-  AppendRows(object_schema, prefix, &os);
+  const std::vector<const Json*> typed = TypedBranches(object_schema);
+  if (typed.empty()) {
+    AppendRows(object_schema, prefix, &os);
+  } else {
+    AppendTypedRows(typed, prefix, &os);
+  }
   return os.str();
 }
 
@@ -230,7 +275,7 @@ std::string MarkdownTableAt(const std::string& path) {
     std::vector<std::string> objects;
     const Json* found = nullptr;
     for (const auto& [key, v] : object["properties"].items()) {
-      const Json* branch = ObjectBranch(v);
+      const Json* branch = TypedBranches(v).empty() ? ObjectBranch(v) : &v;
       if (branch == nullptr) continue;
       objects.push_back(key);
       if (key == keys[k]) found = branch;

@@ -29,6 +29,13 @@
 #include "suggest.h"
 #include "stickslip/format.h"
 
+// Object entries {"m", x.m}, one for each member name m listed, in that
+// order, of the value named `x`: Json{STICKSLIP_MEMBERS(a, b)} is
+// {"a": x.a, "b": x.b}, each value as Json(x.m) writes it (an integer stays
+// an integer, a non-finite number is dumped as null).
+#define STICKSLIP_MEMBER_(m) {#m, x.m},
+#define STICKSLIP_MEMBERS(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
+
 namespace stickslip::cli {
 
 // The allowed values of a number or integer key: each side closed,

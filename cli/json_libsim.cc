@@ -540,67 +540,39 @@ Json SensitivityOptionsToJson(const SensitivityOptions& o) {
 
 Json LyapunovOptionsToJson(const LyapunovOptions& o) { return FieldsToJson(LyapunovTable(), o); }
 
-Json LyapunovEstimateToJson(const LyapunovEstimate& e) {
-  Json j = Json::object();
-  j["ok"] = e.ok;
-  j["message"] = e.message;
-  j["exponent"] = e.exponent;
-  j["std_error"] = NumberOrNull(e.std_error);
-  j["from"] = e.from;
-  j["to"] = e.to;
-  j["intervals"] = e.intervals;
-  j["decade_time"] = NumberOrNull(e.decade_time);
-  j["simulations"] = e.simulations;
+Json LyapunovEstimateToJson(const LyapunovEstimate& x) {
+  // std_error and decade_time are null, not a non-finite number, also in
+  // memory: a sweep point's payload reads them back as NaN either way.
+  return Json{STICKSLIP_MEMBERS(ok, message, exponent) {"std_error", NumberOrNull(x.std_error)},
+              STICKSLIP_MEMBERS(from, to, intervals) {"decade_time", NumberOrNull(x.decade_time)},
+              STICKSLIP_MEMBERS(simulations)};
+}
+
+Json SensitivityEstimateToJson(const SensitivityEstimate& x) {
+  return Json{STICKSLIP_MEMBERS(ok, message, stick_time, stick_time_tight, stick_time_difference,
+                                converged, leading_episodes_agreeing, episodes)
+              {"lyapunov", LyapunovEstimateToJson(x.lyapunov)}};
+}
+
+Json StickEpisodeToJson(const StickEpisode& x) { return Json{STICKSLIP_MEMBERS(start, end, alpha)}; }
+
+Json EventToJson(const Event& x) {
+  return Json{{"t", x.t},
+              {"kind", EventKindName(x.kind)},
+              {"from", ModeName(x.from)},
+              {"to", ModeName(x.to)},
+              STICKSLIP_MEMBERS(alpha, omega, c)};
+}
+
+Json EnergyLedgerToJson(const EnergyLedger& x, bool viscous_cart) {
+  Json j{STICKSLIP_MEMBERS(input, resistive, damping, friction)};
+  if (viscous_cart) j["viscous_cart"] = x.viscous_cart;
+  j.update(Json{STICKSLIP_MEMBERS(delta_kinetic, delta_magnetic, residual, relative_residual)});
   return j;
 }
 
-Json SensitivityEstimateToJson(const SensitivityEstimate& e) {
-  Json j = Json::object();
-  j["ok"] = e.ok;
-  j["message"] = e.message;
-  j["stick_time"] = e.stick_time;
-  j["stick_time_tight"] = e.stick_time_tight;
-  j["stick_time_difference"] = e.stick_time_difference;
-  j["converged"] = e.converged;
-  j["leading_episodes_agreeing"] = e.leading_episodes_agreeing;
-  j["episodes"] = e.episodes;
-  j["lyapunov"] = LyapunovEstimateToJson(e.lyapunov);
-  return j;
-}
-
-Json StickEpisodeToJson(const StickEpisode& e) {
-  return Json{{"start", e.start}, {"end", e.end}, {"alpha", e.alpha}};
-}
-
-Json EventToJson(const Event& e) {
-  return Json{{"t", e.t},
-              {"kind", EventKindName(e.kind)},
-              {"from", ModeName(e.from)},
-              {"to", ModeName(e.to)},
-              {"alpha", e.alpha},
-              {"omega", e.omega},
-              {"c", e.c}};
-}
-
-Json EnergyLedgerToJson(const EnergyLedger& e, bool viscous_cart) {
-  Json j = Json{{"input", e.input},
-                {"resistive", e.resistive},
-                {"damping", e.damping},
-                {"friction", e.friction}};
-  if (viscous_cart) j["viscous_cart"] = e.viscous_cart;
-  j["delta_kinetic"] = e.delta_kinetic;
-  j["delta_magnetic"] = e.delta_magnetic;
-  j["residual"] = e.residual;
-  j["relative_residual"] = e.relative_residual;
-  return j;
-}
-
-Json IntegratorStatsToJson(const IntegratorStats& s) {
-  return Json{{"steps", s.steps},
-              {"rhs_evaluations", s.rhs_evaluations},
-              {"failed_steps", s.failed_steps},
-              {"root_evaluations", s.root_evaluations},
-              {"reinits", s.reinits}};
+Json IntegratorStatsToJson(const IntegratorStats& x) {
+  return Json{STICKSLIP_MEMBERS(steps, rhs_evaluations, failed_steps, root_evaluations, reinits)};
 }
 
 void WriteSimulationResult(const SimulationResult& r, const ModelParameters& model, Json* out) {

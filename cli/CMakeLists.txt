@@ -8,11 +8,9 @@ add_library(stickslip_jobs
   ensemble_job.cc
   ensemble_output.cc
   executor.cc
-  fault.cc
   identify_job.cc
   job.cc
   job_common.cc
-  thread_check.cc
   journal.cc
   json_identify.cc json_compare.cc
   json_libsim.cc
@@ -24,16 +22,13 @@ add_library(stickslip_jobs
   json_sweep.cc
   json_uq.cc
   message.cc
-  mpi_protocol.cc
   mpi_transport.cc
   optimize_job.cc
   output_dir.cc
   plot.cc
   profile_plot.cc
-  progress.cc
   simulate_job.cc
   suggest.cc
-  stop_signal.cc
   sweep_job.cc
   synthesize_job.cc
   trace_csv.cc

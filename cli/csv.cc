@@ -116,8 +116,6 @@ bool NextLine(std::string_view text, size_t* pos, std::string_view* line) {
   return true;
 }
 
-std::string DescribeError(const std::error_code& ec) { return ec.message(); }
-
 }  // namespace
 
 CsvColumns ParseCsvColumns(const std::string& text,
@@ -204,13 +202,18 @@ CsvColumns ParseCsvColumns(const std::string& text,
 std::string ReadInputFile(const fs::path& path, size_t max_bytes,
                           const std::string& display_name) {
   // Non-blocking: opening a pipe that no process writes to returns at once.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  struct File {
+    int fd;
+    ~File() {
+      if (fd >= 0) ::close(fd);
+    }
+  } file{::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK)};
+  const int fd = file.fd;
   if (fd < 0) {
     throw InputError("cannot read file: " + std::string(std::strerror(errno)), display_name);
   }
   struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
-    ::close(fd);
     throw InputError("is a directory, not a file", display_name);
   }
   const bool regular = S_ISREG(st.st_mode);
@@ -224,7 +227,6 @@ std::string ReadInputFile(const fs::path& path, size_t max_bytes,
       const int ready = ::poll(&p, 1, kMaxInputWaitMs);
       if (ready < 0 && errno == EINTR) continue;
       if (ready == 0) {
-        ::close(fd);
         throw InputError("no data for " + std::to_string(kMaxInputWaitMs / 1000) +
                              " s (a pipe or device nothing writes to)",
                          display_name);
@@ -233,29 +235,18 @@ std::string ReadInputFile(const fs::path& path, size_t max_bytes,
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
     if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n < 0) {
-      const int error = errno;
-      ::close(fd);
-      throw InputError("error while reading file: " + std::string(std::strerror(error)),
+      throw InputError("error while reading file: " + std::string(std::strerror(errno)),
                        display_name);
     }
     if (n == 0) break;
     if (text.size() + static_cast<size_t>(n) > max_bytes) {
-      ::close(fd);
       throw InputError("larger than " + std::to_string(max_bytes >> 20) +
                            " MiB, the limit for this kind of file",
                        display_name);
     }
     text.append(buffer, static_cast<size_t>(n));
   }
-  ::close(fd);
   return text;
-}
-
-CsvColumns ReadCsvColumns(const fs::path& path,
-                          const std::vector<std::string>& names,
-                          const std::string& display_name) {
-  return ParseCsvColumns(ReadInputFile(path, kMaxDataFileBytes, display_name), names,
-                         display_name);
 }
 
 fs::path ResolveDataFile(const std::string& field, const std::string& given,
@@ -277,7 +268,7 @@ fs::path ResolveDataFile(const std::string& field, const std::string& given,
     const fs::file_status status = fs::status(candidate, ec);
     if (ec && ec != std::errc::no_such_file_or_directory &&
         ec != std::errc::not_a_directory) {
-      throw InputError(prefix + "cannot look it up: " + DescribeError(ec));
+      throw InputError(prefix + "cannot look it up: " + ec.message());
     }
     if (!fs::exists(status)) continue;
     if (fs::is_directory(status)) throw InputError(prefix + "is a directory, not a file");
@@ -295,29 +286,32 @@ fs::path ResolveDataFile(const std::string& field, const std::string& given,
   throw InputError(prefix + "file not found" + looked);
 }
 
+void CheckTimesIncrease(const CsvColumns& table, size_t column, const std::string& name,
+                        const std::string& display_name) {
+  const std::vector<double>& t = table.data[column];
+  for (size_t i = 1; i < t.size(); ++i) {
+    if (!(t[i] > t[i - 1])) {
+      throw InputError("column " + Quoted(name) + ": time " + FormatNumber(t[i]) +
+                           " is not greater than the previous time " + FormatNumber(t[i - 1]) +
+                           " (times must be strictly increasing)",
+                       display_name + ":" + std::to_string(table.lines[i]));
+    }
+  }
+}
+
 void ReadTimeSeriesCsv(const fs::path& path,
                        const std::string& display_name,
                        const std::string& time_column,
                        const std::string& value_column,
                        std::vector<double>* times,
                        std::vector<double>* values) {
-  CsvColumns table =
-      ReadCsvColumns(path, {time_column, value_column}, display_name);
-  const std::vector<double>& t = table.data[0];
-  if (t.size() < 2) {
-    throw InputError("need at least 2 data rows, got " + std::to_string(t.size()),
+  CsvColumns table = ParseCsvColumns(ReadInputFile(path, kMaxDataFileBytes, display_name),
+                                     {time_column, value_column}, display_name);
+  if (table.lines.size() < 2) {
+    throw InputError("need at least 2 data rows, got " + std::to_string(table.lines.size()),
                      display_name);
   }
-  for (size_t i = 1; i < t.size(); ++i) {
-    if (!(t[i] > t[i - 1])) {
-      throw InputError("column " + Quoted(time_column) + ": time " +
-                           FormatNumber(t[i]) +
-                           " is not greater than the previous time " +
-                           FormatNumber(t[i - 1]) +
-                           " (times must be strictly increasing)",
-                       display_name + ":" + std::to_string(table.lines[i]));
-    }
-  }
+  CheckTimesIncrease(table, 0, time_column, display_name);
   *times = std::move(table.data[0]);
   *values = std::move(table.data[1]);
 }

@@ -41,11 +41,6 @@ CsvColumns ParseCsvColumns(const std::string& text,
 std::string ReadInputFile(const std::filesystem::path& path, size_t max_bytes,
                           const std::string& display_name);
 
-// Reads `path` (at most kMaxDataFileBytes) and parses it as above.
-CsvColumns ReadCsvColumns(const std::filesystem::path& path,
-                          const std::vector<std::string>& names,
-                          const std::string& display_name);
-
 // Where a data file named in a job file is: `given` as written in the job
 // (field `field`, e.g. "voltage.csv" or "experiments[1].trace"), an absolute
 // path, or a path relative to `job_dir` (the job file's directory) or, failing
@@ -59,7 +54,12 @@ CsvColumns ReadCsvColumns(const std::filesystem::path& path,
 std::filesystem::path ResolveDataFile(const std::string& field, const std::string& given,
                                       const std::filesystem::path& job_dir);
 
-// Reads a (time, value) pair of columns: times strictly increasing, at
+// Throws InputError located at "<display_name>:<line>" unless the values of
+// the requested column `column` (named `name`) of `table` strictly increase.
+void CheckTimesIncrease(const CsvColumns& table, size_t column, const std::string& name,
+                        const std::string& display_name);
+
+// Reads (at most kMaxDataFileBytes of `path`) a (time, value) pair of columns: times strictly increasing, at
 // least two rows.
 void ReadTimeSeriesCsv(const std::filesystem::path& path,
                        const std::string& display_name,

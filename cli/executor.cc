@@ -1,6 +1,9 @@
 #include "executor.h"
 
+#include <pthread.h>
+#include <signal.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -8,19 +11,19 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <deque>
 #include <iomanip>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "errors.h"
-#include "mpi_protocol.h"
 #include "output_dir.h"
-#include "progress.h"
 #include "stickslip/simulator_pool.h"
-#include "stop_signal.h"
 
 namespace stickslip::cli {
 
@@ -28,6 +31,251 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using std::chrono::microseconds;
+
+// The messages of a distributed stage. Every message is a byte string of
+// 64-bit integers (host byte order: the ranks of one job run the same binary)
+// and length-prefixed byte strings. s is the stage's number (every rank
+// counts its stages from 1):
+//   worker -> 0  kTagRequest {s, slots, 4 times [ns], steps, want_more,
+//                             n, n x (index, ok, text)}
+//   0 -> worker  kTagWork    {s, n, n x index}; n = 0: the stage is over
+//   0 -> worker  kTagStop    {s}: the job's budget (limits) is spent
+//   0 -> worker  kTagFinish  {exit code}: the job is over
+//   worker -> 0  kTagAck     {}: kTagFinish received
+enum MessageTag : int { kTagRequest = 1, kTagWork, kTagFinish, kTagAck, kTagStop };
+
+// A finished item: its payload if ok (as JSON text when it comes from
+// another process), else the error message in `text`.
+struct Done {
+  long index{0};
+  bool ok{false};
+  std::string text;
+  Json payload;
+};
+
+// A worker's report: its results since the last one and, with want_more,
+// a request for the next batch.
+struct Request {
+  long stage{0};
+  int slots{0};  // items the worker runs at once
+  // Cumulative over the stage [ns]: the items' compute time, encoding their
+  // payloads, compute threads waiting for work, the main thread's CPU time.
+  std::array<std::int64_t, 4> times{};
+  long steps{0};  // integrator steps of the worker's budgeted runs this stage
+  bool want_more{false};
+  std::vector<Done> done;
+};
+
+// Appends the integers to `bytes` and returns them.
+std::string Ints(std::initializer_list<std::int64_t> values, std::string bytes = {}) {
+  for (std::int64_t v : values) bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
+  return bytes;
+}
+
+// A message's fields in order; throws std::logic_error for one cut short.
+class Reader {
+ public:
+  explicit Reader(const std::string& bytes) : bytes_(bytes) {}
+  std::int64_t Int() {
+    std::int64_t v = 0;
+    Need(sizeof v);
+    std::memcpy(&v, bytes_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  std::string Bytes() {
+    const std::int64_t n = Int();
+    Need(n < 0 ? bytes_.size() + 1 : static_cast<size_t>(n));
+    pos_ += static_cast<size_t>(n);
+    return bytes_.substr(pos_ - static_cast<size_t>(n), static_cast<size_t>(n));
+  }
+
+ private:
+  void Need(size_t n) const {
+    if (pos_ + n > bytes_.size()) throw std::logic_error("distributed: short message");
+  }
+  const std::string& bytes_;
+  size_t pos_{0};
+};
+
+std::string EncodeRequest(const Request& r) {
+  const auto& t = r.times;
+  std::string bytes = Ints({r.stage, r.slots, t[0], t[1], t[2], t[3], r.steps, r.want_more,
+                            static_cast<std::int64_t>(r.done.size())});
+  for (const Done& d : r.done) {
+    bytes = Ints({d.index, d.ok, static_cast<std::int64_t>(d.text.size())}, std::move(bytes));
+    bytes += d.text;
+  }
+  return bytes;
+}
+
+Request DecodeRequest(const std::string& bytes) {
+  Reader in(bytes);
+  Request r;
+  r.stage = static_cast<long>(in.Int());
+  r.slots = static_cast<int>(in.Int());
+  for (std::int64_t& t : r.times) t = in.Int();
+  r.steps = static_cast<long>(in.Int());
+  r.want_more = in.Int() != 0;
+  r.done.resize(static_cast<size_t>(in.Int()));
+  for (Done& d : r.done) {
+    d.index = static_cast<long>(in.Int());
+    d.ok = in.Int() != 0;
+    d.text = in.Bytes();
+  }
+  return r;
+}
+
+// kTagWork: a batch of indices (empty: the end of stage `stage`).
+std::string EncodeBatch(long stage, const std::vector<long>& indices) {
+  std::string bytes = Ints({stage, static_cast<std::int64_t>(indices.size())});
+  for (long i : indices) bytes = Ints({i}, std::move(bytes));
+  return bytes;
+}
+
+std::vector<long> DecodeBatch(const std::string& bytes) {
+  Reader in(bytes);
+  in.Int();  // the stage: rank 0 answers requests of the worker's stage only
+  std::vector<long> indices(static_cast<size_t>(in.Int()));
+  for (long& i : indices) i = static_cast<long>(in.Int());
+  return indices;
+}
+
+// kTagStop (a stage) and kTagFinish (an exit code): one integer.
+long DecodeInt(const std::string& bytes) { return static_cast<long>(Reader(bytes).Int()); }
+
+// Rank 0's last line when a signal ends a distributed stage (mpirun stopping
+// the job after a rank died, a scheduler's time limit, Ctrl-C):
+//   error: <label>: stopped by signal S; K of N <noun> are finished and kept
+//   in <journal>; run the same command again to resume (if a rank died,
+//   mpirun names it)
+// after which the signal's default action ends the process. The handler may
+// use async-signal-safe calls only, so the line's text and count live in one
+// static record, written before the handlers are installed and, after that,
+// only through Finished (an atomic counter): the one mutable global of the
+// program's signal handling.
+struct NoteText {
+  char head[512];   // "error: <label>: stopped by signal "
+  char tail[4096];  // " <noun> are finished and kept in <journal>; ...\n"
+  long total{0};
+  std::atomic<long> finished{0};
+};
+NoteText g_note;
+constexpr int kStopSignals[3] = {SIGTERM, SIGINT, SIGHUP};
+
+void AppendText(char* line, size_t* len, size_t cap, const char* s) {
+  while (*s != '\0' && *len + 1 < cap) line[(*len)++] = *s++;
+}
+
+void AppendNumber(char* line, size_t* len, size_t cap, long v) {
+  char digits[24];
+  int n = 0;
+  do {
+    digits[n++] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  } while (v > 0 && n < 24);
+  while (n > 0 && *len + 1 < cap) line[(*len)++] = digits[--n];
+}
+
+extern "C" void OnStopSignal(int sig) {
+  char line[5000];
+  size_t len = 0;
+  AppendText(line, &len, sizeof line, g_note.head);
+  AppendNumber(line, &len, sizeof line, sig);
+  AppendText(line, &len, sizeof line, "; ");
+  AppendNumber(line, &len, sizeof line, g_note.finished.load());
+  AppendText(line, &len, sizeof line, " of ");
+  AppendNumber(line, &len, sizeof line, g_note.total);
+  AppendText(line, &len, sizeof line, g_note.tail);
+  ssize_t ignored = write(STDERR_FILENO, line, len);
+  (void)ignored;
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+// Handles SIGTERM, SIGINT and SIGHUP while it lives (the previous handlers
+// come back at destruction). One StopNote at a time.
+class StopNote {
+ public:
+  // `finished` of `total` items are in `journal` already.
+  StopNote(const std::string& label, const std::string& noun, const std::string& journal,
+           long total, long finished) {
+    std::snprintf(g_note.head, sizeof g_note.head, "error: %s: stopped by signal ",
+                  label.c_str());
+    std::snprintf(g_note.tail, sizeof g_note.tail,
+                  " %s are finished and kept in %s; run the same command again to resume "
+                  "(if a rank died, mpirun names it)\n",
+                  noun.c_str(), journal.c_str());
+    g_note.total = total;
+    g_note.finished = finished;
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < 3; ++i) sigaction(kStopSignals[i], &sa, &old_[i]);
+  }
+  ~StopNote() {
+    for (int i = 0; i < 3; ++i) sigaction(kStopSignals[i], &old_[i], nullptr);
+  }
+  StopNote(const StopNote&) = delete;
+  StopNote& operator=(const StopNote&) = delete;
+  // One more item is finished (kept, or about to be, in the journal).
+  void Finished() { ++g_note.finished; }
+
+ private:
+  struct sigaction old_[3];
+};
+
+// Progress lines on stderr for jobs made of many work items:
+//   sweep: 120/351 points (34%), 20 resumed, elapsed 10.2 s, ETA 19.7 s
+// At most two lines a second; on a terminal one line rewritten in place up
+// to five times a second. Nothing for the first second (quick jobs stay
+// quiet) except the final line.
+class Progress {
+ public:
+  // `label` starts the line ("sweep"), `noun` names the items ("points").
+  // `total` items, of which `resumed` were done before this run. Lines go
+  // to ctx.err unless ctx.quiet; every update also goes to ctx.on_progress.
+  Progress(const RunContext& ctx, std::string label, std::string noun, long total,
+           long resumed)
+      : ctx_(ctx), label_(std::move(label)), noun_(std::move(noun)), total_(total),
+        resumed_(resumed) {}
+  // `computed` items done in this run; `final` prints regardless of time.
+  void Update(long computed, bool final) {
+    if (ctx_.on_progress) ctx_.on_progress(resumed_ + computed, total_);
+    if (ctx_.quiet || ctx_.err == nullptr) return;
+    const double elapsed = SecondsSince(start_);
+    if (!final && elapsed - last_ < (tty_ ? 0.2 : 0.5)) return;
+    if (!final && !printed_ && elapsed < 1.0) return;  // quick jobs stay quiet
+    last_ = elapsed;
+    printed_ = true;
+    const long done = resumed_ + computed;
+    std::ostringstream os;
+    os << label_ << ": " << done << "/" << total_ << " " << noun_ << " (" << std::fixed
+       << std::setprecision(0)
+       << 100.0 * static_cast<double>(done) / static_cast<double>(total_ > 0 ? total_ : 1)
+       << "%)";
+    if (resumed_ > 0) os << ", " << resumed_ << " resumed";
+    os << std::setprecision(1) << ", elapsed " << elapsed << " s";
+    if (!final && computed > 0) {
+      os << ", ETA "
+         << elapsed / static_cast<double>(computed) * static_cast<double>(total_ - done) << " s";
+    }
+    if (tty_) {
+      *ctx_.err << "\r" << os.str() << "\033[K" << (final ? "\n" : "") << std::flush;
+    } else {
+      *ctx_.err << os.str() << "\n" << std::flush;
+    }
+  }
+
+ private:
+  const RunContext& ctx_;
+  const bool tty_{isatty(STDERR_FILENO) != 0};
+  std::string label_, noun_;
+  long total_, resumed_;
+  const Clock::time_point start_{Clock::now()};
+  double last_{-1.0};
+  bool printed_{false};
+};
 
 std::int64_t Nanoseconds(Clock::duration d) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
@@ -46,6 +294,10 @@ struct Times {
   std::atomic<std::int64_t> encode{0};   // payloads to JSON text
   std::atomic<std::int64_t> idle{0};     // compute threads waiting for the next index
   std::atomic<long> items{0};            // items computed
+  // compute, encode, idle and the main thread's CPU time since `cpu0`.
+  std::array<std::int64_t, 4> Totals(std::int64_t cpu0) const {
+    return {compute.load(), encode.load(), idle.load(), ThreadCpuNanoseconds() - cpu0};
+  }
 };
 
 // The sleep between polls for a message (executor.h).
@@ -71,24 +323,25 @@ class Backoff {
 constexpr microseconds kQuietPoll(50000);  // a worker with work queued
 
 // This process's compute threads (a SimulatorPool run from a thread of its
-// own), the queue of indices they take from and their finished items. The
-// main thread is woken when the queue falls to the low-water mark of two
+// own), the queue of indices they take from and their finished items, whose
+// payloads are turned into JSON text if `encode` (a worker's, for rank 0).
+// The main thread is woken when the queue falls to the low-water mark of two
 // items per slot (time to ask for more), not for every finished item.
 class LocalWork {
  public:
-  LocalWork(const WorkItems& work, Times* times)
+  LocalWork(const WorkItems& work, bool encode, Times* times)
       : pool_(work.items_in_parallel ? work.threads : 1),
         low_water_(2 * static_cast<size_t>(pool_.size())) {
-    thread_ = std::thread([this, &work, times] {
+    thread_ = std::thread([this, &work, encode, times] {
       pool_.ForEach(pool_.size(), [&](long, HybridSimulator& simulator) {
         long index = 0;
         for (Clock::time_point t0 = Clock::now(); Next(&index); t0 = Clock::now()) {
           const Clock::time_point t1 = Clock::now();
-          Done d{index, false, {}};
+          Done d{index, false, {}, {}};
           try {
-            const Json payload = work.compute(index, simulator);
+            d.payload = work.compute(index, simulator);
             const Clock::time_point t2 = Clock::now();
-            d.text = payload.dump();
+            if (encode) d.text = std::exchange(d.payload, Json()).dump();
             times->compute += Nanoseconds(t2 - t1);
             times->encode += Nanoseconds(Clock::now() - t2);
             d.ok = true;
@@ -130,9 +383,7 @@ class LocalWork {
   }
   std::vector<Done> Take() {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::vector<Done> d;
-    d.swap(done_);
-    return d;
+    return std::exchange(done_, {});
   }
   // Main thread: sleeps for `timeout`, or, if `until_low`, until the queue
   // is at the low-water mark if that comes first.
@@ -162,7 +413,6 @@ class LocalWork {
   bool closed_{false};
   std::thread thread_;
 };
-
 // Rank 0's side of a stage.
 class Coordinator {
  public:
@@ -177,15 +427,13 @@ class Coordinator {
     const std::int64_t cpu0 = ThreadCpuNanoseconds();
     Times times;
     {
-      LocalWork local(work_, &times);
+      LocalWork local(work_, /*encode=*/false, &times);
       slots_of_[0] = local.slots();
       if (!work_.journal.empty()) {
         note_.emplace(work_.label, work_.noun, work_.journal.string(), work_.items,
                       work_.items - static_cast<long>(work_.todo.size()));
       }
-      std::vector<Message> early;
-      early.swap(processes_.early);
-      for (const Message& m : early) Read(m);
+      for (const Message& m : std::exchange(processes_.early, {})) Read(m);
       Backoff backoff;
       while (!Over() || ended_ < processes_.size() - 1) {
         bool event = false;
@@ -210,7 +458,7 @@ class Coordinator {
       }
     }
     note_.reset();
-    times_of_[0] = {times.compute, times.encode, times.idle, ThreadCpuNanoseconds() - cpu0};
+    times_of_[0] = times.Totals(cpu0);
     if (work_.stats != nullptr && !work_.todo.empty()) {
       *work_.stats << Statistics(Clock::now() - start) << "\n";
     }
@@ -269,7 +517,8 @@ class Coordinator {
       return;
     }
     try {
-      if (!work_.on_result(d.index, ParseJsonText(d.text, "work item"))) stop_ = true;
+      if (!d.text.empty()) d.payload = ParseJsonText(d.text, "work item");  // from a worker
+      if (!work_.on_result(d.index, d.payload)) stop_ = true;
     } catch (...) {
       if (!callback_error_) callback_error_ = std::current_exception();
       stop_ = true;
@@ -299,7 +548,7 @@ class Coordinator {
     if (budget_spent_ || work_.budget == nullptr || !work_.budget->stop.load()) return;
     budget_spent_ = stop_ = true;
     for (int w = 1; w < processes_.size(); ++w) {
-      processes_.Send(w, kTagStop, EncodeInt(processes_.stage));
+      processes_.Send(w, kTagStop, Ints({processes_.stage}));
     }
   }
 
@@ -338,7 +587,7 @@ class Coordinator {
 bool Serve(Processes& processes, const WorkItems& work) {
   const std::int64_t cpu0 = ThreadCpuNanoseconds();
   Times times;
-  LocalWork local(work, &times);
+  LocalWork local(work, /*encode=*/true, &times);
   bool asked = false;  // a request with want_more is unanswered
   Backoff backoff;
   for (;;) {
@@ -348,8 +597,7 @@ bool Serve(Processes& processes, const WorkItems& work) {
     if (!r.done.empty() || r.want_more) {
       r.stage = processes.stage;
       r.slots = local.slots();
-      r.times = {times.compute.load(), times.encode.load(), times.idle.load(),
-                 ThreadCpuNanoseconds() - cpu0};
+      r.times = times.Totals(cpu0);
       r.steps = work.budget != nullptr ? work.budget->steps.load() : 0;
       processes.Send(0, kTagRequest, EncodeRequest(r));
       asked = asked || r.want_more;
@@ -390,7 +638,7 @@ int FinishJob(Processes& processes, int code) {
   Backoff backoff;
   Message m;
   if (processes.root()) {
-    for (int w = 1; w < processes.size(); ++w) processes.Send(w, kTagFinish, EncodeInt(code));
+    for (int w = 1; w < processes.size(); ++w) processes.Send(w, kTagFinish, Ints({code}));
     // Everything a worker sent before its acknowledgement arrives first
     // (MPI keeps the order between two ranks): read and drop it.
     for (int acks = 0; acks < processes.size() - 1;) {
@@ -417,8 +665,14 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
                           const std::filesystem::path& journal_path,
                           const Journal::Identity& identity, const Journal::Accept& accept,
                           const std::function<void(long index, const Json& payload)>& keep) {
-  OutputDirectory::ClearStagingExcept(journal_path.parent_path(),
-                                      journal_path.filename().string());
+  // Everything in the staging directory goes but the journal and the stamp.
+  for (const auto& entry : std::filesystem::directory_iterator(journal_path.parent_path())) {
+    const std::filesystem::path n = entry.path().filename();
+    if (n != journal_path.filename() && n != OutputDirectory::kStampFile &&
+        n != std::string(OutputDirectory::kStampFile) + ".tmp") {
+      std::filesystem::remove_all(entry.path());
+    }
+  }
   Journal journal(journal_path, identity);
   std::vector<char> done(static_cast<size_t>(identity.items), 0);
   JournaledRun run;
@@ -468,6 +722,44 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
 void ServeJournaled(const RunContext& ctx, const JournaledItems& items) {
   RunBudget budget;
   RunWorkItems(*ctx.processes, items.work(items.limits.any() ? &budget : nullptr));
+}
+
+void CheckThreadsCanStart(int threads, const char* what) {
+  const int workers =
+      threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int wanted = workers + 1;
+  // Every thread stays alive until the last one is started, so that the
+  // stacks they reserve add up as a team's would. Default attributes: the
+  // stack size OpenMP's and the C++ library's threads get when
+  // OMP_STACKSIZE is unset.
+  struct Gate {
+    std::mutex mutex;
+    std::condition_variable opened;
+    bool open{false};
+  } gate;
+  const auto wait_at_gate = [](void* arg) -> void* {
+    Gate* g = static_cast<Gate*>(arg);
+    std::unique_lock<std::mutex> lock(g->mutex);
+    g->opened.wait(lock, [g] { return g->open; });
+    return nullptr;
+  };
+  std::vector<pthread_t> started;
+  for (pthread_t t; static_cast<int>(started.size()) < wanted &&
+                    pthread_create(&t, nullptr, wait_at_gate, &gate) == 0;) {
+    started.push_back(t);
+  }
+  {
+    std::lock_guard<std::mutex> lock(gate.mutex);
+    gate.open = true;
+  }
+  gate.opened.notify_all();
+  for (pthread_t t : started) pthread_join(t, nullptr);
+  if (static_cast<int>(started.size()) < wanted) {
+    throw InputError(std::string(what) + " = " + std::to_string(threads) +
+                     ": this process can start only " + std::to_string(started.size()) +
+                     " more threads (its address-space or process limit: ulimit -v, -u); "
+                     "ask for fewer threads");
+  }
 }
 
 }  // namespace stickslip::cli

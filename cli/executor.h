@@ -11,13 +11,14 @@
 // process asks for its next batch when no more than two items per slot are
 // left in its queue, so a process whose items are cheap simply asks more
 // often (dynamic load balancing, for run costs that differ 10x between
-// stick-heavy and slip-heavy points). Each finished item comes back to rank
-// 0 as a JSON payload and is handed to the job's on_result there, on rank
-// 0's main thread, in completion order; the job stores it by index, so the
-// numbers are the same whatever the number of processes and threads. On one
-// process the same coordinator runs with no one to send to.
+// stick-heavy and slip-heavy points). Each finished item's JSON payload is
+// handed to the job's on_result on rank 0's main thread, in completion
+// order; the job stores it by index, so the numbers are the same whatever
+// the number of processes and threads. A worker's payloads come to rank 0 as
+// JSON text, rank 0's own as they are. On one process the same coordinator
+// runs with no one to send to.
 //
-// Messages (mpi_protocol.h) are sent and received by the main threads only.
+// Messages (their layout: executor.cc) are sent and received by the main threads only.
 // A process waiting for a message sleeps between polls so that idle ranks
 // do not take cores from busy ones on an oversubscribed machine: 50 us after
 // a message, twice as long after each empty poll, up to 10 ms until an item
@@ -31,8 +32,14 @@
 //
 // A rank that dies (kill -9, a node lost) ends the job: mpirun names the
 // rank and stops the others. Rank 0 then says, as its last line, how many
-// items are finished and kept in the journal (stop_signal.h); the next run
-// of the same command, with or without mpirun, resumes from them.
+// items are finished and kept in the journal:
+//   error: <label>: stopped by signal S; K of N <noun> are finished and kept
+//   in <journal>; run the same command again to resume (if a rank died,
+//   mpirun names it)
+// after which the signal's default action ends the process; the next run of
+// the same command, with or without mpirun, resumes from them. The same line
+// ends a stage stopped by a scheduler's time limit or Ctrl-C (SIGTERM,
+// SIGINT, SIGHUP).
 #ifndef STICKSLIP_CLI_EXECUTOR_H_
 #define STICKSLIP_CLI_EXECUTOR_H_
 
@@ -86,7 +93,7 @@ struct WorkItems {
   // the stage has ended.
   std::function<bool(long index, const Json& payload)> on_result;
   // If not empty, the journal that keeps the finished items: while the stage
-  // runs, rank 0 handles the stop signals (stop_signal.h).
+  // runs, rank 0 handles the stop signals (above).
   std::filesystem::path journal;
   std::string label{"stickslip"};  // the job file, for that line
   // If set, rank 0 writes one line here at the end of a stage that computed
@@ -130,8 +137,8 @@ struct JournaledRun {
 // Rank 0, or a single process (ctx.processes nullptr or one process): clears
 // the staging directory of `journal` but the journal and OutputDirectory's
 // bookkeeping, opens the journal (Journal::OpenStreaming with `accept`; its
-// notes on ctx.err) and runs the items it does not hold, with progress
-// (progress.h) under a BudgetWatch of items.limits and ctx.stop. Every
+// notes on ctx.err) and runs the items it does not hold, with progress lines
+// (executor.cc) under a BudgetWatch of items.limits and ctx.stop. Every
 // finished item's payload is appended to the journal and passed to `keep`,
 // except one whose "ok" is false that finishes once the budget is spent (it
 // may have been cut short). A failed append stops handing out items. Once
@@ -147,6 +154,21 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
                           const std::function<void(long index, const Json& payload)>& keep);
 // Every other rank: the counterpart of RunJournaled (Job::Serve).
 void ServeJournaled(const RunContext& ctx, const JournaledItems& items);
+
+// Whether this process can start the threads a job asks for. OpenMP
+// (libgomp) ends the whole process with its own message when it cannot
+// create a team's thread (exit 1, a staging directory left behind), and
+// Ceres's thread pool throws from inside a solve. A process under an
+// address-space limit (`ulimit -v`: each thread reserves a stack of
+// RLIMIT_STACK, 8 MiB by default) or a process-count limit can start far
+// fewer threads than the 4096 `--threads` accepts, so a run checks first,
+// before its output directory exists: throws InputError "<what> =
+// <threads>: this process can start only K more threads ..." when fewer
+// than threads + 1 threads can be started (the job's workers and one
+// helper: a budget watcher, a progress thread). threads = 0 stands for all
+// cores (std::thread::hardware_concurrency()). `what` names the setting
+// ("--threads" or the job's field).
+void CheckThreadsCanStart(int threads, const char* what);
 
 }  // namespace stickslip::cli
 

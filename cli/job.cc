@@ -21,7 +21,6 @@
 #include "suggest.h"
 #include "sweep_job.h"
 #include "synthesize_job.h"
-#include "thread_check.h"
 #include "identify_job.h"
 
 namespace stickslip::cli {

@@ -54,7 +54,7 @@ struct RunContext {
   // keeps its journal).
   const std::atomic<bool>* stop{nullptr};
   // Called with (items done, items in all) at every progress update of a
-  // job made of many items (sweep points, ensemble samples; progress.h),
+  // job made of many items (sweep points, ensemble samples; executor.h),
   // on the thread that runs the job, whatever `quiet` says; empty: none.
   std::function<void(long done, long total)> on_progress;
 };
@@ -102,7 +102,7 @@ class Job {
   // The most worker threads the run starts on this process at once (0: all
   // cores): --threads when given, else the job's own setting; 1 without
   // one. The run checks that the process can start them before anything is
-  // written (thread_check.h).
+  // written (executor.h).
   int Threads(const RunContext& ctx) const {
     const std::optional<ThreadSetting> own = OwnThreads();
     if (!own) return 1;

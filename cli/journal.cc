@@ -9,7 +9,7 @@
 #include <system_error>
 
 #include "errors.h"
-#include "fault.h"
+#include "output_dir.h"
 
 namespace stickslip::cli {
 
@@ -17,8 +17,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string CompactLine(const Json& j) {
-  return j.dump(-1, ' ', false, Json::error_handler_t::replace) + "\n";
+// The keys of `first`, then those of `rest` (both objects), as one line.
+std::string Line(const Json& first, const Json& rest) {
+  const auto compact = [](const Json& j) {
+    return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  };
+  std::string line = compact(first);
+  if (!rest.empty()) {
+    line.back() = ',';
+    line.append(compact(rest), 1);
+  }
+  return line + "\n";
 }
 
 // Writes all of `text` to `fd`, retrying short writes and EINTR.
@@ -33,14 +42,6 @@ bool WriteAll(int fd, const std::string& text) {
   return true;
 }
 
-// The record line for `index` and `payload` (an object without "index").
-std::string RecordLine(long index, const Json& payload) {
-  Json line = Json::object();
-  line["index"] = index;
-  for (auto it = payload.begin(); it != payload.end(); ++it) line[it.key()] = it.value();
-  return CompactLine(line);
-}
-
 }  // namespace
 
 Journal::Journal(fs::path path, Identity identity)
@@ -53,16 +54,6 @@ Journal::Journal(fs::path path, Identity identity)
 
 Journal::~Journal() {
   if (fd_ >= 0) ::close(fd_);
-}
-
-std::string Journal::HeaderLine() const {
-  Json header = Json::object();
-  header["format"] = identity_.format;
-  header["fingerprint"] = identity_.fingerprint;
-  for (auto it = identity_.header.begin(); it != identity_.header.end(); ++it) {
-    header[it.key()] = it.value();
-  }
-  return CompactLine(header);
 }
 
 std::vector<Journal::Record> Journal::Open(const Accept& accept, std::ostream* notes) {
@@ -86,16 +77,16 @@ long Journal::OpenStreaming(const Accept& accept, std::ostream* notes) {
   fs::path tmp = path_;
   tmp += ".tmp";
   const int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  bool written = out >= 0 && WriteAll(out, HeaderLine());
+  bool written = out >= 0 && WriteAll(out, Line(Json{{"format", identity_.format}, {"fingerprint", identity_.fingerprint}},
+                          identity_.header));
   long kept = 0;
   std::ifstream in(path_, std::ios::binary);
   std::string line;
   if (written && in && std::getline(in, line)) {
     const Json header = Json::parse(line, nullptr, /*allow_exceptions=*/false);
-    const std::string found = header.is_object() && header.contains("fingerprint") &&
-                                      header["fingerprint"].is_string()
-                                  ? header["fingerprint"].get<std::string>()
-                                  : std::string("unreadable");
+    const Json fingerprint = header.is_object() ? header.value("fingerprint", Json()) : Json();
+    const std::string found =
+        fingerprint.is_string() ? fingerprint.get<std::string>() : std::string("unreadable");
     if (found != identity_.fingerprint) {
       if (notes) {
         *notes << "note: " << where << " is from a different job (fingerprint " << found
@@ -155,7 +146,7 @@ bool Journal::Append(long index, const Json& payload) {
       index >= identity_.items) {
     throw std::logic_error("Journal::Append: bad record for index " + std::to_string(index));
   }
-  const std::string line = RecordLine(index, payload);
+  const std::string line = Line(Json{{"index", index}}, payload);
   std::lock_guard<std::mutex> lock(mutex_);
   if (failed_ || fd_ < 0) {
     failed_ = true;

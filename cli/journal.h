@@ -130,8 +130,6 @@ class Journal {
   const std::filesystem::path& path() const { return path_; }
 
  private:
-  std::string HeaderLine() const;
-
   std::filesystem::path path_;
   Identity identity_;
   mutable std::mutex mutex_;

@@ -47,22 +47,16 @@ std::string Position(const std::string& text, size_t byte, const std::string& na
   return name + ":" + std::to_string(line) + ":" + std::to_string(byte - line_start);
 }
 
-// Structural checks of a job file before it is built into a document, by
-// nlohmann's SAX interface (whose parser is iterative: no input can exhaust
-// the stack here): nesting depth, keys per object, duplicate keys, numbers
+// Builds the document of a job file with nlohmann's own SAX document builder
+// (whose parser is iterative: no input can exhaust the stack here), checking
+// on the way the nesting depth, keys per object, duplicate keys and numbers
 // that underflow to zero. Records the first problem and stops the parse.
-class StructureCheck {
- public:
-  using number_integer_t = Json::number_integer_t;
-  using number_unsigned_t = Json::number_unsigned_t;
-  using number_float_t = Json::number_float_t;
-  using string_t = Json::string_t;
-  using binary_t = Json::binary_t;
+class CheckedParse : public nlohmann::detail::json_sax_dom_parser<Json> {
+  using Base = nlohmann::detail::json_sax_dom_parser<Json>;
 
-  bool null() { return true; }
-  bool boolean(bool) { return true; }
-  bool number_integer(number_integer_t) { return true; }
-  bool number_unsigned(number_unsigned_t) { return true; }
+ public:
+  explicit CheckedParse(Json* root) : Base(*root, /*allow_exceptions_=*/false) {}
+
   bool number_float(number_float_t value, const string_t& literal) {
     // strtod turns 1e-400 into 0 (or a denormal): a value that is not the
     // one written. A literal is zero only if every mantissa digit is.
@@ -75,13 +69,11 @@ class StructureCheck {
         }
       }
     }
-    return true;
+    return Base::number_float(value, literal);
   }
-  bool string(string_t&) { return true; }
-  bool binary(binary_t&) { return true; }
-  bool start_object(std::size_t) {
+  bool start_object(std::size_t n) {
     open_.emplace_back();
-    return Enter();
+    return Enter() && Base::start_object(n);
   }
   bool key(string_t& key) {
     std::set<std::string>& keys = open_.back();
@@ -89,17 +81,17 @@ class StructureCheck {
     if (keys.size() > kMaxObjectKeys) {
       return Fail("an object with more than " + std::to_string(kMaxObjectKeys) + " keys");
     }
-    return true;
+    return Base::key(key);
   }
   bool end_object() {
     open_.pop_back();
     --depth_;
-    return true;
+    return Base::end_object();
   }
-  bool start_array(std::size_t) { return Enter(); }
+  bool start_array(std::size_t n) { return Enter() && Base::start_array(n); }
   bool end_array() {
     --depth_;
-    return true;
+    return Base::end_array();
   }
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& e) {
@@ -189,6 +181,21 @@ void CheckSupportedNumber(const std::string& field, double x) {
   }
 }
 
+// o's value at `key` (asked for, as every accessor does), or nullptr if
+// absent; throws o.TypeError(key, what) if `is` is false of it.
+const Json* Typed(JsonObject& o, const std::string& key, bool (*is)(const Json&),
+                  const std::string& what) {
+  const Json* v = o.Get(key);
+  if (v != nullptr && !is(*v)) o.TypeError(key, what);
+  return v;
+}
+
+bool IsNumber(const Json& j) { return j.is_number(); }
+bool IsString(const Json& j) { return j.is_string(); }
+bool IsArray(const Json& j) { return j.is_array(); }
+bool IsBool(const Json& j) { return j.is_boolean(); }
+bool IsNames(const Json& j) { return IsArray(j) && std::all_of(j.begin(), j.end(), IsString); }
+
 }  // namespace
 
 Json NumberOrNull(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
@@ -209,17 +216,14 @@ Json ParseJsonText(const std::string& text, const std::string& display_name) {
     throw InputError("invalid JSON: a NUL byte (\\x00) in the text",
                      Position(text, nul + 1, display_name));
   }
-  StructureCheck check;
-  if (!Json::sax_parse(text, &check)) {
-    throw InputError(check.error(), check.syntax_error()
-                                        ? Position(text, check.error_byte(), display_name)
+  Json document;
+  CheckedParse parse(&document);
+  if (!Json::sax_parse(text, &parse)) {
+    throw InputError(parse.error(), parse.syntax_error()
+                                        ? Position(text, parse.error_byte(), display_name)
                                         : display_name);
   }
-  try {
-    return Json::parse(text);
-  } catch (const Json::exception& e) {  // not reached: the check parsed it
-    throw InputError(std::string("invalid JSON: ") + ParseErrorReason(e.what()), display_name);
-  }
+  return document;
 }
 
 std::string Abbreviate(const Json& value) {
@@ -266,9 +270,8 @@ void JsonObject::TypeError(const std::string& key,
 }
 
 bool JsonObject::ReadNumber(const std::string& key, double* out) {
-  const Json* v = Get(key);
+  const Json* v = Typed(*this, key, IsNumber, "a number");
   if (v == nullptr) return false;
-  if (!v->is_number()) TypeError(key, "a number");
   const double x = v->get<double>();
   CheckSupportedNumber(FieldName(key), x);
   *out = x;
@@ -277,9 +280,8 @@ bool JsonObject::ReadNumber(const std::string& key, double* out) {
 
 bool JsonObject::ReadInteger(const std::string& key, long* out, long min_value,
                              long max_value) {
-  const Json* v = Get(key);
+  const Json* v = Typed(*this, key, IsNumber, "an integer");
   if (v == nullptr) return false;
-  if (!v->is_number()) TypeError(key, "an integer");
   // Each JSON number kind compared in its own type: a double at or beyond
   // 2^63 has no long value, and an unsigned 2^63 must not wrap.
   bool in_range = false;
@@ -312,26 +314,21 @@ bool JsonObject::ReadInteger(const std::string& key, long* out, long min_value,
 }
 
 bool JsonObject::ReadBool(const std::string& key, bool* out) {
-  const Json* v = Get(key);
-  if (v == nullptr) return false;
-  if (!v->is_boolean()) TypeError(key, "true or false");
-  *out = v->get<bool>();
-  return true;
+  const Json* v = Typed(*this, key, IsBool, "true or false");
+  if (v != nullptr) *out = v->get<bool>();
+  return v != nullptr;
 }
 
 bool JsonObject::ReadString(const std::string& key, std::string* out) {
-  const Json* v = Get(key);
-  if (v == nullptr) return false;
-  if (!v->is_string()) TypeError(key, "a string");
-  *out = v->get<std::string>();
-  return true;
+  const Json* v = Typed(*this, key, IsString, "a string");
+  if (v != nullptr) *out = v->get<std::string>();
+  return v != nullptr;
 }
 
 bool JsonObject::ReadNumberArray(const std::string& key,
                                  std::vector<double>* out) {
-  const Json* v = Get(key);
+  const Json* v = Typed(*this, key, IsArray, "an array of numbers");
   if (v == nullptr) return false;
-  if (!v->is_array()) TypeError(key, "an array of numbers");
   std::vector<double> values;
   values.reserve(v->size());
   for (size_t i = 0; i < v->size(); ++i) {
@@ -350,25 +347,17 @@ bool JsonObject::ReadNumberArray(const std::string& key,
 }
 
 bool JsonObject::ReadNames(const std::string& key, std::vector<std::string>* out) {
-  const Json* v = Get(key);
-  if (v == nullptr) return false;
-  if (!v->is_array()) TypeError(key, "an array of parameter names");
-  std::vector<std::string> names;
-  for (const Json& item : *v) {
-    if (!item.is_string()) TypeError(key, "an array of parameter names");
-    names.push_back(item.get<std::string>());
-  }
-  *out = std::move(names);
-  return true;
+  const Json* v = Typed(*this, key, IsNames, "an array of parameter names");
+  if (v != nullptr) *out = v->get<std::vector<std::string>>();
+  return v != nullptr;
 }
 
 bool JsonObject::ReadChoice(const std::string& key,
                             const std::vector<std::string>& choices,
                             std::string* out) {
-  std::string s;
-  if (!Get(key)) return false;
-  if (!value_->at(key).is_string()) TypeError(key, "one of " + QuotedList(choices));
-  s = value_->at(key).get<std::string>();
+  const Json* v = Typed(*this, key, IsString, "one of " + QuotedList(choices));
+  if (v == nullptr) return false;
+  const std::string& s = v->get_ref<const std::string&>();
   if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
     throw InputError(FieldName(key) + " = " + Quoted(s) + ": unknown value" +
                      SuggestionSuffix(s, choices));

@@ -28,10 +28,10 @@ using Json = nlohmann::ordered_json;
 // overflows a double included) and a NUL byte, at "<display_name>" for text
 // longer than kMaxJobFileBytes, nesting deeper than kMaxJsonDepth, an object
 // with more than kMaxObjectKeys keys, a duplicate key and a number that
-// underflows to 0 (input_limits.h). These are checked by a first pass of
-// nlohmann's iterative SAX parser, so no input reaches the recursive parts
-// of the library (copy, print, destroy) with a depth that could exhaust the
-// stack.
+// underflows to 0 (input_limits.h). These are checked as nlohmann's
+// iterative SAX parser builds the document, so no input reaches the
+// recursive parts of the library (copy, print, destroy) with a depth that
+// could exhaust the stack.
 Json ParseJsonText(const std::string& text, const std::string& display_name);
 
 // A JSON value shown in a message: compact JSON (numbers as FormatNumber

@@ -85,11 +85,7 @@ int Main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return speak ? app.exit(e) : 0;
-  } catch (const CLI::CallForAllHelp& e) {
-    return speak ? app.exit(e) : 0;
-  } catch (const CLI::CallForVersion& e) {
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return speak ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
     if (speak) {

@@ -1,17 +1,21 @@
 #include "output_dir.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <system_error>
 #include <vector>
 
 #include "errors.h"
-#include "fault.h"
 #include "message.h"
 
 namespace stickslip::cli {
@@ -23,13 +27,17 @@ namespace {
 constexpr const char* kStaging = "state: staging";
 constexpr const char* kComplete = "state: complete";
 
+std::string Shown(const fs::path& p) { return Quoted(p.string(), 2 * kQuotedChars); }
+
 [[noreturn]] void Fail(const std::string& what, const fs::path& path,
                        const std::error_code& ec) {
-  throw RuntimeError("cannot " + what + " " + Quoted(path.string(), 2 * kQuotedChars) + ": " +
-                     ec.message());
+  throw RuntimeError("cannot " + what + " " + Shown(path) + ": " + ec.message());
 }
 
-std::string Shown(const fs::path& p) { return Quoted(p.string(), 2 * kQuotedChars); }
+// ": <the system's reason>" for a nonzero errno value, else "".
+std::string Reason(int error) {
+  return error != 0 ? ": " + std::generic_category().message(error) : "";
+}
 
 // What is at `p`, for the checks of the constructor. Throws InputError for a
 // path that cannot be looked up at all.
@@ -111,15 +119,6 @@ bool RemoveIfOurs(const fs::path& dir) {
 }
 
 }  // namespace
-
-void OutputDirectory::ClearStagingExcept(const fs::path& staging, const std::string& keep) {
-  for (const fs::directory_entry& entry : fs::directory_iterator(staging)) {
-    const std::string n = entry.path().filename().string();
-    if (n != keep && n != kStampFile && n != std::string(kStampFile) + ".tmp") {
-      fs::remove_all(entry.path());
-    }
-  }
-}
 
 OutputDirectory::OutputDirectory(const fs::path& final_dir) {
   const std::string option = "--out " + Shown(final_dir);
@@ -286,10 +285,7 @@ void WriteTextFile(const fs::path& path, const std::string& content) {
   out.flush();
   const int reason = out ? 0 : errno;
   out.close();
-  if (!out) {
-    throw RuntimeError("cannot write " + Shown(path) +
-                       (reason != 0 ? ": " + std::generic_category().message(reason) : ""));
-  }
+  if (!out) throw RuntimeError("cannot write " + Shown(path) + Reason(reason));
 }
 
 void FailOversizeWrites() { std::signal(SIGXFSZ, SIG_IGN); }
@@ -300,10 +296,23 @@ int CheckStandardOutput(int code, std::ostream& err) {
   const bool flushed = std::fflush(stdout) == 0;
   const int reason = errno;
   if (flushed && !std::ferror(stdout) && std::cout.good()) return code;
-  err << MessageLine(std::string("error: cannot write to standard output") +
-                     (reason != 0 ? ": " + std::generic_category().message(reason) : ""))
-      << "\n";
+  err << MessageLine("error: cannot write to standard output" + Reason(reason)) << "\n";
   return code == kExitOk ? kExitRuntimeFailure : code;
+}
+
+void CrashPoint(const char* point) {
+  static const char* const env = std::getenv("STICKSLIP_CRASH_AT");
+  if (env == nullptr || *env == '\0') return;
+  static const std::string spec = env;
+  static const size_t colon = spec.find(':');
+  static const long count =
+      colon == std::string::npos ? 1 : std::max(1L, std::atol(env + colon + 1));
+  if (spec.compare(0, colon, point) != 0) return;
+  static std::atomic<long> passes{0};
+  if (++passes == count) {
+    ::kill(::getpid(), SIGKILL);
+    ::_exit(137);  // not reached
+  }
 }
 
 }  // namespace stickslip::cli

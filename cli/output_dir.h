@@ -70,10 +70,6 @@ class OutputDirectory {
   // Removes the staging directory, ignoring errors.
   void Discard() const;
 
-  // Removes everything in the staging directory `staging` but the file
-  // `keep` (a resumable job's journal) and this class's bookkeeping files.
-  static void ClearStagingExcept(const std::filesystem::path& staging, const std::string& keep);
-
  private:
   std::filesystem::path final_;
   std::filesystem::path staging_;
@@ -94,6 +90,22 @@ void FailOversizeWrites();
 // and returns kExitRuntimeFailure instead of kExitOk (a failure code is
 // kept): what a command prints is part of its result.
 int CheckStandardOutput(int code, std::ostream& err);
+
+// Crash points for tests of what a kill -9 leaves behind: the environment
+// variable STICKSLIP_CRASH_AT=<point>[:<n>] makes the process kill itself
+// with SIGKILL (as kill -9 would, no clean-up of any kind) the n-th time
+// (default 1) it passes CrashPoint(<point>). Points:
+//   commit-marked     the staging directory is marked complete
+//   commit-moved-old  an earlier DIR has been renamed to DIR.old
+//   commit-moved-new  DIR.partial has been renamed to DIR (DIR.old not yet removed)
+//   remove-entry      one entry of a directory being removed (DIR.old, a stale
+//                     DIR.partial) is gone; its stamp is removed last
+//   journal-record    a journal record (a sweep point, ...) has been written
+//   stamp-written     a directory's stamp is written to its ".tmp" file, not
+//                     yet renamed into place (first pass: a fresh DIR.partial)
+// Unset, as for every user, a crash point costs a branch on a cached value.
+// The tests in tests/cli/crash_recovery_test.cc use it. Thread-safe.
+void CrashPoint(const char* point);
 
 }  // namespace stickslip::cli
 

@@ -38,6 +38,7 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   }
   if (columns.voltage) names.push_back("voltage");
   CsvColumns table = ParseCsvColumns(text, names, display_name);
+  CheckTimesIncrease(table, 0, "t", display_name);
 
   identify::Trace trace;
   for (size_t k = 0; k < names.size(); ++k) {
@@ -49,15 +50,6 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   }
   if (trace.t.empty()) {
     throw InputError("no data rows after the header", display_name);
-  }
-  for (size_t i = 1; i < trace.t.size(); ++i) {
-    if (!(trace.t[i] > trace.t[i - 1])) {
-      throw InputError("column \"t\": time " + FormatNumber(trace.t[i]) +
-                           " is not greater than the previous time " +
-                           FormatNumber(trace.t[i - 1]) +
-                           " (times must be strictly increasing)",
-                       display_name + ":" + std::to_string(table.lines[i]));
-    }
   }
   return trace;
 }

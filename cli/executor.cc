@@ -225,58 +225,6 @@ class StopNote {
   struct sigaction old_[3];
 };
 
-// Progress lines on stderr for jobs made of many work items:
-//   sweep: 120/351 points (34%), 20 resumed, elapsed 10.2 s, ETA 19.7 s
-// At most two lines a second; on a terminal one line rewritten in place up
-// to five times a second. Nothing for the first second (quick jobs stay
-// quiet) except the final line.
-class Progress {
- public:
-  // `label` starts the line ("sweep"), `noun` names the items ("points").
-  // `total` items, of which `resumed` were done before this run. Lines go
-  // to ctx.err unless ctx.quiet; every update also goes to ctx.on_progress.
-  Progress(const RunContext& ctx, std::string label, std::string noun, long total,
-           long resumed)
-      : ctx_(ctx), label_(std::move(label)), noun_(std::move(noun)), total_(total),
-        resumed_(resumed) {}
-  // `computed` items done in this run; `final` prints regardless of time.
-  void Update(long computed, bool final) {
-    if (ctx_.on_progress) ctx_.on_progress(resumed_ + computed, total_);
-    if (ctx_.quiet || ctx_.err == nullptr) return;
-    const double elapsed = SecondsSince(start_);
-    if (!final && elapsed - last_ < (tty_ ? 0.2 : 0.5)) return;
-    if (!final && !printed_ && elapsed < 1.0) return;  // quick jobs stay quiet
-    last_ = elapsed;
-    printed_ = true;
-    const long done = resumed_ + computed;
-    std::ostringstream os;
-    os << label_ << ": " << done << "/" << total_ << " " << noun_ << " (" << std::fixed
-       << std::setprecision(0)
-       << 100.0 * static_cast<double>(done) / static_cast<double>(total_ > 0 ? total_ : 1)
-       << "%)";
-    if (resumed_ > 0) os << ", " << resumed_ << " resumed";
-    os << std::setprecision(1) << ", elapsed " << elapsed << " s";
-    if (!final && computed > 0) {
-      os << ", ETA "
-         << elapsed / static_cast<double>(computed) * static_cast<double>(total_ - done) << " s";
-    }
-    if (tty_) {
-      *ctx_.err << "\r" << os.str() << "\033[K" << (final ? "\n" : "") << std::flush;
-    } else {
-      *ctx_.err << os.str() << "\n" << std::flush;
-    }
-  }
-
- private:
-  const RunContext& ctx_;
-  const bool tty_{isatty(STDERR_FILENO) != 0};
-  std::string label_, noun_;
-  long total_, resumed_;
-  const Clock::time_point start_{Clock::now()};
-  double last_{-1.0};
-  bool printed_{false};
-};
-
 std::int64_t Nanoseconds(Clock::duration d) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
 }
@@ -413,6 +361,7 @@ class LocalWork {
   bool closed_{false};
   std::thread thread_;
 };
+
 // Rank 0's side of a stage.
 class Coordinator {
  public:
@@ -690,12 +639,49 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
   for (long i = 0; i < work.items; ++i) {
     if (!done[static_cast<size_t>(i)]) work.todo.push_back(i);
   }
-  Progress progress(ctx, items.kind, work.noun, work.items, run.resumed);
+  // Progress lines on ctx.err unless ctx.quiet, every update also going to
+  // ctx.on_progress (`computed` items done in this run; `final` prints
+  // regardless of time):
+  //   sweep: 120/351 points (34%), 20 resumed, elapsed 10.2 s, ETA 19.7 s
+  // At most two lines a second; on a terminal one line rewritten in place up
+  // to five times a second. Nothing for the first second (quick jobs stay
+  // quiet) except the final line.
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  const Clock::time_point start = Clock::now();
+  double last = -1.0;
+  bool printed = false;
+  const auto progress = [&](long computed, bool final) {
+    const long done = run.resumed + computed;
+    if (ctx.on_progress) ctx.on_progress(done, work.items);
+    if (ctx.quiet || ctx.err == nullptr) return;
+    const double elapsed = SecondsSince(start);
+    if (!final && elapsed - last < (tty ? 0.2 : 0.5)) return;
+    if (!final && !printed && elapsed < 1.0) return;  // quick jobs stay quiet
+    last = elapsed;
+    printed = true;
+    std::ostringstream os;
+    os << items.kind << ": " << done << "/" << work.items << " " << work.noun << " ("
+       << std::fixed << std::setprecision(0)
+       << 100.0 * static_cast<double>(done) / static_cast<double>(std::max(work.items, 1L))
+       << "%)";
+    if (run.resumed > 0) os << ", " << run.resumed << " resumed";
+    os << std::setprecision(1) << ", elapsed " << elapsed << " s";
+    if (!final && computed > 0) {
+      os << ", ETA "
+         << elapsed / static_cast<double>(computed) * static_cast<double>(work.items - done)
+         << " s";
+    }
+    if (tty) {
+      *ctx.err << "\r" << os.str() << "\033[K" << (final ? "\n" : "") << std::flush;
+    } else {
+      *ctx.err << os.str() << "\n" << std::flush;
+    }
+  };
   work.on_result = [&](long index, const Json& payload) {
     if (watch.exhausted() && !payload.value("ok", true)) return false;
     const bool appended = journal.Append(index, payload);
     keep(index, payload);
-    progress.Update(++run.computed, false);
+    progress(++run.computed, false);
     return appended;
   };
   if (processes.distributed()) {
@@ -706,7 +692,7 @@ JournaledRun RunJournaled(const RunContext& ctx, const JournaledItems& items,
   const long missing = work.items - run.resumed - run.computed;
   const bool stopped = watch.exhausted() && !journal.failed() && missing > 0;
   journal.Close();  // throws if an item could not be recorded
-  progress.Update(run.computed, true);
+  progress(run.computed, true);
   if (stopped) {
     throw RuntimeError("stopped: " + watch.Reason() + " after " +
                        std::to_string(work.items - missing) + " of " +
@@ -744,6 +730,7 @@ void CheckThreadsCanStart(int threads, const char* what) {
     return nullptr;
   };
   std::vector<pthread_t> started;
+  started.reserve(static_cast<size_t>(wanted));  // no allocation once threads hold the memory
   for (pthread_t t; static_cast<int>(started.size()) < wanted &&
                     pthread_create(&t, nullptr, wait_at_gate, &gate) == 0;) {
     started.push_back(t);

@@ -35,11 +35,18 @@ A job is a JSON object: {"job": "simulate", "mu": 0.8, "t_a": 10}. Keys are
 documented in cli/SCHEMA.md; unknown keys are errors.
 Exit codes: 0 ok, 1 the run failed, 2 bad input.)";
 
+namespace cli = stickslip::cli;
+
+// Writes "error: <what>" as one line to stderr and returns `code`.
+int Fail(const std::string& what, int code) {
+  std::cerr << cli::MessageLine("error: " + what) << "\n";
+  return code;
+}
+
 int Main(int argc, char** argv) {
-  using stickslip::cli::kExitBadInput;
-  using stickslip::cli::MessageLine;
+  using cli::kExitBadInput;
   // Under mpirun: the processes of the run (MPI initialised); else one.
-  stickslip::cli::Processes processes(&argc, &argv);
+  cli::Processes processes(&argc, &argv);
   const bool speak = processes.root();  // one rank prints help and usage errors
   CLI::App app{
       "stickslip: simulate a DC motor driving a cart through a scotch yoke with "
@@ -88,52 +95,43 @@ int Main(int argc, char** argv) {
   } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return speak ? app.exit(e) : 0;
   } catch (const CLI::ParseError& e) {
-    if (speak) {
-      std::cerr << MessageLine(std::string("error: ") + e.what() + " (see stickslip --help)")
-                << "\n";
-    }
-    return kExitBadInput;
+    return speak ? Fail(e.what() + std::string(" (see stickslip --help)"), kExitBadInput)
+                 : kExitBadInput;
   } catch (const std::exception& e) {
-    if (speak) std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
-    return kExitBadInput;
+    return speak ? Fail(e.what(), kExitBadInput) : kExitBadInput;
   }
 
   // The commands catch everything about a job themselves; this is the last
   // net, so that no exception ever ends the program with abort().
   try {
     if (*run) {
-      stickslip::cli::RunRequest request;
+      cli::RunRequest request;
       request.job_file = job_file;
       if (out_option->count() > 0) request.out_dir = out_dir;  // "" is an error
       if (threads >= 0) request.threads = threads;
       request.quiet = quiet;
       request.processes = &processes;
-      return stickslip::cli::RunCommand(request, std::cout, std::cerr);
+      return cli::RunCommand(request, std::cout, std::cerr);
     }
     if (!speak) return 0;  // validate and params: rank 0 answers for all
-    if (*validate) {
-      return stickslip::cli::ValidateCommand(job_file, std::cout, std::cerr);
-    }
+    if (*validate) return cli::ValidateCommand(job_file, std::cout, std::cerr);
     if (*params) {
-      stickslip::cli::PrintParameterTable(std::cout);
+      cli::PrintParameterTable(std::cout);
       return 0;
     }
     if (*schema) {
       try {
-        std::cout << (markdown.empty() ? stickslip::cli::JobSchema().dump(2) + "\n"
-                                       : stickslip::cli::MarkdownTableAt(markdown));
-      } catch (const stickslip::cli::InputError& e) {
-        std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
-        return kExitBadInput;
+        std::cout << (markdown.empty() ? cli::JobSchema().dump(2) + "\n"
+                                       : cli::MarkdownTableAt(markdown));
+      } catch (const cli::InputError& e) {
+        return Fail(e.what(), kExitBadInput);
       }
       return 0;
     }
   } catch (const std::exception& e) {
-    std::cerr << MessageLine(std::string("error: ") + e.what()) << "\n";
-    return stickslip::cli::kExitRuntimeFailure;
+    return Fail(e.what(), cli::kExitRuntimeFailure);
   } catch (...) {
-    std::cerr << "error: unknown failure\n";
-    return stickslip::cli::kExitRuntimeFailure;
+    return Fail("unknown failure", cli::kExitRuntimeFailure);
   }
   return kExitBadInput;
 }
@@ -141,6 +139,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  stickslip::cli::FailOversizeWrites();
-  return stickslip::cli::CheckStandardOutput(Main(argc, argv), std::cerr);
+  cli::FailOversizeWrites();
+  return cli::CheckStandardOutput(Main(argc, argv), std::cerr);
 }

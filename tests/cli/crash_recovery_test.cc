@@ -1,6 +1,6 @@
 // kill -9 at any moment, then the same command again: nothing lost, nothing
 // duplicated, no stray directory. Deterministic kills use the crash points
-// of cli/fault.h (STICKSLIP_CRASH_AT) at each rename of a commit and after
+// of cli/output_dir.h (STICKSLIP_CRASH_AT) at each rename of a commit and after
 // journal records; timed kills (SIGKILL after a random delay) cover the
 // moments in between. The reference for "nothing lost" is an uninterrupted
 // run of the same job: a sweep's points are bit-identical for any split

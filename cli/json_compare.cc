@@ -1,53 +1,47 @@
 // The model comparison of an identify job as JSON (json_identify.h).
 #include "json_identify.h"
 
-namespace stickslip::cli {
+// The comparison's structs written whole, as nlohmann's to_json (found by ADL).
+namespace stickslip::identify {
 
-Json CandidatesToJson(const std::vector<identify::Candidate>& c) {
-  Json a = Json::array();
-  for (const identify::Candidate& x : c) {
-    a.push_back(Json{{"name", x.name}, {"add", x.add}, {"remove", x.remove}});
+using cli::Json;
+
+void to_json(Json& j, const Candidate& x) { j = Json{STICKSLIP_MEMBERS(name, add, remove)}; }
+
+void to_json(Json& j, const CandidateResult& x) {
+  Json est = Json::object();
+  for (const ParameterEstimate& p : x.report.parameters) {
+    est[p.name] = Json{{"estimate", p.estimate}, {"std_error", p.std_error}};
   }
-  return a;
+  j = x.candidate;
+  j.update(Json{{"ok", x.report.ok}, {"message", x.report.message}, {"adequate", x.report.adequate},
+                STICKSLIP_MEMBERS(parameters, log_likelihood, aic, bic)
+                {"estimates", est},
+                {"warnings", x.report.warnings},
+                {"wall_seconds", x.report.wall_seconds}});
 }
 
-Json ComparisonToJson(const identify::Comparison& c) {
-  Json cands = Json::array();
-  for (const identify::CandidateResult& r : c.candidates) {
-    Json est = Json::object();
-    for (const identify::ParameterEstimate& p : r.report.parameters) {
-      est[p.name] = Json{{"estimate", p.estimate}, {"std_error", NumberOrNull(p.std_error)}};
-    }
-    cands.push_back(Json{{"name", r.candidate.name},
-                         {"add", r.candidate.add},
-                         {"remove", r.candidate.remove},
-                         {"ok", r.report.ok},
-                         {"message", r.report.message},
-                         {"adequate", r.report.adequate},
-                         {"parameters", r.parameters},
-                         {"log_likelihood", r.log_likelihood},
-                         {"aic", r.aic},
-                         {"bic", r.bic},
-                         {"estimates", est},
-                         {"warnings", r.report.warnings},
-                         {"wall_seconds", r.report.wall_seconds}});
-  }
+}  // namespace stickslip::identify
+
+namespace stickslip::cli {
+
+Json CandidatesToJson(const std::vector<identify::Candidate>& c) { return c; }
+
+Json ComparisonToJson(const identify::Comparison& x) {
   Json tests = Json::array();
-  for (const identify::LikelihoodRatio& t : c.tests) {
-    tests.push_back(Json{{"simpler", c.candidates[static_cast<size_t>(t.simpler)].candidate.name},
-                         {"richer", c.candidates[static_cast<size_t>(t.richer)].candidate.name},
+  for (const identify::LikelihoodRatio& t : x.tests) {
+    tests.push_back(Json{{"simpler", x.candidates[static_cast<size_t>(t.simpler)].candidate.name},
+                         {"richer", x.candidates[static_cast<size_t>(t.richer)].candidate.name},
                          {"statistic", t.statistic},
                          {"dof", t.dof},
                          {"p_value", t.p_value}});
   }
-  return Json{{"ok", c.ok},
-              {"message", c.message},
-              {"chosen", c.chosen >= 0 ? Json(c.candidates[static_cast<size_t>(c.chosen)].candidate.name)
+  return Json{STICKSLIP_MEMBERS(ok, message)
+              {"chosen", x.chosen >= 0 ? Json(x.candidates[static_cast<size_t>(x.chosen)].candidate.name)
                                        : Json(nullptr)},
-              {"reason", c.reason},
-              {"candidates", cands},
+              STICKSLIP_MEMBERS(reason, candidates)
               {"likelihood_ratio_tests", tests},
-              {"wall_seconds", c.wall_seconds}};
+              STICKSLIP_MEMBERS(wall_seconds)};
 }
 
 }  // namespace stickslip::cli

@@ -14,10 +14,35 @@
 #include "input_limits.h"
 #include "message.h"
 #include "json_libsim.h"
-#include "json_shooting.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 #include "trace_csv.h"
+
+// The report structs written whole, as nlohmann's to_json (found by ADL).
+namespace stickslip::identify {
+
+using cli::Json;
+
+void to_json(Json& j, const ParameterEstimate& x) {
+  j = Json{STICKSLIP_MEMBERS(estimate, std_error) {"ci95", {x.ci95_low, x.ci95_high}},
+           STICKSLIP_MEMBERS(initial, lower, upper) {"space", x.log_space ? "log" : "linear"},
+           STICKSLIP_MEMBERS(at_bound, identifiability)};
+}
+
+void to_json(Json& j, const StageReport& x) {
+  j = Json{STICKSLIP_MEMBERS(horizon, iterations, simulations, cost, wall_seconds)};
+}
+
+void to_json(Json& j, const ChannelFit& x) {
+  j = Json{STICKSLIP_MEMBERS(experiment) {"channel", ChannelName(x.channel)},
+           STICKSLIP_MEMBERS(samples, sigma, sigma_estimated, rmse, outliers, adequate,
+                             effective_samples, chi2, chi2_dof, chi2_p, ljung_box, ljung_box_lags,
+                             ljung_box_p, runs_z, runs_p, null_replicates, chi2_null_sd,
+                             ljung_box_null_mean, ljung_box_null_sd, runs_z_null_mean,
+                             runs_z_null_sd, stick_ratio, stick_p)};
+}
+
+}  // namespace stickslip::identify
 
 namespace stickslip::cli {
 
@@ -62,57 +87,13 @@ FieldTable<FitParameter> ParameterTable() {
                  SpaceName, "fitted coordinate: log, scaled linear, or auto")};
 }
 
-Json ParameterEstimateToJson(const identify::ParameterEstimate& p) {
-  return Json{{"estimate", p.estimate},
-              {"std_error", NumberOrNull(p.std_error)},
-              {"ci95", Json::array({NumberOrNull(p.ci95_low), NumberOrNull(p.ci95_high)})},
-              {"initial", p.initial},
-              {"lower", NumberOrNull(p.lower)},
-              {"upper", NumberOrNull(p.upper)},
-              {"space", p.log_space ? "log" : "linear"},
-              {"at_bound", p.at_bound},
-              {"identifiability", p.identifiability}};
-}
-
-// Rows of numbers, non-finite entries as null.
-Json MatrixToJson(const std::vector<std::vector<double>>& m) {
-  Json a = Json::array();
-  for (const std::vector<double>& row : m) {
-    Json jr = Json::array();
-    for (double v : row) jr.push_back(NumberOrNull(v));
-    a.push_back(jr);
-  }
-  return a;
-}
-
 // One start of a multi-start fit; `names` are the fitted parameters, in
 // the order of the start's initial and estimate vectors.
-Json StartReportToJson(const identify::StartReport& s, const std::vector<std::string>& names) {
-  Json init = Json::object(), est = Json::object();
-  for (size_t k = 0; k < names.size() && k < s.initial.size(); ++k) {
-    init[names[k]] = s.initial[k];
-    if (k < s.estimate.size()) est[names[k]] = s.estimate[k];
-  }
-  Json stages = Json::array();
-  for (const identify::StageReport& st : s.stages) {
-    stages.push_back(Json{{"horizon", st.horizon},
-                          {"iterations", st.iterations},
-                          {"simulations", st.simulations},
-                          {"cost", st.cost},
-                          {"wall_seconds", st.wall_seconds}});
-  }
-  return Json{{"index", s.index},
-              {"from_initial_guess", s.from_initial_guess},
-              {"ok", s.ok},
-              {"message", s.message},
-              {"initial", init},
-              {"estimate", est},
-              {"cost", s.cost},
-              {"iterations", s.iterations},
-              {"simulations", s.simulations},
-              {"wall_seconds", s.wall_seconds},
-              {"screened_out", s.screened_out},
-              {"stages", stages}};
+Json StartReportToJson(const identify::StartReport& x, const std::vector<std::string>& names) {
+  return Json{STICKSLIP_MEMBERS(index, from_initial_guess, ok, message)
+              {"initial", Named(names, x.initial)},
+              {"estimate", Named(names, x.estimate)},
+              STICKSLIP_MEMBERS(cost, iterations, simulations, wall_seconds, screened_out, stages)};
 }
 
 // The keys of a SensorModel (an experiment's, a synthesize job's): the
@@ -545,70 +526,28 @@ Json FitOptionsToJson(const FitOptions& o) {
   return FieldsToJson(FitTable(Scenario{}, nullptr), o);
 }
 
-void WriteFitReport(const FitReport& r, size_t experiments, Json* out) {
-  Json& j = *out;
-  Json params = Json::object();
+void WriteFitReport(const FitReport& x, size_t experiments, Json* out) {
+  Json params = Json::object(), rmse = Json::object(), starts = Json::array();
   std::vector<std::string> names;
-  for (const identify::ParameterEstimate& p : r.parameters) {
+  for (const identify::ParameterEstimate& p : x.parameters) {
     names.push_back(p.name);
-    params[p.name] = ParameterEstimateToJson(p);
+    params[p.name] = p;
   }
-  j["parameters"] = params;
-  j["identifiable"] = r.identifiable;
-  j["adequate"] = r.adequate;
-  j["warnings"] = r.warnings;
-  j["notes"] = r.notes;
-  j["correlation"] = Json{{"names", names}, {"matrix", MatrixToJson(r.correlation)}};
-  j["covariance"] = Json{{"names", names}, {"matrix", MatrixToJson(r.covariance)}};
-  j["cost"] = r.cost;
-  j["residuals"] = r.residuals;
-  j["residual_variance"] = NumberOrNull(r.residual_variance);
-  Json rmse = Json::object();
-  Json channels = Json::array();
-  for (const auto& c : r.channels) {
+  for (const identify::ChannelFit& c : x.channels) {
     const std::string ch = identify::ChannelName(c.channel);
-    const std::string key = experiments == 1 ? ch : ch + "[" + std::to_string(c.experiment) + "]";
-    rmse[key] = c.rmse;
-    channels.push_back(Json{{"experiment", c.experiment},
-                            {"channel", ch},
-                            {"samples", c.samples},
-                            {"sigma", c.sigma},
-                            {"sigma_estimated", c.sigma_estimated},
-                            {"rmse", c.rmse},
-                            {"outliers", c.outliers},
-                            {"adequate", c.adequate},
-                            {"effective_samples", c.effective_samples},
-                            {"chi2", c.chi2},
-                            {"chi2_dof", c.chi2_dof},
-                            {"chi2_p", NumberOrNull(c.chi2_p)},
-                            {"ljung_box", c.ljung_box},
-                            {"ljung_box_lags", c.ljung_box_lags},
-                            {"ljung_box_p", c.ljung_box_p},
-                            {"runs_z", c.runs_z},
-                            {"runs_p", c.runs_p},
-                            {"null_replicates", c.null_replicates},
-                            {"chi2_null_sd", c.chi2_null_sd},
-                            {"ljung_box_null_mean", c.ljung_box_null_mean},
-                            {"ljung_box_null_sd", c.ljung_box_null_sd},
-                            {"runs_z_null_mean", c.runs_z_null_mean},
-                            {"runs_z_null_sd", c.runs_z_null_sd},
-                            {"stick_ratio", c.stick_ratio},
-                            {"stick_p", c.stick_p}});
+    rmse[experiments == 1 ? ch : ch + "[" + std::to_string(c.experiment) + "]"] = c.rmse;
   }
-  j["rmse"] = rmse;
-  j["channels"] = channels;
-  j["iterations"] = r.iterations;
-  j["simulations"] = r.simulations;
-  j["wall_seconds"] = r.wall_seconds;
-  j["termination"] = r.termination;
-  j["horizons"] = r.horizons;
-  j["collinearity_index"] = NumberOrNull(r.collinearity_index);
-  j["singular_values"] = r.singular_values;
-  j["best_start"] = r.best_start;
-  Json starts = Json::array();
-  for (const identify::StartReport& s : r.starts) starts.push_back(StartReportToJson(s, names));
-  j["starts"] = starts;
-  WriteShootingReport(r, out);
+  for (const identify::StartReport& s : x.starts) starts.push_back(StartReportToJson(s, names));
+  out->update(Json{{"parameters", params},
+                   STICKSLIP_MEMBERS(identifiable, adequate, warnings, notes)
+                   {"correlation", {{"names", names}, {"matrix", x.correlation}}},
+                   {"covariance", {{"names", names}, {"matrix", x.covariance}}},
+                   STICKSLIP_MEMBERS(cost, residuals, residual_variance)
+                   {"rmse", rmse},
+                   STICKSLIP_MEMBERS(channels, iterations, simulations, wall_seconds, termination,
+                                     horizons, collinearity_index, singular_values, best_start)
+                   {"starts", starts}});
+  WriteShootingReport(x, out);
 }
 
 }  // namespace stickslip::cli

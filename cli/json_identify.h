@@ -2,9 +2,11 @@
 //
 // Readers and writers of the keys of the synthesize and identify jobs
 // (cli/SCHEMA.md): SynthesisOptions, an Experiment with its trace file,
-// FitOptions and FitReport. As in json_libsim.h, readers take a strict
-// JsonObject and throw InputError naming the field; writers produce the
-// schema's keys, so a resolved job reads back as the same job.
+// FitOptions and FitReport; json_shooting.cc has those of multiple
+// shooting, profile likelihood and the start search. As in json_libsim.h,
+// readers take a strict JsonObject and throw InputError naming the field;
+// writers produce the schema's keys, so a resolved job reads back as the
+// same job.
 #ifndef STICKSLIP_CLI_JSON_IDENTIFY_H_
 #define STICKSLIP_CLI_JSON_IDENTIFY_H_
 
@@ -18,6 +20,13 @@
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/synthesize.h"
 #include "stickslip/scenario.h"
+
+// Object entries {"m", x.m}, one for each member name m listed, in that
+// order, of the value named `x`: Json{STICKSLIP_MEMBERS(a, b)} is
+// {"a": x.a, "b": x.b}, each value as Json(x.m) writes it (an integer stays
+// an integer, a non-finite number is dumped as null).
+#define STICKSLIP_MEMBER_(m) {#m, x.m},
+#define STICKSLIP_MEMBERS(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
 
 namespace stickslip::cli {
 
@@ -95,6 +104,25 @@ void WriteFitReport(const identify::FitReport& r, size_t experiments, Json* out)
 // The "comparison" object of a model comparison (cli/SCHEMA.md).
 Json ComparisonToJson(const identify::Comparison& c);
 Json CandidatesToJson(const std::vector<identify::Candidate>& c);
+
+// {names[k]: values[k]} for the first min(sizes) names.
+Json Named(const std::vector<std::string>& names, const std::vector<double>& values);
+
+// ---- identify: multiple shooting, profiles, start search (json_shooting.cc)
+
+// Appends the "fit" keys "method", "max_growth", "window", "shooting",
+// "profile" and "start_search" to `table`; reading them needs
+// o->parameters read already (profile names are checked against them).
+void AddShootingFields(FieldTable<identify::FitOptions>* table);
+
+// Adds "method", "shooting", "profiles" and "start_search" of a
+// fit's report to `out`, and "profile_ci95" to each profiled entry of
+// out["parameters"] (written already).
+void WriteShootingReport(const identify::FitReport& r, Json* out);
+
+// The file name of parameter `name`'s profile plot, without extension:
+// "profile_mu", "profile_c0_1" for "c0[1]".
+std::string ProfilePlotName(const std::string& name);
 
 }  // namespace stickslip::cli
 

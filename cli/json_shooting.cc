@@ -1,4 +1,4 @@
-#include "json_shooting.h"
+#include "json_identify.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +6,67 @@
 #include "errors.h"
 #include "fields.h"
 #include "suggest.h"
+
+// The report structs written whole, as nlohmann's to_json (found by ADL).
+namespace stickslip::identify {
+
+using cli::Json;
+
+namespace {
+
+Json StateJson(double alpha, double omega, double c) {
+  return Json{{"alpha", alpha}, {"omega", omega}, {"c", c}};
+}
+
+}  // namespace
+
+void to_json(Json& j, const ShootingStage& x) {
+  j = Json{STICKSLIP_MEMBERS(continuity, windows, iterations, simulations, cost, continuity_cost,
+                             wall_seconds)};
+}
+
+void to_json(Json& j, const WindowReport& x) {
+  j = Json{STICKSLIP_MEMBERS(experiment, t_start, t_end, samples, stick_start)
+           {"start", StateJson(x.alpha, x.omega, x.c)},
+           {"start_from_data", StateJson(x.alpha_data, x.omega_data, x.c_data)},
+           STICKSLIP_MEMBERS(cost, defect)};
+}
+
+void to_json(Json& j, const ShootingReport& x) {
+  j = Json{STICKSLIP_MEMBERS(window, window_automatic, lyapunov_estimated, lyapunov_exponent, windows)
+           {"state_scale", StateJson(x.state_scale[0], x.state_scale[1], x.state_scale[2])},
+           STICKSLIP_MEMBERS(max_defect, stages, window_list)};
+}
+
+void to_json(Json& j, const ProfilePoint& x) {
+  j = Json{STICKSLIP_MEMBERS(value) {"delta_cost", x.ok ? Json(x.delta_cost) : Json()},
+           STICKSLIP_MEMBERS(ok, iterations)};
+}
+
+void to_json(Json& j, const ParameterProfile& x) {
+  j = Json{STICKSLIP_MEMBERS(ok, message)
+           {"ci95", {x.low_open ? Json() : Json(x.ci95_low), x.high_open ? Json() : Json(x.ci95_high)}},
+           {"reached", {x.ci95_low, x.ci95_high}},
+           {"covariance_ci95", {x.covariance_low, x.covariance_high}},
+           STICKSLIP_MEMBERS(disagreement, agrees, lowest, points)
+           {"plot", cli::ProfilePlotName(x.name) + ".png"},
+           STICKSLIP_MEMBERS(simulations, wall_seconds)};
+}
+
+void to_json(Json& j, const StartSearchReport& x) {
+  j = Json{STICKSLIP_MEMBERS(checked, triggered, reason, data_moving, guess_moving, mismatch,
+                             candidates, prefit_iterations, simulations)
+           {"guess", cli::Named(x.names, x.guess)},
+           {"chosen", cli::Named(x.names, x.chosen)},
+           STICKSLIP_MEMBERS(cost_at_guess, cost_at_chosen, wall_seconds)};
+}
+
+void to_json(Json& j, const MethodChoice& x) {
+  j = Json{{"requested", FitMethodName(x.requested)},
+           STICKSLIP_MEMBERS(reason, checked, at, lyapunov_exponent, growth, record_length)};
+}
+
+}  // namespace stickslip::identify
 
 namespace stickslip::cli {
 
@@ -117,93 +178,13 @@ void ReadStartSearch(JsonObject& f, identify::StartSearchOptions* s) {
 }
 
 const Json kNames = Json{{"type", "array"}, {"items", {{"type", "string"}}}};
+}  // namespace
 
 Json Named(const std::vector<std::string>& names, const std::vector<double>& values) {
   Json j = Json::object();
   for (size_t k = 0; k < names.size() && k < values.size(); ++k) j[names[k]] = values[k];
   return j;
 }
-
-Json StateJson(double alpha, double omega, double c) {
-  return Json{{"alpha", alpha}, {"omega", omega}, {"c", c}};
-}
-
-Json ShootingJson(const identify::ShootingReport& s) {
-  Json stages = Json::array();
-  for (const identify::ShootingStage& st : s.stages) {
-    stages.push_back(Json{{"continuity", st.continuity},
-                          {"windows", st.windows},
-                          {"iterations", st.iterations},
-                          {"simulations", st.simulations},
-                          {"cost", st.cost},
-                          {"continuity_cost", st.continuity_cost},
-                          {"wall_seconds", st.wall_seconds}});
-  }
-  Json windows = Json::array();
-  for (const identify::WindowReport& w : s.window_list) {
-    windows.push_back(Json{{"experiment", w.experiment},
-                           {"t_start", w.t_start},
-                           {"t_end", w.t_end},
-                           {"samples", w.samples},
-                           {"stick_start", w.stick_start},
-                           {"start", StateJson(w.alpha, w.omega, w.c)},
-                           {"start_from_data", StateJson(w.alpha_data, w.omega_data, w.c_data)},
-                           {"cost", w.cost},
-                           {"defect", Json::array({w.defect[0], w.defect[1], w.defect[2]})}});
-  }
-  return Json{{"window", s.window},
-              {"window_automatic", s.window_automatic},
-              {"lyapunov_estimated", s.lyapunov_estimated},
-              {"lyapunov_exponent", s.lyapunov_exponent},
-              {"windows", s.windows},
-              {"state_scale", StateJson(s.state_scale[0], s.state_scale[1], s.state_scale[2])},
-              {"max_defect", s.max_defect},
-              {"stages", stages},
-              {"window_list", windows}};
-}
-
-Json ProfileJson(const identify::ParameterProfile& p) {
-  Json points = Json::array();
-  for (const identify::ProfilePoint& q : p.points) {
-    points.push_back(Json{{"value", q.value},
-                          {"delta_cost", NumberOrNull(q.ok ? q.delta_cost : NAN)},
-                          {"ok", q.ok},
-                          {"iterations", q.iterations}});
-  }
-  return Json{{"ok", p.ok},
-              {"message", p.message},
-              {"ci95", Json::array({p.low_open ? Json(nullptr) : NumberOrNull(p.ci95_low),
-                                    p.high_open ? Json(nullptr) : NumberOrNull(p.ci95_high)})},
-              {"reached", Json::array({NumberOrNull(p.ci95_low), NumberOrNull(p.ci95_high)})},
-              {"covariance_ci95",
-               Json::array({NumberOrNull(p.covariance_low), NumberOrNull(p.covariance_high)})},
-              {"disagreement", NumberOrNull(p.disagreement)},
-              {"agrees", p.agrees},
-              {"lowest", p.lowest},
-              {"points", points},
-              {"plot", ProfilePlotName(p.name) + ".png"},
-              {"simulations", p.simulations},
-              {"wall_seconds", p.wall_seconds}};
-}
-
-Json StartSearchJson(const identify::StartSearchReport& s) {
-  return Json{{"checked", s.checked},
-              {"triggered", s.triggered},
-              {"reason", s.reason},
-              {"data_moving", s.data_moving},
-              {"guess_moving", s.guess_moving},
-              {"mismatch", s.mismatch},
-              {"candidates", s.candidates},
-              {"prefit_iterations", s.prefit_iterations},
-              {"simulations", s.simulations},
-              {"guess", Named(s.names, s.guess)},
-              {"chosen", Named(s.names, s.chosen)},
-              {"cost_at_guess", s.cost_at_guess},
-              {"cost_at_chosen", s.cost_at_chosen},
-              {"wall_seconds", s.wall_seconds}};
-}
-
-}  // namespace
 
 std::string ProfilePlotName(const std::string& name) {
   std::string s = "profile_";
@@ -278,24 +259,16 @@ void AddShootingFields(FieldTable<FitOptions>* table) {
 void WriteShootingReport(const FitReport& r, Json* out) {
   Json& j = *out;
   j["method_used"] = identify::FitMethodName(r.method);
-  const identify::MethodChoice& c = r.method_choice;
-  j["method_choice"] = Json{{"requested", identify::FitMethodName(c.requested)},
-                            {"reason", c.reason},
-                            {"checked", c.checked},
-                            {"at", c.at},
-                            {"lyapunov_exponent", c.lyapunov_exponent},
-                            {"growth", c.growth},
-                            {"record_length", c.record_length}};
-  Json profiles = Json::object();
+  j["method_choice"] = r.method_choice;
+  j["profiles"] = Json::object();
   for (const identify::ParameterProfile& p : r.profiles) {
-    profiles[p.name] = ProfileJson(p);
+    j["profiles"][p.name] = p;
     if (j["parameters"].contains(p.name)) {
-      j["parameters"][p.name]["profile_ci95"] = profiles[p.name]["ci95"];
+      j["parameters"][p.name]["profile_ci95"] = j["profiles"][p.name]["ci95"];
     }
   }
-  j["profiles"] = profiles;
-  if (r.method == FitMethod::kMultipleShooting) j["shooting"] = ShootingJson(r.shooting);
-  j["start_search"] = StartSearchJson(r.start_search);
+  if (r.method == FitMethod::kMultipleShooting) j["shooting"] = r.shooting;
+  j["start_search"] = r.start_search;
 }
 
 }  // namespace stickslip::cli

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "json_shooting.h"
+#include "json_identify.h"
 #include "output_dir.h"
 #include "plot.h"
 #include "stickslip/format.h"

@@ -14,7 +14,7 @@ add_library(stickslip_jobs
   job_common.cc
   thread_check.cc
   journal.cc
-  json_identify.cc json_compare.cc
+  json_identify.cc
   json_libsim.cc
   json_optimize.cc
   fields.cc

@@ -1,7 +1,5 @@
 #include "bifurcation_output.h"
 
-#include <algorithm>
-#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -53,9 +51,7 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
   }
   const bool strobe = options.poincare.enabled, lyap = options.lyapunov;
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot bifurcation.gp\n"
-     << "set terminal pngcairo size 1400," << (strobe ? 900 : 0) + (lyap ? 450 : 0)
-     << " noenhanced font \"Sans,12\"\nset output \"bifurcation.png\"\n"
+  gp << GnuplotHeader("bifurcation", 1400, (strobe ? 900 : 0) + (lyap ? 450 : 0), 12)
      << "set grid lc rgb \"#dddddd\"\nset autoscale xfix\nunset key\n"
      << "set xlabel " << GnuplotQuote(AxisLabel(axes[0].name)) << "\n";
   if (strobe || lyap) gp << "set multiplot layout " << (strobe ? 2 : 0) + (lyap ? 1 : 0) << ",1\n";
@@ -88,8 +84,7 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
           "\\\n     0 with lines lc rgb \"black\"\n";
   }
   gp << "unset multiplot\n";
-  WriteTextFile(staging / "bifurcation.gp", gp.str());
-  RunGnuplot(staging, "bifurcation.gp", warn);
+  WriteAndRunGnuplot(staging, "bifurcation", gp.str(), warn);
 }
 
 }  // namespace stickslip::cli

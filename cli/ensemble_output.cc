@@ -27,26 +27,26 @@ constexpr int kDensityBins = 48;
 // the episode density (an episode may be of zero length, docs/model.md).
 constexpr double kShortestDrawnEpisode = 1e-9;
 
-// A text file written row by row; Close() throws if anything failed.
-class TextStream {
+// A file written piece by piece; Close() throws if anything failed.
+class OutFile {
  public:
-  explicit TextStream(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  explicit OutFile(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
   void Write(const std::string& s) { out_ << s; }
   void Close() {
     out_.close();
     if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
   }
 
- private:
+ protected:
   fs::path path_;
   std::ofstream out_;
 };
 
 // A column of doubles in a binary scratch file, read back by Replay();
 // removed when destroyed.
-class ColumnFile {
+class ColumnFile : public OutFile {
  public:
-  explicit ColumnFile(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  using OutFile::OutFile;
   ~ColumnFile() {
     std::error_code ec;
     fs::remove(path_, ec);
@@ -54,33 +54,24 @@ class ColumnFile {
   ColumnFile(const ColumnFile&) = delete;
   ColumnFile& operator=(const ColumnFile&) = delete;
 
-  void Add(double x) {
-    out_.write(reinterpret_cast<const char*>(&x), sizeof x);
-    ++count_;
-  }
-  void Finish() {
-    out_.close();
-    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
-  }
-  long count() const { return count_; }
+  void Add(double x) { out_.write(reinterpret_cast<const char*>(&x), sizeof x); }
   const fs::path& path() const { return path_; }
   uq::ColumnReplay Replay() const {
     return [this](const std::function<void(double)>& visit) {
       std::ifstream in(path_, std::ios::binary);
       std::vector<double> chunk(8192);
       while (in) {
-        in.read(reinterpret_cast<char*>(chunk.data()),
-                static_cast<std::streamsize>(chunk.size() * sizeof(double)));
-        const size_t got = static_cast<size_t>(in.gcount()) / sizeof(double);
+        const size_t got = ReadChunk(in, &chunk);
         for (size_t i = 0; i < got; ++i) visit(chunk[i]);
       }
     };
   }
-
- private:
-  fs::path path_;
-  std::ofstream out_;
-  long count_{0};
+  // Reads up to chunk->size() values from `in` into *chunk; how many.
+  static size_t ReadChunk(std::ifstream& in, std::vector<double>* chunk) {
+    in.read(reinterpret_cast<char*>(chunk->data()),
+            static_cast<std::streamsize>(chunk->size() * sizeof(double)));
+    return static_cast<size_t>(in.gcount()) / sizeof(double);
+  }
 };
 
 // Calls visit(a_i, b_i) for the values of two columns of equal length, in
@@ -89,11 +80,8 @@ void ReplayPairs(const ColumnFile& a, const ColumnFile& b,
                  const std::function<void(double, double)>& visit) {
   std::ifstream in_a(a.path(), std::ios::binary), in_b(b.path(), std::ios::binary);
   std::vector<double> ca(8192), cb(8192);
-  const auto bytes = static_cast<std::streamsize>(ca.size() * sizeof(double));
   while (in_a && in_b) {
-    in_a.read(reinterpret_cast<char*>(ca.data()), bytes);
-    in_b.read(reinterpret_cast<char*>(cb.data()), bytes);
-    const size_t got = static_cast<size_t>(std::min(in_a.gcount(), in_b.gcount())) / sizeof(double);
+    const size_t got = std::min(ColumnFile::ReadChunk(in_a, &ca), ColumnFile::ReadChunk(in_b, &cb));
     for (size_t i = 0; i < got; ++i) visit(ca[i], cb[i]);
   }
 }
@@ -181,10 +169,6 @@ std::string SampleRow(const uq::EnsembleProblem& p, const uq::SampleRecord& r) {
          std::to_string(r.reversals) + "," + (r.ok ? "1" : "0") + "\n";
 }
 
-}  // namespace
-
-namespace {
-
 // Everything pass 2 accumulates.
 struct Accumulated {
   Accumulated(const fs::path& dir, int replicates)
@@ -206,9 +190,9 @@ void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
                       const uq::EnsembleProblem& p, const std::vector<std::uint64_t>& offsets,
                       bool episodes_csv, Accumulated* acc) {
   std::ifstream in(journal, std::ios::binary);
-  TextStream samples(staging / "samples.csv");
+  OutFile samples(staging / "samples.csv");
   samples.Write(SamplesHeader(p));
-  std::optional<TextStream> episodes;
+  std::optional<OutFile> episodes;
   if (episodes_csv) {
     episodes.emplace(staging / "episodes.csv");
     episodes->Write("sample,start,end,length,position\n");
@@ -244,7 +228,7 @@ void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
   if (episodes) episodes->Close();
   for (Output* o : {&acc->stick_time, &acc->episodes, &acc->reversals, &acc->length,
                     &acc->position}) {
-    o->column.Finish();
+    o->column.Close();
   }
 }
 
@@ -309,10 +293,6 @@ void WriteEpisodeDensity(const fs::path& staging, const Output& length, const Ou
   WriteTextFile(staging / "episodes_density.dat", dat);
 }
 
-}  // namespace
-
-namespace {
-
 std::string Title(const uq::EnsembleProblem& p, const std::string& what) {
   std::ostringstream t;
   t << what << ": " << p.design.samples << " samples ("
@@ -325,9 +305,7 @@ std::string Title(const uq::EnsembleProblem& p, const std::string& what) {
 }
 
 std::string PlotHeader(const std::string& name) {
-  return "# gnuplot script written by stickslip; redraw with: gnuplot " + name + ".gp\n" +
-         "set terminal pngcairo size 1200,800 noenhanced font \"Sans,12\"\n" + "set output \"" +
-         name + ".png\"\n" + "set grid lc rgb \"#dddddd\"\n";
+  return GnuplotHeader(name, 1200, 800, 12) + "set grid lc rgb \"#dddddd\"\n";
 }
 
 void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const OutputSummary& st,
@@ -344,8 +322,7 @@ void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const Out
                        FormatNumber(static_cast<double>(m.zeros()) / m.count(), 3) + ")")
        << ", \\\n     NaN with lines lw 2 lc rgb \"#b2182b\" title "
        << GnuplotQuote("mean " + FormatNumber(m.mean(), 5) + " s") << "\n";
-  WriteTextFile(staging / "stick_time.gp", hist.str());
-  RunGnuplot(staging, "stick_time.gp", warn);
+  WriteAndRunGnuplot(staging, "stick_time", hist.str(), warn);
 
   std::ostringstream conv;
   conv << PlotHeader("convergence") << "set datafile separator \",\"\n"
@@ -357,8 +334,7 @@ void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const Out
           "title \"95% confidence band\", \\\n"
        << "     \"convergence.csv\" using 1:2 skip 1 with lines lw 2 lc rgb \"#2166ac\" "
           "title \"running mean\"\n";
-  WriteTextFile(staging / "convergence.gp", conv.str());
-  RunGnuplot(staging, "convergence.gp", warn);
+  WriteAndRunGnuplot(staging, "convergence", conv.str(), warn);
 
   if (!have_episodes) return;
   std::ostringstream ep;
@@ -370,8 +346,7 @@ void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const Out
      << "set palette defined (0 \"#ffffff\", 1 \"#c6dbef\", 2 \"#4292c6\", 3 \"#08306b\")\n"
      << "set autoscale fix\nunset key\n"
      << "plot \"episodes_density.dat\" using 1:2:3 with image\n";
-  WriteTextFile(staging / "episodes.gp", ep.str());
-  RunGnuplot(staging, "episodes.gp", warn);
+  WriteAndRunGnuplot(staging, "episodes", ep.str(), warn);
 }
 
 }  // namespace

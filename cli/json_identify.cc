@@ -1,17 +1,15 @@
 // Over 500 lines on purpose: each key of the synthesize and identify jobs is
 // read and written here side by side, so that a resolved job reads back as
-// the same job; the model comparison's JSON is in json_compare.cc.
+// the same job.
 #include "json_identify.h"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <tuple>
 
 #include "csv.h"
 #include "errors.h"
 #include "fields.h"
-#include "input_limits.h"
 #include "message.h"
 #include "json_libsim.h"
 #include "stickslip/format.h"
@@ -40,6 +38,21 @@ void to_json(Json& j, const ChannelFit& x) {
                              ljung_box_p, runs_z, runs_p, null_replicates, chi2_null_sd,
                              ljung_box_null_mean, ljung_box_null_sd, runs_z_null_mean,
                              runs_z_null_sd, stick_ratio, stick_p)};
+}
+
+void to_json(Json& j, const Candidate& x) { j = Json{STICKSLIP_MEMBERS(name, add, remove)}; }
+
+void to_json(Json& j, const CandidateResult& x) {
+  Json est = Json::object();
+  for (const ParameterEstimate& p : x.report.parameters) {
+    est[p.name] = Json{{"estimate", p.estimate}, {"std_error", p.std_error}};
+  }
+  j = x.candidate;
+  j.update(Json{{"ok", x.report.ok}, {"message", x.report.message}, {"adequate", x.report.adequate},
+                STICKSLIP_MEMBERS(parameters, log_likelihood, aic, bic)
+                {"estimates", est},
+                {"warnings", x.report.warnings},
+                {"wall_seconds", x.report.wall_seconds}});
 }
 
 }  // namespace stickslip::identify
@@ -218,18 +231,13 @@ std::vector<std::string> ChannelNames(bool current, bool angle) {
 FieldTable<identify::SynthesisOptions> SynthesisTable() {
   using S = identify::SynthesisOptions;
   const FieldTable<identify::SensorModel> sensors = SensorTable();
-  Field<S> spikes = Custom<S>(
-      "spike_min", Json{{"type", "number"}, {"minimum", 0}}, "smallest current spike [A]",
-      [](JsonObject& o, S* s) { o.ReadNumber("spike_min", &s->spike_min); },
-      [](const S& s, Json* j) {
-        if (s.spike_rate > 0.0) (*j)["spike_min"] = s.spike_min;
-      });
-  Field<S> spike_max = spikes;
-  spike_max.key = "spike_max";
-  spike_max.schema["description"] = "largest current spike, >= spike_min [A]";
-  spike_max.read = [](JsonObject& o, S* s) { o.ReadNumber("spike_max", &s->spike_max); };
-  spike_max.write = [](const S& s, Json* j) {
-    if (s.spike_rate > 0.0) (*j)["spike_max"] = s.spike_max;
+  // spike_min, spike_max: written when there are spikes.
+  auto spike = [](const std::string& key, double S::*m, const std::string& doc) {
+    return Custom<S>(key, Json{{"type", "number"}, {"minimum", 0}}, doc,
+                     [key, m](JsonObject& o, S* s) { o.ReadNumber(key, &(s->*m)); },
+                     [key, m](const S& s, Json* j) {
+                       if (s.spike_rate > 0.0) (*j)[key] = s.*m;
+                     });
   };
   FieldTable<S> t = {
       Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second: t_i = i / rate, i = 0 … ⌊t_a · rate⌋"),
@@ -254,8 +262,8 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
                             "current spikes of random sign: per-sample probability")}) {
     t.push_back(OmitDefault(f));
   }
-  t.push_back(spikes);
-  t.push_back(spike_max);
+  t.push_back(spike("spike_min", &S::spike_min, "smallest current spike [A]"));
+  t.push_back(spike("spike_max", &S::spike_max, "largest current spike, >= spike_min [A]"));
   return t;
 }
 
@@ -548,6 +556,25 @@ void WriteFitReport(const FitReport& x, size_t experiments, Json* out) {
                                      horizons, collinearity_index, singular_values, best_start)
                    {"starts", starts}});
   WriteShootingReport(x, out);
+}
+
+Json CandidatesToJson(const std::vector<identify::Candidate>& c) { return c; }
+
+Json ComparisonToJson(const identify::Comparison& x) {
+  Json tests = Json::array();
+  for (const identify::LikelihoodRatio& t : x.tests) {
+    tests.push_back(Json{{"simpler", x.candidates[static_cast<size_t>(t.simpler)].candidate.name},
+                         {"richer", x.candidates[static_cast<size_t>(t.richer)].candidate.name},
+                         {"statistic", t.statistic},
+                         {"dof", t.dof},
+                         {"p_value", t.p_value}});
+  }
+  return Json{STICKSLIP_MEMBERS(ok, message)
+              {"chosen", x.chosen >= 0 ? Json(x.candidates[static_cast<size_t>(x.chosen)].candidate.name)
+                                       : Json(nullptr)},
+              STICKSLIP_MEMBERS(reason, candidates)
+              {"likelihood_ratio_tests", tests},
+              STICKSLIP_MEMBERS(wall_seconds)};
 }
 
 }  // namespace stickslip::cli

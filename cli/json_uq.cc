@@ -15,34 +15,32 @@ namespace stickslip::cli {
 
 namespace {
 
-// The keys of each kind, in the order they are written.
-std::vector<std::string> KindKeys(uq::DistributionKind kind) {
-  switch (kind) {
-    case uq::DistributionKind::kUniform: return {"lower", "upper"};
-    case uq::DistributionKind::kNormal: return {"mean", "sd"};
-    case uq::DistributionKind::kLognormal: return {"median", "sigma_log"};
-    case uq::DistributionKind::kGamma: return {"mean", "cv"};
-    case uq::DistributionKind::kTruncatedNormal: return {"mean", "sd", "lower", "upper"};
-  }
-  return {};
-}
-
-double* KeyValue(uq::Distribution* d, const std::string& key) {
-  if (key == "lower") return &d->lower;
-  if (key == "upper") return &d->upper;
-  if (key == "mean") return &d->mean;
-  if (key == "sd") return &d->sd;
-  if (key == "median") return &d->median;
-  if (key == "sigma_log") return &d->sigma_log;
-  return &d->cv;
-}
-
-const std::vector<uq::DistributionKind>& AllKinds() {
-  static const std::vector<uq::DistributionKind> kinds = {
-      uq::DistributionKind::kUniform, uq::DistributionKind::kNormal,
-      uq::DistributionKind::kLognormal, uq::DistributionKind::kGamma,
-      uq::DistributionKind::kTruncatedNormal};
+// Each kind of distribution with its keys, in the order they are written,
+// and their members.
+using KindKeys = std::vector<std::pair<std::string, double uq::Distribution::*>>;
+const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
+  using D = uq::Distribution;
+  using K = uq::DistributionKind;
+  static const std::vector<std::pair<K, KindKeys>> kinds = {
+      {K::kUniform, {{"lower", &D::lower}, {"upper", &D::upper}}},
+      {K::kNormal, {{"mean", &D::mean}, {"sd", &D::sd}}},
+      {K::kLognormal, {{"median", &D::median}, {"sigma_log", &D::sigma_log}}},
+      {K::kGamma, {{"mean", &D::mean}, {"cv", &D::cv}}},
+      {K::kTruncatedNormal, {{"mean", &D::mean}, {"sd", &D::sd}, {"lower", &D::lower}, {"upper", &D::upper}}}};
   return kinds;
+}
+
+const KindKeys& KeysOf(uq::DistributionKind kind) {
+  for (const auto& k : Kinds()) {
+    if (k.first == kind) return k.second;
+  }
+  return Kinds().front().second;
+}
+
+std::vector<std::string> KeyNames(uq::DistributionKind kind) {
+  std::vector<std::string> names;
+  for (const auto& key : KeysOf(kind)) names.push_back(key.first);
+  return names;
 }
 
 // Every value `d` can draw must be a supported number (input_limits.h), as
@@ -191,11 +189,13 @@ FieldTable<EnsembleKeys> EnsembleTable() {
 
 Json DistributionSchema() {
   Json kinds = Json::array();
-  for (uq::DistributionKind k : AllKinds()) {
-    Json props{{"distribution", Json{{"const", uq::DistributionKindName(k)}}}};
-    for (const std::string& key : KindKeys(k)) props[key] = Json{{"type", "number"}};
-    std::vector<std::string> required = KindKeys(k);
-    required.insert(required.begin(), "distribution");
+  for (const auto& [kind, keys] : Kinds()) {
+    Json props{{"distribution", Json{{"const", uq::DistributionKindName(kind)}}}};
+    std::vector<std::string> required = {"distribution"};
+    for (const auto& key : keys) {
+      props[key.first] = Json{{"type", "number"}};
+      required.push_back(key.first);
+    }
     kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
                          {"additionalProperties", false}});
   }
@@ -204,7 +204,7 @@ Json DistributionSchema() {
 
 uq::Distribution ReadDistribution(JsonObject& o) {
   std::vector<std::string> names;
-  for (uq::DistributionKind k : AllKinds()) names.push_back(uq::DistributionKindName(k));
+  for (const auto& kind : Kinds()) names.push_back(uq::DistributionKindName(kind.first));
   uq::Distribution d;
   std::string name;
   if (!o.ReadChoice("distribution", names, &name)) {
@@ -212,11 +212,11 @@ uq::Distribution ReadDistribution(JsonObject& o) {
                      QuotedList(names) + ")");
   }
   uq::ParseDistributionKind(name, &d.kind);
-  for (const std::string& key : KindKeys(d.kind)) {
-    if (!o.ReadNumber(key, KeyValue(&d, key))) {
+  for (const auto& [key, m] : KeysOf(d.kind)) {
+    if (!o.ReadNumber(key, &(d.*m))) {
       o.CheckNoUnknownKeys();  // a misspelt key is reported as such
       throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
-                       " distribution (its keys: " + QuotedList(KindKeys(d.kind)) + ")");
+                       " distribution (its keys: " + QuotedList(KeyNames(d.kind)) + ")");
     }
   }
   o.CheckNoUnknownKeys();
@@ -227,9 +227,8 @@ uq::Distribution ReadDistribution(JsonObject& o) {
 }
 
 Json DistributionToJson(const uq::Distribution& d) {
-  uq::Distribution copy = d;
   Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
-  for (const std::string& key : KindKeys(d.kind)) j[key] = *KeyValue(&copy, key);
+  for (const auto& [key, m] : KeysOf(d.kind)) j[key] = d.*m;
   return j;
 }
 

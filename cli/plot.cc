@@ -10,9 +10,11 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <vector>
 
-#include "csv.h"
+#include "output_dir.h"
+#include "stickslip/format.h"
 
 extern char** environ;
 
@@ -21,50 +23,6 @@ namespace stickslip::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-// posix_spawn file actions, freed on every path out.
-class FileActions {
- public:
-  FileActions() { posix_spawn_file_actions_init(&actions_); }
-  ~FileActions() { posix_spawn_file_actions_destroy(&actions_); }
-  FileActions(const FileActions&) = delete;
-  FileActions& operator=(const FileActions&) = delete;
-  posix_spawn_file_actions_t* get() { return &actions_; }
-
- private:
-  posix_spawn_file_actions_t actions_;
-};
-
-// posix_spawn attributes: gnuplot starts with no signal blocked and the
-// default action for the signals that end a program, whatever the spawning
-// thread blocks or its process ignores (a host's worker thread blocks them,
-// Python ignores SIGPIPE).
-class SpawnAttributes {
- public:
-  SpawnAttributes() {
-    initialized_ = posix_spawnattr_init(&attributes_) == 0;
-    if (!initialized_) return;
-    sigset_t none, defaults;
-    sigemptyset(&none);
-    sigemptyset(&defaults);
-    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) sigaddset(&defaults, sig);
-    ok_ = posix_spawnattr_setsigmask(&attributes_, &none) == 0 &&
-          posix_spawnattr_setsigdefault(&attributes_, &defaults) == 0 &&
-          posix_spawnattr_setflags(&attributes_, POSIX_SPAWN_SETSIGMASK |
-                                                     POSIX_SPAWN_SETSIGDEF) == 0;
-  }
-  ~SpawnAttributes() {
-    if (initialized_) posix_spawnattr_destroy(&attributes_);
-  }
-  SpawnAttributes(const SpawnAttributes&) = delete;
-  SpawnAttributes& operator=(const SpawnAttributes&) = delete;
-  const posix_spawnattr_t* get() const { return ok_ ? &attributes_ : nullptr; }
-
- private:
-  posix_spawnattr_t attributes_;
-  bool initialized_{false};
-  bool ok_{false};
-};
 
 std::string FirstLine(const fs::path& path) {
   std::ifstream in(path);
@@ -82,39 +40,52 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
                 std::ostream& warn) {
   const fs::path log = dir / "gnuplot.log";
   const std::string dir_string = dir.string();
-  const std::string log_name = "gnuplot.log";
-  FileActions actions;
+  const std::string png = fs::path(script).stem().string() + ".png";
+  const auto not_found = [&] {
+    warn << "warning: gnuplot not found on PATH; skipping " << png << " (install gnuplot-nox)\n";
+    return false;
+  };
+  // posix_spawn's file actions and attributes, freed on every path out.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  const std::unique_ptr<posix_spawn_file_actions_t, int (*)(posix_spawn_file_actions_t*)>
+      free_actions(&actions, posix_spawn_file_actions_destroy);
   // Order matters: change directory first, then open the log there.
-  if (posix_spawn_file_actions_addchdir_np(actions.get(), dir_string.c_str()) != 0 ||
-      posix_spawn_file_actions_addopen(actions.get(), STDOUT_FILENO,
-                                       log_name.c_str(),
+  if (posix_spawn_file_actions_addchdir_np(&actions, dir_string.c_str()) != 0 ||
+      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "gnuplot.log",
                                        O_WRONLY | O_CREAT | O_TRUNC, 0644) != 0 ||
-      posix_spawn_file_actions_adddup2(actions.get(), STDOUT_FILENO,
-                                       STDERR_FILENO) != 0 ||
-      posix_spawn_file_actions_addopen(actions.get(), STDIN_FILENO, "/dev/null",
-                                       O_RDONLY, 0) != 0) {
-    warn << "warning: cannot set up gnuplot; no " << fs::path(script).stem().string()
-         << ".png written\n";
+      posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO) != 0 ||
+      posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0) != 0) {
+    warn << "warning: cannot set up gnuplot; no " << png << " written\n";
     return false;
   }
+  // gnuplot starts with no signal blocked and the default action for the
+  // signals that end a program, whatever the spawning thread blocks or its
+  // process ignores (a host's worker thread blocks them, Python ignores
+  // SIGPIPE); without such attributes, as the system gives.
+  posix_spawnattr_t attributes;
+  const bool attributes_made = posix_spawnattr_init(&attributes) == 0;
+  const std::unique_ptr<posix_spawnattr_t, int (*)(posix_spawnattr_t*)> free_attributes(
+      attributes_made ? &attributes : nullptr, posix_spawnattr_destroy);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) sigaddset(&defaults, sig);
+  const bool attributes_set =
+      attributes_made && posix_spawnattr_setsigmask(&attributes, &none) == 0 &&
+      posix_spawnattr_setsigdefault(&attributes, &defaults) == 0 &&
+      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF) == 0;
   std::string program = "gnuplot";
-  std::vector<char*> argv = {program.data(), const_cast<char*>(script.c_str()),
-                             nullptr};
+  std::vector<char*> argv = {program.data(), const_cast<char*>(script.c_str()), nullptr};
   pid_t pid = 0;
-  const SpawnAttributes attributes;
-  const int spawn_error = posix_spawnp(&pid, program.c_str(), actions.get(), attributes.get(),
-                                       argv.data(), environ);
-  const std::string png = fs::path(script).stem().string() + ".png";
+  const int spawn_error = posix_spawnp(&pid, program.c_str(), &actions,
+                                       attributes_set ? &attributes : nullptr, argv.data(), environ);
+  std::error_code ec;
   if (spawn_error != 0) {
-    std::error_code ec;
     fs::remove(log, ec);
-    if (spawn_error == ENOENT) {
-      warn << "warning: gnuplot not found on PATH; skipping " << png
-           << " (install gnuplot-nox)\n";
-    } else {
-      warn << "warning: cannot run gnuplot (" << std::strerror(spawn_error)
-           << "); skipping " << png << "\n";
-    }
+    if (spawn_error == ENOENT) return not_found();
+    warn << "warning: cannot run gnuplot (" << std::strerror(spawn_error) << "); skipping " << png
+         << "\n";
     return false;
   }
   int status = 0;
@@ -124,22 +95,30 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
       return false;
     }
   }
-  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-  std::error_code ec;
-  if (ok) {
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
     if (fs::exists(log, ec) && fs::file_size(log, ec) == 0) fs::remove(log, ec);
     return true;
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
     fs::remove(log, ec);
-    warn << "warning: gnuplot not found on PATH; skipping " << png
-         << " (install gnuplot-nox)\n";
-    return false;
+    return not_found();
   }
   fs::remove(dir / png, ec);  // gnuplot may have left a partial image
   warn << "warning: gnuplot failed on " << script << " (" << FirstLine(log)
        << "); see gnuplot.log in the result directory; no " << png << "\n";
   return false;
+}
+
+bool WriteAndRunGnuplot(const fs::path& dir, const std::string& name, const std::string& script,
+                        std::ostream& warn) {
+  WriteTextFile(dir / (name + ".gp"), script);
+  return RunGnuplot(dir, name + ".gp", warn);
+}
+
+std::string GnuplotHeader(const std::string& name, int width, int height, int font) {
+  return "# gnuplot script written by stickslip; redraw with: gnuplot " + name + ".gp\n" +
+         "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
+         " noenhanced font \"Sans," + std::to_string(font) + "\"\nset output \"" + name + ".png\"\n";
 }
 
 std::string GnuplotQuote(const std::string& s) {
@@ -170,10 +149,7 @@ std::vector<std::pair<double, double>> StickShades(
 void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,
                                double t0, double t1,
                                const std::vector<StickEpisode>& episodes) {
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot " << name << ".gp\n"
-     << "set terminal pngcairo size 1800," << height << " noenhanced font \"Sans,11\"\n"
-     << "set output \"" << name << ".png\"\n"
-     << "set datafile separator \",\"\n"
+  gp << GnuplotHeader(name, 1800, height, 11) << "set datafile separator \",\"\n"
      << "set xrange [" << FormatNumber(t0) << ":" << FormatNumber(t1) << "]\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.07\nset rmargin at screen 0.98\n"

@@ -22,6 +22,11 @@ namespace stickslip::cli {
 bool RunGnuplot(const std::filesystem::path& dir, const std::string& script,
                 std::ostream& warn);
 
+// Writes `script` to dir/`name`.gp (WriteTextFile, which throws
+// RuntimeError) and runs it with RunGnuplot.
+bool WriteAndRunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                        const std::string& script, std::ostream& warn);
+
 // The stick episodes that overlap [t0, t1] as shading intervals for a plot
 // about 1700 px wide: episodes narrower than a pixel are widened to one
 // pixel so they stay visible, and ones closer than a pixel are merged, so
@@ -36,6 +41,11 @@ std::vector<std::pair<double, double>> StickShades(
 void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,
                                double t0, double t1,
                                const std::vector<StickEpisode>& episodes);
+
+// The opening of the script `name`.gp of a figure: the redraw comment and a
+// pngcairo terminal `width` x `height` px, Sans font of `font` pt, writing
+// `name`.png.
+std::string GnuplotHeader(const std::string& name, int width, int height, int font);
 
 // Escapes a string for a double-quoted gnuplot string literal.
 std::string GnuplotQuote(const std::string& s);

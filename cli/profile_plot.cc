@@ -32,10 +32,7 @@ std::string Script(const identify::ParameterProfile& pr, const identify::Paramet
                    const std::string& name) {
   std::ostringstream gp;
   gp.precision(17);
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot " << name << ".gp\n"
-     << "set terminal pngcairo size 1000,700 noenhanced font \"Sans,11\"\n"
-     << "set output \"" << name << ".png\"\n"
-     << "set grid lc rgb \"#dddddd\"\n"
+  gp << GnuplotHeader(name, 1000, 700, 11) << "set grid lc rgb \"#dddddd\"\n"
      << "set key top center opaque\n"
      << "set title " << GnuplotQuote("profile likelihood of " + pr.name) << "\n"
      << "set xlabel " << GnuplotQuote(pr.name) << "\n"
@@ -80,9 +77,9 @@ std::vector<std::string> WriteProfilePlots(const fs::path& dir, const identify::
     for (const identify::ParameterEstimate& p : r.parameters) {
       if (p.name == pr.name) est = &p;
     }
-    WriteTextFile(dir / (name + ".gp"), Script(pr, est, name));
+    const bool drawn = WriteAndRunGnuplot(dir, name, Script(pr, est, name), warn);
     files.push_back(name + ".gp");
-    if (RunGnuplot(dir, name + ".gp", warn)) files.push_back(name + ".png");
+    if (drawn) files.push_back(name + ".png");
   }
   return files;
 }

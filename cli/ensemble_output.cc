@@ -27,6 +27,10 @@ constexpr int kDensityBins = 48;
 // the episode density (an episode may be of zero length, docs/model.md).
 constexpr double kShortestDrawnEpisode = 1e-9;
 
+bool IsQmc(const uq::EnsembleProblem& p) {
+  return p.design.method == uq::SamplingMethod::kQuasiMonteCarlo;
+}
+
 // A file written piece by piece; Close() throws if anything failed.
 class OutFile {
  public:
@@ -154,16 +158,14 @@ uq::SampleRecord ReadRecordAt(std::ifstream& in, std::uint64_t offset, long inde
 
 std::string SamplesHeader(const uq::EnsembleProblem& p) {
   std::string h = "index";
-  if (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo) h += ",replicate";
+  if (IsQmc(p)) h += ",replicate";
   for (const std::string& name : InputNames(p)) h += "," + name;
   return h + ",stick_time,episodes,reversals,ok\n";
 }
 
 std::string SampleRow(const uq::EnsembleProblem& p, const uq::SampleRecord& r) {
   std::string row = std::to_string(r.index);
-  if (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo) {
-    row += "," + std::to_string(r.replicate);
-  }
+  if (IsQmc(p)) row += "," + std::to_string(r.replicate);
   for (double x : r.inputs) row += "," + FormatNumber(x);
   return row + "," + FormatNumber(r.stick_time) + "," + std::to_string(r.episodes) + "," +
          std::to_string(r.reversals) + "," + (r.ok ? "1" : "0") + "\n";
@@ -237,9 +239,8 @@ OutputSummary Summarise(const Output& o, const uq::EnsembleProblem& p,
   OutputSummary s;
   s.moments = o.moments;
   s.has_interval = o.has_interval;
-  s.interval = p.design.method == uq::SamplingMethod::kQuasiMonteCarlo
-                   ? uq::ReplicateInterval(o.per_replicate)
-                   : uq::MonteCarloInterval(o.moments);
+  s.interval =
+      IsQmc(p) ? uq::ReplicateInterval(o.per_replicate) : uq::MonteCarloInterval(o.moments);
   s.probabilities = probabilities;
   if (o.moments.count() > 0) {
     s.quantiles = uq::ExactQuantiles(o.column.Replay(), o.moments.count(), probabilities);
@@ -296,10 +297,9 @@ void WriteEpisodeDensity(const fs::path& staging, const Output& length, const Ou
 std::string Title(const uq::EnsembleProblem& p, const std::string& what) {
   std::ostringstream t;
   t << what << ": " << p.design.samples << " samples ("
-    << (p.design.method == uq::SamplingMethod::kQuasiMonteCarlo
-            ? std::string("randomised QMC, ") + uq::QmcSequenceName(p.design.sequence) + ", " +
-                  std::to_string(p.design.replicates) + " replicates"
-            : std::string("Monte Carlo"))
+    << (IsQmc(p) ? std::string("randomised QMC, ") + uq::QmcSequenceName(p.design.sequence) +
+                       ", " + std::to_string(p.design.replicates) + " replicates"
+                 : std::string("Monte Carlo"))
     << "), t_a = " << FormatNumber(p.base.t_a) << " s";
   return t.str();
 }
@@ -355,9 +355,7 @@ EnsembleSummary WriteEnsembleOutputs(const fs::path& staging, const fs::path& jo
                                      const uq::EnsembleProblem& problem,
                                      const EnsembleOutputOptions& options, std::ostream& warn) {
   const std::vector<std::uint64_t> offsets = IndexJournal(journal, problem.design.samples);
-  Accumulated acc(staging, problem.design.method == uq::SamplingMethod::kQuasiMonteCarlo
-                               ? problem.design.replicates
-                               : 1);
+  Accumulated acc(staging, IsQmc(problem) ? problem.design.replicates : 1);
   ReadInIndexOrder(staging, journal, problem, offsets, options.episodes_csv, &acc);
 
   EnsembleSummary out;

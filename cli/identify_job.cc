@@ -13,7 +13,6 @@
 #include "json_libsim.h"
 #include "output_dir.h"
 #include "plot.h"
-#include "profile_plot.h"
 #include "stickslip/format.h"
 #include "stickslip/identify/fit.h"
 #include "stickslip/identify/fit_parameter.h"

@@ -570,8 +570,9 @@ Json ComparisonToJson(const identify::Comparison& x) {
                          {"p_value", t.p_value}});
   }
   return Json{STICKSLIP_MEMBERS(ok, message)
-              {"chosen", x.chosen >= 0 ? Json(x.candidates[static_cast<size_t>(x.chosen)].candidate.name)
-                                       : Json(nullptr)},
+              {"chosen", x.chosen >= 0
+                             ? Json(x.candidates[static_cast<size_t>(x.chosen)].candidate.name)
+                             : Json(nullptr)},
               STICKSLIP_MEMBERS(reason, candidates)
               {"likelihood_ratio_tests", tests},
               STICKSLIP_MEMBERS(wall_seconds)};

@@ -11,6 +11,7 @@
 #define STICKSLIP_CLI_JSON_IDENTIFY_H_
 
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,8 @@
 // {"a": x.a, "b": x.b}, each value as Json(x.m) writes it (an integer stays
 // an integer, a non-finite number is dumped as null).
 #define STICKSLIP_MEMBER_(m) {#m, x.m},
-#define STICKSLIP_MEMBERS(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
+#define STICKSLIP_MEMBERS(...) \
+  NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
 
 namespace stickslip::cli {
 
@@ -123,6 +125,16 @@ void WriteShootingReport(const identify::FitReport& r, Json* out);
 // The file name of parameter `name`'s profile plot, without extension:
 // "profile_mu", "profile_c0_1" for "c0[1]".
 std::string ProfilePlotName(const std::string& name);
+
+// The profile-likelihood figures (profile_plot.cc), for each profile of
+// `r`: profile_<name>.dat (value, (C_p - C_min) / s^2 of each re-optimised
+// point), profile_<name>.gp and, through gnuplot, profile_<name>.png: the
+// profile, the quadratic the covariance implies, the threshold 1.92 and
+// both 95% intervals. Returns the files written (a failing gnuplot is a
+// warning on `warn`, as for every plot).
+std::vector<std::string> WriteProfilePlots(const std::filesystem::path& dir,
+                                           const identify::FitReport& r, bool plot,
+                                           std::ostream& warn);
 
 }  // namespace stickslip::cli
 

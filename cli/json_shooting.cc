@@ -33,7 +33,8 @@ void to_json(Json& j, const WindowReport& x) {
 }
 
 void to_json(Json& j, const ShootingReport& x) {
-  j = Json{STICKSLIP_MEMBERS(window, window_automatic, lyapunov_estimated, lyapunov_exponent, windows)
+  j = Json{STICKSLIP_MEMBERS(window, window_automatic, lyapunov_estimated, lyapunov_exponent,
+                             windows)
            {"state_scale", StateJson(x.state_scale[0], x.state_scale[1], x.state_scale[2])},
            STICKSLIP_MEMBERS(max_defect, stages, window_list)};
 }
@@ -45,7 +46,8 @@ void to_json(Json& j, const ProfilePoint& x) {
 
 void to_json(Json& j, const ParameterProfile& x) {
   j = Json{STICKSLIP_MEMBERS(ok, message)
-           {"ci95", {x.low_open ? Json() : Json(x.ci95_low), x.high_open ? Json() : Json(x.ci95_high)}},
+           {"ci95",
+            {x.low_open ? Json() : Json(x.ci95_low), x.high_open ? Json() : Json(x.ci95_high)}},
            {"reached", {x.ci95_low, x.ci95_high}},
            {"covariance_ci95", {x.covariance_low, x.covariance_high}},
            STICKSLIP_MEMBERS(disagreement, agrees, lowest, points)

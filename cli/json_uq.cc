@@ -26,7 +26,8 @@ const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
       {K::kNormal, {{"mean", &D::mean}, {"sd", &D::sd}}},
       {K::kLognormal, {{"median", &D::median}, {"sigma_log", &D::sigma_log}}},
       {K::kGamma, {{"mean", &D::mean}, {"cv", &D::cv}}},
-      {K::kTruncatedNormal, {{"mean", &D::mean}, {"sd", &D::sd}, {"lower", &D::lower}, {"upper", &D::upper}}}};
+      {K::kTruncatedNormal,
+       {{"mean", &D::mean}, {"sd", &D::sd}, {"lower", &D::lower}, {"upper", &D::upper}}}};
   return kinds;
 }
 

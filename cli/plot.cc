@@ -78,8 +78,9 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
   std::string program = "gnuplot";
   std::vector<char*> argv = {program.data(), const_cast<char*>(script.c_str()), nullptr};
   pid_t pid = 0;
-  const int spawn_error = posix_spawnp(&pid, program.c_str(), &actions,
-                                       attributes_set ? &attributes : nullptr, argv.data(), environ);
+  const int spawn_error =
+      posix_spawnp(&pid, program.c_str(), &actions, attributes_set ? &attributes : nullptr,
+                   argv.data(), environ);
   std::error_code ec;
   if (spawn_error != 0) {
     fs::remove(log, ec);
@@ -118,7 +119,8 @@ bool WriteAndRunGnuplot(const fs::path& dir, const std::string& name, const std:
 std::string GnuplotHeader(const std::string& name, int width, int height, int font) {
   return "# gnuplot script written by stickslip; redraw with: gnuplot " + name + ".gp\n" +
          "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
-         " noenhanced font \"Sans," + std::to_string(font) + "\"\nset output \"" + name + ".png\"\n";
+         " noenhanced font \"Sans," + std::to_string(font) + "\"\nset output \"" + name +
+         ".png\"\n";
 }
 
 std::string GnuplotQuote(const std::string& s) {

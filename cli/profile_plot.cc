@@ -1,5 +1,4 @@
-#include "profile_plot.h"
-
+// The identify job's profile-likelihood figures (json_identify.h).
 #include <cmath>
 #include <sstream>
 

@@ -1,7 +1,6 @@
-#include "ensemble_job.h"
+#include "job_kinds.h"
 
 #include <algorithm>
-#include <iomanip>
 #include <memory>
 #include <sstream>
 
@@ -43,16 +42,9 @@ FieldTable<EnsembleOutputOptions> EnsembleOutputTable() {
           quantiles};
 }
 
-class EnsembleJob : public Job {
+class EnsembleJob : public JobBase {
  public:
-  EnsembleJob(ParseContext context, uq::EnsembleProblem problem, int threads,
-              EnsembleOutputOptions output, JobLimits limits)
-      : context_(std::move(context)),
-        problem_(std::move(problem)),
-        threads_(threads),
-        output_(std::move(output)),
-        limits_(limits) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "ensemble"; }
   bool ResumesFromStaging() const override { return true; }
 
@@ -81,12 +73,10 @@ class EnsembleJob : public Job {
   }
 
   Json Resolved(const RunContext& ctx) const override {
-    Json j = ResolvedBase(kind(), context_.description, problem_.base,
-                          /*resolve_defaults=*/false, problem_.solver);
+    Json j = ResolvedHead(problem_.base, /*resolve_defaults=*/false, problem_.solver);
     j["ensemble"] = EnsembleToJson(problem_, Threads(ctx));
     j["output"] = FieldsToJson(EnsembleOutputTable(), output_);
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
-    return j;
+    return WithLimits(std::move(j));
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
@@ -95,23 +85,12 @@ class EnsembleJob : public Job {
     return ThreadSetting{"ensemble.threads", threads_};
   }
 
- private:
-  // The resolved job without what cannot change a sample (threads, output,
-  // description): the identity of a samples.jsonl file.
+  // samples.jsonl: one record per finished sample.
   Journal::Identity SamplesIdentity() const {
-    Json j = Resolved(RunContext{});
-    j.erase("description");
-    j.erase("output");
-    j.erase("limits");  // a budget does not change a sample
-    j["ensemble"].erase("threads");
-    j["format"] = kSamplesFormat;
-    Journal::Identity id;
-    id.format = kSamplesFormat;
-    id.fingerprint = Fingerprint(j.dump());
-    id.header = Json{{"samples", problem_.design.samples}, {"parameters", InputNames(problem_)}};
-    id.items = problem_.design.samples;
-    id.noun = "samples";
-    return id;
+    return JournalIdentity(
+        "ensemble", kSamplesFormat,
+        Json{{"samples", problem_.design.samples}, {"parameters", InputNames(problem_)}},
+        problem_.design.samples, "samples");
   }
   // The samples as journaled items: payload = the samples.jsonl record.
   JournaledItems Items(const RunContext& ctx) const {
@@ -133,11 +112,9 @@ class EnsembleJob : public Job {
   }
   Json Result(const EnsembleSummary& s, long resumed, double wall, const RunContext& ctx) const;
 
-  ParseContext context_;
   uq::EnsembleProblem problem_;
-  int threads_;
+  int threads_{0};
   EnsembleOutputOptions output_;
-  JobLimits limits_;
 };
 
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
@@ -157,31 +134,23 @@ RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const double wall = SecondsSince(start);
   WriteTextFile(staging / "result.json", DumpJson(Result(summary, resumed, wall, ctx)));
 
-  RunReport report;
-  report.units_total = n;
-  report.units_computed = computed;
-  report.units_resumed = resumed;
-  report.ok = summary.failed == 0;
   std::ostringstream msg;
   if (summary.failed == 0) {
     msg << "ensemble: " << n << " samples";
     if (resumed > 0) msg << " (" << resumed << " resumed)";
     msg << ", mean stick time " << FormatNumber(summary.stick_time_mean, 6) << " +- "
-        << FormatNumber(summary.stick_time_half_width, 2) << " s (95%); " << std::fixed
-        << std::setprecision(2) << wall << " s";
+        << FormatNumber(summary.stick_time_half_width, 2) << " s (95%); "
+        << FixedSeconds(wall);
   } else {
     msg << summary.failed << " of " << n << " ensemble samples failed";
   }
-  report.message = msg.str();
-  return report;
+  return {summary.failed == 0, msg.str(), n, computed, resumed};
 }
 
 Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
                          const RunContext& ctx) const {
-  Json r = Json::object();
-  r["job"] = kind();
-  r["ok"] = s.failed == 0;
-  r["message"] = std::to_string(s.samples) + " samples, " + std::to_string(s.failed) + " failed";
+  Json r = ResultHead(s.failed == 0, std::to_string(s.samples) + " samples, " +
+                                         std::to_string(s.failed) + " failed");
   r["samples"] = s.samples;
   r["samples_resumed"] = resumed;
   r["failed_samples"] = s.failed;
@@ -198,17 +167,12 @@ Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
   return r;
 }
 
-EnsembleOutputOptions ReadOutput(JsonObject& top) {
-  EnsembleOutputOptions out;
-  ReadObjectFields(top, "output", EnsembleOutputTable(), &out);
-  return out;
-}
-
 std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
-  Scenario scenario = ReadScenario(top, ctx.job_dir);
-  SimulatorOptions options = ReadSolverOptions(top);
-  EnsembleOutputOptions output = ReadOutput(top);
-  const JobLimits limits = ReadLimits(top);
+  auto job = std::make_unique<EnsembleJob>(ctx);
+  const Scenario scenario = ReadScenario(top, ctx.job_dir);
+  const SimulatorOptions options = ReadSolverOptions(top);
+  ReadObjectFields(top, "output", EnsembleOutputTable(), &job->output_);
+  job->limits_ = ReadLimits(top);
   std::optional<JsonObject> e = top.ReadObject("ensemble");
   if (!e) {
     top.CheckNoUnknownKeys();  // "ensemle" is a typo, not a missing key
@@ -216,11 +180,9 @@ std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
                      "\"parameters\": {\"mu\": {\"distribution\": \"uniform\", \"lower\": 0.5, "
                      "\"upper\": 1.5}}})");
   }
-  int threads = 0;
-  uq::EnsembleProblem problem = ReadEnsemble(*e, scenario, options, &threads);
+  job->problem_ = ReadEnsemble(*e, scenario, options, &job->threads_);
   top.CheckNoUnknownKeys();
-  return std::make_unique<EnsembleJob>(ctx, std::move(problem), threads, std::move(output),
-                                       limits);
+  return job;
 }
 
 }  // namespace

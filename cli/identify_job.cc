@@ -1,4 +1,4 @@
-#include "identify_job.h"
+#include "job_kinds.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,19 +29,9 @@ using identify::FitOptions;
 using identify::FitParameter;
 using identify::FitReport;
 
-class IdentifyJob : public Job {
+class IdentifyJob : public JobBase {
  public:
-  IdentifyJob(ParseContext context, Scenario base, std::vector<ExperimentSpec> experiments,
-              FitOptions options, std::vector<identify::Candidate> candidates, bool plot,
-              JobLimits limits)
-      : context_(std::move(context)),
-        base_(std::move(base)),
-        experiments_(std::move(experiments)),
-        options_(std::move(options)),
-        candidates_(std::move(candidates)),
-        plot_(plot),
-        limits_(limits) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "identify"; }
 
   std::string Describe() const override {
@@ -61,8 +51,7 @@ class IdentifyJob : public Job {
   }
 
   Json Resolved(const RunContext& ctx) const override {
-    Json j = ResolvedBase(kind(), context_.description, base_, /*resolve_defaults=*/true,
-                          options_.simulator);
+    Json j = ResolvedHead(base_, /*resolve_defaults=*/true, options_.simulator);
     j.erase("t_a");
     Json exps = Json::array();
     for (const ExperimentSpec& e : experiments_) exps.push_back(ExperimentToJson(e));
@@ -72,8 +61,7 @@ class IdentifyJob : public Job {
     j["fit"] = FitOptionsToJson(o);
     if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
     j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
-    return j;
+    return WithLimits(std::move(j));
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
@@ -85,7 +73,6 @@ class IdentifyJob : public Job {
     return ThreadSetting{"fit.threads", options_.threads};
   }
 
- private:
   // Under mpirun the starts of a fit are spread over the processes (one
   // start per work item); a model comparison runs on rank 0 alone.
   bool DistributesStarts() const { return candidates_.empty(); }
@@ -107,13 +94,11 @@ class IdentifyJob : public Job {
   void WriteFitCsv(const fs::path& path, const Experiment& x, const identify::Trace& fit) const;
   void WritePlot(const fs::path& staging, const FitReport& r, const RunContext& ctx) const;
 
-  ParseContext context_;
   Scenario base_;
   std::vector<ExperimentSpec> experiments_;
   FitOptions options_;
   std::vector<identify::Candidate> candidates_;  // empty: one fit
-  bool plot_;
-  JobLimits limits_;
+  bool plot_{true};
 };
 
 std::string FitCsvName(size_t k, size_t n) {
@@ -232,14 +217,9 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
       r.message = comparison.message;
     }
   }
-  if (watch.exhausted()) {
-    throw RuntimeError("stopped: " + watch.Reason() + " during the fit; nothing written");
-  }
+  watch.ThrowIfExhausted("during the fit");
 
-  Json j = Json::object();
-  j["job"] = kind();
-  j["ok"] = r.ok;
-  j["message"] = r.message;
+  Json j = ResultHead(r.ok, r.message);
   WriteFitReport(r, experiments_.size(), &j);
   if (!candidates_.empty()) j["comparison"] = ComparisonToJson(comparison);
   Json files = Json::array();
@@ -256,15 +236,8 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (r.ok && plot_) WritePlot(staging, r, ctx);
 
-  for (const std::string& n : r.notes) {
-    *ctx.err << "note: " << context_.job_file.string() << ": " << n << "\n";
-  }
-  for (const std::string& w : r.warnings) {
-    *ctx.err << "warning: " << context_.job_file.string() << ": " << w << "\n";
-  }
-  RunReport report;
-  report.ok = r.ok;
-  report.units_total = report.units_computed = r.simulations;
+  Tell(ctx, "note", r.notes);
+  Tell(ctx, "warning", r.warnings);
   std::ostringstream msg;
   if (r.ok) {
     msg << "identify:";
@@ -273,15 +246,13 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
           << std::setprecision(2) << p.std_error << (p.identifiability == "ok" ? "" : " (" + p.identifiability + ")")
           << ";";
     }
-    msg << " " << r.simulations << " simulations, " << std::fixed << std::setprecision(2)
-        << r.wall_seconds << " s";
+    msg << " " << r.simulations << " simulations, " << FixedSeconds(r.wall_seconds);
     if (!candidates_.empty()) msg << "; chose " << comparison.reason;
     if (!r.adequate) msg << "; NOT ADEQUATE: the model does not explain the data";
   } else {
     msg << "fit failed: " << r.message;
   }
-  report.message = msg.str();
-  return report;
+  return {r.ok, msg.str(), r.simulations, r.simulations};
 }
 
 // What multiple shooting cannot fit, stated by the job itself (the fit
@@ -303,9 +274,10 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   if (top.Has("t_a")) {
     throw InputError("t_a: not used by identify (the horizon is each trace's last time)");
   }
-  Scenario base = ReadScenario(top, ctx.job_dir);
-  SimulatorOptions solver = ReadSolverOptions(top);
-  std::vector<ExperimentSpec> experiments;
+  auto job = std::make_unique<IdentifyJob>(ctx);
+  const Scenario& base = job->base_ = ReadScenario(top, ctx.job_dir);
+  const SimulatorOptions solver = ReadSolverOptions(top);
+  std::vector<ExperimentSpec>& experiments = job->experiments_;
   const bool has_trace = top.Has("trace");
   const Json* list = top.Get("experiments");
   if (has_trace && list != nullptr) {
@@ -329,12 +301,12 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   } else {
     throw InputError("missing key \"trace\" (the measured CSV file) or \"experiments\"");
   }
-  std::vector<identify::Candidate> candidates;
-  FitOptions options = ReadFitOptions(top, base, &candidates);
+  FitOptions& options = job->options_ = ReadFitOptions(top, base, &job->candidates_);
   options.simulator = solver;
   PlotOutput output;
   ReadObjectFields(top, "output", PlotOutputTable(), &output);
-  const JobLimits limits = ReadLimits(top);
+  job->plot_ = output.plot;
+  job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
@@ -400,9 +372,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
                          std::to_string(p) + " fitted parameters; need more residuals than parameters",
                      e.resolved_path.string());
   }
-  return std::make_unique<IdentifyJob>(ctx, std::move(base), std::move(experiments),
-                                       std::move(options), std::move(candidates), output.plot,
-                                       limits);
+  return job;
 }
 
 }  // namespace

@@ -9,20 +9,15 @@
 
 #include "csv.h"
 #include "executor.h"
-#include "ensemble_job.h"
 #include "errors.h"
 #include "input_limits.h"
+#include "job_kinds.h"
 #include "message.h"
-#include "optimize_job.h"
 #include "output_dir.h"
-#include "simulate_job.h"
 #include "stickslip/hybrid_simulator.h"
 #include "stickslip/model.h"
 #include "suggest.h"
-#include "sweep_job.h"
-#include "synthesize_job.h"
 #include "thread_check.h"
-#include "identify_job.h"
 
 namespace stickslip::cli {
 

@@ -1,5 +1,6 @@
 #include "job_common.h"
 
+#include <iomanip>
 #include <sstream>
 
 #include "csv.h"
@@ -143,6 +144,32 @@ std::string BudgetWatch::Reason() const {
     return "limits.wall_seconds = " + FormatNumber(limits_.wall_seconds) + " s reached";
   }
   return "limits.max_steps = " + std::to_string(limits_.max_steps) + " reached";
+}
+
+void BudgetWatch::ThrowIfExhausted(const std::string& where) const {
+  if (exhausted()) throw RuntimeError("stopped: " + Reason() + " " + where + "; nothing written");
+}
+
+Journal::Identity JobBase::JournalIdentity(const std::string& section, const std::string& format,
+                                           Json header, long items,
+                                           const std::string& noun) const {
+  Json j = Resolved(RunContext{});
+  for (const char* key : {"description", "output", "limits"}) j.erase(key);
+  j[section].erase("threads");
+  j["format"] = format;
+  Journal::Identity id;
+  id.format = format;
+  id.fingerprint = Fingerprint(j.dump());
+  id.header = std::move(header);
+  id.items = items;
+  id.noun = noun;
+  return id;
+}
+
+std::string FixedSeconds(double seconds, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << seconds << " s";
+  return os.str();
 }
 
 std::string DumpJson(const Json& j) {

@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "fields.h"
+#include "job.h"
+#include "journal.h"
 #include "json_reader.h"
 #include "stickslip/hybrid_simulator.h"
 
@@ -77,6 +79,9 @@ class BudgetWatch {
   // "limits.wall_seconds = 5 s reached", "limits.max_steps = 1000 reached"
   // or "interrupted".
   std::string Reason() const;
+  // Once exhausted, throws RuntimeError "stopped: <Reason()> <where>;
+  // nothing written".
+  void ThrowIfExhausted(const std::string& where) const;
 
  private:
   bool watching() const { return limits_.any() || interrupt_ != nullptr; }
@@ -95,6 +100,49 @@ class BudgetWatch {
   bool done_{false};
   std::thread thread_;
 };
+
+// The base of the job kinds: where the job came from, its limits, and the
+// parts of the resolved job, result.json and the messages that every kind
+// writes alike.
+class JobBase : public Job {
+ public:
+  explicit JobBase(ParseContext context) : context_(std::move(context)) {}
+
+  ParseContext context_;
+  JobLimits limits_;
+
+ protected:
+  // ResolvedBase of this job's kind and description.
+  Json ResolvedHead(const Scenario& scenario, bool resolve_defaults,
+                    const SimulatorOptions& options) const {
+    return ResolvedBase(kind(), context_.description, scenario, resolve_defaults, options);
+  }
+  // The resolved job `j` with "limits" at its end when any is set.
+  Json WithLimits(Json j) const {
+    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
+    return j;
+  }
+  // The start of result.json: "job", "ok", "message".
+  Json ResultHead(bool ok, const std::string& message) const {
+    return Json{{"job", kind()}, {"ok", ok}, {"message", message}};
+  }
+  // The identity of a journal of this job's `items` `noun` (journal.h):
+  // format `format`, header `header`, fingerprint that of the resolved job
+  // without what cannot change an item (description, output, limits,
+  // <section>.threads) and with "format".
+  Journal::Identity JournalIdentity(const std::string& section, const std::string& format,
+                                    Json header, long items, const std::string& noun) const;
+  // Prints "<tag>: <job file>: <line>" on ctx.err for each of `lines`.
+  void Tell(const RunContext& ctx, const std::string& tag,
+            const std::vector<std::string>& lines) const {
+    for (const std::string& l : lines) {
+      *ctx.err << tag << ": " << context_.job_file.string() << ": " << l << "\n";
+    }
+  }
+};
+
+// "12.34 s": a wall time for a summary line, with `digits` decimals.
+std::string FixedSeconds(double seconds, int digits = 2);
 
 inline double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)

@@ -42,6 +42,28 @@ void ReadBound(JsonObject& bounds, const std::string& key, double* lower, double
   *upper = pair[1];
 }
 
+// {"type": type, the keys of that type's table}.
+template <typename T>
+Json TypedToJson(const TypedTables<T>& tables, const std::string& type, const T& t) {
+  Json j{{"type", type}};
+  for (const auto& [name, table] : tables) {
+    if (name == type) WriteFields(table, t, &j);
+  }
+  return j;
+}
+
+// Reads the object `o` of a type of `tables` (ReadType) into *t, whose
+// *kind becomes kinds[type]; `what` names it in messages.
+template <typename T, typename K>
+void ReadTyped(JsonObject& o, const TypedTables<T>& tables, bool required, const K* kinds,
+               K* kind, const std::string& what, T* t) {
+  const size_t type = ReadType(o, tables, required);
+  *kind = kinds[type];
+  ReadFields(o, tables[type].second, t);
+  CheckOtherTypes(o, tables, type, what, false);
+  o.CheckNoUnknownKeys();
+}
+
 constexpr FamilyKind kFamilyKinds[] = {FamilyKind::kSine, FamilyKind::kFourier,
                                        FamilyKind::kPiecewiseLinear};
 
@@ -107,13 +129,8 @@ ProfileFamily ReadFamily(JsonObject& top, double v_max) {
     throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | "
                      "\"piecewise_linear\", ...}");
   }
-  const TypedTables<ProfileFamily> tables = FamilyTables(v_max);
-  const size_t type = ReadType(*f, tables);
   ProfileFamily family;
-  family.kind = kFamilyKinds[type];
-  ReadFields(*f, tables[type].second, &family);
-  CheckOtherTypes(*f, tables, type, "family", false);
-  f->CheckNoUnknownKeys();
+  ReadTyped(*f, FamilyTables(v_max), true, kFamilyKinds, &family.kind, "family", &family);
   std::string error;
   if (!family.IsValid(&error)) throw InputError("family: " + error);
   return family;
@@ -146,12 +163,8 @@ constexpr ObjectiveKind kObjectiveKinds[] = {ObjectiveKind::kStickTime, Objectiv
 // The "objective" object (absent: least stick time).
 void ReadObjective(JsonObject& top, DesignProblem* out) {
   if (std::optional<JsonObject> o = top.ReadObject("objective")) {
-    const TypedTables<DesignProblem> tables = ObjectiveTables();
-    const size_t type = ReadType(*o, tables, /*required=*/false);
-    out->objective = kObjectiveKinds[type];
-    ReadFields(*o, tables[type].second, out);
-    CheckOtherTypes(*o, tables, type, "objective", false);
-    o->CheckNoUnknownKeys();
+    ReadTyped(*o, ObjectiveTables(), /*required=*/false, kObjectiveKinds, &out->objective,
+              "objective", out);
   }
 }
 
@@ -175,9 +188,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   problem.scenario = ReadScenario(top, job_dir);
   problem.simulator = ReadSolverOptions(top);
 
-  if (std::optional<JsonObject> b = top.ReadObject("budget")) {
-    ReadFields(*b, BudgetTable(), &problem.budget);
-    b->CheckNoUnknownKeys();
+  if (ReadObjectFields(top, "budget", BudgetTable(), &problem.budget)) {
     std::string error;
     if (!problem.budget.IsValid(&error)) throw InputError("budget." + error);
   }
@@ -240,9 +251,7 @@ FieldTable<optimize::SupplyBudget> BudgetTable() {
 
 SearchOptions ReadSearchOptions(JsonObject& top) {
   SearchOptions search;
-  if (std::optional<JsonObject> s = top.ReadObject("search")) {
-    ReadFields(*s, SearchTable(), &search);
-    s->CheckNoUnknownKeys();
+  if (ReadObjectFields(top, "search", SearchTable(), &search)) {
     std::string error;
     if (!search.IsValid(&error)) throw InputError("search." + error);
   }
@@ -252,21 +261,13 @@ SearchOptions ReadSearchOptions(JsonObject& top) {
 Json BudgetToJson(const optimize::SupplyBudget& b) { return FieldsToJson(BudgetTable(), b); }
 
 Json FamilyToJson(const ProfileFamily& f) {
-  Json j{{"type", optimize::FamilyKindName(f.kind)}};
-  for (const auto& [type, table] : FamilyTables(0.0)) {
-    if (type == j["type"].get<std::string>()) WriteFields(table, f, &j);
-  }
-  return j;
+  return TypedToJson(FamilyTables(0.0), optimize::FamilyKindName(f.kind), f);
 }
 
 Json FamilySchema() { return TypedSchema(FamilyTables(0.0), "the profile family searched"); }
 
 Json ObjectiveToJson(const DesignProblem& p) {
-  Json j{{"type", optimize::ObjectiveKindName(p.objective)}};
-  for (const auto& [type, table] : ObjectiveTables()) {
-    if (type == j["type"].get<std::string>()) WriteFields(table, p, &j);
-  }
-  return j;
+  return TypedToJson(ObjectiveTables(), optimize::ObjectiveKindName(p.objective), p);
 }
 
 Json ObjectiveSchema() {

@@ -166,10 +166,8 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
   if (v->is_boolean()) {
     p->enabled = v->get<bool>();
   } else {
-    JsonObject o = *s.ReadObject("poincare");
     p->enabled = true;
-    ReadFields(o, PoincareTable(), p);
-    o.CheckNoUnknownKeys();
+    ReadObjectFields(s, "poincare", PoincareTable(), p);
   }
   if (!p->enabled) return;
   std::string error;

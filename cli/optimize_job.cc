@@ -1,8 +1,7 @@
-#include "optimize_job.h"
+#include "job_kinds.h"
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
 #include <sstream>
 
 #include "distributed_search.h"
@@ -39,16 +38,9 @@ FieldTable<OptimizeOutput> OptimizeOutputTable() {
                  "rows of best_trajectory.csv every this many seconds")};
 }
 
-class OptimizeJob : public Job {
+class OptimizeJob : public JobBase {
  public:
-  OptimizeJob(ParseContext context, DesignProblem problem, SearchOptions search,
-              OptimizeOutput output, JobLimits limits)
-      : context_(std::move(context)),
-        problem_(std::move(problem)),
-        search_(search),
-        output_(output),
-        limits_(limits) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "optimize"; }
 
   std::string Describe() const override {
@@ -66,15 +58,13 @@ class OptimizeJob : public Job {
   }
 
   Json Resolved(const RunContext& ctx) const override {
-    Json j = ResolvedBase(kind(), context_.description, problem_.scenario,
-                          /*resolve_defaults=*/false, problem_.simulator);
+    Json j = ResolvedHead(problem_.scenario, /*resolve_defaults=*/false, problem_.simulator);
     j["family"] = FamilyToJson(problem_.family);
     j["budget"] = BudgetToJson(problem_.budget);
     j["objective"] = ObjectiveToJson(problem_);
     j["search"] = SearchToJson(search_, Threads(ctx));
     j["output"] = FieldsToJson(OptimizeOutputTable(), output_);
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
-    return j;
+    return WithLimits(std::move(j));
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
@@ -84,7 +74,6 @@ class OptimizeJob : public Job {
     return ThreadSetting{"search.threads", search_.threads};
   }
 
- private:
   // The search in this run: --threads, and under mpirun the global stage
   // spread over the processes (one point per work item).
   SearchOptions Search(const RunContext& ctx) const {
@@ -100,11 +89,9 @@ class OptimizeJob : public Job {
   void WritePlots(const fs::path& staging, const DesignResult& r,
                   const SimulationResult& best, const RunContext& ctx) const;
 
-  ParseContext context_;
   DesignProblem problem_;
   SearchOptions search_;
   OptimizeOutput output_;
-  JobLimits limits_;
 };
 
 RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
@@ -115,14 +102,9 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
   DesignProblem problem = problem_;
   if (!IsDistributed(ctx)) problem.simulator.budget = watch.budget();
   const DesignResult r = optimize::Optimize(problem, search);
-  if (watch.exhausted()) {
-    throw RuntimeError("stopped: " + watch.Reason() + " during the search; nothing written");
-  }
+  watch.ThrowIfExhausted("during the search");
 
-  Json j = Json::object();
-  j["job"] = kind();
-  j["ok"] = r.ok;
-  j["message"] = r.message;
+  Json j = ResultHead(r.ok, r.message);
   WriteDesignResult(problem_, search, r, &j);
   std::string history_csv = "evaluation,stage,objective,best\n";
   for (const optimize::HistoryEntry& h : r.history) {
@@ -144,19 +126,11 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
     if (output_.plot) WritePlots(staging, r, best_run, ctx);
   }
 
-  RunReport report;
-  report.ok = r.ok;
-  report.units_total = r.evaluations;
-  report.units_computed = r.evaluations;
-  std::ostringstream msg;
-  if (r.ok) {
-    msg << "optimize: " << r.message << "; " << r.evaluations << " evaluations, " << std::fixed
-        << std::setprecision(1) << r.wall_seconds << " s";
-  } else {
-    msg << "optimize failed: " << r.message;
-  }
-  report.message = msg.str();
-  return report;
+  return {r.ok,
+          r.ok ? "optimize: " + r.message + "; " + std::to_string(r.evaluations) +
+                     " evaluations, " + FixedSeconds(r.wall_seconds, 1)
+               : "optimize failed: " + r.message,
+          r.evaluations, r.evaluations};
 }
 
 SimulationResult OptimizeJob::SimulateBest(const DesignResult& r) const {
@@ -225,12 +199,12 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
 }
 
 std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
-  DesignProblem problem = ReadDesignProblem(top, ctx.job_dir);
-  const SearchOptions search = ReadSearchOptions(top);
-  OptimizeOutput output;
-  if (std::optional<JsonObject> o = top.ReadObject("output")) {
-    ReadFields(*o, OptimizeOutputTable(), &output);
-    o->CheckNoUnknownKeys();
+  auto job = std::make_unique<OptimizeJob>(ctx);
+  const DesignProblem& problem = job->problem_ = ReadDesignProblem(top, ctx.job_dir);
+  job->search_ = ReadSearchOptions(top);
+  OptimizeOutput& output = job->output_;
+  if (std::optional<JsonObject> o =
+          ReadObjectFields(top, "output", OptimizeOutputTable(), &output)) {
     if (!(output.sample_interval > 0.0) ||
         problem.scenario.t_a / output.sample_interval > kMaxOutputRows) {
       throw InputError(o->FieldName("sample_interval") + " = " + FormatNumber(output.sample_interval) +
@@ -238,12 +212,12 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
                        " rows");
     }
   }
-  const JobLimits limits = ReadLimits(top);
+  job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!problem.IsValid(&error)) throw InputError(error);
   if (!optimize::CheckBudgetReachable(problem, &error)) throw InputError("budget." + error);
-  return std::make_unique<OptimizeJob>(ctx, std::move(problem), search, output, limits);
+  return job;
 }
 
 }  // namespace

@@ -3,19 +3,17 @@
 #include <algorithm>
 #include <sstream>
 
-#include "ensemble_job.h"
 #include "errors.h"
 #include "input_limits.h"
 #include "job.h"
 #include "job_common.h"
+#include "job_kinds.h"
 #include "json_identify.h"
 #include "json_libsim.h"
 #include "json_optimize.h"
 #include "json_sweep.h"
 #include "json_uq.h"
 #include "message.h"
-#include "optimize_job.h"
-#include "simulate_job.h"
 #include "stickslip/format.h"
 #include "suggest.h"
 

@@ -1,8 +1,7 @@
-#include "simulate_job.h"
+#include "job_kinds.h"
 
 #include <cmath>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 
 #include "csv.h"
@@ -56,19 +55,9 @@ constexpr long kEveryStepMaxSteps = static_cast<long>(kMaxOutputRows / 4);
 // "The energy ledger's warning threshold").
 constexpr double kMeaninglessResidual = 1e-2;
 
-class SimulateJob : public Job {
+class SimulateJob : public JobBase {
  public:
-  SimulateJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-              SimulateOutput output, bool sensitivity,
-              SensitivityOptions sensitivity_options, JobLimits limits)
-      : context_(std::move(context)),
-        scenario_(std::move(scenario)),
-        options_(std::move(options)),
-        output_(output),
-        sensitivity_(sensitivity),
-        sensitivity_options_(sensitivity_options),
-        limits_(limits) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "simulate"; }
 
   std::string Describe() const override {
@@ -82,31 +71,24 @@ class SimulateJob : public Job {
   }
 
   Json Resolved(const RunContext&) const override {
-    Json j = ResolvedBase(kind(), context_.description, scenario_,
-                          /*resolve_defaults=*/true, options_);
+    Json j = ResolvedHead(scenario_, /*resolve_defaults=*/true, options_);
     j["output"] = FieldsToJson(SimulateOutputTable(), output_);
-    if (sensitivity_) {
-      j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
-    }
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
-    return j;
+    if (sensitivity_) j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
+    return WithLimits(std::move(j));
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
   SimulateOutcome Compute(const RunContext& ctx, const SimulateRecording& recording) const;
 
- private:
   std::vector<double> SampleTimes() const;
   void WritePlot(const fs::path& staging, const SimulationResult& result,
                  const RunContext& ctx) const;
 
-  ParseContext context_;
   Scenario scenario_;
   SimulatorOptions options_;
   SimulateOutput output_;
-  bool sensitivity_;
+  bool sensitivity_{false};
   SensitivityOptions sensitivity_options_;
-  JobLimits limits_;
 };
 
 std::vector<double> SimulateJob::SampleTimes() const {
@@ -186,10 +168,8 @@ SimulateOutcome SimulateJob::Compute(const RunContext& ctx,
     outcome.estimate = EstimateSensitivity(scenario_, options, sensitivity_options_, &result);
   }
   outcome.wall_seconds = SecondsSince(start);
-  if (watch.exhausted()) {
-    throw RuntimeError("stopped: " + watch.Reason() + " at t = " + FormatNumber(result.t_end) +
-                       " s of t_a = " + FormatNumber(scenario_.t_a) + " s; nothing written");
-  }
+  watch.ThrowIfExhausted("at t = " + FormatNumber(result.t_end) + " s of t_a = " +
+                         FormatNumber(scenario_.t_a) + " s");
   if (result.ok && result.energy_tracked &&
       !(result.energy.relative_residual <= kMeaninglessResidual)) {
     const std::string residual = FormatNumber(result.energy.relative_residual, 3);
@@ -214,10 +194,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   const SensitivityEstimate& estimate = outcome.estimate;
   const double wall = outcome.wall_seconds;
 
-  Json j = Json::object();
-  j["job"] = kind();
-  j["ok"] = result.ok;
-  j["message"] = result.message;
+  Json j = ResultHead(result.ok, result.message);
   WriteSimulationResult(result, scenario_.model, &j);
   if (sensitivity_) j["sensitivity"] = SensitivityEstimateToJson(estimate);
   j["wall_seconds"] = wall;
@@ -230,13 +207,7 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (output_.plot) WritePlot(staging, result, ctx);
 
-  for (const std::string& w : outcome.warnings) {
-    *ctx.err << "warning: " << context_.job_file.string() << ": " << w << "\n";
-  }
-  RunReport report;
-  report.ok = result.ok;
-  report.units_total = 1;
-  report.units_computed = 1;
+  Tell(ctx, "warning", outcome.warnings);
   std::ostringstream msg;
   if (result.ok) {
     msg << "simulate: stick time " << FormatNumber(result.stick_time) << " s in "
@@ -247,13 +218,12 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
           << ": tight-tolerance difference "
           << FormatNumber(estimate.stick_time_difference) << " s)";
     }
-    msg << "; " << std::fixed << std::setprecision(2) << wall << " s";
+    msg << "; " << FixedSeconds(wall);
   } else {
     msg << "simulation failed at t = " << FormatNumber(result.t_end)
         << " s: " << result.message;
   }
-  report.message = msg.str();
-  return report;
+  return {result.ok, msg.str(), 1, 1};
 }
 
 // The last panel of a run with a friction field: the cart position x = d
@@ -330,10 +300,10 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
 }
 
 std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
-  Scenario scenario = ReadScenario(top, ctx.job_dir);
-  SimulatorOptions options = ReadSolverOptions(top);
-
-  SimulateOutput output;
+  auto job = std::make_unique<SimulateJob>(ctx);
+  const Scenario& scenario = job->scenario_ = ReadScenario(top, ctx.job_dir);
+  job->options_ = ReadSolverOptions(top);
+  SimulateOutput& output = job->output_;
   if (std::optional<JsonObject> o = top.ReadObject("output")) {
     ReadFields(*o, SimulateOutputTable(), &output);
     if (!output.plot_window.empty()) {
@@ -364,16 +334,14 @@ std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {
                        " trajectory rows for t_a = " + FormatNumber(scenario.t_a) + " s");
     }
   }
-  SensitivityOptions sensitivity_options;
-  const bool sensitivity = ReadSensitivityOptions(top, &sensitivity_options);
-  if (sensitivity && sensitivity_options.estimate_lyapunov) {
-    CheckLyapunovIntervals("sensitivity.lyapunov", scenario.t_a, sensitivity_options.lyapunov);
+  const SensitivityOptions& sensitivity = job->sensitivity_options_;
+  job->sensitivity_ = ReadSensitivityOptions(top, &job->sensitivity_options_);
+  if (job->sensitivity_ && sensitivity.estimate_lyapunov) {
+    CheckLyapunovIntervals("sensitivity.lyapunov", scenario.t_a, sensitivity.lyapunov);
   }
-  const JobLimits limits = ReadLimits(top);
+  job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
-  return std::make_unique<SimulateJob>(ctx, std::move(scenario),
-                                       std::move(options), output, sensitivity,
-                                       sensitivity_options, limits);
+  return job;
 }
 
 }  // namespace

@@ -1,8 +1,7 @@
-#include "sweep_job.h"
+#include "job_kinds.h"
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -39,18 +38,9 @@ struct Tally {
   }
 };
 
-class SweepJob : public Job {
+class SweepJob : public JobBase {
  public:
-  SweepJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-           SweepSpec spec, bool plot, JobLimits limits)
-      : context_(std::move(context)),
-        scenario_(std::move(scenario)),
-        options_(std::move(options)),
-        spec_(std::move(spec)),
-        sweep_axes_(spec_.Axes()),
-        plot_(plot),
-        limits_(limits) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "sweep"; }
   bool ResumesFromStaging() const override { return true; }
 
@@ -71,12 +61,10 @@ class SweepJob : public Job {
   }
 
   Json Resolved(const RunContext& ctx) const override {
-    Json j = ResolvedBase(kind(), context_.description, scenario_,
-                          /*resolve_defaults=*/false, options_);
+    Json j = ResolvedHead(scenario_, /*resolve_defaults=*/false, options_);
     j["sweep"] = SweepToJson(spec_, Threads(ctx));
     j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
-    return j;
+    return WithLimits(std::move(j));
   }
 
   RunReport Run(const fs::path& staging, const RunContext& ctx) override;
@@ -85,20 +73,14 @@ class SweepJob : public Job {
     return ThreadSetting{"sweep.threads", spec_.options.threads};
   }
 
- private:
-  // The resolved job without what cannot change a point's numbers (threads,
-  // plotting, description): the identity of a points.jsonl file.
-  std::string PointsFingerprint() const {
-    RunContext none;
-    Json j = Resolved(none);
-    j.erase("description");
-    j.erase("output");
-    j.erase("limits");
-    j["sweep"].erase("threads");
-    j["format"] = kPointsFormat;
-    return Fingerprint(j.dump());
+  // points.jsonl: one record per finished point, keyed by its grid index.
+  Journal::Identity PointsIdentity() const {
+    Json names = Json::array();
+    for (const SweepAxis& a : sweep_axes_) names.push_back(a.name);
+    return JournalIdentity("sweep", kPointsFormat,
+                           Json{{"points_total", SweepSize(sweep_axes_)}, {"parameters", names}},
+                           SweepSize(sweep_axes_), "points");
   }
-  Journal::Identity PointsIdentity() const;
   // The points as journaled items: payload = the points.jsonl record.
   JournaledItems Items(const RunContext& ctx) const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
@@ -106,27 +88,12 @@ class SweepJob : public Job {
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
                  const RunContext& ctx) const;
 
-  ParseContext context_;
   Scenario scenario_;
   SimulatorOptions options_;
   SweepSpec spec_;
-  std::vector<SweepAxis> sweep_axes_;
-  bool plot_;
-  JobLimits limits_;
+  std::vector<SweepAxis> sweep_axes_;  // spec_.Axes()
+  bool plot_{true};
 };
-
-// points.jsonl: one record per finished point, keyed by its grid index.
-Journal::Identity SweepJob::PointsIdentity() const {
-  Journal::Identity id;
-  id.format = kPointsFormat;
-  id.fingerprint = PointsFingerprint();
-  Json names = Json::array();
-  for (const SweepAxis& a : sweep_axes_) names.push_back(a.name);
-  id.header = Json{{"points_total", SweepSize(sweep_axes_)}, {"parameters", names}};
-  id.items = SweepSize(sweep_axes_);
-  id.noun = "points";
-  return id;
-}
 
 JournaledItems SweepJob::Items(const RunContext& ctx) const {
   JournaledItems items{kind(), limits_, {}};
@@ -172,23 +139,17 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const double wall = SecondsSince(start);
   WriteOutputs(staging, points, wall, resumed_count, ctx);
 
-  RunReport report;
-  report.units_total = total;
-  report.units_computed = computed;
-  report.units_resumed = resumed_count;
   const auto [failed, unconverged] = Tally(points);
-  report.ok = failed == 0;
   std::ostringstream msg;
   if (failed == 0) {
     msg << "sweep: " << total << " points";
     if (resumed_count > 0) msg << " (" << resumed_count << " resumed)";
     if (spec_.options.check_convergence) msg << ", " << unconverged << " not converged";
-    msg << "; " << std::fixed << std::setprecision(2) << wall << " s";
+    msg << "; " << FixedSeconds(wall);
   } else {
     msg << failed << " of " << total << " sweep points failed";
   }
-  report.message = msg.str();
-  return report;
+  return {failed == 0, msg.str(), total, computed, resumed_count};
 }
 
 void SweepJob::WriteOutputs(const fs::path& staging,
@@ -197,13 +158,12 @@ void SweepJob::WriteOutputs(const fs::path& staging,
   const auto [failed, unconverged] = Tally(points);
   Json list = Json::array();
   for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, sweep_axes_));
-  Json r = Json::object();
-  r["job"] = kind();
-  r["ok"] = failed == 0;
-  std::ostringstream message;
-  message << points.size() << " points, " << failed << " failed";
-  if (spec_.options.check_convergence) message << ", " << unconverged << " not converged";
-  r["message"] = message.str();
+  std::string message =
+      std::to_string(points.size()) + " points, " + std::to_string(failed) + " failed";
+  if (spec_.options.check_convergence) {
+    message += ", " + std::to_string(unconverged) + " not converged";
+  }
+  Json r = ResultHead(failed == 0, message);
   Json names = Json::array(), shape = Json::array();
   for (const SweepAxis& a : sweep_axes_) {
     names.push_back(a.name);
@@ -357,9 +317,9 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
 }
 
 std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
-  Scenario scenario = ReadScenario(top, ctx.job_dir);
-  SimulatorOptions options = ReadSolverOptions(top);
-
+  auto job = std::make_unique<SweepJob>(ctx);
+  job->scenario_ = ReadScenario(top, ctx.job_dir);
+  job->options_ = ReadSolverOptions(top);
   PlotOutput output;
   ReadObjectFields(top, "output", PlotOutputTable(), &output);
   if (top.Has("sensitivity")) {
@@ -372,11 +332,12 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
     throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": "
                      "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
-  SweepSpec spec = ReadSweep(*s, scenario);
-  const JobLimits limits = ReadLimits(top);
+  job->spec_ = ReadSweep(*s, job->scenario_);
+  job->sweep_axes_ = job->spec_.Axes();
+  job->plot_ = output.plot;
+  job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
-  return std::make_unique<SweepJob>(ctx, std::move(scenario), std::move(options),
-                                    std::move(spec), output.plot, limits);
+  return job;
 }
 
 }  // namespace

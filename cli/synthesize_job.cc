@@ -1,6 +1,5 @@
-#include "synthesize_job.h"
+#include "job_kinds.h"
 
-#include <iomanip>
 #include <sstream>
 
 #include "errors.h"
@@ -22,15 +21,9 @@ namespace {
 
 constexpr const char* kRecipeFormat = "stickslip-trace-recipe-1";
 
-class SynthesizeJob : public Job {
+class SynthesizeJob : public JobBase {
  public:
-  SynthesizeJob(ParseContext context, Scenario scenario, SimulatorOptions options,
-                identify::SynthesisOptions synthesis)
-      : context_(std::move(context)),
-        scenario_(std::move(scenario)),
-        options_(std::move(options)),
-        synthesis_(synthesis) {}
-
+  using JobBase::JobBase;
   std::string kind() const override { return "synthesize"; }
 
   std::string Describe() const override {
@@ -45,8 +38,7 @@ class SynthesizeJob : public Job {
   }
 
   Json Resolved(const RunContext&) const override {
-    Json j = ResolvedBase(kind(), context_.description, scenario_,
-                          /*resolve_defaults=*/true, options_);
+    Json j = ResolvedHead(scenario_, /*resolve_defaults=*/true, options_);
     j["synthesize"] = SynthesisOptionsToJson(synthesis_);
     return j;
   }
@@ -59,9 +51,7 @@ class SynthesizeJob : public Job {
     options.budget = watch.budget();
     const identify::SynthesisResult r = identify::Synthesize(scenario_, options, synthesis_);
     const double wall = SecondsSince(start);
-    if (watch.exhausted()) {
-      throw RuntimeError("stopped: " + watch.Reason() + " during the simulation; nothing written");
-    }
+    watch.ThrowIfExhausted("during the simulation");
     Json recipe = Json::object();
     recipe["format"] = kRecipeFormat;
     recipe["made_by"] = "stickslip synthesize job";
@@ -79,10 +69,7 @@ class SynthesizeJob : public Job {
              : std::string("angle = alpha + noise (no encoder)")}};
     recipe["job"] = Resolved(ctx);
 
-    Json j = Json::object();
-    j["job"] = kind();
-    j["ok"] = r.ok;
-    j["message"] = r.message;
+    Json j = ResultHead(r.ok, r.message);
     j["samples"] = r.trace.size();
     j["stick_time"] = r.simulation.stick_time;
     j["stick_episodes"] = r.simulation.stick_episodes.size();
@@ -94,31 +81,23 @@ class SynthesizeJob : public Job {
       WriteTextFile(staging / "trace.json", DumpJson(recipe));
     }
     WriteTextFile(staging / "result.json", DumpJson(j));
-    RunReport report;
-    report.ok = r.ok;
-    report.units_total = report.units_computed = 1;
-    std::ostringstream msg;
-    if (r.ok) {
-      msg << "synthesize: " << r.message << " in trace.csv (recipe trace.json); "
-          << std::fixed << std::setprecision(2) << wall << " s";
-    } else {
-      msg << "synthesize failed: " << r.message;
-    }
-    report.message = msg.str();
-    return report;
+    return {r.ok,
+            r.ok ? "synthesize: " + r.message + " in trace.csv (recipe trace.json); " +
+                       FixedSeconds(wall)
+                 : "synthesize failed: " + r.message,
+            1, 1};
   }
 
- private:
-  ParseContext context_;
   Scenario scenario_;
   SimulatorOptions options_;
   identify::SynthesisOptions synthesis_;
 };
 
 std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
-  Scenario scenario = ReadScenario(top, ctx.job_dir);
-  SimulatorOptions options = ReadSolverOptions(top);
-  identify::SynthesisOptions synthesis = ReadSynthesisOptions(top);
+  auto job = std::make_unique<SynthesizeJob>(ctx);
+  const Scenario& scenario = job->scenario_ = ReadScenario(top, ctx.job_dir);
+  job->options_ = ReadSolverOptions(top);
+  const identify::SynthesisOptions& synthesis = job->synthesis_ = ReadSynthesisOptions(top);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);
@@ -131,8 +110,7 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
     throw InputError("synthesize.record_start = " + FormatNumber(synthesis.record_start) +
                      ": must be before t_a = " + FormatNumber(scenario.t_a) + " s");
   }
-  return std::make_unique<SynthesizeJob>(ctx, std::move(scenario), std::move(options),
-                                         synthesis);
+  return job;
 }
 
 }  // namespace

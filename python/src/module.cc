@@ -56,10 +56,10 @@
 #include "errors.h"
 #include "input_limits.h"
 #include "job.h"
+#include "job_kinds.h"
 #include "json_libsim.h"
 #include "message.h"
 #include "output_dir.h"
-#include "simulate_job.h"
 #include "trace_csv.h"
 
 namespace py = pybind11;

@@ -150,13 +150,25 @@ optimize::PointEvaluation PointEvaluationFromJson(const Json& j) {
 
 namespace {
 
+// What every runner needs besides its items.
+struct SearchStage {
+  Processes* processes;
+  std::string label;    // the job file, for messages
+  int threads;          // each process's threads (0 = all processors)
+  std::ostream* stats;  // WorkItems::stats (rank 0), or nullptr
+};
+
+SearchStage StageOf(const RunContext& ctx, const std::string& label, int threads) {
+  return {ctx.processes, label, threads, ctx.quiet ? nullptr : ctx.err};
+}
+
 // One RunWorkItems stage of n items whose payloads rank 0 turns back into
 // T (by `decode`) at (*out)[index]. True on rank 0 when all came back;
 // false on a worker, or if rank 0 could not keep one.
 template <typename T>
-bool RunStage(Processes& processes, const SearchStage& stage, const char* noun, long n,
-              bool in_parallel, std::function<Json(long, HybridSimulator&)> compute,
-              T (*decode)(const Json&), std::vector<T>* out) {
+bool RunStage(const SearchStage& stage, const char* noun, long n, bool in_parallel,
+              std::function<Json(long, HybridSimulator&)> compute, T (*decode)(const Json&),
+              std::vector<T>* out) {
   WorkItems work;
   work.noun = noun;
   work.items = n;
@@ -170,27 +182,20 @@ bool RunStage(Processes& processes, const SearchStage& stage, const char* noun, 
     (*out)[static_cast<size_t>(index)] = decode(payload);
     return true;
   };
-  const bool done = RunWorkItems(processes, work);
-  return processes.root() && done;
+  const bool done = RunWorkItems(*stage.processes, work);
+  return stage.processes->root() && done;
 }
 
 }  // namespace
 
-SearchStage StageOfRun(const std::string& job_file, const RunContext& ctx, int threads) {
-  SearchStage stage;
-  stage.label = job_file;
-  stage.threads = threads;
-  if (!ctx.quiet) stage.stats = ctx.err;
-  return stage;
-}
-
-identify::StartRunner DistributedStarts(Processes& processes, const SearchStage& stage) {
-  return [&processes, stage](int n, const identify::StartFitter& fit_one,
-                             std::vector<identify::StartOutcome>* outcomes) {
+identify::StartRunner DistributedStarts(const RunContext& ctx, const std::string& label,
+                                        int threads) {
+  return [stage = StageOf(ctx, label, threads)](int n, const identify::StartFitter& fit_one,
+                                                std::vector<identify::StartOutcome>* outcomes) {
     // One start at a time per process: the starts share the fit's problem,
     // whose Jacobian runs on the process's threads.
     return RunStage<identify::StartOutcome>(
-        processes, stage, "starts", n, /*in_parallel=*/false,
+        stage, "starts", n, /*in_parallel=*/false,
         [&fit_one](long index, HybridSimulator&) {
           return StartOutcomeToJson(fit_one(static_cast<int>(index)));
         },
@@ -198,11 +203,12 @@ identify::StartRunner DistributedStarts(Processes& processes, const SearchStage&
   };
 }
 
-optimize::PointRunner DistributedPoints(Processes& processes, const SearchStage& stage) {
-  return [&processes, stage](long n, const optimize::PointEvaluator& evaluate,
-                             std::vector<optimize::PointEvaluation>* out) {
+optimize::PointRunner DistributedPoints(const RunContext& ctx, const std::string& label,
+                                        int threads) {
+  return [stage = StageOf(ctx, label, threads)](long n, const optimize::PointEvaluator& evaluate,
+                                                std::vector<optimize::PointEvaluation>* out) {
     return RunStage<optimize::PointEvaluation>(
-        processes, stage, "global points", n, /*in_parallel=*/true,
+        stage, "global points", n, /*in_parallel=*/true,
         [&evaluate](long index, HybridSimulator& simulator) {
           return PointEvaluationToJson(evaluate(index, simulator));
         },

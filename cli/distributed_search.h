@@ -16,7 +16,6 @@
 #ifndef STICKSLIP_CLI_DISTRIBUTED_SEARCH_H_
 #define STICKSLIP_CLI_DISTRIBUTED_SEARCH_H_
 
-#include <ostream>
 #include <string>
 
 #include "executor.h"
@@ -27,23 +26,18 @@
 
 namespace stickslip::cli {
 
-// What every runner needs besides the processes.
-struct SearchStage {
-  std::string label;             // the job file, for messages
-  int threads{1};                // each process's threads (0 = all processors)
-  std::ostream* stats{nullptr};  // WorkItems::stats (rank 0), or nullptr
-};
-
-// The stage of a job file run with `ctx`, on `threads` threads per process
-// (statistics on ctx.err unless quiet).
-SearchStage StageOfRun(const std::string& job_file, const RunContext& ctx, int threads);
-
+// The runners of the job file `label` run with `ctx` (on its processes, the
+// stage's statistics on ctx.err unless quiet), each process on `threads`
+// threads (0 = all processors).
+//
 // The starts of a fit as work items, one start each, run one at a time per
 // process on `threads` threads (the fit's Jacobian columns in parallel).
-identify::StartRunner DistributedStarts(Processes& processes, const SearchStage& stage);
+identify::StartRunner DistributedStarts(const RunContext& ctx, const std::string& label,
+                                        int threads);
 // The global points of a design as work items, one point each, `threads`
 // points at once per process.
-optimize::PointRunner DistributedPoints(Processes& processes, const SearchStage& stage);
+optimize::PointRunner DistributedPoints(const RunContext& ctx, const std::string& label,
+                                        int threads);
 
 // Lossless JSON of the outcomes (the payloads of the two stages).
 Json StartOutcomeToJson(const identify::StartOutcome& o);

@@ -60,7 +60,7 @@ class IdentifyJob : public JobBase {
     o.threads = Threads(ctx);
     j["fit"] = FitOptionsToJson(o);
     if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
-    j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
+    j["output"] = FieldsToJson(PlotOutputTable(), output_);
     return WithLimits(std::move(j));
   }
 
@@ -86,8 +86,7 @@ class IdentifyJob : public JobBase {
     FitOptions options = options_;
     options.threads = Threads(ctx);
     if (IsDistributed(ctx) && DistributesStarts()) {
-      const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, options.threads);
-      options.run_starts = DistributedStarts(*ctx.processes, stage);
+      options.run_starts = DistributedStarts(ctx, context_.job_file.string(), options.threads);
     }
     return options;
   }
@@ -98,7 +97,7 @@ class IdentifyJob : public JobBase {
   std::vector<ExperimentSpec> experiments_;
   FitOptions options_;
   std::vector<identify::Candidate> candidates_;  // empty: one fit
-  bool plot_{true};
+  PlotOutput output_;
 };
 
 std::string FitCsvName(size_t k, size_t n) {
@@ -229,12 +228,14 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
       WriteFitCsv(staging / name, experiments_[k].experiment, r.fitted[k]);
       files.push_back(name);
     }
-    for (const std::string& f : WriteProfilePlots(staging, r, plot_, *ctx.err)) files.push_back(f);
+    for (const std::string& f : WriteProfilePlots(staging, r, output_.plot, *ctx.err)) {
+      files.push_back(f);
+    }
   }
   j["files"] = files;
   j["scenario"] = Resolved(ctx);
   WriteTextFile(staging / "result.json", DumpJson(j));
-  if (r.ok && plot_) WritePlot(staging, r, ctx);
+  if (r.ok && output_.plot) WritePlot(staging, r, ctx);
 
   Tell(ctx, "note", r.notes);
   Tell(ctx, "warning", r.warnings);
@@ -303,9 +304,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   }
   FitOptions& options = job->options_ = ReadFitOptions(top, base, &job->candidates_);
   options.simulator = solver;
-  PlotOutput output;
-  ReadObjectFields(top, "output", PlotOutputTable(), &output);
-  job->plot_ = output.plot;
+  ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
   std::string error;

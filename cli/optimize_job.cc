@@ -80,8 +80,7 @@ class OptimizeJob : public JobBase {
     SearchOptions search = search_;
     search.threads = Threads(ctx);
     if (IsDistributed(ctx)) {
-      const SearchStage stage = StageOfRun(context_.job_file.string(), ctx, search.threads);
-      search.run_global = DistributedPoints(*ctx.processes, stage);
+      search.run_global = DistributedPoints(ctx, context_.job_file.string(), search.threads);
     }
     return search;
   }

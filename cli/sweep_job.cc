@@ -63,7 +63,7 @@ class SweepJob : public JobBase {
   Json Resolved(const RunContext& ctx) const override {
     Json j = ResolvedHead(scenario_, /*resolve_defaults=*/false, options_);
     j["sweep"] = SweepToJson(spec_, Threads(ctx));
-    j["output"] = FieldsToJson(PlotOutputTable(), PlotOutput{plot_});
+    j["output"] = FieldsToJson(PlotOutputTable(), output_);
     return WithLimits(std::move(j));
   }
 
@@ -92,7 +92,7 @@ class SweepJob : public JobBase {
   SimulatorOptions options_;
   SweepSpec spec_;
   std::vector<SweepAxis> sweep_axes_;  // spec_.Axes()
-  bool plot_{true};
+  PlotOutput output_;
 };
 
 JournaledItems SweepJob::Items(const RunContext& ctx) const {
@@ -204,10 +204,10 @@ void SweepJob::WriteOutputs(const fs::path& staging,
     csv += "\n";
   }
   WriteTextFile(staging / "sweep.csv", csv);
-  if (plot_) WritePlot(staging, points, ctx);
+  if (output_.plot) WritePlot(staging, points, ctx);
   if (spec_.options.poincare.enabled || spec_.options.lyapunov) {
-    WriteBifurcationOutputs(staging, points, sweep_axes_, spec_.options, scenario_, plot_,
-                            *ctx.err);
+    WriteBifurcationOutputs(staging, points, sweep_axes_, spec_.options, scenario_,
+                            output_.plot, *ctx.err);
   }
 }
 
@@ -320,8 +320,7 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   auto job = std::make_unique<SweepJob>(ctx);
   job->scenario_ = ReadScenario(top, ctx.job_dir);
   job->options_ = ReadSolverOptions(top);
-  PlotOutput output;
-  ReadObjectFields(top, "output", PlotOutputTable(), &output);
+  ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   if (top.Has("sensitivity")) {
     throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks "
                      "convergence with \"sweep.check_convergence\"");
@@ -334,7 +333,6 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   }
   job->spec_ = ReadSweep(*s, job->scenario_);
   job->sweep_axes_ = job->spec_.Axes();
-  job->plot_ = output.plot;
   job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return job;

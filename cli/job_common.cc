@@ -9,6 +9,8 @@
 
 namespace stickslip::cli {
 
+namespace {
+
 std::string UnitOf(const std::string& name) {
   if (const ParameterInfo* info = FindParameterInfo(name)) return info->unit;
   if (name == "v0" || name == "v1") return "V";
@@ -19,6 +21,8 @@ std::string UnitOf(const std::string& name) {
   if (!name.empty() && (name[0] == 'a' || name[0] == 'b')) return "V";  // a1, b2
   return "";
 }
+
+}  // namespace
 
 std::string AxisLabel(const std::string& name) {
   const std::string unit = UnitOf(name);
@@ -93,7 +97,6 @@ JobLimits ReadLimits(JsonObject& top) {
   return limits;
 }
 
-Json LimitsToJson(const JobLimits& limits) { return FieldsToJson(LimitsTable(), limits); }
 
 BudgetWatch::BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
                          std::atomic<bool>* also_stop)

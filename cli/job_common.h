@@ -17,15 +17,14 @@
 
 namespace stickslip::cli {
 
-// Unit of a scalar name Scenario::Get accepts ("H" for l, "V" for v0, ...).
-std::string UnitOf(const std::string& name);
 // "v = 4 + 4 sin(30 t) V" and the like, for plot titles and summaries.
 std::string DescribeVoltage(const VoltageProfile& v);
 // "mu = 1" for the paper's friction; with a friction field, Stribeck or
 // viscous cart friction "friction field of 3 segments, Stribeck v_s = 0.01
 // m/s, c_v = 20 N s/m" and the like: for plot titles and summaries.
 std::string DescribeFriction(const ModelParameters& m);
-// "name [unit]" for an axis label.
+// "name [unit]" for an axis label: the unit of a scalar name Scenario::Get
+// accepts ("H" for l, "V" for v0, ...).
 std::string AxisLabel(const std::string& name);
 
 // The start of every resolved job: "job", "description" (if any), the
@@ -44,12 +43,10 @@ struct JobLimits {
   long max_steps{0};         // integrator steps of all its simulations; 0 = unlimited
   bool any() const { return wall_seconds > 0.0 || max_steps > 0; }
 };
-// The keys of "limits"; ReadLimits reads it if present (throws
-// InputError).
+// The keys of "limits" (written only when set); ReadLimits reads it if
+// present (throws InputError).
 FieldTable<JobLimits> LimitsTable();
 JobLimits ReadLimits(JsonObject& top);
-// The resolved "limits" object (only the keys that are set).
-Json LimitsToJson(const JobLimits& limits);
 
 // The "output" object of sweep and identify jobs.
 struct PlotOutput {
@@ -119,7 +116,7 @@ class JobBase : public Job {
   }
   // The resolved job `j` with "limits" at its end when any is set.
   Json WithLimits(Json j) const {
-    if (limits_.any()) j["limits"] = LimitsToJson(limits_);
+    if (limits_.any()) j["limits"] = FieldsToJson(LimitsTable(), limits_);
     return j;
   }
   // The start of result.json: "job", "ok", "message".

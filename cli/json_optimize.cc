@@ -181,6 +181,37 @@ Json RobustnessToJson(const optimize::Robustness& r, const SearchOptions& search
               {"candidates_tried", r.candidates_tried}};
 }
 
+// A profile's score under problem `p` (stick times; ln det and standard
+// errors for d_optimal; the budget's constraint values).
+Json ScoreToJson(const DesignProblem& p, const Score& s) {
+  Json j = Json::object();
+  j["ok"] = s.ok;
+  j["objective"] = NumberOrNull(s.objective);
+  j["stick_time"] = s.stick_time;
+  j["stick_time_total"] = s.stick_time_total;
+  j["stick_episodes"] = s.stick_episodes;
+  if (p.objective == ObjectiveKind::kDOptimal) {
+    j["log_det_fisher"] = NumberOrNull(s.log_det);
+    Json se = Json::object(), abs = Json::object();
+    for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
+      double theta = 0.0;
+      GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
+      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
+      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
+    }
+    j["relative_std_errors"] = std::move(se);
+    j["std_errors"] = std::move(abs);
+  }
+  Json c = Json::object();
+  c["peak"] = s.constraints.peak;
+  c["rms"] = s.constraints.rms;
+  c["power"] = NumberOrNull(s.constraints.power);
+  c["feasible"] = s.constraints.feasible;
+  c["violation"] = NumberOrNull(s.constraints.violation);
+  j["constraints"] = std::move(c);
+  return j;
+}
+
 }  // namespace
 
 DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
@@ -258,8 +289,6 @@ SearchOptions ReadSearchOptions(JsonObject& top) {
   return search;
 }
 
-Json BudgetToJson(const optimize::SupplyBudget& b) { return FieldsToJson(BudgetTable(), b); }
-
 Json FamilyToJson(const ProfileFamily& f) {
   return TypedToJson(FamilyTables(0.0), optimize::FamilyKindName(f.kind), f);
 }
@@ -274,41 +303,6 @@ Json ObjectiveSchema() {
   Json s = TypedSchema(ObjectiveTables(), "what the design optimises");
   s["oneOf"][0].erase("required");  // least stick time: "type" may be left out
   return s;
-}
-
-Json SearchToJson(const SearchOptions& s, int threads) {
-  Json j = FieldsToJson(SearchTable(), s);
-  j["threads"] = threads;
-  return j;
-}
-
-Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  Json j = Json::object();
-  j["ok"] = s.ok;
-  j["objective"] = NumberOrNull(s.objective);
-  j["stick_time"] = s.stick_time;
-  j["stick_time_total"] = s.stick_time_total;
-  j["stick_episodes"] = s.stick_episodes;
-  if (p.objective == ObjectiveKind::kDOptimal) {
-    j["log_det_fisher"] = NumberOrNull(s.log_det);
-    Json se = Json::object(), abs = Json::object();
-    for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
-      double theta = 0.0;
-      GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
-      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
-      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
-    }
-    j["relative_std_errors"] = std::move(se);
-    j["std_errors"] = std::move(abs);
-  }
-  Json c = Json::object();
-  c["peak"] = s.constraints.peak;
-  c["rms"] = s.constraints.rms;
-  c["power"] = NumberOrNull(s.constraints.power);
-  c["feasible"] = s.constraints.feasible;
-  c["violation"] = NumberOrNull(s.constraints.violation);
-  j["constraints"] = std::move(c);
-  return j;
 }
 
 void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search,
@@ -327,7 +321,7 @@ void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search
     }
     j["best"] = ScoreToJson(problem, r.best);
     j["constraints"] = j["best"]["constraints"];
-    j["constraints"]["limits"] = BudgetToJson(problem.budget);
+    j["constraints"]["limits"] = FieldsToJson(BudgetTable(), problem.budget);
     j["baseline"] = ScoreToJson(problem, r.baseline);
     j["baseline"]["profile"] = VoltageToJson(problem.scenario.voltage);
     j["robustness"] = RobustnessToJson(r.robustness, search);

@@ -27,7 +27,8 @@ namespace stickslip::cli {
 optimize::DesignProblem ReadDesignProblem(JsonObject& top,
                                           const std::filesystem::path& job_dir);
 
-// The keys of "search" and "budget".
+// The keys of "search" and "budget" (an infinite limit of the budget is
+// left out when written).
 FieldTable<optimize::SearchOptions> SearchTable();
 FieldTable<optimize::SupplyBudget> BudgetTable();
 // The schemas of "family" and "objective": one of their types.
@@ -39,17 +40,10 @@ optimize::SearchOptions ReadSearchOptions(JsonObject& top);
 
 // ---- Writers ------------------------------------------------------------------
 
-// The given limits only (an infinite limit is left out).
-Json BudgetToJson(const optimize::SupplyBudget& b);
 // type, harmonics or knots where they apply, and bounds by parameter name.
 Json FamilyToJson(const optimize::ProfileFamily& f);
 // type and the settings of that objective.
 Json ObjectiveToJson(const optimize::DesignProblem& p);
-// Every field, with `threads` as used.
-Json SearchToJson(const optimize::SearchOptions& s, int threads);
-// A profile's score under problem `p` (stick times; ln det and standard
-// errors for d_optimal; the budget's constraint values).
-Json ScoreToJson(const optimize::DesignProblem& p, const optimize::Score& s);
 
 // Adds a design's outcome to `out` (an object): when r.ok, profile,
 // best_parameters, objective (with value, baseline and, for stick time,

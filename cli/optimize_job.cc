@@ -60,9 +60,10 @@ class OptimizeJob : public JobBase {
   Json Resolved(const RunContext& ctx) const override {
     Json j = ResolvedHead(problem_.scenario, /*resolve_defaults=*/false, problem_.simulator);
     j["family"] = FamilyToJson(problem_.family);
-    j["budget"] = BudgetToJson(problem_.budget);
+    j["budget"] = FieldsToJson(BudgetTable(), problem_.budget);
     j["objective"] = ObjectiveToJson(problem_);
-    j["search"] = SearchToJson(search_, Threads(ctx));
+    j["search"] = FieldsToJson(SearchTable(), search_);
+    j["search"]["threads"] = Threads(ctx);
     j["output"] = FieldsToJson(OptimizeOutputTable(), output_);
     return WithLimits(std::move(j));
   }

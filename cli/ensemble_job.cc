@@ -94,21 +94,19 @@ class EnsembleJob : public JobBase {
   }
   // The samples as journaled items: payload = the samples.jsonl record.
   JournaledItems Items(const RunContext& ctx) const {
-    JournaledItems items{kind(), limits_, {}};
-    items.work = [this, &ctx](RunBudget* budget) {
-      WorkItems work;
-      work.noun = "samples";
-      work.items = problem_.design.samples;
-      work.threads = Threads(ctx);
-      work.label = context_.job_file.string();
-      auto problem = std::make_shared<uq::EnsembleProblem>(problem_);
-      problem->solver.budget = budget;
-      work.compute = [problem](long index, HybridSimulator& simulator) {
-        return SampleRecordToJson(uq::RunSample(*problem, index, simulator));
-      };
-      return work;
-    };
-    return items;
+    return {kind(), limits_, [this, &ctx](RunBudget* budget) {
+              WorkItems work;
+              work.noun = "samples";
+              work.items = problem_.design.samples;
+              work.threads = Threads(ctx);
+              work.label = context_.job_file.string();
+              auto problem = std::make_shared<uq::EnsembleProblem>(problem_);
+              problem->solver.budget = budget;
+              work.compute = [problem](long index, HybridSimulator& simulator) {
+                return SampleRecordToJson(uq::RunSample(*problem, index, simulator));
+              };
+              return work;
+            }};
   }
   Json Result(const EnsembleSummary& s, long resumed, double wall, const RunContext& ctx) const;
 

@@ -97,7 +97,6 @@ JobLimits ReadLimits(JsonObject& top) {
   return limits;
 }
 
-
 BudgetWatch::BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
                          std::atomic<bool>* also_stop)
     : limits_(limits),

@@ -184,12 +184,8 @@ Json RobustnessToJson(const optimize::Robustness& r, const SearchOptions& search
 // A profile's score under problem `p` (stick times; ln det and standard
 // errors for d_optimal; the budget's constraint values).
 Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  Json j = Json::object();
-  j["ok"] = s.ok;
-  j["objective"] = NumberOrNull(s.objective);
-  j["stick_time"] = s.stick_time;
-  j["stick_time_total"] = s.stick_time_total;
-  j["stick_episodes"] = s.stick_episodes;
+  Json j{{"ok", s.ok}, {"objective", NumberOrNull(s.objective)}, {"stick_time", s.stick_time},
+         {"stick_time_total", s.stick_time_total}, {"stick_episodes", s.stick_episodes}};
   if (p.objective == ObjectiveKind::kDOptimal) {
     j["log_det_fisher"] = NumberOrNull(s.log_det);
     Json se = Json::object(), abs = Json::object();
@@ -202,13 +198,9 @@ Json ScoreToJson(const DesignProblem& p, const Score& s) {
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
   }
-  Json c = Json::object();
-  c["peak"] = s.constraints.peak;
-  c["rms"] = s.constraints.rms;
-  c["power"] = NumberOrNull(s.constraints.power);
-  c["feasible"] = s.constraints.feasible;
-  c["violation"] = NumberOrNull(s.constraints.violation);
-  j["constraints"] = std::move(c);
+  const optimize::ConstraintValues& c = s.constraints;
+  j["constraints"] = Json{{"peak", c.peak}, {"rms", c.rms}, {"power", NumberOrNull(c.power)},
+                          {"feasible", c.feasible}, {"violation", NumberOrNull(c.violation)}};
   return j;
 }
 

@@ -18,7 +18,6 @@ namespace stickslip::cli {
 
 namespace {
 
-
 // RangeValues gives start + i step, so 57 * 0.01 arrives as
 // 0.5700000000000001. Each value is replaced by the shortest decimal within
 // 1e-10 step of it ("mu": 0.57), which changes the simulated parameter by far

@@ -96,22 +96,20 @@ class SweepJob : public JobBase {
 };
 
 JournaledItems SweepJob::Items(const RunContext& ctx) const {
-  JournaledItems items{kind(), limits_, {}};
-  items.work = [this, &ctx](RunBudget* budget) {
-    WorkItems work;
-    work.noun = "points";
-    work.items = SweepSize(sweep_axes_);
-    work.threads = Threads(ctx);
-    work.label = context_.job_file.string();
-    SimulatorOptions options = options_;
-    options.budget = budget;
-    work.compute = [this, options](long index, HybridSimulator& simulator) {
-      return SweepPointToJson(
-          RunSweepPoint(scenario_, options, sweep_axes_, spec_.options, index, simulator));
-    };
-    return work;
-  };
-  return items;
+  return {kind(), limits_, [this, &ctx](RunBudget* budget) {
+            WorkItems work;
+            work.noun = "points";
+            work.items = SweepSize(sweep_axes_);
+            work.threads = Threads(ctx);
+            work.label = context_.job_file.string();
+            SimulatorOptions options = options_;
+            options.budget = budget;
+            work.compute = [this, options](long index, HybridSimulator& simulator) {
+              return SweepPointToJson(
+                  RunSweepPoint(scenario_, options, sweep_axes_, spec_.options, index, simulator));
+            };
+            return work;
+          }};
 }
 
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {

@@ -4,7 +4,8 @@
 // A job file is a JSON object whose "job" key names its kind. Kinds live in
 // a JobRegistry (name -> parser); each kind is one source file that knows its
 // own keys and outputs (simulate_job.cc, sweep_job.cc, ...). Adding a kind
-// means a new file and one line in BuiltinJobs(); nothing else changes.
+// means a new file, its declaration in job_kinds.h and one line in
+// BuiltinJobs(); nothing else changes.
 //
 // Error channels (errors.h): anything wrong with the job file, its data files
 // or the command line throws InputError before anything is written (exit 2);

@@ -34,7 +34,8 @@
 // {"a": x.a, "b": x.b}, each value as Json(x.m) writes it (an integer stays
 // an integer, a non-finite number is dumped as null).
 #define STICKSLIP_MEMBER_(m) {#m, x.m},
-#define STICKSLIP_MEMBERS(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
+#define STICKSLIP_MEMBERS(...) \
+  NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_MEMBER_, __VA_ARGS__))
 
 namespace stickslip::cli {
 

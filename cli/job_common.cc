@@ -1,5 +1,6 @@
 #include "job_common.h"
 
+#include <iomanip>
 #include <sstream>
 
 #include "csv.h"
@@ -7,6 +8,8 @@
 #include "json_libsim.h"
 
 namespace stickslip::cli {
+
+namespace {
 
 std::string UnitOf(const std::string& name) {
   if (const ParameterInfo* info = FindParameterInfo(name)) return info->unit;
@@ -18,6 +21,8 @@ std::string UnitOf(const std::string& name) {
   if (!name.empty() && (name[0] == 'a' || name[0] == 'b')) return "V";  // a1, b2
   return "";
 }
+
+}  // namespace
 
 std::string AxisLabel(const std::string& name) {
   const std::string unit = UnitOf(name);
@@ -92,8 +97,6 @@ JobLimits ReadLimits(JsonObject& top) {
   return limits;
 }
 
-Json LimitsToJson(const JobLimits& limits) { return FieldsToJson(LimitsTable(), limits); }
-
 BudgetWatch::BudgetWatch(const JobLimits& limits, const std::atomic<bool>* interrupt,
                          std::atomic<bool>* also_stop)
     : limits_(limits),
@@ -143,6 +146,32 @@ std::string BudgetWatch::Reason() const {
     return "limits.wall_seconds = " + FormatNumber(limits_.wall_seconds) + " s reached";
   }
   return "limits.max_steps = " + std::to_string(limits_.max_steps) + " reached";
+}
+
+void BudgetWatch::ThrowIfExhausted(const std::string& where) const {
+  if (exhausted()) throw RuntimeError("stopped: " + Reason() + " " + where + "; nothing written");
+}
+
+Journal::Identity JobBase::JournalIdentity(const std::string& section, const std::string& format,
+                                           Json header, long items,
+                                           const std::string& noun) const {
+  Json j = Resolved(RunContext{});
+  for (const char* key : {"description", "output", "limits"}) j.erase(key);
+  j[section].erase("threads");
+  j["format"] = format;
+  Journal::Identity id;
+  id.format = format;
+  id.fingerprint = Fingerprint(j.dump());
+  id.header = std::move(header);
+  id.items = items;
+  id.noun = noun;
+  return id;
+}
+
+std::string FixedSeconds(double seconds, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << seconds << " s";
+  return os.str();
 }
 
 std::string DumpJson(const Json& j) {

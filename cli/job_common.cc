@@ -12,13 +12,10 @@ namespace stickslip::cli {
 namespace {
 
 std::string UnitOf(const std::string& name) {
-  if (const ParameterInfo* info = FindParameterInfo(name)) return info->unit;
-  if (name == "v0" || name == "v1") return "V";
-  if (name == "omega_v" || name == "omega0") return "rad/s";
-  if (name == "alpha0") return "rad";
-  if (name == "c0") return "A";
-  if (name == "t_a") return "s";
-  if (!name.empty() && (name[0] == 'a' || name[0] == 'b')) return "V";  // a1, b2
+  for (const ParameterRow& row : ParameterRows()) {
+    if (row.name == name) return row.unit;
+  }
+  if (!name.empty() && (name[0] == 'a' || name[0] == 'b')) return "V";  // a1, b2 of a Fourier voltage
   return "";
 }
 

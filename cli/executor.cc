@@ -37,7 +37,9 @@ using std::chrono::microseconds;
 // and length-prefixed byte strings. s is the stage's number (every rank
 // counts its stages from 1):
 //   worker -> 0  kTagRequest {s, slots, 4 times [ns], steps, want_more,
-//                             n, n x (index, ok, text)}
+//                             n, n x (index, ok, text)}: finished items, a
+//                             request for more, or (n = 0, no want_more)
+//                             the steps so far of items still running
 //   0 -> worker  kTagWork    {s, n, n x index}; n = 0: the stage is over
 //   0 -> worker  kTagStop    {s}: the job's budget (limits) is spent
 //   0 -> worker  kTagFinish  {exit code}: the job is over
@@ -539,17 +541,24 @@ bool Serve(Processes& processes, const WorkItems& work) {
   LocalWork local(work, /*encode=*/true, &times);
   bool asked = false;  // a request with want_more is unanswered
   Backoff backoff;
+  long reported_steps = 0;
+  Clock::time_point reported = Clock::now();
   for (;;) {
     Request r;
     r.done = local.Take();
     r.want_more = !asked && local.Low();
-    if (!r.done.empty() || r.want_more) {
+    r.steps = work.budget != nullptr ? work.budget->steps.load() : 0;
+    // Steps also go to rank 0 while items run, at most every kQuietPoll,
+    // so that a long simulation counts toward limits.max_steps before it ends.
+    const bool steps_due = r.steps != reported_steps && Clock::now() - reported >= kQuietPoll;
+    if (!r.done.empty() || r.want_more || steps_due) {
       r.stage = processes.stage;
       r.slots = local.slots();
       r.times = times.Totals(cpu0);
-      r.steps = work.budget != nullptr ? work.budget->steps.load() : 0;
       processes.Send(0, kTagRequest, EncodeRequest(r));
       asked = asked || r.want_more;
+      reported_steps = r.steps;
+      reported = Clock::now();
     }
     Message m;
     if (!processes.Receive(0, Processes::kAny, &m)) {

@@ -79,7 +79,8 @@ struct WorkItems {
   // On rank 0, once its `stop` is set no further item is handed out, every
   // worker is told, and the workers' steps are added to its `steps` (which
   // then sets `stop` at max_steps > 0). On a worker, rank 0's word sets its
-  // `stop`, and its `steps` go to rank 0 with every report.
+  // `stop`, and its `steps` go to rank 0 with every report and, while its
+  // items run, at most every 50 ms.
   RunBudget* budget{nullptr};
 
   // Rank 0 only (ignored elsewhere):

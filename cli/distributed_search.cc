@@ -162,13 +162,12 @@ SearchStage StageOf(const RunContext& ctx, const std::string& label, int threads
   return {ctx.processes, label, threads, ctx.quiet ? nullptr : ctx.err};
 }
 
-// One RunWorkItems stage of n items whose payloads rank 0 turns back into
-// T (by `decode`) at (*out)[index]. True on rank 0 when all came back;
+// One RunWorkItems stage of n items whose payloads rank 0 decodes into
+// (*out)[index]. True on rank 0 when all came back;
 // false on a worker, or if rank 0 could not keep one.
 template <typename T>
 bool RunStage(const SearchStage& stage, const char* noun, long n, bool in_parallel,
-              std::function<Json(long, HybridSimulator&)> compute, T (*decode)(const Json&),
-              std::vector<T>* out) {
+              std::function<Json(long, HybridSimulator&)> compute, std::vector<T>* out) {
   WorkItems work;
   work.noun = noun;
   work.items = n;
@@ -179,7 +178,7 @@ bool RunStage(const SearchStage& stage, const char* noun, long n, bool in_parall
   work.compute = std::move(compute);
   for (long i = 0; i < n; ++i) work.todo.push_back(i);
   work.on_result = [&](long index, const Json& payload) {
-    (*out)[static_cast<size_t>(index)] = decode(payload);
+    (*out)[static_cast<size_t>(index)] = Decode<T>(payload);
     return true;
   };
   const bool done = RunWorkItems(*stage.processes, work);
@@ -197,9 +196,9 @@ identify::StartRunner DistributedStarts(const RunContext& ctx, const std::string
     return RunStage<identify::StartOutcome>(
         stage, "starts", n, /*in_parallel=*/false,
         [&fit_one](long index, HybridSimulator&) {
-          return StartOutcomeToJson(fit_one(static_cast<int>(index)));
+          return Encode(fit_one(static_cast<int>(index)));
         },
-        StartOutcomeFromJson, outcomes);
+        outcomes);
   };
 }
 
@@ -210,9 +209,9 @@ optimize::PointRunner DistributedPoints(const RunContext& ctx, const std::string
     return RunStage<optimize::PointEvaluation>(
         stage, "global points", n, /*in_parallel=*/true,
         [&evaluate](long index, HybridSimulator& simulator) {
-          return PointEvaluationToJson(evaluate(index, simulator));
+          return Encode(evaluate(index, simulator));
         },
-        PointEvaluationFromJson, out);
+        out);
   };
 }
 

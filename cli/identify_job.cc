@@ -165,10 +165,7 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
     return std::string("measured - fitted");
   };
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot identify.gp\n"
-     << "set terminal pngcairo size 1800," << 450 * channels.size()
-     << " noenhanced font \"Sans,11\"\n"
-     << "set output \"identify.png\"\n"
+  gp << GnuplotHeader("identify", 1800, 450 * static_cast<int>(channels.size()), 11)
      << "set datafile separator \",\"\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.08\nset rmargin at screen 0.98\n"
@@ -191,8 +188,7 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
        << "\" title " << GnuplotQuote("measured - fitted; " + verdict(name)) << "\n";
   }
   gp << "unset multiplot\n";
-  WriteTextFile(staging / "identify.gp", gp.str());
-  RunGnuplot(staging, "identify.gp", *ctx.err);
+  WriteAndRunGnuplot(staging, "identify", gp.str(), *ctx.err);
 }
 
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {

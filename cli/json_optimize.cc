@@ -168,24 +168,17 @@ void ReadObjective(JsonObject& top, DesignProblem* out) {
   }
 }
 
-Json RobustnessToJson(const optimize::Robustness& r, const SearchOptions& search) {
-  return Json{{"passed", r.passed},
-              {"rtol", r.rtol},
-              {"tight_rtol", r.tight_rtol},
-              {"objective", NumberOrNull(r.objective)},
-              {"objective_tight", NumberOrNull(r.objective_tight)},
-              {"relative_change", NumberOrNull(r.relative_change)},
-              {"tolerance", search.robust_tolerance},
-              {"fd_step_change", NumberOrNull(r.step_change)},
-              {"fd_step_tolerance", search.robust_step_tolerance},
-              {"candidates_tried", r.candidates_tried}};
+Json RobustnessToJson(const optimize::Robustness& x, const SearchOptions& search) {
+  return Json{STICKSLIP_MEMBERS(passed, rtol, tight_rtol, objective, objective_tight, relative_change)
+              {"tolerance", search.robust_tolerance}, {"fd_step_change", x.step_change},
+              {"fd_step_tolerance", search.robust_step_tolerance}, STICKSLIP_MEMBERS(candidates_tried)};
 }
 
 // A profile's score under problem `p` (stick times; ln det and standard
 // errors for d_optimal; the budget's constraint values).
 Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  Json j{{"ok", s.ok}, {"objective", NumberOrNull(s.objective)}, {"stick_time", s.stick_time},
-         {"stick_time_total", s.stick_time_total}, {"stick_episodes", s.stick_episodes}};
+  const Score& x = s;
+  Json j{STICKSLIP_MEMBERS(ok, objective, stick_time, stick_time_total, stick_episodes)};
   if (p.objective == ObjectiveKind::kDOptimal) {
     j["log_det_fisher"] = NumberOrNull(s.log_det);
     Json se = Json::object(), abs = Json::object();
@@ -198,9 +191,9 @@ Json ScoreToJson(const DesignProblem& p, const Score& s) {
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
   }
-  const optimize::ConstraintValues& c = s.constraints;
-  j["constraints"] = Json{{"peak", c.peak}, {"rms", c.rms}, {"power", NumberOrNull(c.power)},
-                          {"feasible", c.feasible}, {"violation", NumberOrNull(c.violation)}};
+  j["constraints"] = [](const optimize::ConstraintValues& x) {
+    return Json{STICKSLIP_MEMBERS(peak, rms, power, feasible, violation)};
+  }(s.constraints);
   return j;
 }
 
@@ -318,25 +311,18 @@ void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search
     j["baseline"]["profile"] = VoltageToJson(problem.scenario.voltage);
     j["robustness"] = RobustnessToJson(r.robustness, search);
   }
-  j["evaluations"] = r.evaluations;
-  j["simulations"] = r.simulations;
-  j["wall_seconds"] = r.wall_seconds;
-  j["threads"] = r.threads;
-  Json local = Json::array();
-  for (const optimize::LocalRun& l : r.local_runs) {
-    local.push_back(Json{{"start", l.start},
-                         {"start_objective", NumberOrNull(l.start_objective)},
-                         {"end_objective", NumberOrNull(l.end_objective)},
-                         {"iterations", l.iterations},
-                         {"termination", l.termination}});
+  {
+    const DesignResult& x = r;
+    j.update(Json{STICKSLIP_MEMBERS(evaluations, simulations, wall_seconds, threads)});
   }
-  j["local_runs"] = std::move(local);
-  Json history = Json::array();
-  for (const optimize::HistoryEntry& h : r.history) {
-    history.push_back(Json{{"evaluation", h.evaluation}, {"stage", h.stage},
-                           {"objective", NumberOrNull(h.objective)}, {"best", NumberOrNull(h.best)}});
+  Json& local = j["local_runs"] = Json::array();
+  for (const optimize::LocalRun& x : r.local_runs) {
+    local.push_back(Json{STICKSLIP_MEMBERS(start, start_objective, end_objective, iterations, termination)});
   }
-  j["history"] = std::move(history);
+  Json& history = j["history"] = Json::array();
+  for (const optimize::HistoryEntry& x : r.history) {
+    history.push_back(Json{STICKSLIP_MEMBERS(evaluation, stage, objective, best)});
+  }
 }
 
 }  // namespace stickslip::cli

@@ -333,45 +333,23 @@ Json SweepToJson(const SweepSpec& spec, int threads) {
   return s;
 }
 
-Json SweepPointResultJson(const SweepPoint& p, const std::vector<SweepAxis>& axes) {
-  Json j = Json::object();
-  j["index"] = p.index;
-  for (size_t k = 0; k < axes.size(); ++k) j[axes[k].name] = p.values[k];
-  j["stick_time"] = p.stick_time;
-  j["ok"] = p.ok;
-  j["stick_episodes"] = p.stick_episodes;
-  j["reversals"] = p.reversals;
-  j["steps"] = p.steps;
-  if (p.convergence_checked) {
-    j["stick_time_tight"] = p.stick_time_tight;
-    j["converged"] = p.converged;
-  }
-  if (p.lyapunov_estimated) {
-    j["lyapunov_exponent"] = p.lyapunov_exponent;
-    j["lyapunov_std_error"] = p.lyapunov_std_error;
-  }
-  if (!p.ok) j["message"] = p.message;
+Json SweepPointResultJson(const SweepPoint& x, const std::vector<SweepAxis>& axes) {
+  Json j{STICKSLIP_MEMBERS(index)};
+  for (size_t k = 0; k < axes.size(); ++k) j[axes[k].name] = x.values[k];
+  j.update(Json{STICKSLIP_MEMBERS(stick_time, ok, stick_episodes, reversals, steps)});
+  if (x.convergence_checked) j.update(Json{STICKSLIP_MEMBERS(stick_time_tight, converged)});
+  if (x.lyapunov_estimated) j.update(Json{STICKSLIP_MEMBERS(lyapunov_exponent, lyapunov_std_error)});
+  if (!x.ok) j["message"] = x.message;
   return j;
 }
 
-Json SweepPointToJson(const SweepPoint& p) {
+Json SweepPointToJson(const SweepPoint& x) {
   Json strobe = Json::array();
-  for (const StrobeSample& x : p.strobe) strobe.push_back(Json::array({x.t, x.omega, x.alpha_mod, x.c}));
-  return Json{{"values", p.values},
-              {"ok", p.ok},
-              {"message", p.message},
-              {"stick_time", p.stick_time},
-              {"stick_episodes", p.stick_episodes},
-              {"reversals", p.reversals},
-              {"steps", p.steps},
-              {"convergence_checked", p.convergence_checked},
-              {"stick_time_tight", p.stick_time_tight},
-              {"converged", p.converged},
+  for (const StrobeSample& s : x.strobe) strobe.push_back(Json::array({s.t, s.omega, s.alpha_mod, s.c}));
+  return Json{STICKSLIP_MEMBERS(values, ok, message, stick_time, stick_episodes, reversals, steps,
+                                convergence_checked, stick_time_tight, converged)
               {"strobe", std::move(strobe)},
-              {"lyapunov_estimated", p.lyapunov_estimated},
-              {"lyapunov_exponent", p.lyapunov_exponent},
-              {"lyapunov_std_error", p.lyapunov_std_error},
-              {"wall_seconds", p.wall_seconds}};
+              STICKSLIP_MEMBERS(lyapunov_estimated, lyapunov_exponent, lyapunov_std_error, wall_seconds)};
 }
 
 bool SweepPointFromJson(long index, const Json& j, SweepPoint* p) {

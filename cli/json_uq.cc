@@ -257,15 +257,9 @@ Json SampleRecordToJson(const uq::SampleRecord& r) {
   for (const uq::EpisodeRecord& e : r.episode_list) {
     episodes.push_back(Json::array({e.start, e.end, e.position}));
   }
-  return Json{{"replicate", r.replicate},
-              {"inputs", r.inputs},
-              {"ok", r.ok},
-              {"message", r.message},
-              {"stick_time", NumberOrNull(r.stick_time)},
-              {"episodes", r.episodes},
-              {"reversals", r.reversals},
-              {"steps", r.steps},
-              {"stick_episodes", std::move(episodes)}};
+  const uq::SampleRecord& x = r;
+  return Json{STICKSLIP_MEMBERS(replicate, inputs, ok, message) {"stick_time", NumberOrNull(x.stick_time)},
+              STICKSLIP_MEMBERS(episodes, reversals, steps) {"stick_episodes", std::move(episodes)}};
 }
 
 bool SampleRecordFromJson(long index, const Json& j, uq::SampleRecord* r) {

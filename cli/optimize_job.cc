@@ -173,13 +173,10 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
      << "plot \"best_trajectory.csv\" skip 1 using 1:2 axes x1y1 with lines lw 1.5 lc rgb \"#762a83\" title \"v\", \\\n"
      << "     \"best_trajectory.csv\" skip 1 using 1:3 axes x1y2 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\"\n"
      << "unset multiplot\n";
-  WriteTextFile(staging / "profile.gp", gp.str());
-  RunGnuplot(staging, "profile.gp", *ctx.err);
+  WriteAndRunGnuplot(staging, "profile", gp.str(), *ctx.err);
 
   std::ostringstream cg;
-  cg << "# gnuplot script written by stickslip; redraw with: gnuplot convergence.gp\n"
-     << "set terminal pngcairo size 1200,700 noenhanced font \"Sans,11\"\n"
-     << "set output \"convergence.png\"\n"
+  cg << GnuplotHeader("convergence", 1200, 700, 11)
      << "set datafile separator \",\"\n"
      << "set datafile missing \"nan\"\n"
      << "set grid lc rgb \"#dddddd\"\n"
@@ -194,8 +191,7 @@ void OptimizeJob::WritePlots(const fs::path& staging, const DesignResult& r,
      << " ? $3 : 1/0) with points pt 7 ps 0.5 lc rgb \"#999999\" title \"evaluation\", \\\n"
      << "     \"history.csv\" skip 1 using 1:4 with lines lw 2 lc rgb \"#2166ac\" title \"best feasible\", \\\n"
      << "     " << FormatNumber(r.baseline.objective) << " with lines dt 2 lc rgb \"#b2182b\" title \"baseline\"\n";
-  WriteTextFile(staging / "convergence.gp", cg.str());
-  RunGnuplot(staging, "convergence.gp", *ctx.err);
+  WriteAndRunGnuplot(staging, "convergence", cg.str(), *ctx.err);
 }
 
 std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {

@@ -295,8 +295,7 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
         "\"#762a83\" title \"v\"\n";
   if (field) WriteFieldPanel(gp, scenario_.model);
   gp << "unset multiplot\n";
-  WriteTextFile(staging / "simulate.gp", gp.str());
-  RunGnuplot(staging, "simulate.gp", *ctx.err);
+  WriteAndRunGnuplot(staging, "simulate", gp.str(), *ctx.err);
 }
 
 std::unique_ptr<Job> ParseSimulate(JsonObject& top, const ParseContext& ctx) {

@@ -230,14 +230,13 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
                          const RunContext& ctx) const {
   const bool checked = spec_.options.check_convergence;
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot sweep.gp\n"
-     << "set terminal pngcairo size 1400,900 noenhanced font \"Sans,12\"\n"
-     << "set output \"sweep.png\"\n"
-     << "set grid lc rgb \"#dddddd\"\n";
+  gp << GnuplotHeader("sweep", 1400, 900, 12) << "set grid lc rgb \"#dddddd\"\n";
   std::ostringstream title;
   title << "Total stick time over t_a = " << FormatNumber(scenario_.t_a) << " s ("
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
         << " rtol " << FormatNumber(options_.rtol) << ")";
+  gp << "set title " << GnuplotQuote(title.str()) << "\n"
+     << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n";
   const auto [failed, unconverged] = Tally(points);
   std::string data;  // columns: x [y] stick_time ok converged [dx dy]
   if (sweep_axes_.size() == 1) {
@@ -252,10 +251,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
               (p->ok ? "1" : "0") + " " +
               (p->convergence_checked && !p->converged ? "0" : "1") + "\n";
     }
-    WriteTextFile(staging / "sweep_plot.dat", data);
-    gp << "set title " << GnuplotQuote(title.str()) << "\n"
-       << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
-       << "set ylabel \"total stick time [s]\"\n"
+    gp << "set ylabel \"total stick time [s]\"\n"
        << "set yrange [0:*]\nset autoscale xfix\n"
        << "set offsets graph 0.01, graph 0.01, graph 0.05, 0\n"
        << "set key top left box opaque\n"
@@ -276,7 +272,6 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
          << GnuplotQuote("simulation failed (" + std::to_string(failed) +
                          " points, drawn at 0)");
     }
-    gp << "\n";
   } else {
     const std::map<double, double> hx = HalfWidths(sweep_axes_[0].values);
     const std::map<double, double> hy = HalfWidths(sweep_axes_[1].values);
@@ -287,10 +282,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
               (p.convergence_checked && !p.converged ? "0" : "1") + " " +
               FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) + "\n";
     }
-    WriteTextFile(staging / "sweep_plot.dat", data);
-    gp << "set title " << GnuplotQuote(title.str()) << "\n"
-       << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
-       << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
+    gp << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
        << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", "
           "3 \"#5ec962\", 4 \"#fde725\")\n"
@@ -308,10 +300,10 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
             "pt 2 ps 1.2 lw 1.5 lc rgb \"black\" title "
          << GnuplotQuote("simulation failed (" + std::to_string(failed) + " points)");
     }
-    gp << "\n";
   }
-  WriteTextFile(staging / "sweep.gp", gp.str());
-  RunGnuplot(staging, "sweep.gp", *ctx.err);
+  gp << "\n";
+  WriteTextFile(staging / "sweep_plot.dat", data);
+  WriteAndRunGnuplot(staging, "sweep", gp.str(), *ctx.err);
 }
 
 std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {

@@ -77,11 +77,10 @@ void WriteBifurcationOutputs(const fs::path& staging, const std::vector<SweepPoi
                                        "] s; " + title + ")")
        << "\nset ylabel \"lambda [1/s]\"\n"
        << "set style fill solid 0.35 noborder\n"
-       << "plot \"lyapunov.dat\" using 1:($2 > 0 ? $2 : 0) with filledcurves y=0 "
-          "lc rgb \"#d6604d\", \\\n"
-       << "     \"lyapunov.dat\" using 1:2:(2*$3) with yerrorbars pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", "
-          "\\\n     \"lyapunov.dat\" using 1:2 with lines lw 1 lc rgb \"#2166ac\", "
-          "\\\n     0 with lines lc rgb \"black\"\n";
+       << "plot \"lyapunov.dat\" using 1:($2 > 0 ? $2 : 0) with filledcurves y=0 lc rgb \"#d6604d\", \\\n"
+       << "     \"lyapunov.dat\" using 1:2:(2*$3) with yerrorbars pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", \\\n"
+       << "     \"lyapunov.dat\" using 1:2 with lines lw 1 lc rgb \"#2166ac\", \\\n"
+       << "     0 with lines lc rgb \"black\"\n";
   }
   gp << "unset multiplot\n";
   WriteAndRunGnuplot(staging, "bifurcation", gp.str(), warn);

@@ -174,9 +174,7 @@ std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {
   std::optional<JsonObject> e = top.ReadObject("ensemble");
   if (!e) {
     top.CheckNoUnknownKeys();  // "ensemle" is a typo, not a missing key
-    throw InputError("missing key \"ensemble\" (e.g. \"ensemble\": {\"samples\": 1000, "
-                     "\"parameters\": {\"mu\": {\"distribution\": \"uniform\", \"lower\": 0.5, "
-                     "\"upper\": 1.5}}})");
+    throw InputError("missing key \"ensemble\" (e.g. \"ensemble\": {\"samples\": 1000, \"parameters\": {\"mu\": {\"distribution\": \"uniform\", \"lower\": 0.5, \"upper\": 1.5}}})");
   }
   job->problem_ = ReadEnsemble(*e, scenario, options, &job->threads_);
   top.CheckNoUnknownKeys();

@@ -330,10 +330,8 @@ void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const Out
        << "set xlabel \"samples N\"\nset ylabel \"mean stick time [s]\"\nset logscale x\n"
        << "set autoscale xfix\n"
        << "set key top right box opaque\n"
-       << "plot \"convergence.csv\" using 1:3:4 skip 1 with filledcurves fc rgb \"#c6dbef\" "
-          "title \"95% confidence band\", \\\n"
-       << "     \"convergence.csv\" using 1:2 skip 1 with lines lw 2 lc rgb \"#2166ac\" "
-          "title \"running mean\"\n";
+       << "plot \"convergence.csv\" using 1:3:4 skip 1 with filledcurves fc rgb \"#c6dbef\" title \"95% confidence band\", \\\n"
+       << "     \"convergence.csv\" using 1:2 skip 1 with lines lw 2 lc rgb \"#2166ac\" title \"running mean\"\n";
   WriteAndRunGnuplot(staging, "convergence", conv.str(), warn);
 
   if (!have_episodes) return;

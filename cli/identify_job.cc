@@ -259,8 +259,7 @@ void CheckMultipleShooting(const std::vector<ExperimentSpec>& experiments, bool 
     const identify::Experiment& x = experiments[k].experiment;
     if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
       throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
-                           "voltage_input = \"smooth\": multiple shooting does not fit a "
-                           "smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
+                           "voltage_input = \"smooth\": multiple shooting does not fit a smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
                        experiments[k].resolved_path.string());
     }
   }

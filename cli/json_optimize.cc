@@ -104,8 +104,7 @@ TypedTables<ProfileFamily> FamilyTables(double v_max) {
                   {"maxItems", 2}, {"description", "[lower, upper]"}};
   Field<F> bounds = Custom<F>(
       "bounds", Json{{"type", "object"}, {"additionalProperties", pair}},
-      "[lower, upper] of each parameter, or of a group (\"a\", \"b\", \"knot\"); absent: "
-      "defaults from the budget",
+      "[lower, upper] of each parameter, or of a group (\"a\", \"b\", \"knot\"); absent: defaults from the budget",
       read, [](const F& f, Json* j) {
         Json& bounds = (*j)["bounds"] = Json::object();
         const std::vector<std::string> names = f.Names();
@@ -126,8 +125,7 @@ TypedTables<ProfileFamily> FamilyTables(double v_max) {
 ProfileFamily ReadFamily(JsonObject& top, double v_max) {
   std::optional<JsonObject> f = top.ReadObject("family");
   if (!f) {
-    throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | "
-                     "\"piecewise_linear\", ...}");
+    throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | \"piecewise_linear\", ...}");
   }
   ProfileFamily family;
   ReadTyped(*f, FamilyTables(v_max), true, kFamilyKinds, &family.kind, "family", &family);
@@ -210,9 +208,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   }
   if (!problem.budget.HasAny()) {
     throw InputError(
-        "no supply budget: give \"budget\" with at least one of \"v_peak\" [V], \"v_rms\" [V], "
-        "\"p_mean\" [W]; without a limit on what the supply can give the answer is trivially "
-        "full voltage all the time");
+        "no supply budget: give \"budget\" with at least one of \"v_peak\" [V], \"v_rms\" [V], \"p_mean\" [W]; without a limit on what the supply can give the answer is trivially full voltage all the time");
   }
   const double v_max = std::isfinite(problem.budget.v_peak)  ? problem.budget.v_peak
                        : std::isfinite(problem.budget.v_rms) ? 2.0 * problem.budget.v_rms
@@ -234,8 +230,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
 FieldTable<SearchOptions> SearchTable() {
   using S = SearchOptions;
   return {Integer("seed", &S::seed, 0, 9007199254740992L, "Halton shift seed"),
-          Integer("global_samples", &S::global_samples, 1, 100000, "global stage points (under `mpirun`: spread over the processes, one point per "
-                  "work item)"),
+          Integer("global_samples", &S::global_samples, 1, 100000, "global stage points (under `mpirun`: spread over the processes, one point per work item)"),
           Integer("local_starts", &S::local_starts, 0, 1000,
                   "Ceres L-BFGS starts from the best global points; 0 = global stage only"),
           Integer("max_iterations", &S::max_iterations, 1, 100000,

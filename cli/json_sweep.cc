@@ -111,8 +111,7 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     for (const char* key : {"start", "stop", "step"}) {
       if (!o.Has(key)) {
         o.CheckNoUnknownKeys();
-        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range "
-                         "needs start, stop and step; or give \"values\")");
+        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range needs start, stop and step; or give \"values\")");
       }
     }
     const double start = k.start, stop = k.stop, step = k.step;
@@ -212,23 +211,20 @@ FieldTable<SweepOptions> SweepTable(const Scenario& base) {
   using S = SensitivityOptions;
   return {Integer("threads", &O::threads, 0, 4096, "worker threads, 0 = all cores (`--threads` overrides)"),
           Bool("check_convergence", &O::check_convergence,
-               "also run every point at rtol / tight_factor and mark it not converged if the stick "
-               "times differ by more than `convergence_threshold`"),
+               "also run every point at rtol / tight_factor and mark it not converged if the stick times differ by more than `convergence_threshold`"),
           Lift(&O::sensitivity, Number("convergence_threshold", &S::converged_threshold, "s", Gt(0),
                                        "checked even without `check_convergence`")),
           Lift(&O::sensitivity, Number("tight_factor", &S::tight_factor, "", Gt(1),
                                        "the convergence check's rtol divisor")),
           Custom<O>("poincare",
                     Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, SchemaOf(PoincareTable())})}},
-                    "stroboscopic samples of every point: ω, α mod 2π and c at t = t_skip + k·T, to "
-                    "`poincare.csv`; `true` takes the defaults",
+                    "stroboscopic samples of every point: ω, α mod 2π and c at t = t_skip + k·T, to `poincare.csv`; `true` takes the defaults",
                     [base](JsonObject& s, O* o) { ReadPoincare(s, base, &o->poincare); },
                     [](const O& o, Json* j) {
                       if (o.poincare.enabled) (*j)["poincare"] = FieldsToJson(PoincareTable(), o.poincare);
                     }),
           Custom<O>("lyapunov", LyapunovSchema(),
-                    "also estimate the largest Lyapunov exponent λ [1/s] of every point and its "
-                    "standard error (`true`: the defaults)",
+                    "also estimate the largest Lyapunov exponent λ [1/s] of every point and its standard error (`true`: the defaults)",
                     [](JsonObject& s, O* o) {
                       ReadLyapunovOptions(s, "lyapunov", &o->lyapunov, &o->sensitivity.lyapunov);
                     },

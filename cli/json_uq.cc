@@ -174,8 +174,7 @@ FieldTable<EnsembleKeys> EnsembleTable() {
                       return params;
                     }),
           Nested<K>("friction_field", SchemaOf(RandomFieldTable()),
-                    "a random friction field: segments between random breakpoints, each with random "
-                    "coefficients",
+                    "a random friction field: segments between random breakpoints, each with random coefficients",
                     [](JsonObject& o, K* k) {
                       k->friction_field.active = true;
                       ReadFields(o, RandomFieldTable(), &k->friction_field);

@@ -1,10 +1,8 @@
 #include "job_kinds.h"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
-#include "csv.h"
 #include "errors.h"
 #include "job_common.h"
 #include "json_libsim.h"
@@ -179,8 +177,7 @@ SimulateOutcome SimulateJob::Compute(const RunContext& ctx,
     outcome.warnings.push_back("the energy ledger misses " + residual +
                                " of the input energy (relative residual > " +
                                FormatNumber(kMeaninglessResidual) +
-                               "): the numbers are not to be trusted (parameters out of scale, "
-                               "or too loose tolerances)");
+                               "): the numbers are not to be trusted (parameters out of scale, or too loose tolerances)");
   }
   if (sensitivity_ && !outcome.estimate.ok) {
     outcome.warnings.push_back("sensitivity estimate failed: " + outcome.estimate.message);
@@ -282,17 +279,13 @@ void SimulateJob::WritePlot(const fs::path& staging, const SimulationResult& res
      << "set key top right opaque\n"
      << "set format x \"\"\n"
      << "set ylabel \"dα/dt [rad/s]\"\n"
-     << "plot \"trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb "
-        "\"#2166ac\" title \"dα/dt\", \\\n"
-     << "     keyentry with boxes fillstyle solid 0.6 lc rgb \"#f4a582\" title "
-        "\"stick\"\n"
+     << "plot \"trajectory.csv\" skip 1 using 1:3 with lines lw 1 lc rgb \"#2166ac\" title \"dα/dt\", \\\n"
+     << "     keyentry with boxes fillstyle solid 0.6 lc rgb \"#f4a582\" title \"stick\"\n"
      << "set ylabel \"c [A]\"\n"
-     << "plot \"trajectory.csv\" skip 1 using 1:4 with lines lw 1 lc rgb "
-        "\"#1b7837\" title \"c\"\n"
+     << "plot \"trajectory.csv\" skip 1 using 1:4 with lines lw 1 lc rgb \"#1b7837\" title \"c\"\n"
      << (field ? "" : "set format x \"%g\"\nset xlabel \"t [s]\"\n")
      << "set ylabel \"v [V]\"\n"
-     << "plot \"trajectory.csv\" skip 1 using 1:5 with lines lw 1 lc rgb "
-        "\"#762a83\" title \"v\"\n";
+     << "plot \"trajectory.csv\" skip 1 using 1:5 with lines lw 1 lc rgb \"#762a83\" title \"v\"\n";
   if (field) WriteFieldPanel(gp, scenario_.model);
   gp << "unset multiplot\n";
   WriteAndRunGnuplot(staging, "simulate", gp.str(), *ctx.err);

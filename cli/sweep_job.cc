@@ -255,20 +255,17 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
        << "set yrange [0:*]\nset autoscale xfix\n"
        << "set offsets graph 0.01, graph 0.01, graph 0.05, 0\n"
        << "set key top left box opaque\n"
-       << "plot \"sweep_plot.dat\" using 1:($3 == 1 ? $2 : 1/0) with linespoints "
-          "lw 1.5 pt 7 ps 0.6 lc rgb \"#2166ac\" title \"stick time"
+       << "plot \"sweep_plot.dat\" using 1:($3 == 1 ? $2 : 1/0) with linespoints lw 1.5 pt 7 ps 0.6 lc rgb \"#2166ac\" title \"stick time"
        << (checked ? "" : " (convergence not checked)") << "\"";
     if (checked) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) "
-            "with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
          << GnuplotQuote("not converged: |T(rtol) - T(rtol/" +
                          FormatNumber(spec_.options.sensitivity.tight_factor) + ")| > " +
                          FormatNumber(spec_.options.sensitivity.converged_threshold) +
                          " s (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 0 ? 0 : 1/0) with points "
-            "pt 2 ps 2 lw 2 lc rgb \"black\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 0 ? 0 : 1/0) with points pt 2 ps 2 lw 2 lc rgb \"black\" title "
          << GnuplotQuote("simulation failed (" + std::to_string(failed) +
                          " points, drawn at 0)");
     }
@@ -284,20 +281,16 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
     }
     gp << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
-       << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", "
-          "3 \"#5ec962\", 4 \"#fde725\")\n"
+       << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", 3 \"#5ec962\", 4 \"#fde725\")\n"
        << "set key below\n"
        << "set autoscale fix\n"
-       << "plot \"sweep_plot.dat\" using 1:2:6:7:($4 == 1 ? $3 : 1/0) with "
-          "boxxyerror fillstyle solid 1.0 noborder lc palette notitle";
+       << "plot \"sweep_plot.dat\" using 1:2:6:7:($4 == 1 ? $3 : 1/0) with boxxyerror fillstyle solid 1.0 noborder lc palette notitle";
     if (checked) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($5 == 0 ? $2 : 1/0) with points "
-            "pt 6 ps 2 lw 2 lc rgb \"#ff4040\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($5 == 0 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb \"#ff4040\" title "
          << GnuplotQuote("not converged (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($4 == 0 ? $2 : 1/0) with points "
-            "pt 2 ps 1.2 lw 1.5 lc rgb \"black\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($4 == 0 ? $2 : 1/0) with points pt 2 ps 1.2 lw 1.5 lc rgb \"black\" title "
          << GnuplotQuote("simulation failed (" + std::to_string(failed) + " points)");
     }
   }
@@ -312,14 +305,12 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   job->options_ = ReadSolverOptions(top);
   ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   if (top.Has("sensitivity")) {
-    throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks "
-                     "convergence with \"sweep.check_convergence\"");
+    throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks convergence with \"sweep.check_convergence\"");
   }
   std::optional<JsonObject> s = top.ReadObject("sweep");
   if (!s) {
     top.CheckNoUnknownKeys();  // "swep" is a typo, not a missing key
-    throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": "
-                     "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
+    throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": \"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
   job->spec_ = ReadSweep(*s, job->scenario_);
   job->sweep_axes_ = job->spec_.Axes();

@@ -59,8 +59,7 @@ class SynthesizeJob : public JobBase {
     recipe["samples"] = r.trace.size();
     recipe["noise"] = Json{
         {"generator",
-         "std::mt19937_64(seed), top 53 bits -> u in (0, 1], Box-Muller "
-         "z = sqrt(-2 ln u1) (cos, sin)(2 pi u2) (stickslip::identify::NormalGenerator)"},
+         "std::mt19937_64(seed), top 53 bits -> u in (0, 1], Box-Muller z = sqrt(-2 ln u1) (cos, sin)(2 pi u2) (stickslip::identify::NormalGenerator)"},
         {"draw_order", "current_0, angle_0, current_1, angle_1, ... (a channel with sigma 0 draws nothing)"},
         {"quantisation",
          synthesis_.sensors.counts_per_rev > 0

@@ -25,54 +25,49 @@ double ExactDouble(const Json& j) {
 }
 
 // Every field a payload carries, once for both directions: f(key, member)
-// for each (key, member) pair.
+// for each (key, member) pair. STICKSLIP_EACH(a, b) is `, "a", x.a, "b", x.b`
+// of the value named `x`.
 template <class F, class T, class... Rest>
 void Each(F& f, const char* key, T& member, Rest&... rest) {
   f(key, member);
   if constexpr (sizeof...(rest) > 0) Each(f, rest...);
 }
+#define STICKSLIP_EACH_(m) , #m, x.m
+#define STICKSLIP_EACH(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_EACH_, __VA_ARGS__))
 
 template <class F>
-void Fields(identify::StageReport& s, F& f) {
-  Each(f, "horizon", s.horizon, "iterations", s.iterations, "simulations", s.simulations,
-       "cost", s.cost, "wall_seconds", s.wall_seconds);
+void Fields(identify::StageReport& x, F& f) {
+  Each(f STICKSLIP_EACH(horizon, iterations, simulations, cost, wall_seconds));
 }
 
 template <class F>
-void Fields(identify::MethodChoice& c, F& f) {
-  Each(f, "requested", c.requested, "checked", c.checked,
-       "lyapunov_exponent", c.lyapunov_exponent, "growth", c.growth,
-       "record_length", c.record_length, "at", c.at, "horizon", c.horizon, "reason", c.reason);
+void Fields(identify::MethodChoice& x, F& f) {
+  Each(f STICKSLIP_EACH(requested, checked, lyapunov_exponent, growth, record_length, at, horizon,
+                        reason));
 }
 
 template <class F>
 void Fields(identify::StartOutcome& o, F& f) {
-  identify::StartReport& r = o.report;
-  Each(f, "index", r.index, "from_initial_guess", r.from_initial_guess, "initial", r.initial,
-       "ok", r.ok, "message", r.message, "estimate", r.estimate, "cost", r.cost,
-       "iterations", r.iterations, "simulations", r.simulations, "wall_seconds", r.wall_seconds,
-       "stages", r.stages, "unpredictable", r.unpredictable, "screened_out", r.screened_out,
-       "check", r.check, "z", o.z);
+  identify::StartReport& x = o.report;
+  Each(f STICKSLIP_EACH(index, from_initial_guess, initial, ok, message, estimate, cost, iterations,
+                        simulations, wall_seconds, stages, unpredictable, screened_out, check),
+       "z", o.z);
 }
 
 template <class F>
-void Fields(optimize::ConstraintValues& c, F& f) {
-  Each(f, "peak", c.peak, "rms", c.rms, "power", c.power, "feasible", c.feasible,
-       "violation", c.violation);
+void Fields(optimize::ConstraintValues& x, F& f) {
+  Each(f STICKSLIP_EACH(peak, rms, power, feasible, violation));
 }
 
 template <class F>
-void Fields(optimize::Score& s, F& f) {
-  Each(f, "ok", s.ok, "message", s.message, "objective", s.objective, "stick_time", s.stick_time,
-       "stick_time_total", s.stick_time_total, "stick_episodes", s.stick_episodes,
-       "log_det", s.log_det, "relative_std_errors", s.relative_std_errors,
-       "constraints", s.constraints);
+void Fields(optimize::Score& x, F& f) {
+  Each(f STICKSLIP_EACH(ok, message, objective, stick_time, stick_time_total, stick_episodes,
+                        log_det, relative_std_errors, constraints));
 }
 
 template <class F>
-void Fields(optimize::PointEvaluation& e, F& f) {
-  Each(f, "x", e.x, "params", e.params, "score", e.score, "feasible", e.feasible,
-       "value", e.value, "simulations", e.simulations);
+void Fields(optimize::PointEvaluation& x, F& f) {
+  Each(f STICKSLIP_EACH(x, params, score, feasible, value, simulations));
 }
 
 template <class T>

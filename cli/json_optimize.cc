@@ -174,24 +174,23 @@ Json RobustnessToJson(const optimize::Robustness& x, const SearchOptions& search
 
 // A profile's score under problem `p` (stick times; ln det and standard
 // errors for d_optimal; the budget's constraint values).
-Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  const Score& x = s;
+Json ScoreToJson(const DesignProblem& p, const Score& x) {
   Json j{STICKSLIP_MEMBERS(ok, objective, stick_time, stick_time_total, stick_episodes)};
   if (p.objective == ObjectiveKind::kDOptimal) {
-    j["log_det_fisher"] = NumberOrNull(s.log_det);
+    j["log_det_fisher"] = NumberOrNull(x.log_det);
     Json se = Json::object(), abs = Json::object();
-    for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
+    for (size_t i = 0; i < x.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
       double theta = 0.0;
       GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
-      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
-      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
+      se[p.fisher.parameters[i]] = NumberOrNull(x.relative_std_errors[i]);
+      abs[p.fisher.parameters[i]] = NumberOrNull(theta * x.relative_std_errors[i]);
     }
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
   }
   j["constraints"] = [](const optimize::ConstraintValues& x) {
     return Json{STICKSLIP_MEMBERS(peak, rms, power, feasible, violation)};
-  }(s.constraints);
+  }(x.constraints);
   return j;
 }
 
@@ -306,10 +305,10 @@ void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search
     j["baseline"]["profile"] = VoltageToJson(problem.scenario.voltage);
     j["robustness"] = RobustnessToJson(r.robustness, search);
   }
-  {
-    const DesignResult& x = r;
-    j.update(Json{STICKSLIP_MEMBERS(evaluations, simulations, wall_seconds, threads)});
-  }
+  j["evaluations"] = r.evaluations;
+  j["simulations"] = r.simulations;
+  j["wall_seconds"] = r.wall_seconds;
+  j["threads"] = r.threads;
   Json& local = j["local_runs"] = Json::array();
   for (const optimize::LocalRun& x : r.local_runs) {
     local.push_back(Json{STICKSLIP_MEMBERS(start, start_objective, end_objective, iterations, termination)});

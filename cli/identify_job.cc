@@ -165,10 +165,7 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
     return std::string("measured - fitted");
   };
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot identify.gp\n"
-     << "set terminal pngcairo size 1800," << 450 * channels.size()
-     << " noenhanced font \"Sans,11\"\n"
-     << "set output \"identify.png\"\n"
+  gp << GnuplotHeader("identify", 1800, 450 * static_cast<int>(channels.size()), 11)
      << "set datafile separator \",\"\n"
      << "set grid lc rgb \"#dddddd\"\n"
      << "set lmargin at screen 0.08\nset rmargin at screen 0.98\n"
@@ -191,8 +188,7 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
        << "\" title " << GnuplotQuote("measured - fitted; " + verdict(name)) << "\n";
   }
   gp << "unset multiplot\n";
-  WriteTextFile(staging / "identify.gp", gp.str());
-  RunGnuplot(staging, "identify.gp", *ctx.err);
+  WriteAndRunGnuplot(staging, "identify", gp.str(), *ctx.err);
 }
 
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
@@ -263,8 +259,7 @@ void CheckMultipleShooting(const std::vector<ExperimentSpec>& experiments, bool 
     const identify::Experiment& x = experiments[k].experiment;
     if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
       throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
-                           "voltage_input = \"smooth\": multiple shooting does not fit a "
-                           "smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
+                           "voltage_input = \"smooth\": multiple shooting does not fit a smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
                        experiments[k].resolved_path.string());
     }
   }

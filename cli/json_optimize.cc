@@ -104,8 +104,7 @@ TypedTables<ProfileFamily> FamilyTables(double v_max) {
                   {"maxItems", 2}, {"description", "[lower, upper]"}};
   Field<F> bounds = Custom<F>(
       "bounds", Json{{"type", "object"}, {"additionalProperties", pair}},
-      "[lower, upper] of each parameter, or of a group (\"a\", \"b\", \"knot\"); absent: "
-      "defaults from the budget",
+      "[lower, upper] of each parameter, or of a group (\"a\", \"b\", \"knot\"); absent: defaults from the budget",
       read, [](const F& f, Json* j) {
         Json& bounds = (*j)["bounds"] = Json::object();
         const std::vector<std::string> names = f.Names();
@@ -126,8 +125,7 @@ TypedTables<ProfileFamily> FamilyTables(double v_max) {
 ProfileFamily ReadFamily(JsonObject& top, double v_max) {
   std::optional<JsonObject> f = top.ReadObject("family");
   if (!f) {
-    throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | "
-                     "\"piecewise_linear\", ...}");
+    throw InputError("field \"family\" is required: {\"type\": \"sine\" | \"fourier\" | \"piecewise_linear\", ...}");
   }
   ProfileFamily family;
   ReadTyped(*f, FamilyTables(v_max), true, kFamilyKinds, &family.kind, "family", &family);
@@ -168,39 +166,31 @@ void ReadObjective(JsonObject& top, DesignProblem* out) {
   }
 }
 
-Json RobustnessToJson(const optimize::Robustness& r, const SearchOptions& search) {
-  return Json{{"passed", r.passed},
-              {"rtol", r.rtol},
-              {"tight_rtol", r.tight_rtol},
-              {"objective", NumberOrNull(r.objective)},
-              {"objective_tight", NumberOrNull(r.objective_tight)},
-              {"relative_change", NumberOrNull(r.relative_change)},
-              {"tolerance", search.robust_tolerance},
-              {"fd_step_change", NumberOrNull(r.step_change)},
-              {"fd_step_tolerance", search.robust_step_tolerance},
-              {"candidates_tried", r.candidates_tried}};
+Json RobustnessToJson(const optimize::Robustness& x, const SearchOptions& search) {
+  return Json{STICKSLIP_MEMBERS(passed, rtol, tight_rtol, objective, objective_tight, relative_change)
+              {"tolerance", search.robust_tolerance}, {"fd_step_change", x.step_change},
+              {"fd_step_tolerance", search.robust_step_tolerance}, STICKSLIP_MEMBERS(candidates_tried)};
 }
 
 // A profile's score under problem `p` (stick times; ln det and standard
 // errors for d_optimal; the budget's constraint values).
-Json ScoreToJson(const DesignProblem& p, const Score& s) {
-  Json j{{"ok", s.ok}, {"objective", NumberOrNull(s.objective)}, {"stick_time", s.stick_time},
-         {"stick_time_total", s.stick_time_total}, {"stick_episodes", s.stick_episodes}};
+Json ScoreToJson(const DesignProblem& p, const Score& x) {
+  Json j{STICKSLIP_MEMBERS(ok, objective, stick_time, stick_time_total, stick_episodes)};
   if (p.objective == ObjectiveKind::kDOptimal) {
-    j["log_det_fisher"] = NumberOrNull(s.log_det);
+    j["log_det_fisher"] = NumberOrNull(x.log_det);
     Json se = Json::object(), abs = Json::object();
-    for (size_t i = 0; i < s.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
+    for (size_t i = 0; i < x.relative_std_errors.size() && i < p.fisher.parameters.size(); ++i) {
       double theta = 0.0;
       GetModelParameter(p.scenario.model, p.fisher.parameters[i], &theta);
-      se[p.fisher.parameters[i]] = NumberOrNull(s.relative_std_errors[i]);
-      abs[p.fisher.parameters[i]] = NumberOrNull(theta * s.relative_std_errors[i]);
+      se[p.fisher.parameters[i]] = NumberOrNull(x.relative_std_errors[i]);
+      abs[p.fisher.parameters[i]] = NumberOrNull(theta * x.relative_std_errors[i]);
     }
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
   }
-  const optimize::ConstraintValues& c = s.constraints;
-  j["constraints"] = Json{{"peak", c.peak}, {"rms", c.rms}, {"power", NumberOrNull(c.power)},
-                          {"feasible", c.feasible}, {"violation", NumberOrNull(c.violation)}};
+  j["constraints"] = [](const optimize::ConstraintValues& x) {
+    return Json{STICKSLIP_MEMBERS(peak, rms, power, feasible, violation)};
+  }(x.constraints);
   return j;
 }
 
@@ -217,9 +207,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   }
   if (!problem.budget.HasAny()) {
     throw InputError(
-        "no supply budget: give \"budget\" with at least one of \"v_peak\" [V], \"v_rms\" [V], "
-        "\"p_mean\" [W]; without a limit on what the supply can give the answer is trivially "
-        "full voltage all the time");
+        "no supply budget: give \"budget\" with at least one of \"v_peak\" [V], \"v_rms\" [V], \"p_mean\" [W]; without a limit on what the supply can give the answer is trivially full voltage all the time");
   }
   const double v_max = std::isfinite(problem.budget.v_peak)  ? problem.budget.v_peak
                        : std::isfinite(problem.budget.v_rms) ? 2.0 * problem.budget.v_rms
@@ -241,8 +229,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
 FieldTable<SearchOptions> SearchTable() {
   using S = SearchOptions;
   return {Integer("seed", &S::seed, 0, 9007199254740992L, "Halton shift seed"),
-          Integer("global_samples", &S::global_samples, 1, 100000, "global stage points (under `mpirun`: spread over the processes, one point per "
-                  "work item)"),
+          Integer("global_samples", &S::global_samples, 1, 100000, "global stage points (under `mpirun`: spread over the processes, one point per work item)"),
           Integer("local_starts", &S::local_starts, 0, 1000,
                   "Ceres L-BFGS starts from the best global points; 0 = global stage only"),
           Integer("max_iterations", &S::max_iterations, 1, 100000,
@@ -322,21 +309,14 @@ void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search
   j["simulations"] = r.simulations;
   j["wall_seconds"] = r.wall_seconds;
   j["threads"] = r.threads;
-  Json local = Json::array();
-  for (const optimize::LocalRun& l : r.local_runs) {
-    local.push_back(Json{{"start", l.start},
-                         {"start_objective", NumberOrNull(l.start_objective)},
-                         {"end_objective", NumberOrNull(l.end_objective)},
-                         {"iterations", l.iterations},
-                         {"termination", l.termination}});
+  Json& local = j["local_runs"] = Json::array();
+  for (const optimize::LocalRun& x : r.local_runs) {
+    local.push_back(Json{STICKSLIP_MEMBERS(start, start_objective, end_objective, iterations, termination)});
   }
-  j["local_runs"] = std::move(local);
-  Json history = Json::array();
-  for (const optimize::HistoryEntry& h : r.history) {
-    history.push_back(Json{{"evaluation", h.evaluation}, {"stage", h.stage},
-                           {"objective", NumberOrNull(h.objective)}, {"best", NumberOrNull(h.best)}});
+  Json& history = j["history"] = Json::array();
+  for (const optimize::HistoryEntry& x : r.history) {
+    history.push_back(Json{STICKSLIP_MEMBERS(evaluation, stage, objective, best)});
   }
-  j["history"] = std::move(history);
 }
 
 }  // namespace stickslip::cli

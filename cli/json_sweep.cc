@@ -111,8 +111,7 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
     for (const char* key : {"start", "stop", "step"}) {
       if (!o.Has(key)) {
         o.CheckNoUnknownKeys();
-        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range "
-                         "needs start, stop and step; or give \"values\")");
+        throw InputError("field \"" + o.FieldName(key) + "\" is required (a range needs start, stop and step; or give \"values\")");
       }
     }
     const double start = k.start, stop = k.stop, step = k.step;
@@ -212,23 +211,20 @@ FieldTable<SweepOptions> SweepTable(const Scenario& base) {
   using S = SensitivityOptions;
   return {Integer("threads", &O::threads, 0, 4096, "worker threads, 0 = all cores (`--threads` overrides)"),
           Bool("check_convergence", &O::check_convergence,
-               "also run every point at rtol / tight_factor and mark it not converged if the stick "
-               "times differ by more than `convergence_threshold`"),
+               "also run every point at rtol / tight_factor and mark it not converged if the stick times differ by more than `convergence_threshold`"),
           Lift(&O::sensitivity, Number("convergence_threshold", &S::converged_threshold, "s", Gt(0),
                                        "checked even without `check_convergence`")),
           Lift(&O::sensitivity, Number("tight_factor", &S::tight_factor, "", Gt(1),
                                        "the convergence check's rtol divisor")),
           Custom<O>("poincare",
                     Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, SchemaOf(PoincareTable())})}},
-                    "stroboscopic samples of every point: ω, α mod 2π and c at t = t_skip + k·T, to "
-                    "`poincare.csv`; `true` takes the defaults",
+                    "stroboscopic samples of every point: ω, α mod 2π and c at t = t_skip + k·T, to `poincare.csv`; `true` takes the defaults",
                     [base](JsonObject& s, O* o) { ReadPoincare(s, base, &o->poincare); },
                     [](const O& o, Json* j) {
                       if (o.poincare.enabled) (*j)["poincare"] = FieldsToJson(PoincareTable(), o.poincare);
                     }),
           Custom<O>("lyapunov", LyapunovSchema(),
-                    "also estimate the largest Lyapunov exponent λ [1/s] of every point and its "
-                    "standard error (`true`: the defaults)",
+                    "also estimate the largest Lyapunov exponent λ [1/s] of every point and its standard error (`true`: the defaults)",
                     [](JsonObject& s, O* o) {
                       ReadLyapunovOptions(s, "lyapunov", &o->lyapunov, &o->sensitivity.lyapunov);
                     },
@@ -333,45 +329,23 @@ Json SweepToJson(const SweepSpec& spec, int threads) {
   return s;
 }
 
-Json SweepPointResultJson(const SweepPoint& p, const std::vector<SweepAxis>& axes) {
-  Json j = Json::object();
-  j["index"] = p.index;
-  for (size_t k = 0; k < axes.size(); ++k) j[axes[k].name] = p.values[k];
-  j["stick_time"] = p.stick_time;
-  j["ok"] = p.ok;
-  j["stick_episodes"] = p.stick_episodes;
-  j["reversals"] = p.reversals;
-  j["steps"] = p.steps;
-  if (p.convergence_checked) {
-    j["stick_time_tight"] = p.stick_time_tight;
-    j["converged"] = p.converged;
-  }
-  if (p.lyapunov_estimated) {
-    j["lyapunov_exponent"] = p.lyapunov_exponent;
-    j["lyapunov_std_error"] = p.lyapunov_std_error;
-  }
-  if (!p.ok) j["message"] = p.message;
+Json SweepPointResultJson(const SweepPoint& x, const std::vector<SweepAxis>& axes) {
+  Json j{STICKSLIP_MEMBERS(index)};
+  for (size_t k = 0; k < axes.size(); ++k) j[axes[k].name] = x.values[k];
+  j.update(Json{STICKSLIP_MEMBERS(stick_time, ok, stick_episodes, reversals, steps)});
+  if (x.convergence_checked) j.update(Json{STICKSLIP_MEMBERS(stick_time_tight, converged)});
+  if (x.lyapunov_estimated) j.update(Json{STICKSLIP_MEMBERS(lyapunov_exponent, lyapunov_std_error)});
+  if (!x.ok) j["message"] = x.message;
   return j;
 }
 
-Json SweepPointToJson(const SweepPoint& p) {
+Json SweepPointToJson(const SweepPoint& x) {
   Json strobe = Json::array();
-  for (const StrobeSample& x : p.strobe) strobe.push_back(Json::array({x.t, x.omega, x.alpha_mod, x.c}));
-  return Json{{"values", p.values},
-              {"ok", p.ok},
-              {"message", p.message},
-              {"stick_time", p.stick_time},
-              {"stick_episodes", p.stick_episodes},
-              {"reversals", p.reversals},
-              {"steps", p.steps},
-              {"convergence_checked", p.convergence_checked},
-              {"stick_time_tight", p.stick_time_tight},
-              {"converged", p.converged},
+  for (const StrobeSample& s : x.strobe) strobe.push_back(Json::array({s.t, s.omega, s.alpha_mod, s.c}));
+  return Json{STICKSLIP_MEMBERS(values, ok, message, stick_time, stick_episodes, reversals, steps,
+                                convergence_checked, stick_time_tight, converged)
               {"strobe", std::move(strobe)},
-              {"lyapunov_estimated", p.lyapunov_estimated},
-              {"lyapunov_exponent", p.lyapunov_exponent},
-              {"lyapunov_std_error", p.lyapunov_std_error},
-              {"wall_seconds", p.wall_seconds}};
+              STICKSLIP_MEMBERS(lyapunov_estimated, lyapunov_exponent, lyapunov_std_error, wall_seconds)};
 }
 
 bool SweepPointFromJson(long index, const Json& j, SweepPoint* p) {

@@ -230,14 +230,13 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
                          const RunContext& ctx) const {
   const bool checked = spec_.options.check_convergence;
   std::ostringstream gp;
-  gp << "# gnuplot script written by stickslip; redraw with: gnuplot sweep.gp\n"
-     << "set terminal pngcairo size 1400,900 noenhanced font \"Sans,12\"\n"
-     << "set output \"sweep.png\"\n"
-     << "set grid lc rgb \"#dddddd\"\n";
+  gp << GnuplotHeader("sweep", 1400, 900, 12) << "set grid lc rgb \"#dddddd\"\n";
   std::ostringstream title;
   title << "Total stick time over t_a = " << FormatNumber(scenario_.t_a) << " s ("
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
         << " rtol " << FormatNumber(options_.rtol) << ")";
+  gp << "set title " << GnuplotQuote(title.str()) << "\n"
+     << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n";
   const auto [failed, unconverged] = Tally(points);
   std::string data;  // columns: x [y] stick_time ok converged [dx dy]
   if (sweep_axes_.size() == 1) {
@@ -252,31 +251,24 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
               (p->ok ? "1" : "0") + " " +
               (p->convergence_checked && !p->converged ? "0" : "1") + "\n";
     }
-    WriteTextFile(staging / "sweep_plot.dat", data);
-    gp << "set title " << GnuplotQuote(title.str()) << "\n"
-       << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
-       << "set ylabel \"total stick time [s]\"\n"
+    gp << "set ylabel \"total stick time [s]\"\n"
        << "set yrange [0:*]\nset autoscale xfix\n"
        << "set offsets graph 0.01, graph 0.01, graph 0.05, 0\n"
        << "set key top left box opaque\n"
-       << "plot \"sweep_plot.dat\" using 1:($3 == 1 ? $2 : 1/0) with linespoints "
-          "lw 1.5 pt 7 ps 0.6 lc rgb \"#2166ac\" title \"stick time"
+       << "plot \"sweep_plot.dat\" using 1:($3 == 1 ? $2 : 1/0) with linespoints lw 1.5 pt 7 ps 0.6 lc rgb \"#2166ac\" title \"stick time"
        << (checked ? "" : " (convergence not checked)") << "\"";
     if (checked) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) "
-            "with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 1 && $4 == 0 ? $2 : 1/0) with points pt 6 ps 1.8 lw 2 lc rgb \"#d6604d\" title "
          << GnuplotQuote("not converged: |T(rtol) - T(rtol/" +
                          FormatNumber(spec_.options.sensitivity.tight_factor) + ")| > " +
                          FormatNumber(spec_.options.sensitivity.converged_threshold) +
                          " s (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 0 ? 0 : 1/0) with points "
-            "pt 2 ps 2 lw 2 lc rgb \"black\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($3 == 0 ? 0 : 1/0) with points pt 2 ps 2 lw 2 lc rgb \"black\" title "
          << GnuplotQuote("simulation failed (" + std::to_string(failed) +
                          " points, drawn at 0)");
     }
-    gp << "\n";
   } else {
     const std::map<double, double> hx = HalfWidths(sweep_axes_[0].values);
     const std::map<double, double> hy = HalfWidths(sweep_axes_[1].values);
@@ -287,31 +279,24 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
               (p.convergence_checked && !p.converged ? "0" : "1") + " " +
               FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) + "\n";
     }
-    WriteTextFile(staging / "sweep_plot.dat", data);
-    gp << "set title " << GnuplotQuote(title.str()) << "\n"
-       << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n"
-       << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
+    gp << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
-       << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", "
-          "3 \"#5ec962\", 4 \"#fde725\")\n"
+       << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", 3 \"#5ec962\", 4 \"#fde725\")\n"
        << "set key below\n"
        << "set autoscale fix\n"
-       << "plot \"sweep_plot.dat\" using 1:2:6:7:($4 == 1 ? $3 : 1/0) with "
-          "boxxyerror fillstyle solid 1.0 noborder lc palette notitle";
+       << "plot \"sweep_plot.dat\" using 1:2:6:7:($4 == 1 ? $3 : 1/0) with boxxyerror fillstyle solid 1.0 noborder lc palette notitle";
     if (checked) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($5 == 0 ? $2 : 1/0) with points "
-            "pt 6 ps 2 lw 2 lc rgb \"#ff4040\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($5 == 0 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb \"#ff4040\" title "
          << GnuplotQuote("not converged (" + std::to_string(unconverged) + " points)");
     }
     if (failed > 0) {
-      gp << ", \\\n     \"sweep_plot.dat\" using 1:($4 == 0 ? $2 : 1/0) with points "
-            "pt 2 ps 1.2 lw 1.5 lc rgb \"black\" title "
+      gp << ", \\\n     \"sweep_plot.dat\" using 1:($4 == 0 ? $2 : 1/0) with points pt 2 ps 1.2 lw 1.5 lc rgb \"black\" title "
          << GnuplotQuote("simulation failed (" + std::to_string(failed) + " points)");
     }
-    gp << "\n";
   }
-  WriteTextFile(staging / "sweep.gp", gp.str());
-  RunGnuplot(staging, "sweep.gp", *ctx.err);
+  gp << "\n";
+  WriteTextFile(staging / "sweep_plot.dat", data);
+  WriteAndRunGnuplot(staging, "sweep", gp.str(), *ctx.err);
 }
 
 std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
@@ -320,14 +305,12 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
   job->options_ = ReadSolverOptions(top);
   ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   if (top.Has("sensitivity")) {
-    throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks "
-                     "convergence with \"sweep.check_convergence\"");
+    throw InputError("\"sensitivity\" is for simulate jobs; a sweep checks convergence with \"sweep.check_convergence\"");
   }
   std::optional<JsonObject> s = top.ReadObject("sweep");
   if (!s) {
     top.CheckNoUnknownKeys();  // "swep" is a typo, not a missing key
-    throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": "
-                     "\"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
+    throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": \"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
   job->spec_ = ReadSweep(*s, job->scenario_);
   job->sweep_axes_ = job->spec_.Axes();

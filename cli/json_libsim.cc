@@ -21,6 +21,21 @@ void ThrowIfInvalid(bool valid, const std::string& error) {
   if (!valid) throw InputError(error);
 }
 
+// A periodic piecewise-linear voltage may not put more than
+// kMaxVoltageKinks kinks (stop times of the integrator) into [0, t_a].
+void CheckVoltageKinks(const Scenario& s) {
+  const VoltageProfile& v = s.voltage;
+  if (v.kind != VoltageKind::kPiecewiseLinear || !v.periodic) return;
+  const double period = v.times.back() - v.times.front();
+  const double kinks = (s.t_a / period + 1.0) * static_cast<double>(v.times.size() - 1);
+  if (kinks > kMaxVoltageKinks) {
+    throw InputError("voltage: a periodic table of period " + FormatNumber(period) + " s with " +
+                     std::to_string(v.times.size()) + " knots has more than " +
+                     FormatNumber(kMaxVoltageKinks) + " kinks over t_a = " +
+                     FormatNumber(s.t_a) + " s");
+  }
+}
+
 // A "voltage" object as read: the profile, and for a table from a CSV file
 // its path and columns (not written: the resolved job holds the table).
 struct VoltageObject {
@@ -180,17 +195,7 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   s.voltage = ReadVoltage(top, job_dir);
   ThrowIfInvalid(s.voltage.IsValid(&error), error);
   ThrowIfInvalid(s.IsValid(&error), error);
-  const VoltageProfile& v = s.voltage;
-  if (v.kind == VoltageKind::kPiecewiseLinear && v.periodic) {
-    const double period = v.times.back() - v.times.front();
-    const double kinks = (s.t_a / period + 1.0) * static_cast<double>(v.times.size() - 1);
-    if (kinks > kMaxVoltageKinks) {
-      throw InputError("voltage: a periodic table of period " + FormatNumber(period) + " s with " +
-                       std::to_string(v.times.size()) + " knots has more than " +
-                       FormatNumber(kMaxVoltageKinks) + " kinks over t_a = " +
-                       FormatNumber(s.t_a) + " s");
-    }
-  }
+  CheckVoltageKinks(s);
   return s;
 }
 
@@ -487,6 +492,7 @@ Scenario ReadExperimentScenario(JsonObject& obj, const Scenario& base,
   }
   ReadFields(obj, InitialStateTable(), &s.initial);
   ThrowIfInvalid(s.IsValid(&error), error);
+  CheckVoltageKinks(s);
   return s;
 }
 

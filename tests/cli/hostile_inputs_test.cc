@@ -205,6 +205,13 @@ TEST(HostileInput, RequestsThatWouldRunForOrHoldGigabytes) {
   const std::string trace = "t,current\n0,1\n0.5,1.1\n1,1.2\n1.5,1.1\n2,1\n";
   ExpectRefused({R"({"job": "identify", "trace": "t.csv", "fit": {"horizon_growth": 1.000001}})",
                  {{"t.csv", trace}}});
+  // The same 1 ns table as an experiment's own voltage, with a record long
+  // enough that the fit would run.
+  std::string long_trace = "t,current\n";
+  for (int i = 0; i < 40; ++i) long_trace += std::to_string(0.05 * i) + ",1\n";
+  ExpectRefused({R"({"job": "identify", "experiments": [{"trace": "t.csv", "voltage":
+      {"type": "piecewise_linear", "times": [0, 1e-9], "values": [1, 5], "periodic": true}}]})",
+                 {{"t.csv", long_trace}}});
   std::string experiments = "[";
   for (int i = 0; i < 101; ++i) experiments += std::string(i ? ", " : "") + R"({"trace": "t.csv"})";
   ExpectRefused({R"({"job": "identify", "experiments": )" + experiments + "]}", {{"t.csv", trace}}});

@@ -306,11 +306,10 @@ void ExpectLimitStopsAndARerunResumes(const std::string& job, const std::string&
 }
 
 TEST(Mpi, SweepWallClockLimitStopsTheJobAndARerunResumes) {
-  // 160 points of 40 s runs take about 0.4 s of work on 2 idle cores (a
-  // threaded run), twice that on the one worker thread of each of 2
-  // processes here, and a busy machine only takes longer: a 0.05 s limit
-  // (checked every 20 ms) falls well inside the work, so fewer than 160
-  // points are kept.
+  // 160 points of 200 s runs take about 1.8 s on 2 idle cores (a threaded
+  // run), so these 40 s runs about a fifth of that, 0.36 s, and a busy
+  // machine only takes longer: a 0.05 s limit (checked every 20 ms) falls
+  // well inside the work, so fewer than 160 points are kept.
   ExpectLimitStopsAndARerunResumes(R"({"job": "sweep", "t_a": 40, "output": {"plot": false},
     "sweep": {"parameter": "mu", "start": 0.4, "stop": 2.79, "step": 0.015}})",
                                    R"({"wall_seconds": 0.05})",

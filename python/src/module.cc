@@ -215,10 +215,12 @@ class Workers {
  public:
   static Workers& Get() { return *Current(); }
 
-  // Runs `task` on a worker; returns at once.
-  void Submit(std::function<void()> task) {
+  // Runs `run` on a worker, then `done` once that worker counts as idle
+  // again (so that a call made as soon as `done` has told the caller finds
+  // it, rather than starting another thread); returns at once.
+  void Submit(std::function<void()> run, std::function<void()> done) {
     std::lock_guard<std::mutex> lock(mutex_);
-    tasks_.push_back(std::move(task));
+    tasks_.push_back({std::move(run), std::move(done)});
     if (tasks_.size() > idle_) {
       std::thread([this] { Loop(); }).detach();
     } else {
@@ -235,25 +237,35 @@ class Workers {
     return pool;
   }
 
+  struct Task {
+    std::function<void()> run, done;
+  };
+
   void Loop() {
     BlockAsynchronousSignals();
     std::unique_lock<std::mutex> lock(mutex_);
+    std::function<void()> done;
     for (;;) {
       ++idle_;
+      if (done) {
+        done();  // under mutex_: a Submit it prompts sees this thread idle
+        done = nullptr;
+      }
       wake_.wait(lock, [this] { return !tasks_.empty(); });
       --idle_;
-      std::function<void()> task = std::move(tasks_.front());
+      Task task = std::move(tasks_.front());
       tasks_.pop_front();
       lock.unlock();
-      task();  // does not throw (HostRun's task catches everything)
-      task = nullptr;
+      task.run();  // does not throw (HostRun's task catches everything)
+      task.run = nullptr;
       lock.lock();
+      done = std::move(task.done);
     }
   }
 
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::function<void()>> tasks_;
+  std::deque<Task> tasks_;
   size_t idle_{0};
 };
 
@@ -292,19 +304,22 @@ void HostRun(const HostOptions& options, const std::function<void(const cli::Run
   std::exception_ptr thrown;
   {
     py::gil_scoped_release release;
-    // After `finished` is set the task touches nothing of this frame: it is
-    // set and notified under the lock, which the wait below must take
+    // After `finished` is set the worker touches nothing of this frame: it
+    // is set and notified under the lock, which the wait below must take
     // before it can see it.
-    Workers::Get().Submit([&] {
-      try {
-        body(ctx);
-      } catch (...) {
-        thrown = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      finished = true;
-      finished_cv.notify_all();
-    });
+    Workers::Get().Submit(
+        [&] {
+          try {
+            body(ctx);
+          } catch (...) {
+            thrown = std::current_exception();
+          }
+        },
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex);
+          finished = true;
+          finished_cv.notify_all();
+        });
   }
 
   std::optional<py::error_already_set> pending;

@@ -183,7 +183,9 @@ Field<T> Numbers(std::string key, std::vector<double> T::*m, std::string unit,
           [k, m](const T& t, Json* out) { (*out)[k] = t.*m; }};
 }
 
-// An enumerator chosen by the library's own name function (ReadEnum).
+// An enumerator chosen by the library's own name function (MethodName,
+// identify::LossName, ...), so reading and writing use the same names; the
+// messages list the names in the order of `values`.
 template <typename T, typename E, typename NameOf>
 Field<T> Choice(std::string key, E T::*m, std::initializer_list<E> values, NameOf name,
                 const std::string& doc) {
@@ -192,11 +194,9 @@ Field<T> Choice(std::string key, E T::*m, std::initializer_list<E> values, NameO
   const std::string k = key;
   const std::vector<E> all(values);
   return {std::move(key), Json{{"enum", names}, {"description", doc}},
-          [k, m, all, name](JsonObject& o, T* t) {
-            std::vector<std::string> n;
-            for (const E& v : all) n.push_back(name(v));
+          [k, m, all, name, names = names.get<std::vector<std::string>>()](JsonObject& o, T* t) {
             std::string chosen;
-            if (!o.ReadChoice(k, n, &chosen)) return;
+            if (!o.ReadChoice(k, names, &chosen)) return;
             for (const E& v : all) {
               if (name(v) == chosen) t->*m = v;
             }

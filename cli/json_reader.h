@@ -10,7 +10,6 @@
 #ifndef STICKSLIP_CLI_JSON_READER_H_
 #define STICKSLIP_CLI_JSON_READER_H_
 
-#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,24 +99,6 @@ class JsonObject {
   std::string path_;
   std::vector<std::string> known_;
 };
-
-// An enumerator chosen by its name: `key` must hold name(v) for one of
-// `values` (checked as by JsonObject::ReadChoice, whose messages list the
-// names in this order); *out becomes that v. False, *out unchanged, when
-// absent. `name` is the library's own name function (MethodName,
-// identify::LossName, ...), so reading and writing use the same names.
-template <typename T, typename NameOf>
-bool ReadEnum(JsonObject& o, const std::string& key, std::initializer_list<T> values,
-              NameOf name, T* out) {
-  std::vector<std::string> names;
-  for (const T& v : values) names.push_back(name(v));
-  std::string chosen;
-  if (!o.ReadChoice(key, names, &chosen)) return false;
-  for (const T& v : values) {
-    if (name(v) == chosen) *out = v;
-  }
-  return true;
-}
 
 }  // namespace stickslip::cli
 

@@ -18,7 +18,6 @@ add_library(stickslip_jobs
   fields.cc
   schema.cc
   json_reader.cc
-  json_shooting.cc
   json_sweep.cc
   json_uq.cc
   message.cc
@@ -26,7 +25,6 @@ add_library(stickslip_jobs
   optimize_job.cc
   output_dir.cc
   plot.cc
-  profile_plot.cc
   simulate_job.cc
   suggest.cc
   sweep_job.cc

@@ -52,40 +52,22 @@ std::string Unquote(std::string_view s) {
   return std::string(s);
 }
 
-bool IsDigit(char ch) { return ch >= '0' && ch <= '9'; }
-
-// True if `s` is a decimal number: [+-] digits [. digits] [(e|E) [+-] digits],
-// with digits on at least one side of the point ("1", "-0.5", ".5", "5.",
-// "+2e-3"); no "inf", "nan", hexadecimal or a second sign.
-bool IsDecimalNumber(std::string_view s) {
-  size_t i = 0;
-  if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
-  size_t digits = 0;
-  while (i < s.size() && IsDigit(s[i])) ++i, ++digits;
-  if (i < s.size() && s[i] == '.') {
-    ++i;
-    while (i < s.size() && IsDigit(s[i])) ++i, ++digits;
-  }
-  if (digits == 0) return false;
-  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
-    size_t exponent_digits = 0;
-    while (i < s.size() && IsDigit(s[i])) ++i, ++exponent_digits;
-    if (exponent_digits == 0) return false;
-  }
-  return i == s.size();
-}
-
-// Strict decimal parse of a whole field. Returns "" and sets *out, or the
-// reason the field is not a usable number.
+// Strict decimal parse of a whole field: [+-] digits [. digits] [(e|E)
+// [+-] digits], with digits on at least one side of the point ("1",
+// "-0.5", ".5", "5.", "+2e-3"); no "inf", "nan", hexadecimal or a second
+// sign. Returns "" and sets *out, or the reason the field is not a usable
+// number.
 std::string ParseNumberField(std::string_view field, double* out) {
-  if (!IsDecimalNumber(field)) return "is not a finite number";
   const char* begin = field.data();
   const char* end = field.data() + field.size();
-  if (*begin == '+') ++begin;  // from_chars takes no '+'
+  if (begin != end && *begin == '+') ++begin;  // from_chars takes no '+'
+  if (field.find_first_not_of("0123456789+-.eE") != std::string_view::npos ||
+      field.substr(0, 2) == "+-") {
+    return "is not a finite number";
+  }
   double x = 0.0;
   const auto [ptr, ec] = std::from_chars(begin, end, x);
+  if (ptr != end) return "is not a finite number";
   if (ec == std::errc::result_out_of_range) {
     // Overflow to infinity, or underflow below the smallest double.
     bool nonzero_mantissa = false;
@@ -98,7 +80,7 @@ std::string ParseNumberField(std::string_view field, double* out) {
     return nonzero_mantissa && negative_exponent ? "is too small for a double (it underflows)"
                                                  : "is not a finite number";
   }
-  if (ec != std::errc() || ptr != end || !std::isfinite(x)) return "is not a finite number";
+  if (ec != std::errc() || !std::isfinite(x)) return "is not a finite number";
   if (!InSupportedMagnitude(x)) {
     return std::string("is outside the supported range of numbers (") + kMagnitudeRule + ")";
   }
@@ -118,8 +100,7 @@ bool NextLine(std::string_view text, size_t* pos, std::string_view* line) {
 
 }  // namespace
 
-CsvColumns ParseCsvColumns(const std::string& text,
-                           const std::vector<std::string>& names,
+CsvColumns ParseCsvColumns(const std::string& text, const std::vector<std::string>& names,
                            const std::string& display_name) {
   CsvColumns out;
   out.data.resize(names.size());
@@ -149,24 +130,23 @@ CsvColumns ParseCsvColumns(const std::string& text,
     const std::vector<std::string_view> fields = SplitFields(line);
     if (!have_header) {
       for (std::string_view f : fields) out.header.push_back(Unquote(f));
+      const auto begin = out.header.begin(), end = out.header.end();
       for (size_t k = 0; k < names.size(); ++k) {
-        size_t i = 0;
-        while (i < out.header.size() && out.header[i] != names[k]) ++i;
-        if (i == out.header.size()) {
+        const auto first = std::find(begin, end, names[k]);
+        if (first == end) {
           throw InputError("no column " + Quoted(names[k]) + " in the header" +
                                SuggestionSuffix(names[k], out.header),
                            where);
         }
         // A second column of the name would make the reading ambiguous.
-        for (size_t j = i + 1; j < out.header.size(); ++j) {
-          if (out.header[j] == names[k]) {
-            throw InputError("column " + Quoted(names[k]) +
-                                 " appears twice in the header (columns " +
-                                 std::to_string(i + 1) + " and " + std::to_string(j + 1) + ")",
-                             where);
-          }
+        const auto second = std::find(first + 1, end, names[k]);
+        if (second != end) {
+          throw InputError("column " + Quoted(names[k]) + " appears twice in the header (columns " +
+                               std::to_string(first - begin + 1) + " and " +
+                               std::to_string(second - begin + 1) + ")",
+                           where);
         }
-        index[k] = i;
+        index[k] = static_cast<size_t>(first - begin);
       }
       have_header = true;
       continue;
@@ -193,8 +173,7 @@ CsvColumns ParseCsvColumns(const std::string& text,
     out.lines.push_back(line_number);
   }
   if (!have_header) {
-    throw InputError("empty file: expected a header row naming the columns",
-                     display_name);
+    throw InputError("empty file: expected a header row naming the columns", display_name);
   }
   return out;
 }
@@ -299,12 +278,9 @@ void CheckTimesIncrease(const CsvColumns& table, size_t column, const std::strin
   }
 }
 
-void ReadTimeSeriesCsv(const fs::path& path,
-                       const std::string& display_name,
-                       const std::string& time_column,
-                       const std::string& value_column,
-                       std::vector<double>* times,
-                       std::vector<double>* values) {
+void ReadTimeSeriesCsv(const fs::path& path, const std::string& display_name,
+                       const std::string& time_column, const std::string& value_column,
+                       std::vector<double>* times, std::vector<double>* values) {
   CsvColumns table = ParseCsvColumns(ReadInputFile(path, kMaxDataFileBytes, display_name),
                                      {time_column, value_column}, display_name);
   if (table.lines.size() < 2) {

@@ -29,8 +29,7 @@ struct CsvColumns {
 
 // Reads the columns `names` from `text`; `display_name` is used in errors.
 // Throws InputError (located at "<display_name>:<line>") on any problem.
-CsvColumns ParseCsvColumns(const std::string& text,
-                           const std::vector<std::string>& names,
+CsvColumns ParseCsvColumns(const std::string& text, const std::vector<std::string>& names,
                            const std::string& display_name);
 
 // The contents of `path`, read to the end but not beyond `max_bytes`.
@@ -59,12 +58,10 @@ std::filesystem::path ResolveDataFile(const std::string& field, const std::strin
 void CheckTimesIncrease(const CsvColumns& table, size_t column, const std::string& name,
                         const std::string& display_name);
 
-// Reads (at most kMaxDataFileBytes of `path`) a (time, value) pair of columns: times strictly increasing, at
-// least two rows.
-void ReadTimeSeriesCsv(const std::filesystem::path& path,
-                       const std::string& display_name,
-                       const std::string& time_column,
-                       const std::string& value_column,
+// Reads (at most kMaxDataFileBytes of `path`) a (time, value) pair of
+// columns: times strictly increasing, at least two rows.
+void ReadTimeSeriesCsv(const std::filesystem::path& path, const std::string& display_name,
+                       const std::string& time_column, const std::string& value_column,
                        std::vector<double>* times, std::vector<double>* values);
 
 }  // namespace stickslip::cli

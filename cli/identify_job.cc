@@ -28,6 +28,33 @@ using identify::FitOptions;
 using identify::FitParameter;
 using identify::FitReport;
 
+std::string FitCsvName(size_t k, size_t n) {
+  return n == 1 ? "fit.csv" : "fit_" + std::to_string(k) + ".csv";
+}
+
+// fit.csv (fit_<k>.csv of several): t, then each recorded channel
+// measured, fitted and their difference.
+void WriteFitCsv(const fs::path& path, const Experiment& x, const identify::Trace& fit) {
+  std::string s = "t";
+  const bool c = x.trace.has_current(), a = x.trace.has_angle();
+  if (c) s += ",current,current_fit,current_residual";
+  if (a) s += ",angle,angle_fit,angle_residual";
+  s += "\n";
+  for (size_t i = 0; i < x.trace.size(); ++i) {
+    s += FormatNumber(x.trace.t[i]);
+    if (c) {
+      s += "," + FormatNumber(x.trace.current[i]) + "," + FormatNumber(fit.current[i]) + "," +
+           FormatNumber(x.trace.current[i] - fit.current[i]);
+    }
+    if (a) {
+      s += "," + FormatNumber(x.trace.angle[i]) + "," + FormatNumber(fit.angle[i]) + "," +
+           FormatNumber(x.trace.angle[i] - fit.angle[i]);
+    }
+    s += "\n";
+  }
+  WriteTextFile(path, s);
+}
+
 class IdentifyJob : public JobBase {
  public:
   using JobBase::JobBase;
@@ -57,8 +84,8 @@ class IdentifyJob : public JobBase {
     j["experiments"] = exps;
     FitOptions o = options_;
     o.threads = Threads(ctx);
-    j["fit"] = FitOptionsToJson(o);
-    if (!candidates_.empty()) j["fit"]["candidates"] = CandidatesToJson(candidates_);
+    std::vector<identify::Candidate> candidates = candidates_;  // written when not empty
+    j["fit"] = FieldsToJson(FitTable(Scenario{}, &candidates), o);
     j["output"] = FieldsToJson(PlotOutputTable(), output_);
     return WithLimits(std::move(j));
   }
@@ -89,7 +116,6 @@ class IdentifyJob : public JobBase {
     }
     return options;
   }
-  void WriteFitCsv(const fs::path& path, const Experiment& x, const identify::Trace& fit) const;
   void WritePlot(const fs::path& staging, const FitReport& r, const RunContext& ctx) const;
 
   Scenario base_;
@@ -98,32 +124,6 @@ class IdentifyJob : public JobBase {
   std::vector<identify::Candidate> candidates_;  // empty: one fit
   PlotOutput output_;
 };
-
-std::string FitCsvName(size_t k, size_t n) {
-  return n == 1 ? "fit.csv" : "fit_" + std::to_string(k) + ".csv";
-}
-
-void IdentifyJob::WriteFitCsv(const fs::path& path, const Experiment& x,
-                              const identify::Trace& fit) const {
-  std::string s = "t";
-  const bool c = x.trace.has_current(), a = x.trace.has_angle();
-  if (c) s += ",current,current_fit,current_residual";
-  if (a) s += ",angle,angle_fit,angle_residual";
-  s += "\n";
-  for (size_t i = 0; i < x.trace.size(); ++i) {
-    s += FormatNumber(x.trace.t[i]);
-    if (c) {
-      s += "," + FormatNumber(x.trace.current[i]) + "," + FormatNumber(fit.current[i]) + "," +
-           FormatNumber(x.trace.current[i] - fit.current[i]);
-    }
-    if (a) {
-      s += "," + FormatNumber(x.trace.angle[i]) + "," + FormatNumber(fit.angle[i]) + "," +
-           FormatNumber(x.trace.angle[i] - fit.angle[i]);
-    }
-    s += "\n";
-  }
-  WriteTextFile(path, s);
-}
 
 void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
                             const RunContext& ctx) const {
@@ -191,6 +191,82 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
   WriteAndRunGnuplot(staging, "identify", gp.str(), *ctx.err);
 }
 
+// gnuplot's expression for the covariance's quadratic in x: 1/2 ((x - est)
+// / se)^2, in the fitted coordinate (ln x for a log-space parameter).
+std::string Quadratic(const identify::ParameterEstimate& p) {
+  std::ostringstream q;
+  q.precision(17);
+  if (p.log_space) {
+    const double se_z = p.std_error / p.estimate;
+    q << "0.5*((log(x) - log(" << p.estimate << "))/" << se_z << ")**2";
+  } else {
+    q << "0.5*((x - " << p.estimate << ")/" << p.std_error << ")**2";
+  }
+  return q.str();
+}
+
+// The gnuplot script of profile `pr`, named `name`; `est` (may be null) is
+// the parameter's estimate.
+std::string ProfileScript(const identify::ParameterProfile& pr,
+                          const identify::ParameterEstimate* est, const std::string& name) {
+  std::ostringstream gp;
+  gp.precision(17);
+  gp << GnuplotHeader(name, 1000, 700, 11) << "set grid lc rgb \"#dddddd\"\n"
+     << "set key top center opaque\n"
+     << "set title " << GnuplotQuote("profile likelihood of " + pr.name) << "\n"
+     << "set xlabel " << GnuplotQuote(pr.name) << "\n"
+     << "set ylabel \"(C_p - C_min) / s^2\"\n"
+     << "set yrange [0:*]\n";
+  const auto vline = [&](double x, const char* colour) {
+    if (std::isfinite(x)) {
+      gp << "set arrow from " << x << ", graph 0 to " << x << ", graph 1 nohead lc rgb \""
+         << colour << "\" dt 2\n";
+    }
+  };
+  if (!pr.low_open) vline(pr.ci95_low, "#2166ac");
+  if (!pr.high_open) vline(pr.ci95_high, "#2166ac");
+  vline(pr.covariance_low, "#b2182b");
+  vline(pr.covariance_high, "#b2182b");
+  gp << "plot \"" << name << ".dat\" using 1:2 with linespoints pt 7 lw 1.5 lc rgb \"#2166ac\" "
+        "title \"profile (re-optimised; dashed: its 95% interval)\"";
+  if (est != nullptr && std::isfinite(est->std_error) && est->std_error > 0.0) {
+    gp << ", \\\n     " << Quadratic(*est)
+       << " with lines lw 1 lc rgb \"#b2182b\" title \"covariance quadratic (dashed: its 95% interval)\"";
+  }
+  gp << ", \\\n     1.9207294103470618 with lines lc rgb \"#444444\" title \"chi^2_1(0.95)/2\"\n";
+  return gp.str();
+}
+
+// The profile-likelihood figures, for each profile of `r`:
+// profile_<name>.dat (value, (C_p - C_min) / s^2 of each re-optimised
+// point), profile_<name>.gp and, through gnuplot, profile_<name>.png: the
+// profile, the quadratic the covariance implies, the threshold 1.92 and
+// both 95% intervals. Returns the files written (a failing gnuplot is a
+// warning on `warn`, as for every plot).
+std::vector<std::string> WriteProfilePlots(const fs::path& dir, const FitReport& r, bool plot,
+                                           std::ostream& warn) {
+  std::vector<std::string> files;
+  for (const identify::ParameterProfile& pr : r.profiles) {
+    if (pr.points.empty()) continue;
+    const std::string name = ProfilePlotName(pr.name);
+    std::string dat = "# " + pr.name + ", (C_p - C_min) / s^2\n";
+    for (const identify::ProfilePoint& q : pr.points) {
+      if (q.ok) dat += FormatNumber(q.value) + " " + FormatNumber(q.delta_cost) + "\n";
+    }
+    WriteTextFile(dir / (name + ".dat"), dat);
+    files.push_back(name + ".dat");
+    if (!plot) continue;
+    const identify::ParameterEstimate* est = nullptr;
+    for (const identify::ParameterEstimate& p : r.parameters) {
+      if (p.name == pr.name) est = &p;
+    }
+    const bool drawn = WriteAndRunGnuplot(dir, name, ProfileScript(pr, est, name), warn);
+    files.push_back(name + ".gp");
+    if (drawn) files.push_back(name + ".png");
+  }
+  return files;
+}
+
 RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   FitOptions options = Options(ctx);
   const std::vector<Experiment> experiments = Experiments();
@@ -251,20 +327,6 @@ RunReport IdentifyJob::Run(const fs::path& staging, const RunContext& ctx) {
   return {r.ok, msg.str(), r.simulations, r.simulations};
 }
 
-// What multiple shooting cannot fit, stated by the job itself (the fit
-// says the same when only the data choose it: an automatic smoothing): a
-// smoothed recorded voltage.
-void CheckMultipleShooting(const std::vector<ExperimentSpec>& experiments, bool has_trace) {
-  for (size_t k = 0; k < experiments.size(); ++k) {
-    const identify::Experiment& x = experiments[k].experiment;
-    if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
-      throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
-                           "voltage_input = \"smooth\": multiple shooting does not fit a smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
-                       experiments[k].resolved_path.string());
-    }
-  }
-}
-
 std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   if (top.Has("t_a")) {
     throw InputError("t_a: not used by identify (the horizon is each trace's last time)");
@@ -296,7 +358,9 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   } else {
     throw InputError("missing key \"trace\" (the measured CSV file) or \"experiments\"");
   }
-  FitOptions& options = job->options_ = ReadFitOptions(top, base, &job->candidates_);
+  FitOptions& options = job->options_;
+  options.parameters = identify::DefaultFitParameters();
+  ReadObjectFields(top, "fit", FitTable(base, &job->candidates_), &options);
   options.simulator = solver;
   ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   job->limits_ = ReadLimits(top);
@@ -304,7 +368,17 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("fit." + error);
   if (options.method == identify::FitMethod::kMultipleShooting) {
-    CheckMultipleShooting(experiments, has_trace);
+    // What multiple shooting cannot fit, stated by the job itself (the fit
+    // says the same when only the data choose it: an automatic smoothing):
+    // a smoothed recorded voltage.
+    for (size_t k = 0; k < experiments.size(); ++k) {
+      const Experiment& x = experiments[k].experiment;
+      if (x.use_recorded_voltage && x.voltage_input == identify::VoltageInput::kSmooth) {
+        throw InputError((has_trace ? "" : "experiments[" + std::to_string(k) + "].") +
+                             "voltage_input = \"smooth\": multiple shooting does not fit a smoothed voltage (fit.method \"multiple_shooting\"); use \"raw\"",
+                         experiments[k].resolved_path.string());
+      }
+    }
   } else if (options.horizon_start > 0.0) {
     // Horizons h0, h0 g, h0 g^2, ... up to the longest record.
     double span = 0.0;
@@ -328,8 +402,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   // shooting fit its offset or the start state). The residuals are an upper
   // bound (before outliers are dropped and an encoder's repeated readings
   // merged): too few here is too few for the fit.
-  const std::vector<FitParameter> listed =
-      options.parameters.empty() ? identify::DefaultFitParameters() : options.parameters;
+  const std::vector<FitParameter>& listed = options.parameters;
   const auto added = [&](const std::string& name) {
     if (!options.sensor_parameters) return false;
     for (const FitParameter& fp : listed) {

@@ -1,6 +1,7 @@
-// Over 500 lines on purpose: each key of the synthesize and identify jobs is
-// read and written here side by side, so that a resolved job reads back as
-// the same job.
+// Over 500 lines on purpose: each key of the synthesize and identify jobs
+// (multiple shooting, profiles and the start search included) is read and
+// written here side by side, so that a resolved job reads back as the same
+// job.
 #include "json_identify.h"
 
 #include <algorithm>
@@ -20,6 +21,21 @@
 namespace stickslip::identify {
 
 using cli::Json;
+
+namespace {
+
+Json StateJson(double alpha, double omega, double c) {
+  return Json{{"alpha", alpha}, {"omega", omega}, {"c", c}};
+}
+
+// {names[k]: values[k]} for the first min(sizes) names.
+Json Named(const std::vector<std::string>& names, const std::vector<double>& values) {
+  Json j = Json::object();
+  for (size_t k = 0; k < names.size() && k < values.size(); ++k) j[names[k]] = values[k];
+  return j;
+}
+
+}  // namespace
 
 void to_json(Json& j, const ParameterEstimate& x) {
   j = Json{STICKSLIP_MEMBERS(estimate, std_error) {"ci95", {x.ci95_low, x.ci95_high}},
@@ -55,6 +71,54 @@ void to_json(Json& j, const CandidateResult& x) {
                 {"wall_seconds", x.report.wall_seconds}});
 }
 
+void to_json(Json& j, const ShootingStage& x) {
+  j = Json{STICKSLIP_MEMBERS(continuity, windows, iterations, simulations, cost, continuity_cost,
+                             wall_seconds)};
+}
+
+void to_json(Json& j, const WindowReport& x) {
+  j = Json{STICKSLIP_MEMBERS(experiment, t_start, t_end, samples, stick_start)
+           {"start", StateJson(x.alpha, x.omega, x.c)},
+           {"start_from_data", StateJson(x.alpha_data, x.omega_data, x.c_data)},
+           STICKSLIP_MEMBERS(cost, defect)};
+}
+
+void to_json(Json& j, const ShootingReport& x) {
+  j = Json{STICKSLIP_MEMBERS(window, window_automatic, lyapunov_estimated, lyapunov_exponent,
+                             windows)
+           {"state_scale", StateJson(x.state_scale[0], x.state_scale[1], x.state_scale[2])},
+           STICKSLIP_MEMBERS(max_defect, stages, window_list)};
+}
+
+void to_json(Json& j, const ProfilePoint& x) {
+  j = Json{STICKSLIP_MEMBERS(value) {"delta_cost", x.ok ? Json(x.delta_cost) : Json()},
+           STICKSLIP_MEMBERS(ok, iterations)};
+}
+
+void to_json(Json& j, const ParameterProfile& x) {
+  j = Json{STICKSLIP_MEMBERS(ok, message)
+           {"ci95",
+            {x.low_open ? Json() : Json(x.ci95_low), x.high_open ? Json() : Json(x.ci95_high)}},
+           {"reached", {x.ci95_low, x.ci95_high}},
+           {"covariance_ci95", {x.covariance_low, x.covariance_high}},
+           STICKSLIP_MEMBERS(disagreement, agrees, lowest, points)
+           {"plot", cli::ProfilePlotName(x.name) + ".png"},
+           STICKSLIP_MEMBERS(simulations, wall_seconds)};
+}
+
+void to_json(Json& j, const StartSearchReport& x) {
+  j = Json{STICKSLIP_MEMBERS(checked, triggered, reason, data_moving, guess_moving, mismatch,
+                             candidates, prefit_iterations, simulations)
+           {"guess", Named(x.names, x.guess)},
+           {"chosen", Named(x.names, x.chosen)},
+           STICKSLIP_MEMBERS(cost_at_guess, cost_at_chosen, wall_seconds)};
+}
+
+void to_json(Json& j, const MethodChoice& x) {
+  j = Json{{"requested", FitMethodName(x.requested)},
+           STICKSLIP_MEMBERS(reason, checked, at, lyapunov_exponent, growth, record_length)};
+}
+
 }  // namespace stickslip::identify
 
 namespace stickslip::cli {
@@ -64,6 +128,7 @@ namespace fs = std::filesystem;
 using identify::Derivative;
 using identify::Experiment;
 using identify::FitOptions;
+using identify::FitMethod;
 using identify::FitParameter;
 using identify::FitReport;
 using identify::Loss;
@@ -93,8 +158,8 @@ FieldTable<FitParameter> ParameterTable() {
 // the order of the start's initial and estimate vectors.
 Json StartReportToJson(const identify::StartReport& x, const std::vector<std::string>& names) {
   return Json{STICKSLIP_MEMBERS(index, from_initial_guess, ok, message)
-              {"initial", Named(names, x.initial)},
-              {"estimate", Named(names, x.estimate)},
+              {"initial", identify::Named(names, x.initial)},
+              {"estimate", identify::Named(names, x.estimate)},
               STICKSLIP_MEMBERS(cost, iterations, simulations, wall_seconds, screened_out, stages)};
 }
 
@@ -137,11 +202,6 @@ Field<Experiment> SigmaField(const char* key, double Experiment::*m, const char*
       [key, m](const Experiment& x, Json* j) {
         (*j)[key] = x.*m > 0 ? Json(x.*m) : Json("estimate");
       });
-}
-
-// "channels": some of "current", "angle" (ReadChannels).
-Json ChannelsSchema() {
-  return Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}}, {"minItems", 1}};
 }
 
 // The keys of an experiment that fill identify::Experiment, in the order
@@ -188,34 +248,43 @@ void CheckSensors(JsonObject& obj, const Experiment& x, const std::string& file)
   }
 }
 
-}  // namespace
-
-bool ReadChannels(JsonObject& o, const std::string& key, bool* current, bool* angle) {
-  const Json* c = o.Get(key);
-  if (c == nullptr) return false;
-  if (!c->is_array() || c->empty()) {
-    o.TypeError(key, "a non-empty array of \"current\", \"angle\"");
-  }
-  *current = *angle = false;
-  for (const Json& v : *c) {
-    if (v == "current") {
-      *current = true;
-    } else if (v == "angle") {
-      *angle = true;
-    } else {
-      throw InputError("field \"" + o.FieldName(key) +
-                       "\" may hold only \"current\" and \"angle\", got " + Abbreviate(v));
-    }
-  }
-  return true;
-}
-
+// The listed channels in schema order: "current", then "angle".
 std::vector<std::string> ChannelNames(bool current, bool angle) {
   std::vector<std::string> names;
   if (current) names.push_back("current");
   if (angle) names.push_back("angle");
   return names;
 }
+
+// "channels": a non-empty array of "current" and "angle", setting the two
+// flags to whether each is listed (absent: they stay); written as
+// ChannelNames of the flags.
+template <typename T>
+Field<T> ChannelsField(bool T::*current, bool T::*angle, const std::string& doc) {
+  return Custom<T>(
+      "channels",
+      Json{{"type", "array"}, {"items", {{"enum", {"current", "angle"}}}}, {"minItems", 1}}, doc,
+      [current, angle](JsonObject& o, T* t) {
+        const Json* c = o.Get("channels");
+        if (c == nullptr) return;
+        if (!c->is_array() || c->empty()) {
+          o.TypeError("channels", "a non-empty array of \"current\", \"angle\"");
+        }
+        t->*current = t->*angle = false;
+        for (const Json& v : *c) {
+          if (v != "current" && v != "angle") {
+            throw InputError("field \"" + o.FieldName("channels") +
+                             "\" may hold only \"current\" and \"angle\", got " + Abbreviate(v));
+          }
+          (v == "current" ? t->*current : t->*angle) = true;
+        }
+      },
+      [current, angle](const T& t, Json* j) {
+        (*j)["channels"] = ChannelNames(t.*current, t.*angle);
+      });
+}
+
+}  // namespace
 
 FieldTable<identify::SynthesisOptions> SynthesisTable() {
   using S = identify::SynthesisOptions;
@@ -235,9 +304,7 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
       Lift(&S::sensors, sensors[0]),
       Integer("seed", &S::seed, 0, 9007199254740992L, "seed of `std::mt19937_64`; Box–Muller written out in `identify/random.h`, so the "
                   "numbers are the same on every platform"),
-      Custom<S>("channels", ChannelsSchema(), "channels recorded",
-                [](JsonObject& o, S* s) { ReadChannels(o, "channels", &s->current, &s->angle); },
-                [](const S& s, Json* j) { (*j)["channels"] = ChannelNames(s.current, s.angle); }),
+      ChannelsField(&S::current, &S::angle, "channels recorded"),
       Bool("voltage", &S::voltage, "also record the voltage column")};
   for (size_t k = 1; k < sensors.size(); ++k) t.push_back(OmitDefault(Lift(&S::sensors, sensors[k])));
   for (Field<S> f : {Number("record_start", &S::record_start, "s", Ge(0),
@@ -256,16 +323,6 @@ FieldTable<identify::SynthesisOptions> SynthesisTable() {
   return t;
 }
 
-identify::SynthesisOptions ReadSynthesisOptions(JsonObject& top) {
-  identify::SynthesisOptions synthesis;
-  ReadObjectFields(top, "synthesize", SynthesisTable(), &synthesis);
-  return synthesis;
-}
-
-Json SynthesisOptionsToJson(const identify::SynthesisOptions& o) {
-  return FieldsToJson(SynthesisTable(), o);
-}
-
 ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
                               const fs::path& job_dir) {
   ExperimentSpec spec;
@@ -274,13 +331,12 @@ ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_le
   ReadFields(obj, ExperimentTable(!top_level), &spec);
   spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
   TraceColumns columns;
-  columns.channels = spec.channels;
+  if (obj.Has("channels")) columns.channels = ChannelNames(x.use_current, x.use_angle);
   columns.voltage = x.use_recorded_voltage;
   x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
   CheckSensors(obj, x, spec.resolved_path.string());
   if (!x.trace.has_current()) x.use_current = false;
   if (!x.trace.has_angle()) x.use_angle = false;
-  if (spec.channels.empty()) spec.channels = ChannelNames(x.use_current, x.use_angle);
   return spec;
 }
 
@@ -288,11 +344,8 @@ FieldTable<ExperimentSpec> ExperimentTable(bool element) {
   using S = ExperimentSpec;
   FieldTable<S> t;
   if (element) {
-    Field<S> name = Lift(&S::experiment, String("name", &Experiment::name, "the experiment's name in reports"));
-    name.write = [write = name.write](const S& s, Json* j) {
-      if (!s.experiment.name.empty()) write(s, j);
-    };
-    t.push_back(name);
+    t.push_back(Lift(&S::experiment, OmitDefault(String("name", &Experiment::name,
+                                                        "the experiment's name in reports"))));
   }
   Field<S> trace = Required(String("trace", &S::trace_path,
                                    "the CSV file of the measured trace, relative to the job file"));
@@ -304,15 +357,8 @@ FieldTable<ExperimentSpec> ExperimentTable(bool element) {
     }
   };
   t.push_back(trace);
-  const std::string channels = "channels";
-  t.push_back(Custom<S>(
-      channels, ChannelsSchema(), "the fitted channels; absent = those of the trace",
-      [channels](JsonObject& o, S* s) {
-        if (ReadChannels(o, channels, &s->experiment.use_current, &s->experiment.use_angle)) {
-          s->channels = ChannelNames(s->experiment.use_current, s->experiment.use_angle);
-        }
-      },
-      [channels](const S& s, Json* j) { (*j)[channels] = s.channels; }));
+  t.push_back(Lift(&S::experiment, ChannelsField(&Experiment::use_current, &Experiment::use_angle,
+                                                 "the fitted channels; absent = those of the trace")));
   t.back().no_schema_default = true;
   for (const Field<Experiment>& f : SettingsTable()) t.push_back(Lift(&S::experiment, f));
   return t;
@@ -338,6 +384,91 @@ std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
   return terms;
 }
 
+FieldTable<identify::MultipleShootingOptions> ShootingTable() {
+  using S = identify::MultipleShootingOptions;
+  Field<S> continuity = Numbers("continuity", &S::continuity, "",
+                                "continuity weights κ of the successive solves, each > 0");
+  continuity.schema["minItems"] = 1;
+  continuity.read = [](JsonObject& o, S* s) {
+    if (o.ReadNumberArray("continuity", &s->continuity) && s->continuity.empty()) {
+      throw InputError("field \"" + o.FieldName("continuity") +
+                       "\" is empty: at least one continuity weight");
+    }
+  };
+  return {Number("window_growth", &S::window_growth, "", Gt(1),
+                 "automatic window: ln(window_growth) / λ"),
+          Number("min_window", &S::min_window, "s", Gt(0), "shortest automatic window"),
+          Number("max_window", &S::max_window, "s", Gt(0),
+                 "longest automatic window, >= min_window"),
+          continuity,
+          Number("stick_min_duration", &S::stick_min_duration, "s", Gt(0),
+                 "a window starting inside a stuck run this long has omega = 0 fixed"),
+          Number("step_target", &S::step_target, "", Gt(0).Lt(0.1),
+                 "finite-difference step target of the window states")};
+}
+
+FieldTable<identify::ProfileOptions> ProfileTable() {
+  using P = identify::ProfileOptions;
+  return {Number("step", &P::step, "", Gt(0).Le(10), "profile step in covariance SEs"),
+          Integer("max_steps", &P::max_steps, 1, 1000, "profile steps per side"),
+          Number("disagreement", &P::disagreement, "", Gt(0),
+                 "warning threshold on |profile - covariance bound| / covariance half-width")};
+}
+
+FieldTable<identify::StartSearchOptions> StartSearchTable() {
+  using S = identify::StartSearchOptions;
+  return {Bool("enabled", &S::enabled, "search for a start when the guess does not move as the data do"),
+          Number("mismatch", &S::mismatch, "", Gt(0).Le(1),
+                 "fraction of samples whose stick/move state may disagree"),
+          Integer("scan_points", &S::scan_points, 2, 1000, "scan points per model parameter"),
+          Number("scan_factor", &S::scan_factor, "", Gt(1), "scan over x/÷ this factor"),
+          Number("window", &S::window, "s", Gt(0), "length of the short scan windows")};
+}
+
+// The fitted names a profile may name: each parameter, and with several
+// experiments the per-experiment copies ("c0[1]") as well.
+bool IsFittedName(const FitOptions& o, const std::string& name) {
+  std::string base = name;
+  const size_t bracket = name.find('[');
+  if (bracket != std::string::npos && name.back() == ']') base = name.substr(0, bracket);
+  return std::any_of(o.parameters.begin(), o.parameters.end(),
+                     [&](const identify::FitParameter& p) { return p.name == base; });
+}
+
+void ReadProfileNames(JsonObject& owner, const std::string& key, const Json& list,
+                      FitOptions* o) {
+  if (!list.is_array()) owner.TypeError(key, "an array of fitted parameter names");
+  std::vector<std::string> fitted;
+  for (const identify::FitParameter& p : o->parameters) fitted.push_back(p.name);
+  o->profile.parameters.clear();
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string field = owner.FieldName(key) + "[" + std::to_string(i) + "]";
+    if (!list[i].is_string()) throw InputError("field \"" + field + "\" must be a parameter name");
+    const std::string name = list[i].get<std::string>();
+    if (!IsFittedName(*o, name)) {
+      throw InputError(field + ": \"" + name + "\" is not a fitted parameter" +
+                       SuggestionSuffix(name, fitted) + " (fitted: " + QuotedList(fitted) + ")");
+    }
+    o->profile.parameters.push_back(name);
+  }
+}
+
+// "profile": an array of fitted names, or an object of them and the
+// ProfileOptions keys. Needs o->parameters read already.
+void ReadProfile(JsonObject& f, FitOptions* o) {
+  const Json* v = f.Get("profile");
+  if (v == nullptr) return;
+  if (v->is_array()) {
+    ReadProfileNames(f, "profile", *v, o);
+    return;
+  }
+  if (!v->is_object()) f.TypeError("profile", "an array of parameter names or an object");
+  JsonObject p(*v, f.FieldName("profile"));
+  if (const Json* names = p.Get("parameters")) ReadProfileNames(p, "parameters", *names, o);
+  ReadFields(p, ProfileTable(), &o->profile);
+  p.CheckNoUnknownKeys();
+}
+
 }  // namespace
 
 FieldTable<FitOptions> FitTable(const Scenario& scenario,
@@ -354,6 +485,11 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
   };
   const Json names{{"type", "array"}, {"items", {{"type", "string"}}}};
   Json parameter_schema = SchemaOf(ParameterTable());
+  Json window_schema{{"oneOf", Json::array({Json{{"type", "number"}, {"exclusiveMinimum", 0}},
+                                             Json{{"const", "auto"}}})}};
+  Json profile_schema = SchemaOf(ProfileTable());
+  profile_schema["properties"]["parameters"] = names;
+  Json search_schema = SchemaOf(StartSearchTable());
   FieldTable<F> table = {
       Custom<F>(
           "parameters",
@@ -453,8 +589,65 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
              "adequacy tests: significance level of each"),
       Integer("ljung_box_lags", &F::ljung_box_lags, 1, 1000, "adequacy tests: Ljung–Box lags"),
       Number("stick_window", &F::stick_window, "s", Gt(0), "adequacy tests: window around stick exits"),
-      Integer("threads", &F::threads, 0, 4096, "perturbation threads, 0 = all cores; `--threads` overrides; results do not depend on it")};
-  AddShootingFields(&table);
+      Integer("threads", &F::threads, 0, 4096, "perturbation threads, 0 = all cores; `--threads` overrides; results do not depend on it"),
+      Choice("method", &F::method,
+             {FitMethod::kAuto, FitMethod::kSingleShooting, FitMethod::kMultipleShooting},
+             identify::FitMethodName,
+             "one simulation per experiment over a growing horizon, or windows that each start from "
+             "a fitted state joined by continuity residuals, or `\"auto\"`: single shooting while "
+             "the record is predictable, multiple shooting beyond (docs/identification.md)"),
+      Number("max_growth", &F::max_growth, "", Gt(0),
+             "the predictability bound: the largest growth Λ = λ T of a perturbation over the record "
+             "at which single shooting is trusted"),
+      Custom<F>(
+          "window", window_schema,
+          "multiple shooting's window length [s], or `\"auto\"`: ln(`window_growth`) / λ at the "
+          "first estimate, clamped to [`min_window`, `max_window`]",
+          [](JsonObject& f, F* o) {
+            const Json* v = f.Get("window");
+            if (v == nullptr) return;
+            if (o->method == FitMethod::kSingleShooting) {
+              throw InputError("field \"" + f.FieldName("window") +
+                               "\" applies to \"method\": \"multiple_shooting\" or \"auto\" only");
+            }
+            if (v->is_string() && *v == "auto") {
+              o->shooting.window = 0.0;
+            } else if (v->is_number() && v->get<double>() > 0.0) {
+              o->shooting.window = v->get<double>();
+            } else {
+              f.TypeError("window", "a window length > 0 [s] or \"auto\"");
+            }
+          },
+          [](const F& o, Json* j) {
+            if (o.method == FitMethod::kSingleShooting) return;
+            (*j)["window"] = o.shooting.window > 0.0 ? Json(o.shooting.window) : Json("auto");
+          }),
+      Object("shooting", &F::shooting, ShootingTable(), "multiple shooting's settings"),
+      Custom<F>("profile", Json{{"oneOf", Json::array({names, profile_schema})}},
+                "profile-likelihood 95% intervals (re-optimising the others until ΔC = 1.92 s²) of these "
+                "fitted names",
+                ReadProfile,
+                [](const F& o, Json* j) {
+                  Json p{{"parameters", o.profile.parameters}};
+                  WriteFields(ProfileTable(), o.profile, &p);
+                  (*j)["profile"] = p;
+                }),
+      Custom<F>("start_search",
+                Json{{"oneOf", Json::array({Json{{"type", "boolean"}}, search_schema})}},
+                "when the guess does not move where the data do, scan each model parameter on short "
+                "windows and pre-fit from the best",
+                [](JsonObject& f, F* o) {
+                  const Json* v = f.Get("start_search");
+                  if (v != nullptr && v->is_boolean()) {
+                    o->start_search.enabled = v->get<bool>();
+                  } else if (v != nullptr) {
+                    if (!v->is_object()) f.TypeError("start_search", "true, false or an object");
+                    ReadObjectFields(f, "start_search", StartSearchTable(), &o->start_search);
+                  }
+                },
+                [](const F& o, Json* j) {
+                  (*j)["start_search"] = FieldsToJson(StartSearchTable(), o.start_search);
+                })};
   if (candidates != nullptr) {
     Json candidate{{"type", "object"},
                    {"properties", {{"name", {{"type", "string"}}}, {"add", names}, {"remove", names}}},
@@ -488,25 +681,16 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
             candidates->push_back(cand);
           }
         },
-        [](const F&, Json*) {}));
+        [candidates](const F&, Json* j) {
+          if (!candidates->empty()) (*j)["candidates"] = *candidates;
+        }));
   }
   return table;
 }
 
-FitOptions ReadFitOptions(JsonObject& top, const Scenario& scenario,
-                          std::vector<identify::Candidate>* candidates) {
-  FitOptions o;
-  o.parameters = identify::DefaultFitParameters();
-  ReadObjectFields(top, "fit", FitTable(scenario, candidates), &o);
-  return o;
-}
-
-Json FitOptionsToJson(const FitOptions& o) {
-  return FieldsToJson(FitTable(Scenario{}, nullptr), o);
-}
-
 void WriteFitReport(const FitReport& x, size_t experiments, Json* out) {
-  Json params = Json::object(), rmse = Json::object(), starts = Json::array();
+  Json params = Json::object(), rmse = Json::object(), starts = Json::array(),
+       profiles = Json::object();
   std::vector<std::string> names;
   for (const identify::ParameterEstimate& p : x.parameters) {
     names.push_back(p.name);
@@ -517,6 +701,10 @@ void WriteFitReport(const FitReport& x, size_t experiments, Json* out) {
     rmse[experiments == 1 ? ch : ch + "[" + std::to_string(c.experiment) + "]"] = c.rmse;
   }
   for (const identify::StartReport& s : x.starts) starts.push_back(StartReportToJson(s, names));
+  for (const identify::ParameterProfile& p : x.profiles) {
+    profiles[p.name] = p;
+    if (params.contains(p.name)) params[p.name]["profile_ci95"] = profiles[p.name]["ci95"];
+  }
   out->update(Json{{"parameters", params},
                    STICKSLIP_MEMBERS(identifiable, adequate, warnings, notes)
                    {"correlation", {{"names", names}, {"matrix", x.correlation}}},
@@ -525,11 +713,21 @@ void WriteFitReport(const FitReport& x, size_t experiments, Json* out) {
                    {"rmse", rmse},
                    STICKSLIP_MEMBERS(channels, iterations, simulations, wall_seconds, termination,
                                      horizons, collinearity_index, singular_values, best_start)
-                   {"starts", starts}});
-  WriteShootingReport(x, out);
+                   {"starts", starts},
+                   {"method_used", identify::FitMethodName(x.method)},
+                   STICKSLIP_MEMBERS(method_choice) {"profiles", profiles}});
+  if (x.method == FitMethod::kMultipleShooting) (*out)["shooting"] = x.shooting;
+  (*out)["start_search"] = x.start_search;
 }
 
-Json CandidatesToJson(const std::vector<identify::Candidate>& c) { return c; }
+std::string ProfilePlotName(const std::string& name) {
+  std::string s = "profile_";
+  for (char c : name) {
+    if (c == '[') s += '_';
+    else if (c != ']') s += c;
+  }
+  return s;
+}
 
 Json ComparisonToJson(const identify::Comparison& x) {
   Json tests = Json::array();

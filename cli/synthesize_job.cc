@@ -39,7 +39,7 @@ class SynthesizeJob : public JobBase {
 
   Json Resolved(const RunContext&) const override {
     Json j = ResolvedHead(scenario_, /*resolve_defaults=*/true, options_);
-    j["synthesize"] = SynthesisOptionsToJson(synthesis_);
+    j["synthesize"] = FieldsToJson(SynthesisTable(), synthesis_);
     return j;
   }
 
@@ -52,11 +52,10 @@ class SynthesizeJob : public JobBase {
     const identify::SynthesisResult r = identify::Synthesize(scenario_, options, synthesis_);
     const double wall = SecondsSince(start);
     watch.ThrowIfExhausted("during the simulation");
-    Json recipe = Json::object();
-    recipe["format"] = kRecipeFormat;
-    recipe["made_by"] = "stickslip synthesize job";
-    recipe["file"] = "trace.csv";
-    recipe["samples"] = r.trace.size();
+    Json recipe{{"format", kRecipeFormat},
+                {"made_by", "stickslip synthesize job"},
+                {"file", "trace.csv"},
+                {"samples", r.trace.size()}};
     recipe["noise"] = Json{
         {"generator",
          "std::mt19937_64(seed), top 53 bits -> u in (0, 1], Box-Muller z = sqrt(-2 ln u1) (cos, sin)(2 pi u2) (stickslip::identify::NormalGenerator)"},
@@ -69,12 +68,12 @@ class SynthesizeJob : public JobBase {
     recipe["job"] = Resolved(ctx);
 
     Json j = ResultHead(r.ok, r.message);
-    j["samples"] = r.trace.size();
-    j["stick_time"] = r.simulation.stick_time;
-    j["stick_episodes"] = r.simulation.stick_episodes.size();
-    j["files"] = Json{{"trace", "trace.csv"}, {"recipe", "trace.json"}};
-    j["wall_seconds"] = wall;
-    j["scenario"] = Resolved(ctx);
+    j.update(Json{{"samples", r.trace.size()},
+                  {"stick_time", r.simulation.stick_time},
+                  {"stick_episodes", r.simulation.stick_episodes.size()},
+                  {"files", {{"trace", "trace.csv"}, {"recipe", "trace.json"}}},
+                  {"wall_seconds", wall},
+                  {"scenario", Resolved(ctx)}});
     if (r.ok) {
       WriteTextFile(staging / "trace.csv", TraceToCsv(r.trace));
       WriteTextFile(staging / "trace.json", DumpJson(recipe));
@@ -96,7 +95,8 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
   auto job = std::make_unique<SynthesizeJob>(ctx);
   const Scenario& scenario = job->scenario_ = ReadScenario(top, ctx.job_dir);
   job->options_ = ReadSolverOptions(top);
-  const identify::SynthesisOptions& synthesis = job->synthesis_ = ReadSynthesisOptions(top);
+  const identify::SynthesisOptions& synthesis = job->synthesis_;
+  ReadObjectFields(top, "synthesize", SynthesisTable(), &job->synthesis_);
   top.CheckNoUnknownKeys();
   std::string error;
   if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);

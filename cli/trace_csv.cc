@@ -1,22 +1,12 @@
 #include "trace_csv.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "csv.h"
 #include "errors.h"
 #include "input_limits.h"
 
 namespace stickslip::cli {
-
-namespace {
-
-bool HasColumn(const std::vector<std::string>& header, const std::string& name) {
-  return std::find(header.begin(), header.end(), name) != header.end();
-}
-
-}  // namespace
 
 identify::Trace ParseTraceCsv(const std::string& text, const std::string& display_name,
                               const TraceColumns& columns) {
@@ -26,7 +16,7 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   std::vector<std::string> names = {"t"};
   if (columns.channels.empty()) {
     for (const char* ch : {"current", "angle"}) {
-      if (HasColumn(header, ch)) names.push_back(ch);
+      if (std::find(header.begin(), header.end(), ch) != header.end()) names.push_back(ch);
     }
     if (names.size() == 1) {
       // Let the reader report the missing column with a suggestion.
@@ -54,8 +44,7 @@ identify::Trace ParseTraceCsv(const std::string& text, const std::string& displa
   return trace;
 }
 
-identify::Trace ReadTraceCsv(const std::filesystem::path& path,
-                             const std::string& display_name,
+identify::Trace ReadTraceCsv(const std::filesystem::path& path, const std::string& display_name,
                              const TraceColumns& columns) {
   return ParseTraceCsv(ReadInputFile(path, kMaxDataFileBytes, display_name), display_name,
                        columns);

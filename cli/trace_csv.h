@@ -27,8 +27,7 @@ struct TraceColumns {
 };
 
 // Reads `path`; `display_name` is used in messages. Throws InputError.
-identify::Trace ReadTraceCsv(const std::filesystem::path& path,
-                             const std::string& display_name,
+identify::Trace ReadTraceCsv(const std::filesystem::path& path, const std::string& display_name,
                              const TraceColumns& columns);
 identify::Trace ParseTraceCsv(const std::string& text, const std::string& display_name,
                               const TraceColumns& columns);

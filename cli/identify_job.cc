@@ -79,9 +79,8 @@ class IdentifyJob : public JobBase {
   Json Resolved(const RunContext& ctx) const override {
     Json j = ResolvedHead(base_, /*resolve_defaults=*/true, options_.simulator);
     j.erase("t_a");
-    Json exps = Json::array();
-    for (const ExperimentSpec& e : experiments_) exps.push_back(ExperimentToJson(e));
-    j["experiments"] = exps;
+    j["experiments"] = Json::array();
+    for (const ExperimentSpec& e : experiments_) j["experiments"].push_back(ExperimentToJson(e));
     FitOptions o = options_;
     o.threads = Threads(ctx);
     std::vector<identify::Candidate> candidates = candidates_;  // written when not empty
@@ -139,9 +138,8 @@ void IdentifyJob::WritePlot(const fs::path& staging, const FitReport& r,
   title << "identify: ";
   for (size_t i = 0; i < r.parameters.size(); ++i) {
     const auto& p = r.parameters[i];
-    std::ostringstream v;
-    v << std::setprecision(6) << p.estimate << " +- " << std::setprecision(2) << p.std_error;
-    title << (i ? ", " : "") << p.name << " = " << v.str();
+    title << (i ? ", " : "") << p.name << " = " << std::setprecision(6) << p.estimate << " +- "
+          << std::setprecision(2) << p.std_error;
   }
   title << (r.adequate ? "  [adequate]" : "  [NOT ADEQUATE: the model does not explain the data]");
   // The residual panel's key: the channel's adequacy verdict and tests.

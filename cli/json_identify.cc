@@ -284,95 +284,6 @@ Field<T> ChannelsField(bool T::*current, bool T::*angle, const std::string& doc)
       });
 }
 
-}  // namespace
-
-FieldTable<identify::SynthesisOptions> SynthesisTable() {
-  using S = identify::SynthesisOptions;
-  const FieldTable<identify::SensorModel> sensors = SensorTable();
-  // spike_min, spike_max: written when there are spikes.
-  auto spike = [](const std::string& key, double S::*m, const std::string& doc) {
-    return Custom<S>(key, Json{{"type", "number"}, {"minimum", 0}}, doc,
-                     [key, m](JsonObject& o, S* s) { o.ReadNumber(key, &(s->*m)); },
-                     [key, m](const S& s, Json* j) {
-                       if (s.spike_rate > 0.0) (*j)[key] = s.*m;
-                     });
-  };
-  FieldTable<S> t = {
-      Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second: t_i = i / rate, i = 0 … ⌊t_a · rate⌋"),
-      Number("sigma_current", &S::sigma_current, "A", Ge(0), "Gaussian noise sd on the current"),
-      Number("sigma_angle", &S::sigma_angle, "rad", Ge(0), "Gaussian noise sd on the angle (before quantisation)"),
-      Lift(&S::sensors, sensors[0]),
-      Integer("seed", &S::seed, 0, 9007199254740992L, "seed of `std::mt19937_64`; Box–Muller written out in `identify/random.h`, so the "
-                  "numbers are the same on every platform"),
-      ChannelsField(&S::current, &S::angle, "channels recorded"),
-      Bool("voltage", &S::voltage, "also record the voltage column")};
-  for (size_t k = 1; k < sensors.size(); ++k) t.push_back(OmitDefault(Lift(&S::sensors, sensors[k])));
-  for (Field<S> f : {Number("record_start", &S::record_start, "s", Ge(0),
-                            "the first sample is the rig at `record_start` (a record that starts mid-motion; "
-                            "before `t_a`)"),
-                     Number("time_origin", &S::time_origin, "s", Range{},
-                            "the time column starts at `time_origin`"),
-                     Number("sigma_voltage", &S::sigma_voltage, "V", Ge(0),
-                            "Gaussian noise on the voltage column"),
-                     Number("spike_rate", &S::spike_rate, "", Ge(0).Le(1),
-                            "current spikes of random sign: per-sample probability")}) {
-    t.push_back(OmitDefault(f));
-  }
-  t.push_back(spike("spike_min", &S::spike_min, "smallest current spike [A]"));
-  t.push_back(spike("spike_max", &S::spike_max, "largest current spike, >= spike_min [A]"));
-  return t;
-}
-
-ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
-                              const fs::path& job_dir) {
-  ExperimentSpec spec;
-  Experiment& x = spec.experiment;
-  x.scenario = top_level ? base : ReadExperimentScenario(obj, base, job_dir);
-  ReadFields(obj, ExperimentTable(!top_level), &spec);
-  spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
-  TraceColumns columns;
-  if (obj.Has("channels")) columns.channels = ChannelNames(x.use_current, x.use_angle);
-  columns.voltage = x.use_recorded_voltage;
-  x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
-  CheckSensors(obj, x, spec.resolved_path.string());
-  if (!x.trace.has_current()) x.use_current = false;
-  if (!x.trace.has_angle()) x.use_angle = false;
-  return spec;
-}
-
-FieldTable<ExperimentSpec> ExperimentTable(bool element) {
-  using S = ExperimentSpec;
-  FieldTable<S> t;
-  if (element) {
-    t.push_back(Lift(&S::experiment, OmitDefault(String("name", &Experiment::name,
-                                                        "the experiment's name in reports"))));
-  }
-  Field<S> trace = Required(String("trace", &S::trace_path,
-                                   "the CSV file of the measured trace, relative to the job file"));
-  trace.read = [read = trace.read, key = trace.key](JsonObject& o, S* s) {
-    read(o, s);
-    if (o.Get(key) == nullptr) {
-      throw InputError("field \"" + o.FieldName(key) +
-                       "\" is required: the CSV file of the measured trace");
-    }
-  };
-  t.push_back(trace);
-  t.push_back(Lift(&S::experiment, ChannelsField(&Experiment::use_current, &Experiment::use_angle,
-                                                 "the fitted channels; absent = those of the trace")));
-  t.back().no_schema_default = true;
-  for (const Field<Experiment>& f : SettingsTable()) t.push_back(Lift(&S::experiment, f));
-  return t;
-}
-
-Json ExperimentToJson(const ExperimentSpec& e) {
-  Json x = FieldsToJson(ExperimentTable(true), e);
-  WriteFields(InitialStateTable(), e.experiment.scenario.initial, &x);
-  if (!e.experiment.use_recorded_voltage) x["voltage"] = VoltageToJson(e.experiment.scenario.voltage);
-  return x;
-}
-
-namespace {
-
 std::vector<std::string> ReadTerms(JsonObject& c, const std::string& key,
                                    const std::function<void(const std::string&,
                                                             const std::string&)>& check) {
@@ -471,6 +382,90 @@ void ReadProfile(JsonObject& f, FitOptions* o) {
 
 }  // namespace
 
+FieldTable<identify::SynthesisOptions> SynthesisTable() {
+  using S = identify::SynthesisOptions;
+  const FieldTable<identify::SensorModel> sensors = SensorTable();
+  // spike_min, spike_max: written when there are spikes.
+  auto spike = [](const std::string& key, double S::*m, const std::string& doc) {
+    return Custom<S>(key, Json{{"type", "number"}, {"minimum", 0}}, doc,
+                     [key, m](JsonObject& o, S* s) { o.ReadNumber(key, &(s->*m)); },
+                     [key, m](const S& s, Json* j) {
+                       if (s.spike_rate > 0.0) (*j)[key] = s.*m;
+                     });
+  };
+  FieldTable<S> t = {
+      Number("sample_rate", &S::sample_rate, "Hz", Gt(0), "samples per second: t_i = i / rate, i = 0 … ⌊t_a · rate⌋"),
+      Number("sigma_current", &S::sigma_current, "A", Ge(0), "Gaussian noise sd on the current"),
+      Number("sigma_angle", &S::sigma_angle, "rad", Ge(0), "Gaussian noise sd on the angle (before quantisation)"),
+      Lift(&S::sensors, sensors[0]),
+      Integer("seed", &S::seed, 0, 9007199254740992L, "seed of `std::mt19937_64`; Box–Muller written out in `identify/random.h`, so the "
+                  "numbers are the same on every platform"),
+      ChannelsField(&S::current, &S::angle, "channels recorded"),
+      Bool("voltage", &S::voltage, "also record the voltage column")};
+  for (size_t k = 1; k < sensors.size(); ++k) t.push_back(OmitDefault(Lift(&S::sensors, sensors[k])));
+  for (Field<S> f : {Number("record_start", &S::record_start, "s", Ge(0),
+                            "the first sample is the rig at `record_start` (a record that starts mid-motion; "
+                            "before `t_a`)"),
+                     Number("time_origin", &S::time_origin, "s", Range{},
+                            "the time column starts at `time_origin`"),
+                     Number("sigma_voltage", &S::sigma_voltage, "V", Ge(0),
+                            "Gaussian noise on the voltage column"),
+                     Number("spike_rate", &S::spike_rate, "", Ge(0).Le(1),
+                            "current spikes of random sign: per-sample probability")}) {
+    t.push_back(OmitDefault(f));
+  }
+  t.push_back(spike("spike_min", &S::spike_min, "smallest current spike [A]"));
+  t.push_back(spike("spike_max", &S::spike_max, "largest current spike, >= spike_min [A]"));
+  return t;
+}
+
+ExperimentSpec ReadExperiment(JsonObject& obj, const Scenario& base, bool top_level,
+                              const fs::path& job_dir) {
+  ExperimentSpec spec;
+  Experiment& x = spec.experiment;
+  x.scenario = top_level ? base : ReadExperimentScenario(obj, base, job_dir);
+  ReadFields(obj, ExperimentTable(!top_level), &spec);
+  spec.resolved_path = ResolveDataFile(obj.FieldName("trace"), spec.trace_path, job_dir);
+  TraceColumns columns;
+  if (obj.Has("channels")) columns.channels = ChannelNames(x.use_current, x.use_angle);
+  columns.voltage = x.use_recorded_voltage;
+  x.trace = ReadTraceCsv(spec.resolved_path, spec.resolved_path.string(), columns);
+  CheckSensors(obj, x, spec.resolved_path.string());
+  if (!x.trace.has_current()) x.use_current = false;
+  if (!x.trace.has_angle()) x.use_angle = false;
+  return spec;
+}
+
+FieldTable<ExperimentSpec> ExperimentTable(bool element) {
+  using S = ExperimentSpec;
+  FieldTable<S> t;
+  if (element) {
+    t.push_back(Lift(&S::experiment, OmitDefault(String("name", &Experiment::name,
+                                                        "the experiment's name in reports"))));
+  }
+  Field<S> trace = Required(String("trace", &S::trace_path,
+                                   "the CSV file of the measured trace, relative to the job file"));
+  trace.read = [read = trace.read](JsonObject& o, S* s) {
+    if (!o.Has("trace")) {
+      throw InputError("field \"" + o.FieldName("trace") + "\" is required: the CSV file of the measured trace");
+    }
+    read(o, s);
+  };
+  t.push_back(trace);
+  t.push_back(Lift(&S::experiment, ChannelsField(&Experiment::use_current, &Experiment::use_angle,
+                                                 "the fitted channels; absent = those of the trace")));
+  t.back().no_schema_default = true;
+  for (const Field<Experiment>& f : SettingsTable()) t.push_back(Lift(&S::experiment, f));
+  return t;
+}
+
+Json ExperimentToJson(const ExperimentSpec& e) {
+  Json x = FieldsToJson(ExperimentTable(true), e);
+  WriteFields(InitialStateTable(), e.experiment.scenario.initial, &x);
+  if (!e.experiment.use_recorded_voltage) x["voltage"] = VoltageToJson(e.experiment.scenario.voltage);
+  return x;
+}
+
 FieldTable<FitOptions> FitTable(const Scenario& scenario,
                                 std::vector<identify::Candidate>* candidates) {
   using F = FitOptions;
@@ -501,31 +496,25 @@ FieldTable<FitOptions> FitTable(const Scenario& scenario,
           [check_name](JsonObject& f, F* o) {
             const Json* ps = f.Get("parameters");
             if (ps == nullptr) return;
-            o->parameters.clear();
+            const char* expected = "an array of names or an object of name -> settings";
+            if (!ps->is_array() && !ps->is_object()) f.TypeError("parameters", expected);
             const std::string field = f.FieldName("parameters");
-            if (ps->is_array()) {
-              for (size_t i = 0; i < ps->size(); ++i) {
-                if (!(*ps)[i].is_string()) {
-                  f.TypeError("parameters", "an array of names or an object of name -> settings");
-                }
-                const std::string name = (*ps)[i].get<std::string>();
-                check_name(name, field + "[" + std::to_string(i) + "]");
-                FitParameter fp;
-                fp.name = name;
-                o->parameters.push_back(fp);
-              }
-            } else if (ps->is_object()) {
-              for (auto it = ps->begin(); it != ps->end(); ++it) {
-                check_name(it.key(), field);
-                JsonObject p(it.value(), field + "." + it.key());
-                FitParameter fp;
+            o->parameters.clear();
+            size_t i = 0;
+            for (auto it = ps->begin(); it != ps->end(); ++it, ++i) {
+              FitParameter fp;
+              if (ps->is_object()) {
                 fp.name = it.key();
+                check_name(fp.name, field);
+                JsonObject p(it.value(), field + "." + it.key());
                 ReadFields(p, ParameterTable(), &fp);
                 p.CheckNoUnknownKeys();
-                o->parameters.push_back(fp);
+              } else {
+                if (!it->is_string()) f.TypeError("parameters", expected);
+                fp.name = it->get<std::string>();
+                check_name(fp.name, field + "[" + std::to_string(i) + "]");
               }
-            } else {
-              f.TypeError("parameters", "an array of names or an object of name -> settings");
+              o->parameters.push_back(fp);
             }
             if (o->parameters.empty()) {
               throw InputError("field \"" + field + "\" is empty: nothing to fit");

@@ -46,45 +46,41 @@ std::string Hex(unsigned char b) {
 // advances *i past it. `spaces` turns newlines and tabs into spaces.
 void AppendCharacter(std::string_view text, size_t* i, bool spaces, std::string* out) {
   const unsigned char b = static_cast<unsigned char>(text[*i]);
-  if (b >= 0x20 && b < 0x7F) {
-    out->push_back(static_cast<char>(b));
-    ++*i;
-    return;
-  }
-  if (b == '\n' || b == '\r' || b == '\t') {
-    if (spaces) {
-      out->push_back(' ');
-    } else {
-      out->append(b == '\n' ? "\\n" : b == '\r' ? "\\r" : "\\t");
-    }
-    ++*i;
-    return;
-  }
   const size_t n = b >= 0x80 ? Utf8SequenceLength(text, *i) : 0;
   if (n > 0) {
     out->append(text.substr(*i, n));
     *i += n;
     return;
   }
-  out->append(Hex(b));
   ++*i;
+  if (b >= 0x20 && b < 0x7F) {
+    out->push_back(static_cast<char>(b));
+  } else if (b == '\n' || b == '\r' || b == '\t') {
+    out->append(spaces ? " " : b == '\n' ? "\\n" : b == '\r' ? "\\r" : "\\t");
+  } else {
+    out->append(Hex(b));
+  }
+}
+
+// `text` escaped by AppendCharacter, cut with "…" where it would exceed
+// `max_chars` characters or `max_bytes` bytes.
+std::string Escaped(std::string_view text, bool spaces, size_t max_chars, size_t max_bytes) {
+  std::string out;
+  for (size_t i = 0, chars = 0; i < text.size(); ++chars) {
+    const size_t before = out.size();
+    AppendCharacter(text, &i, spaces, &out);
+    if (chars == max_chars || out.size() > max_bytes) {
+      out.resize(before);
+      return out + kEllipsis;
+    }
+  }
+  return out;
 }
 
 }  // namespace
 
 std::string Printable(std::string_view text, size_t max_chars) {
-  std::string out;
-  size_t chars = 0;
-  size_t i = 0;
-  while (i < text.size()) {
-    if (chars == max_chars) {
-      out += kEllipsis;
-      break;
-    }
-    AppendCharacter(text, &i, /*spaces=*/false, &out);
-    ++chars;
-  }
-  return out;
+  return Escaped(text, /*spaces=*/false, max_chars, std::string::npos);
 }
 
 std::string Quoted(std::string_view text, size_t max_chars) {
@@ -92,18 +88,7 @@ std::string Quoted(std::string_view text, size_t max_chars) {
 }
 
 std::string MessageLine(std::string_view text) {
-  std::string out;
-  size_t i = 0;
-  while (i < text.size()) {
-    const size_t before = out.size();
-    AppendCharacter(text, &i, /*spaces=*/true, &out);
-    if (out.size() > kMessageBytes) {
-      out.resize(before);
-      out += kEllipsis;
-      break;
-    }
-  }
-  return out;
+  return Escaped(text, /*spaces=*/true, std::string::npos, kMessageBytes);
 }
 
 }  // namespace stickslip::cli

@@ -71,65 +71,50 @@ void Fields(optimize::PointEvaluation& x, F& f) {
 }
 
 template <class T>
-constexpr bool kPlain = std::is_arithmetic_v<T> || std::is_same_v<T, std::string>;
-
+struct IsVector : std::false_type {};
 template <class T>
-Json Encode(T x);
-template <class T>
-T Decode(const Json& j);
-
-struct Writer {
-  Json j = Json::object();
-  void operator()(const char* key, double& x) { j[key] = Exact(x); }
-  template <class T>
-  void operator()(const char* key, std::vector<T>& v) {
-    Json a = Json::array();
-    for (T& x : v) {
-      if constexpr (std::is_same_v<T, double>) a.push_back(Exact(x));
-      else a.push_back(Encode(x));
-    }
-    j[key] = std::move(a);
-  }
-  template <class T>
-  void operator()(const char* key, T& x) {
-    if constexpr (std::is_enum_v<T>) j[key] = static_cast<int>(x);
-    else if constexpr (kPlain<T>) j[key] = x;
-    else j[key] = Encode(x);
-  }
-};
-
-struct Reader {
-  const Json& j;
-  void operator()(const char* key, double& x) { x = ExactDouble(j.at(key)); }
-  template <class T>
-  void operator()(const char* key, std::vector<T>& v) {
-    v.clear();
-    for (const Json& x : j.at(key)) {
-      if constexpr (std::is_same_v<T, double>) v.push_back(ExactDouble(x));
-      else v.push_back(Decode<T>(x));
-    }
-  }
-  template <class T>
-  void operator()(const char* key, T& x) {
-    if constexpr (std::is_enum_v<T>) x = static_cast<T>(j.at(key).get<int>());
-    else if constexpr (kPlain<T>) x = j.at(key).get<T>();
-    else x = Decode<T>(j.at(key));
-  }
-};
+struct IsVector<std::vector<T>> : std::true_type {};
 
 template <class T>
 Json Encode(T x) {
-  Writer w;
-  Fields(x, w);
-  return std::move(w.j);
+  if constexpr (std::is_same_v<T, double>) {
+    return Exact(x);
+  } else if constexpr (std::is_enum_v<T>) {
+    return static_cast<int>(x);
+  } else if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) {
+    return x;
+  } else if constexpr (IsVector<T>::value) {
+    Json a = Json::array();
+    for (const auto& e : x) a.push_back(Encode(e));
+    return a;
+  } else {
+    Json j = Json::object();
+    auto write = [&j](const char* key, auto& member) { j[key] = Encode(member); };
+    Fields(x, write);
+    return j;
+  }
 }
 
 template <class T>
 T Decode(const Json& j) {
-  T x;
-  Reader r{j};
-  Fields(x, r);
-  return x;
+  if constexpr (std::is_same_v<T, double>) {
+    return ExactDouble(j);
+  } else if constexpr (std::is_enum_v<T>) {
+    return static_cast<T>(j.get<int>());
+  } else if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) {
+    return j.get<T>();
+  } else if constexpr (IsVector<T>::value) {
+    T v;
+    for (const Json& e : j) v.push_back(Decode<typename T::value_type>(e));
+    return v;
+  } else {
+    T x;
+    auto read = [&j](const char* key, auto& member) {
+      member = Decode<std::decay_t<decltype(member)>>(j.at(key));
+    };
+    Fields(x, read);
+    return x;
+  }
 }
 
 }  // namespace
@@ -145,51 +130,45 @@ optimize::PointEvaluation PointEvaluationFromJson(const Json& j) {
 
 namespace {
 
-// What every runner needs besides its items.
-struct SearchStage {
-  Processes* processes;
-  std::string label;    // the job file, for messages
-  int threads;          // each process's threads (0 = all processors)
-  std::ostream* stats;  // WorkItems::stats (rank 0), or nullptr
-};
-
-SearchStage StageOf(const RunContext& ctx, const std::string& label, int threads) {
-  return {ctx.processes, label, threads, ctx.quiet ? nullptr : ctx.err};
+// A stage of the job file `label` run with `ctx`, `threads` per process.
+WorkItems StageOf(const RunContext& ctx, const std::string& label, int threads,
+                  const char* noun, bool in_parallel) {
+  WorkItems work;
+  work.noun = noun;
+  work.threads = threads;
+  work.items_in_parallel = in_parallel;
+  work.label = label;
+  work.stats = ctx.quiet ? nullptr : ctx.err;
+  return work;
 }
 
-// One RunWorkItems stage of n items whose payloads rank 0 decodes into
+// Runs `work` with n items whose payloads rank 0 decodes into
 // (*out)[index]. True on rank 0 when all came back;
 // false on a worker, or if rank 0 could not keep one.
 template <typename T>
-bool RunStage(const SearchStage& stage, const char* noun, long n, bool in_parallel,
+bool RunStage(Processes& processes, WorkItems work, long n,
               std::function<Json(long, HybridSimulator&)> compute, std::vector<T>* out) {
-  WorkItems work;
-  work.noun = noun;
   work.items = n;
-  work.threads = stage.threads;
-  work.items_in_parallel = in_parallel;
-  work.label = stage.label;
-  work.stats = stage.stats;
   work.compute = std::move(compute);
   for (long i = 0; i < n; ++i) work.todo.push_back(i);
   work.on_result = [&](long index, const Json& payload) {
     (*out)[static_cast<size_t>(index)] = Decode<T>(payload);
     return true;
   };
-  const bool done = RunWorkItems(*stage.processes, work);
-  return stage.processes->root() && done;
+  return RunWorkItems(processes, work) && processes.root();
 }
 
 }  // namespace
 
 identify::StartRunner DistributedStarts(const RunContext& ctx, const std::string& label,
                                         int threads) {
-  return [stage = StageOf(ctx, label, threads)](int n, const identify::StartFitter& fit_one,
-                                                std::vector<identify::StartOutcome>* outcomes) {
-    // One start at a time per process: the starts share the fit's problem,
-    // whose Jacobian runs on the process's threads.
+  // One start at a time per process: the starts share the fit's problem,
+  // whose Jacobian runs on the process's threads.
+  return [work = StageOf(ctx, label, threads, "starts", /*in_parallel=*/false),
+          processes = ctx.processes](int n, const identify::StartFitter& fit_one,
+                                     std::vector<identify::StartOutcome>* outcomes) {
     return RunStage<identify::StartOutcome>(
-        stage, "starts", n, /*in_parallel=*/false,
+        *processes, work, n,
         [&fit_one](long index, HybridSimulator&) {
           return Encode(fit_one(static_cast<int>(index)));
         },
@@ -199,10 +178,11 @@ identify::StartRunner DistributedStarts(const RunContext& ctx, const std::string
 
 optimize::PointRunner DistributedPoints(const RunContext& ctx, const std::string& label,
                                         int threads) {
-  return [stage = StageOf(ctx, label, threads)](long n, const optimize::PointEvaluator& evaluate,
-                                                std::vector<optimize::PointEvaluation>* out) {
+  return [work = StageOf(ctx, label, threads, "global points", /*in_parallel=*/true),
+          processes = ctx.processes](long n, const optimize::PointEvaluator& evaluate,
+                                     std::vector<optimize::PointEvaluation>* out) {
     return RunStage<optimize::PointEvaluation>(
-        stage, "global points", n, /*in_parallel=*/true,
+        *processes, work, n,
         [&evaluate](long index, HybridSimulator& simulator) {
           return Encode(evaluate(index, simulator));
         },

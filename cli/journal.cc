@@ -77,50 +77,44 @@ long Journal::OpenStreaming(const Accept& accept, std::ostream* notes) {
   fs::path tmp = path_;
   tmp += ".tmp";
   const int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  bool written = out >= 0 && WriteAll(out, Line(Json{{"format", identity_.format}, {"fingerprint", identity_.fingerprint}},
-                          identity_.header));
-  long kept = 0;
+  bool written = out >= 0 && WriteAll(out, Line(Json{{"format", identity_.format},
+                                                      {"fingerprint", identity_.fingerprint}},
+                                                 identity_.header));
+  long kept = 0, dropped = 0;
   std::ifstream in(path_, std::ios::binary);
   std::string line;
+  bool same = false;  // the file is this job's journal
   if (written && in && std::getline(in, line)) {
     const Json header = Json::parse(line, nullptr, /*allow_exceptions=*/false);
     const Json fingerprint = header.is_object() ? header.value("fingerprint", Json()) : Json();
     const std::string found =
         fingerprint.is_string() ? fingerprint.get<std::string>() : std::string("unreadable");
-    if (found != identity_.fingerprint) {
-      if (notes) {
-        *notes << "note: " << where << " is from a different job (fingerprint " << found
-               << ", this job " << identity_.fingerprint << "); starting over\n";
-      }
-    } else {
-      std::vector<char> taken(static_cast<size_t>(identity_.items), 0);
-      long dropped = 0;
-      while (written && std::getline(in, line)) {
-        if (line.empty()) continue;
-        Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
-        Record r;
-        const bool well_formed = j.is_object() && j.contains("index") &&
-                                 j["index"].is_number_integer();
-        if (well_formed) {
-          r.index = j["index"].get<long>();
-          j.erase("index");
-          r.payload = std::move(j);
-        }
-        if (!well_formed || r.index < 0 || r.index >= identity_.items ||
-            taken[static_cast<size_t>(r.index)] || (accept && !accept(r))) {
-          ++dropped;
-          continue;
-        }
-        taken[static_cast<size_t>(r.index)] = 1;
-        written = WriteAll(out, line + "\n");
-        ++kept;
-      }
-      if (dropped > 0 && notes) {
-        *notes << "note: " << where << ": ignored " << dropped
-               << " incomplete or stray line(s) (e.g. cut off by a kill); those "
-               << identity_.noun << " are computed again\n";
-      }
+    same = found == identity_.fingerprint;
+    if (!same && notes) {
+      *notes << "note: " << where << " is from a different job (fingerprint " << found
+             << ", this job " << identity_.fingerprint << "); starting over\n";
     }
+  }
+  std::vector<char> taken(same ? static_cast<size_t>(identity_.items) : 0, 0);
+  while (same && written && std::getline(in, line)) {
+    if (line.empty()) continue;
+    Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+    const Json index = j.is_object() ? j.value("index", Json()) : Json();
+    Record r{index.is_number_integer() ? index.get<long>() : -1, std::move(j)};
+    if (r.index >= 0) r.payload.erase("index");
+    if (r.index < 0 || r.index >= identity_.items || taken[static_cast<size_t>(r.index)] ||
+        (accept && !accept(r))) {
+      ++dropped;
+      continue;
+    }
+    taken[static_cast<size_t>(r.index)] = 1;
+    written = WriteAll(out, line + "\n");
+    ++kept;
+  }
+  if (dropped > 0 && notes) {
+    *notes << "note: " << where << ": ignored " << dropped
+           << " incomplete or stray line(s) (e.g. cut off by a kill); those " << identity_.noun
+           << " are computed again\n";
   }
   in.close();
   written = written && ::fsync(out) == 0;
@@ -148,13 +142,7 @@ bool Journal::Append(long index, const Json& payload) {
   }
   const std::string line = Line(Json{{"index", index}}, payload);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (failed_ || fd_ < 0) {
-    failed_ = true;
-    return false;
-  }
-  if (!WriteAll(fd_, line) || (identity_.sync_each_record && ::fdatasync(fd_) != 0)) {
-    failed_ = true;
-  }
+  failed_ = failed_ || fd_ < 0 || !WriteAll(fd_, line);
   if (!failed_) CrashPoint("journal-record");
   return !failed_;
 }

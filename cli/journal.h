@@ -61,12 +61,6 @@ class Journal {
     long items{0};
     // Plural noun for the items in notes: "resuming: 3 of 9 points ...".
     std::string noun{"items"};
-    // If true, every Append is followed by fdatasync(2): the records then
-    // survive a power failure or an operating-system crash too, at the cost
-    // of a disk flush per record (milliseconds on a disk). Without it the
-    // records survive the death of the process (kill -9, a crash), which is
-    // what resuming needs on a working machine. Default false.
-    bool sync_each_record{false};
   };
 
   // One finished work item: its index and the payload given to Append (the

@@ -39,17 +39,6 @@ std::string Reason(int error) {
   return error != 0 ? ": " + std::generic_category().message(error) : "";
 }
 
-// What is at `p`, for the checks of the constructor. Throws InputError for a
-// path that cannot be looked up at all.
-fs::file_status StatusOf(const fs::path& p, const std::string& option) {
-  std::error_code ec;
-  const fs::file_status st = fs::symlink_status(p, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory) {
-    throw InputError(option + ": cannot use " + Shown(p) + ": " + ec.message());
-  }
-  return st;
-}
-
 // The stamp's second line, or "" if `dir` holds no stamp of ours.
 std::string StampState(const fs::path& dir) {
   std::ifstream in(dir / OutputDirectory::kStampFile, std::ios::binary);
@@ -59,10 +48,12 @@ std::string StampState(const fs::path& dir) {
   return second.empty() ? kStaging : second;
 }
 
-// True if `dir` is a directory holding nothing, or nothing but a stamp
-// being written (".stickslip-dir.tmp": a kill after a fresh directory was
-// made and before its first stamp was renamed into place leaves just that).
-bool IsEmptyButForAStampInTheMaking(const fs::path& dir) {
+// True if `dir` may be removed or reused: it is ours (stamped), or a
+// directory holding nothing, or nothing but a stamp being written
+// (".stickslip-dir.tmp": a kill after a fresh directory was made and before
+// its first stamp was renamed into place leaves just that).
+bool IsOurs(const fs::path& dir) {
+  if (!StampState(dir).empty()) return true;
   std::error_code ec;
   if (!fs::is_directory(dir, ec) || ec) return false;
   const std::string tmp = std::string(OutputDirectory::kStampFile) + ".tmp";
@@ -70,11 +61,6 @@ bool IsEmptyButForAStampInTheMaking(const fs::path& dir) {
     if (it->path().filename() != tmp) return false;
   }
   return !ec;
-}
-
-// True if `dir` may be removed or reused: it is ours (stamped) or empty.
-bool IsOurs(const fs::path& dir) {
-  return !StampState(dir).empty() || IsEmptyButForAStampInTheMaking(dir);
 }
 
 // Writes the stamp with `state` into `dir`, replacing any (atomically: a
@@ -122,18 +108,27 @@ bool RemoveIfOurs(const fs::path& dir) {
 
 OutputDirectory::OutputDirectory(const fs::path& final_dir) {
   const std::string option = "--out " + Shown(final_dir);
+  const auto refuse = [&](const std::string& why) { throw InputError(option + ": " + why); };
+  const auto cannot_use = [&](const fs::path& q, const std::error_code& ec) {
+    refuse("cannot use " + Shown(q) + ": " + ec.message());
+  };
+  // What is at `q`; a path that cannot be looked up at all is refused.
+  const auto status = [&](const fs::path& q) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(q, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory) cannot_use(q, ec);
+    return st;
+  };
   fs::path p = final_dir.lexically_normal();
   // "out/x/" normalises to "out/x/" with an empty filename; drop it.
   if (!p.empty() && p.filename().empty()) p = p.parent_path();
   const std::string name = p.filename().string();
   if (p.empty() || name.empty() || name == "." || name == "..") {
-    throw InputError(option + ": must name a directory to create (e.g. out/run1)");
+    refuse("must name a directory to create (e.g. out/run1)");
   }
   final_ = p;
-  staging_ = p;
-  staging_ += ".partial";
-  old_ = p;
-  old_ += ".old";
+  staging_ = p.string() + ".partial";
+  old_ = p.string() + ".old";
   // The nearest existing ancestor must be a directory ("--out FILE/sub").
   fs::path existing = ".";
   for (fs::path a = p.parent_path(); !a.empty(); a = a.parent_path()) {
@@ -143,10 +138,8 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
       if (a == a.parent_path()) break;
       continue;
     }
-    if (ec) throw InputError(option + ": cannot use " + Shown(a) + ": " + ec.message());
-    if (!fs::is_directory(st)) {
-      throw InputError(option + ": " + Shown(a) + " is not a directory");
-    }
+    if (ec) cannot_use(a, ec);
+    if (!fs::is_directory(st)) refuse(Shown(a) + " is not a directory");
     existing = a;
     break;
   }
@@ -156,31 +149,27 @@ OutputDirectory::OutputDirectory(const fs::path& final_dir) {
   // then fail.
   const long name_max = ::pathconf(existing.c_str(), _PC_NAME_MAX);
   for (const fs::path& made : {staging_, old_}) {
-    for (const fs::path& name : made.lexically_relative(existing)) {
-      if (name_max > 0 && name.native().size() > static_cast<size_t>(name_max)) {
-        throw InputError(option + ": cannot use " + Shown(p) + ": " +
-                         std::make_error_code(std::errc::filename_too_long).message());
+    for (const fs::path& part : made.lexically_relative(existing)) {
+      if (name_max > 0 && part.native().size() > static_cast<size_t>(name_max)) {
+        cannot_use(p, std::make_error_code(std::errc::filename_too_long));
       }
     }
   }
-  const fs::file_status st = StatusOf(p, option);
-  StatusOf(staging_, option);  // a name too long once ".partial" is added
-  if (fs::exists(st) && !fs::is_directory(st)) {
-    throw InputError(option + ": exists and is not a directory");
-  }
+  const fs::file_status st = status(p);
+  status(staging_);  // a name too long once ".partial" is added
+  if (fs::exists(st) && !fs::is_directory(st)) refuse("exists and is not a directory");
   // Replacing DIR deletes what was in it: only ever replace a result this
   // program made (stamped) or an empty directory, never, say, "--out
   // configs", nor a directory that merely holds a file named result.json.
   if (fs::is_directory(st) && !IsOurs(p)) {
-    throw InputError(option + ": exists and is not a stickslip result directory (no " +
-                     kStampFile + " in it); refusing to replace it (move it away)");
+    refuse(std::string("exists and is not a stickslip result directory (no ") + kStampFile +
+           " in it); refusing to replace it (move it away)");
   }
   for (const fs::path& side : {staging_, old_}) {
-    const fs::file_status s = StatusOf(side, option);
+    const fs::file_status s = status(side);
     if (fs::exists(s) && (!fs::is_directory(s) || !IsOurs(side))) {
-      throw InputError(option + ": " + Shown(side) +
-                       " exists and was not made by stickslip (no " + kStampFile +
-                       " in it); refusing to remove it (move it away)");
+      refuse(Shown(side) + " exists and was not made by stickslip (no " + kStampFile +
+             " in it); refusing to remove it (move it away)");
     }
   }
 }

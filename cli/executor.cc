@@ -1,6 +1,5 @@
 #include "executor.h"
 
-#include <pthread.h>
 #include <signal.h>
 #include <time.h>
 #include <unistd.h>
@@ -14,11 +13,14 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <future>
 #include <iomanip>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <thread>
+#include <type_traits>
 #include <utility>
 
 #include "errors.h"
@@ -46,6 +48,60 @@ using std::chrono::microseconds;
 //   worker -> 0  kTagAck     {}: kTagFinish received
 enum MessageTag : int { kTagRequest = 1, kTagWork, kTagFinish, kTagAck, kTagStop };
 
+// Writes a message's fields to a byte string (Wire()) or reads them back
+// (Wire(bytes); std::logic_error for a message cut short), one call per
+// field in order, so that one function per message serves both directions:
+// an integer or bool as 64 bits, a string or vector as its length and then
+// its bytes or elements, a struct through its Fields(Wire&).
+class Wire {
+ public:
+  Wire() = default;
+  explicit Wire(std::string_view bytes) : in_(bytes), read_(true) {}
+  template <class T>
+  Wire& operator()(T& v) {
+    if constexpr (std::is_integral_v<T>) {
+      std::int64_t x = static_cast<std::int64_t>(v);
+      if (read_) {
+        std::memcpy(&x, Take(sizeof x), sizeof x);
+        v = static_cast<T>(x);
+      } else {
+        out_.append(reinterpret_cast<const char*>(&x), sizeof x);
+      }
+    } else {
+      v.Fields(*this);
+    }
+    return *this;
+  }
+  Wire& operator()(std::string& s) {
+    size_t n = s.size();
+    (*this)(n);
+    if (read_) s.assign(Take(n), n);
+    else out_ += s;
+    return *this;
+  }
+  template <class T>
+  Wire& operator()(std::vector<T>& v) {
+    size_t n = v.size();
+    (*this)(n);
+    if (read_) v.resize(n);
+    for (T& e : v) (*this)(e);
+    return *this;
+  }
+  // What was written (once, at the end).
+  std::string Bytes() { return std::move(out_); }
+
+ private:
+  const char* Take(size_t n) {
+    if (n > in_.size() - pos_) throw std::logic_error("distributed: short message");
+    pos_ += n;
+    return in_.data() + pos_ - n;
+  }
+  std::string out_;
+  std::string_view in_;
+  bool read_{false};
+  size_t pos_{0};
+};
+
 // A finished item: its payload if ok (as JSON text when it comes from
 // another process), else the error message in `text`.
 struct Done {
@@ -53,6 +109,7 @@ struct Done {
   bool ok{false};
   std::string text;
   Json payload;
+  void Fields(Wire& w) { w(index)(ok)(text); }
 };
 
 // A worker's report: its results since the last one and, with want_more,
@@ -66,91 +123,20 @@ struct Request {
   long steps{0};  // integrator steps of the worker's budgeted runs this stage
   bool want_more{false};
   std::vector<Done> done;
+  void Fields(Wire& w) {
+    w(stage)(slots)(times[0])(times[1])(times[2])(times[3])(steps)(want_more)(done);
+  }
 };
 
-// Appends the integers to `bytes` and returns them.
-std::string Ints(std::initializer_list<std::int64_t> values, std::string bytes = {}) {
-  for (std::int64_t v : values) bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
-  return bytes;
+// A message of one integer (kTagStop, kTagFinish), or its integer.
+std::string One(long v) { return Wire()(v).Bytes(); }
+long One(const std::string& bytes) {
+  long v = 0;
+  Wire{bytes}(v);
+  return v;
 }
 
-// A message's fields in order; throws std::logic_error for one cut short.
-class Reader {
- public:
-  explicit Reader(const std::string& bytes) : bytes_(bytes) {}
-  std::int64_t Int() {
-    std::int64_t v = 0;
-    Need(sizeof v);
-    std::memcpy(&v, bytes_.data() + pos_, sizeof v);
-    pos_ += sizeof v;
-    return v;
-  }
-  std::string Bytes() {
-    const std::int64_t n = Int();
-    Need(n < 0 ? bytes_.size() + 1 : static_cast<size_t>(n));
-    pos_ += static_cast<size_t>(n);
-    return bytes_.substr(pos_ - static_cast<size_t>(n), static_cast<size_t>(n));
-  }
-
- private:
-  void Need(size_t n) const {
-    if (pos_ + n > bytes_.size()) throw std::logic_error("distributed: short message");
-  }
-  const std::string& bytes_;
-  size_t pos_{0};
-};
-
-std::string EncodeRequest(const Request& r) {
-  const auto& t = r.times;
-  std::string bytes = Ints({r.stage, r.slots, t[0], t[1], t[2], t[3], r.steps, r.want_more,
-                            static_cast<std::int64_t>(r.done.size())});
-  for (const Done& d : r.done) {
-    bytes = Ints({d.index, d.ok, static_cast<std::int64_t>(d.text.size())}, std::move(bytes));
-    bytes += d.text;
-  }
-  return bytes;
-}
-
-Request DecodeRequest(const std::string& bytes) {
-  Reader in(bytes);
-  Request r;
-  r.stage = static_cast<long>(in.Int());
-  r.slots = static_cast<int>(in.Int());
-  for (std::int64_t& t : r.times) t = in.Int();
-  r.steps = static_cast<long>(in.Int());
-  r.want_more = in.Int() != 0;
-  r.done.resize(static_cast<size_t>(in.Int()));
-  for (Done& d : r.done) {
-    d.index = static_cast<long>(in.Int());
-    d.ok = in.Int() != 0;
-    d.text = in.Bytes();
-  }
-  return r;
-}
-
-// kTagWork: a batch of indices (empty: the end of stage `stage`).
-std::string EncodeBatch(long stage, const std::vector<long>& indices) {
-  std::string bytes = Ints({stage, static_cast<std::int64_t>(indices.size())});
-  for (long i : indices) bytes = Ints({i}, std::move(bytes));
-  return bytes;
-}
-
-std::vector<long> DecodeBatch(const std::string& bytes) {
-  Reader in(bytes);
-  in.Int();  // the stage: rank 0 answers requests of the worker's stage only
-  std::vector<long> indices(static_cast<size_t>(in.Int()));
-  for (long& i : indices) i = static_cast<long>(in.Int());
-  return indices;
-}
-
-// kTagStop (a stage) and kTagFinish (an exit code): one integer.
-long DecodeInt(const std::string& bytes) { return static_cast<long>(Reader(bytes).Int()); }
-
-// Rank 0's last line when a signal ends a distributed stage (mpirun stopping
-// the job after a rank died, a scheduler's time limit, Ctrl-C):
-//   error: <label>: stopped by signal S; K of N <noun> are finished and kept
-//   in <journal>; run the same command again to resume (if a rank died,
-//   mpirun names it)
+// Rank 0's last line when a signal ends a distributed stage (executor.h),
 // after which the signal's default action ends the process. The handler may
 // use async-signal-safe calls only, so the line's text and count live in one
 // static record, written before the handlers are installed and, after that,
@@ -158,8 +144,7 @@ long DecodeInt(const std::string& bytes) { return static_cast<long>(Reader(bytes
 // program's signal handling.
 struct NoteText {
   char head[512];   // "error: <label>: stopped by signal "
-  char tail[4096];  // " <noun> are finished and kept in <journal>; ...\n"
-  long total{0};
+  char tail[4096];  // " of N <noun> are finished and kept in <journal>; ...\n"
   std::atomic<long> finished{0};
 };
 NoteText g_note;
@@ -186,8 +171,6 @@ extern "C" void OnStopSignal(int sig) {
   AppendNumber(line, &len, sizeof line, sig);
   AppendText(line, &len, sizeof line, "; ");
   AppendNumber(line, &len, sizeof line, g_note.finished.load());
-  AppendText(line, &len, sizeof line, " of ");
-  AppendNumber(line, &len, sizeof line, g_note.total);
   AppendText(line, &len, sizeof line, g_note.tail);
   ssize_t ignored = write(STDERR_FILENO, line, len);
   (void)ignored;
@@ -205,10 +188,9 @@ class StopNote {
     std::snprintf(g_note.head, sizeof g_note.head, "error: %s: stopped by signal ",
                   label.c_str());
     std::snprintf(g_note.tail, sizeof g_note.tail,
-                  " %s are finished and kept in %s; run the same command again to resume "
-                  "(if a rank died, mpirun names it)\n",
-                  noun.c_str(), journal.c_str());
-    g_note.total = total;
+                  " of %ld %s are finished and kept in %s; run the same command again to "
+                  "resume (if a rank died, mpirun names it)\n",
+                  total, noun.c_str(), journal.c_str());
     g_note.finished = finished;
     struct sigaction sa {};
     sa.sa_handler = OnStopSignal;
@@ -477,7 +459,8 @@ class Coordinator {
   }
 
   void Read(const Message& m) {
-    Request r = DecodeRequest(m.bytes);
+    Request r;
+    Wire{m.bytes}(r);
     if (r.stage > processes_.stage) {  // a worker that already began the next stage
       processes_.early.push_back(m);
       return;
@@ -499,7 +482,7 @@ class Coordinator {
     if (budget_spent_ || work_.budget == nullptr || !work_.budget->stop.load()) return;
     budget_spent_ = stop_ = true;
     for (int w = 1; w < processes_.size(); ++w) {
-      processes_.Send(w, kTagStop, Ints({processes_.stage}));
+      processes_.Send(w, kTagStop, One(processes_.stage));
     }
   }
 
@@ -510,9 +493,9 @@ class Coordinator {
     while (!pending_.empty() && (!Exhausted() || Over())) {
       const int w = pending_.front();
       pending_.pop_front();
-      const std::vector<long> batch =
+      std::vector<long> batch =
           Exhausted() ? std::vector<long>{} : Hand(slots_of_[static_cast<size_t>(w)]);
-      processes_.Send(w, kTagWork, EncodeBatch(processes_.stage, batch));
+      processes_.Send(w, kTagWork, Wire()(processes_.stage)(batch).Bytes());
       ended_ += batch.empty() ? 1 : 0;
     }
     return any;
@@ -533,6 +516,15 @@ class Coordinator {
   std::string error_;
   std::exception_ptr callback_error_;
 };
+
+// On a worker: true if `m` is the end of the job, whose exit code it keeps
+// and acknowledges.
+bool JobEnds(Processes& processes, const Message& m) {
+  if (m.tag != kTagFinish) return false;
+  processes.finish_code = static_cast<int>(One(m.bytes));
+  processes.Send(0, kTagAck, std::string());
+  return true;
+}
 
 // A worker's side of a stage. False if the job ended instead.
 bool Serve(Processes& processes, const WorkItems& work) {
@@ -555,7 +547,7 @@ bool Serve(Processes& processes, const WorkItems& work) {
       r.stage = processes.stage;
       r.slots = local.slots();
       r.times = times.Totals(cpu0);
-      processes.Send(0, kTagRequest, EncodeRequest(r));
+      processes.Send(0, kTagRequest, Wire()(r).Bytes());
       asked = asked || r.want_more;
       reported_steps = r.steps;
       reported = Clock::now();
@@ -567,16 +559,14 @@ bool Serve(Processes& processes, const WorkItems& work) {
       continue;
     }
     backoff.Reset();
-    if (m.tag == kTagFinish) {
-      processes.finish_code = static_cast<int>(DecodeInt(m.bytes));
-      processes.Send(0, kTagAck, std::string());
-      return false;
-    }
-    if (m.tag == kTagStop && DecodeInt(m.bytes) == processes.stage && work.budget != nullptr) {
+    if (JobEnds(processes, m)) return false;
+    if (m.tag == kTagStop && One(m.bytes) == processes.stage && work.budget != nullptr) {
       work.budget->stop = true;
     }
     if (m.tag != kTagWork) continue;
-    const std::vector<long> batch = DecodeBatch(m.bytes);
+    long stage = 0;  // rank 0 answers requests of the worker's stage only
+    std::vector<long> batch;
+    Wire{m.bytes}(stage)(batch);
     if (batch.empty()) return true;
     local.Add(batch);
     asked = false;
@@ -596,24 +586,17 @@ int FinishJob(Processes& processes, int code) {
   Backoff backoff;
   Message m;
   if (processes.root()) {
-    for (int w = 1; w < processes.size(); ++w) processes.Send(w, kTagFinish, Ints({code}));
+    for (int w = 1; w < processes.size(); ++w) processes.Send(w, kTagFinish, One(code));
     // Everything a worker sent before its acknowledgement arrives first
     // (MPI keeps the order between two ranks): read and drop it.
     for (int acks = 0; acks < processes.size() - 1;) {
-      if (processes.Receive(Processes::kAny, Processes::kAny, &m)) {
-        acks += m.tag == kTagAck ? 1 : 0;
-      } else {
-        std::this_thread::sleep_for(backoff.Next());
-      }
+      if (processes.Receive(Processes::kAny, Processes::kAny, &m)) acks += m.tag == kTagAck;
+      else std::this_thread::sleep_for(backoff.Next());
     }
   }
   while (!processes.root() && !processes.finish_code) {
-    if (!processes.Receive(0, Processes::kAny, &m)) {
-      std::this_thread::sleep_for(backoff.Next());
-    } else if (m.tag == kTagFinish) {
-      processes.finish_code = static_cast<int>(DecodeInt(m.bytes));
-      processes.Send(0, kTagAck, std::string());
-    }
+    if (processes.Receive(0, Processes::kAny, &m)) JobEnds(processes, m);
+    else std::this_thread::sleep_for(backoff.Next());
   }
   processes.Flush();
   return processes.root() ? code : *processes.finish_code;
@@ -725,35 +708,22 @@ void ServeJournaled(const RunContext& ctx, const JournaledItems& items) {
 void CheckThreadsCanStart(int threads, const char* what) {
   const int workers =
       threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int wanted = workers + 1;
+  const size_t wanted = static_cast<size_t>(workers) + 1;
   // Every thread stays alive until the last one is started, so that the
-  // stacks they reserve add up as a team's would. Default attributes: the
-  // stack size OpenMP's and the C++ library's threads get when
-  // OMP_STACKSIZE is unset.
-  struct Gate {
-    std::mutex mutex;
-    std::condition_variable opened;
-    bool open{false};
-  } gate;
-  const auto wait_at_gate = [](void* arg) -> void* {
-    Gate* g = static_cast<Gate*>(arg);
-    std::unique_lock<std::mutex> lock(g->mutex);
-    g->opened.wait(lock, [g] { return g->open; });
-    return nullptr;
-  };
-  std::vector<pthread_t> started;
-  started.reserve(static_cast<size_t>(wanted));  // no allocation once threads hold the memory
-  for (pthread_t t; static_cast<int>(started.size()) < wanted &&
-                    pthread_create(&t, nullptr, wait_at_gate, &gate) == 0;) {
-    started.push_back(t);
+  // stacks they reserve add up as a team's would. std::thread starts them
+  // with default attributes: the stack size OpenMP's and the C++ library's
+  // threads get when OMP_STACKSIZE is unset.
+  std::promise<void> open;
+  const std::shared_future<void> gate = open.get_future().share();
+  std::vector<std::thread> started;
+  started.reserve(wanted);  // the vector does not grow once threads hold the memory
+  try {
+    while (started.size() < wanted) started.emplace_back([gate] { gate.wait(); });
+  } catch (const std::exception&) {  // std::system_error: no thread to be had
   }
-  {
-    std::lock_guard<std::mutex> lock(gate.mutex);
-    gate.open = true;
-  }
-  gate.opened.notify_all();
-  for (pthread_t t : started) pthread_join(t, nullptr);
-  if (static_cast<int>(started.size()) < wanted) {
+  open.set_value();
+  for (std::thread& t : started) t.join();
+  if (started.size() < wanted) {
     throw InputError(std::string(what) + " = " + std::to_string(threads) +
                      ": this process can start only " + std::to_string(started.size()) +
                      " more threads (its address-space or process limit: ulimit -v, -u); "

@@ -35,39 +35,27 @@ void Each(F& f, const char* key, T& member, Rest&... rest) {
 #define STICKSLIP_EACH_(m) , #m, x.m
 #define STICKSLIP_EACH(...) NLOHMANN_JSON_EXPAND(NLOHMANN_JSON_PASTE(STICKSLIP_EACH_, __VA_ARGS__))
 
-template <class F>
-void Fields(identify::StageReport& x, F& f) {
-  Each(f STICKSLIP_EACH(horizon, iterations, simulations, cost, wall_seconds));
-}
+// Fields(x, f) of a payload type whose keys are the members named.
+#define STICKSLIP_FIELDS(Type, ...)      \
+  template <class F>                     \
+  void Fields(Type& x, F& f) {           \
+    Each(f STICKSLIP_EACH(__VA_ARGS__)); \
+  }
+STICKSLIP_FIELDS(identify::StageReport, horizon, iterations, simulations, cost, wall_seconds)
+STICKSLIP_FIELDS(identify::MethodChoice, requested, checked, lyapunov_exponent, growth,
+                 record_length, at, horizon, reason)
+STICKSLIP_FIELDS(optimize::ConstraintValues, peak, rms, power, feasible, violation)
+STICKSLIP_FIELDS(optimize::Score, ok, message, objective, stick_time, stick_time_total,
+                 stick_episodes, log_det, relative_std_errors, constraints)
+STICKSLIP_FIELDS(optimize::PointEvaluation, x, params, score, feasible, value, simulations)
 
-template <class F>
-void Fields(identify::MethodChoice& x, F& f) {
-  Each(f STICKSLIP_EACH(requested, checked, lyapunov_exponent, growth, record_length, at, horizon,
-                        reason));
-}
-
+// A start's report, flat, and its "z".
 template <class F>
 void Fields(identify::StartOutcome& o, F& f) {
   identify::StartReport& x = o.report;
   Each(f STICKSLIP_EACH(index, from_initial_guess, initial, ok, message, estimate, cost, iterations,
                         simulations, wall_seconds, stages, unpredictable, screened_out, check),
        "z", o.z);
-}
-
-template <class F>
-void Fields(optimize::ConstraintValues& x, F& f) {
-  Each(f STICKSLIP_EACH(peak, rms, power, feasible, violation));
-}
-
-template <class F>
-void Fields(optimize::Score& x, F& f) {
-  Each(f STICKSLIP_EACH(ok, message, objective, stick_time, stick_time_total, stick_episodes,
-                        log_det, relative_std_errors, constraints));
-}
-
-template <class F>
-void Fields(optimize::PointEvaluation& x, F& f) {
-  Each(f STICKSLIP_EACH(x, params, score, feasible, value, simulations));
 }
 
 template <class T>

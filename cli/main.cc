@@ -120,14 +120,12 @@ int Main(int argc, char** argv) {
       return 0;
     }
     if (*schema) {
-      try {
-        std::cout << (markdown.empty() ? cli::JobSchema().dump(2) + "\n"
-                                       : cli::MarkdownTableAt(markdown));
-      } catch (const cli::InputError& e) {
-        return Fail(e.what(), kExitBadInput);
-      }
+      std::cout << (markdown.empty() ? cli::JobSchema().dump(2) + "\n"
+                                     : cli::MarkdownTableAt(markdown));
       return 0;
     }
+  } catch (const cli::InputError& e) {  // schema --markdown naming no table
+    return Fail(e.what(), kExitBadInput);
   } catch (const std::exception& e) {
     return Fail(e.what(), cli::kExitRuntimeFailure);
   } catch (...) {

@@ -218,20 +218,16 @@ void OutputDirectory::Commit() const {
   CrashPoint("commit-marked");
   std::error_code ec;
   const bool replacing = fs::exists(fs::symlink_status(final_, ec));
-  // A stamp this commit adds to DIR, taken back if DIR stays where it is
-  // (a mount point cannot be renamed).
-  bool stamped_here = false;
+  // DIR was vetted as replaceable; it is stamped so that, as DIR.old, a
+  // crash recovery knows it for ours. A stamp this commit adds is taken
+  // back if DIR stays where it is (a mount point cannot be renamed).
+  const bool stamped_here = replacing && StampState(final_).empty();
+  if (stamped_here) WriteStamp(final_, kComplete);
   const auto unstamp = [&] {
     std::error_code ignored;
     if (stamped_here) fs::remove(final_ / kStampFile, ignored);
   };
   if (replacing) {
-    // DIR was vetted as replaceable; stamp it so that, as DIR.old, a crash
-    // recovery knows it for ours.
-    if (StampState(final_).empty()) {
-      WriteStamp(final_, kComplete);
-      stamped_here = true;
-    }
     if (!RemoveIfOurs(old_)) {
       unstamp();
       throw RuntimeError("cannot remove " + Shown(old_) + ": not made by stickslip");

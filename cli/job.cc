@@ -1,6 +1,6 @@
 #include "job.h"
 
-#include <cmath>
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <iomanip>
@@ -23,16 +23,8 @@ namespace stickslip::cli {
 
 namespace fs = std::filesystem;
 
-void JobRegistry::Add(JobKind kind) {
-  const std::string name = kind.name;
-  if (!kinds_.emplace(name, std::move(kind)).second) {
-    throw std::logic_error("job kind registered twice: " + name);
-  }
-}
-
-const JobKind* JobRegistry::Find(const std::string& name) const {
-  const auto it = kinds_.find(name);
-  return it == kinds_.end() ? nullptr : &it->second;
+JobRegistry::JobRegistry(std::vector<JobKind> kinds) {
+  for (JobKind& k : kinds) kinds_.emplace(k.name, std::move(k));
 }
 
 std::vector<std::string> JobRegistry::Names() const {
@@ -42,16 +34,8 @@ std::vector<std::string> JobRegistry::Names() const {
 }
 
 const JobRegistry& BuiltinJobs() {
-  static const JobRegistry registry = [] {
-    JobRegistry r;
-    r.Add(SimulateJobKind());
-    r.Add(SweepJobKind());
-    r.Add(EnsembleJobKind());
-    r.Add(OptimizeJobKind());
-    r.Add(SynthesizeJobKind());
-    r.Add(IdentifyJobKind());
-    return r;
-  }();
+  static const JobRegistry registry({SimulateJobKind(), SweepJobKind(), EnsembleJobKind(),
+                                     OptimizeJobKind(), SynthesizeJobKind(), IdentifyJobKind()});
   return registry;
 }
 
@@ -67,8 +51,8 @@ std::unique_ptr<Job> ParseJob(const std::string& text, const ParseContext& ctx,
   if (!top.ReadString("job", &kind_name)) {
     throw std::logic_error("job key vanished");
   }
-  const JobKind* kind = registry.Find(kind_name);
-  if (kind == nullptr) {
+  const auto kind = registry.kinds().find(kind_name);
+  if (kind == registry.kinds().end()) {
     throw InputError("job = " + Quoted(kind_name) + ": unknown job kind" +
                      SuggestionSuffix(kind_name, names));
   }
@@ -76,7 +60,7 @@ std::unique_ptr<Job> ParseJob(const std::string& text, const ParseContext& ctx,
   top.ReadString("description", &with_description.description);
   std::string schema;
   top.ReadString("$schema", &schema);  // for editors; not used
-  return kind->parse(top, with_description);
+  return kind->second.parse(top, with_description);
 }
 
 std::unique_ptr<Job> LoadJob(const fs::path& job_file,
@@ -126,10 +110,6 @@ bool CurrentExceptionIsInputError() {
 }
 
 }  // namespace
-
-fs::path DefaultOutputDir(const fs::path& job_file) {
-  return fs::path("out") / job_file.stem();
-}
 
 bool IsDistributed(const RunContext& ctx) {
   return ctx.processes != nullptr && ctx.processes->distributed();
@@ -189,7 +169,7 @@ int RunHere(const RunRequest& request, std::ostream& out, std::ostream& err,
     job = LoadJob(request.job_file);
     dir.emplace(PrepareRun(*job,
                            request.out_dir ? *request.out_dir
-                                           : DefaultOutputDir(request.job_file),
+                                           : fs::path("out") / request.job_file.stem(),
                            ctx));
   } catch (...) {
     err << DescribeCurrentException(job_name) << "\n";
@@ -312,27 +292,22 @@ int ValidateCommand(const fs::path& job_file, std::ostream& out,
 
 
 void PrintParameterTable(std::ostream& out) {
-  const std::vector<ParameterRow> rows = ParameterRows();
-  const std::vector<std::string> headings = {"name", "unit", "default", "bounds",
-                                             "description"};
-  size_t width[4] = {headings[0].size(), headings[1].size(), headings[2].size(),
-                     headings[3].size()};
-  for (const ParameterRow& r : rows) {
-    width[0] = std::max(width[0], r.name.size());
-    width[1] = std::max(width[1], r.unit.size());
-    width[2] = std::max(width[2], r.fallback.size());
-    width[3] = std::max(width[3], r.bounds.size());
+  // Every column but the last padded to its widest cell and two spaces.
+  std::vector<std::array<std::string, 5>> rows = {
+      {"name", "unit", "default", "bounds", "description"}};
+  for (const ParameterRow& r : ParameterRows()) {
+    rows.push_back({r.name, r.unit, r.fallback, r.bounds, r.description});
   }
-  auto line = [&](const std::string& a, const std::string& b,
-                  const std::string& c, const std::string& d,
-                  const std::string& e) {
-    out << std::left << std::setw(static_cast<int>(width[0]) + 2) << a
-        << std::setw(static_cast<int>(width[1]) + 2) << b
-        << std::setw(static_cast<int>(width[2]) + 2) << c
-        << std::setw(static_cast<int>(width[3]) + 2) << d << e << "\n";
-  };
-  line(headings[0], headings[1], headings[2], headings[3], headings[4]);
-  for (const ParameterRow& r : rows) line(r.name, r.unit, r.fallback, r.bounds, r.description);
+  size_t width[4] = {};
+  for (const auto& row : rows) {
+    for (size_t c = 0; c < 4; ++c) width[c] = std::max(width[c], row[c].size() + 2);
+  }
+  for (const auto& row : rows) {
+    for (size_t c = 0; c < 4; ++c) {
+      out << std::left << std::setw(static_cast<int>(width[c])) << row[c];
+    }
+    out << row[4] << "\n";
+  }
   out << "\nAll of these are top-level keys of a job file, and any of them can be "
          "swept\n(plus a1..aK, b1..bK of a fourier voltage); see cli/SCHEMA.md.\n";
 }

@@ -124,11 +124,11 @@ struct JobKind {
   JobParser parse;          // reads every key of its kind, validates
 };
 
+// The job kinds by name.
 class JobRegistry {
  public:
-  void Add(JobKind kind);
-  const JobKind* Find(const std::string& name) const;
-  std::vector<std::string> Names() const;
+  explicit JobRegistry(std::vector<JobKind> kinds);
+  std::vector<std::string> Names() const;  // in name order
   const std::map<std::string, JobKind>& kinds() const { return kinds_; }
 
  private:
@@ -169,9 +169,6 @@ RunReport RunPrepared(Job& job, const OutputDirectory& dir, const RunContext& ct
 // most kMessageBytes (message.h).
 std::string FormatInputError(const std::string& job_file, const std::exception& e);
 
-// Default result directory for a job file: out/<stem>.
-std::filesystem::path DefaultOutputDir(const std::filesystem::path& job_file);
-
 // The commands, as main() runs them. Each returns an exit code (errors.h)
 // and writes messages to the given streams. Nothing escapes them: any
 // exception while loading the job or checking --out (parsing, file access,
@@ -179,7 +176,7 @@ std::filesystem::path DefaultOutputDir(const std::filesystem::path& job_file);
 // exit code 2 and any other exception exit code 1.
 struct RunRequest {
   std::filesystem::path job_file;
-  std::optional<std::filesystem::path> out_dir;  // default: DefaultOutputDir
+  std::optional<std::filesystem::path> out_dir;  // default: out/<job file stem>
   std::optional<int> threads;
   bool quiet{false};
   // The processes of an MPI run (mpi_transport.h), or nullptr. With several,

@@ -67,23 +67,16 @@ Json ResolvedBase(const std::string& kind, const std::string& description,
   j["job"] = kind;
   if (!description.empty()) j["description"] = description;
   WriteScenario(scenario, resolve_defaults, &j);
-  j["solver"] = SolverOptionsToJson(options);
+  j["solver"] = FieldsToJson(SolverTable(), options);
   return j;
 }
 
 FieldTable<JobLimits> LimitsTable() {
   using L = JobLimits;
-  Field<L> wall = Enforced(Number("wall_seconds", &L::wall_seconds, "s", Gt(0),
-                                  "wall-clock time of the run"));
-  wall.write = [](const L& l, Json* j) {
-    if (l.wall_seconds > 0.0) (*j)["wall_seconds"] = l.wall_seconds;
-  };
-  Field<L> steps = Integer("max_steps", &L::max_steps, 1, 1000000000000000L,
-                           "integrator steps of all the job's simulations together");
-  steps.write = [](const L& l, Json* j) {
-    if (l.max_steps > 0) (*j)["max_steps"] = l.max_steps;
-  };
-  return {wall, steps};
+  return {OmitDefault(Enforced(
+              Number("wall_seconds", &L::wall_seconds, "s", Gt(0), "wall-clock time of the run"))),
+          OmitDefault(Integer("max_steps", &L::max_steps, 1, 1000000000000000L,
+                              "integrator steps of all the job's simulations together"))};
 }
 
 FieldTable<PlotOutput> PlotOutputTable() { return {Bool("plot", &PlotOutput::plot, "draw the plots")}; }
@@ -156,13 +149,8 @@ Journal::Identity JobBase::JournalIdentity(const std::string& section, const std
   for (const char* key : {"description", "output", "limits"}) j.erase(key);
   j[section].erase("threads");
   j["format"] = format;
-  Journal::Identity id;
-  id.format = format;
-  id.fingerprint = Fingerprint(j.dump());
-  id.header = std::move(header);
-  id.items = items;
-  id.noun = noun;
-  return id;
+  return {format, Fingerprint(j.dump()), std::move(header), items, noun,
+          /*sync_each_record=*/false};
 }
 
 std::string FixedSeconds(double seconds, int digits) {

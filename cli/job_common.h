@@ -8,6 +8,8 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <vector>
 
 #include "fields.h"
 #include "job.h"
@@ -137,6 +139,30 @@ class JobBase : public Job {
     }
   }
 };
+
+// One line of a CSV table: the cells separated by commas, a number as
+// FormatNumber writes it, an integer or bool in decimal, text as given.
+inline std::string CsvCell(const std::string& s) { return s; }
+inline std::string CsvCell(double x) { return FormatNumber(x); }
+template <typename I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
+std::string CsvCell(I i) {
+  return std::to_string(i);
+}
+template <typename... Cells>
+std::string CsvRow(const Cells&... cells) {
+  std::string row;
+  ((row += CsvCell(cells), row += ','), ...);
+  row.back() = '\n';
+  return row;
+}
+// A CSV file's text: the `header` line, then row(x) (a CsvRow) for each of
+// `items`.
+template <typename T, typename Row>
+std::string CsvTable(const std::string& header, const std::vector<T>& items, Row row) {
+  std::string s = header + "\n";
+  for (const T& x : items) s += row(x);
+  return s;
+}
 
 // "12.34 s": a wall time for a summary line, with `digits` decimals.
 std::string FixedSeconds(double seconds, int digits = 2);

@@ -11,15 +11,34 @@
 #include "input_limits.h"
 #include "stickslip/format.h"
 
+// The report structs written whole, as nlohmann's to_json (found by ADL).
+namespace stickslip {
+
+using cli::Json;
+using cli::NumberOrNull;
+
+void to_json(Json& j, const StickEpisode& x) { j = Json{STICKSLIP_MEMBERS(start, end, alpha)}; }
+
+void to_json(Json& j, const Event& x) {
+  j = Json{STICKSLIP_MEMBERS(t) {"kind", EventKindName(x.kind)}, {"from", ModeName(x.from)},
+           {"to", ModeName(x.to)}, STICKSLIP_MEMBERS(alpha, omega, c)};
+}
+
+void to_json(Json& j, const LyapunovEstimate& x) {
+  // std_error and decade_time are null, not a non-finite number, also in
+  // memory: a sweep point's payload reads them back as NaN either way.
+  j = Json{STICKSLIP_MEMBERS(ok, message, exponent) {"std_error", NumberOrNull(x.std_error)},
+           STICKSLIP_MEMBERS(from, to, intervals) {"decade_time", NumberOrNull(x.decade_time)},
+           STICKSLIP_MEMBERS(simulations)};
+}
+
+}  // namespace stickslip
+
 namespace stickslip::cli {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-void ThrowIfInvalid(bool valid, const std::string& error) {
-  if (!valid) throw InputError(error);
-}
 
 // A periodic piecewise-linear voltage may not put more than
 // kMaxVoltageKinks kinks (stop times of the integrator) into [0, t_a].
@@ -34,6 +53,38 @@ void CheckVoltageKinks(const Scenario& s) {
                      FormatNumber(kMaxVoltageKinks) + " kinks over t_a = " +
                      FormatNumber(s.t_a) + " s");
   }
+}
+
+FieldTable<LyapunovOptions> LyapunovTable() {
+  using L = LyapunovOptions;
+  return {Number("transient", &L::transient, "s", Ge(0), "time not averaged"),
+          Number("duration", &L::duration, "s", Ge(0),
+                 "averaging time; 0 = max(t_a − transient, 50 s): the estimate runs past t_a when "
+                 "t_a is short"),
+          Number("interval", &L::interval, "s", Gt(0), "renormalisation interval"),
+          Number("delta0", &L::delta0, "", Gt(0).Le(1e-3), "separation after each renormalisation, in units of (1 rad, 10 rad/s, 1 A)"),
+          Integer("batches", &L::batches, 2, 1000, "batch means for the standard error"),
+          Number("tight_factor", &L::tight_factor, "", Ge(1),
+                 "both trajectories run at rtol / tight_factor and atol / tight_factor")};
+}
+
+// `key` of `parent`: true, false or an object of `table`'s keys over T's
+// defaults, validated (its IsValid message after `prefix`). nullopt when
+// absent, else whether it is on; an object's values go to *out.
+template <typename T>
+std::optional<bool> ReadSwitch(JsonObject& parent, const std::string& key,
+                               const FieldTable<T>& table, const std::string& prefix, T* out) {
+  const Json* v = parent.Get(key);
+  if (v == nullptr) return std::nullopt;
+  if (v->is_boolean()) return v->get<bool>();
+  if (!v->is_object()) parent.TypeError(key, "true, false or an object");
+  JsonObject s(*v, parent.FieldName(key));
+  T o;
+  ReadFields(s, table, &o);
+  s.CheckNoUnknownKeys();
+  Validate(o, prefix);
+  *out = o;
+  return true;
 }
 
 // A "voltage" object as read: the profile, and for a table from a CSV file
@@ -94,6 +145,9 @@ TypedTables<VoltageObject> VoltageTables() {
   return typed;
 }
 
+// The sine voltage's top-level shorthand: v0, v1, omega_v.
+FieldTable<VoltageObject> SineShorthand() { return VoltageTables()[0].second; }
+
 VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
   const TypedTables<VoltageObject> tables = VoltageTables();
   const size_t type = ReadType(v, tables);
@@ -128,7 +182,7 @@ VoltageProfile ReadVoltageObject(JsonObject& v, const fs::path& job_dir) {
 }
 
 VoltageProfile ReadVoltage(JsonObject& top, const fs::path& job_dir) {
-  const FieldTable<VoltageObject> shorthand = VoltageTables()[0].second;
+  const FieldTable<VoltageObject> shorthand = SineShorthand();
   if (std::optional<JsonObject> object = top.ReadObject("voltage")) {
     for (const Field<VoltageObject>& f : shorthand) {
       if (top.Has(f.key)) {
@@ -141,6 +195,14 @@ VoltageProfile ReadVoltage(JsonObject& top, const fs::path& job_dir) {
   VoltageObject v;
   ReadFields(top, shorthand, &v);
   return v.profile;
+}
+
+FieldTable<FrictionField> FrictionFieldTable() {
+  using F = FrictionField;
+  return {Numbers("x", &F::x, "m", "breakpoints along the rail, increasing"),
+          Required(Numbers("mu", &F::mu, "", "kinetic coefficient of each segment")),
+          OmitDefault(
+              Numbers("mu_static", &F::mu_static, "", "static coefficient of each segment"))};
 }
 
 // "friction_field": {"x": [...], "mu": [...], "mu_static": [...]}; the
@@ -157,22 +219,35 @@ FrictionField ReadFrictionField(JsonObject& f) {
   return field;
 }
 
-// The scalar parameters of the model that a scenario writes only when they
-// differ from the default, which switches their friction term off: a job
-// without them reads and writes as it did before they existed.
-bool OmittedAtDefault(const std::string& name, const ModelParameters& m) {
-  const ModelParameters defaults;
-  if (name == "c_v") return m.c_v == defaults.c_v;
-  if (name == "v_stribeck") return m.v_stribeck == defaults.v_stribeck;
-  if (name == "stribeck_exponent") return m.stribeck_exponent == defaults.stribeck_exponent;
-  return false;
-}
-
-}  // namespace
-
 const char* CentripetalName(Centripetal c) {
   return c == Centripetal::kAsPrinted ? "as_printed" : "quadratic";
 }
+
+FieldTable<Scenario> ScenarioTable() {
+  using S = Scenario;
+  Field<S> field = Custom<S>(
+      "friction_field", SchemaOf(FrictionFieldTable()),
+      "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static",
+      [](JsonObject& top, S* s) {
+        if (std::optional<JsonObject> f = top.ReadObject("friction_field")) {
+          s->model.friction_field = ReadFrictionField(*f);
+        }
+      },
+      [](const S& s, Json* j) {
+        if (s.model.friction_field.active()) {
+          (*j)["friction_field"] = FieldsToJson(FrictionFieldTable(), s.model.friction_field);
+        }
+      });
+  field.default_text = "none";
+  return {field,
+          Lift(&S::model, Choice("centripetal", &ModelParameters::centripetal,
+                                 {Centripetal::kQuadratic, Centripetal::kAsPrinted},
+                                 CentripetalName,
+                                 "centripetal term of Eq. (10): physical or as printed")),
+          Number("t_a", &S::t_a, "s", Gt(0), "analysis horizon")};
+}
+
+}  // namespace
 
 Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
   Scenario s;
@@ -189,12 +264,10 @@ Scenario ReadScenario(JsonObject& top, const fs::path& job_dir) {
                        "not both");
     }
   }
-  std::string error;
-  ThrowIfInvalid(s.model.IsValid(&error), error);
-
+  Validate(s.model);
   s.voltage = ReadVoltage(top, job_dir);
-  ThrowIfInvalid(s.voltage.IsValid(&error), error);
-  ThrowIfInvalid(s.IsValid(&error), error);
+  Validate(s.voltage);
+  Validate(s);
   CheckVoltageKinks(s);
   return s;
 }
@@ -232,22 +305,8 @@ SimulatorOptions ReadSolverOptions(JsonObject& top) {
   }
   ReadFields(*solver, SolverTable(), &o);
   solver->CheckNoUnknownKeys();
-  std::string error;
-  ThrowIfInvalid(o.IsValid(&error), error);
+  Validate(o);
   return o;
-}
-
-FieldTable<LyapunovOptions> LyapunovTable() {
-  using L = LyapunovOptions;
-  return {Number("transient", &L::transient, "s", Ge(0), "time not averaged"),
-          Number("duration", &L::duration, "s", Ge(0),
-                 "averaging time; 0 = max(t_a − transient, 50 s): the estimate runs past t_a when "
-                 "t_a is short"),
-          Number("interval", &L::interval, "s", Gt(0), "renormalisation interval"),
-          Number("delta0", &L::delta0, "", Gt(0).Le(1e-3), "separation after each renormalisation, in units of (1 rad, 10 rad/s, 1 A)"),
-          Integer("batches", &L::batches, 2, 1000, "batch means for the standard error"),
-          Number("tight_factor", &L::tight_factor, "", Ge(1),
-                 "both trajectories run at rtol / tight_factor and atol / tight_factor")};
 }
 
 Json LyapunovSchema() {
@@ -271,40 +330,14 @@ FieldTable<SensitivityOptions> SensitivityTable() {
 }
 
 bool ReadSensitivityOptions(JsonObject& top, SensitivityOptions* out) {
-  const Json* v = top.Get("sensitivity");
-  if (v == nullptr) return false;
-  if (v->is_boolean()) {
-    *out = SensitivityOptions{};
-    return v->get<bool>();
-  }
-  if (!v->is_object()) top.TypeError("sensitivity", "true, false or an object");
-  JsonObject s(*v, "sensitivity");
-  SensitivityOptions o;
-  ReadFields(s, SensitivityTable(), &o);
-  s.CheckNoUnknownKeys();
-  std::string error;
-  ThrowIfInvalid(o.IsValid(&error), error);
-  *out = o;
-  return true;
+  return ReadSwitch(top, "sensitivity", SensitivityTable(), "", out).value_or(false);
 }
 
 void ReadLyapunovOptions(JsonObject& parent, const std::string& key, bool* enabled,
                          LyapunovOptions* out) {
-  const Json* v = parent.Get(key);
-  if (v == nullptr) return;
-  if (v->is_boolean()) {
-    *enabled = v->get<bool>();
-    return;
-  }
-  if (!v->is_object()) parent.TypeError(key, "true, false or an object");
-  JsonObject s(*v, parent.FieldName(key));
-  LyapunovOptions o;
-  ReadFields(s, LyapunovTable(), &o);
-  s.CheckNoUnknownKeys();
-  std::string error;
-  if (!o.IsValid(&error)) throw InputError(parent.FieldName(key) + "." + error);
-  *enabled = true;
-  *out = o;
+  const std::optional<bool> on =
+      ReadSwitch(parent, key, LyapunovTable(), parent.FieldName(key) + ".", out);
+  if (on) *enabled = *on;
 }
 
 void CheckLyapunovIntervals(const std::string& field, double t_a, const LyapunovOptions& o) {
@@ -321,9 +354,16 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
     if (name == "mu_static" && !s.model.mu_static && !resolve_defaults) {
       continue;
     }
-    double value = 0.0;
+    double value = 0.0, fallback = 0.0;
     // mu and mu_static are not parameters while a friction field is set.
-    if (OmittedAtDefault(name, s.model) || !GetModelParameter(s.model, name, &value)) continue;
+    if (!GetModelParameter(s.model, name, &value)) continue;
+    // c_v, v_stribeck and stribeck_exponent only when they differ from the
+    // default, which switches their friction term off.
+    const bool optional_term = name == "c_v" || name == "v_stribeck" || name == "stribeck_exponent";
+    if (optional_term && GetModelParameter(ModelParameters{}, name, &fallback) &&
+        value == fallback) {
+      continue;
+    }
     (*out)[name] = value;
   }
   WriteFields(ScenarioTable(), s, out);
@@ -332,28 +372,6 @@ void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out) {
     (*out)[InitialStateTable().back().key] = InitialCurrent(s);  // the default v(0)/r
   }
   (*out)["voltage"] = VoltageToJson(s.voltage);
-}
-
-FieldTable<Scenario> ScenarioTable() {
-  using S = Scenario;
-  Field<S> field = Custom<S>(
-      "friction_field", SchemaOf(FrictionFieldTable()),
-      "mu(x), mu_s(x) piecewise constant in x = d cos(alpha); replaces mu, mu_static",
-      [](JsonObject& top, S* s) {
-        if (std::optional<JsonObject> f = top.ReadObject("friction_field")) {
-          s->model.friction_field = ReadFrictionField(*f);
-        }
-      },
-      [](const S& s, Json* j) {
-        if (s.model.friction_field.active()) (*j)["friction_field"] = FrictionFieldToJson(s.model);
-      });
-  field.default_text = "none";
-  return {field,
-          Lift(&S::model, Choice("centripetal", &ModelParameters::centripetal,
-                                 {Centripetal::kQuadratic, Centripetal::kAsPrinted},
-                                 CentripetalName,
-                                 "centripetal term of Eq. (10): physical or as printed")),
-          Number("t_a", &S::t_a, "s", Gt(0), "analysis horizon")};
 }
 
 FieldTable<InitialState> InitialStateTable() {
@@ -371,25 +389,6 @@ FieldTable<InitialState> InitialStateTable() {
   c0.default_text = "v(0)/r";
   return {Number("alpha0", &I::alpha0, "rad", Range{}, "initial motor angle (the paper's pi/2)"),
           Number("omega0", &I::omega0, "rad/s", Range{}, "initial angular speed"), c0};
-}
-
-FieldTable<VoltageProfile> SineShorthandTable() {
-  FieldTable<VoltageProfile> table;
-  const TypedTables<VoltageObject> voltages = VoltageTables();
-  for (const Field<VoltageObject>& f : voltages[0].second) {
-    Field<VoltageProfile> g(f.key, f.schema,
-                            [read = f.read](JsonObject& o, VoltageProfile* p) {
-                              VoltageObject v{*p};
-                              read(o, &v);
-                              *p = v.profile;
-                            },
-                            [write = f.write](const VoltageProfile& p, Json* j) {
-                              write(VoltageObject{p}, j);
-                            },
-                            false, false, f.range, f.unit);
-    table.push_back(g);
-  }
-  return table;
 }
 
 namespace {
@@ -465,7 +464,7 @@ std::vector<ParameterRow> ParameterRows() {
   AddRows(ScenarioTable(), scenario, &rows);
   const ParameterRow horizon = rows.back();
   rows.pop_back();
-  AddRows(SineShorthandTable(), scenario.voltage, &rows);
+  AddRows(SineShorthand(), VoltageObject{scenario.voltage}, &rows);
   AddRows(InitialStateTable(), scenario.initial, &rows);
   rows.push_back(horizon);
   return rows;
@@ -484,14 +483,13 @@ Scenario ReadExperimentScenario(JsonObject& obj, const Scenario& base,
   }
   Scenario s = base;
   bool voltage_given = obj.Has("voltage");
-  for (const Field<VoltageProfile>& f : SineShorthandTable()) voltage_given |= obj.Has(f.key);
-  std::string error;
+  for (const Field<VoltageObject>& f : SineShorthand()) voltage_given |= obj.Has(f.key);
   if (voltage_given) {
     s.voltage = ReadVoltage(obj, job_dir);
-    ThrowIfInvalid(s.voltage.IsValid(&error), error);
+    Validate(s.voltage);
   }
   ReadFields(obj, InitialStateTable(), &s.initial);
-  ThrowIfInvalid(s.IsValid(&error), error);
+  Validate(s);
   CheckVoltageKinks(s);
   return s;
 }
@@ -499,7 +497,7 @@ Scenario ReadExperimentScenario(JsonObject& obj, const Scenario& base,
 Json ExperimentScenarioSchema() {
   const Json all = ScenarioKeysSchema();
   Json p{{"voltage", VoltageSchema()}};
-  for (const Field<VoltageProfile>& f : SineShorthandTable()) p[f.key] = all[f.key];
+  for (const Field<VoltageObject>& f : SineShorthand()) p[f.key] = all[f.key];
   for (const Field<InitialState>& f : InitialStateTable()) p[f.key] = all[f.key];
   return p;
 }
@@ -507,15 +505,11 @@ Json ExperimentScenarioSchema() {
 Json ScenarioKeysSchema() {
   const Scenario s;
   Json p = SchemaOf(ScenarioTable(), s)["properties"];
-  for (const Json& extra : {SchemaOf(SineShorthandTable(), s.voltage)["properties"],
+  for (const Json& extra : {SchemaOf(SineShorthand(), VoltageObject{s.voltage})["properties"],
                             SchemaOf(InitialStateTable(), s.initial)["properties"]}) {
     for (const auto& [key, value] : extra.items()) p[key] = value;
   }
   return p;
-}
-
-Json FrictionFieldToJson(const ModelParameters& m) {
-  return FieldsToJson(FrictionFieldTable(), m.friction_field);
 }
 
 Json VoltageToJson(const VoltageProfile& v) {
@@ -528,46 +522,12 @@ Json VoltageToJson(const VoltageProfile& v) {
 
 Json VoltageSchema() { return TypedSchema(VoltageTables(), "the voltage profile v(t)"); }
 
-FieldTable<FrictionField> FrictionFieldTable() {
-  using F = FrictionField;
-  Field<F> mu_static = Numbers("mu_static", &F::mu_static, "", "static coefficient of each segment");
-  mu_static.write = [w = mu_static.write](const F& f, Json* j) {
-    if (!f.mu_static.empty()) w(f, j);
-  };
-  return {Numbers("x", &F::x, "m", "breakpoints along the rail, increasing"),
-          Required(Numbers("mu", &F::mu, "", "kinetic coefficient of each segment")), mu_static};
-}
-
-Json SolverOptionsToJson(const SimulatorOptions& o) { return FieldsToJson(SolverTable(), o); }
-
-Json SensitivityOptionsToJson(const SensitivityOptions& o) {
-  return FieldsToJson(SensitivityTable(), o);
-}
-
 Json LyapunovOptionsToJson(const LyapunovOptions& o) { return FieldsToJson(LyapunovTable(), o); }
-
-Json LyapunovEstimateToJson(const LyapunovEstimate& x) {
-  // std_error and decade_time are null, not a non-finite number, also in
-  // memory: a sweep point's payload reads them back as NaN either way.
-  return Json{STICKSLIP_MEMBERS(ok, message, exponent) {"std_error", NumberOrNull(x.std_error)},
-              STICKSLIP_MEMBERS(from, to, intervals) {"decade_time", NumberOrNull(x.decade_time)},
-              STICKSLIP_MEMBERS(simulations)};
-}
 
 Json SensitivityEstimateToJson(const SensitivityEstimate& x) {
   return Json{STICKSLIP_MEMBERS(ok, message, stick_time, stick_time_tight, stick_time_difference,
                                 converged, leading_episodes_agreeing, episodes)
-              {"lyapunov", LyapunovEstimateToJson(x.lyapunov)}};
-}
-
-Json StickEpisodeToJson(const StickEpisode& x) { return Json{STICKSLIP_MEMBERS(start, end, alpha)}; }
-
-Json EventToJson(const Event& x) {
-  return Json{{"t", x.t},
-              {"kind", EventKindName(x.kind)},
-              {"from", ModeName(x.from)},
-              {"to", ModeName(x.to)},
-              STICKSLIP_MEMBERS(alpha, omega, c)};
+              {"lyapunov", x.lyapunov}};
 }
 
 Json EnergyLedgerToJson(const EnergyLedger& x, bool viscous_cart) {
@@ -584,15 +544,11 @@ Json IntegratorStatsToJson(const IntegratorStats& x) {
 void WriteSimulationResult(const SimulationResult& r, const ModelParameters& model, Json* out) {
   Json& j = *out;
   j["stick_time"] = r.stick_time;
-  Json episodes = Json::array();
-  for (const StickEpisode& e : r.stick_episodes) episodes.push_back(StickEpisodeToJson(e));
-  j["stick_episodes"] = std::move(episodes);
+  j["stick_episodes"] = r.stick_episodes;
   j["reversals"] = r.reversal_times.size();
   j["reversal_times"] = r.reversal_times;
   j["energy"] = EnergyLedgerToJson(r.energy, model.c_v > 0.0);
-  Json events = Json::array();
-  for (const Event& e : r.events) events.push_back(EventToJson(e));
-  j["events"] = std::move(events);
+  j["events"] = r.events;
   j["num_events"] = r.num_events;
   j["stats"] = IntegratorStatsToJson(r.stats);
   j["t_end"] = r.t_end;

@@ -24,6 +24,13 @@ namespace stickslip::cli {
 
 // ---- Readers (job file -> structs) ----------------------------------------
 
+// Throws InputError "<prefix><IsValid's message>" unless x.IsValid().
+template <typename T>
+void Validate(const T& x, const std::string& prefix = "") {
+  std::string error;
+  if (!x.IsValid(&error)) throw InputError(prefix + error);
+}
+
 // The physical experiment from the top level of a job: flat model
 // parameters (l, r, k_e, j_m, b_m, m, d, g, mu, mu_static, c_v, v_stribeck,
 // stribeck_exponent, centripetal), a "friction_field" object (x, mu,
@@ -35,14 +42,11 @@ namespace stickslip::cli {
 Scenario ReadScenario(JsonObject& top, const std::filesystem::path& job_dir);
 
 // The "solver" object (absent: libsim's defaults). Validated.
-// The keys of "solver" (besides "preset", read first), of a Lyapunov
-// options object, of "sensitivity" and of "friction_field"; LyapunovSchema:
-// true, false or the object; VoltageSchema: the "voltage" object, one of
-// its types.
+// The keys of "solver" (besides "preset", read first) and of "sensitivity";
+// LyapunovSchema: true, false or a Lyapunov options object; VoltageSchema:
+// the "voltage" object, one of its types.
 FieldTable<SimulatorOptions> SolverTable();
-FieldTable<LyapunovOptions> LyapunovTable();
 FieldTable<SensitivityOptions> SensitivityTable();
-FieldTable<FrictionField> FrictionFieldTable();
 Json LyapunovSchema();
 Json VoltageSchema();
 SimulatorOptions ReadSolverOptions(JsonObject& top);
@@ -61,18 +65,13 @@ void ReadLyapunovOptions(JsonObject& parent, const std::string& key, bool* enabl
 // kMaxOutputRows renormalisation intervals (field: "sweep.lyapunov", ...).
 void CheckLyapunovIntervals(const std::string& field, double t_a, const LyapunovOptions& o);
 
-// "quadratic" or "as_printed".
-const char* CentripetalName(Centripetal c);
-
-// The top-level keys of a scenario besides the model parameters and the
-// voltage, in the order written: "friction_field" (an object: x, mu,
-// mu_static; it replaces mu and mu_static), "centripetal", "t_a"; then the
-// initial state: "alpha0", "omega0", "c0" (absent: v(0)/r); then the sine
-// voltage's top-level shorthand "v0", "v1", "omega_v" (ReadVoltage).
-FieldTable<Scenario> ScenarioTable();
+// The keys of the initial state: "alpha0", "omega0", "c0" (absent: v(0)/r).
 FieldTable<InitialState> InitialStateTable();
-FieldTable<VoltageProfile> SineShorthandTable();
-// The JSON Schema "properties" of those three tables' keys.
+// The JSON Schema "properties" of the top-level keys of a scenario besides
+// the model parameters and the voltage: "friction_field" (an object: x, mu,
+// mu_static; it replaces mu and mu_static), "centripetal", "t_a", the
+// initial state, and the sine voltage's top-level shorthand "v0", "v1",
+// "omega_v".
 Json ScenarioKeysSchema();
 
 // The scenario of an element of "experiments": `base` with the element's
@@ -99,8 +98,9 @@ struct ParameterRow {
   bool strictly_positive{false};
 };
 // The rows of the parameter table: the model parameters of libsim's
-// ModelParameterTable(), then the keys of ScenarioTable, SineShorthandTable
-// and InitialStateTable (t_a last), with libsim's defaults.
+// ModelParameterTable(), then the scenario's other keys (friction_field,
+// centripetal, the sine shorthand, the initial state, t_a last), with
+// libsim's defaults.
 std::vector<ParameterRow> ParameterRows();
 
 // ---- Writers (structs -> result JSON) ------------------------------------
@@ -112,18 +112,9 @@ std::vector<ParameterRow> ParameterRows();
 // stribeck_exponent are written only when not at their defaults (their
 // terms off), friction_field only when set (then without mu, mu_static).
 void WriteScenario(const Scenario& s, bool resolve_defaults, Json* out);
-// The "friction_field" object of m (x, mu, and mu_static when given).
-Json FrictionFieldToJson(const ModelParameters& m);
 Json VoltageToJson(const VoltageProfile& v);
-// The "solver" object: method, rtol, atol, max_step, max_steps, max_events.
-Json SolverOptionsToJson(const SimulatorOptions& o);
-Json SensitivityOptionsToJson(const SensitivityOptions& o);
 Json SensitivityEstimateToJson(const SensitivityEstimate& e);
 Json LyapunovOptionsToJson(const LyapunovOptions& o);
-Json LyapunovEstimateToJson(const LyapunovEstimate& e);
-
-Json StickEpisodeToJson(const StickEpisode& e);
-Json EventToJson(const Event& e);
 // The ledger's terms; viscous_cart only when asked for (the model has
 // c_v > 0), so that the ledger of a model without it is written unchanged.
 Json EnergyLedgerToJson(const EnergyLedger& e, bool viscous_cart);

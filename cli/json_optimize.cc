@@ -11,6 +11,25 @@
 #include "json_libsim.h"
 #include "stickslip/format.h"
 
+// The report structs written whole, as nlohmann's to_json (found by ADL).
+namespace stickslip::optimize {
+
+using cli::Json;
+
+void to_json(Json& j, const ConstraintValues& x) {
+  j = Json{STICKSLIP_MEMBERS(peak, rms, power, feasible, violation)};
+}
+
+void to_json(Json& j, const LocalRun& x) {
+  j = Json{STICKSLIP_MEMBERS(start, start_objective, end_objective, iterations, termination)};
+}
+
+void to_json(Json& j, const HistoryEntry& x) {
+  j = Json{STICKSLIP_MEMBERS(evaluation, stage, objective, best)};
+}
+
+}  // namespace stickslip::optimize
+
 namespace stickslip::cli {
 
 namespace fs = std::filesystem;
@@ -129,8 +148,7 @@ ProfileFamily ReadFamily(JsonObject& top, double v_max) {
   }
   ProfileFamily family;
   ReadTyped(*f, FamilyTables(v_max), true, kFamilyKinds, &family.kind, "family", &family);
-  std::string error;
-  if (!family.IsValid(&error)) throw InputError("family: " + error);
+  Validate(family, "family: ");
   return family;
 }
 
@@ -188,9 +206,7 @@ Json ScoreToJson(const DesignProblem& p, const Score& x) {
     j["relative_std_errors"] = std::move(se);
     j["std_errors"] = std::move(abs);
   }
-  j["constraints"] = [](const optimize::ConstraintValues& x) {
-    return Json{STICKSLIP_MEMBERS(peak, rms, power, feasible, violation)};
-  }(x.constraints);
+  j["constraints"] = x.constraints;
   return j;
 }
 
@@ -202,8 +218,7 @@ DesignProblem ReadDesignProblem(JsonObject& top, const fs::path& job_dir) {
   problem.simulator = ReadSolverOptions(top);
 
   if (ReadObjectFields(top, "budget", BudgetTable(), &problem.budget)) {
-    std::string error;
-    if (!problem.budget.IsValid(&error)) throw InputError("budget." + error);
+    Validate(problem.budget, "budget.");
   }
   if (!problem.budget.HasAny()) {
     throw InputError(
@@ -261,10 +276,7 @@ FieldTable<optimize::SupplyBudget> BudgetTable() {
 
 SearchOptions ReadSearchOptions(JsonObject& top) {
   SearchOptions search;
-  if (ReadObjectFields(top, "search", SearchTable(), &search)) {
-    std::string error;
-    if (!search.IsValid(&error)) throw InputError("search." + error);
-  }
+  if (ReadObjectFields(top, "search", SearchTable(), &search)) Validate(search, "search.");
   return search;
 }
 
@@ -309,14 +321,8 @@ void WriteDesignResult(const DesignProblem& problem, const SearchOptions& search
   j["simulations"] = r.simulations;
   j["wall_seconds"] = r.wall_seconds;
   j["threads"] = r.threads;
-  Json& local = j["local_runs"] = Json::array();
-  for (const optimize::LocalRun& x : r.local_runs) {
-    local.push_back(Json{STICKSLIP_MEMBERS(start, start_objective, end_objective, iterations, termination)});
-  }
-  Json& history = j["history"] = Json::array();
-  for (const optimize::HistoryEntry& x : r.history) {
-    history.push_back(Json{STICKSLIP_MEMBERS(evaluation, stage, objective, best)});
-  }
+  j["local_runs"] = r.local_runs;
+  j["history"] = r.history;
 }
 
 }  // namespace stickslip::cli

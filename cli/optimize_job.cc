@@ -106,23 +106,21 @@ RunReport OptimizeJob::Run(const fs::path& staging, const RunContext& ctx) {
 
   Json j = ResultHead(r.ok, r.message);
   WriteDesignResult(problem_, search, r, &j);
-  std::string history_csv = "evaluation,stage,objective,best\n";
-  for (const optimize::HistoryEntry& h : r.history) {
-    history_csv += std::to_string(h.evaluation) + "," + h.stage + "," + FormatNumber(h.objective) +
-                   "," + (std::isfinite(h.best) ? FormatNumber(h.best) : std::string("nan")) + "\n";
-  }
   j["scenario"] = Resolved(ctx);
   WriteTextFile(staging / "result.json", DumpJson(j));
-  WriteTextFile(staging / "history.csv", history_csv);
+  WriteTextFile(staging / "history.csv",
+                CsvTable("evaluation,stage,objective,best", r.history,
+                         [](const optimize::HistoryEntry& h) {
+                           return CsvRow(h.evaluation, h.stage, h.objective,
+                                         std::isfinite(h.best) ? h.best : NAN);
+                         }));
   // The best profile once more with a trajectory, for the plot and CSV.
   const SimulationResult best_run = r.ok ? SimulateBest(r) : SimulationResult{};
   if (r.ok && best_run.ok) {
-    std::string csv = "t,v,omega,c,mode\n";
-    for (const Sample& x : best_run.trajectory) {
-      csv += FormatNumber(x.t) + "," + FormatNumber(x.v) + "," + FormatNumber(x.omega) + "," +
-             FormatNumber(x.c) + "," + ModeName(x.mode) + "\n";
-    }
-    WriteTextFile(staging / "best_trajectory.csv", csv);
+    WriteTextFile(staging / "best_trajectory.csv",
+                  CsvTable("t,v,omega,c,mode", best_run.trajectory, [](const Sample& x) {
+                    return CsvRow(x.t, x.v, x.omega, x.c, ModeName(x.mode));
+                  }));
     if (output_.plot) WritePlots(staging, r, best_run, ctx);
   }
 
@@ -210,8 +208,8 @@ std::unique_ptr<Job> ParseOptimize(JsonObject& top, const ParseContext& ctx) {
   }
   job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
+  Validate(problem);
   std::string error;
-  if (!problem.IsValid(&error)) throw InputError(error);
   if (!optimize::CheckBudgetReachable(problem, &error)) throw InputError("budget." + error);
   return job;
 }

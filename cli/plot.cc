@@ -1,6 +1,7 @@
 #include "plot.h"
 
 #include <algorithm>
+#include <utility>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -33,8 +34,6 @@ std::string FirstLine(const fs::path& path) {
   }
   return last;
 }
-
-}  // namespace
 
 bool RunGnuplot(const fs::path& dir, const std::string& script,
                 std::ostream& warn) {
@@ -110,6 +109,24 @@ bool RunGnuplot(const fs::path& dir, const std::string& script,
   return false;
 }
 
+std::vector<std::pair<double, double>> StickShades(
+    const std::vector<StickEpisode>& episodes, double t0, double t1) {
+  const double pixel = (t1 - t0) / 1700.0;
+  std::vector<std::pair<double, double>> shades;
+  for (const StickEpisode& e : episodes) {
+    if (e.end < t0 || e.start > t1) continue;
+    const double a = e.start, b = std::max(e.end, e.start + pixel);
+    if (!shades.empty() && a - shades.back().second < pixel) {
+      shades.back().second = std::max(shades.back().second, b);
+    } else {
+      shades.emplace_back(a, b);
+    }
+  }
+  return shades;
+}
+
+}  // namespace
+
 bool WriteAndRunGnuplot(const fs::path& dir, const std::string& name, const std::string& script,
                         std::ostream& warn) {
   WriteTextFile(dir / (name + ".gp"), script);
@@ -130,22 +147,6 @@ std::string GnuplotQuote(const std::string& s) {
     out += ch;
   }
   return out + "\"";
-}
-
-std::vector<std::pair<double, double>> StickShades(
-    const std::vector<StickEpisode>& episodes, double t0, double t1) {
-  const double pixel = (t1 - t0) / 1700.0;
-  std::vector<std::pair<double, double>> shades;
-  for (const StickEpisode& e : episodes) {
-    if (e.end < t0 || e.start > t1) continue;
-    const double a = e.start, b = std::max(e.end, e.start + pixel);
-    if (!shades.empty() && a - shades.back().second < pixel) {
-      shades.back().second = std::max(shades.back().second, b);
-    } else {
-      shades.emplace_back(a, b);
-    }
-  }
-  return shades;
 }
 
 void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,

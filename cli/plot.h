@@ -9,35 +9,28 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "stickslip/trajectory.h"
 
 namespace stickslip::cli {
 
-// Runs `gnuplot <script>` with `dir` as working directory; gnuplot's output
-// goes to dir/gnuplot.log (removed when empty). Returns true if gnuplot
-// exited with status 0; otherwise writes one warning line to `warn`.
-bool RunGnuplot(const std::filesystem::path& dir, const std::string& script,
-                std::ostream& warn);
-
 // Writes `script` to dir/`name`.gp (WriteTextFile, which throws
-// RuntimeError) and runs it with RunGnuplot.
+// RuntimeError) and runs `gnuplot <name>.gp` with `dir` as working
+// directory; gnuplot's output goes to dir/gnuplot.log (removed when empty).
+// Returns true if gnuplot exited with status 0; otherwise writes one warning
+// line to `warn`.
 bool WriteAndRunGnuplot(const std::filesystem::path& dir, const std::string& name,
                         const std::string& script, std::ostream& warn);
-
-// The stick episodes that overlap [t0, t1] as shading intervals for a plot
-// about 1700 px wide: episodes narrower than a pixel are widened to one
-// pixel so they stay visible, and ones closer than a pixel are merged, so
-// that hundreds of episodes stay readable and the script stays small.
-std::vector<std::pair<double, double>> StickShades(
-    const std::vector<StickEpisode>& episodes, double t0, double t1);
 
 // The opening of a time-axis figure with the stick episodes shaded behind
 // every panel: the redraw comment, a pngcairo terminal 1800 x `height` px
 // writing `name`.png, CSV input, x range [t0, t1], grid, margins, and one
-// rectangle per StickShades interval. `name`.gp is the script's own name.
+// rectangle per stick episode that overlaps [t0, t1], for a plot about
+// 1700 px wide: episodes narrower than a pixel are widened to one pixel so
+// they stay visible, and ones closer than a pixel are merged, so that
+// hundreds of episodes stay readable and the script stays small.
+// `name`.gp is the script's own name.
 void WriteShadedTimePlotHeader(std::ostream& gp, const std::string& name, int height,
                                double t0, double t1,
                                const std::vector<StickEpisode>& episodes);

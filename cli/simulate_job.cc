@@ -32,12 +32,9 @@ struct SimulateOutput {
 
 FieldTable<SimulateOutput> SimulateOutputTable() {
   using O = SimulateOutput;
-  Field<O> window = Numbers("plot_window", &O::plot_window, "s",
-                            "time window [t0, t1] of simulate.png, 0 <= t0 < t1 <= t_a");
+  Field<O> window = OmitDefault(Numbers("plot_window", &O::plot_window, "s",
+                                        "time window [t0, t1] of simulate.png, 0 <= t0 < t1 <= t_a"));
   window.schema["minItems"] = window.schema["maxItems"] = 2;
-  window.write = [w = window.write](const O& o, Json* j) {
-    if (!o.plot_window.empty()) w(o, j);
-  };
   return {Number("sample_interval", &O::sample_interval, "s", Ge(0),
                  "trajectory rows every this many seconds; 0 = none (needs every_step)"),
           Bool("every_step", &O::every_step, "also a row after every integrator step"),
@@ -71,7 +68,7 @@ class SimulateJob : public JobBase {
   Json Resolved(const RunContext&) const override {
     Json j = ResolvedHead(scenario_, /*resolve_defaults=*/true, options_);
     j["output"] = FieldsToJson(SimulateOutputTable(), output_);
-    if (sensitivity_) j["sensitivity"] = SensitivityOptionsToJson(sensitivity_options_);
+    if (sensitivity_) j["sensitivity"] = FieldsToJson(SensitivityTable(), sensitivity_options_);
     return WithLimits(std::move(j));
   }
 
@@ -105,36 +102,6 @@ std::vector<double> SimulateJob::SampleTimes() const {
     times.back() = scenario_.t_a;
   }
   return times;
-}
-
-std::string TrajectoryCsv(const SimulationResult& r) {
-  std::string s = "t,alpha,omega,c,v,mode\n";
-  s.reserve(r.trajectory.size() * 80 + s.size());
-  for (const Sample& x : r.trajectory) {
-    s += FormatNumber(x.t) + "," + FormatNumber(x.alpha) + "," +
-         FormatNumber(x.omega) + "," + FormatNumber(x.c) + "," +
-         FormatNumber(x.v) + "," + ModeName(x.mode) + "\n";
-  }
-  return s;
-}
-
-std::string EventsCsv(const SimulationResult& r) {
-  std::string s = "t,kind,from,to,alpha,omega,c\n";
-  for (const Event& e : r.events) {
-    s += FormatNumber(e.t) + "," + EventKindName(e.kind) + "," + ModeName(e.from) +
-         "," + ModeName(e.to) + "," + FormatNumber(e.alpha) + "," +
-         FormatNumber(e.omega) + "," + FormatNumber(e.c) + "\n";
-  }
-  return s;
-}
-
-std::string EpisodesCsv(const SimulationResult& r) {
-  std::string s = "start,end,alpha\n";
-  for (const StickEpisode& e : r.stick_episodes) {
-    s += FormatNumber(e.start) + "," + FormatNumber(e.end) + "," +
-         FormatNumber(e.alpha) + "\n";
-  }
-  return s;
 }
 
 SimulateOutcome SimulateJob::Compute(const RunContext& ctx,
@@ -198,9 +165,18 @@ RunReport SimulateJob::Run(const fs::path& staging, const RunContext& ctx) {
   if (!outcome.result_warnings.empty()) j["warnings"] = outcome.result_warnings;
   j["scenario"] = Resolved(ctx);
 
-  WriteTextFile(staging / "trajectory.csv", TrajectoryCsv(result));
-  WriteTextFile(staging / "events.csv", EventsCsv(result));
-  WriteTextFile(staging / "stick_episodes.csv", EpisodesCsv(result));
+  WriteTextFile(staging / "trajectory.csv",
+                CsvTable("t,alpha,omega,c,v,mode", result.trajectory, [](const Sample& x) {
+                  return CsvRow(x.t, x.alpha, x.omega, x.c, x.v, ModeName(x.mode));
+                }));
+  WriteTextFile(staging / "events.csv",
+                CsvTable("t,kind,from,to,alpha,omega,c", result.events, [](const Event& e) {
+                  return CsvRow(e.t, EventKindName(e.kind), ModeName(e.from), ModeName(e.to),
+                                e.alpha, e.omega, e.c);
+                }));
+  WriteTextFile(staging / "stick_episodes.csv",
+                CsvTable("start,end,alpha", result.stick_episodes,
+                         [](const StickEpisode& e) { return CsvRow(e.start, e.end, e.alpha); }));
   WriteTextFile(staging / "result.json", DumpJson(j));
   if (output_.plot) WritePlot(staging, result, ctx);
 

@@ -14,7 +14,6 @@ add_library(stickslip_jobs
   journal.cc
   json_identify.cc
   json_libsim.cc
-  json_optimize.cc
   fields.cc
   schema.cc
   json_reader.cc

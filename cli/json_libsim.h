@@ -7,7 +7,8 @@
 // message becomes the error. Writers produce the keys of the job schema
 // documented in cli/SCHEMA.md, so a "scenario" written into a result reads
 // back as the same job. The structs of the other libraries have their own
-// files: json_sweep.h (libsim's sweeps), json_identify.h, json_optimize.h.
+// files: json_sweep.h (libsim's sweeps), json_identify.h, json_uq.h; the
+// optimize job's are in optimize_job.cc (its tables in json_optimize.h).
 #ifndef STICKSLIP_CLI_JSON_LIBSIM_H_
 #define STICKSLIP_CLI_JSON_LIBSIM_H_
 

@@ -2,11 +2,9 @@
 # the executable is only the command-line front end. Dependencies point one
 # way: stickslip::sim <- stickslip::jobs <- stickslip.
 add_library(stickslip_jobs
-  bifurcation_output.cc
   csv.cc
   distributed_search.cc
   ensemble_job.cc
-  ensemble_output.cc
   executor.cc
   identify_job.cc
   job.cc

@@ -1,10 +1,11 @@
 #include "job_kinds.h"
 
 #include <algorithm>
+#include <cmath>
+#include <fstream>
 #include <memory>
 #include <sstream>
 
-#include "ensemble_output.h"
 #include "errors.h"
 #include "executor.h"
 #include "job_common.h"
@@ -12,7 +13,9 @@
 #include "json_libsim.h"
 #include "json_uq.h"
 #include "output_dir.h"
+#include "plot.h"
 #include "stickslip/format.h"
+#include "stickslip/uq/statistics.h"
 
 namespace stickslip::cli {
 
@@ -23,6 +26,14 @@ namespace {
 constexpr const char* kSamplesFile = "samples.jsonl";
 // Changes whenever the meaning of a samples.jsonl line changes.
 constexpr const char* kSamplesFormat = "stickslip-ensemble-samples-1";
+
+// The "output" object of an ensemble job.
+struct EnsembleOutputOptions {
+  std::vector<double> quantiles{0.01, 0.05, 0.1, 0.25, 0.5,
+                                0.75, 0.9,  0.95, 0.99};  // probabilities in [0, 1]
+  bool plot{true};                // stick_time.png, convergence.png, episodes.png
+  bool episodes_csv{true};        // episodes.csv (one row per stick episode)
+};
 
 FieldTable<EnsembleOutputOptions> EnsembleOutputTable() {
   using O = EnsembleOutputOptions;
@@ -42,6 +53,354 @@ FieldTable<EnsembleOutputOptions> EnsembleOutputTable() {
           quantiles};
 }
 
+// The files and statistics of a finished ensemble are made from its journal
+// in bounded memory. The journal (samples.jsonl) holds one record per sample
+// in the order the samples finished. The outputs are in sample index order,
+// so that they are the same for any thread count and after any resume:
+//   pass 1  reads the journal once and notes where each index's record is
+//           (8 bytes per sample);
+//   pass 2  reads the records in index order, writing samples.csv and
+//           episodes.csv as it goes, updating the streaming moments and the
+//           convergence trace, and appending each output to a binary column
+//           file (8 bytes a value, in the staging directory);
+//   pass 3  computes exact quantiles and the histograms from the column
+//           files (uq::ExactQuantiles: eight passes of radix selection),
+//           then removes them.
+// Nothing holds all samples: memory is the 8 bytes per sample of pass 1 plus
+// a constant.
+
+// Failed samples listed by index and message in result.json.
+constexpr size_t kListedFailures = 10;
+// Bins of the stick-time histogram and of the episode density.
+constexpr int kHistogramBins = 60;
+constexpr int kDensityBins = 48;
+// Episodes shorter than this are drawn at this length on the log axis of
+// the episode density (an episode may be of zero length, docs/model.md).
+constexpr double kShortestDrawnEpisode = 1e-9;
+
+bool IsQmc(const uq::EnsembleProblem& p) {
+  return p.design.method == uq::SamplingMethod::kQuasiMonteCarlo;
+}
+
+// "Monte Carlo", or "randomised QMC, <sequence>, <R> replicates".
+std::string SamplingText(const uq::EnsembleProblem& p) {
+  return IsQmc(p) ? std::string("randomised QMC, ") + uq::QmcSequenceName(p.design.sequence) +
+                        ", " + std::to_string(p.design.replicates) + " replicates"
+                  : std::string("Monte Carlo");
+}
+
+// A file written piece by piece; Close() throws if anything failed.
+class OutFile {
+ public:
+  explicit OutFile(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  void Write(const std::string& s) { out_ << s; }
+  void Close() {
+    out_.close();
+    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
+  }
+
+ protected:
+  fs::path path_;
+  std::ofstream out_;
+};
+
+// A column of doubles in a binary scratch file, read back by Replay();
+// removed when destroyed.
+class ColumnFile : public OutFile {
+ public:
+  using OutFile::OutFile;
+  ~ColumnFile() {
+    std::error_code ec;
+    fs::remove(path_, ec);
+  }
+  ColumnFile(const ColumnFile&) = delete;
+  ColumnFile& operator=(const ColumnFile&) = delete;
+
+  void Add(double x) { out_.write(reinterpret_cast<const char*>(&x), sizeof x); }
+  const fs::path& path() const { return path_; }
+  uq::ColumnReplay Replay() const {
+    return [this](const std::function<void(double)>& visit) {
+      std::ifstream in(path_, std::ios::binary);
+      std::vector<double> chunk(8192);
+      while (in) {
+        const size_t got = ReadChunk(in, &chunk);
+        for (size_t i = 0; i < got; ++i) visit(chunk[i]);
+      }
+    };
+  }
+  // Reads up to chunk->size() values from `in` into *chunk; how many.
+  static size_t ReadChunk(std::ifstream& in, std::vector<double>* chunk) {
+    in.read(reinterpret_cast<char*>(chunk->data()),
+            static_cast<std::streamsize>(chunk->size() * sizeof(double)));
+    return static_cast<size_t>(in.gcount()) / sizeof(double);
+  }
+};
+
+// Calls visit(a_i, b_i) for the values of two columns of equal length, in
+// step, a chunk at a time.
+void ReplayPairs(const ColumnFile& a, const ColumnFile& b,
+                 const std::function<void(double, double)>& visit) {
+  std::ifstream in_a(a.path(), std::ios::binary), in_b(b.path(), std::ios::binary);
+  std::vector<double> ca(8192), cb(8192);
+  while (in_a && in_b) {
+    const size_t got = std::min(ColumnFile::ReadChunk(in_a, &ca), ColumnFile::ReadChunk(in_b, &cb));
+    for (size_t i = 0; i < got; ++i) visit(ca[i], cb[i]);
+  }
+}
+
+// One output of the samples: its moments (overall and per replicate) and
+// its column.
+struct Output {
+  Output(std::string n, const fs::path& dir, int replicates, bool interval)
+      : name(std::move(n)),
+        per_replicate(static_cast<size_t>(replicates)),
+        column(dir / (".column_" + name + ".bin")),
+        has_interval(interval) {}
+  void Add(double x, int replicate) {
+    moments.Add(x);
+    per_replicate[static_cast<size_t>(replicate)].Add(x);
+    column.Add(x);
+  }
+  std::string name;
+  uq::RunningMoments moments;
+  std::vector<uq::RunningMoments> per_replicate;
+  ColumnFile column;
+  bool has_interval;
+};
+
+// Pass 1: the byte offset of each index's first record in the journal.
+std::vector<std::uint64_t> IndexJournal(const fs::path& journal, long samples) {
+  std::vector<std::uint64_t> offsets(static_cast<size_t>(samples), ~std::uint64_t{0});
+  std::ifstream in(journal, std::ios::binary);
+  std::string line;
+  std::uint64_t offset = 0;
+  bool header = true;
+  static const std::string kPrefix = "{\"index\":";
+  while (std::getline(in, line)) {
+    const std::uint64_t here = offset;
+    offset += line.size() + 1;
+    if (header) {
+      header = false;
+      continue;
+    }
+    if (line.compare(0, kPrefix.size(), kPrefix) != 0) continue;
+    const long index = std::strtol(line.c_str() + kPrefix.size(), nullptr, 10);
+    if (index >= 0 && index < samples && offsets[static_cast<size_t>(index)] == ~std::uint64_t{0}) {
+      offsets[static_cast<size_t>(index)] = here;
+    }
+  }
+  for (long i = 0; i < samples; ++i) {
+    if (offsets[static_cast<size_t>(i)] == ~std::uint64_t{0}) {
+      throw RuntimeError("\"" + journal.string() + "\" has no record of sample " +
+                         std::to_string(i));
+    }
+  }
+  return offsets;
+}
+
+uq::SampleRecord ReadRecordAt(std::ifstream& in, std::uint64_t offset, long index,
+                              const fs::path& journal) {
+  std::string line;
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::getline(in, line);
+  Json j = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+  uq::SampleRecord r;
+  if (j.is_object()) j.erase("index");
+  if (!SampleRecordFromJson(index, j, &r)) {
+    throw RuntimeError("\"" + journal.string() + "\": unreadable record of sample " +
+                       std::to_string(index));
+  }
+  return r;
+}
+
+// Everything pass 2 accumulates.
+struct Accumulated {
+  Accumulated(const fs::path& dir, int replicates)
+      : stick_time("stick_time", dir, replicates, true),
+        episodes("episodes", dir, replicates, true),
+        reversals("reversals", dir, replicates, true),
+        length("episode_length", dir, 1, false),
+        position("episode_position", dir, 1, false),
+        trace(replicates) {}
+  Output stick_time, episodes, reversals;
+  Output length, position;  // over all episodes of all samples
+  uq::ConvergenceTrace trace;
+  long failed{0};
+  Json failures = Json::array();
+};
+
+// Passes 1 and 2: samples.csv, episodes.csv and the columns, in index order.
+void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
+                      const uq::EnsembleProblem& p, bool episodes_csv, Accumulated* acc) {
+  const std::vector<std::uint64_t> offsets = IndexJournal(journal, p.design.samples);
+  std::ifstream in(journal, std::ios::binary);
+  OutFile samples(staging / "samples.csv");
+  std::string header = IsQmc(p) ? "index,replicate" : "index";
+  for (const std::string& name : InputNames(p)) header += "," + name;
+  samples.Write(header + ",stick_time,episodes,reversals,ok\n");
+  std::optional<OutFile> episodes;
+  if (episodes_csv) {
+    episodes.emplace(staging / "episodes.csv");
+    episodes->Write("sample,start,end,length,position\n");
+  }
+  for (long i = 0; i < p.design.samples; ++i) {
+    const uq::SampleRecord r = ReadRecordAt(in, offsets[static_cast<size_t>(i)], i, journal);
+    std::string row = std::to_string(r.index) + (IsQmc(p) ? "," + std::to_string(r.replicate) : "");
+    for (double x : r.inputs) row += "," + FormatNumber(x);
+    samples.Write(row + "," + FormatNumber(r.stick_time) + "," + std::to_string(r.episodes) + "," +
+                  std::to_string(r.reversals) + "," + (r.ok ? "1" : "0") + "\n");
+    if (!r.ok) {
+      ++acc->failed;
+      acc->trace.Skip();
+      if (acc->failures.size() < kListedFailures) {
+        acc->failures.push_back(Json{{"index", i}, {"message", r.message}});
+      }
+      continue;
+    }
+    acc->stick_time.Add(r.stick_time, r.replicate);
+    acc->episodes.Add(r.episodes, r.replicate);
+    acc->reversals.Add(r.reversals, r.replicate);
+    acc->trace.Add(r.stick_time, r.replicate);
+    std::string rows;
+    for (const uq::EpisodeRecord& e : r.episode_list) {
+      acc->length.Add(e.end - e.start, 0);
+      acc->position.Add(e.position, 0);
+      if (episodes_csv) {
+        rows += std::to_string(i) + "," + FormatNumber(e.start) + "," + FormatNumber(e.end) +
+                "," + FormatNumber(e.end - e.start) + "," + FormatNumber(e.position) + "\n";
+      }
+    }
+    if (episodes) episodes->Write(rows);
+  }
+  acc->trace.Finish();
+  samples.Close();
+  if (episodes) episodes->Close();
+  for (Output* o : {&acc->stick_time, &acc->episodes, &acc->reversals, &acc->length,
+                    &acc->position}) {
+    o->column.Close();
+  }
+}
+
+// The statistics of one output in result.json: count, mean, std, mean_ci95
+// ([low, high], null when it cannot be estimated; outputs of the samples
+// only), quantiles ({"0.1": ..., ...}), p_zero, min, max.
+Json Statistics(const Output& o, const uq::MeanInterval& interval,
+                const std::vector<double>& probabilities) {
+  const uq::RunningMoments& m = o.moments;
+  Json j{{"count", m.count()}};
+  if (m.count() == 0) return j;
+  j["mean"] = m.mean();
+  j["std"] = m.sd();
+  if (o.has_interval) {
+    j["mean_ci95"] = std::isnan(interval.half_width) ? Json(nullptr)
+                                                     : Json::array({interval.low(), interval.high()});
+  }
+  const std::vector<double> quantiles = uq::ExactQuantiles(o.column.Replay(), m.count(), probabilities);
+  Json q = Json::object();
+  for (size_t i = 0; i < probabilities.size() && i < quantiles.size(); ++i) {
+    q[FormatNumber(probabilities[i])] = quantiles[i];
+  }
+  j["quantiles"] = std::move(q);
+  j["p_zero"] = static_cast<double>(m.zeros()) / static_cast<double>(m.count());
+  j["min"] = m.min();
+  j["max"] = m.max();
+  return j;
+}
+
+void WriteConvergence(const fs::path& staging, const uq::ConvergenceTrace& trace) {
+  std::string csv = "n,mean,ci95_low,ci95_high\n";
+  for (const uq::ConvergenceTrace::Point& pt : trace.points()) {
+    csv += std::to_string(pt.n) + "," + FormatNumber(pt.interval.mean) + "," +
+           FormatNumber(pt.interval.low()) + "," + FormatNumber(pt.interval.high()) + "\n";
+  }
+  WriteTextFile(staging / "convergence.csv", csv);
+}
+
+// stick_time_hist.dat: bin centre, density, count.
+void WriteStickTimeHistogram(const fs::path& staging, const Output& o) {
+  const double lo = o.moments.min(), hi = o.moments.max();
+  const bool single = !(hi > lo);
+  uq::Histogram h(single ? lo - 0.5 : lo, single ? lo + 0.5 : hi, single ? 1 : kHistogramBins);
+  o.column.Replay()([&](double x) { h.Add(x); });
+  std::string dat;
+  for (int i = 0; i < h.bins(); ++i) {
+    dat += FormatNumber(h.BinCenter(i)) + " " + FormatNumber(h.Density(i)) + " " +
+           std::to_string(h.count(i)) + "\n";
+  }
+  WriteTextFile(staging / "stick_time_hist.dat", dat);
+}
+
+// episodes_density.dat: position, log10 length, density, as gnuplot's
+// image grid (blank line after each position).
+void WriteEpisodeDensity(const fs::path& staging, const Output& length, const Output& position) {
+  auto log_length = [](double l) { return std::log10(std::max(l, kShortestDrawnEpisode)); };
+  const double llo = log_length(length.moments.min()), lhi = log_length(length.moments.max());
+  const double plo = position.moments.min(), phi = position.moments.max();
+  uq::Histogram2D h(plo, phi > plo ? phi : plo + 1e-6, kDensityBins, llo,
+                    lhi > llo ? lhi : llo + 1.0, kDensityBins);
+  ReplayPairs(position.column, length.column,
+              [&](double x, double l) { h.Add(x, log_length(l)); });
+  std::string dat;
+  for (int i = 0; i < h.x_axis().bins(); ++i) {
+    for (int j = 0; j < h.y_axis().bins(); ++j) {
+      // Empty cells are NaN: left blank on the logarithmic colour scale.
+      const double density = h.Density(i, j);
+      dat += FormatNumber(h.x_axis().BinCenter(i)) + " " + FormatNumber(h.y_axis().BinCenter(j)) +
+             " " + (density > 0 ? FormatNumber(density) : std::string("NaN")) + "\n";
+    }
+    dat += "\n";
+  }
+  WriteTextFile(staging / "episodes_density.dat", dat);
+}
+
+std::string Title(const uq::EnsembleProblem& p, const std::string& what) {
+  return what + ": " + std::to_string(p.design.samples) + " samples (" + SamplingText(p) +
+         "), t_a = " + FormatNumber(p.base.t_a) + " s";
+}
+
+std::string PlotHeader(const std::string& name) {
+  return GnuplotHeader(name, 1200, 800, 12) + "set grid lc rgb \"#dddddd\"\n";
+}
+
+void WritePlots(const fs::path& staging, const uq::EnsembleProblem& p, const uq::RunningMoments& m,
+                bool have_episodes, std::ostream& warn) {
+  std::ostringstream hist;
+  hist << PlotHeader("stick_time") << "set title " << GnuplotQuote(Title(p, "Total stick time"))
+       << "\nset xlabel \"total stick time [s]\"\nset ylabel \"density [1/s]\"\n"
+       << "set key top right box opaque\nset style fill solid 0.7 noborder\n"
+       << "set arrow from " << FormatNumber(m.mean()) << ", graph 0 to " << FormatNumber(m.mean())
+       << ", graph 1 nohead lw 2 lc rgb \"#b2182b\"\n"
+       << "plot \"stick_time_hist.dat\" using 1:2 with boxes lc rgb \"#2166ac\" title "
+       << GnuplotQuote("density (P(no stick) = " +
+                       FormatNumber(static_cast<double>(m.zeros()) / m.count(), 3) + ")")
+       << ", \\\n     NaN with lines lw 2 lc rgb \"#b2182b\" title "
+       << GnuplotQuote("mean " + FormatNumber(m.mean(), 5) + " s") << "\n";
+  WriteAndRunGnuplot(staging, "stick_time", hist.str(), warn);
+
+  std::ostringstream conv;
+  conv << PlotHeader("convergence") << "set datafile separator \",\"\n"
+       << "set title " << GnuplotQuote(Title(p, "Mean stick time against N")) << "\n"
+       << "set xlabel \"samples N\"\nset ylabel \"mean stick time [s]\"\nset logscale x\n"
+       << "set autoscale xfix\n"
+       << "set key top right box opaque\n"
+       << "plot \"convergence.csv\" using 1:3:4 skip 1 with filledcurves fc rgb \"#c6dbef\" title \"95% confidence band\", \\\n"
+       << "     \"convergence.csv\" using 1:2 skip 1 with lines lw 2 lc rgb \"#2166ac\" title \"running mean\"\n";
+  WriteAndRunGnuplot(staging, "convergence", conv.str(), warn);
+
+  if (!have_episodes) return;
+  std::ostringstream ep;
+  ep << PlotHeader("episodes") << "set title "
+     << GnuplotQuote(Title(p, "Stick episodes: length and position on the rail")) << "\n"
+     << "set xlabel \"cart position x = d cos(alpha*) [m]\"\n"
+     << "set ylabel \"log10 episode length [s]\"\n"
+     << "set cblabel \"density [1/(m decade)], logarithmic\"\nset logscale cb\n"
+     << "set palette defined (0 \"#ffffff\", 1 \"#c6dbef\", 2 \"#4292c6\", 3 \"#08306b\")\n"
+     << "set autoscale fix\nunset key\n"
+     << "plot \"episodes_density.dat\" using 1:2:3 with image\n";
+  WriteAndRunGnuplot(staging, "episodes", ep.str(), warn);
+}
+
 class EnsembleJob : public JobBase {
  public:
   using JobBase::JobBase;
@@ -51,12 +410,8 @@ class EnsembleJob : public JobBase {
   std::string Describe() const override {
     std::ostringstream os;
     const uq::EnsembleDesign& d = problem_.design;
-    os << "ensemble of " << d.samples << " samples ("
-       << (d.method == uq::SamplingMethod::kQuasiMonteCarlo
-               ? std::string("randomised QMC, ") + uq::QmcSequenceName(d.sequence) + ", " +
-                     std::to_string(d.replicates) + " replicates"
-               : std::string("Monte Carlo"))
-       << ", seed " << d.seed << ") over ";
+    os << "ensemble of " << d.samples << " samples (" << SamplingText(problem_) << ", seed "
+       << d.seed << ") over ";
     for (size_t i = 0; i < problem_.parameters.size(); ++i) {
       os << (i ? ", " : "") << problem_.parameters[i].name << " ~ "
          << problem_.parameters[i].distribution.Describe();
@@ -108,7 +463,6 @@ class EnsembleJob : public JobBase {
               return work;
             }};
   }
-  Json Result(const EnsembleSummary& s, long resumed, double wall, const RunContext& ctx) const;
 
   uq::EnsembleProblem problem_;
   int threads_{0};
@@ -118,6 +472,7 @@ class EnsembleJob : public JobBase {
 RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
   const long n = problem_.design.samples;
+  const fs::path journal = staging / kSamplesFile;
   // A record is reused if it is a whole sample with this problem's inputs.
   auto accept = [&](const Journal::Record& r) {
     uq::SampleRecord rec;
@@ -125,44 +480,54 @@ RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
            rec.replicate == problem_.Replicate(r.index) &&
            rec.inputs.size() == InputNames(problem_).size();
   };
-  const auto [resumed, computed] = RunJournaled(ctx, Items(ctx), staging / kSamplesFile,
-                                                SamplesIdentity(), accept, [](long, const Json&) {});
-  const EnsembleSummary summary =
-      WriteEnsembleOutputs(staging, staging / kSamplesFile, problem_, output_, *ctx.err);
+  const auto [resumed, computed] =
+      RunJournaled(ctx, Items(ctx), journal, SamplesIdentity(), accept, [](long, const Json&) {});
+
+  Accumulated acc(staging, IsQmc(problem_) ? problem_.design.replicates : 1);
+  ReadInIndexOrder(staging, journal, problem_, output_.episodes_csv, &acc);
+  auto interval = [this](const Output& o) {
+    return IsQmc(problem_) ? uq::ReplicateInterval(o.per_replicate) : uq::MonteCarloInterval(o.moments);
+  };
+  const uq::MeanInterval stick = interval(acc.stick_time);
+  Json statistics = Json::object();
+  for (const Output* o : {&acc.stick_time, &acc.episodes, &acc.reversals, &acc.length, &acc.position}) {
+    statistics[o->name] = Statistics(*o, interval(*o), output_.quantiles);
+  }
+  WriteConvergence(staging, acc.trace);
+  Json files = Json::array({"samples.csv"});
+  if (output_.episodes_csv) files.push_back("episodes.csv");
+  files.push_back("convergence.csv");
+  files.push_back("samples.jsonl");
+  if (output_.plot && acc.stick_time.moments.count() > 0) {
+    WriteStickTimeHistogram(staging, acc.stick_time);
+    const bool have_episodes = acc.length.moments.count() > 0;
+    if (have_episodes) WriteEpisodeDensity(staging, acc.length, acc.position);
+    WritePlots(staging, problem_, acc.stick_time.moments, have_episodes, *ctx.err);
+    for (const char* png : {"stick_time.png", "convergence.png", "episodes.png"}) {
+      if (fs::exists(staging / png)) files.push_back(png);
+    }
+  }
   const double wall = SecondsSince(start);
-  WriteTextFile(staging / "result.json", DumpJson(Result(summary, resumed, wall, ctx)));
+  Json r = ResultHead(acc.failed == 0,
+                      std::to_string(n) + " samples, " + std::to_string(acc.failed) + " failed");
+  r.update(Json{{"samples", n}, {"samples_resumed", resumed}, {"failed_samples", acc.failed}});
+  if (!acc.failures.empty()) r["failures"] = acc.failures;
+  r["method"] = uq::SamplingMethodName(problem_.design.method);
+  if (IsQmc(problem_)) r["replicates"] = problem_.design.replicates;
+  r.update(Json{{"parameters", InputNames(problem_)}, {"statistics", std::move(statistics)},
+                {"files", std::move(files)}, {"wall_seconds", wall}, {"scenario", Resolved(ctx)}});
+  WriteTextFile(staging / "result.json", DumpJson(r));
 
   std::ostringstream msg;
-  if (summary.failed == 0) {
+  if (acc.failed == 0) {
     msg << "ensemble: " << n << " samples";
     if (resumed > 0) msg << " (" << resumed << " resumed)";
-    msg << ", mean stick time " << FormatNumber(summary.stick_time_mean, 6) << " +- "
-        << FormatNumber(summary.stick_time_half_width, 2) << " s (95%); "
-        << FixedSeconds(wall);
+    msg << ", mean stick time " << FormatNumber(stick.mean, 6) << " +- "
+        << FormatNumber(stick.half_width, 2) << " s (95%); " << FixedSeconds(wall);
   } else {
-    msg << summary.failed << " of " << n << " ensemble samples failed";
+    msg << acc.failed << " of " << n << " ensemble samples failed";
   }
-  return {summary.failed == 0, msg.str(), n, computed, resumed};
-}
-
-Json EnsembleJob::Result(const EnsembleSummary& s, long resumed, double wall,
-                         const RunContext& ctx) const {
-  Json r = ResultHead(s.failed == 0, std::to_string(s.samples) + " samples, " +
-                                         std::to_string(s.failed) + " failed");
-  r["samples"] = s.samples;
-  r["samples_resumed"] = resumed;
-  r["failed_samples"] = s.failed;
-  if (!s.failures.empty()) r["failures"] = s.failures;
-  r["method"] = uq::SamplingMethodName(problem_.design.method);
-  if (problem_.design.method == uq::SamplingMethod::kQuasiMonteCarlo) {
-    r["replicates"] = problem_.design.replicates;
-  }
-  r["parameters"] = InputNames(problem_);
-  r["statistics"] = s.statistics;
-  r["files"] = s.files;
-  r["wall_seconds"] = wall;
-  r["scenario"] = Resolved(ctx);
-  return r;
+  return {acc.failed == 0, msg.str(), n, computed, resumed};
 }
 
 std::unique_ptr<Job> ParseEnsemble(JsonObject& top, const ParseContext& ctx) {

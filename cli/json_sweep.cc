@@ -69,7 +69,8 @@ Json ValuesOrRange() {
   return Json::array({Json{{"required", {"values"}}}, Json{{"required", {"start", "stop", "step"}}}});
 }
 
-SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
+// One axis object `o` into spec->axes and spec->axis_specs.
+void ReadAxis(JsonObject& o, const Scenario& base, SweepSpec* spec) {
   const FieldTable<AxisKeys> table = AxisTable();
   AxisKeys k;
   ReadFields(o, table, &k);
@@ -85,8 +86,8 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                                      std::to_string(base.model.friction_field.segments()) + "\")"
                                : SuggestionSuffix(name, names)));
   }
-  SweepAxisSpec a;
-  a.axis.name = name;
+  SweepAxis a;
+  a.name = name;
   const bool has_range = o.Has("start") || o.Has("stop") || o.Has("step");
   const bool has_values = o.Has("values");
   if (has_range && has_values) {
@@ -94,17 +95,17 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                      o.FieldName("start") + "\"/\"stop\"/\"step\", not both");
   }
   if (has_values) {
-    a.axis.values = k.values;
-    if (a.axis.values.empty()) {
+    a.values = k.values;
+    if (a.values.empty()) {
       throw InputError("field \"" + o.FieldName("values") +
                        "\" is empty: nothing to sweep");
     }
-    if (static_cast<double>(a.axis.values.size()) > kMaxSweepPoints) {
+    if (static_cast<double>(a.values.size()) > kMaxSweepPoints) {
       throw InputError("field \"" + o.FieldName("values") + "\" lists more than " +
                        FormatNumber(kMaxSweepPoints) + " values");
     }
-    for (size_t i = 0; i < a.axis.values.size(); ++i) {
-      CheckValue(base, name, a.axis.values[i],
+    for (size_t i = 0; i < a.values.size(); ++i) {
+      CheckValue(base, name, a.values[i],
                  o.FieldName("values") + "[" + std::to_string(i) + "]");
     }
   } else {
@@ -129,20 +130,20 @@ SweepAxisSpec ReadAxis(JsonObject& o, const Scenario& base) {
                        FormatNumber(kMaxSweepPoints) + " points from " + FormatNumber(start) +
                        " to " + FormatNumber(stop));
     }
-    a.axis.values = RangeValues(start, stop, step);
-    for (double& v : a.axis.values) v = SnapToShortDecimal(v, 1e-10 * step);
-    if (a.axis.values.empty()) {
+    a.values = RangeValues(start, stop, step);
+    for (double& v : a.values) v = SnapToShortDecimal(v, 1e-10 * step);
+    if (a.values.empty()) {
       throw InputError(o.FieldName("start") + " = " + FormatNumber(start) + ", " +
                        o.FieldName("stop") + " = " + FormatNumber(stop) + ", " +
                        o.FieldName("step") + " = " + FormatNumber(step) +
                        ": empty sweep range");
     }
     // Validity bounds are intervals, so the two ends decide.
-    CheckValue(base, name, a.axis.values.front(), o.FieldName("start"));
-    CheckValue(base, name, a.axis.values.back(), o.FieldName("stop"));
+    CheckValue(base, name, a.values.front(), o.FieldName("start"));
+    CheckValue(base, name, a.values.back(), o.FieldName("stop"));
   }
-  a.spec = FieldsToJson(table, k);
-  return a;
+  spec->axes.push_back(std::move(a));
+  spec->axis_specs.push_back(FieldsToJson(table, k));
 }
 
 FieldTable<PoincareOptions> PoincareTable() {
@@ -187,7 +188,7 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
 void CheckPoincareRows(const SweepSpec& spec, const Scenario& base) {
   const PoincareOptions& p = spec.options.poincare;
   if (!p.enabled) return;
-  const std::vector<SweepAxis> axes = spec.Axes();
+  const std::vector<SweepAxis>& axes = spec.axes;
   const long points = SweepSize(axes);
   Scenario sc = base;
   double rows = 0.0;
@@ -249,19 +250,13 @@ Json SweepSchema() {
   return s;
 }
 
-std::vector<SweepAxis> SweepSpec::Axes() const {
-  std::vector<SweepAxis> axes;
-  for (const SweepAxisSpec& a : this->axes) axes.push_back(a.axis);
-  return axes;
-}
-
 SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
   SweepSpec spec;
   // The sweep's own settings, known before an axis is read from the same
   // object (see ReadAxis).
   const FieldTable<SweepOptions> table = SweepTable(base);
   for (const Field<SweepOptions>& f : table) s.Has(f.key);
-  std::vector<SweepAxisSpec>& axes = spec.axes;
+  const std::vector<SweepAxis>& axes = spec.axes;
   if (const Json* grid = s.Get("grid")) {
     for (const Field<AxisKeys>& f : AxisTable()) {
       if (s.Has(f.key)) {
@@ -276,23 +271,23 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
     }
     for (size_t i = 0; i < grid->size(); ++i) {
       JsonObject axis((*grid)[i], "sweep.grid[" + std::to_string(i) + "]");
-      axes.push_back(ReadAxis(axis, base));
+      ReadAxis(axis, base, &spec);
       axis.CheckNoUnknownKeys();
     }
-    if (axes[0].axis.name == axes[1].axis.name) {
-      throw InputError("sweep.grid[1].parameter = \"" + axes[1].axis.name +
+    if (axes[0].name == axes[1].name) {
+      throw InputError("sweep.grid[1].parameter = \"" + axes[1].name +
                        "\": the same parameter as sweep.grid[0]");
     }
     // The bound is on the grid's points, not on each axis.
-    const double n0 = static_cast<double>(axes[0].axis.values.size());
-    const double n1 = static_cast<double>(axes[1].axis.values.size());
+    const double n0 = static_cast<double>(axes[0].values.size());
+    const double n1 = static_cast<double>(axes[1].values.size());
     if (n0 * n1 > kMaxSweepPoints) {
       throw InputError("sweep.grid: " + FormatNumber(n0) + " x " + FormatNumber(n1) + " = " +
                        FormatNumber(n0 * n1) + " points, more than " +
                        FormatNumber(kMaxSweepPoints));
     }
   } else {
-    axes.push_back(ReadAxis(s, base));
+    ReadAxis(s, base, &spec);
   }
   SweepOptions& sweep = spec.options;
   ReadFields(s, table, &sweep);
@@ -316,14 +311,7 @@ SweepSpec ReadSweep(JsonObject& s, const Scenario& base) {
 }
 
 Json SweepToJson(const SweepSpec& spec, int threads) {
-  Json s = Json::object();
-  if (spec.axes.size() == 1) {
-    s = spec.axes[0].spec;
-  } else {
-    Json grid = Json::array();
-    for (const SweepAxisSpec& a : spec.axes) grid.push_back(a.spec);
-    s["grid"] = std::move(grid);
-  }
+  Json s = spec.axis_specs.size() == 1 ? spec.axis_specs[0] : Json{{"grid", spec.axis_specs}};
   WriteFields(SweepTable(Scenario{}), spec.options, &s);
   s["threads"] = threads;
   return s;

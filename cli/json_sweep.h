@@ -15,19 +15,13 @@
 
 namespace stickslip::cli {
 
-// One swept parameter and its values, with the axis object as the user
-// wrote it ({"parameter", "start", "stop", "step"} or {"parameter",
-// "values"}), which the resolved job repeats.
-struct SweepAxisSpec {
-  SweepAxis axis;
-  Json spec;
-};
-
 // The "sweep" object: one axis or a two-axis "grid", and the options.
 struct SweepSpec {
-  std::vector<SweepAxisSpec> axes;
+  std::vector<SweepAxis> axes;
+  // Each axis object as the user wrote it ({"parameter", "start", "stop",
+  // "step"} or {"parameter", "values"}), which the resolved job repeats.
+  std::vector<Json> axis_specs;
   SweepOptions options;  // threads as in the job (0 = all cores)
-  std::vector<SweepAxis> Axes() const;
 };
 
 // Reads the "sweep" object `s` of a job whose other keys gave `base`: a

@@ -71,6 +71,53 @@ void CheckDrawsSupported(const uq::Distribution& d, const std::string& where) {
   }
 }
 
+// The JSON Schema of a distribution object: one branch per kind.
+Json DistributionSchema() {
+  Json kinds = Json::array();
+  for (const auto& [kind, keys] : Kinds()) {
+    Json props{{"distribution", Json{{"const", uq::DistributionKindName(kind)}}}};
+    std::vector<std::string> required = {"distribution"};
+    for (const auto& key : keys) {
+      props[key.first] = Json{{"type", "number"}};
+      required.push_back(key.first);
+    }
+    kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
+                         {"additionalProperties", false}});
+  }
+  return Json{{"oneOf", kinds}};
+}
+
+// One distribution object: "distribution" and the keys of its kind.
+uq::Distribution ReadDistribution(JsonObject& o) {
+  std::vector<std::string> names;
+  for (const auto& kind : Kinds()) names.push_back(uq::DistributionKindName(kind.first));
+  uq::Distribution d;
+  std::string name;
+  if (!o.ReadChoice("distribution", names, &name)) {
+    throw InputError("field \"" + o.FieldName("distribution") + "\" is required (one of " +
+                     QuotedList(names) + ")");
+  }
+  uq::ParseDistributionKind(name, &d.kind);
+  for (const auto& [key, m] : KeysOf(d.kind)) {
+    if (!o.ReadNumber(key, &(d.*m))) {
+      o.CheckNoUnknownKeys();  // a misspelt key is reported as such
+      throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
+                       " distribution (its keys: " + QuotedList(KeyNames(d.kind)) + ")");
+    }
+  }
+  o.CheckNoUnknownKeys();
+  std::string error;
+  if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
+  CheckDrawsSupported(d, o.path());
+  return d;
+}
+
+Json DistributionToJson(const uq::Distribution& d) {
+  Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
+  for (const auto& [key, m] : KeysOf(d.kind)) j[key] = d.*m;
+  return j;
+}
+
 FieldTable<uq::RandomFrictionField> RandomFieldTable() {
   using F = uq::RandomFrictionField;
   const std::string x_range = "x_range";
@@ -187,51 +234,6 @@ FieldTable<EnsembleKeys> EnsembleTable() {
 
 }  // namespace
 
-Json DistributionSchema() {
-  Json kinds = Json::array();
-  for (const auto& [kind, keys] : Kinds()) {
-    Json props{{"distribution", Json{{"const", uq::DistributionKindName(kind)}}}};
-    std::vector<std::string> required = {"distribution"};
-    for (const auto& key : keys) {
-      props[key.first] = Json{{"type", "number"}};
-      required.push_back(key.first);
-    }
-    kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
-                         {"additionalProperties", false}});
-  }
-  return Json{{"oneOf", kinds}};
-}
-
-uq::Distribution ReadDistribution(JsonObject& o) {
-  std::vector<std::string> names;
-  for (const auto& kind : Kinds()) names.push_back(uq::DistributionKindName(kind.first));
-  uq::Distribution d;
-  std::string name;
-  if (!o.ReadChoice("distribution", names, &name)) {
-    throw InputError("field \"" + o.FieldName("distribution") + "\" is required (one of " +
-                     QuotedList(names) + ")");
-  }
-  uq::ParseDistributionKind(name, &d.kind);
-  for (const auto& [key, m] : KeysOf(d.kind)) {
-    if (!o.ReadNumber(key, &(d.*m))) {
-      o.CheckNoUnknownKeys();  // a misspelt key is reported as such
-      throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
-                       " distribution (its keys: " + QuotedList(KeyNames(d.kind)) + ")");
-    }
-  }
-  o.CheckNoUnknownKeys();
-  std::string error;
-  if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
-  CheckDrawsSupported(d, o.path());
-  return d;
-}
-
-Json DistributionToJson(const uq::Distribution& d) {
-  Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
-  for (const auto& [key, m] : KeysOf(d.kind)) j[key] = d.*m;
-  return j;
-}
-
 uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
                                  const SimulatorOptions& solver, int* threads) {
   EnsembleKeys k;
@@ -284,29 +286,6 @@ bool SampleRecordFromJson(long index, const Json& j, uq::SampleRecord* r) {
   } catch (const Json::exception&) {
     return false;
   }
-}
-
-Json OutputSummaryToJson(const OutputSummary& s) {
-  const uq::RunningMoments& m = s.moments;
-  Json j = Json::object();
-  j["count"] = m.count();
-  if (m.count() == 0) return j;
-  j["mean"] = m.mean();
-  j["std"] = m.sd();
-  if (s.has_interval) {
-    j["mean_ci95"] = std::isnan(s.interval.half_width)
-                         ? Json(nullptr)
-                         : Json::array({s.interval.low(), s.interval.high()});
-  }
-  Json q = Json::object();
-  for (size_t i = 0; i < s.probabilities.size() && i < s.quantiles.size(); ++i) {
-    q[FormatNumber(s.probabilities[i])] = s.quantiles[i];
-  }
-  j["quantiles"] = std::move(q);
-  j["p_zero"] = static_cast<double>(m.zeros()) / static_cast<double>(m.count());
-  j["min"] = m.min();
-  j["max"] = m.max();
-  return j;
 }
 
 }  // namespace stickslip::cli

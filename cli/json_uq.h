@@ -1,8 +1,7 @@
 // cli/json_uq.h — the uq library's structs (stickslip/uq/) and JSON.
 //
 // The "ensemble" object of an ensemble job (cli/SCHEMA.md) in both
-// directions, a sample's journal record (samples.jsonl), and the statistics
-// of result.json.
+// directions, and a sample's journal record (samples.jsonl).
 #ifndef STICKSLIP_CLI_JSON_UQ_H_
 #define STICKSLIP_CLI_JSON_UQ_H_
 
@@ -11,7 +10,6 @@
 
 #include "json_reader.h"
 #include "stickslip/uq/ensemble.h"
-#include "stickslip/uq/statistics.h"
 
 namespace stickslip::cli {
 
@@ -23,12 +21,6 @@ namespace stickslip::cli {
 // ("ensemble.parameters.mu.sd = 0: must be > 0"). Throws InputError.
 uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
                                  const SimulatorOptions& solver, int* threads);
-
-// One distribution object: "distribution" and the keys of its kind.
-uq::Distribution ReadDistribution(JsonObject& o);
-// The JSON Schema of a distribution object: one branch per kind.
-Json DistributionSchema();
-Json DistributionToJson(const uq::Distribution& d);
 
 // The resolved "ensemble" object (defaults filled in, threads as used),
 // and the JSON Schema of the object ReadEnsemble reads.
@@ -42,17 +34,6 @@ Json EnsembleSchema();
 // not a complete payload.
 Json SampleRecordToJson(const uq::SampleRecord& r);
 bool SampleRecordFromJson(long index, const Json& payload, uq::SampleRecord* r);
-
-// The statistics of one output: count, mean, std, mean_ci95 ([low, high],
-// null when it cannot be estimated), quantiles ({"0.1": ..., ...}), p_zero,
-// min, max.
-struct OutputSummary {
-  uq::RunningMoments moments;
-  uq::MeanInterval interval;
-  std::vector<double> probabilities, quantiles;
-  bool has_interval{true};
-};
-Json OutputSummaryToJson(const OutputSummary& s);
 
 }  // namespace stickslip::cli
 

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <sstream>
 
-#include "bifurcation_output.h"
 #include "errors.h"
 #include "executor.h"
 #include "job_common.h"
@@ -47,13 +47,13 @@ class SweepJob : public JobBase {
   std::string Describe() const override {
     std::ostringstream os;
     os << "sweep over ";
-    for (size_t i = 0; i < sweep_axes_.size(); ++i) {
-      const std::vector<double>& v = sweep_axes_[i].values;
-      os << (i ? " x " : "") << sweep_axes_[i].name << " (" << v.size() << " values, "
+    for (size_t i = 0; i < spec_.axes.size(); ++i) {
+      const std::vector<double>& v = spec_.axes[i].values;
+      os << (i ? " x " : "") << spec_.axes[i].name << " (" << v.size() << " values, "
          << FormatNumber(*std::min_element(v.begin(), v.end())) << " .. "
          << FormatNumber(*std::max_element(v.begin(), v.end())) << ")";
     }
-    os << ": " << SweepSize(sweep_axes_) << " points, t_a = "
+    os << ": " << SweepSize(spec_.axes) << " points, t_a = "
        << FormatNumber(scenario_.t_a) << " s, " << MethodName(options_.method)
        << " rtol " << FormatNumber(options_.rtol)
        << (spec_.options.check_convergence ? ", convergence checked" : "");
@@ -76,22 +76,24 @@ class SweepJob : public JobBase {
   // points.jsonl: one record per finished point, keyed by its grid index.
   Journal::Identity PointsIdentity() const {
     Json names = Json::array();
-    for (const SweepAxis& a : sweep_axes_) names.push_back(a.name);
+    for (const SweepAxis& a : spec_.axes) names.push_back(a.name);
     return JournalIdentity("sweep", kPointsFormat,
-                           Json{{"points_total", SweepSize(sweep_axes_)}, {"parameters", names}},
-                           SweepSize(sweep_axes_), "points");
+                           Json{{"points_total", SweepSize(spec_.axes)}, {"parameters", names}},
+                           SweepSize(spec_.axes), "points");
   }
   // The points as journaled items: payload = the points.jsonl record.
   JournaledItems Items(const RunContext& ctx) const;
   void WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
-                    double wall, long resumed, const RunContext& ctx) const;
+                    const Tally& tally, double wall, long resumed, const RunContext& ctx) const;
   void WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
-                 const RunContext& ctx) const;
+                 const Tally& tally, const RunContext& ctx) const;
+  void WritePoincareCsv(const fs::path& staging, const std::vector<SweepPoint>& points) const;
+  void WriteBifurcationPlot(const fs::path& staging, const std::vector<SweepPoint>& points,
+                            std::ostream& warn) const;
 
   Scenario scenario_;
   SimulatorOptions options_;
   SweepSpec spec_;
-  std::vector<SweepAxis> sweep_axes_;  // spec_.Axes()
   PlotOutput output_;
 };
 
@@ -99,14 +101,14 @@ JournaledItems SweepJob::Items(const RunContext& ctx) const {
   return {kind(), limits_, [this, &ctx](RunBudget* budget) {
             WorkItems work;
             work.noun = "points";
-            work.items = SweepSize(sweep_axes_);
+            work.items = SweepSize(spec_.axes);
             work.threads = Threads(ctx);
             work.label = context_.job_file.string();
             SimulatorOptions options = options_;
             options.budget = budget;
             work.compute = [this, options](long index, HybridSimulator& simulator) {
               return SweepPointToJson(
-                  RunSweepPoint(scenario_, options, sweep_axes_, spec_.options, index, simulator));
+                  RunSweepPoint(scenario_, options, spec_.axes, spec_.options, index, simulator));
             };
             return work;
           }};
@@ -114,17 +116,17 @@ JournaledItems SweepJob::Items(const RunContext& ctx) const {
 
 RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   const auto start = std::chrono::steady_clock::now();
-  const long total = SweepSize(sweep_axes_);
+  const long total = SweepSize(spec_.axes);
   std::vector<SweepPoint> points(static_cast<size_t>(total));
   SweepOptions sweep = spec_.options;
   sweep.threads = Threads(ctx);
   std::string error;
-  if (!CheckSweep(scenario_, options_, sweep_axes_, sweep, &error)) throw InputError(error);
+  if (!CheckSweep(scenario_, options_, spec_.axes, sweep, &error)) throw InputError(error);
   // A record is reused if it is a whole point of this grid position.
   auto accept = [&](const Journal::Record& r) {
     SweepPoint& p = points[static_cast<size_t>(r.index)];
     return SweepPointFromJson(r.index, r.payload, &p) &&
-           p.values == SweepValues(sweep_axes_, r.index);
+           p.values == SweepValues(spec_.axes, r.index);
   };
   const JournaledRun run = RunJournaled(
       ctx, Items(ctx), staging / kPointsFile, PointsIdentity(), accept,
@@ -135,9 +137,10 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
       });
   const long resumed_count = run.resumed, computed = run.computed;
   const double wall = SecondsSince(start);
-  WriteOutputs(staging, points, wall, resumed_count, ctx);
+  const Tally tally(points);
+  WriteOutputs(staging, points, tally, wall, resumed_count, ctx);
 
-  const auto [failed, unconverged] = Tally(points);
+  const auto [failed, unconverged] = tally;
   std::ostringstream msg;
   if (failed == 0) {
     msg << "sweep: " << total << " points";
@@ -150,63 +153,124 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
   return {failed == 0, msg.str(), total, computed, resumed_count};
 }
 
-void SweepJob::WriteOutputs(const fs::path& staging,
-                            const std::vector<SweepPoint>& points, double wall,
-                            long resumed, const RunContext& ctx) const {
-  const auto [failed, unconverged] = Tally(points);
-  Json list = Json::array();
-  for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, sweep_axes_));
-  std::string message =
-      std::to_string(points.size()) + " points, " + std::to_string(failed) + " failed";
-  if (spec_.options.check_convergence) {
-    message += ", " + std::to_string(unconverged) + " not converged";
-  }
-  Json r = ResultHead(failed == 0, message);
-  Json names = Json::array(), shape = Json::array();
-  for (const SweepAxis& a : sweep_axes_) {
+void SweepJob::WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
+                            const Tally& tally, double wall, long resumed,
+                            const RunContext& ctx) const {
+  const bool checked = spec_.options.check_convergence;
+  Json list = Json::array(), names = Json::array(), shape = Json::array();
+  for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, spec_.axes));
+  for (const SweepAxis& a : spec_.axes) {
     names.push_back(a.name);
     shape.push_back(a.values.size());
   }
-  r["parameters"] = names;
-  r["shape"] = shape;
-  r["points_total"] = points.size();
-  r["points_resumed"] = resumed;
-  r["failed_points"] = failed;
-  r["convergence_checked"] = spec_.options.check_convergence;
-  r["unconverged_points"] = unconverged;
-  r["points"] = std::move(list);
-  r["wall_seconds"] = wall;
-  r["scenario"] = Resolved(ctx);
+  // sweep.csv: the columns of the result rows (ok and converged as 1/0), the
+  // Lyapunov pair in every row when asked for ("nan" where not estimated).
+  std::vector<std::string> columns = names.get<std::vector<std::string>>();
+  columns.insert(columns.begin(), "index");
+  columns.insert(columns.end(), {"stick_time", "ok", "stick_episodes", "reversals", "steps"});
+  if (checked) columns.insert(columns.end(), {"stick_time_tight", "converged"});
+  if (spec_.options.lyapunov) columns.insert(columns.end(), {"lyapunov_exponent", "lyapunov_std_error"});
+  std::string csv;
+  for (size_t c = 0; c < columns.size(); ++c) csv += (c ? "," : "") + columns[c];
+  for (const Json& row : list) {
+    for (size_t c = 0; c < columns.size(); ++c) {
+      const auto v = row.find(columns[c]);
+      csv += c ? "," : "\n";
+      csv += v == row.end()          ? "nan"
+             : v->is_boolean()       ? (v->get<bool>() ? "1" : "0")
+             : v->is_number_float() ? FormatNumber(v->get<double>())
+                                    : v->dump();
+    }
+  }
+  Json r = ResultHead(tally.failed == 0,
+                      std::to_string(points.size()) + " points, " + std::to_string(tally.failed) +
+                          " failed" +
+                          (checked ? ", " + std::to_string(tally.unconverged) + " not converged"
+                                   : ""));
+  r.update(Json{{"parameters", names}, {"shape", shape}, {"points_total", points.size()},
+                {"points_resumed", resumed}, {"failed_points", tally.failed},
+                {"convergence_checked", checked}, {"unconverged_points", tally.unconverged},
+                {"points", std::move(list)}, {"wall_seconds", wall}, {"scenario", Resolved(ctx)}});
   WriteTextFile(staging / "result.json", DumpJson(r));
+  WriteTextFile(staging / "sweep.csv", csv + "\n");
+  if (output_.plot) WritePlot(staging, points, tally, ctx);
+  if (spec_.options.poincare.enabled) WritePoincareCsv(staging, points);
+  if (output_.plot && spec_.axes.size() == 1 &&
+      (spec_.options.poincare.enabled || spec_.options.lyapunov)) {
+    WriteBifurcationPlot(staging, points, *ctx.err);
+  }
+}
 
-  std::string csv = "index";
-  for (const SweepAxis& a : sweep_axes_) csv += "," + a.name;
-  csv += ",stick_time,ok,stick_episodes,reversals,steps";
-  if (spec_.options.check_convergence) csv += ",stick_time_tight,converged";
-  if (spec_.options.lyapunov) csv += ",lyapunov_exponent,lyapunov_std_error";
-  csv += "\n";
+// poincare.csv: index, the swept parameters, k, t, omega, alpha_mod, c; one
+// row per stroboscopic sample t = t_skip + k T.
+void SweepJob::WritePoincareCsv(const fs::path& staging, const std::vector<SweepPoint>& points) const {
+  const fs::path path = staging / "poincare.csv";
+  std::ofstream out(path, std::ios::binary);
+  out << "index";
+  for (const SweepAxis& a : spec_.axes) out << "," << a.name;
+  out << ",k,t,omega,alpha_mod,c\n";
   for (const SweepPoint& p : points) {
-    csv += std::to_string(p.index);
-    for (double v : p.values) csv += "," + FormatNumber(v);
-    csv += "," + FormatNumber(p.stick_time) + "," + (p.ok ? "1" : "0") + "," +
-           std::to_string(p.stick_episodes) + "," + std::to_string(p.reversals) +
-           "," + std::to_string(p.steps);
-    if (spec_.options.check_convergence) {
-      csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
+    std::string prefix = std::to_string(p.index);
+    for (double v : p.values) prefix += "," + FormatNumber(v);
+    for (size_t k = 0; k < p.strobe.size(); ++k) {
+      const StrobeSample& s = p.strobe[k];
+      out << prefix << "," << k << "," << FormatNumber(s.t) << "," << FormatNumber(s.omega)
+          << "," << FormatNumber(s.alpha_mod) << "," << FormatNumber(s.c) << "\n";
     }
-    if (spec_.options.lyapunov) {
-      csv += p.lyapunov_estimated ? "," + FormatNumber(p.lyapunov_exponent) + "," +
-                                        FormatNumber(p.lyapunov_std_error)
-                                  : std::string(",nan,nan");
+  }
+  out.close();
+  if (!out) throw RuntimeError("cannot write \"" + path.string() + "\"");
+}
+
+// bifurcation.png (1-D sweeps): the bifurcation diagram (omega, then alpha
+// mod 2 pi, at the strobe times against the parameter, one dot per sample)
+// above the largest Lyapunov exponent against the parameter (positive values
+// shaded); whichever was asked for.
+void SweepJob::WriteBifurcationPlot(const fs::path& staging, const std::vector<SweepPoint>& points,
+                                    std::ostream& warn) const {
+  const SweepOptions& options = spec_.options;
+  const bool strobe = options.poincare.enabled, lyap = options.lyapunov;
+  std::ostringstream gp;
+  gp << GnuplotHeader("bifurcation", 1400, (strobe ? 900 : 0) + (lyap ? 450 : 0), 12)
+     << "set grid lc rgb \"#dddddd\"\nset autoscale xfix\nunset key\n"
+     << "set xlabel " << GnuplotQuote(AxisLabel(spec_.axes[0].name)) << "\n"
+     << "set multiplot layout " << (strobe ? 2 : 0) + (lyap ? 1 : 0) << ",1\n";
+  const std::string title = DescribeVoltage(scenario_.voltage) + ", t_a = " +
+                            FormatNumber(scenario_.t_a) + " s";
+  if (strobe) {
+    gp << "set datafile separator \",\"\n"
+       << "set title " << GnuplotQuote("Bifurcation diagram: omega at t = t_skip + k T (t_skip = " +
+                                       FormatNumber(options.poincare.t_skip) + " s; " + title + ")")
+       << "\nset ylabel \"omega at the strobe times [rad/s]\"\n"
+       << "plot \"poincare.csv\" using 2:5 skip 1 with dots lc rgb \"#08306b\"\n"
+       << "set title \"the same for alpha mod 2 pi (where a stick froze the angle, omega is 0)\"\n"
+       << "set ylabel \"alpha mod 2 pi at the strobe times [rad]\"\nset yrange [0:2*pi]\n"
+       << "plot \"poincare.csv\" using 2:6 skip 1 with dots lc rgb \"#08306b\"\n"
+       << "set autoscale y\nset datafile separator whitespace\n";
+  }
+  if (lyap) {
+    std::string dat;
+    for (const SweepPoint& p : points) {
+      if (p.lyapunov_estimated) {
+        dat += FormatNumber(p.values[0]) + " " + FormatNumber(p.lyapunov_exponent) + " " +
+               FormatNumber(p.lyapunov_std_error) + "\n";
+      }
     }
-    csv += "\n";
+    WriteTextFile(staging / "lyapunov.dat", dat);
+    const LyapunovOptions& lo = options.sensitivity.lyapunov;
+    gp << "set title " << GnuplotQuote("Largest Lyapunov exponent +- 2 SE (renormalised pair, "
+                                       "averaged over [" + FormatNumber(lo.transient) + ", " +
+                                       FormatNumber(lo.transient + lo.DurationFor(scenario_.t_a)) +
+                                       "] s; " + title + ")")
+       << "\nset ylabel \"lambda [1/s]\"\n"
+       << "set style fill solid 0.35 noborder\n"
+       << "plot \"lyapunov.dat\" using 1:($2 > 0 ? $2 : 0) with filledcurves y=0 lc rgb \"#d6604d\", \\\n"
+       << "     \"lyapunov.dat\" using 1:2:(2*$3) with yerrorbars pt 7 ps 0.4 lw 1 lc rgb \"#2166ac\", \\\n"
+       << "     \"lyapunov.dat\" using 1:2 with lines lw 1 lc rgb \"#2166ac\", \\\n"
+       << "     0 with lines lc rgb \"black\"\n";
   }
-  WriteTextFile(staging / "sweep.csv", csv);
-  if (output_.plot) WritePlot(staging, points, ctx);
-  if (spec_.options.poincare.enabled || spec_.options.lyapunov) {
-    WriteBifurcationOutputs(staging, points, sweep_axes_, spec_.options, scenario_,
-                            output_.plot, *ctx.err);
-  }
+  gp << "unset multiplot\n";
+  WriteAndRunGnuplot(staging, "bifurcation", gp.str(), warn);
 }
 
 // Half the distance to the neighbouring distinct values: the width of a
@@ -227,7 +291,7 @@ std::map<double, double> HalfWidths(std::vector<double> values) {
 }
 
 void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>& points,
-                         const RunContext& ctx) const {
+                         const Tally& tally, const RunContext& ctx) const {
   const bool checked = spec_.options.check_convergence;
   std::ostringstream gp;
   gp << GnuplotHeader("sweep", 1400, 900, 12) << "set grid lc rgb \"#dddddd\"\n";
@@ -236,10 +300,10 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
         << DescribeVoltage(scenario_.voltage) << ", " << MethodName(options_.method)
         << " rtol " << FormatNumber(options_.rtol) << ")";
   gp << "set title " << GnuplotQuote(title.str()) << "\n"
-     << "set xlabel " << GnuplotQuote(AxisLabel(sweep_axes_[0].name)) << "\n";
-  const auto [failed, unconverged] = Tally(points);
+     << "set xlabel " << GnuplotQuote(AxisLabel(spec_.axes[0].name)) << "\n";
+  const auto [failed, unconverged] = tally;
   std::string data;  // columns: x [y] stick_time ok converged [dx dy]
-  if (sweep_axes_.size() == 1) {
+  if (spec_.axes.size() == 1) {
     std::vector<const SweepPoint*> sorted;
     for (const SweepPoint& p : points) sorted.push_back(&p);
     std::stable_sort(sorted.begin(), sorted.end(),
@@ -270,8 +334,8 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
                          " points, drawn at 0)");
     }
   } else {
-    const std::map<double, double> hx = HalfWidths(sweep_axes_[0].values);
-    const std::map<double, double> hy = HalfWidths(sweep_axes_[1].values);
+    const std::map<double, double> hx = HalfWidths(spec_.axes[0].values);
+    const std::map<double, double> hy = HalfWidths(spec_.axes[1].values);
     for (const SweepPoint& p : points) {
       const double x = p.values[0], y = p.values[1];
       data += FormatNumber(x) + " " + FormatNumber(y) + " " +
@@ -279,7 +343,7 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
               (p.convergence_checked && !p.converged ? "0" : "1") + " " +
               FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) + "\n";
     }
-    gp << "set ylabel " << GnuplotQuote(AxisLabel(sweep_axes_[1].name)) << "\n"
+    gp << "set ylabel " << GnuplotQuote(AxisLabel(spec_.axes[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
        << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", 3 \"#5ec962\", 4 \"#fde725\")\n"
        << "set key below\n"
@@ -313,7 +377,6 @@ std::unique_ptr<Job> ParseSweep(JsonObject& top, const ParseContext& ctx) {
     throw InputError("missing key \"sweep\" (e.g. \"sweep\": {\"parameter\": \"mu\", \"start\": 0, \"stop\": 3.5, \"step\": 0.01})");
   }
   job->spec_ = ReadSweep(*s, job->scenario_);
-  job->sweep_axes_ = job->spec_.Axes();
   job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
   return job;

@@ -73,13 +73,10 @@ class SweepJob : public JobBase {
     return ThreadSetting{"sweep.threads", spec_.options.threads};
   }
 
-  // points.jsonl: one record per finished point, keyed by its grid index.
-  Journal::Identity PointsIdentity() const {
+  Json ParameterNames() const {
     Json names = Json::array();
     for (const SweepAxis& a : spec_.axes) names.push_back(a.name);
-    return JournalIdentity("sweep", kPointsFormat,
-                           Json{{"points_total", SweepSize(spec_.axes)}, {"parameters", names}},
-                           SweepSize(spec_.axes), "points");
+    return names;
   }
   // The points as journaled items: payload = the points.jsonl record.
   JournaledItems Items(const RunContext& ctx) const;
@@ -128,58 +125,59 @@ RunReport SweepJob::Run(const fs::path& staging, const RunContext& ctx) {
     return SweepPointFromJson(r.index, r.payload, &p) &&
            p.values == SweepValues(spec_.axes, r.index);
   };
-  const JournaledRun run = RunJournaled(
-      ctx, Items(ctx), staging / kPointsFile, PointsIdentity(), accept,
-      [&](long index, const Json& payload) {
+  // points.jsonl: one record per finished point, keyed by its grid index.
+  const Journal::Identity identity = JournalIdentity(
+      "sweep", kPointsFormat, Json{{"points_total", total}, {"parameters", ParameterNames()}},
+      total, "points");
+  const auto [resumed, computed] = RunJournaled(
+      ctx, Items(ctx), staging / kPointsFile, identity, accept, [&](long index, const Json& payload) {
         if (!SweepPointFromJson(index, payload, &points[static_cast<size_t>(index)])) {
           throw RuntimeError("point " + std::to_string(index) + " came back unreadable");
         }
       });
-  const long resumed_count = run.resumed, computed = run.computed;
   const double wall = SecondsSince(start);
   const Tally tally(points);
-  WriteOutputs(staging, points, tally, wall, resumed_count, ctx);
+  WriteOutputs(staging, points, tally, wall, resumed, ctx);
 
   const auto [failed, unconverged] = tally;
   std::ostringstream msg;
   if (failed == 0) {
     msg << "sweep: " << total << " points";
-    if (resumed_count > 0) msg << " (" << resumed_count << " resumed)";
+    if (resumed > 0) msg << " (" << resumed << " resumed)";
     if (spec_.options.check_convergence) msg << ", " << unconverged << " not converged";
     msg << "; " << FixedSeconds(wall);
   } else {
     msg << failed << " of " << total << " sweep points failed";
   }
-  return {failed == 0, msg.str(), total, computed, resumed_count};
+  return {failed == 0, msg.str(), total, computed, resumed};
 }
 
 void SweepJob::WriteOutputs(const fs::path& staging, const std::vector<SweepPoint>& points,
                             const Tally& tally, double wall, long resumed,
                             const RunContext& ctx) const {
   const bool checked = spec_.options.check_convergence;
-  Json list = Json::array(), names = Json::array(), shape = Json::array();
+  Json list = Json::array(), names = ParameterNames(), shape = Json::array();
   for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, spec_.axes));
-  for (const SweepAxis& a : spec_.axes) {
-    names.push_back(a.name);
-    shape.push_back(a.values.size());
-  }
-  // sweep.csv: the columns of the result rows (ok and converged as 1/0), the
-  // Lyapunov pair in every row when asked for ("nan" where not estimated).
-  std::vector<std::string> columns = names.get<std::vector<std::string>>();
-  columns.insert(columns.begin(), "index");
-  columns.insert(columns.end(), {"stick_time", "ok", "stick_episodes", "reversals", "steps"});
-  if (checked) columns.insert(columns.end(), {"stick_time_tight", "converged"});
-  if (spec_.options.lyapunov) columns.insert(columns.end(), {"lyapunov_exponent", "lyapunov_std_error"});
-  std::string csv;
-  for (size_t c = 0; c < columns.size(); ++c) csv += (c ? "," : "") + columns[c];
-  for (const Json& row : list) {
-    for (size_t c = 0; c < columns.size(); ++c) {
-      const auto v = row.find(columns[c]);
-      csv += c ? "," : "\n";
-      csv += v == row.end()          ? "nan"
-             : v->is_boolean()       ? (v->get<bool>() ? "1" : "0")
-             : v->is_number_float() ? FormatNumber(v->get<double>())
-                                    : v->dump();
+  for (const SweepAxis& a : spec_.axes) shape.push_back(a.values.size());
+  // sweep.csv: index, the swept parameters, stick_time, ok, stick_episodes,
+  // reversals, steps (ok and converged as 1/0); stick_time_tight, converged
+  // if checked; the Lyapunov pair if asked for ("nan" where not estimated).
+  std::string csv = "index";
+  for (const SweepAxis& a : spec_.axes) csv += "," + a.name;
+  csv += ",stick_time,ok,stick_episodes,reversals,steps";
+  if (checked) csv += ",stick_time_tight,converged";
+  if (spec_.options.lyapunov) csv += ",lyapunov_exponent,lyapunov_std_error";
+  for (const SweepPoint& p : points) {
+    csv += "\n" + std::to_string(p.index);
+    for (double v : p.values) csv += "," + FormatNumber(v);
+    csv += "," + FormatNumber(p.stick_time) + "," + (p.ok ? "1" : "0") + "," +
+           std::to_string(p.stick_episodes) + "," + std::to_string(p.reversals) + "," +
+           std::to_string(p.steps);
+    if (checked) csv += "," + FormatNumber(p.stick_time_tight) + "," + (p.converged ? "1" : "0");
+    if (spec_.options.lyapunov) {
+      csv += p.lyapunov_estimated ? "," + FormatNumber(p.lyapunov_exponent) + "," +
+                                        FormatNumber(p.lyapunov_std_error)
+                                  : std::string(",nan,nan");
     }
   }
   Json r = ResultHead(tally.failed == 0,
@@ -302,19 +300,27 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
   gp << "set title " << GnuplotQuote(title.str()) << "\n"
      << "set xlabel " << GnuplotQuote(AxisLabel(spec_.axes[0].name)) << "\n";
   const auto [failed, unconverged] = tally;
-  std::string data;  // columns: x [y] stick_time ok converged [dx dy]
-  if (spec_.axes.size() == 1) {
-    std::vector<const SweepPoint*> sorted;
-    for (const SweepPoint& p : points) sorted.push_back(&p);
-    std::stable_sort(sorted.begin(), sorted.end(),
-                     [](const SweepPoint* a, const SweepPoint* b) {
-                       return a->values[0] < b->values[0];
-                     });
-    for (const SweepPoint* p : sorted) {
-      data += FormatNumber(p->values[0]) + " " + FormatNumber(p->stick_time) + " " +
-              (p->ok ? "1" : "0") + " " +
-              (p->convergence_checked && !p->converged ? "0" : "1") + "\n";
-    }
+  // sweep_plot.dat: x [y] stick_time ok converged [dx dy], a 1-D sweep's
+  // rows in order of x.
+  const bool grid = spec_.axes.size() == 2;
+  std::vector<const SweepPoint*> rows;
+  for (const SweepPoint& p : points) rows.push_back(&p);
+  if (!grid) {
+    std::stable_sort(rows.begin(), rows.end(), [](const SweepPoint* a, const SweepPoint* b) {
+      return a->values[0] < b->values[0];
+    });
+  }
+  const std::map<double, double> hx = HalfWidths(spec_.axes.front().values),
+                                 hy = HalfWidths(spec_.axes.back().values);
+  std::string data;
+  for (const SweepPoint* p : rows) {
+    const double x = p->values[0], y = grid ? p->values[1] : 0.0;
+    data += FormatNumber(x) + " " + (grid ? FormatNumber(y) + " " : "") +
+            FormatNumber(p->stick_time) + " " + (p->ok ? "1" : "0") + " " +
+            (p->convergence_checked && !p->converged ? "0" : "1") +
+            (grid ? " " + FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) : "") + "\n";
+  }
+  if (!grid) {
     gp << "set ylabel \"total stick time [s]\"\n"
        << "set yrange [0:*]\nset autoscale xfix\n"
        << "set offsets graph 0.01, graph 0.01, graph 0.05, 0\n"
@@ -334,15 +340,6 @@ void SweepJob::WritePlot(const fs::path& staging, const std::vector<SweepPoint>&
                          " points, drawn at 0)");
     }
   } else {
-    const std::map<double, double> hx = HalfWidths(spec_.axes[0].values);
-    const std::map<double, double> hy = HalfWidths(spec_.axes[1].values);
-    for (const SweepPoint& p : points) {
-      const double x = p.values[0], y = p.values[1];
-      data += FormatNumber(x) + " " + FormatNumber(y) + " " +
-              FormatNumber(p.stick_time) + " " + (p.ok ? "1" : "0") + " " +
-              (p.convergence_checked && !p.converged ? "0" : "1") + " " +
-              FormatNumber(hx.at(x)) + " " + FormatNumber(hy.at(y)) + "\n";
-    }
     gp << "set ylabel " << GnuplotQuote(AxisLabel(spec_.axes[1].name)) << "\n"
        << "set cblabel \"total stick time [s]\"\n"
        << "set palette defined (0 \"#440154\", 1 \"#3b528b\", 2 \"#21918c\", 3 \"#5ec962\", 4 \"#fde725\")\n"

@@ -225,6 +225,7 @@ struct Accumulated {
         trace(replicates) {}
   Output stick_time, episodes, reversals;
   Output length, position;  // over all episodes of all samples
+  std::vector<Output*> All() { return {&stick_time, &episodes, &reversals, &length, &position}; }
   uq::ConvergenceTrace trace;
   long failed{0};
   Json failures = Json::array();
@@ -276,10 +277,7 @@ void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
   acc->trace.Finish();
   samples.Close();
   if (episodes) episodes->Close();
-  for (Output* o : {&acc->stick_time, &acc->episodes, &acc->reversals, &acc->length,
-                    &acc->position}) {
-    o->column.Close();
-  }
+  for (Output* o : acc->All()) o->column.Close();
 }
 
 // The statistics of one output in result.json: count, mean, std, mean_ci95
@@ -490,7 +488,7 @@ RunReport EnsembleJob::Run(const fs::path& staging, const RunContext& ctx) {
   };
   const uq::MeanInterval stick = interval(acc.stick_time);
   Json statistics = Json::object();
-  for (const Output* o : {&acc.stick_time, &acc.episodes, &acc.reversals, &acc.length, &acc.position}) {
+  for (const Output* o : acc.All()) {
     statistics[o->name] = Statistics(*o, interval(*o), output_.quantiles);
   }
   WriteConvergence(staging, acc.trace);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <map>
 #include <utility>
 
 #include "errors.h"
@@ -18,10 +19,10 @@ namespace {
 // Each kind of distribution with its keys, in the order they are written,
 // and their members.
 using KindKeys = std::vector<std::pair<std::string, double uq::Distribution::*>>;
-const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
+const std::map<uq::DistributionKind, KindKeys>& Kinds() {
   using D = uq::Distribution;
   using K = uq::DistributionKind;
-  static const std::vector<std::pair<K, KindKeys>> kinds = {
+  static const std::map<K, KindKeys> kinds = {
       {K::kUniform, {{"lower", &D::lower}, {"upper", &D::upper}}},
       {K::kNormal, {{"mean", &D::mean}, {"sd", &D::sd}}},
       {K::kLognormal, {{"median", &D::median}, {"sigma_log", &D::sigma_log}}},
@@ -29,19 +30,6 @@ const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
       {K::kTruncatedNormal,
        {{"mean", &D::mean}, {"sd", &D::sd}, {"lower", &D::lower}, {"upper", &D::upper}}}};
   return kinds;
-}
-
-const KindKeys& KeysOf(uq::DistributionKind kind) {
-  for (const auto& k : Kinds()) {
-    if (k.first == kind) return k.second;
-  }
-  return Kinds().front().second;
-}
-
-std::vector<std::string> KeyNames(uq::DistributionKind kind) {
-  std::vector<std::string> names;
-  for (const auto& key : KeysOf(kind)) names.push_back(key.first);
-  return names;
 }
 
 // Every value `d` can draw must be a supported number (input_limits.h), as
@@ -98,11 +86,13 @@ uq::Distribution ReadDistribution(JsonObject& o) {
                      QuotedList(names) + ")");
   }
   uq::ParseDistributionKind(name, &d.kind);
-  for (const auto& [key, m] : KeysOf(d.kind)) {
+  for (const auto& [key, m] : Kinds().at(d.kind)) {
     if (!o.ReadNumber(key, &(d.*m))) {
       o.CheckNoUnknownKeys();  // a misspelt key is reported as such
+      std::vector<std::string> keys;
+      for (const auto& k : Kinds().at(d.kind)) keys.push_back(k.first);
       throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
-                       " distribution (its keys: " + QuotedList(KeyNames(d.kind)) + ")");
+                       " distribution (its keys: " + QuotedList(keys) + ")");
     }
   }
   o.CheckNoUnknownKeys();
@@ -114,7 +104,7 @@ uq::Distribution ReadDistribution(JsonObject& o) {
 
 Json DistributionToJson(const uq::Distribution& d) {
   Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
-  for (const auto& [key, m] : KeysOf(d.kind)) j[key] = d.*m;
+  for (const auto& [key, m] : Kinds().at(d.kind)) j[key] = d.*m;
   return j;
 }
 

@@ -159,9 +159,19 @@ void SweepJob::WriteOutputs(const fs::path& staging, const std::vector<SweepPoin
   Json list = Json::array(), names = ParameterNames(), shape = Json::array();
   for (const SweepPoint& p : points) list.push_back(SweepPointResultJson(p, spec_.axes));
   for (const SweepAxis& a : spec_.axes) shape.push_back(a.values.size());
+  Json r = ResultHead(tally.failed == 0,
+                      std::to_string(points.size()) + " points, " + std::to_string(tally.failed) +
+                          " failed" +
+                          (checked ? ", " + std::to_string(tally.unconverged) + " not converged"
+                                   : ""));
+  r.update(Json{{"parameters", names}, {"shape", shape}, {"points_total", points.size()},
+                {"points_resumed", resumed}, {"failed_points", tally.failed},
+                {"convergence_checked", checked}, {"unconverged_points", tally.unconverged},
+                {"points", std::move(list)}, {"wall_seconds", wall}, {"scenario", Resolved(ctx)}});
+  WriteTextFile(staging / "result.json", DumpJson(r));
   // sweep.csv: index, the swept parameters, stick_time, ok, stick_episodes,
-  // reversals, steps (ok and converged as 1/0); stick_time_tight, converged
-  // if checked; the Lyapunov pair if asked for ("nan" where not estimated).
+  // reversals, steps; stick_time_tight, converged if checked; the Lyapunov
+  // pair if asked for ("nan" where not estimated). ok and converged as 1/0.
   std::string csv = "index";
   for (const SweepAxis& a : spec_.axes) csv += "," + a.name;
   csv += ",stick_time,ok,stick_episodes,reversals,steps";
@@ -180,16 +190,6 @@ void SweepJob::WriteOutputs(const fs::path& staging, const std::vector<SweepPoin
                                   : std::string(",nan,nan");
     }
   }
-  Json r = ResultHead(tally.failed == 0,
-                      std::to_string(points.size()) + " points, " + std::to_string(tally.failed) +
-                          " failed" +
-                          (checked ? ", " + std::to_string(tally.unconverged) + " not converged"
-                                   : ""));
-  r.update(Json{{"parameters", names}, {"shape", shape}, {"points_total", points.size()},
-                {"points_resumed", resumed}, {"failed_points", tally.failed},
-                {"convergence_checked", checked}, {"unconverged_points", tally.unconverged},
-                {"points", std::move(list)}, {"wall_seconds", wall}, {"scenario", Resolved(ctx)}});
-  WriteTextFile(staging / "result.json", DumpJson(r));
   WriteTextFile(staging / "sweep.csv", csv + "\n");
   if (output_.plot) WritePlot(staging, points, tally, ctx);
   if (spec_.options.poincare.enabled) WritePoincareCsv(staging, points);

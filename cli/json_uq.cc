@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <map>
 #include <utility>
 
 #include "errors.h"
@@ -18,10 +19,10 @@ namespace {
 // Each kind of distribution with its keys, in the order they are written,
 // and their members.
 using KindKeys = std::vector<std::pair<std::string, double uq::Distribution::*>>;
-const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
+const std::map<uq::DistributionKind, KindKeys>& Kinds() {
   using D = uq::Distribution;
   using K = uq::DistributionKind;
-  static const std::vector<std::pair<K, KindKeys>> kinds = {
+  static const std::map<K, KindKeys> kinds = {
       {K::kUniform, {{"lower", &D::lower}, {"upper", &D::upper}}},
       {K::kNormal, {{"mean", &D::mean}, {"sd", &D::sd}}},
       {K::kLognormal, {{"median", &D::median}, {"sigma_log", &D::sigma_log}}},
@@ -29,19 +30,6 @@ const std::vector<std::pair<uq::DistributionKind, KindKeys>>& Kinds() {
       {K::kTruncatedNormal,
        {{"mean", &D::mean}, {"sd", &D::sd}, {"lower", &D::lower}, {"upper", &D::upper}}}};
   return kinds;
-}
-
-const KindKeys& KeysOf(uq::DistributionKind kind) {
-  for (const auto& k : Kinds()) {
-    if (k.first == kind) return k.second;
-  }
-  return Kinds().front().second;
-}
-
-std::vector<std::string> KeyNames(uq::DistributionKind kind) {
-  std::vector<std::string> names;
-  for (const auto& key : KeysOf(kind)) names.push_back(key.first);
-  return names;
 }
 
 // Every value `d` can draw must be a supported number (input_limits.h), as
@@ -69,6 +57,55 @@ void CheckDrawsSupported(const uq::Distribution& d, const std::string& where) {
                        FormatNumber(x) + rule);
     }
   }
+}
+
+// The JSON Schema of a distribution object: one branch per kind.
+Json DistributionSchema() {
+  Json kinds = Json::array();
+  for (const auto& [kind, keys] : Kinds()) {
+    Json props{{"distribution", Json{{"const", uq::DistributionKindName(kind)}}}};
+    std::vector<std::string> required = {"distribution"};
+    for (const auto& key : keys) {
+      props[key.first] = Json{{"type", "number"}};
+      required.push_back(key.first);
+    }
+    kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
+                         {"additionalProperties", false}});
+  }
+  return Json{{"oneOf", kinds}};
+}
+
+// One distribution object: "distribution" and the keys of its kind.
+uq::Distribution ReadDistribution(JsonObject& o) {
+  std::vector<std::string> names;
+  for (const auto& kind : Kinds()) names.push_back(uq::DistributionKindName(kind.first));
+  uq::Distribution d;
+  std::string name;
+  if (!o.ReadChoice("distribution", names, &name)) {
+    throw InputError("field \"" + o.FieldName("distribution") + "\" is required (one of " +
+                     QuotedList(names) + ")");
+  }
+  uq::ParseDistributionKind(name, &d.kind);
+  for (const auto& [key, m] : Kinds().at(d.kind)) {
+    if (!o.ReadNumber(key, &(d.*m))) {
+      o.CheckNoUnknownKeys();  // a misspelt key is reported as such
+      std::vector<std::string> keys;
+      for (const auto& k : Kinds().at(d.kind)) keys.push_back(k.first);
+      throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
+                       " distribution (its keys: " + QuotedList(keys) + ")");
+    }
+  }
+  o.CheckNoUnknownKeys();
+  std::string error;
+  if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
+  CheckDrawsSupported(d, o.path());
+  return d;
+}
+
+Json DistributionToJson(const uq::Distribution& d) {
+  Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
+  for (const auto& [key, m] : Kinds().at(d.kind)) j[key] = d.*m;
+  return j;
 }
 
 FieldTable<uq::RandomFrictionField> RandomFieldTable() {
@@ -187,51 +224,6 @@ FieldTable<EnsembleKeys> EnsembleTable() {
 
 }  // namespace
 
-Json DistributionSchema() {
-  Json kinds = Json::array();
-  for (const auto& [kind, keys] : Kinds()) {
-    Json props{{"distribution", Json{{"const", uq::DistributionKindName(kind)}}}};
-    std::vector<std::string> required = {"distribution"};
-    for (const auto& key : keys) {
-      props[key.first] = Json{{"type", "number"}};
-      required.push_back(key.first);
-    }
-    kinds.push_back(Json{{"type", "object"}, {"properties", props}, {"required", required},
-                         {"additionalProperties", false}});
-  }
-  return Json{{"oneOf", kinds}};
-}
-
-uq::Distribution ReadDistribution(JsonObject& o) {
-  std::vector<std::string> names;
-  for (const auto& kind : Kinds()) names.push_back(uq::DistributionKindName(kind.first));
-  uq::Distribution d;
-  std::string name;
-  if (!o.ReadChoice("distribution", names, &name)) {
-    throw InputError("field \"" + o.FieldName("distribution") + "\" is required (one of " +
-                     QuotedList(names) + ")");
-  }
-  uq::ParseDistributionKind(name, &d.kind);
-  for (const auto& [key, m] : KeysOf(d.kind)) {
-    if (!o.ReadNumber(key, &(d.*m))) {
-      o.CheckNoUnknownKeys();  // a misspelt key is reported as such
-      throw InputError("field \"" + o.FieldName(key) + "\" is required for a " + name +
-                       " distribution (its keys: " + QuotedList(KeyNames(d.kind)) + ")");
-    }
-  }
-  o.CheckNoUnknownKeys();
-  std::string error;
-  if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
-  CheckDrawsSupported(d, o.path());
-  return d;
-}
-
-Json DistributionToJson(const uq::Distribution& d) {
-  Json j = Json{{"distribution", uq::DistributionKindName(d.kind)}};
-  for (const auto& [key, m] : KeysOf(d.kind)) j[key] = d.*m;
-  return j;
-}
-
 uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
                                  const SimulatorOptions& solver, int* threads) {
   EnsembleKeys k;
@@ -284,29 +276,6 @@ bool SampleRecordFromJson(long index, const Json& j, uq::SampleRecord* r) {
   } catch (const Json::exception&) {
     return false;
   }
-}
-
-Json OutputSummaryToJson(const OutputSummary& s) {
-  const uq::RunningMoments& m = s.moments;
-  Json j = Json::object();
-  j["count"] = m.count();
-  if (m.count() == 0) return j;
-  j["mean"] = m.mean();
-  j["std"] = m.sd();
-  if (s.has_interval) {
-    j["mean_ci95"] = std::isnan(s.interval.half_width)
-                         ? Json(nullptr)
-                         : Json::array({s.interval.low(), s.interval.high()});
-  }
-  Json q = Json::object();
-  for (size_t i = 0; i < s.probabilities.size() && i < s.quantiles.size(); ++i) {
-    q[FormatNumber(s.probabilities[i])] = s.quantiles[i];
-  }
-  j["quantiles"] = std::move(q);
-  j["p_zero"] = static_cast<double>(m.zeros()) / static_cast<double>(m.count());
-  j["min"] = m.min();
-  j["max"] = m.max();
-  return j;
 }
 
 }  // namespace stickslip::cli

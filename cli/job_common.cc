@@ -149,8 +149,7 @@ Journal::Identity JobBase::JournalIdentity(const std::string& section, const std
   for (const char* key : {"description", "output", "limits"}) j.erase(key);
   j[section].erase("threads");
   j["format"] = format;
-  return {format, Fingerprint(j.dump()), std::move(header), items, noun,
-          /*sync_each_record=*/false};
+  return {format, Fingerprint(j.dump()), std::move(header), items, noun};
 }
 
 std::string FixedSeconds(double seconds, int digits) {

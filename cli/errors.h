@@ -39,6 +39,14 @@ class RuntimeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Throws InputError "<prefix><IsValid's message>" unless x.IsValid() (an
+// options struct of the libraries).
+template <typename T>
+void Validate(const T& x, const std::string& prefix = "") {
+  std::string error;
+  if (!x.IsValid(&error)) throw InputError(prefix + error);
+}
+
 }  // namespace stickslip::cli
 
 #endif  // STICKSLIP_CLI_ERRORS_H_

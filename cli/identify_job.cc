@@ -363,8 +363,7 @@ std::unique_ptr<Job> ParseIdentify(JsonObject& top, const ParseContext& ctx) {
   ReadObjectFields(top, "output", PlotOutputTable(), &job->output_);
   job->limits_ = ReadLimits(top);
   top.CheckNoUnknownKeys();
-  std::string error;
-  if (!options.IsValid(&error)) throw InputError("fit." + error);
+  Validate(options, "fit.");
   if (options.method == identify::FitMethod::kMultipleShooting) {
     // What multiple shooting cannot fit, stated by the job itself (the fit
     // says the same when only the data choose it: an automatic smoothing):

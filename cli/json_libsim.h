@@ -25,13 +25,6 @@ namespace stickslip::cli {
 
 // ---- Readers (job file -> structs) ----------------------------------------
 
-// Throws InputError "<prefix><IsValid's message>" unless x.IsValid().
-template <typename T>
-void Validate(const T& x, const std::string& prefix = "") {
-  std::string error;
-  if (!x.IsValid(&error)) throw InputError(prefix + error);
-}
-
 // The physical experiment from the top level of a job: flat model
 // parameters (l, r, k_e, j_m, b_m, m, d, g, mu, mu_static, c_v, v_stribeck,
 // stribeck_exponent, centripetal), a "friction_field" object (x, mu,

@@ -169,8 +169,7 @@ void ReadPoincare(JsonObject& s, const Scenario& base, PoincareOptions* p) {
     ReadObjectFields(s, "poincare", PoincareTable(), p);
   }
   if (!p->enabled) return;
-  std::string error;
-  if (!p->IsValid(&error)) throw InputError("sweep." + error);
+  Validate(*p, "sweep.");
   if (!(StrobePeriod(base, *p) > 0.0)) {
     throw InputError("sweep.poincare: the " + std::string(base.voltage.KindName()) +
                      " voltage has no period; give \"sweep.poincare.period\" [s]");

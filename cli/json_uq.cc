@@ -96,8 +96,7 @@ uq::Distribution ReadDistribution(JsonObject& o) {
     }
   }
   o.CheckNoUnknownKeys();
-  std::string error;
-  if (!d.IsValid(&error)) throw InputError(o.path() + "." + error);
+  Validate(d, o.path() + ".");
   CheckDrawsSupported(d, o.path());
   return d;
 }
@@ -231,8 +230,7 @@ uq::EnsembleProblem ReadEnsemble(JsonObject& e, const Scenario& base,
   k.solver = solver;
   ReadFields(e, EnsembleTable(), &k);
   e.CheckNoUnknownKeys();
-  std::string error;
-  if (!k.IsValid(&error)) throw InputError(e.path() + "." + error);
+  Validate(k, e.path() + ".");
   *threads = k.threads;
   return std::move(k);
 }

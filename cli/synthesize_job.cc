@@ -98,8 +98,7 @@ std::unique_ptr<Job> ParseSynthesize(JsonObject& top, const ParseContext& ctx) {
   const identify::SynthesisOptions& synthesis = job->synthesis_;
   ReadObjectFields(top, "synthesize", SynthesisTable(), &job->synthesis_);
   top.CheckNoUnknownKeys();
-  std::string error;
-  if (!synthesis.IsValid(&error)) throw InputError("synthesize." + error);
+  Validate(synthesis, "synthesize.");
   if (!(scenario.t_a * synthesis.sample_rate <= kMaxOutputRows)) {
     throw InputError("synthesize.sample_rate = " + FormatNumber(synthesis.sample_rate) +
                      ": more than " + FormatNumber(kMaxOutputRows) + " samples for t_a = " +

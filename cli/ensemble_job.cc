@@ -249,8 +249,7 @@ void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
     const uq::SampleRecord r = ReadRecordAt(in, offsets[static_cast<size_t>(i)], i, journal);
     std::string row = std::to_string(r.index) + (IsQmc(p) ? "," + std::to_string(r.replicate) : "");
     for (double x : r.inputs) row += "," + FormatNumber(x);
-    samples.Write(row + "," + FormatNumber(r.stick_time) + "," + std::to_string(r.episodes) + "," +
-                  std::to_string(r.reversals) + "," + (r.ok ? "1" : "0") + "\n");
+    samples.Write(row + "," + CsvRow(r.stick_time, r.episodes, r.reversals, r.ok));
     if (!r.ok) {
       ++acc->failed;
       acc->trace.Skip();
@@ -267,10 +266,7 @@ void ReadInIndexOrder(const fs::path& staging, const fs::path& journal,
     for (const uq::EpisodeRecord& e : r.episode_list) {
       acc->length.Add(e.end - e.start, 0);
       acc->position.Add(e.position, 0);
-      if (episodes_csv) {
-        rows += std::to_string(i) + "," + FormatNumber(e.start) + "," + FormatNumber(e.end) +
-                "," + FormatNumber(e.end - e.start) + "," + FormatNumber(e.position) + "\n";
-      }
+      if (episodes_csv) rows += CsvRow(i, e.start, e.end, e.end - e.start, e.position);
     }
     if (episodes) episodes->Write(rows);
   }
@@ -307,12 +303,11 @@ Json Statistics(const Output& o, const uq::MeanInterval& interval,
 }
 
 void WriteConvergence(const fs::path& staging, const uq::ConvergenceTrace& trace) {
-  std::string csv = "n,mean,ci95_low,ci95_high\n";
-  for (const uq::ConvergenceTrace::Point& pt : trace.points()) {
-    csv += std::to_string(pt.n) + "," + FormatNumber(pt.interval.mean) + "," +
-           FormatNumber(pt.interval.low()) + "," + FormatNumber(pt.interval.high()) + "\n";
-  }
-  WriteTextFile(staging / "convergence.csv", csv);
+  WriteTextFile(staging / "convergence.csv",
+                CsvTable("n,mean,ci95_low,ci95_high", trace.points(),
+                         [](const uq::ConvergenceTrace::Point& pt) {
+                           return CsvRow(pt.n, pt.interval.mean, pt.interval.low(), pt.interval.high());
+                         }));
 }
 
 // stick_time_hist.dat: bin centre, density, count.

@@ -89,21 +89,6 @@ std::string SamplingText(const uq::EnsembleProblem& p) {
                   : std::string("Monte Carlo");
 }
 
-// A file written piece by piece; Close() throws if anything failed.
-class OutFile {
- public:
-  explicit OutFile(fs::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
-  void Write(const std::string& s) { out_ << s; }
-  void Close() {
-    out_.close();
-    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
-  }
-
- protected:
-  fs::path path_;
-  std::ofstream out_;
-};
-
 // A column of doubles in a binary scratch file, read back by Replay();
 // removed when destroyed.
 class ColumnFile : public OutFile {

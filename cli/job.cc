@@ -24,7 +24,12 @@ namespace stickslip::cli {
 namespace fs = std::filesystem;
 
 JobRegistry::JobRegistry(std::vector<JobKind> kinds) {
-  for (JobKind& k : kinds) kinds_.emplace(k.name, std::move(k));
+  for (JobKind& k : kinds) {
+    const std::string name = k.name;
+    if (!kinds_.emplace(name, std::move(k)).second) {
+      throw std::logic_error("job kind registered twice: " + name);
+    }
+  }
 }
 
 std::vector<std::string> JobRegistry::Names() const {

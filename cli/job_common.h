@@ -5,12 +5,15 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <type_traits>
 #include <vector>
 
+#include "errors.h"
 #include "fields.h"
 #include "job.h"
 #include "journal.h"
@@ -146,15 +149,33 @@ inline std::string CsvCell(const std::string& s) { return s; }
 inline std::string CsvCell(double x) { return FormatNumber(x); }
 template <typename I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
 std::string CsvCell(I i) {
+  static_assert(!std::is_same_v<I, char>, "a char cell: pass a std::string");
   return std::to_string(i);
 }
 template <typename... Cells>
 std::string CsvRow(const Cells&... cells) {
+  static_assert(sizeof...(Cells) > 0, "a CSV row has at least one cell");
   std::string row;
   ((row += CsvCell(cells), row += ','), ...);
   row.back() = '\n';
   return row;
 }
+// A file written piece by piece; Close() throws RuntimeError "cannot write
+// "<path>"" if anything failed.
+class OutFile {
+ public:
+  explicit OutFile(std::filesystem::path path) : path_(std::move(path)), out_(path_, std::ios::binary) {}
+  void Write(const std::string& s) { out_ << s; }
+  void Close() {
+    out_.close();
+    if (!out_) throw RuntimeError("cannot write \"" + path_.string() + "\"");
+  }
+
+ protected:
+  std::filesystem::path path_;
+  std::ofstream out_;
+};
+
 // A CSV file's text: the `header` line, then row(x) (a CsvRow) for each of
 // `items`.
 template <typename T, typename Row>

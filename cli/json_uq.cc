@@ -17,7 +17,8 @@ namespace stickslip::cli {
 namespace {
 
 // Each kind of distribution with its keys, in the order they are written,
-// and their members.
+// and their members; the kinds in DistributionKind order, which is the
+// order of the schema's "oneOf" and of the names listed in messages.
 using KindKeys = std::vector<std::pair<std::string, double uq::Distribution::*>>;
 const std::map<uq::DistributionKind, KindKeys>& Kinds() {
   using D = uq::Distribution;

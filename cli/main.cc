@@ -124,7 +124,8 @@ int Main(int argc, char** argv) {
                                      : cli::MarkdownTableAt(markdown));
       return 0;
     }
-  } catch (const cli::InputError& e) {  // schema --markdown naming no table
+  } catch (const cli::InputError& e) {
+    // schema --markdown naming no table (the other commands report their own)
     return Fail(e.what(), kExitBadInput);
   } catch (const std::exception& e) {
     return Fail(e.what(), cli::kExitRuntimeFailure);

@@ -202,22 +202,19 @@ void SweepJob::WriteOutputs(const fs::path& staging, const std::vector<SweepPoin
 // poincare.csv: index, the swept parameters, k, t, omega, alpha_mod, c; one
 // row per stroboscopic sample t = t_skip + k T.
 void SweepJob::WritePoincareCsv(const fs::path& staging, const std::vector<SweepPoint>& points) const {
-  const fs::path path = staging / "poincare.csv";
-  std::ofstream out(path, std::ios::binary);
-  out << "index";
-  for (const SweepAxis& a : spec_.axes) out << "," << a.name;
-  out << ",k,t,omega,alpha_mod,c\n";
+  OutFile out(staging / "poincare.csv");
+  std::string header = "index";
+  for (const SweepAxis& a : spec_.axes) header += "," + a.name;
+  out.Write(header + ",k,t,omega,alpha_mod,c\n");
   for (const SweepPoint& p : points) {
     std::string prefix = std::to_string(p.index);
     for (double v : p.values) prefix += "," + FormatNumber(v);
     for (size_t k = 0; k < p.strobe.size(); ++k) {
       const StrobeSample& s = p.strobe[k];
-      out << prefix << "," << k << "," << FormatNumber(s.t) << "," << FormatNumber(s.omega)
-          << "," << FormatNumber(s.alpha_mod) << "," << FormatNumber(s.c) << "\n";
+      out.Write(prefix + "," + CsvRow(k, s.t, s.omega, s.alpha_mod, s.c));
     }
   }
-  out.close();
-  if (!out) throw RuntimeError("cannot write \"" + path.string() + "\"");
+  out.Close();
 }
 
 // bifurcation.png (1-D sweeps): the bifurcation diagram (omega, then alpha

@@ -217,7 +217,8 @@ class Workers {
 
   // Runs `run` on a worker, then `done` once that worker counts as idle
   // again (so that a call made as soon as `done` has told the caller finds
-  // it, rather than starting another thread); returns at once.
+  // it, rather than starting another thread); returns at once. `done` runs
+  // with the pool's lock held: it must be brief and must not call Submit.
   void Submit(std::function<void()> run, std::function<void()> done) {
     std::lock_guard<std::mutex> lock(mutex_);
     tasks_.push_back({std::move(run), std::move(done)});
@@ -256,7 +257,7 @@ class Workers {
       Task task = std::move(tasks_.front());
       tasks_.pop_front();
       lock.unlock();
-      task.run();  // does not throw (HostRun's task catches everything)
+      task.run();  // does not throw (HostRun's run catches everything)
       task.run = nullptr;
       lock.lock();
       done = std::move(task.done);

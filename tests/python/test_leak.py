@@ -15,6 +15,7 @@ CHILD = """
 import os, stickslip
 def threads():
     return len(os.listdir("/proc/self/task"))
+base = threads()  # the interpreter's, and any its modules started (numpy's BLAS)
 def rss():
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
@@ -36,7 +37,7 @@ for name, call in calls.items():
     many(200)  # warm-up: allocator pools, caches, first-use imports
     before, threads_before = rss(), threads()
     many(counts[name])
-    print(name, counts[name], before, rss(), threads_before, threads(), flush=True)
+    print(name, counts[name], before, rss(), threads_before - base, threads() - base, flush=True)
 """
 
 
@@ -52,9 +53,9 @@ def test_memory_is_flat_over_2000_runs():
         assert growth < 128 * 1024, f"{name}: RSS grew by {growth} bytes over {calls} calls"
         # Each call waits for the last to finish, so its worker is idle again
         # (a sweep's own threads end with it): no thread may be added, and
-        # after the simulate() calls there are the interpreter's thread and
-        # that one worker.
+        # after the simulate() calls the package has that one worker (the
+        # counts are of threads beyond those at import).
         assert threads_after == threads_before, \
             f"{name}: {threads_before} threads before {calls} calls, {threads_after} after"
         if name == "simulate":
-            assert int(threads_after) == 2, f"{threads_after} threads after {calls} simulate() calls"
+            assert int(threads_after) == 1, f"{threads_after} worker threads after {calls} simulate() calls"
